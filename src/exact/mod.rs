@@ -1,0 +1,4 @@
+//! EXACT ANALYSIS stage: on a known product, the winning region W and pairs W_p
+//! (greatest fixpoint), maximal satisfaction probabilities with an attaining policy
+//! (LP and a sound iterative method), and the minimal discounted dwell-time risk
+//! inside W. Depends on `product` and `smdp`. Owner: exact analysis.

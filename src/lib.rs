@@ -1,0 +1,72 @@
+//! kobuchi: learning-based bounded synthesis for semi-Markov decision processes with
+//! LTL specifications (Oura & Ushio, arXiv:2204.04383), with an exact ground truth to
+//! check the learned controller against.
+//!
+//! The data flow is one way, and the modules are declared in its order:
+//! formula (`ltl`) → automaton (`automata`) → product (`product`, joined by the model
+//! `smdp`) → `exact` | `learn` → `compare` → `export`. A module uses only modules
+//! before it in this list.
+
+#![warn(missing_docs)]
+
+pub mod automata;
+pub mod compare;
+pub mod diag;
+pub mod exact;
+pub mod export;
+pub mod learn;
+pub mod ltl;
+pub mod product;
+pub mod smdp;
+
+pub mod cli;
+
+pub use diag::{Diagnostic, Span};
+
+/// Errors of the library and the CLI; the variant decides the exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Bad input with a location (formula, model file): exit code 2.
+    #[error("{0}")]
+    Diagnostic(Box<Diagnostic>),
+    /// Bad input without a location (e.g. an unknown state name on the command line): exit 2.
+    #[error("error: {0}")]
+    Input(String),
+    /// A file could not be read or written: exit 1.
+    #[error("error: {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// Any other failure: exit 1.
+    #[error("error: {0}")]
+    Failed(String),
+}
+
+impl Error {
+    /// The process exit code for this error.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Diagnostic(_) | Error::Input(_) => 2,
+            Error::Io { .. } | Error::Failed(_) => 1,
+        }
+    }
+    /// An I/O error on `path`.
+    pub fn io(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.as_ref().display().to_string(),
+            source,
+        }
+    }
+}
+
+impl From<Diagnostic> for Error {
+    fn from(d: Diagnostic) -> Self {
+        Error::Diagnostic(Box::new(d))
+    }
+}
+
+/// Result with the crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,13 @@
+//! The `kobuchi` command line; all work is done by the library.
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    match kobuchi::cli::main() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

@@ -1,0 +1,74 @@
+//! PRODUCT stage: the product SMDP S × det(B,K) (SEMANTICS.md: the automaton reads the
+//! label of the state being entered; the initial product state is
+//! (s_I, δ(F_I, L(s_I)))), in CSR form, full or restricted to its reachable part.
+//! Every product state projects back to (model state, automaton state).
+
+pub mod build;
+
+use crate::smdp::ActionId;
+
+/// A product SMDP in compressed sparse row form.
+///
+/// State `i` is the pair (`model_state[i]`, `aut_state[i]`); its choices are
+/// `choice_start[i]..choice_start[i+1]`; choice `c` takes action `choice_action[c]`
+/// (the model choice `smdp.choices[model_state[i]][choice_model[c]]`) and its
+/// successors are `succ_start[c]..succ_start[c+1]`, successor `e` going to
+/// `succ_target[e]` with probability `succ_prob[e]`, being outcome
+/// `succ_outcome[e]` of the model choice (for dwell times and risk).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Product {
+    /// Number of automaton states |F| (sink included).
+    pub num_aut_states: u32,
+    /// The automaton's rejecting sink Acc_d; product states on it form Acc⊗.
+    pub aut_sink: u32,
+    /// Model-state projection of each product state.
+    pub model_state: Vec<u32>,
+    /// Automaton-state projection of each product state.
+    pub aut_state: Vec<u32>,
+    /// The initial product state.
+    pub initial: u32,
+    /// Per state, start of its choices (length = states + 1).
+    pub choice_start: Vec<u32>,
+    /// Action of each choice.
+    pub choice_action: Vec<ActionId>,
+    /// Index of each choice in the model state's choice list.
+    pub choice_model: Vec<u32>,
+    /// Per choice, start of its successors (length = choices + 1).
+    pub succ_start: Vec<u32>,
+    /// Successor product state of each successor entry.
+    pub succ_target: Vec<u32>,
+    /// Probability of each successor entry.
+    pub succ_prob: Vec<f64>,
+    /// Index of the model outcome behind each successor entry.
+    pub succ_outcome: Vec<u32>,
+}
+
+impl Product {
+    /// Number of product states.
+    pub fn num_states(&self) -> usize {
+        self.model_state.len()
+    }
+    /// Number of choices (state-action pairs).
+    pub fn num_choices(&self) -> usize {
+        self.choice_action.len()
+    }
+    /// Number of successor entries (transitions).
+    pub fn num_transitions(&self) -> usize {
+        self.succ_target.len()
+    }
+    /// The choices of state `s`.
+    #[inline]
+    pub fn choices(&self, s: u32) -> std::ops::Range<usize> {
+        self.choice_start[s as usize] as usize..self.choice_start[s as usize + 1] as usize
+    }
+    /// The successor entries of choice `c`.
+    #[inline]
+    pub fn succs(&self, c: usize) -> std::ops::Range<usize> {
+        self.succ_start[c] as usize..self.succ_start[c + 1] as usize
+    }
+    /// Whether state `s` is in Acc⊗ (its automaton state is the sink).
+    #[inline]
+    pub fn is_rejecting(&self, s: u32) -> bool {
+        self.aut_state[s as usize] == self.aut_sink
+    }
+}
