@@ -8,6 +8,9 @@
 //! before it in this list.
 
 #![warn(missing_docs)]
+// Parsers return `Diagnostic` by value (a few strings); boxing it everywhere costs more
+// readability than the extra bytes on the error path.
+#![allow(clippy::result_large_err)]
 
 pub mod automata;
 pub mod compare;

@@ -52,7 +52,7 @@ pub enum Ltl {
 
 #[allow(missing_docs)]
 impl Ltl {
-    pub fn not(f: Ltl) -> Ltl {
+    pub fn lnot(f: Ltl) -> Ltl {
         Ltl::Not(Box::new(f))
     }
     pub fn and(a: Ltl, b: Ltl) -> Ltl {
@@ -149,6 +149,6 @@ impl Formula {
     }
     /// `¬φ`, not normalised.
     pub fn negated(&self) -> Formula {
-        self.with_ltl(Ltl::not(self.ltl.clone()))
+        self.with_ltl(Ltl::lnot(self.ltl.clone()))
     }
 }

@@ -33,7 +33,7 @@ fn to_nnf(f: &Ltl, neg: bool) -> Ltl {
         (True, false) | (False, true) => True,
         (False, false) | (True, true) => False,
         (Ap(i), false) => Ap(*i),
-        (Ap(i), true) => Ltl::not(Ap(*i)),
+        (Ap(i), true) => Ltl::lnot(Ap(*i)),
         (Not(a), _) => to_nnf(a, !neg),
         (And(a, b), false) => Ltl::and(p(a), p(b)),
         (And(a, b), true) => Ltl::or(n(a), n(b)),
