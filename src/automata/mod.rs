@@ -11,6 +11,7 @@ pub mod dkcba;
 pub mod ltl2nba;
 pub mod minimise;
 pub mod nba;
+pub mod pipeline;
 
 pub use crate::ltl::eval::Letter;
 

@@ -1,4 +1,10 @@
 //! EXPORT stage: every on-disk format (HOA, DOT, PRISM language, PRISM explicit, JSON);
 //! reads any upstream type, is read by none. Files are written atomically.
 
+pub mod automaton_dot;
+pub mod automaton_json;
+pub mod explicit;
+pub mod hoa;
+pub mod model_dot;
+pub mod prism;
 pub mod write;

@@ -6,6 +6,7 @@ pub mod eval;
 pub mod nnf;
 pub mod parse;
 pub mod print;
+pub mod random;
 pub mod simplify;
 
 /// Index of an atomic proposition in a [`Formula`]'s `aps` list.

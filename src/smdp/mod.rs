@@ -5,6 +5,7 @@
 pub mod dwell;
 pub mod grid;
 pub mod parse;
+pub mod random;
 pub mod risk;
 pub mod sim;
 
