@@ -1,10 +1,29 @@
-//! LTL → state-based NBA translation. Owner: translator.
+//! LTL → state-based Büchi automaton, by the route of LTL2BA (Gastin & Oddoux, "Fast LTL
+//! to Büchi automata translation", CAV 2001): negation normal form → very weak
+//! alternating automaton ([`vwaa`]) → transition-based generalised Büchi automaton
+//! ([`gba`]) → state-based Büchi automaton by levels ([`degen`]), then simulation-based
+//! reductions ([`reduce`]). Guards stay cubes / DNFs throughout; no letter is enumerated.
+//! See docs/translation.md.
+
+pub mod degen;
+pub mod gba;
+pub mod guards;
+pub mod reduce;
+pub mod vwaa;
 
 use super::nba::Nba;
 use crate::ltl::Formula;
 
 /// A state-based Büchi automaton accepting exactly the words satisfying `f`.
 pub fn ltl_to_nba(f: &Formula) -> Nba {
-    let _ = f;
-    todo!("LTL to NBA")
+    let ltl = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&f.ltl));
+    let v = vwaa::build(&ltl);
+    let g = gba::build(&v);
+    let b = degen::degeneralise(&g, &f.aps);
+    reduce::reduce(&b)
+}
+
+/// The Büchi automaton B of ¬φ that det(B,K) is built from.
+pub fn translate_negation(phi: &Formula) -> Nba {
+    ltl_to_nba(&phi.negated())
 }

@@ -34,3 +34,62 @@ impl Nba {
             .map(|&(_, t)| t)
     }
 }
+
+impl Nba {
+    /// Whether some run on the lasso `prefix · cycle^ω` is accepting: in the product of
+    /// the automaton with the word's positions, an accepting product state that lies on
+    /// a cycle is reachable from (initial, 0).
+    pub fn accepts(&self, word: &crate::ltl::eval::Lasso) -> bool {
+        let (u, v) = (word.prefix.len(), word.cycle.len());
+        if v == 0 {
+            return false;
+        }
+        let len = u + v;
+        let letter = |i: usize| {
+            if i < u {
+                word.prefix[i]
+            } else {
+                word.cycle[i - u]
+            }
+        };
+        let succ_pos = |i: usize| if i + 1 < len { i + 1 } else { u };
+        let n = self.num_states();
+        let idx = |q: u32, i: usize| q as usize * len + i;
+        // Forward reachability.
+        let mut g = petgraph::graph::DiGraph::<(), ()>::new();
+        let mut node = vec![None; n * len];
+        let mut stack = vec![(self.initial, 0usize)];
+        node[idx(self.initial, 0)] = Some(g.add_node(()));
+        let mut edges = Vec::new();
+        while let Some((q, i)) = stack.pop() {
+            let from = node[idx(q, i)].expect("visited");
+            let j = succ_pos(i);
+            for t in self.successors(q, letter(i)) {
+                let to = *node[idx(t, j)].get_or_insert_with(|| {
+                    stack.push((t, j));
+                    g.add_node(())
+                });
+                edges.push((from, to));
+            }
+        }
+        for (a, b) in edges {
+            g.add_edge(a, b, ());
+        }
+        // The node → (state, position) map, to read acceptance.
+        let mut state_of = vec![0u32; g.node_count()];
+        for q in 0..n as u32 {
+            for i in 0..len {
+                if let Some(x) = node[idx(q, i)] {
+                    state_of[x.index()] = q;
+                }
+            }
+        }
+        petgraph::algo::tarjan_scc(&g).into_iter().any(|scc| {
+            let cyclic = scc.len() > 1 || g.contains_edge(scc[0], scc[0]);
+            cyclic
+                && scc
+                    .iter()
+                    .any(|x| self.accepting[state_of[x.index()] as usize])
+        })
+    }
+}

@@ -1,0 +1,122 @@
+//! Boolean reasoning on guards in DNF: implication checks by Shannon splitting (so no
+//! letter is ever enumerated) and a cheap cube-merging simplifier.
+
+use crate::automata::{Cube, Guard};
+
+/// Whether every letter satisfying `c` satisfies some cube of `cubes`.
+///
+/// Splits `c` on a variable of a compatible but not implied cube until every branch is
+/// implied by one cube or compatible with none; the depth is bounded by the variables
+/// that occur in `cubes`.
+pub fn cube_implies_cubes(c: Cube, cubes: &[Cube]) -> bool {
+    let mut compat: Vec<Cube> = Vec::new();
+    for &d in cubes {
+        if c.implies(d) {
+            return true;
+        }
+        if c.and(d).is_some() {
+            compat.push(d);
+        }
+    }
+    if compat.is_empty() {
+        return false;
+    }
+    // A variable that some compatible cube fixes and `c` leaves free.
+    let fixed = c.pos | c.neg;
+    let free = compat
+        .iter()
+        .map(|d| (d.pos | d.neg) & !fixed)
+        .find(|m| *m != 0)
+        .expect("a compatible cube that is not implied fixes a free variable");
+    let bit = free & free.wrapping_neg();
+    let hi = Cube {
+        pos: c.pos | bit,
+        neg: c.neg,
+    };
+    let lo = Cube {
+        pos: c.pos,
+        neg: c.neg | bit,
+    };
+    cube_implies_cubes(hi, &compat) && cube_implies_cubes(lo, &compat)
+}
+
+/// Whether `a` implies `b` (every letter of `a` is a letter of `b`).
+pub fn guard_implies(a: &Guard, b: &Guard) -> bool {
+    a.cubes.iter().all(|&c| cube_implies_cubes(c, &b.cubes))
+}
+
+/// Whether `a` and `b` denote the same boolean function.
+pub fn guard_equiv(a: &Guard, b: &Guard) -> bool {
+    guard_implies(a, b) && guard_implies(b, a)
+}
+
+/// An equivalent guard with no cube implied by another and with pairs of cubes that
+/// differ in one literal's polarity merged (`a&b | a&!b` = `a`); cubes sorted.
+pub fn simplify(g: &Guard) -> Guard {
+    let mut cubes: Vec<Cube> = g
+        .cubes
+        .iter()
+        .copied()
+        .filter(|c| c.pos & c.neg == 0)
+        .collect();
+    loop {
+        cubes.sort();
+        cubes.dedup();
+        let mut changed = false;
+        // Absorption: drop cubes implied by another one.
+        let mut keep = vec![true; cubes.len()];
+        for i in 0..cubes.len() {
+            for j in 0..cubes.len() {
+                if i != j && keep[j] && cubes[i].implies(cubes[j]) && cubes[i] != cubes[j] {
+                    keep[i] = false;
+                    changed = true;
+                    break;
+                }
+            }
+        }
+        let mut next: Vec<Cube> = cubes
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(c, _)| *c)
+            .collect();
+        // Resolution on one variable: c&x | c&!x = c; also c&x | c'&!x with c' ⊆ c
+        // lets the first lose x (c | c'&!x).
+        'outer: for i in 0..next.len() {
+            for j in 0..next.len() {
+                if i == j {
+                    continue;
+                }
+                let (a, b) = (next[i], next[j]);
+                let clash = (a.pos & b.neg) | (a.neg & b.pos);
+                if clash.count_ones() != 1 {
+                    continue;
+                }
+                let a_rest = Cube {
+                    pos: a.pos & !clash,
+                    neg: a.neg & !clash,
+                };
+                let b_rest = Cube {
+                    pos: b.pos & !clash,
+                    neg: b.neg & !clash,
+                };
+                if a_rest.implies(b_rest) {
+                    // a = a_rest & l, b = b_rest & !l with a_rest ⊆ b_rest:
+                    // a | b = a_rest | b (for letters of a_rest, either l or !l; !l ones are in b).
+                    next[i] = a_rest;
+                    changed = true;
+                    break 'outer;
+                }
+            }
+        }
+        cubes = next;
+        if !changed {
+            break;
+        }
+    }
+    if cubes.contains(&Cube::TRUE) {
+        return Guard::tt();
+    }
+    cubes.sort();
+    Guard { cubes }
+}

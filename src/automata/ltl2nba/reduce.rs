@@ -1,0 +1,245 @@
+//! Language-preserving reductions of state-based Büchi automata: removal of useless
+//! states, quotient by mutual direct simulation, and removal of edges to "little
+//! brothers" (Somenzi & Bloem, CAV 2000; Bustan & Grumberg 2003), with edges to the same
+//! target merged into one simplified guard.
+
+use fixedbitset::FixedBitSet;
+use petgraph::algo::tarjan_scc;
+use petgraph::graph::DiGraph;
+
+use super::guards::{cube_implies_cubes, simplify};
+use crate::automata::nba::Nba;
+use crate::automata::{Cube, Guard};
+
+/// The automaton with no run: one non-accepting initial state and no edge.
+pub fn empty(aps: &[String]) -> Nba {
+    Nba {
+        aps: aps.to_vec(),
+        initial: 0,
+        accepting: vec![false],
+        edges: vec![vec![]],
+    }
+}
+
+/// Keeps only states reachable from the initial state that can reach an accepting
+/// cycle; renumbers them in breadth-first order from the initial state.
+pub fn remove_useless(a: &Nba) -> Nba {
+    let n = a.num_states();
+    let mut g = DiGraph::<(), ()>::with_capacity(n, a.num_edges());
+    let nodes: Vec<_> = (0..n).map(|_| g.add_node(())).collect();
+    for (q, es) in a.edges.iter().enumerate() {
+        for (_, t) in es {
+            g.add_edge(nodes[q], nodes[*t as usize], ());
+        }
+    }
+    // Good: in a non-trivial SCC that holds an accepting state.
+    let mut good = FixedBitSet::with_capacity(n);
+    for scc in tarjan_scc(&g) {
+        let nontrivial = scc.len() > 1 || {
+            let q = scc[0].index();
+            a.edges[q].iter().any(|(_, t)| *t as usize == q)
+        };
+        if nontrivial && scc.iter().any(|v| a.accepting[v.index()]) {
+            for v in scc {
+                good.insert(v.index());
+            }
+        }
+    }
+    // Useful: can reach a good state (backward search).
+    let mut preds: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for (q, es) in a.edges.iter().enumerate() {
+        for (_, t) in es {
+            preds[*t as usize].push(q as u32);
+        }
+    }
+    let mut useful = good.clone();
+    let mut stack: Vec<usize> = good.ones().collect();
+    while let Some(q) = stack.pop() {
+        for &p in &preds[q] {
+            if !useful.contains(p as usize) {
+                useful.insert(p as usize);
+                stack.push(p as usize);
+            }
+        }
+    }
+    if !useful.contains(a.initial as usize) {
+        return empty(&a.aps);
+    }
+    // Renumber reachable useful states in BFS order.
+    let mut id = vec![u32::MAX; n];
+    let mut order = vec![a.initial as usize];
+    id[a.initial as usize] = 0;
+    let mut i = 0;
+    while i < order.len() {
+        let q = order[i];
+        for (_, t) in &a.edges[q] {
+            let t = *t as usize;
+            if useful.contains(t) && id[t] == u32::MAX {
+                id[t] = order.len() as u32;
+                order.push(t);
+            }
+        }
+        i += 1;
+    }
+    Nba {
+        aps: a.aps.clone(),
+        initial: 0,
+        accepting: order.iter().map(|&q| a.accepting[q]).collect(),
+        edges: order
+            .iter()
+            .map(|&q| {
+                a.edges[q]
+                    .iter()
+                    .filter(|(_, t)| id[*t as usize] != u32::MAX)
+                    .map(|(g, t)| (g.clone(), id[*t as usize]))
+                    .collect()
+            })
+            .collect(),
+    }
+}
+
+/// The direct simulation preorder: `sim[q]` holds r when r simulates q (r accepting
+/// whenever q is, and every q-edge is matched letter by letter by r-edges into states
+/// simulating the q-successor). Greatest fixpoint by refinement.
+pub fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
+    let n = a.num_states();
+    let mut sim: Vec<FixedBitSet> = (0..n)
+        .map(|q| {
+            let mut s = FixedBitSet::with_capacity(n);
+            for r in 0..n {
+                if !a.accepting[q] || a.accepting[r] {
+                    s.insert(r);
+                }
+            }
+            s
+        })
+        .collect();
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for q in 0..n {
+            for r in 0..n {
+                if q == r || !sim[q].contains(r) {
+                    continue;
+                }
+                let ok = a.edges[q].iter().all(|(alpha, q2)| {
+                    let cover: Vec<Cube> = a.edges[r]
+                        .iter()
+                        .filter(|(_, r2)| sim[*q2 as usize].contains(*r2 as usize))
+                        .flat_map(|(b, _)| b.cubes.iter().copied())
+                        .collect();
+                    alpha.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
+                });
+                if !ok {
+                    sim[q].set(r, false);
+                    changed = true;
+                }
+            }
+        }
+    }
+    sim
+}
+
+/// Groups edges by target (OR of guards), simplifies guards, drops false ones.
+pub fn merge_edges(es: Vec<(Guard, u32)>) -> Vec<(Guard, u32)> {
+    let mut by: Vec<(u32, Vec<Cube>)> = Vec::new();
+    for (g, t) in es {
+        match by.iter_mut().find(|(u, _)| *u == t) {
+            Some((_, cs)) => cs.extend(g.cubes),
+            None => by.push((t, g.cubes)),
+        }
+    }
+    by.into_iter()
+        .map(|(t, cubes)| (simplify(&Guard { cubes }), t))
+        .filter(|(g, _)| !g.is_false())
+        .collect()
+}
+
+/// Quotient by mutual simulation; `None` when every class is a singleton.
+fn quotient(a: &Nba, sim: &[FixedBitSet]) -> Option<Nba> {
+    let n = a.num_states();
+    let mut class = vec![u32::MAX; n];
+    let mut reps: Vec<usize> = Vec::new();
+    for q in 0..n {
+        if class[q] != u32::MAX {
+            continue;
+        }
+        let c = reps.len() as u32;
+        reps.push(q);
+        for r in q..n {
+            if class[r] == u32::MAX && sim[q].contains(r) && sim[r].contains(q) {
+                class[r] = c;
+            }
+        }
+    }
+    if reps.len() == n {
+        return None;
+    }
+    let mut edges: Vec<Vec<(Guard, u32)>> = vec![Vec::new(); reps.len()];
+    for q in 0..n {
+        for (g, t) in &a.edges[q] {
+            edges[class[q] as usize].push((g.clone(), class[*t as usize]));
+        }
+    }
+    Some(Nba {
+        aps: a.aps.clone(),
+        initial: class[a.initial as usize],
+        accepting: reps.iter().map(|&q| a.accepting[q]).collect(),
+        edges: edges.into_iter().map(merge_edges).collect(),
+    })
+}
+
+/// Drops every edge `q -α-> t` whose letters are all covered by edges of q into states
+/// that strictly simulate t. Returns whether something was removed.
+fn prune_little_brothers(a: &mut Nba, sim: &[FixedBitSet]) -> bool {
+    let mut changed = false;
+    for q in 0..a.num_states() {
+        let es = &a.edges[q];
+        let keep: Vec<bool> = es
+            .iter()
+            .map(|(alpha, t)| {
+                let t = *t as usize;
+                let cover: Vec<Cube> = es
+                    .iter()
+                    .filter(|(_, u)| {
+                        let u = *u as usize;
+                        u != t && sim[t].contains(u) && !sim[u].contains(t)
+                    })
+                    .flat_map(|(b, _)| b.cubes.iter().copied())
+                    .collect();
+                cover.is_empty() || !alpha.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
+            })
+            .collect();
+        if keep.iter().any(|k| !k) {
+            changed = true;
+            let old = std::mem::take(&mut a.edges[q]);
+            a.edges[q] = old
+                .into_iter()
+                .zip(keep)
+                .filter(|(_, k)| *k)
+                .map(|(e, _)| e)
+                .collect();
+        }
+    }
+    changed
+}
+
+/// All reductions to a fixpoint: useless states, simulation quotient, little brothers.
+pub fn reduce(a: &Nba) -> Nba {
+    let mut cur = remove_useless(&Nba {
+        edges: a.edges.iter().cloned().map(merge_edges).collect(),
+        ..a.clone()
+    });
+    loop {
+        let sim = direct_simulation(&cur);
+        if let Some(q) = quotient(&cur, &sim) {
+            cur = remove_useless(&q);
+            continue;
+        }
+        if prune_little_brothers(&mut cur, &sim) {
+            cur = remove_useless(&cur);
+            continue;
+        }
+        return cur;
+    }
+}
