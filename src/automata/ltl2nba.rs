@@ -9,6 +9,7 @@ pub mod degen;
 pub mod gba;
 pub mod guards;
 pub mod reduce;
+pub mod rewrite;
 pub mod vwaa;
 
 use super::nba::Nba;
@@ -17,6 +18,7 @@ use crate::ltl::Formula;
 /// A state-based Büchi automaton accepting exactly the words satisfying `f`.
 pub fn ltl_to_nba(f: &Formula) -> Nba {
     let ltl = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&f.ltl));
+    let ltl = rewrite::rewrite(&ltl);
     let v = vwaa::build(&ltl);
     let g = gba::build(&v);
     let b = degen::degeneralise(&g, &f.aps);
