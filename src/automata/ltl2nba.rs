@@ -21,8 +21,24 @@ pub fn ltl_to_nba(f: &Formula) -> Nba {
     let ltl = rewrite::rewrite(&ltl);
     let v = vwaa::build(&ltl);
     let g = gba::build(&v);
-    let b = degen::degeneralise(&g, &f.aps);
-    reduce::reduce(&b)
+    // A small portfolio of degeneralisation choices; keep the smallest result.
+    let mut best: Option<Nba> = None;
+    for entry in [degen::Entry::Top, degen::Entry::Bottom] {
+        for reverse in [false, true] {
+            let b = degen::degeneralise(&g, &f.aps, degen::Options { entry, reverse });
+            let b = reduce::reduce(&b);
+            let better = best
+                .as_ref()
+                .is_none_or(|a| (b.num_states(), b.num_edges()) < (a.num_states(), a.num_edges()));
+            if better {
+                best = Some(b);
+            }
+            if g.num_sets < 2 {
+                break;
+            }
+        }
+    }
+    best.expect("at least one candidate")
 }
 
 /// The Büchi automaton B of ¬φ that det(B,K) is built from.

@@ -1,37 +1,140 @@
 //! TGBA → state-based Büchi automaton by the counter ("level") construction of
-//! Gastin & Oddoux (CAV 2001), Sect. 5: a state (s, i) has seen acceptance sets
-//! 0..i in order since the last accepting visit; level `r` (all seen) is accepting.
+//! Gastin & Oddoux (CAV 2001), Sect. 5, made SCC-aware as in Spot's degeneralisation
+//! (Babiak et al., TACAS 2013): inside an SCC the counter runs only over the acceptance
+//! sets that some edge of that SCC misses; an SCC that cannot be accepting gets one
+//! non-accepting level; and on entering an SCC the level may be chosen freely (every
+//! choice is sound, since a run crosses SCCs finitely often), here a fixed entry level
+//! or the level at which the state was first reached (Spot's "level cache").
 
 use std::collections::HashMap;
+
+use petgraph::algo::tarjan_scc;
+use petgraph::graph::DiGraph;
 
 use super::gba::Tgba;
 use crate::automata::nba::Nba;
 use crate::automata::{Cube, Guard};
 
-/// The next level after taking an edge that misses the sets `rej` (sorted), from level `i`.
-fn next_level(i: u32, r: u32, rej: &[u32]) -> u32 {
-    let mut j = if i == r { 0 } else { i };
-    while j < r && rej.binary_search(&j).is_err() {
-        j += 1;
-    }
-    j
+/// Where the counter starts when a run enters an SCC.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Entry {
+    /// Level 0 (nothing seen yet).
+    Bottom,
+    /// The accepting level.
+    Top,
 }
 
-/// The degeneralised automaton: reachable (state, level) pairs from (0, 0); edges with
-/// the same target merged into one guard.
-pub fn degeneralise(g: &Tgba, aps: &[String]) -> Nba {
-    let r = g.num_sets;
+/// Options of one degeneralisation run.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// Entry level of an SCC when no level is cached for the state.
+    pub entry: Entry,
+    /// Count the acceptance sets in reverse order.
+    pub reverse: bool,
+}
+
+struct SccInfo {
+    /// SCC of each TGBA state.
+    scc: Vec<usize>,
+    /// Per SCC: the ordered sets the counter runs over, or `None` when the SCC cannot
+    /// host an accepting run.
+    sets: Vec<Option<Vec<u32>>>,
+    /// Per SCC: it has no internal edge, so a run visits it at most once and the
+    /// acceptance of its states does not matter.
+    trivial: Vec<bool>,
+}
+
+fn scc_info(g: &Tgba, reverse: bool) -> SccInfo {
+    let n = g.edges.len();
+    let mut dg = DiGraph::<(), ()>::with_capacity(n, 0);
+    let nodes: Vec<_> = (0..n).map(|_| dg.add_node(())).collect();
+    for (s, es) in g.edges.iter().enumerate() {
+        for e in es {
+            dg.add_edge(nodes[s], nodes[e.to as usize], ());
+        }
+    }
+    let comps = tarjan_scc(&dg);
+    let mut scc = vec![0; n];
+    for (c, comp) in comps.iter().enumerate() {
+        for v in comp {
+            scc[v.index()] = c;
+        }
+    }
+    let mut sets = Vec::with_capacity(comps.len());
+    let mut trivial = Vec::with_capacity(comps.len());
+    for c in 0..comps.len() {
+        let internal: Vec<&super::gba::Edge> = comps[c]
+            .iter()
+            .flat_map(|v| g.edges[v.index()].iter())
+            .filter(|e| scc[e.to as usize] == c)
+            .collect();
+        trivial.push(internal.is_empty());
+        if internal.is_empty() {
+            sets.push(None);
+            continue;
+        }
+        // Every set must be hit by some internal edge, else no accepting run stays here.
+        let capable =
+            (0..g.num_sets).all(|k| internal.iter().any(|e| e.rej.binary_search(&k).is_err()));
+        if !capable {
+            sets.push(None);
+            continue;
+        }
+        let mut rel: Vec<u32> = (0..g.num_sets)
+            .filter(|&k| internal.iter().any(|e| e.rej.binary_search(&k).is_ok()))
+            .collect();
+        if reverse {
+            rel.reverse();
+        }
+        sets.push(Some(rel));
+    }
+    SccInfo { scc, sets, trivial }
+}
+
+/// The degeneralised automaton: reachable (state, level) pairs; edges with the same
+/// target merged into one guard.
+pub fn degeneralise(g: &Tgba, aps: &[String], opt: Options) -> Nba {
+    let info = scc_info(g, opt.reverse);
+    let top = |s: u32| -> u32 {
+        match &info.sets[info.scc[s as usize]] {
+            Some(r) => r.len() as u32,
+            None => 0,
+        }
+    };
+    let entry = |s: u32| match opt.entry {
+        Entry::Bottom => 0,
+        Entry::Top => top(s),
+    };
     let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut pairs: Vec<(u32, u32)> = vec![(0, 0)];
-    ids.insert((0, 0), 0);
+    let mut cache: HashMap<u32, u32> = HashMap::new();
+    let init = (0u32, entry(0));
+    let mut pairs: Vec<(u32, u32)> = vec![init];
+    ids.insert(init, 0);
+    cache.insert(0, init.1);
     let mut edges: Vec<Vec<(Guard, u32)>> = Vec::new();
     let mut next = 0;
     while next < pairs.len() {
         let (s, i) = pairs[next];
+        let c = info.scc[s as usize];
         let mut out: Vec<(u32, Vec<Cube>)> = Vec::new();
         for e in &g.edges[s as usize] {
-            let j = next_level(i, r, &e.rej);
+            let j = if info.scc[e.to as usize] == c {
+                match &info.sets[c] {
+                    None => 0,
+                    Some(order) => {
+                        let r = order.len() as u32;
+                        let mut j = if i == r { 0 } else { i };
+                        while j < r && e.rej.binary_search(&order[j as usize]).is_err() {
+                            j += 1;
+                        }
+                        j
+                    }
+                }
+            } else {
+                *cache.entry(e.to).or_insert_with(|| entry(e.to))
+            };
             let key = (e.to, j);
+            cache.entry(e.to).or_insert(j);
             let id = match ids.get(&key) {
                 Some(&id) => id,
                 None => {
@@ -56,7 +159,18 @@ pub fn degeneralise(g: &Tgba, aps: &[String]) -> Nba {
     Nba {
         aps: aps.to_vec(),
         initial: 0,
-        accepting: pairs.iter().map(|&(_, i)| i == r).collect(),
+        accepting: pairs
+            .iter()
+            .map(|&(s, i)| {
+                let c = info.scc[s as usize];
+                if info.trivial[c] {
+                    // Visited at most once: mark it so that simulation can merge it best.
+                    opt.entry == Entry::Top
+                } else {
+                    info.sets[c].is_some() && i == top(s)
+                }
+            })
+            .collect(),
         edges,
     }
 }
