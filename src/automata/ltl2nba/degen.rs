@@ -62,8 +62,8 @@ fn scc_info(g: &Tgba, reverse: bool) -> SccInfo {
     }
     let mut sets = Vec::with_capacity(comps.len());
     let mut trivial = Vec::with_capacity(comps.len());
-    for c in 0..comps.len() {
-        let internal: Vec<&super::gba::Edge> = comps[c]
+    for (c, comp) in comps.iter().enumerate() {
+        let internal: Vec<&super::gba::Edge> = comp
             .iter()
             .flat_map(|v| g.edges[v.index()].iter())
             .filter(|e| scc[e.to as usize] == c)
