@@ -106,8 +106,8 @@ fn the_rule_catches_a_downstream_use() {
     // The checker itself must see a downstream reference in both spellings.
     assert_eq!(referenced("use crate::exact::winning;"), vec!["exact"]);
     assert_eq!(
-        referenced("use crate::{ltl, automata}; x"),
-        Vec::<&str>::new()
+        referenced("use crate::{ltl::Formula, automata}; x"),
+        vec!["ltl", "automata"]
     );
     assert_eq!(referenced("crate::learn::bayes::Dirichlet"), vec!["learn"]);
 }
