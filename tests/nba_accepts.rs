@@ -61,3 +61,26 @@ fn hand_picked() {
     let tt = ltl_to_nba(&formula(Ltl::True, 1));
     assert!(tt.accepts(&w(&[1], &[0])));
 }
+
+/// The same property against the crate's own evaluator (`ltl::eval`, written by the
+/// LTL front end) on `random_ltl` formulas with 4 propositions and depth 5.
+#[test]
+fn agrees_with_crate_evaluator() {
+    use kobuchi::ltl::eval::eval;
+    use kobuchi::ltl::random::{random_lasso, random_ltl};
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..1500 {
+        let f = random_ltl(&mut rng, 4, 5);
+        let b = translate_negation(&formula(f.clone(), 4));
+        for _ in 0..8 {
+            let w = random_lasso(&mut rng, 4, 4, 4);
+            assert_eq!(b.accepts(&w), !eval(&f, &w), "{f:?} on {w:?}");
+            assert_eq!(
+                holds(&f, &w),
+                eval(&f, &w),
+                "evaluators disagree: {f:?} on {w:?}"
+            );
+        }
+    }
+}
