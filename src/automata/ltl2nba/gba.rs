@@ -66,13 +66,18 @@ fn simplify(mut ts: Vec<(Trans, Vec<u32>)>) -> Vec<(Trans, Vec<u32>)> {
         .collect()
 }
 
-/// The reachable TGBA of `v`. State 0 is a fresh initial state with the transitions δ(φ).
+/// The reachable TGBA of `v`. State 0 is initial: the single initial conjunction, or a
+/// fresh state with the transitions δ(φ).
 pub fn build(v: &Vwaa) -> Tgba {
     let finals: Vec<u32> = (0..v.formulas.len() as u32)
         .filter(|&q| v.is_final[q as usize])
         .collect();
     let mut ids: HashMap<Set, u32> = HashMap::new();
     let mut sets: Vec<Option<Set>> = vec![None];
+    if let [only] = v.initial_sets.as_slice() {
+        sets[0] = Some(only.clone());
+        ids.insert(only.clone(), 0);
+    }
     let mut edges: Vec<Vec<Edge>> = vec![Vec::new()];
     let mut next = 0usize;
     while next < sets.len() {

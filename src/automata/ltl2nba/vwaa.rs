@@ -31,6 +31,9 @@ pub struct Vwaa {
     pub is_final: Vec<bool>,
     /// δ of the whole formula: the transitions of the initial conjunctions.
     pub initial: Vec<Trans>,
+    /// The initial conjunctions `φ̄`; when there is exactly one, it serves as the
+    /// initial GBA state instead of a fresh one.
+    pub initial_sets: Vec<Set>,
 }
 
 /// `a ⊆ b` on sorted sets.
@@ -302,6 +305,7 @@ pub fn build(f: &Ltl) -> Vwaa {
     };
     let init = b.delta(f);
     b.vwaa.initial = init;
+    b.vwaa.initial_sets = b.bar(f);
     let mut done = 0;
     while done < b.vwaa.formulas.len() {
         let g = b.vwaa.formulas[done].clone();
