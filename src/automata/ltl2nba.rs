@@ -10,6 +10,7 @@ pub mod gba;
 pub mod guards;
 pub mod reduce;
 pub mod rewrite;
+pub mod tgba_reduce;
 pub mod vwaa;
 
 use super::nba::Nba;
@@ -20,7 +21,7 @@ pub fn ltl_to_nba(f: &Formula) -> Nba {
     let ltl = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&f.ltl));
     let ltl = rewrite::rewrite(&ltl);
     let v = vwaa::build(&ltl);
-    let g = gba::build(&v);
+    let g = tgba_reduce::reduce(&gba::build(&v));
     // A small portfolio of degeneralisation choices; keep the smallest result.
     let mut best: Option<Nba> = None;
     for entry in [degen::Entry::Top, degen::Entry::Bottom] {

@@ -145,8 +145,8 @@ pub fn degeneralise(g: &Tgba, aps: &[String], opt: Options) -> Nba {
                 }
             };
             match out.iter_mut().find(|(t, _)| *t == id) {
-                Some((_, cs)) => cs.push(e.cube),
-                None => out.push((id, vec![e.cube])),
+                Some((_, cs)) => cs.extend(e.guard.cubes.iter().copied()),
+                None => out.push((id, e.guard.cubes.clone())),
             }
         }
         edges.push(

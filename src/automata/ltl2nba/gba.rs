@@ -6,13 +6,13 @@
 use std::collections::HashMap;
 
 use super::vwaa::{Set, Trans, Vwaa, product_raw, subset};
-use crate::automata::Cube;
+use crate::automata::{Cube, Guard};
 
 /// A TGBA edge: cube, target, and the acceptance sets it misses (sorted).
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Edge {
     /// The letters.
-    pub cube: Cube,
+    pub guard: Guard,
     /// Target state.
     pub to: u32,
     /// Acceptance sets this edge is *not* in.
@@ -117,7 +117,7 @@ pub fn build(v: &Vwaa) -> Tgba {
                 }
             };
             out.push(Edge {
-                cube: t.cube,
+                guard: Guard::cube(t.cube),
                 to,
                 rej,
             });

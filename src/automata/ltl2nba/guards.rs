@@ -120,3 +120,85 @@ pub fn simplify(g: &Guard) -> Guard {
     cubes.sort();
     Guard { cubes }
 }
+
+/// The letters of `c` that satisfy no cube of `cubes`, as disjoint cubes (Shannon
+/// splitting on the variables of compatible cubes).
+pub fn cube_minus(c: Cube, cubes: &[Cube]) -> Vec<Cube> {
+    let mut compat: Vec<Cube> = Vec::new();
+    for &d in cubes {
+        if c.implies(d) {
+            return Vec::new();
+        }
+        if c.and(d).is_some() {
+            compat.push(d);
+        }
+    }
+    if compat.is_empty() {
+        return vec![c];
+    }
+    let fixed = c.pos | c.neg;
+    let free = compat
+        .iter()
+        .map(|d| (d.pos | d.neg) & !fixed)
+        .find(|m| *m != 0)
+        .expect("a compatible cube that is not implied fixes a free variable");
+    let bit = free & free.wrapping_neg();
+    let mut out = cube_minus(
+        Cube {
+            pos: c.pos | bit,
+            neg: c.neg,
+        },
+        &compat,
+    );
+    out.extend(cube_minus(
+        Cube {
+            pos: c.pos,
+            neg: c.neg | bit,
+        },
+        &compat,
+    ));
+    out
+}
+
+/// `a ∧ ¬b`, simplified.
+pub fn guard_minus(a: &Guard, b: &Guard) -> Guard {
+    let cubes = a
+        .cubes
+        .iter()
+        .flat_map(|&c| cube_minus(c, &b.cubes))
+        .collect();
+    simplify(&Guard { cubes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn arb_cube() -> impl Strategy<Value = Cube> {
+        (0u64..16, 0u64..16).prop_map(|(p, n)| Cube {
+            pos: p & !n,
+            neg: n & !p,
+        })
+    }
+
+    fn arb_guard() -> impl Strategy<Value = Guard> {
+        proptest::collection::vec(arb_cube(), 0..4).prop_map(|cubes| Guard { cubes })
+    }
+
+    proptest! {
+        /// Each operation against the truth table over the 16 letters of 4 propositions.
+        #[test]
+        fn guard_operations_match_truth_tables(a in arb_guard(), b in arb_guard()) {
+            let letters = 0u64..16;
+            let imp = letters.clone().all(|l| !a.matches(l) || b.matches(l));
+            prop_assert_eq!(guard_implies(&a, &b), imp);
+            let s = simplify(&a);
+            let m = guard_minus(&a, &b);
+            for l in letters {
+                prop_assert_eq!(s.matches(l), a.matches(l));
+                prop_assert_eq!(m.matches(l), a.matches(l) && !b.matches(l));
+            }
+        }
+    }
+}

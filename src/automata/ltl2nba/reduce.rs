@@ -7,7 +7,7 @@ use fixedbitset::FixedBitSet;
 use petgraph::algo::tarjan_scc;
 use petgraph::graph::DiGraph;
 
-use super::guards::{cube_implies_cubes, simplify};
+use super::guards::{cube_implies_cubes, guard_implies, guard_minus, simplify};
 use crate::automata::nba::Nba;
 use crate::automata::{Cube, Guard};
 
@@ -189,36 +189,41 @@ fn quotient(a: &Nba, sim: &[FixedBitSet]) -> Option<Nba> {
     })
 }
 
-/// Drops every edge `q -α-> t` whose letters are all covered by edges of q into states
-/// that strictly simulate t. Returns whether something was removed.
+/// Removes from every edge `q -α-> t` the letters on which q has an edge into a state
+/// that strictly simulates t (the edge goes when no letter is left). Sound letter by
+/// letter: on each letter the edges to simulation-maximal targets stay. Returns whether
+/// something changed.
 fn prune_little_brothers(a: &mut Nba, sim: &[FixedBitSet]) -> bool {
     let mut changed = false;
     for q in 0..a.num_states() {
         let es = &a.edges[q];
-        let keep: Vec<bool> = es
-            .iter()
-            .map(|(alpha, t)| {
-                let t = *t as usize;
-                let cover: Vec<Cube> = es
-                    .iter()
-                    .filter(|(_, u)| {
-                        let u = *u as usize;
-                        u != t && sim[t].contains(u) && !sim[u].contains(t)
-                    })
-                    .flat_map(|(b, _)| b.cubes.iter().copied())
-                    .collect();
-                cover.is_empty() || !alpha.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
-            })
-            .collect();
-        if keep.iter().any(|k| !k) {
-            changed = true;
-            let old = std::mem::take(&mut a.edges[q]);
-            a.edges[q] = old
-                .into_iter()
-                .zip(keep)
-                .filter(|(_, k)| *k)
-                .map(|(e, _)| e)
+        let mut new = Vec::with_capacity(es.len());
+        let mut touched = false;
+        for (alpha, t) in es {
+            let t = *t as usize;
+            let cover: Vec<Cube> = es
+                .iter()
+                .filter(|(_, u)| {
+                    let u = *u as usize;
+                    u != t && sim[t].contains(u) && !sim[u].contains(t)
+                })
+                .flat_map(|(b, _)| b.cubes.iter().copied())
                 .collect();
+            if cover.is_empty() {
+                new.push((alpha.clone(), t as u32));
+                continue;
+            }
+            let rest = guard_minus(alpha, &Guard { cubes: cover });
+            if !guard_implies(alpha, &rest) {
+                touched = true;
+            }
+            if !rest.is_false() {
+                new.push((rest, t as u32));
+            }
+        }
+        if touched {
+            changed = true;
+            a.edges[q] = new;
         }
     }
     changed

@@ -107,6 +107,21 @@ fn junction(xs: Vec<Ltl>, and: bool) -> Ltl {
         Some(rewrite(&k(inner)))
     };
     parts.extend(single(nexts, &Ltl::next));
+    // F x | q = F(x | q) and G x & q = G(x & q) for suffix-invariant q: one state less.
+    let mut mono = mono;
+    let mut nested = nested;
+    if !mono.is_empty() {
+        let (qs, others): (Vec<Ltl>, Vec<Ltl>) = parts.into_iter().partition(suffix_invariant);
+        parts = others;
+        mono.extend(qs);
+        for x in nested.drain(..) {
+            mono.push(if and {
+                Ltl::finally(Ltl::globally(x))
+            } else {
+                Ltl::globally(Ltl::finally(x))
+            });
+        }
+    }
     if and {
         parts.extend(single(mono, &Ltl::globally));
         parts.extend(single(nested, &|x| Ltl::finally(Ltl::globally(x))));

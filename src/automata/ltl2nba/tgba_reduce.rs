@@ -1,0 +1,269 @@
+//! Reductions of the TGBA before degeneralisation, all language-preserving: removal of
+//! states that cannot reach an accepting SCC, quotient by mutual direct simulation with
+//! transition marks (an edge is matched by edges in at least the same acceptance sets),
+//! and removal of letters from edges dominated by an edge to a simulating state with at
+//! least its marks. Spot does the same on its TGBA (Babiak et al., TACAS 2013).
+
+use fixedbitset::FixedBitSet;
+use petgraph::algo::tarjan_scc;
+use petgraph::graph::DiGraph;
+
+use super::gba::{Edge, Tgba};
+use super::guards::{cube_implies_cubes, guard_implies, guard_minus, simplify};
+use super::vwaa::subset;
+use crate::automata::{Cube, Guard};
+
+/// Merges edges with the same target and marks; drops false guards.
+fn merge(es: Vec<Edge>) -> Vec<Edge> {
+    let mut out: Vec<Edge> = Vec::new();
+    for e in es {
+        match out.iter_mut().find(|o| o.to == e.to && o.rej == e.rej) {
+            Some(o) => o.guard.cubes.extend(e.guard.cubes),
+            None => out.push(e),
+        }
+    }
+    for o in &mut out {
+        o.guard = simplify(&o.guard);
+    }
+    out.retain(|o| !o.guard.is_false());
+    out
+}
+
+/// Keeps the states reachable from 0 that can reach an SCC where every acceptance set
+/// is hit by an internal edge; renumbers breadth-first from 0.
+fn remove_useless(g: &Tgba) -> Tgba {
+    let n = g.edges.len();
+    let mut dg = DiGraph::<(), ()>::with_capacity(n, 0);
+    let nodes: Vec<_> = (0..n).map(|_| dg.add_node(())).collect();
+    for (s, es) in g.edges.iter().enumerate() {
+        for e in es {
+            dg.add_edge(nodes[s], nodes[e.to as usize], ());
+        }
+    }
+    let comps = tarjan_scc(&dg);
+    let mut scc = vec![0; n];
+    for (c, comp) in comps.iter().enumerate() {
+        for v in comp {
+            scc[v.index()] = c;
+        }
+    }
+    let mut useful = FixedBitSet::with_capacity(n);
+    for (c, comp) in comps.iter().enumerate() {
+        let internal: Vec<&Edge> = comp
+            .iter()
+            .flat_map(|v| g.edges[v.index()].iter())
+            .filter(|e| scc[e.to as usize] == c)
+            .collect();
+        let good = !internal.is_empty()
+            && (0..g.num_sets).all(|k| internal.iter().any(|e| e.rej.binary_search(&k).is_err()));
+        if good {
+            for v in comp {
+                useful.insert(v.index());
+            }
+        }
+    }
+    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (s, es) in g.edges.iter().enumerate() {
+        for e in es {
+            preds[e.to as usize].push(s);
+        }
+    }
+    let mut stack: Vec<usize> = useful.ones().collect();
+    while let Some(q) = stack.pop() {
+        for &p in &preds[q] {
+            if !useful.contains(p) {
+                useful.insert(p);
+                stack.push(p);
+            }
+        }
+    }
+    if n == 0 || !useful.contains(0) {
+        return Tgba {
+            num_sets: g.num_sets,
+            edges: vec![Vec::new()],
+        };
+    }
+    let mut id = vec![u32::MAX; n];
+    let mut order = vec![0usize];
+    id[0] = 0;
+    let mut i = 0;
+    while i < order.len() {
+        for e in &g.edges[order[i]] {
+            let t = e.to as usize;
+            if useful.contains(t) && id[t] == u32::MAX {
+                id[t] = order.len() as u32;
+                order.push(t);
+            }
+        }
+        i += 1;
+    }
+    Tgba {
+        num_sets: g.num_sets,
+        edges: order
+            .iter()
+            .map(|&q| {
+                merge(
+                    g.edges[q]
+                        .iter()
+                        .filter(|e| id[e.to as usize] != u32::MAX)
+                        .map(|e| Edge {
+                            guard: e.guard.clone(),
+                            to: id[e.to as usize],
+                            rej: e.rej.clone(),
+                        })
+                        .collect(),
+                )
+            })
+            .collect(),
+    }
+}
+
+/// `sim[q]` holds r when r simulates q: every q-edge `(α, q', M)` is covered, letter by
+/// letter, by r-edges `(β, r', R)` with `R ⊆ M` (at least the same sets) and q' ≤ r'.
+fn simulation(g: &Tgba) -> Vec<FixedBitSet> {
+    let n = g.edges.len();
+    let mut sim: Vec<FixedBitSet> = (0..n)
+        .map(|_| {
+            let mut s = FixedBitSet::with_capacity(n);
+            s.insert_range(..);
+            s
+        })
+        .collect();
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for q in 0..n {
+            for r in 0..n {
+                if q == r || !sim[q].contains(r) {
+                    continue;
+                }
+                let ok = g.edges[q].iter().all(|e| {
+                    let cover: Vec<Cube> = g.edges[r]
+                        .iter()
+                        .filter(|f| {
+                            subset(&f.rej, &e.rej) && sim[e.to as usize].contains(f.to as usize)
+                        })
+                        .flat_map(|f| f.guard.cubes.iter().copied())
+                        .collect();
+                    e.guard.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
+                });
+                if !ok {
+                    sim[q].set(r, false);
+                    changed = true;
+                }
+            }
+        }
+    }
+    sim
+}
+
+fn quotient(g: &Tgba, sim: &[FixedBitSet]) -> Option<Tgba> {
+    let n = g.edges.len();
+    let mut class = vec![u32::MAX; n];
+    let mut count = 0u32;
+    for q in 0..n {
+        if class[q] != u32::MAX {
+            continue;
+        }
+        for r in q..n {
+            if class[r] == u32::MAX && sim[q].contains(r) && sim[r].contains(q) {
+                class[r] = count;
+            }
+        }
+        count += 1;
+    }
+    if count as usize == n {
+        return None;
+    }
+    let mut edges: Vec<Vec<Edge>> = vec![Vec::new(); count as usize];
+    for q in 0..n {
+        for e in &g.edges[q] {
+            edges[class[q] as usize].push(Edge {
+                guard: e.guard.clone(),
+                to: class[e.to as usize],
+                rej: e.rej.clone(),
+            });
+        }
+    }
+    // Keep the initial state at 0.
+    let c0 = class[0] as usize;
+    edges.swap(0, c0);
+    let swap = |t: u32| {
+        if t == 0 {
+            c0 as u32
+        } else if t as usize == c0 {
+            0
+        } else {
+            t
+        }
+    };
+    for es in &mut edges {
+        for e in es.iter_mut() {
+            e.to = swap(e.to);
+        }
+    }
+    Some(Tgba {
+        num_sets: g.num_sets,
+        edges: edges.into_iter().map(merge).collect(),
+    })
+}
+
+/// Drops the letters of each edge `(α, t, M)` covered by sibling edges `(β, u, R)` that
+/// dominate it strictly: t ≤ u and `R ⊆ M`, not both ways.
+fn prune(g: &mut Tgba, sim: &[FixedBitSet]) -> bool {
+    let mut changed = false;
+    for q in 0..g.edges.len() {
+        let es = &g.edges[q];
+        let geq = |a: &Edge, b: &Edge| {
+            // b dominates a
+            sim[a.to as usize].contains(b.to as usize) && subset(&b.rej, &a.rej)
+        };
+        let mut new = Vec::with_capacity(es.len());
+        let mut touched = false;
+        for (i, e) in es.iter().enumerate() {
+            let cover: Vec<Cube> = es
+                .iter()
+                .enumerate()
+                .filter(|(j, f)| *j != i && geq(e, f) && !geq(f, e))
+                .flat_map(|(_, f)| f.guard.cubes.iter().copied())
+                .collect();
+            if cover.is_empty() {
+                new.push(e.clone());
+                continue;
+            }
+            let rest = guard_minus(&e.guard, &Guard { cubes: cover });
+            if !guard_implies(&e.guard, &rest) {
+                touched = true;
+            }
+            if !rest.is_false() {
+                new.push(Edge {
+                    guard: rest,
+                    to: e.to,
+                    rej: e.rej.clone(),
+                });
+            }
+        }
+        if touched {
+            changed = true;
+            g.edges[q] = merge(new);
+        }
+    }
+    changed
+}
+
+/// All TGBA reductions to a fixpoint.
+pub fn reduce(g: &Tgba) -> Tgba {
+    let mut cur = remove_useless(g);
+    loop {
+        let sim = simulation(&cur);
+        if let Some(q) = quotient(&cur, &sim) {
+            cur = remove_useless(&q);
+            continue;
+        }
+        if prune(&mut cur, &sim) {
+            cur = remove_useless(&cur);
+            continue;
+        }
+        return cur;
+    }
+}
