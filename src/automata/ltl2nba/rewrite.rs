@@ -108,8 +108,6 @@ fn junction(xs: Vec<Ltl>, and: bool) -> Ltl {
     };
     parts.extend(single(nexts, &Ltl::next));
     // F x | q = F(x | q) and G x & q = G(x & q) for suffix-invariant q: one state less.
-    let mut mono = mono;
-    let mut nested = nested;
     if !mono.is_empty() {
         let (qs, others): (Vec<Ltl>, Vec<Ltl>) = parts.into_iter().partition(suffix_invariant);
         parts = others;
