@@ -5,6 +5,7 @@
 //! reductions ([`reduce`]). Guards stay cubes / DNFs throughout; no letter is enumerated.
 //! See docs/translation.md.
 
+pub mod containment;
 pub mod degen;
 pub mod gba;
 pub mod guards;
@@ -19,7 +20,7 @@ use crate::ltl::Formula;
 /// A state-based Büchi automaton accepting exactly the words satisfying `f`.
 pub fn ltl_to_nba(f: &Formula) -> Nba {
     let ltl = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&f.ltl));
-    let ltl = rewrite::rewrite(&ltl);
+    let ltl = containment::simplify(&rewrite::rewrite(&ltl));
     let v = vwaa::build(&ltl);
     let g = tgba_reduce::reduce(&gba::build(&v));
     // A small portfolio of degeneralisation choices; keep the smallest result.

@@ -251,6 +251,12 @@ fn prune(g: &mut Tgba, sim: &[FixedBitSet]) -> bool {
     changed
 }
 
+/// Whether the TGBA accepts no word (no accepting SCC reachable from state 0).
+pub fn is_empty(g: &Tgba) -> bool {
+    let r = remove_useless(g);
+    r.edges.len() == 1 && r.edges[0].is_empty()
+}
+
 /// All TGBA reductions to a fixpoint.
 pub fn reduce(g: &Tgba) -> Tgba {
     let mut cur = remove_useless(g);
