@@ -18,25 +18,33 @@ use super::nba::Nba;
 use crate::ltl::Formula;
 
 /// A state-based Büchi automaton accepting exactly the words satisfying `f`.
+///
+/// Propositions are bits of a `u64` letter, so `f.aps` must have at most 64 entries.
 pub fn ltl_to_nba(f: &Formula) -> Nba {
-    let ltl = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&f.ltl));
-    let ltl = containment::simplify(&rewrite::rewrite(&ltl));
-    let v = vwaa::build(&ltl);
+    let plain = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&f.ltl));
+    let rewritten = containment::simplify(&rewrite::rewrite(&plain));
+    from_nnf(&rewritten, &f.aps)
+}
+
+fn smaller(a: &Nba, b: &Nba) -> bool {
+    (a.num_states(), a.num_edges()) < (b.num_states(), b.num_edges())
+}
+
+/// VWAA → TGBA → reduced TGBA → state-based BA for an NNF formula, keeping the smallest
+/// of a few degeneralisation choices.
+fn from_nnf(ltl: &crate::ltl::Ltl, aps: &[String]) -> Nba {
+    let v = vwaa::build(ltl);
     let g = tgba_reduce::reduce(&gba::build(&v));
-    // A small portfolio of degeneralisation choices; keep the smallest result.
     let mut best: Option<Nba> = None;
     for entry in [degen::Entry::Top, degen::Entry::Bottom] {
         for reverse in [false, true] {
-            let b = degen::degeneralise(&g, &f.aps, degen::Options { entry, reverse });
-            let b = reduce::reduce(&b);
-            let better = best
-                .as_ref()
-                .is_none_or(|a| (b.num_states(), b.num_edges()) < (a.num_states(), a.num_edges()));
-            if better {
-                best = Some(b);
+            if reverse && g.num_sets < 2 {
+                continue;
             }
-            if g.num_sets < 2 {
-                break;
+            let b = degen::degeneralise(&g, aps, degen::Options { entry, reverse });
+            let b = reduce::reduce(&b);
+            if best.as_ref().is_none_or(|a| smaller(&b, a)) {
+                best = Some(b);
             }
         }
     }
