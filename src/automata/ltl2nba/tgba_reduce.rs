@@ -257,9 +257,83 @@ pub fn is_empty(g: &Tgba) -> bool {
     r.edges.len() == 1 && r.edges[0].is_empty()
 }
 
+/// Quotient by a bisimulation found by signature refinement: states whose edges reach
+/// the same classes with the same marks and (syntactically) the same guards are merged.
+/// Cheap (no implication checks), it shrinks the TGBA before the quadratic simulation.
+fn bisimulation_quotient(g: &Tgba) -> Tgba {
+    use std::collections::HashMap;
+    let n = g.edges.len();
+    let mut class = vec![0u32; n];
+    let mut count = 1usize;
+    loop {
+        let mut ids: HashMap<Vec<(u32, Vec<u32>, Guard)>, u32> = HashMap::new();
+        let mut next = vec![0u32; n];
+        for q in 0..n {
+            let mapped: Vec<Edge> = g.edges[q]
+                .iter()
+                .map(|e| Edge {
+                    guard: e.guard.clone(),
+                    to: class[e.to as usize],
+                    rej: e.rej.clone(),
+                })
+                .collect();
+            let mut sig: Vec<(u32, Vec<u32>, Guard)> = merge(mapped)
+                .into_iter()
+                .map(|e| (e.to, e.rej, e.guard))
+                .collect();
+            sig.sort();
+            let len = ids.len() as u32;
+            next[q] = *ids.entry(sig).or_insert(len);
+        }
+        let new_count = ids.len();
+        class = next;
+        if new_count == count {
+            break;
+        }
+        count = new_count;
+    }
+    if count == n {
+        return g.clone();
+    }
+    // Classes are numbered by first member, so the initial state's class is 0 only if
+    // renumbered: map class ids in order of first appearance starting from state 0.
+    let mut renum = vec![u32::MAX; count];
+    let mut k = 0u32;
+    for q in 0..n {
+        let c = class[q] as usize;
+        if renum[c] == u32::MAX {
+            renum[c] = k;
+            k += 1;
+        }
+    }
+    let mut edges: Vec<Vec<Edge>> = vec![Vec::new(); count];
+    let mut done = vec![false; count];
+    for q in 0..n {
+        let c = renum[class[q] as usize] as usize;
+        if done[c] {
+            continue;
+        }
+        done[c] = true;
+        edges[c] = merge(
+            g.edges[q]
+                .iter()
+                .map(|e| Edge {
+                    guard: e.guard.clone(),
+                    to: renum[class[e.to as usize] as usize],
+                    rej: e.rej.clone(),
+                })
+                .collect(),
+        );
+    }
+    Tgba {
+        num_sets: g.num_sets,
+        edges,
+    }
+}
+
 /// All TGBA reductions to a fixpoint.
 pub fn reduce(g: &Tgba) -> Tgba {
-    let mut cur = remove_useless(g);
+    let mut cur = remove_useless(&bisimulation_quotient(&remove_useless(g)));
     loop {
         let sim = simulation(&cur);
         if let Some(q) = quotient(&cur, &sim) {
