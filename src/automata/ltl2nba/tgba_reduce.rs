@@ -268,7 +268,7 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
     loop {
         let mut ids: HashMap<Vec<(u32, Vec<u32>, Guard)>, u32> = HashMap::new();
         let mut next = vec![0u32; n];
-        for q in 0..n {
+        for (q, slot) in next.iter_mut().enumerate() {
             let mapped: Vec<Edge> = g.edges[q]
                 .iter()
                 .map(|e| Edge {
@@ -283,7 +283,7 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
                 .collect();
             sig.sort();
             let len = ids.len() as u32;
-            next[q] = *ids.entry(sig).or_insert(len);
+            *slot = *ids.entry(sig).or_insert(len);
         }
         let new_count = ids.len();
         class = next;
@@ -299,8 +299,8 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
     // renumbered: map class ids in order of first appearance starting from state 0.
     let mut renum = vec![u32::MAX; count];
     let mut k = 0u32;
-    for q in 0..n {
-        let c = class[q] as usize;
+    for &c in &class {
+        let c = c as usize;
         if renum[c] == u32::MAX {
             renum[c] = k;
             k += 1;
