@@ -266,7 +266,9 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
     let mut class = vec![0u32; n];
     let mut count = 1usize;
     loop {
-        let mut ids: HashMap<Vec<(u32, Vec<u32>, Guard)>, u32> = HashMap::new();
+        // Keyed by the old class too, so each round refines the last one and an
+        // unchanged count means a stable partition.
+        let mut ids: HashMap<(u32, Vec<(u32, Vec<u32>, Guard)>), u32> = HashMap::new();
         let mut next = vec![0u32; n];
         for (q, slot) in next.iter_mut().enumerate() {
             let mapped: Vec<Edge> = g.edges[q]
@@ -283,7 +285,7 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
                 .collect();
             sig.sort();
             let len = ids.len() as u32;
-            *slot = *ids.entry(sig).or_insert(len);
+            *slot = *ids.entry((class[q], sig)).or_insert(len);
         }
         let new_count = ids.len();
         class = next;
