@@ -257,6 +257,9 @@ pub fn is_empty(g: &Tgba) -> bool {
     r.edges.len() == 1 && r.edges[0].is_empty()
 }
 
+/// A state's outgoing edges as (target class, missed sets, guard), sorted.
+type Signature = Vec<(u32, Vec<u32>, Guard)>;
+
 /// Quotient by a bisimulation found by signature refinement: states whose edges reach
 /// the same classes with the same marks and (syntactically) the same guards are merged.
 /// Cheap (no implication checks), it shrinks the TGBA before the quadratic simulation.
@@ -268,7 +271,7 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
     loop {
         // Keyed by the old class too, so each round refines the last one and an
         // unchanged count means a stable partition.
-        let mut ids: HashMap<(u32, Vec<(u32, Vec<u32>, Guard)>), u32> = HashMap::new();
+        let mut ids: HashMap<(u32, Signature), u32> = HashMap::new();
         let mut next = vec![0u32; n];
         for (q, slot) in next.iter_mut().enumerate() {
             let mapped: Vec<Edge> = g.edges[q]
@@ -279,7 +282,7 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
                     rej: e.rej.clone(),
                 })
                 .collect();
-            let mut sig: Vec<(u32, Vec<u32>, Guard)> = merge(mapped)
+            let mut sig: Signature = merge(mapped)
                 .into_iter()
                 .map(|e| (e.to, e.rej, e.guard))
                 .collect();
