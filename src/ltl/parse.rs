@@ -301,7 +301,11 @@ impl<'a> Parser<'a> {
             span: Span::new(start, start + len),
         };
         let Some(first) = rest.chars().next() else {
-            return tok(Tok::End, 0);
+            // Point just after the last lexeme, not after trailing blank lines.
+            return Token {
+                tok: Tok::End,
+                span: Span::point(self.pos),
+            };
         };
         if let Ok((r, t)) = symbol(rest) {
             return tok(t, rest.len() - r.len());
@@ -395,7 +399,7 @@ impl<'a> Parser<'a> {
                 ltl,
             }),
             Tok::RParen => Err(PErr::new(t.span, "unmatched closing parenthesis")
-                .expected(&["a binary operator", "end of input"])
+                .expected(&["a binary operator or end of input"])
                 .found("`)`")),
             _ => Err(self.after_operand_error(&t)),
         }
@@ -568,7 +572,7 @@ impl<'a> Parser<'a> {
             Some(p) => format!("expected a formula after `{}`", self.text(p.span)),
             None => "expected a formula".to_string(),
         };
-        const OPERAND: &[&str] = &["a proposition", "a constant", "`(`", "a prefix operator"];
+        const OPERAND: &[&str] = &["a proposition, a constant, `(` or a prefix operator"];
         match &t.tok {
             Tok::End | Tok::RParen | Tok::Bin(_) => {
                 if let Tok::Bin(_) = t.tok
@@ -612,9 +616,9 @@ impl<'a> Parser<'a> {
     fn after_operand_error(&self, t: &Token) -> PErr {
         let text = self.text(t.span);
         let expected: &[&str] = if self.open.is_empty() {
-            &["a binary operator", "end of input"]
+            &["a binary operator or end of input"]
         } else {
-            &["a binary operator", "`)`"]
+            &["a binary operator or `)`"]
         };
         match &t.tok {
             Tok::BadChar => Self::bad_char(t.span, text),
