@@ -358,12 +358,10 @@ impl<'a> Parser<'a> {
             }
             return tok(Tok::BadName, 1);
         }
-        // `[FGX]+rest` splits when `rest` starts with a letter or `_` (like Spot's
-        // `GFp0`); a word of operator letters only, or with a digit after them, is a
-        // name Spot would accept but we do not (propositions start in lowercase).
-        let prefix = w.find(|c| unary_letter(c).is_none()).unwrap_or(w.len());
-        let after = w[prefix..].chars().next();
-        match (unary_letter(first), after) {
+        // `X`, `F` or `G` followed by a letter or `_` splits off the operator, as in
+        // Spot (`GFp0`, `FG a`, `GF!a`); followed by a digit it is a name Spot would
+        // accept but we do not (`F1`, `X1`), since propositions start in lowercase.
+        match (unary_letter(first), second) {
             (Some(u), Some(c)) if c.is_ascii_alphabetic() || c == '_' => tok(Tok::Un(u), 1),
             _ => tok(Tok::BadName, w.len()),
         }
@@ -852,7 +850,14 @@ mod tests {
         assert_eq!(msg("a é b"), "unexpected character `é`");
         assert_eq!(msg("Abc"), "`Abc` is not a proposition name");
         assert_eq!(msg("F1"), "`F1` is not a proposition name");
-        assert_eq!(msg("FG"), "`FG` is not a proposition name");
+        assert_eq!(
+            msg("FG"),
+            "`G` is an LTL operator and cannot name a proposition; quote it as \"G\""
+        );
+        assert_eq!(p("FG a"), Ltl::finally(Ltl::globally(a())));
+        assert_eq!(p("GF!a"), Ltl::globally(Ltl::finally(Ltl::lnot(a()))));
+        assert_eq!(msg("GF1"), "`F1` is not a proposition name");
+        assert_eq!(msg("FG1a"), "`G1a` is not a proposition name");
         assert_eq!(msg("FA"), "`A` is not a proposition name");
         assert_eq!(msg("12"), "`12` is not a proposition name");
         assert!(msg(&"(".repeat(1000)).contains("nested too deeply"));
