@@ -81,7 +81,11 @@ fn every_corpus_line_parses_and_round_trips() {
             }
         }
     }
-    assert!(total >= 55 + 12 + 27 + 20 + 1, "only {total} formulas");
+    let paper_and_base = 5 + 20;
+    assert!(
+        total >= 55 + 12 + 27 + paper_and_base,
+        "only {total} formulas"
+    );
 }
 
 #[test]
