@@ -68,12 +68,39 @@ fn not(a: &Ltl) -> Ltl {
     }
 }
 
-/// Formulas whose truth does not depend on any finite prefix: `G F x` and `F G x`.
-/// For them `X φ ≡ F φ ≡ G φ ≡ φ`.
+/// Backward-closed formulas ("eventualities"): if one holds at position k it holds at
+/// every j ≤ k. `F x` is one, and so is every suffix-invariant formula; `&` and `|`
+/// preserve the property. For them `F φ ≡ φ`, `a U φ ≡ φ` and `G φ` is suffix invariant.
+fn eventual(f: &Ltl) -> bool {
+    match f {
+        Ltl::Finally(_) => true,
+        Ltl::And(a, b) | Ltl::Or(a, b) => eventual(a) && eventual(b),
+        _ => suffix_invariant(f),
+    }
+}
+
+/// Forward-closed formulas: if one holds at position k it holds at every j ≥ k. `G x`
+/// is one, and so is every suffix-invariant formula; `&` and `|` preserve it. For them
+/// `G φ ≡ φ`, `a R φ ≡ φ` and `F φ` is suffix invariant.
+fn universal(f: &Ltl) -> bool {
+    match f {
+        Ltl::Globally(_) => true,
+        Ltl::And(a, b) | Ltl::Or(a, b) => universal(a) && universal(b),
+        _ => suffix_invariant(f),
+    }
+}
+
+/// Formulas whose truth is the same at every position (no finite prefix matters), such
+/// as `G F x` and `F G x`: `G φ` for an eventuality φ (it says φ holds infinitely
+/// often), `F φ` for a forward-closed φ, constants, and `&`, `|`, `X` of such. For them
+/// `X φ ≡ F φ ≡ G φ ≡ φ`.
 fn suffix_invariant(f: &Ltl) -> bool {
     match f {
-        Ltl::Globally(a) => matches!(**a, Ltl::Finally(_)),
-        Ltl::Finally(a) => matches!(**a, Ltl::Globally(_)),
+        Ltl::True | Ltl::False => true,
+        Ltl::Globally(a) => eventual(a),
+        Ltl::Finally(a) => universal(a),
+        Ltl::Next(a) => suffix_invariant(a),
+        Ltl::And(a, b) | Ltl::Or(a, b) => suffix_invariant(a) && suffix_invariant(b),
         _ => false,
     }
 }
@@ -235,21 +262,110 @@ pub(crate) const RULES: &[(&str, Rule)] = &[
         Ltl::Globally(a) if matches!(**a, Ltl::True | Ltl::False) => Some((**a).clone()),
         _ => None,
     }),
-    ("finally-finally", |f| match f {
-        Ltl::Finally(a) if matches!(**a, Ltl::Finally(_)) => Some((**a).clone()),
+    // F φ = φ for an eventuality φ: F F p = F p, F (F a & F b) = F a & F b,
+    // F G F p = G F p
+    ("finally-eventual", |f| match f {
+        Ltl::Finally(a) if eventual(a) => Some((**a).clone()),
         _ => None,
     }),
-    ("globally-globally", |f| match f {
-        Ltl::Globally(a) if matches!(**a, Ltl::Globally(_)) => Some((**a).clone()),
+    // G φ = φ for a forward-closed φ: G G p = G p, G F G p = F G p
+    ("globally-universal", |f| match f {
+        Ltl::Globally(a) if universal(a) => Some((**a).clone()),
         _ => None,
     }),
-    // X φ = F φ = G φ = φ for φ = G F x or F G x; covers G F G p = F G p,
-    // F G F p = G F p and X F G p = F G p.
-    ("suffix-invariant", |f| match f {
-        Ltl::Next(a) | Ltl::Finally(a) | Ltl::Globally(a) if suffix_invariant(a) => {
-            Some((**a).clone())
-        }
+    // X φ = φ for a suffix-invariant φ: X F G p = F G p, X G F p = G F p
+    ("next-suffix-invariant", |f| match f {
+        Ltl::Next(a) if suffix_invariant(a) => Some((**a).clone()),
         _ => None,
+    }),
+    // G F a | G F b = G F (a | b)
+    ("or-gf", |f| match f {
+        Ltl::Or(a, b) => match (&**a, &**b) {
+            (Ltl::Globally(x), Ltl::Globally(y)) => match (&**x, &**y) {
+                (Ltl::Finally(p), Ltl::Finally(q)) => Some(Ltl::globally(Ltl::finally(Ltl::or(
+                    (**p).clone(),
+                    (**q).clone(),
+                )))),
+                _ => None,
+            },
+            _ => None,
+        },
+        _ => None,
+    }),
+    // F G a & F G b = F G (a & b)
+    ("and-fg", |f| match f {
+        Ltl::And(a, b) => match (&**a, &**b) {
+            (Ltl::Finally(x), Ltl::Finally(y)) => match (&**x, &**y) {
+                (Ltl::Globally(p), Ltl::Globally(q)) => Some(Ltl::finally(Ltl::globally(
+                    Ltl::and((**p).clone(), (**q).clone()),
+                ))),
+                _ => None,
+            },
+            _ => None,
+        },
+        _ => None,
+    }),
+    // a & G a = G a
+    ("and-globally-absorb", |f| match f {
+        Ltl::And(a, b) => match (&**a, &**b) {
+            (x, g @ Ltl::Globally(y)) | (g @ Ltl::Globally(y), x) if **y == *x => Some(g.clone()),
+            _ => None,
+        },
+        _ => None,
+    }),
+    // a | F a = F a
+    ("or-finally-absorb", |f| match f {
+        Ltl::Or(a, b) => match (&**a, &**b) {
+            (x, g @ Ltl::Finally(y)) | (g @ Ltl::Finally(y), x) if **y == *x => Some(g.clone()),
+            _ => None,
+        },
+        _ => None,
+    }),
+    // a U φ = φ for an eventuality φ (a U F b = F b)
+    ("until-eventual", |f| match f {
+        Ltl::Until(_, b) if eventual(b) => Some((**b).clone()),
+        _ => None,
+    }),
+    // a R φ = φ for a forward-closed φ (a R G b = G b)
+    ("release-universal", |f| match f {
+        Ltl::Release(_, b) if universal(b) => Some((**b).clone()),
+        _ => None,
+    }),
+    // F (a U b) = F b
+    ("finally-until", |f| match f {
+        Ltl::Finally(a) => match &**a {
+            Ltl::Until(_, b) => Some(Ltl::finally((**b).clone())),
+            _ => None,
+        },
+        _ => None,
+    }),
+    // G (a R b) = G b
+    ("globally-release", |f| match f {
+        Ltl::Globally(a) => match &**a {
+            Ltl::Release(_, b) => Some(Ltl::globally((**b).clone())),
+            _ => None,
+        },
+        _ => None,
+    }),
+    // X a U X b = X (a U b), and the same for R, W, M
+    ("next-distributes", |f| {
+        let (a, b) = match f {
+            Ltl::Until(a, b)
+            | Ltl::Release(a, b)
+            | Ltl::WeakUntil(a, b)
+            | Ltl::StrongRelease(a, b) => (a, b),
+            _ => return None,
+        };
+        let (Ltl::Next(x), Ltl::Next(y)) = (&**a, &**b) else {
+            return None;
+        };
+        let (x, y) = ((**x).clone(), (**y).clone());
+        Some(Ltl::next(match f {
+            Ltl::Until(..) => Ltl::until(x, y),
+            Ltl::Release(..) => Ltl::release(x, y),
+            Ltl::WeakUntil(..) => Ltl::weak_until(x, y),
+            _ => Ltl::strong_release(x, y),
+        }))
     }),
     // --- until: a U b = b | (a & X (a U b))
     ("until-const", |f| match f {
@@ -469,23 +585,151 @@ mod tests {
             ("finally-const", Ltl::finally(False)),
             ("globally-const", Ltl::globally(True)),
             ("globally-const", Ltl::globally(False)),
-            ("finally-finally", Ltl::finally(Ltl::finally(x.clone()))),
-            ("globally-globally", Ltl::globally(Ltl::globally(x.clone()))),
+            ("finally-eventual", Ltl::finally(Ltl::finally(x.clone()))),
             (
-                "suffix-invariant",
-                Ltl::next(Ltl::finally(Ltl::globally(x.clone()))),
+                "finally-eventual",
+                Ltl::finally(Ltl::and(Ltl::finally(x.clone()), Ltl::finally(y.clone()))),
             ),
             (
-                "suffix-invariant",
-                Ltl::next(Ltl::globally(Ltl::finally(x.clone()))),
+                "finally-eventual",
+                Ltl::finally(Ltl::globally(Ltl::finally(x.clone()))),
             ),
             (
-                "suffix-invariant",
+                "finally-eventual",
+                Ltl::finally(Ltl::or(
+                    Ltl::finally(x.clone()),
+                    Ltl::finally(Ltl::globally(y.clone())),
+                )),
+            ),
+            (
+                "globally-universal",
+                Ltl::globally(Ltl::globally(x.clone())),
+            ),
+            (
+                "globally-universal",
+                Ltl::globally(Ltl::or(Ltl::globally(x.clone()), Ltl::globally(y.clone()))),
+            ),
+            (
+                "globally-universal",
                 Ltl::globally(Ltl::finally(Ltl::globally(x.clone()))),
             ),
             (
-                "suffix-invariant",
-                Ltl::finally(Ltl::globally(Ltl::finally(x.clone()))),
+                "globally-universal",
+                Ltl::globally(Ltl::and(
+                    Ltl::globally(x.clone()),
+                    Ltl::globally(Ltl::finally(y.clone())),
+                )),
+            ),
+            (
+                "next-suffix-invariant",
+                Ltl::next(Ltl::finally(Ltl::globally(x.clone()))),
+            ),
+            (
+                "next-suffix-invariant",
+                Ltl::next(Ltl::globally(Ltl::finally(x.clone()))),
+            ),
+            (
+                "next-suffix-invariant",
+                Ltl::next(Ltl::globally(Ltl::and(
+                    Ltl::finally(x.clone()),
+                    Ltl::finally(y.clone()),
+                ))),
+            ),
+            (
+                "next-suffix-invariant",
+                Ltl::next(Ltl::finally(Ltl::or(
+                    Ltl::globally(x.clone()),
+                    Ltl::globally(y.clone()),
+                ))),
+            ),
+            (
+                "next-suffix-invariant",
+                Ltl::next(Ltl::next(Ltl::or(
+                    Ltl::globally(Ltl::finally(x.clone())),
+                    True,
+                ))),
+            ),
+            (
+                "or-gf",
+                Ltl::or(
+                    Ltl::globally(Ltl::finally(x.clone())),
+                    Ltl::globally(Ltl::finally(y.clone())),
+                ),
+            ),
+            (
+                "and-fg",
+                Ltl::and(
+                    Ltl::finally(Ltl::globally(x.clone())),
+                    Ltl::finally(Ltl::globally(y.clone())),
+                ),
+            ),
+            (
+                "and-globally-absorb",
+                Ltl::and(x.clone(), Ltl::globally(x.clone())),
+            ),
+            (
+                "and-globally-absorb",
+                Ltl::and(Ltl::globally(x.clone()), x.clone()),
+            ),
+            (
+                "or-finally-absorb",
+                Ltl::or(x.clone(), Ltl::finally(x.clone())),
+            ),
+            (
+                "or-finally-absorb",
+                Ltl::or(Ltl::finally(x.clone()), x.clone()),
+            ),
+            (
+                "until-eventual",
+                Ltl::until(x.clone(), Ltl::finally(y.clone())),
+            ),
+            (
+                "until-eventual",
+                Ltl::until(
+                    x.clone(),
+                    Ltl::or(
+                        Ltl::finally(y.clone()),
+                        Ltl::globally(Ltl::finally(x.clone())),
+                    ),
+                ),
+            ),
+            (
+                "release-universal",
+                Ltl::release(x.clone(), Ltl::globally(y.clone())),
+            ),
+            (
+                "release-universal",
+                Ltl::release(
+                    x.clone(),
+                    Ltl::and(
+                        Ltl::globally(y.clone()),
+                        Ltl::finally(Ltl::globally(x.clone())),
+                    ),
+                ),
+            ),
+            (
+                "finally-until",
+                Ltl::finally(Ltl::until(x.clone(), y.clone())),
+            ),
+            (
+                "globally-release",
+                Ltl::globally(Ltl::release(x.clone(), y.clone())),
+            ),
+            (
+                "next-distributes",
+                Ltl::until(Ltl::next(x.clone()), Ltl::next(y.clone())),
+            ),
+            (
+                "next-distributes",
+                Ltl::release(Ltl::next(x.clone()), Ltl::next(y.clone())),
+            ),
+            (
+                "next-distributes",
+                Ltl::weak_until(Ltl::next(x.clone()), Ltl::next(y.clone())),
+            ),
+            (
+                "next-distributes",
+                Ltl::strong_release(Ltl::next(x.clone()), Ltl::next(y.clone())),
             ),
             ("until-const", Ltl::until(x.clone(), True)),
             ("until-const", Ltl::until(x.clone(), False)),
