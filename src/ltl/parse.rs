@@ -15,9 +15,14 @@ use nom::combinator::value;
 use nom::{IResult, Parser as _};
 use std::collections::HashMap;
 
-/// The deepest nesting accepted (parentheses, prefix operators, operator chains), so
-/// that adversarial input cannot exhaust the stack of this or later recursive passes.
-pub const MAX_DEPTH: u32 = 256;
+/// The deepest syntactic nesting accepted (parentheses, prefix operators,
+/// right-associative chains), which bounds this parser's recursion.
+pub const MAX_NESTING: u32 = 256;
+
+/// The deepest syntax tree accepted (a leaf has depth 0; long `&`/`|` chains count
+/// one level per operator), so that adversarial input cannot exhaust the stack of
+/// later recursive passes (NNF, simplification, translation, printing, drop).
+pub const MAX_DEPTH: u32 = 1000;
 
 /// Parses one formula; errors name the source `<formula>`.
 pub fn parse(text: &str) -> Result<Formula, Diagnostic> {
@@ -374,10 +379,10 @@ impl<'a> Parser<'a> {
 
     fn enter(&mut self, span: Span) -> R<()> {
         self.nesting += 1;
-        if self.nesting > MAX_DEPTH {
+        if self.nesting > MAX_NESTING {
             return Err(PErr::new(
                 span,
-                format!("formula nested too deeply (more than {MAX_DEPTH} levels)"),
+                format!("formula nested too deeply (more than {MAX_NESTING} levels)"),
             )
             .hint("split the formula or remove redundant parentheses"));
         }
@@ -403,16 +408,22 @@ impl<'a> Parser<'a> {
         }
     }
 
-    /// Builds a binary node, keeping the tree within [`MAX_DEPTH`].
-    fn node2(&self, op: Bin, at: Span, a: (Ltl, u32), b: (Ltl, u32)) -> R<(Ltl, u32)> {
-        let d = 1 + a.1.max(b.1);
+    /// Checks that a node of depth `d` at `at` keeps the tree within [`MAX_DEPTH`].
+    fn check_depth(d: u32, at: Span) -> R<()> {
         if d > MAX_DEPTH {
             return Err(PErr::new(
                 at,
-                format!("formula nested too deeply (more than {MAX_DEPTH} levels)"),
+                format!("formula too large: syntax tree deeper than {MAX_DEPTH} levels"),
             )
             .hint("split the formula into smaller ones"));
         }
+        Ok(())
+    }
+
+    /// Builds a binary node, keeping the tree within [`MAX_DEPTH`].
+    fn node2(&self, op: Bin, at: Span, a: (Ltl, u32), b: (Ltl, u32)) -> R<(Ltl, u32)> {
+        let d = 1 + a.1.max(b.1);
+        Self::check_depth(d, at)?;
         Ok((op.build(a.0, b.0), d))
     }
 
@@ -485,6 +496,7 @@ impl<'a> Parser<'a> {
             self.enter(span)?;
             let (a, d) = self.unary()?;
             self.leave();
+            Self::check_depth(d + 1, span)?;
             return Ok((op.build(a), d + 1));
         }
         self.atom()
@@ -863,8 +875,17 @@ mod tests {
         assert!(msg(&"(".repeat(1000)).contains("nested too deeply"));
         assert!(msg(&"!".repeat(1000)).contains("nested too deeply"));
         assert!(msg(&"a U ".repeat(1000)).contains("nested too deeply"));
-        let chain = vec!["a"; 1000].join(" & ");
-        assert!(msg(&chain).contains("nested too deeply"));
+        let chain = vec!["a"; 1002].join(" & ");
+        assert!(msg(&chain).contains("deeper than 1000 levels"));
+        let chain = vec!["a"; 1001].join(" | ");
+        let f = parse(&chain).expect("a chain of 1000 operators is within the limit");
+        assert_eq!(parse(&f.to_spot()).as_ref(), Ok(&f));
+        let g = crate::ltl::simplify::simplify(&crate::ltl::nnf::negate(&f.ltl));
+        assert_eq!(g, Ltl::lnot(a()));
+        let w = crate::ltl::eval::Lasso::new(vec![], vec![1]);
+        assert!(crate::ltl::eval::eval(&f.ltl, &w));
+        let deep = format!("{}({chain})", "!".repeat(200));
+        assert!(msg(&deep).contains("deeper than 1000 levels"));
         // Within the limit, deep formulas parse.
         assert!(parse(&format!("{}a{}", "(".repeat(200), ")".repeat(200))).is_ok());
     }

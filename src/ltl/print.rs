@@ -1,5 +1,6 @@
 //! Printing formulas in Spot's syntax, fully parenthesised where precedence could be
-//! misread, so that `parse(print(f)) == f` for every tree.
+//! misread (only chains of one operator in its own associativity go without), so that
+//! `parse(print(f)) == f` for every tree within the parser's nesting limits.
 
 use super::{Formula, Ltl};
 use std::fmt;
@@ -98,9 +99,58 @@ fn write_ltl(out: &mut String, f: &Ltl, aps: &[String]) {
                 WeakUntil(..) => " W ",
                 _ => " M ",
             };
-            write_operand(out, a, aps);
+            // Chains of one operator in its own associativity need no parentheses
+            // (`a & b & c`, `a U b U c`), which keeps long chains flat and re-parsable.
+            let same = |g: &Ltl| std::mem::discriminant(g) == std::mem::discriminant(f);
+            let left_assoc = matches!(f, And(..) | Or(..) | Xor(..));
+            if left_assoc && same(a) {
+                write_ltl(out, a, aps);
+            } else {
+                write_operand(out, a, aps);
+            }
             out.push_str(op);
-            write_operand(out, b, aps);
+            if !left_assoc && same(b) {
+                write_ltl(out, b, aps);
+            } else {
+                write_operand(out, b, aps);
+            }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn show(ltl: Ltl) -> String {
+        let aps = ["a", "b", "c"].iter().map(|s| s.to_string()).collect();
+        Formula { aps, ltl }.to_spot()
+    }
+
+    #[test]
+    fn parenthesises_all_but_same_operator_chains() {
+        let (a, b, c) = (Ltl::Ap(0), Ltl::Ap(1), Ltl::Ap(2));
+        let gf = |x: Ltl| Ltl::globally(Ltl::finally(x));
+        let phi = Ltl::and(
+            Ltl::and(gf(a.clone()), gf(b.clone())),
+            Ltl::globally(Ltl::lnot(c.clone())),
+        );
+        assert_eq!(show(phi), "G F a & G F b & G !c");
+        let and_right = Ltl::and(a.clone(), Ltl::and(b.clone(), c.clone()));
+        assert_eq!(show(and_right), "a & (b & c)");
+        let u = Ltl::until(a.clone(), Ltl::until(b.clone(), c.clone()));
+        assert_eq!(show(u), "a U b U c");
+        let u_left = Ltl::until(Ltl::until(a.clone(), b.clone()), c.clone());
+        assert_eq!(show(u_left), "(a U b) U c");
+        let mixed = Ltl::or(a.clone(), Ltl::and(b.clone(), Ltl::release(c, a.clone())));
+        assert_eq!(show(mixed), "a | (b & (c R a))");
+        let imp = Ltl::implies(a.clone(), Ltl::implies(b.clone(), Ltl::lnot(a)));
+        assert_eq!(show(imp), "a -> b -> !a");
+        assert_eq!(show(Ltl::next(Ltl::or(b, Ltl::True))), "X (b | true)");
+        let quoted = Formula {
+            aps: vec!["U".into(), "true".into(), "a\"b".into()],
+            ltl: Ltl::and(Ltl::Ap(0), Ltl::or(Ltl::Ap(1), Ltl::Ap(2))),
+        };
+        assert_eq!(quoted.to_spot(), r#""U" & ("true" | "a\"b")"#);
     }
 }
