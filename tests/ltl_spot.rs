@@ -3,6 +3,8 @@
 //! - every corpus line, and random formulas written with as few parentheses as the
 //!   precedence allows, in every spelling and Spot's glued form (`GFp0`), are read by
 //!   Spot as the same formula as our parse (printed fully parenthesised);
+//! - our lasso evaluator agrees with Spot's word acceptance (`aut.intersects(word)`)
+//!   on random formulas and words;
 //! - `simplify` and `nnf` results are language-equivalent to their input according to
 //!   Spot (`spot.are_equivalent`, via automata).
 //!
@@ -10,9 +12,10 @@
 //! `/work/venv/bin/python`; without one the tests print "skipped: no oracle", unless
 //! `KOBUCHI_REQUIRE_ORACLES=1`.
 
+use kobuchi::ltl::eval::{Lasso, eval};
 use kobuchi::ltl::nnf::nnf;
 use kobuchi::ltl::parse::{parse, parse_lines};
-use kobuchi::ltl::random::random_ltl;
+use kobuchi::ltl::random::{random_lasso, random_ltl};
 use kobuchi::ltl::simplify::simplify;
 use kobuchi::ltl::{Formula, Ltl};
 use rand::{RngExt, SeedableRng};
@@ -258,4 +261,87 @@ fn spot_confirms_simplify_and_nnf_preserve_the_language() {
     report("Spot finds these inequivalent", &pairs, &bad);
     let control = [("a W b".to_string(), "a U b".to_string())];
     assert_eq!(spot_check(&py, "equiv", &control).len(), 1);
+}
+
+/// Spot's syntax for a lasso word over `p0..p{n-1}`: `l; l; cycle{l; l}`.
+fn spot_word(w: &Lasso, n: u32) -> String {
+    let letter = |l: u64| {
+        if n == 0 {
+            return "1".to_string();
+        }
+        (0..n)
+            .map(|i| format!("{}p{i}", if l >> i & 1 == 1 { "" } else { "!" }))
+            .collect::<Vec<_>>()
+            .join("&")
+    };
+    let mut parts: Vec<String> = w.prefix.iter().map(|&l| letter(l)).collect();
+    let cycle: Vec<String> = w.cycle.iter().map(|&l| letter(l)).collect();
+    parts.push(format!("cycle{{{}}}", cycle.join("; ")));
+    parts.join("; ")
+}
+
+const WORD_SCRIPT: &str = r#"
+import sys, json, spot
+out = []
+for line in sys.stdin:
+    f, words = json.loads(line)
+    aut = spot.formula(f).translate()
+    out.append([aut.intersects(spot.parse_word(w).as_automaton()) for w in words])
+print(json.dumps(out))
+"#;
+
+#[test]
+fn evaluator_agrees_with_spot_on_random_words() {
+    let Some(py) = python() else { return };
+    let n = 3;
+    let names: Vec<String> = (0..n).map(|i| format!("p{i}")).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let mut cases = Vec::new();
+    for _ in 0..300 {
+        let f = Formula {
+            aps: names.clone(),
+            ltl: random_ltl(&mut rng, n, 4),
+        };
+        let words: Vec<Lasso> = (0..4).map(|_| random_lasso(&mut rng, n, 3, 4)).collect();
+        cases.push((f, words));
+    }
+    let mut child = Command::new(&py)
+        .args(["-c", WORD_SCRIPT])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("python starts");
+    {
+        let mut stdin = child.stdin.take().expect("stdin");
+        for (f, words) in &cases {
+            let ws: Vec<String> = words.iter().map(|w| spot_word(w, n)).collect();
+            let line = serde_json::to_string(&(f.to_spot(), ws)).expect("json");
+            writeln!(stdin, "{line}").expect("write to python");
+        }
+    }
+    let out = child.wait_with_output().expect("python runs");
+    assert!(out.status.success(), "python failed");
+    let answers: Vec<Vec<bool>> =
+        serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).expect("json answer");
+    assert_eq!(answers.len(), cases.len());
+    let (mut checked, mut accepted) = (0, 0);
+    for ((f, words), spot_says) in cases.iter().zip(&answers) {
+        for (w, &expected) in words.iter().zip(spot_says) {
+            assert_eq!(
+                eval(&f.ltl, w),
+                expected,
+                "{} on {}",
+                f.to_spot(),
+                spot_word(w, n)
+            );
+            checked += 1;
+            accepted += usize::from(expected);
+        }
+    }
+    // Both answers occur, so the comparison is not vacuous.
+    assert!(
+        accepted > checked / 10 && accepted < checked * 9 / 10,
+        "{accepted}/{checked}"
+    );
 }

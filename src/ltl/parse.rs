@@ -526,11 +526,11 @@ impl<'a> Parser<'a> {
                 self.enter(open)?;
                 self.open.push(open.start);
                 let inner = self.expr()?;
-                self.open.pop();
                 self.leave();
                 let close = self.peek(Mode::Operator);
                 match close.tok {
                     Tok::RParen => {
+                        self.open.pop();
                         self.bump(close);
                         Ok(inner)
                     }
@@ -614,7 +614,7 @@ impl<'a> Parser<'a> {
             }
             Tok::BadName => Self::bad_name(t.span, text),
             Tok::Unterminated => Self::unterminated(t.span),
-            Tok::BadChar => Self::bad_char(t.span, text),
+            Tok::BadChar => Self::bad_char(t.span, text, OPERAND),
             // Operand starts are handled by the caller; keep a sensible fallback.
             _ => PErr::new(t.span, after)
                 .expected(OPERAND)
@@ -631,7 +631,7 @@ impl<'a> Parser<'a> {
             &["a binary operator or `)`"]
         };
         match &t.tok {
-            Tok::BadChar => Self::bad_char(t.span, text),
+            Tok::BadChar => Self::bad_char(t.span, text, expected),
             Tok::Unterminated => Self::unterminated(t.span),
             Tok::RParen => PErr::new(t.span, "unmatched closing parenthesis")
                 .expected(expected)
@@ -663,17 +663,18 @@ impl<'a> Parser<'a> {
             .found("end of input")
     }
 
-    fn bad_char(span: Span, text: &str) -> PErr {
+    fn bad_char(span: Span, text: &str, expected: &[&str]) -> PErr {
         let hint = match text {
             "-" => Some("`->` is implication"),
             "=" => Some("`=>` is implication, `<=>` equivalence"),
             "<" => Some("`<->` is equivalence, `<>` is F"),
             "[" | "]" => Some("`[]` is G"),
             "/" | "\\" => Some("`/\\` is and, `\\/` is or"),
+            "#" => Some("comments must be on a line of their own"),
             _ => None,
         };
         let mut e = PErr::new(span, format!("unexpected character `{text}`"))
-            .expected(&["a formula or an operator"])
+            .expected(expected)
             .found(format!("`{text}`"));
         if let Some(h) = hint {
             e = e.hint(h);
@@ -852,6 +853,11 @@ mod tests {
         assert_eq!(d.span, Span::new(0, 1));
         assert_eq!(msg("a)"), "unmatched closing parenthesis");
         assert_eq!(msg("a b"), "unexpected `b`");
+        assert_eq!(err("(a b)").expected, vec!["a binary operator or `)`"]);
+        assert_eq!(
+            err("(a) b").expected,
+            vec!["a binary operator or end of input"]
+        );
         assert_eq!(err("a b").span, Span::new(2, 3));
         assert_eq!(msg("a &"), "expected a formula after `&`");
         assert_eq!(msg("& a"), "`&` needs a left operand");
