@@ -30,6 +30,16 @@ impl Dkcba {
     pub fn num_edges(&self) -> usize {
         self.edges.iter().map(Vec::len).sum()
     }
+    /// Whether the guards out of every state partition 2^AP (checked on letter
+    /// classes, not letter by letter).
+    pub fn is_deterministic_and_complete(&self) -> bool {
+        self.edges.iter().all(|es| {
+            let guards: Vec<&Guard> = es.iter().map(|(g, _)| g).collect();
+            super::alphabet::partition(&guards)
+                .iter()
+                .all(|c| c.guards.count_ones(..) == 1)
+        })
+    }
     /// The unique successor of `q` on `letter`.
     #[inline]
     pub fn step(&self, q: u32, letter: Letter) -> u32 {

@@ -1,9 +1,234 @@
-//! Exact minimisation of a deterministic safety automaton by partition refinement.
-//! Owner: automata back end.
+//! Exact minimisation of a deterministic safety automaton (one rejecting sink) by
+//! partition refinement (Moore) over symbolic edges: the alphabet is split once into
+//! the classes on which every guard is constant, and blocks are split by the block
+//! their states reach on each class.
 
+use super::alphabet::{partition, simplify_cubes};
 use super::dkcba::Dkcba;
+use super::{Cube, Guard};
+use std::collections::HashMap;
 
 /// The minimal automaton with the same language as `d`.
+///
+/// States whose language is empty (every word reaches the sink) are merged into the
+/// sink; the rest are merged when no word separates them. States are renumbered
+/// breadth-first from the initial state; the sink keeps the name `sink`, other blocks
+/// the name of their first state. Sizes never grow.
 pub fn minimise(d: &Dkcba) -> Dkcba {
-    d.clone()
+    let n = d.num_states();
+    // 1. Live states: those from which some infinite run avoids the sink.
+    let mut live = vec![true; n];
+    live[d.sink as usize] = false;
+    loop {
+        let mut changed = false;
+        for q in 0..n {
+            if live[q] && !d.edges[q].iter().any(|&(_, t)| live[t as usize]) {
+                live[q] = false;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    // 2. The alphabet classes of all guards, and the transition table on them.
+    let mut distinct: Vec<&Guard> = d.edges.iter().flatten().map(|(g, _)| g).collect();
+    distinct.sort();
+    distinct.dedup();
+    let atoms: Vec<Vec<Cube>> = partition(&distinct).into_iter().map(|c| c.cubes).collect();
+    let table: Vec<Vec<u32>> = (0..n as u32)
+        .map(|q| atoms.iter().map(|a| d.step(q, a[0].pos)).collect())
+        .collect();
+    // 3. Moore refinement, starting from {dead states + sink} and {live states}.
+    let mut block: Vec<u32> = live.iter().map(|&l| u32::from(l)).collect();
+    let mut count = block.iter().copied().max().map_or(0, |m| m as usize + 1);
+    loop {
+        let mut ids: HashMap<(u32, Vec<u32>), u32> = HashMap::new();
+        let next: Vec<u32> = (0..n)
+            .map(|q| {
+                let sig = if live[q] {
+                    table[q].iter().map(|&t| block[t as usize]).collect()
+                } else {
+                    Vec::new()
+                };
+                let len = ids.len() as u32;
+                *ids.entry((block[q], sig)).or_insert(len)
+            })
+            .collect();
+        let new_count = ids.len();
+        block = next;
+        if new_count == count {
+            break;
+        }
+        count = new_count;
+    }
+    // 4. The quotient, numbered breadth-first from the initial block.
+    let sink_block = block[d.sink as usize];
+    let mut rep: Vec<Option<u32>> = vec![None; count];
+    for q in 0..n as u32 {
+        rep[block[q as usize] as usize].get_or_insert(q);
+    }
+    let mut order: Vec<u32> = Vec::new(); // new id -> old block
+    let mut new_id: Vec<Option<u32>> = vec![None; count];
+    let mut visit = |b: u32, order: &mut Vec<u32>| -> u32 {
+        *new_id[b as usize].get_or_insert_with(|| {
+            order.push(b);
+            order.len() as u32 - 1
+        })
+    };
+    visit(block[d.initial as usize], &mut order);
+    let mut edges: Vec<Vec<(Guard, u32)>> = Vec::new();
+    let mut i = 0;
+    while i < order.len() {
+        let b = order[i];
+        i += 1;
+        if b == sink_block {
+            edges.push(vec![(Guard::tt(), i as u32 - 1)]);
+            continue;
+        }
+        let r = rep[b as usize].expect("every block has a state") as usize;
+        let mut out: Vec<(u32, Vec<Cube>)> = Vec::new();
+        for (a, &t) in atoms.iter().zip(&table[r]) {
+            let t = visit(block[t as usize], &mut order);
+            match out.iter_mut().find(|(u, _)| *u == t) {
+                Some((_, cs)) => cs.extend_from_slice(a),
+                None => out.push((t, a.clone())),
+            }
+        }
+        edges.push(
+            out.into_iter()
+                .map(|(t, cs)| (simplify_cubes(cs), t))
+                .collect(),
+        );
+    }
+    let sink = match new_id[sink_block as usize] {
+        Some(s) => s,
+        None => {
+            order.push(sink_block);
+            let s = order.len() as u32 - 1;
+            edges.push(vec![(Guard::tt(), s)]);
+            s
+        }
+    };
+    let names = order
+        .iter()
+        .map(|&b| {
+            if b == sink_block {
+                "sink".to_string()
+            } else {
+                d.names[rep[b as usize].expect("nonempty block") as usize].clone()
+            }
+        })
+        .collect();
+    Dkcba {
+        aps: d.aps.clone(),
+        k: d.k,
+        initial: 0,
+        sink,
+        edges,
+        names,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::automata::counting::determinise;
+    use crate::automata::counting::tests::{
+        bounded_cobuchi_accepts, nba_not_phi_ex, random_lasso, random_nba,
+    };
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn phi_ex_minimal_count_closed_form() {
+        let nba = nba_not_phi_ex();
+        for k in 1..=30u32 {
+            let m = minimise(&determinise(&nba, k));
+            assert_eq!(m.num_states(), ((k + 1) * (k + 1) + 1) as usize, "K = {k}");
+            assert!(m.is_deterministic_and_complete());
+        }
+    }
+
+    #[test]
+    fn minimal_is_equivalent_idempotent_and_not_larger() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for case in 0..400 {
+            let nba = random_nba(&mut rng, 3, 5);
+            let k = rng.random_range(0..4);
+            let d = determinise(&nba, k);
+            let m = minimise(&d);
+            let mm = minimise(&m);
+            assert!(m.num_states() <= d.num_states());
+            assert!(m.is_deterministic_and_complete(), "case {case}");
+            assert_eq!(mm.num_states(), m.num_states(), "case {case}");
+            assert_eq!(mm.num_edges(), m.num_edges(), "case {case}");
+            assert_eq!(m.edges[m.sink as usize].len(), 1);
+            for _ in 0..20 {
+                let w = random_lasso(&mut rng, 3, 5);
+                let expect = bounded_cobuchi_accepts(&nba, &w, k);
+                assert_eq!(d.accepts(&w), expect, "case {case}");
+                assert_eq!(m.accepts(&w), expect, "case {case}");
+                assert_eq!(mm.accepts(&w), expect, "case {case}");
+            }
+        }
+    }
+
+    /// Minimality checked by brute force: any two distinct states of the minimal
+    /// automaton are told apart by some finite word that sends exactly one of them to
+    /// the sink (search over pairs of states, breadth-first on letters).
+    #[test]
+    fn minimal_states_are_pairwise_distinguishable() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        for _ in 0..150 {
+            let nba = random_nba(&mut rng, 2, 4);
+            let m = minimise(&determinise(&nba, rng.random_range(0..3)));
+            let n = m.num_states();
+            // States with an infinite sink-free run (nonempty language).
+            let mut live = vec![true; n];
+            live[m.sink as usize] = false;
+            for _ in 0..n {
+                for q in 0..n {
+                    if live[q] && (0..4u64).all(|l| !live[m.step(q as u32, l) as usize]) {
+                        live[q] = false;
+                    }
+                }
+            }
+            assert_eq!(
+                live.iter().filter(|&&l| !l).count(),
+                1,
+                "only the sink has an empty language"
+            );
+            // Pairs reachable backwards from a (live, dead) pair are distinguishable.
+            let mut dist = vec![vec![false; n]; n];
+            for p in 0..n {
+                for q in 0..n {
+                    dist[p][q] = live[p] != live[q];
+                }
+            }
+            loop {
+                let mut changed = false;
+                for p in 0..n {
+                    for q in 0..n {
+                        if !dist[p][q]
+                            && (0..4u64).any(|l| {
+                                dist[m.step(p as u32, l) as usize][m.step(q as u32, l) as usize]
+                            })
+                        {
+                            dist[p][q] = true;
+                            changed = true;
+                        }
+                    }
+                }
+                if !changed {
+                    break;
+                }
+            }
+            for p in 0..n {
+                for q in 0..n {
+                    assert!(p == q || dist[p][q], "{p} and {q} are equivalent");
+                }
+            }
+        }
+    }
 }

@@ -1,0 +1,214 @@
+//! Partitions of the alphabet 2^AP induced by a set of guards, computed on cubes (never
+//! letter by letter, so 64 propositions cost no more than 4), and a small guard
+//! simplifier used when classes are merged into one edge.
+
+use super::{Cube, Guard};
+use fixedbitset::FixedBitSet;
+use std::collections::HashMap;
+
+/// A class of letters on which every guard of the partitioned set is constant: a union
+/// of pairwise disjoint cubes, and the indices of the guards that contain it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Class {
+    /// Pairwise disjoint cubes whose union is the class.
+    pub cubes: Vec<Cube>,
+    /// `guards[j]` iff guard `j` holds on every letter of the class (else on none).
+    pub guards: FixedBitSet,
+}
+
+/// Iterates over the single-bit masks of `m`, lowest first.
+fn bits(mut m: u64) -> impl Iterator<Item = u64> {
+    std::iter::from_fn(move || {
+        (m != 0).then(|| {
+            let b = m & m.wrapping_neg();
+            m &= !b;
+            b
+        })
+    })
+}
+
+/// The coarsest partition of 2^AP on which every guard in `guards` is constant.
+///
+/// Classes are returned in a deterministic order (first appearance during refinement);
+/// together they cover every letter, including the letters no guard accepts.
+pub fn partition(guards: &[&Guard]) -> Vec<Class> {
+    let n = guards.len();
+    let mut atoms: Vec<(Cube, FixedBitSet)> = vec![(Cube::TRUE, FixedBitSet::with_capacity(n))];
+    for (j, g) in guards.iter().enumerate() {
+        for &d in &g.cubes {
+            let mut next = Vec::with_capacity(atoms.len() + 4);
+            for (c, mut sig) in atoms.drain(..) {
+                if sig.contains(j) || c.and(d).is_none() {
+                    next.push((c, sig));
+                } else if c.implies(d) {
+                    sig.insert(j);
+                    next.push((c, sig));
+                } else {
+                    // c \ d as disjoint cubes: fix d's missing literals one at a time.
+                    let mut rem = c;
+                    for b in bits(d.pos & !c.pos) {
+                        next.push((
+                            Cube {
+                                pos: rem.pos,
+                                neg: rem.neg | b,
+                            },
+                            sig.clone(),
+                        ));
+                        rem.pos |= b;
+                    }
+                    for b in bits(d.neg & !c.neg) {
+                        next.push((
+                            Cube {
+                                pos: rem.pos | b,
+                                neg: rem.neg,
+                            },
+                            sig.clone(),
+                        ));
+                        rem.neg |= b;
+                    }
+                    sig.insert(j);
+                    next.push((rem, sig));
+                }
+            }
+            atoms = next;
+        }
+    }
+    let mut index: HashMap<FixedBitSet, usize> = HashMap::new();
+    let mut classes: Vec<Class> = Vec::new();
+    for (c, sig) in atoms {
+        match index.get(&sig) {
+            Some(&i) => classes[i].cubes.push(c),
+            None => {
+                index.insert(sig.clone(), classes.len());
+                classes.push(Class {
+                    cubes: vec![c],
+                    guards: sig,
+                });
+            }
+        }
+    }
+    classes
+}
+
+/// A guard equivalent to the disjunction of `cubes`, with subsumed cubes removed and
+/// pairs differing in the polarity of one literal merged; the result is sorted.
+pub fn simplify_cubes(mut cubes: Vec<Cube>) -> Guard {
+    loop {
+        cubes.sort_unstable();
+        cubes.dedup();
+        let mut changed = false;
+        // Subsumption: drop c when another cube d is implied by it (c ⊆ d).
+        let mut keep = vec![true; cubes.len()];
+        for i in 0..cubes.len() {
+            for j in 0..cubes.len() {
+                if i != j && keep[j] && cubes[i].implies(cubes[j]) {
+                    keep[i] = false;
+                    changed = true;
+                    break;
+                }
+            }
+        }
+        let mut it = keep.iter();
+        cubes.retain(|_| *it.next().unwrap_or(&true));
+        // Resolution: x∧c and ¬x∧c give c.
+        'outer: for i in 0..cubes.len() {
+            for j in i + 1..cubes.len() {
+                let (a, b) = (cubes[i], cubes[j]);
+                let dp = a.pos ^ b.pos;
+                if a.pos | a.neg == b.pos | b.neg && dp == a.neg ^ b.neg && dp.count_ones() == 1 {
+                    cubes[i] = Cube {
+                        pos: a.pos & !dp,
+                        neg: a.neg & !dp,
+                    };
+                    cubes.swap_remove(j);
+                    changed = true;
+                    break 'outer;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    Guard { cubes }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random_guard(rng: &mut ChaCha8Rng, aps: u32) -> Guard {
+        let n = rng.random_range(0..3);
+        let cubes = (0..n)
+            .map(|_| {
+                let mut c = Cube::TRUE;
+                for i in 0..aps {
+                    match rng.random_range(0..3) {
+                        0 => c.pos |= 1 << i,
+                        1 => c.neg |= 1 << i,
+                        _ => {}
+                    }
+                }
+                c
+            })
+            .collect();
+        Guard { cubes }
+    }
+
+    /// Checked letter by letter over 4 propositions: classes are disjoint, cover the
+    /// alphabet, every guard is constant on each class, and no two classes agree on
+    /// every guard (coarsest).
+    #[test]
+    fn partition_is_exact_on_all_letters() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..500 {
+            let gs: Vec<Guard> = (0..rng.random_range(0..5))
+                .map(|_| random_guard(&mut rng, 4))
+                .collect();
+            let refs: Vec<&Guard> = gs.iter().collect();
+            let classes = partition(&refs);
+            let mut sigs = std::collections::HashSet::new();
+            for c in &classes {
+                assert!(sigs.insert(c.guards.clone()), "classes not coarsest");
+            }
+            for letter in 0u64..16 {
+                let owners: Vec<&Class> = classes
+                    .iter()
+                    .filter(|c| c.cubes.iter().any(|q| q.matches(letter)))
+                    .collect();
+                assert_eq!(
+                    owners.len(),
+                    1,
+                    "letter {letter} in {} classes",
+                    owners.len()
+                );
+                let hits = owners[0].cubes.iter().filter(|q| q.matches(letter)).count();
+                assert_eq!(hits, 1, "cubes of a class overlap");
+                for (j, g) in gs.iter().enumerate() {
+                    assert_eq!(g.matches(letter), owners[0].guards.contains(j));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn simplify_preserves_the_function() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        for _ in 0..500 {
+            let mut cubes = Vec::new();
+            for _ in 0..rng.random_range(0..4) {
+                cubes.extend(random_guard(&mut rng, 4).cubes);
+            }
+            let g = Guard {
+                cubes: cubes.clone(),
+            };
+            let s = simplify_cubes(cubes);
+            assert!(s.cubes.len() <= g.cubes.len());
+            for letter in 0u64..16 {
+                assert_eq!(g.matches(letter), s.matches(letter));
+            }
+        }
+    }
+}
