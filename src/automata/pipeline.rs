@@ -1,1 +1,42 @@
-//! Placeholder; owned by a helper.
+//! The whole automaton stage for one specification: ¬φ → NNF → simplified → NBA B →
+//! det(B,K) → minimal det(B,K). This is what the product is built from.
+
+use super::counting::determinise;
+use super::dkcba::Dkcba;
+use super::ltl2nba::ltl_to_nba;
+use super::minimise::minimise;
+use super::nba::Nba;
+use crate::ltl::Formula;
+use crate::ltl::nnf::negate;
+use crate::ltl::simplify::simplify;
+
+/// The automata of one specification φ.
+#[derive(Clone, Debug)]
+pub struct Translation {
+    /// φ as given.
+    pub formula: Formula,
+    /// The state-based Büchi automaton B for ¬φ.
+    pub nba: Nba,
+    /// Number of states of det(B,K) before minimisation (sink included).
+    pub unminimised_states: usize,
+    /// The minimal det(B,K).
+    pub dkcba: Dkcba,
+}
+
+/// The Büchi automaton for ¬`phi` (negation, NNF, simplification, translation).
+pub fn nba_of_negation(phi: &Formula) -> Nba {
+    let neg = phi.with_ltl(simplify(&negate(&phi.ltl)));
+    ltl_to_nba(&neg)
+}
+
+/// Translates `phi` into B for ¬φ and the minimal det(B,`k`).
+pub fn translate(phi: &Formula, k: u32) -> Translation {
+    let nba = nba_of_negation(phi);
+    let full = determinise(&nba, k);
+    Translation {
+        formula: phi.clone(),
+        unminimised_states: full.num_states(),
+        dkcba: minimise(&full),
+        nba,
+    }
+}
