@@ -200,12 +200,9 @@ mod tests {
                 "only the sink has an empty language"
             );
             // Pairs reachable backwards from a (live, dead) pair are distinguishable.
-            let mut dist = vec![vec![false; n]; n];
-            for p in 0..n {
-                for q in 0..n {
-                    dist[p][q] = live[p] != live[q];
-                }
-            }
+            let mut dist: Vec<Vec<bool>> = (0..n)
+                .map(|p| (0..n).map(|q| live[p] != live[q]).collect())
+                .collect();
             loop {
                 let mut changed = false;
                 for p in 0..n {
@@ -224,9 +221,9 @@ mod tests {
                     break;
                 }
             }
-            for p in 0..n {
-                for q in 0..n {
-                    assert!(p == q || dist[p][q], "{p} and {q} are equivalent");
+            for (p, row) in dist.iter().enumerate() {
+                for (q, &apart) in row.iter().enumerate() {
+                    assert!(p == q || apart, "{p} and {q} are equivalent");
                 }
             }
         }
