@@ -1,6 +1,13 @@
 //! Dwell-time distributions D(·|s,a,s') (statrs underneath): moments, quantiles,
 //! tail probabilities and seeded sampling. Owner: models.
 
+use std::fmt;
+
+use statrs::distribution::{
+    Continuous, ContinuousCDF, Exp, Gamma, LogNormal, Normal, Uniform, Weibull,
+};
+use statrs::function::gamma::gamma;
+
 /// A dwell-time distribution on [0, ∞). Parameters are validated on load (all > 0).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Dwell {
@@ -49,4 +56,278 @@ pub enum Dwell {
         /// Scale λ.
         scale: f64,
     },
+}
+
+/// The statrs object behind a [`Dwell`] (none for the point mass, which statrs lacks
+/// as a continuous law).
+enum Law {
+    Point(f64),
+    Exp(Exp),
+    Gamma(Gamma),
+    Uniform(Uniform),
+    LogNormal(LogNormal),
+    Weibull(Weibull),
+}
+
+impl Dwell {
+    /// The family name as written in model files (`dist = "..."`).
+    pub fn family(&self) -> &'static str {
+        match self {
+            Dwell::Exponential { .. } => "exponential",
+            Dwell::Gamma { .. } => "gamma",
+            Dwell::Erlang { .. } => "erlang",
+            Dwell::Deterministic { .. } => "deterministic",
+            Dwell::Uniform { .. } => "uniform",
+            Dwell::LogNormal { .. } => "lognormal",
+            Dwell::Weibull { .. } => "weibull",
+        }
+    }
+
+    /// The parameters as (key, value) pairs, in the order model files write them.
+    pub fn params(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            Dwell::Exponential { mean } => vec![("mean", mean)],
+            Dwell::Gamma { shape, scale } => vec![("shape", shape), ("scale", scale)],
+            Dwell::Erlang { k, rate } => vec![("k", f64::from(k)), ("rate", rate)],
+            Dwell::Deterministic { value } => vec![("value", value)],
+            Dwell::Uniform { low, high } => vec![("low", low), ("high", high)],
+            Dwell::LogNormal { mu, sigma } => vec![("mu", mu), ("sigma", sigma)],
+            Dwell::Weibull { shape, scale } => vec![("shape", shape), ("scale", scale)],
+        }
+    }
+
+    /// Checks the parameters; on failure names the offending parameter and says why.
+    /// All must be finite; scales, rates, shapes and means > 0, `k` ≥ 1, a
+    /// deterministic value and the lower end of a uniform ≥ 0, `high` > `low`.
+    pub fn check_params(&self) -> Result<(), (&'static str, String)> {
+        fn positive(name: &'static str, v: f64) -> Result<(), (&'static str, String)> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err((
+                    name,
+                    format!("`{name}` must be a finite number > 0, found {v}"),
+                ))
+            }
+        }
+        fn non_negative(name: &'static str, v: f64) -> Result<(), (&'static str, String)> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err((
+                    name,
+                    format!("`{name}` must be a finite number >= 0, found {v}"),
+                ))
+            }
+        }
+        match *self {
+            Dwell::Exponential { mean } => positive("mean", mean),
+            Dwell::Gamma { shape, scale } | Dwell::Weibull { shape, scale } => {
+                positive("shape", shape)?;
+                positive("scale", scale)
+            }
+            Dwell::Erlang { k, rate } => {
+                if k == 0 {
+                    return Err(("k", "`k` must be an integer >= 1, found 0".to_string()));
+                }
+                positive("rate", rate)
+            }
+            Dwell::Deterministic { value } => non_negative("value", value),
+            Dwell::Uniform { low, high } => {
+                non_negative("low", low)?;
+                if !high.is_finite() || high <= low {
+                    return Err((
+                        "high",
+                        format!("`high` must be a finite number > low = {low}, found {high}"),
+                    ));
+                }
+                Ok(())
+            }
+            Dwell::LogNormal { mu, sigma } => {
+                if !mu.is_finite() {
+                    return Err(("mu", format!("`mu` must be a finite number, found {mu}")));
+                }
+                positive("sigma", sigma)
+            }
+        }
+    }
+
+    /// Checks the parameters (see [`Dwell::check_params`]).
+    pub fn validate(&self) -> Result<(), String> {
+        self.check_params().map_err(|(_, msg)| msg)
+    }
+
+    fn law(&self) -> Option<Law> {
+        self.check_params().ok()?;
+        Some(match *self {
+            Dwell::Exponential { mean } => Law::Exp(Exp::new(1.0 / mean).ok()?),
+            Dwell::Gamma { shape, scale } => Law::Gamma(Gamma::new(shape, 1.0 / scale).ok()?),
+            Dwell::Erlang { k, rate } => Law::Gamma(Gamma::new(f64::from(k), rate).ok()?),
+            Dwell::Deterministic { value } => Law::Point(value),
+            Dwell::Uniform { low, high } => Law::Uniform(Uniform::new(low, high).ok()?),
+            Dwell::LogNormal { mu, sigma } => Law::LogNormal(LogNormal::new(mu, sigma).ok()?),
+            Dwell::Weibull { shape, scale } => Law::Weibull(Weibull::new(shape, scale).ok()?),
+        })
+    }
+
+    /// E[τ] (closed form; NaN if the parameters are invalid).
+    pub fn mean(&self) -> f64 {
+        if self.check_params().is_err() {
+            return f64::NAN;
+        }
+        match *self {
+            Dwell::Exponential { mean } => mean,
+            Dwell::Gamma { shape, scale } => shape * scale,
+            Dwell::Erlang { k, rate } => f64::from(k) / rate,
+            Dwell::Deterministic { value } => value,
+            Dwell::Uniform { low, high } => 0.5 * (low + high),
+            Dwell::LogNormal { mu, sigma } => (mu + 0.5 * sigma * sigma).exp(),
+            Dwell::Weibull { shape, scale } => scale * gamma(1.0 + 1.0 / shape),
+        }
+    }
+
+    /// Var[τ] (closed form; NaN if the parameters are invalid).
+    pub fn variance(&self) -> f64 {
+        if self.check_params().is_err() {
+            return f64::NAN;
+        }
+        match *self {
+            Dwell::Exponential { mean } => mean * mean,
+            Dwell::Gamma { shape, scale } => shape * scale * scale,
+            Dwell::Erlang { k, rate } => f64::from(k) / (rate * rate),
+            Dwell::Deterministic { .. } => 0.0,
+            Dwell::Uniform { low, high } => (high - low).powi(2) / 12.0,
+            Dwell::LogNormal { mu, sigma } => {
+                let s2 = sigma * sigma;
+                s2.exp_m1() * (2.0 * mu + s2).exp()
+            }
+            Dwell::Weibull { shape, scale } => {
+                let g1 = gamma(1.0 + 1.0 / shape);
+                let g2 = gamma(1.0 + 2.0 / shape);
+                (scale * scale * (g2 - g1 * g1)).max(0.0)
+            }
+        }
+    }
+
+    /// Standard deviation σ = √Var[τ].
+    pub fn std(&self) -> f64 {
+        self.variance().sqrt()
+    }
+
+    /// The survival function P(τ > t) (1 for t < 0).
+    pub fn survival(&self, t: f64) -> f64 {
+        if t.is_nan() {
+            return f64::NAN;
+        }
+        if t < 0.0 {
+            return 1.0;
+        }
+        match self.law() {
+            None => f64::NAN,
+            Some(Law::Point(v)) => {
+                if t < v {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Some(Law::Exp(d)) => d.sf(t),
+            Some(Law::Gamma(d)) => d.sf(t),
+            Some(Law::Uniform(d)) => d.sf(t),
+            Some(Law::LogNormal(d)) => d.sf(t),
+            Some(Law::Weibull(d)) => d.sf(t),
+        }
+    }
+
+    /// The distribution function P(τ ≤ t) = 1 − survival(t).
+    pub fn cdf(&self, t: f64) -> f64 {
+        1.0 - self.survival(t)
+    }
+
+    /// The density at `t` (None for the point mass, which has none).
+    pub fn pdf(&self, t: f64) -> Option<f64> {
+        if t < 0.0 {
+            return Some(0.0);
+        }
+        match self.law()? {
+            Law::Point(_) => None,
+            Law::Exp(d) => Some(d.pdf(t)),
+            Law::Gamma(d) => Some(d.pdf(t)),
+            Law::Uniform(d) => Some(d.pdf(t)),
+            Law::LogNormal(d) => Some(d.pdf(t)),
+            Law::Weibull(d) => Some(d.pdf(t)),
+        }
+    }
+
+    /// The quantile q(p) = inf{t ≥ 0 | P(τ ≤ t) ≥ p} for p ∈ [0, 1]; q(0) is the left
+    /// end of the support, q(1) its right end (∞ for unbounded laws). NaN for p outside
+    /// [0, 1] or invalid parameters.
+    pub fn quantile(&self, p: f64) -> f64 {
+        if !(0.0..=1.0).contains(&p) || self.check_params().is_err() {
+            return f64::NAN;
+        }
+        match *self {
+            Dwell::Deterministic { value } => value,
+            Dwell::Uniform { low, high } => low + p * (high - low),
+            _ if p == 0.0 => 0.0,
+            _ if p == 1.0 => f64::INFINITY,
+            _ => self.upper_quantile(1.0 - p),
+        }
+    }
+
+    /// inf{t | P(τ > t) ≤ α} for α ∈ [0, 1]: the quantile at 1 − α, computed from α so
+    /// that small tails keep their precision (closed forms except for gamma/Erlang,
+    /// where statrs' safeguarded Newton inversion of the cdf is used).
+    pub fn upper_quantile(&self, alpha: f64) -> f64 {
+        if !(0.0..=1.0).contains(&alpha) || self.check_params().is_err() {
+            return f64::NAN;
+        }
+        if alpha == 0.0 || alpha == 1.0 {
+            return self.quantile(1.0 - alpha);
+        }
+        match *self {
+            Dwell::Deterministic { value } => value,
+            Dwell::Exponential { mean } => -mean * alpha.ln(),
+            Dwell::Uniform { low, high } => high - alpha * (high - low),
+            Dwell::Weibull { shape, scale } => scale * (-alpha.ln()).powf(1.0 / shape),
+            Dwell::LogNormal { mu, sigma } => {
+                let z = -Normal::standard().inverse_cdf(alpha);
+                (mu + sigma * z).exp()
+            }
+            Dwell::Gamma { .. } | Dwell::Erlang { .. } => match self.law() {
+                Some(Law::Gamma(d)) => d.inverse_cdf(1.0 - alpha),
+                _ => f64::NAN,
+            },
+        }
+    }
+
+    /// One dwell time drawn with `rng` (statrs' samplers; the point mass draws nothing).
+    /// Deterministic for a seeded RNG. NaN if the parameters are invalid.
+    pub fn sample<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        use rand::distr::Distribution;
+        match self.law() {
+            None => f64::NAN,
+            Some(Law::Point(v)) => v,
+            Some(Law::Exp(d)) => d.sample(rng),
+            Some(Law::Gamma(d)) => d.sample(rng),
+            Some(Law::Uniform(d)) => d.sample(rng),
+            Some(Law::LogNormal(d)) => d.sample(rng),
+            Some(Law::Weibull(d)) => d.sample(rng),
+        }
+    }
+}
+
+/// Writes the distribution as a TOML inline table, as model files spell it.
+impl fmt::Display for Dwell {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{{ dist = \"{}\"", self.family())?;
+        for (key, value) in self.params() {
+            if key == "k" {
+                write!(f, ", {key} = {value}")?;
+            } else {
+                write!(f, ", {key} = {value:?}")?;
+            }
+        }
+        write!(f, " }}")
+    }
 }
