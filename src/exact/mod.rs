@@ -2,3 +2,11 @@
 //! (greatest fixpoint), maximal satisfaction probabilities with an attaining policy
 //! (LP and a sound iterative method), and the minimal discounted dwell-time risk
 //! inside W. Depends on `product` and `smdp`. Owner: exact analysis.
+
+pub mod eval;
+pub mod graph;
+pub mod mec;
+pub mod reach;
+pub mod risk;
+pub mod scc;
+pub mod winning;

@@ -1,1 +1,243 @@
-//! Building the product, full (S × F) or reachable from the initial state. Owner: exact analysis.
+//! Building the product, full (S × F) or reachable from the initial state.
+//!
+//! The automaton reads the label of the state being entered, so the automaton part of
+//! a successor depends only on (automaton state, target model state). Both builders
+//! first tabulate that function over the distinct letters of the model (a few), then
+//! fill the flat CSR arrays in one pass without touching guards again.
+
+use super::Product;
+use crate::automata::Letter;
+use crate::automata::dkcba::Dkcba;
+use crate::smdp::{Smdp, StateId};
+
+/// The automaton letter of model state `s`: bit `i` set iff `aps[i]` is in its label.
+/// Label propositions the automaton does not know are ignored.
+pub fn letter_of(smdp: &Smdp, aps: &[String], s: StateId) -> Letter {
+    let label = &smdp.labels[s.0 as usize];
+    aps.iter()
+        .enumerate()
+        .filter(|(_, ap)| label.iter().any(|l| l == *ap))
+        .fold(0, |acc, (i, _)| acc | (1u64 << i))
+}
+
+/// Automaton propositions that no model label contains; they are false everywhere
+/// (`kobuchi check` warns about them).
+pub fn missing_aps(smdp: &Smdp, d: &Dkcba) -> Vec<String> {
+    let props = smdp.propositions();
+    d.aps
+        .iter()
+        .filter(|ap| !props.contains(ap))
+        .cloned()
+        .collect()
+}
+
+/// δ(q, L(t)) for every automaton state q and model state t, as a flat table.
+struct AutStep {
+    /// Letter class of each model state.
+    class: Vec<u32>,
+    /// `next[q * classes + class]`.
+    next: Vec<u32>,
+    classes: usize,
+}
+
+impl AutStep {
+    fn new(smdp: &Smdp, d: &Dkcba) -> Self {
+        let mut letters: Vec<Letter> = Vec::new();
+        let class = (0..smdp.num_states())
+            .map(|s| {
+                let l = letter_of(smdp, &d.aps, StateId(s as u32));
+                match letters.iter().position(|&x| x == l) {
+                    Some(i) => i as u32,
+                    None => {
+                        letters.push(l);
+                        (letters.len() - 1) as u32
+                    }
+                }
+            })
+            .collect();
+        let classes = letters.len();
+        let mut next = Vec::with_capacity(d.num_states() * classes);
+        for q in 0..d.num_states() as u32 {
+            for &l in &letters {
+                next.push(d.step(q, l));
+            }
+        }
+        AutStep {
+            class,
+            next,
+            classes,
+        }
+    }
+    #[inline]
+    fn step(&self, q: u32, t: u32) -> u32 {
+        self.next[q as usize * self.classes + self.class[t as usize] as usize]
+    }
+}
+
+/// The model's choices flattened once: per model state its choices, per choice its
+/// outcomes (target, probability), so the product loops touch only flat arrays.
+struct FlatModel {
+    choice_start: Vec<u32>,
+    action: Vec<u32>,
+    out_start: Vec<u32>,
+    target: Vec<u32>,
+    prob: Vec<f64>,
+}
+
+impl FlatModel {
+    fn new(smdp: &Smdp) -> Self {
+        let mut m = FlatModel {
+            choice_start: vec![0],
+            action: Vec::new(),
+            out_start: vec![0],
+            target: Vec::new(),
+            prob: Vec::new(),
+        };
+        for cs in &smdp.choices {
+            for c in cs {
+                m.action.push(c.action.0);
+                for o in &c.outcomes {
+                    m.target.push(o.target.0);
+                    m.prob.push(o.prob);
+                }
+                m.out_start.push(to_u32(m.target.len()));
+            }
+            m.choice_start.push(to_u32(m.action.len()));
+        }
+        m
+    }
+    fn choices(&self, s: u32) -> std::ops::Range<usize> {
+        self.choice_start[s as usize] as usize..self.choice_start[s as usize + 1] as usize
+    }
+    fn outcomes(&self, c: usize) -> std::ops::Range<usize> {
+        self.out_start[c] as usize..self.out_start[c + 1] as usize
+    }
+}
+
+fn to_u32(n: usize) -> u32 {
+    u32::try_from(n).expect("product too large for u32 indices (more than 4·10⁹ entries)")
+}
+
+/// The full product S × F: state `i` is (`i / |F|`, `i % |F|`), i.e. `s * |F| + q`.
+pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
+    let nf = d.num_states();
+    let ns = smdp.num_states();
+    let step = AutStep::new(smdp, d);
+    let m = FlatModel::new(smdp);
+    let n = ns * nf;
+    let total_choices = m.action.len() * nf;
+    let total_succ = m.target.len() * nf;
+    to_u32(total_succ);
+    let mut p = Product {
+        num_aut_states: nf as u32,
+        aut_sink: d.sink,
+        model_state: Vec::with_capacity(n),
+        aut_state: Vec::with_capacity(n),
+        initial: 0,
+        choice_start: Vec::with_capacity(n + 1),
+        choice_action: Vec::with_capacity(total_choices),
+        choice_model: Vec::with_capacity(total_choices),
+        succ_start: Vec::with_capacity(total_choices + 1),
+        succ_target: Vec::with_capacity(total_succ),
+        succ_prob: Vec::with_capacity(total_succ),
+        succ_outcome: Vec::with_capacity(total_succ),
+    };
+    p.choice_start.push(0);
+    p.succ_start.push(0);
+    let nf32 = nf as u32;
+    for s in 0..ns as u32 {
+        let cr = m.choices(s);
+        for q in 0..nf32 {
+            p.model_state.push(s);
+            p.aut_state.push(q);
+            for (ci, c) in cr.clone().enumerate() {
+                p.choice_action.push(crate::smdp::ActionId(m.action[c]));
+                p.choice_model.push(ci as u32);
+                for (oi, o) in m.outcomes(c).enumerate() {
+                    let t = m.target[o];
+                    p.succ_target.push(t * nf32 + step.step(q, t));
+                    p.succ_prob.push(m.prob[o]);
+                    p.succ_outcome.push(oi as u32);
+                }
+                p.succ_start.push(p.succ_target.len() as u32);
+            }
+            p.choice_start.push(p.choice_action.len() as u32);
+        }
+    }
+    let s0 = smdp.initial.0;
+    p.initial = s0 * nf32 + step.step(d.initial, s0);
+    p
+}
+
+/// The part of S × F reachable from (s_I, δ(F_I, L(s_I))), numbered in BFS order
+/// (state 0 is the initial state); choices and successors in model order.
+pub fn reachable(smdp: &Smdp, d: &Dkcba) -> Product {
+    let nf = d.num_states();
+    let nf32 = nf as u32;
+    let step = AutStep::new(smdp, d);
+    let m = FlatModel::new(smdp);
+    let mut index = vec![u32::MAX; smdp.num_states() * nf];
+    let mut p = Product {
+        num_aut_states: nf32,
+        aut_sink: d.sink,
+        model_state: Vec::new(),
+        aut_state: Vec::new(),
+        initial: 0,
+        choice_start: vec![0],
+        choice_action: Vec::new(),
+        choice_model: Vec::new(),
+        succ_start: vec![0],
+        succ_target: Vec::new(),
+        succ_prob: Vec::new(),
+        succ_outcome: Vec::new(),
+    };
+    let s0 = smdp.initial.0;
+    let q0 = step.step(d.initial, s0);
+    index[(s0 * nf32 + q0) as usize] = 0;
+    p.model_state.push(s0);
+    p.aut_state.push(q0);
+    let mut head = 0usize;
+    while head < p.model_state.len() {
+        let (s, q) = (p.model_state[head], p.aut_state[head]);
+        head += 1;
+        for (ci, c) in m.choices(s).enumerate() {
+            p.choice_action.push(crate::smdp::ActionId(m.action[c]));
+            p.choice_model.push(ci as u32);
+            for (oi, o) in m.outcomes(c).enumerate() {
+                let t = m.target[o];
+                let q2 = step.step(q, t);
+                let key = (t * nf32 + q2) as usize;
+                if index[key] == u32::MAX {
+                    index[key] = to_u32(p.model_state.len());
+                    p.model_state.push(t);
+                    p.aut_state.push(q2);
+                }
+                p.succ_target.push(index[key]);
+                p.succ_prob.push(m.prob[o]);
+                p.succ_outcome.push(oi as u32);
+            }
+            p.succ_start.push(to_u32(p.succ_target.len()));
+        }
+        p.choice_start.push(to_u32(p.choice_action.len()));
+    }
+    p
+}
+
+/// States of `p` reachable from its initial state (for the "reachable_*" counts of a
+/// full product).
+pub fn reachable_set(p: &Product) -> fixedbitset::FixedBitSet {
+    let mut seen = fixedbitset::FixedBitSet::with_capacity(p.num_states());
+    let mut stack = vec![p.initial];
+    seen.insert(p.initial as usize);
+    while let Some(s) = stack.pop() {
+        for c in p.choices(s) {
+            for e in p.succs(c) {
+                let t = p.succ_target[e];
+                if !seen.put(t as usize) {
+                    stack.push(t);
+                }
+            }
+        }
+    }
+    seen
+}

@@ -4,6 +4,9 @@
 //! Every product state projects back to (model state, automaton state).
 
 pub mod build;
+pub mod pred;
+
+pub use pred::Predecessors;
 
 use crate::smdp::ActionId;
 
@@ -70,5 +73,14 @@ impl Product {
     #[inline]
     pub fn is_rejecting(&self, s: u32) -> bool {
         self.aut_state[s as usize] == self.aut_sink
+    }
+    /// The state owning each choice (the inverse of `choice_start`).
+    pub fn choice_owner(&self) -> Vec<u32> {
+        let mut owner = Vec::with_capacity(self.num_choices());
+        for s in 0..self.num_states() as u32 {
+            let r = self.choices(s);
+            owner.extend(std::iter::repeat_n(s, r.len()));
+        }
+        owner
     }
 }

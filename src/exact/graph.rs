@@ -1,0 +1,78 @@
+//! Qualitative graph analysis for reachability: the states that can reach a target
+//! at all (Prob0E's complement) and those that reach it almost surely under some
+//! policy (Prob1E, the standard nested fixpoint), with an almost-surely-reaching
+//! choice per Prob1E state.
+
+use crate::product::{Predecessors, Product};
+use fixedbitset::FixedBitSet;
+
+/// States from which `target` is reachable with positive probability under some
+/// policy: backward reachability over every choice.
+pub fn can_reach(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> FixedBitSet {
+    let owner = p.choice_owner();
+    can_reach_owned(pred, &owner, target)
+}
+
+fn can_reach_owned(pred: &Predecessors, owner: &[u32], target: &FixedBitSet) -> FixedBitSet {
+    let mut seen = target.clone();
+    seen.grow(pred.start.len() - 1);
+    let mut stack: Vec<u32> = target.ones().map(|s| s as u32).collect();
+    while let Some(t) = stack.pop() {
+        for &c in pred.of(t) {
+            let s = owner[c as usize];
+            if !seen.put(s as usize) {
+                stack.push(s);
+            }
+        }
+    }
+    seen
+}
+
+/// The almost-sure reachability region of `target` (Prob1E) and, for each of its
+/// states outside `target`, a choice that keeps the play inside the region and has a
+/// successor strictly closer to `target` (an attractor rank), so that following these
+/// choices reaches `target` with probability 1.
+pub struct Prob1 {
+    /// States reaching `target` almost surely under some policy (includes `target`).
+    pub states: FixedBitSet,
+    /// The ranked choice of each state in `states \ target`; `None` elsewhere.
+    pub choice: Vec<Option<u32>>,
+}
+
+/// Prob1E by the nested fixpoint νU. μR. target ∪ {s ∈ U | ∃c: succ(c) ⊆ U, succ(c) ∩ R ≠ ∅};
+/// each inner least fixpoint is a backward search, linear in the product.
+pub fn prob1e(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Prob1 {
+    let owner = p.choice_owner();
+    let n = p.num_states();
+    let mut u = can_reach_owned(pred, &owner, target);
+    loop {
+        let mut r = target.clone();
+        r.grow(n);
+        let mut choice: Vec<Option<u32>> = vec![None; n];
+        let mut stack: Vec<u32> = target.ones().map(|s| s as u32).collect();
+        // BFS order (queue) gives shortest attractor ranks; a stack would also be sound.
+        let mut head = 0;
+        while head < stack.len() {
+            let t = stack[head];
+            head += 1;
+            for &c in pred.of(t) {
+                let s = owner[c as usize];
+                if r.contains(s as usize) || !u.contains(s as usize) {
+                    continue;
+                }
+                let stays = p
+                    .succs(c as usize)
+                    .all(|e| u.contains(p.succ_target[e] as usize));
+                if stays {
+                    r.insert(s as usize);
+                    choice[s as usize] = Some(c);
+                    stack.push(s);
+                }
+            }
+        }
+        if r == u {
+            return Prob1 { states: u, choice };
+        }
+        u = r;
+    }
+}

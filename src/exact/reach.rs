@@ -1,0 +1,350 @@
+//! Maximal probability of reaching W, i.e. of staying out of Acc⊗ forever
+//! (Pr_max(G ¬Acc⊗), SEMANTICS.md), with a policy π_tr that attains it.
+//!
+//! Graph precomputation fixes the states that cannot reach W (value 0) and those that
+//! reach it almost surely (Prob1E, value 1). On the remaining "maybe" states the
+//! maximal end components are collapsed, after which interval iteration from below
+//! (0) and above (1) converges to the same fixpoint; the result carries both bounds.
+//! The policy picks, per collapsed block, the best exit and, inside a MEC, an
+//! attractor towards the state owning it, so it never idles in an end component.
+
+use super::graph::{can_reach, prob1e};
+use super::mec::mecs;
+use super::winning::Winning;
+use crate::product::{Predecessors, Product};
+use fixedbitset::FixedBitSet;
+
+/// Iteration cap of the interval iteration; the result still carries sound bounds.
+pub const MAX_ITERATIONS: usize = 1_000_000;
+
+/// Maximal reachability probabilities of W with an attaining memoryless policy.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReachResult {
+    /// The value per product state: the midpoint of `lower` and `upper`.
+    pub values: Vec<f64>,
+    /// Sound lower bound per state.
+    pub lower: Vec<f64>,
+    /// Sound upper bound per state.
+    pub upper: Vec<f64>,
+    /// π_tr: a product choice per state (a W_p choice on W; `None` only for a state
+    /// without choices).
+    pub policy: Vec<Option<u32>>,
+    /// Sweeps of the interval iteration.
+    pub iterations: usize,
+}
+
+impl ReachResult {
+    /// The largest half-width of the intervals: |values − true value| ≤ this bound.
+    pub fn error_bound(&self) -> f64 {
+        self.lower
+            .iter()
+            .zip(&self.upper)
+            .map(|(l, u)| (u - l) / 2.0)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The qualitative split of the states before any numbers.
+pub(crate) struct Split {
+    /// Value 1: W and the almost-sure region of W.
+    pub one: FixedBitSet,
+    /// Value strictly between 0 and 1 possible (can reach W, not almost surely).
+    pub maybe: FixedBitSet,
+    /// A ranked choice for states of `one` outside W.
+    pub one_choice: Vec<Option<u32>>,
+}
+
+pub(crate) fn split(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Split {
+    let can = can_reach(p, pred, target);
+    let one = prob1e(p, pred, target);
+    let mut maybe = can;
+    maybe.difference_with(&one.states);
+    Split {
+        one: one.states,
+        maybe,
+        one_choice: one.choice,
+    }
+}
+
+/// Blocks of the collapsed maybe part: singletons and MECs, in backward-BFS order
+/// from the value-1 states (good for Gauss–Seidel), each with its exit choices.
+struct Blocks {
+    member_start: Vec<u32>,
+    members: Vec<u32>,
+    exit_start: Vec<u32>,
+    exits: Vec<u32>,
+    /// MEC id of each product state (or `u32::MAX`).
+    mec_id: Vec<u32>,
+}
+
+impl Blocks {
+    fn new(p: &Product, pred: &Predecessors, s: &Split) -> Blocks {
+        let n = p.num_states();
+        let m = mecs(p, &s.maybe);
+        let owner = p.choice_owner();
+        // Backward BFS from `one` over maybe states; unreached maybe states cannot exist
+        // (every maybe state reaches W), but append any for safety.
+        let mut order: Vec<u32> = Vec::with_capacity(s.maybe.count_ones(..));
+        let mut seen = FixedBitSet::with_capacity(n);
+        let mut queue: Vec<u32> = s.one.ones().map(|x| x as u32).collect();
+        let mut head = 0;
+        while head < queue.len() {
+            let t = queue[head];
+            head += 1;
+            for &c in pred.of(t) {
+                let o = owner[c as usize];
+                if s.maybe.contains(o as usize) && !seen.put(o as usize) {
+                    order.push(o);
+                    queue.push(o);
+                }
+            }
+        }
+        for x in s.maybe.ones() {
+            if !seen.contains(x) {
+                order.push(x as u32);
+            }
+        }
+        let mut b = Blocks {
+            member_start: vec![0],
+            members: Vec::with_capacity(order.len()),
+            exit_start: vec![0],
+            exits: Vec::new(),
+            mec_id: m.id.clone(),
+        };
+        let mut mec_members: Vec<Vec<u32>> = vec![Vec::new(); m.count as usize];
+        for x in s.maybe.ones() {
+            if m.id[x] != u32::MAX {
+                mec_members[m.id[x] as usize].push(x as u32);
+            }
+        }
+        let mut mec_done = FixedBitSet::with_capacity(m.count as usize);
+        for &x in &order {
+            let id = m.id[x as usize];
+            let group: Vec<u32> = if id == u32::MAX {
+                vec![x]
+            } else if mec_done.put(id as usize) {
+                continue;
+            } else {
+                mec_members[id as usize].clone()
+            };
+            for &y in &group {
+                b.members.push(y);
+                for c in p.choices(y) {
+                    if !m.internal.contains(c) {
+                        b.exits.push(c as u32);
+                    }
+                }
+            }
+            b.member_start.push(b.members.len() as u32);
+            b.exit_start.push(b.exits.len() as u32);
+        }
+        b
+    }
+    fn len(&self) -> usize {
+        self.member_start.len() - 1
+    }
+    fn members(&self, b: usize) -> &[u32] {
+        &self.members[self.member_start[b] as usize..self.member_start[b + 1] as usize]
+    }
+    fn exits(&self, b: usize) -> &[u32] {
+        &self.exits[self.exit_start[b] as usize..self.exit_start[b + 1] as usize]
+    }
+}
+
+#[inline]
+fn expect(p: &Product, c: usize, x: &[f64]) -> f64 {
+    p.succs(c)
+        .map(|e| p.succ_prob[e] * x[p.succ_target[e] as usize])
+        .sum()
+}
+
+/// Max probability of reaching W (= of G ¬Acc⊗) by interval iteration after MEC
+/// collapse, stopped when every interval is at most `2·eps` wide, so that `values`
+/// is within `eps` of the true value; and the attaining policy π_tr.
+pub fn max_reach(p: &Product, w: &Winning, eps: f64) -> ReachResult {
+    let mut r = max_reach_target(p, &w.states, eps);
+    for x in w.states.ones() {
+        r.policy[x] = p.choices(x as u32).find(|&c| w.allows(c)).map(|c| c as u32);
+    }
+    r
+}
+
+/// Max probability of reaching any `target` set, as [`max_reach`] (which is this with
+/// target W). Unlike W's complement, the complement of an arbitrary target may hold
+/// end components; they are collapsed, and the policy never idles in them. On the
+/// target the policy is the state's first choice.
+pub fn max_reach_target(p: &Product, target: &FixedBitSet, eps: f64) -> ReachResult {
+    let pred = Predecessors::new(p);
+    let s = split(p, &pred, target);
+    let n = p.num_states();
+    let mut lower = vec![0.0; n];
+    let mut upper = vec![0.0; n];
+    for x in s.one.ones() {
+        lower[x] = 1.0;
+        upper[x] = 1.0;
+    }
+    for x in s.maybe.ones() {
+        upper[x] = 1.0;
+    }
+    let blocks = Blocks::new(p, &pred, &s);
+    let mut iterations = 0;
+    while blocks.len() > 0 && iterations < MAX_ITERATIONS {
+        iterations += 1;
+        let mut width: f64 = 0.0;
+        for b in 0..blocks.len() {
+            let (mut lo, mut up) = (0.0f64, 0.0f64);
+            for &c in blocks.exits(b) {
+                lo = lo.max(expect(p, c as usize, &lower));
+                up = up.max(expect(p, c as usize, &upper));
+            }
+            for &x in blocks.members(b) {
+                lower[x as usize] = lo;
+                upper[x as usize] = up;
+            }
+            width = width.max(up - lo);
+        }
+        if width <= 2.0 * eps {
+            break;
+        }
+    }
+    let values: Vec<f64> = lower
+        .iter()
+        .zip(&upper)
+        .map(|(l, u)| 0.5 * (l + u))
+        .collect();
+    let policy = extract(p, &pred, target, &s, &blocks, &values);
+    ReachResult {
+        values,
+        lower,
+        upper,
+        policy,
+        iterations,
+    }
+}
+
+/// π_tr from converged values: target → first choice; Prob1E → its ranked choice;
+/// maybe → best exit of the block (a MEC's other members walk to the exit's state
+/// by internal choices, by backward search); value-0 states → their first choice.
+fn extract(
+    p: &Product,
+    pred: &Predecessors,
+    target: &FixedBitSet,
+    s: &Split,
+    blocks: &Blocks,
+    values: &[f64],
+) -> Vec<Option<u32>> {
+    let n = p.num_states();
+    let owner = p.choice_owner();
+    let mut policy: Vec<Option<u32>> = (0..n as u32)
+        .map(|x| {
+            let r = p.choices(x);
+            (!r.is_empty()).then_some(r.start as u32)
+        })
+        .collect();
+    for x in s.one.ones() {
+        if !target.contains(x)
+            && let Some(c) = s.one_choice[x]
+        {
+            policy[x] = Some(c);
+        }
+    }
+    for b in 0..blocks.len() {
+        let mut best: Option<(f64, u32)> = None;
+        for &c in blocks.exits(b) {
+            let v = expect(p, c as usize, values);
+            if best.is_none_or(|(bv, _)| v > bv) {
+                best = Some((v, c));
+            }
+        }
+        let Some((_, c)) = best else { continue };
+        let exit_state = owner[c as usize];
+        policy[exit_state as usize] = Some(c);
+        let members = blocks.members(b);
+        if members.len() == 1 {
+            continue;
+        }
+        let id = blocks.mec_id[exit_state as usize];
+        let mut done = FixedBitSet::with_capacity(n);
+        done.insert(exit_state as usize);
+        let mut queue = vec![exit_state];
+        let mut head = 0;
+        while head < queue.len() {
+            let t = queue[head];
+            head += 1;
+            for &pc in pred.of(t) {
+                let o = owner[pc as usize];
+                if blocks.mec_id[o as usize] == id
+                    && !done.contains(o as usize)
+                    && p.succs(pc as usize)
+                        .all(|e| blocks.mec_id[p.succ_target[e] as usize] == id)
+                {
+                    done.insert(o as usize);
+                    policy[o as usize] = Some(pc);
+                    queue.push(o);
+                }
+            }
+        }
+    }
+    policy
+}
+
+/// Max reachability probabilities of W by linear programming (good_lp + clarabel):
+/// minimise Σ x over the maybe states subject to x(s) ≥ Σ T·x for every choice,
+/// 0 ≤ x ≤ 1, with the qualitative 0/1 states fixed. The cross-check of [`max_reach`].
+pub fn max_reach_lp(p: &Product, w: &Winning) -> crate::Result<Vec<f64>> {
+    max_reach_lp_target(p, &w.states)
+}
+
+/// [`max_reach_lp`] for any target set.
+pub fn max_reach_lp_target(p: &Product, target: &FixedBitSet) -> crate::Result<Vec<f64>> {
+    use good_lp::{Expression, ProblemVariables, Solution, SolverModel, clarabel, variable};
+    let pred = Predecessors::new(p);
+    let s = split(p, &pred, target);
+    let n = p.num_states();
+    let mut result = vec![0.0; n];
+    for x in s.one.ones() {
+        result[x] = 1.0;
+    }
+    let maybe: Vec<u32> = s.maybe.ones().map(|x| x as u32).collect();
+    if maybe.is_empty() {
+        return Ok(result);
+    }
+    let mut vars = ProblemVariables::new();
+    let mut var_of = vec![None; n];
+    for &x in &maybe {
+        var_of[x as usize] = Some(vars.add(variable().min(0.0).max(1.0)));
+    }
+    let objective: Expression = maybe
+        .iter()
+        .map(|&x| var_of[x as usize].expect("maybe state has a variable"))
+        .sum();
+    let mut model = vars.minimise(objective).using(clarabel);
+    model
+        .settings()
+        .tol_gap_abs(1e-11)
+        .tol_gap_rel(1e-11)
+        .tol_feas(1e-11)
+        .max_iter(500);
+    for &x in &maybe {
+        let vx = var_of[x as usize].expect("maybe state has a variable");
+        for c in p.choices(x) {
+            let mut rhs = Expression::with_capacity(p.succs(c).len());
+            for e in p.succs(c) {
+                let t = p.succ_target[e] as usize;
+                match var_of[t] {
+                    Some(vt) => rhs.add_mul(p.succ_prob[e], vt),
+                    None => rhs += p.succ_prob[e] * result[t],
+                }
+            }
+            model.add_constraint(Expression::from(vx).geq(rhs));
+        }
+    }
+    let sol = model
+        .solve()
+        .map_err(|e| crate::Error::Failed(format!("LP for max reachability: {e}")))?;
+    for &x in &maybe {
+        let v = sol.value(var_of[x as usize].expect("maybe state has a variable"));
+        result[x as usize] = v.clamp(0.0, 1.0);
+    }
+    Ok(result)
+}

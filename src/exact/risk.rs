@@ -1,0 +1,227 @@
+//! Minimal discounted dwell-time risk inside W over the winning choices A_φ
+//! (SEMANTICS.md): Q(s,a) = Σ T(s'|s,a)·(Risk(s,a,s') + γ_r·min_{a'∈A_φ(s')} Q(s',a')),
+//! by value iteration with the contraction bound γ_r/(1−γ_r)·residual, and an LP
+//! cross-check; π_win = argmin Q.
+
+use super::winning::Winning;
+use crate::product::Product;
+use crate::smdp::{Dwell, RiskMeasure, Smdp};
+
+/// Iteration cap of the value iteration (γ_r close to 1 converges slowly).
+pub const MAX_ITERATIONS: usize = 10_000_000;
+
+/// Risk(s,a,s') = f(D(·|s,a,s')) for every successor entry of the product, computed
+/// once per model outcome.
+pub fn succ_risk(p: &Product, smdp: &Smdp, m: RiskMeasure) -> Vec<f64> {
+    succ_risk_with(p, smdp, |d| risk_of(m, d))
+}
+
+/// [`succ_risk`] with any function of the dwell distribution.
+pub fn succ_risk_with(p: &Product, smdp: &Smdp, f: impl Fn(&Dwell) -> f64) -> Vec<f64> {
+    // Per model state, per choice, per outcome: the risk, flattened.
+    let mut start: Vec<Vec<usize>> = Vec::with_capacity(smdp.num_states());
+    let mut flat: Vec<f64> = Vec::new();
+    for cs in &smdp.choices {
+        let mut st = Vec::with_capacity(cs.len());
+        for c in cs {
+            st.push(flat.len());
+            flat.extend(c.outcomes.iter().map(|o| f(&o.dwell)));
+        }
+        start.push(st);
+    }
+    let mut out = Vec::with_capacity(p.num_transitions());
+    for s in 0..p.num_states() as u32 {
+        let ms = p.model_state[s as usize] as usize;
+        for c in p.choices(s) {
+            let base = start[ms][p.choice_model[c] as usize];
+            for e in p.succs(c) {
+                out.push(flat[base + p.succ_outcome[e] as usize]);
+            }
+        }
+    }
+    out
+}
+
+// Stand-in until the models helper's `RiskMeasure::apply` is merged: closed forms of
+// mean + λ·std for every family; quantile and CVaR for exponential and point masses.
+fn risk_of(m: RiskMeasure, d: &Dwell) -> f64 {
+    let (mean, var) = match *d {
+        Dwell::Exponential { mean } => (mean, mean * mean),
+        Dwell::Gamma { shape, scale } => (shape * scale, shape * scale * scale),
+        Dwell::Erlang { k, rate } => (k as f64 / rate, k as f64 / (rate * rate)),
+        Dwell::Deterministic { value } => (value, 0.0),
+        Dwell::Uniform { low, high } => ((low + high) / 2.0, (high - low).powi(2) / 12.0),
+        Dwell::LogNormal { mu, sigma } => {
+            let s2 = sigma * sigma;
+            (
+                (mu + s2 / 2.0).exp(),
+                (s2.exp() - 1.0) * (2.0 * mu + s2).exp(),
+            )
+        }
+        Dwell::Weibull { .. } => (f64::NAN, f64::NAN),
+    };
+    match (m, d) {
+        (RiskMeasure::MeanStd { lambda }, _) => mean + lambda * var.sqrt(),
+        (_, Dwell::Deterministic { value }) => *value,
+        (RiskMeasure::Quantile { alpha }, Dwell::Exponential { mean }) => -mean * alpha.ln(),
+        (RiskMeasure::Cvar { alpha }, Dwell::Exponential { mean }) => mean * (1.0 - alpha.ln()),
+        _ => f64::NAN,
+    }
+}
+
+/// Minimal discounted risk values, Q-values and π_win on W.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RiskResult {
+    /// V*(s) = min over A_φ(s) of Q on W; NaN outside W.
+    pub values: Vec<f64>,
+    /// Q(s,a) per product choice; NaN outside W_p.
+    pub q: Vec<f64>,
+    /// π_win: an argmin choice of Q on W (the first one on ties); `None` outside W.
+    pub policy: Vec<Option<u32>>,
+    /// Last sup-norm change of the value iteration; |values − V*| ≤ γ_r/(1−γ_r)·residual.
+    pub residual: f64,
+    /// Sweeps of the value iteration.
+    pub iterations: usize,
+}
+
+impl RiskResult {
+    /// The error bound of `values`: γ_r/(1−γ_r)·residual.
+    pub fn error_bound(&self, gamma_r: f64) -> f64 {
+        gamma_r / (1.0 - gamma_r) * self.residual
+    }
+}
+
+#[inline]
+fn q_value(p: &Product, c: usize, risk: &[f64], gamma_r: f64, v: &[f64]) -> f64 {
+    p.succs(c)
+        .map(|e| p.succ_prob[e] * (risk[e] + gamma_r * v[p.succ_target[e] as usize]))
+        .sum()
+}
+
+/// Min discounted risk on W over W_p choices by (Jacobi) value iteration from 0, until
+/// γ_r/(1−γ_r)·residual ≤ `eps`; `risk` is per successor entry ([`succ_risk`]).
+pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) -> RiskResult {
+    use rayon::prelude::*;
+    let n = p.num_states();
+    let states: Vec<u32> = w.states.ones().map(|x| x as u32).collect();
+    let mut v = vec![f64::NAN; n];
+    for &s in &states {
+        v[s as usize] = 0.0;
+    }
+    let factor = if gamma_r < 1.0 {
+        gamma_r / (1.0 - gamma_r)
+    } else {
+        f64::INFINITY
+    };
+    let sweep = |v: &[f64]| -> Vec<f64> {
+        let body = |&s: &u32| {
+            p.choices(s)
+                .filter(|&c| w.allows(c))
+                .map(|c| q_value(p, c, risk, gamma_r, v))
+                .fold(f64::INFINITY, f64::min)
+        };
+        if states.len() >= 1 << 14 {
+            states.par_iter().map(body).collect()
+        } else {
+            states.iter().map(body).collect()
+        }
+    };
+    let mut residual = f64::INFINITY;
+    let mut iterations = 0;
+    while !states.is_empty() && iterations < MAX_ITERATIONS {
+        iterations += 1;
+        let next = sweep(&v);
+        residual = 0.0;
+        for (&s, &x) in states.iter().zip(&next) {
+            residual = residual.max((x - v[s as usize]).abs());
+            v[s as usize] = x;
+        }
+        if factor * residual <= eps {
+            break;
+        }
+    }
+    if states.is_empty() {
+        residual = 0.0;
+    }
+    let mut q = vec![f64::NAN; p.num_choices()];
+    let mut policy = vec![None; n];
+    for &s in &states {
+        let mut best = f64::INFINITY;
+        for c in p.choices(s) {
+            if w.allows(c) {
+                q[c] = q_value(p, c, risk, gamma_r, &v);
+                if q[c] < best {
+                    best = q[c];
+                    policy[s as usize] = Some(c as u32);
+                }
+            }
+        }
+    }
+    RiskResult {
+        values: v,
+        q,
+        policy,
+        residual,
+        iterations,
+    }
+}
+
+/// Min discounted risk on W by linear programming (good_lp + clarabel): maximise Σ V
+/// subject to V(s) ≤ Σ T·(Risk + γ_r·V) for every W_p choice. NaN outside W.
+pub fn min_risk_lp(
+    p: &Product,
+    w: &Winning,
+    risk: &[f64],
+    gamma_r: f64,
+) -> crate::Result<Vec<f64>> {
+    use good_lp::{Expression, ProblemVariables, Solution, SolverModel, clarabel, variable};
+    let n = p.num_states();
+    let mut out = vec![f64::NAN; n];
+    let states: Vec<u32> = w.states.ones().map(|x| x as u32).collect();
+    if states.is_empty() {
+        return Ok(out);
+    }
+    let mut vars = ProblemVariables::new();
+    let mut var_of = vec![None; n];
+    for &s in &states {
+        var_of[s as usize] = Some(vars.add(variable().min(0.0)));
+    }
+    let var = |s: usize| var_of[s].expect("W state has a variable");
+    let objective: Expression = states.iter().map(|&s| var(s as usize)).sum();
+    let mut model = vars.maximise(objective).using(clarabel);
+    model
+        .settings()
+        .tol_gap_abs(1e-11)
+        .tol_gap_rel(1e-11)
+        .tol_feas(1e-11)
+        .max_iter(500);
+    for &s in &states {
+        for c in p.choices(s) {
+            if !w.allows(c) {
+                continue;
+            }
+            let mut rhs = Expression::with_capacity(p.succs(c).len());
+            let mut constant = 0.0;
+            for e in p.succs(c) {
+                constant += p.succ_prob[e] * risk[e];
+                rhs.add_mul(p.succ_prob[e] * gamma_r, var(p.succ_target[e] as usize));
+            }
+            rhs += constant;
+            model.add_constraint(Expression::from(var(s as usize)).leq(rhs));
+        }
+    }
+    let sol = model
+        .solve()
+        .map_err(|e| crate::Error::Failed(format!("LP for min risk: {e}")))?;
+    for &s in &states {
+        out[s as usize] = sol.value(var(s as usize));
+    }
+    Ok(out)
+}
+
+/// The combined policy π*: π_win on W, π_tr outside.
+pub fn combined(w: &Winning, tr: &[Option<u32>], win: &[Option<u32>]) -> Vec<Option<u32>> {
+    (0..tr.len())
+        .map(|s| if w.states.contains(s) { win[s] } else { tr[s] })
+        .collect()
+}

@@ -1,0 +1,70 @@
+//! The winning region W and the winning pairs W_p of the safety objective G ¬Acc⊗
+//! (SEMANTICS.md): the greatest fixpoint W = {s ∉ Acc⊗ | ∃ choice with every successor
+//! in W}, computed by predecessor counting in time linear in the product's size.
+
+use crate::product::{Predecessors, Product};
+use fixedbitset::FixedBitSet;
+
+/// The winning region and pairs of a product.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Winning {
+    /// W, over product states.
+    pub states: FixedBitSet,
+    /// W_p, over product choices: the choice's state is in W and all its successors are.
+    pub pairs: FixedBitSet,
+}
+
+impl Winning {
+    /// Whether choice `c` is in W_p (a member of A_φ of its state).
+    #[inline]
+    pub fn allows(&self, c: usize) -> bool {
+        self.pairs.contains(c)
+    }
+}
+
+/// W and W_p by predecessor counting: a choice dies the first time one of its
+/// successors leaves W; a state leaves W when its last live choice dies.
+pub fn winning(p: &Product) -> Winning {
+    let pred = Predecessors::new(p);
+    winning_with(p, &pred)
+}
+
+/// [`winning`] with a precomputed predecessor relation.
+pub fn winning_with(p: &Product, pred: &Predecessors) -> Winning {
+    let n = p.num_states();
+    let owner = p.choice_owner();
+    let mut live: Vec<u32> = (0..n as u32).map(|s| p.choices(s).len() as u32).collect();
+    let mut in_w = FixedBitSet::with_capacity(n);
+    in_w.insert_range(..);
+    let mut dead = FixedBitSet::with_capacity(p.num_choices());
+    let mut queue: Vec<u32> = Vec::new();
+    for s in 0..n as u32 {
+        if p.is_rejecting(s) || live[s as usize] == 0 {
+            in_w.set(s as usize, false);
+            queue.push(s);
+        }
+    }
+    while let Some(t) = queue.pop() {
+        for &c in pred.of(t) {
+            if dead.put(c as usize) {
+                continue;
+            }
+            let s = owner[c as usize] as usize;
+            live[s] -= 1;
+            if live[s] == 0 && in_w.contains(s) {
+                in_w.set(s, false);
+                queue.push(s as u32);
+            }
+        }
+    }
+    let mut pairs = FixedBitSet::with_capacity(p.num_choices());
+    for (c, &s) in owner.iter().enumerate() {
+        if !dead.contains(c) && in_w.contains(s as usize) {
+            pairs.insert(c);
+        }
+    }
+    Winning {
+        states: in_w,
+        pairs,
+    }
+}

@@ -1,0 +1,693 @@
+//! Exact analysis against independent computations: the product against the counter
+//! semantics of φ_ex, W against a naive iterative recomputation, interval iteration
+//! against the LP, extracted policies against exact evaluation of their chains,
+//! hand-solved cases, and risk value iteration against its LP.
+
+use fixedbitset::FixedBitSet;
+use kobuchi::automata::dkcba::Dkcba;
+use kobuchi::automata::{Cube, Guard};
+use kobuchi::exact::eval::{evaluate_reach, evaluate_risk, evaluate_safety};
+use kobuchi::exact::reach::{max_reach, max_reach_lp, max_reach_lp_target, max_reach_target};
+use kobuchi::exact::risk::{min_risk, min_risk_lp, succ_risk_with};
+use kobuchi::exact::winning::{Winning, winning};
+use kobuchi::product::Product;
+use kobuchi::product::build::{full, letter_of, reachable};
+use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+// ---------------------------------------------------------------- models by hand
+
+/// A counter automaton written from the meaning of `G F r1 & … & G !f1 & …`
+/// (SEMANTICS.md): one counter per recurring proposition = letters since it last held;
+/// more than K in a row, or a forbidden proposition, goes to the sink.
+fn counter_dkcba(aps: &[&str], recur: &[usize], forbid: &[usize], k: u32) -> Dkcba {
+    let radix = k as usize + 1;
+    let num = radix.pow(recur.len() as u32);
+    let sink = num as u32;
+    let nap = aps.len();
+    let mut edges = Vec::new();
+    let mut names = Vec::new();
+    for q in 0..num {
+        let counters: Vec<usize> = (0..recur.len())
+            .map(|i| (q / radix.pow(i as u32)) % radix)
+            .collect();
+        names.push(format!("{counters:?}"));
+        let mut out = Vec::new();
+        for letter in 0..(1u64 << nap) {
+            let cube = Guard::cube(Cube {
+                pos: letter,
+                neg: !letter & ((1u64 << nap) - 1),
+            });
+            let target = step_counters(&counters, recur, forbid, k, letter)
+                .map(|c| {
+                    c.iter()
+                        .enumerate()
+                        .map(|(i, &x)| x * radix.pow(i as u32))
+                        .sum::<usize>() as u32
+                })
+                .unwrap_or(sink);
+            out.push((cube, target));
+        }
+        edges.push(out);
+    }
+    edges.push(vec![(Guard::tt(), sink)]);
+    names.push("sink".into());
+    Dkcba {
+        aps: aps.iter().map(|s| s.to_string()).collect(),
+        k,
+        initial: 0,
+        sink,
+        edges,
+        names,
+    }
+}
+
+fn step_counters(
+    c: &[usize],
+    recur: &[usize],
+    forbid: &[usize],
+    k: u32,
+    letter: u64,
+) -> Option<Vec<usize>> {
+    if forbid.iter().any(|&f| letter >> f & 1 == 1) {
+        return None;
+    }
+    let next: Vec<usize> = recur
+        .iter()
+        .zip(c)
+        .map(|(&r, &x)| if letter >> r & 1 == 1 { 0 } else { x + 1 })
+        .collect();
+    next.iter().all(|&x| x <= k as usize).then_some(next)
+}
+
+fn phi_ex(k: u32) -> Dkcba {
+    counter_dkcba(&["a", "b", "c"], &[0, 1], &[2], k)
+}
+
+fn exp(mean: f64) -> Dwell {
+    Dwell::Exponential { mean }
+}
+
+/// The robot world of SEMANTICS.md, N×N, written from its text.
+fn robot(n: u32) -> Smdp {
+    let m = n.div_ceil(2) as i64;
+    let idx = |x: u32, y: u32| (y - 1) * n + (x - 1);
+    let mut states = Vec::new();
+    let mut labels = Vec::new();
+    let mut choices = Vec::new();
+    let dirs: [((i64, i64), (i64, i64)); 4] = [
+        ((0, -1), (-1, 0)), // UL: up or left
+        ((0, -1), (1, 0)),  // UR
+        ((0, 1), (-1, 0)),  // DL
+        ((0, 1), (1, 0)),   // DR
+    ];
+    for y in 1..=n {
+        for x in 1..=n {
+            states.push(format!("({x},{y})"));
+            let mut l = Vec::new();
+            if (x, y) == (1, 1) {
+                l.push("a".to_string());
+            }
+            if (x, y) == (n, 1) {
+                l.push("b".to_string());
+            }
+            if (x as i64, y) == (m, n) || (x, y as i64) == (n, m) {
+                l.push("c".to_string());
+            }
+            labels.push(l);
+            let mean = 1.0 + 10.0 * ((x as i64 - m).abs().max((y as i64 - m).abs()) as f64);
+            let mut cs = Vec::new();
+            for (ai, (d1, d2)) in dirs.iter().enumerate() {
+                let inside = |(dx, dy): (i64, i64)| {
+                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                    (1..=n as i64).contains(&nx) && (1..=n as i64).contains(&ny)
+                };
+                let go = |(dx, dy): (i64, i64)| idx((x as i64 + dx) as u32, (y as i64 + dy) as u32);
+                let mut outs: Vec<(u32, f64)> = match (inside(*d1), inside(*d2)) {
+                    (true, true) => vec![(go(*d1), 0.5), (go(*d2), 0.5)],
+                    (true, false) => vec![(go(*d1), 1.0)],
+                    (false, true) => vec![(go(*d2), 1.0)],
+                    (false, false) => vec![(idx(x, y), 1.0)],
+                };
+                outs.sort_by_key(|o| o.0);
+                cs.push(Choice {
+                    action: ActionId(ai as u32),
+                    outcomes: outs
+                        .into_iter()
+                        .map(|(t, p)| Outcome {
+                            target: StateId(t),
+                            prob: p,
+                            dwell: exp(mean),
+                        })
+                        .collect(),
+                });
+            }
+            choices.push(cs);
+        }
+    }
+    Smdp {
+        name: format!("robot{n}"),
+        states,
+        actions: ["UL", "UR", "DL", "DR"].map(String::from).to_vec(),
+        labels,
+        choices,
+        initial: StateId(idx(n, n)),
+        spec: None,
+        grid: None,
+    }
+}
+
+/// A transition list entry: (state, action, [(target, prob, mean dwell; ≤ 0 = point mass at −x)]).
+type Trans<'a> = (usize, usize, &'a [(usize, f64, f64)]);
+
+/// A small explicit model from transitions (state, action, [(target, prob, mean dwell)]).
+fn explicit(states: &[(&str, &[&str])], actions: &[&str], trans: &[Trans], initial: usize) -> Smdp {
+    let mut choices: Vec<Vec<Choice>> = vec![Vec::new(); states.len()];
+    for &(s, a, outs) in trans {
+        let mut outcomes: Vec<Outcome> = outs
+            .iter()
+            .map(|&(t, p, m)| Outcome {
+                target: StateId(t as u32),
+                prob: p,
+                dwell: if m > 0.0 {
+                    exp(m)
+                } else {
+                    Dwell::Deterministic { value: -m }
+                },
+            })
+            .collect();
+        outcomes.sort_by_key(|o| o.target);
+        choices[s].push(Choice {
+            action: ActionId(a as u32),
+            outcomes,
+        });
+    }
+    for c in &mut choices {
+        c.sort_by_key(|c| c.action);
+    }
+    Smdp {
+        name: "hand".into(),
+        states: states.iter().map(|s| s.0.to_string()).collect(),
+        actions: actions.iter().map(|s| s.to_string()).collect(),
+        labels: states
+            .iter()
+            .map(|s| s.1.iter().map(|l| l.to_string()).collect())
+            .collect(),
+        choices,
+        initial: StateId(initial as u32),
+        spec: None,
+        grid: None,
+    }
+}
+
+// ---------------------------------------------------------------- random models
+
+fn random_smdp(rng: &mut ChaCha8Rng, aps: &[&str]) -> Smdp {
+    let ns = rng.random_range(1..=7usize);
+    let na = rng.random_range(1..=3usize);
+    let mut choices = Vec::new();
+    let mut labels = Vec::new();
+    for _ in 0..ns {
+        let mut l: Vec<String> = aps
+            .iter()
+            .filter(|_| rng.random_bool(0.4))
+            .map(|s| s.to_string())
+            .collect();
+        l.sort();
+        labels.push(l);
+        let mut cs = Vec::new();
+        for a in 0..na {
+            if a > 0 && rng.random_bool(0.3) {
+                continue;
+            }
+            let k = rng.random_range(1..=ns.min(3));
+            let mut targets: Vec<u32> = Vec::new();
+            while targets.len() < k {
+                let t = rng.random_range(0..ns as u32);
+                if !targets.contains(&t) {
+                    targets.push(t);
+                }
+            }
+            targets.sort();
+            let w: Vec<f64> = targets
+                .iter()
+                .map(|_| rng.random_range(1..=4) as f64)
+                .collect();
+            let total: f64 = w.iter().sum();
+            cs.push(Choice {
+                action: ActionId(a as u32),
+                outcomes: targets
+                    .iter()
+                    .zip(&w)
+                    .map(|(&t, &x)| Outcome {
+                        target: StateId(t),
+                        prob: x / total,
+                        dwell: exp(rng.random_range(1..=9) as f64),
+                    })
+                    .collect(),
+            });
+        }
+        choices.push(cs);
+    }
+    Smdp {
+        name: "random".into(),
+        states: (0..ns).map(|i| format!("s{i}")).collect(),
+        actions: (0..na).map(|i| format!("a{i}")).collect(),
+        labels,
+        choices,
+        initial: StateId(0),
+        spec: None,
+        grid: None,
+    }
+}
+
+/// A random deterministic complete safety automaton over `nap` propositions.
+fn random_dkcba(rng: &mut ChaCha8Rng, aps: &[&str]) -> Dkcba {
+    let nq = rng.random_range(1..=4u32);
+    let nap = aps.len();
+    let sink = nq;
+    let mut edges = Vec::new();
+    for _ in 0..nq {
+        let mut out = Vec::new();
+        for letter in 0..(1u64 << nap) {
+            let t = if rng.random_bool(0.2) {
+                sink
+            } else {
+                rng.random_range(0..nq)
+            };
+            out.push((
+                Guard::cube(Cube {
+                    pos: letter,
+                    neg: !letter & ((1u64 << nap) - 1),
+                }),
+                t,
+            ));
+        }
+        edges.push(out);
+    }
+    edges.push(vec![(Guard::tt(), sink)]);
+    Dkcba {
+        aps: aps.iter().map(|s| s.to_string()).collect(),
+        k: 0,
+        initial: 0,
+        sink,
+        edges,
+        names: (0..=nq).map(|i| format!("q{i}")).collect(),
+    }
+}
+
+fn random_product(seed: u64) -> (Smdp, Dkcba, Product) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let aps = ["p0", "p1"];
+    let m = random_smdp(&mut rng, &aps);
+    let d = random_dkcba(&mut rng, &aps);
+    let p = if rng.random_bool(0.5) {
+        full(&m, &d)
+    } else {
+        reachable(&m, &d)
+    };
+    (m, d, p)
+}
+
+// ---------------------------------------------------------------- oracles
+
+/// W by the definition, iterated naively: W_{k+1} = {s ∈ W_k | ∃ choice ⊆ W_k}.
+fn naive_winning(p: &Product) -> (Vec<bool>, Vec<bool>) {
+    let n = p.num_states();
+    let mut w: Vec<bool> = (0..n as u32).map(|s| !p.is_rejecting(s)).collect();
+    let ok = |w: &[bool], c: usize| p.succs(c).all(|e| w[p.succ_target[e] as usize]);
+    loop {
+        let next: Vec<bool> = (0..n as u32)
+            .map(|s| w[s as usize] && p.choices(s).any(|c| ok(&w, c)))
+            .collect();
+        if next == w {
+            break;
+        }
+        w = next;
+    }
+    let mut pairs = vec![false; p.num_choices()];
+    for s in 0..n as u32 {
+        for c in p.choices(s) {
+            pairs[c] = w[s as usize] && ok(&w, c);
+        }
+    }
+    (w, pairs)
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
+}
+
+fn assert_all_close(a: &[f64], b: &[f64], tol: f64, what: &str) {
+    assert_eq!(a.len(), b.len());
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x.is_nan() && y.is_nan()) || close(*x, *y, tol),
+            "{what}: state {i}: {x} vs {y}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------- product
+
+#[test]
+fn product_follows_counter_semantics_on_robot5() {
+    let m = robot(5);
+    for k in [1, 3, 20] {
+        let d = phi_ex(k);
+        let p = full(&m, &d);
+        let nf = d.num_states();
+        assert_eq!(p.num_states(), 25 * nf);
+        let radix = k as usize + 1;
+        for i in 0..p.num_states() {
+            let (s, q) = (i / nf, i % nf);
+            assert_eq!(p.model_state[i] as usize, s);
+            assert_eq!(p.aut_state[i] as usize, q);
+            let choices = p.choices(i as u32);
+            assert_eq!(choices.len(), m.choices[s].len());
+            for (ci, c) in choices.enumerate() {
+                let mc = &m.choices[s][ci];
+                assert_eq!(p.choice_action[c], mc.action);
+                let succ = p.succs(c);
+                assert_eq!(succ.len(), mc.outcomes.len());
+                for (e, o) in succ.zip(&mc.outcomes) {
+                    let t = o.target.0 as usize;
+                    assert_eq!(p.succ_prob[e], o.prob);
+                    // The automaton reads the label of the entered state.
+                    let l = &m.labels[t];
+                    let letter = ["a", "b", "c"]
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, ap)| l.iter().any(|x| x == *ap))
+                        .fold(0u64, |acc, (b, _)| acc | 1 << b);
+                    let expect_q = if q == d.sink as usize {
+                        d.sink as usize
+                    } else {
+                        let c = vec![q % radix, q / radix];
+                        match step_counters(&c, &[0, 1], &[2], k, letter) {
+                            Some(c2) => c2[0] + c2[1] * radix,
+                            None => d.sink as usize,
+                        }
+                    };
+                    assert_eq!(p.succ_target[e] as usize, t * nf + expect_q);
+                }
+            }
+        }
+        // Initial: (5,5) read once: no a, no b → counters (1,1).
+        assert_eq!(p.initial as usize, 24 * nf + (1 + radix));
+    }
+}
+
+#[test]
+fn letters_ignore_unknown_propositions() {
+    let m = explicit(
+        &[("x", &["a", "zz"]), ("y", &[])],
+        &["go"],
+        &[(0, 0, &[(1, 1.0, 1.0)]), (1, 0, &[(0, 1.0, 1.0)])],
+        0,
+    );
+    let aps: Vec<String> = ["q", "a"].map(String::from).to_vec();
+    assert_eq!(letter_of(&m, &aps, StateId(0)), 0b10);
+    assert_eq!(letter_of(&m, &aps, StateId(1)), 0);
+}
+
+/// The reachable product is the reachable part of the full one, up to renumbering.
+fn check_reachable_is_part_of_full(m: &Smdp, d: &Dkcba) {
+    let f = full(m, d);
+    let r = reachable(m, d);
+    let nf = d.num_states() as u32;
+    let to_full = |i: u32| r.model_state[i as usize] * nf + r.aut_state[i as usize];
+    assert_eq!(to_full(r.initial), f.initial);
+    let reach = kobuchi::product::build::reachable_set(&f);
+    assert_eq!(reach.count_ones(..), r.num_states());
+    for i in 0..r.num_states() as u32 {
+        let fi = to_full(i);
+        assert!(reach.contains(fi as usize));
+        let (rc, fc) = (r.choices(i), f.choices(fi));
+        assert_eq!(rc.len(), fc.len());
+        for (a, b) in rc.zip(fc) {
+            assert_eq!(r.choice_action[a], f.choice_action[b]);
+            let ra: Vec<(u32, f64)> = r
+                .succs(a)
+                .map(|e| (to_full(r.succ_target[e]), r.succ_prob[e]))
+                .collect();
+            let fb: Vec<(u32, f64)> = f
+                .succs(b)
+                .map(|e| (f.succ_target[e], f.succ_prob[e]))
+                .collect();
+            assert_eq!(ra, fb);
+        }
+    }
+}
+
+#[test]
+fn reachable_product_is_part_of_full_robot5() {
+    check_reachable_is_part_of_full(&robot(5), &phi_ex(20));
+}
+
+// ---------------------------------------------------------------- winning
+
+fn check_winning(p: &Product) -> Winning {
+    let w = winning(p);
+    let (ws, wp) = naive_winning(p);
+    for (s, &x) in ws.iter().enumerate() {
+        assert_eq!(w.states.contains(s), x, "state {s}");
+    }
+    for (c, &x) in wp.iter().enumerate() {
+        assert_eq!(w.pairs.contains(c), x, "choice {c}");
+    }
+    w
+}
+
+#[test]
+fn winning_matches_naive_on_robot5() {
+    for k in [2, 5, 20] {
+        let p = full(&robot(5), &phi_ex(k));
+        check_winning(&p);
+    }
+}
+
+// ---------------------------------------------------------------- max probability
+
+fn check_reach(p: &Product) {
+    let w = check_winning(p);
+    let r = max_reach(p, &w, 1e-10);
+    assert!(r.error_bound() <= 1e-10, "bound {}", r.error_bound());
+    for s in 0..p.num_states() {
+        assert!(r.lower[s] <= r.values[s] && r.values[s] <= r.upper[s]);
+        if w.states.contains(s) {
+            assert_eq!(r.values[s], 1.0);
+            let c = r.policy[s].expect("W state has a policy") as usize;
+            assert!(w.allows(c), "policy on W stays in W_p");
+        }
+    }
+    let lp = max_reach_lp(p, &w).expect("LP solves");
+    assert_all_close(&r.values, &lp, 1e-7, "iteration vs LP");
+    let ev = evaluate_safety(p, &r.policy);
+    assert_all_close(&ev, &r.values, 1e-8, "policy attains value");
+}
+
+#[test]
+fn reach_on_robot5() {
+    for k in [3, 5, 8] {
+        check_reach(&full(&robot(5), &phi_ex(k)));
+        check_reach(&reachable(&robot(5), &phi_ex(k)));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    #[test]
+    fn reach_on_random_products(seed in any::<u64>()) {
+        let (m, d, p) = random_product(seed);
+        check_reachable_is_part_of_full(&m, &d);
+        check_reach(&p);
+    }
+
+    /// Arbitrary targets leave end components outside the target: the collapsed
+    /// iteration still converges and the policy still attains the value.
+    #[test]
+    fn reach_arbitrary_target(seed in any::<u64>()) {
+        let (_, _, p) = random_product(seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+        let target: FixedBitSet = (0..p.num_states()).filter(|_| rng.random_bool(0.2)).collect();
+        let mut t = FixedBitSet::with_capacity(p.num_states());
+        t.union_with(&target);
+        let r = max_reach_target(&p, &t, 1e-10);
+        prop_assert!(r.error_bound() <= 1e-10);
+        let lp = max_reach_lp_target(&p, &t).expect("LP solves");
+        assert_all_close(&r.values, &lp, 1e-7, "iteration vs LP");
+        let ev = evaluate_reach(&p, &r.policy, &t);
+        assert_all_close(&ev, &r.values, 1e-8, "policy attains value");
+    }
+}
+
+/// Hand-solved: from s0, `try` reaches g (label a, loops) w.p. 0.6 and stays w.p. 0.4;
+/// `risky` reaches g w.p. 0.9 and the danger d (label c) w.p. 0.1. Spec G F a & G !c:
+/// after i letters without a, v_K = 0.9 (one more miss is fatal) and
+/// v_i = max(0.6 + 0.4·v_{i+1}, 0.9).
+#[test]
+fn hand_solved_retry_or_risk() {
+    let m = explicit(
+        &[("s0", &[]), ("g", &["a"]), ("d", &["c"])],
+        &["try", "risky", "stay"],
+        &[
+            (0, 0, &[(1, 0.6, 1.0), (0, 0.4, 1.0)]),
+            (0, 1, &[(1, 0.9, 1.0), (2, 0.1, 1.0)]),
+            (1, 2, &[(1, 1.0, 1.0)]),
+            (2, 2, &[(2, 1.0, 1.0)]),
+        ],
+        0,
+    );
+    for k in 1..6u32 {
+        let d = counter_dkcba(&["a", "c"], &[0], &[1], k);
+        let p = full(&m, &d);
+        let w = winning(&p);
+        let r = max_reach(&p, &w, 1e-12);
+        let mut v = vec![0.0; k as usize + 1];
+        v[k as usize] = 0.9;
+        for i in (0..k as usize).rev() {
+            v[i] = f64::max(0.6 + 0.4 * v[i + 1], 0.9);
+        }
+        let nf = d.num_states();
+        for (i, &vi) in v.iter().enumerate() {
+            let s = i; // state (s0, counter i)
+            assert!(
+                (r.values[s] - vi).abs() < 1e-10,
+                "K={k} i={i}: {} vs {vi}",
+                r.values[s]
+            );
+            assert!(!w.states.contains(s));
+        }
+        assert!(w.states.contains(nf)); // (g, 0)
+        assert_eq!(r.values[2 * nf], 0.0); // (d, 0) is doomed
+        let ev = evaluate_safety(&p, &r.policy);
+        assert!((ev[p.initial as usize] - r.values[p.initial as usize]).abs() < 1e-10);
+    }
+}
+
+/// Ties with waiting: `wait` loops on s0 and ties with `go` at the optimum, for the
+/// plain reachability of g (target = {g}); `go` reaches g w.p. 0.5 and a dead end
+/// otherwise. An argmax over values alone may pick `wait` forever (value 0).
+#[test]
+fn self_loop_tie_does_not_trap_the_policy() {
+    let m = explicit(
+        &[("s0", &[]), ("g", &[]), ("dead", &[])],
+        &["wait", "go", "stay"],
+        &[
+            (0, 0, &[(0, 1.0, 1.0)]),
+            (0, 1, &[(1, 0.5, 1.0), (2, 0.5, 1.0)]),
+            (1, 2, &[(1, 1.0, 1.0)]),
+            (2, 2, &[(2, 1.0, 1.0)]),
+        ],
+        0,
+    );
+    let d = counter_dkcba(&[], &[], &[], 0);
+    let p = full(&m, &d);
+    let mut target = FixedBitSet::with_capacity(p.num_states());
+    target.insert(p.initial as usize + 2); // (g, q0): state 1*|F| + 0 with |F| = 2
+    assert_eq!(p.model_state[p.initial as usize + 2], 1);
+    let r = max_reach_target(&p, &target, 1e-12);
+    assert!((r.values[0] - 0.5).abs() < 1e-12);
+    let ev = evaluate_reach(&p, &r.policy, &target);
+    assert!((ev[0] - 0.5).abs() < 1e-12, "policy value {}", ev[0]);
+    assert_eq!(p.choice_action[r.policy[0].unwrap() as usize], ActionId(1));
+}
+
+/// A cycle of two states (an end component) where looping ties with leaving: the
+/// exit state is reached from the other member inside the component.
+#[test]
+fn end_component_tie_reaches_its_exit() {
+    let m = explicit(
+        &[("u", &[]), ("v", &[]), ("g", &[]), ("dead", &[])],
+        &["next", "exit", "stay"],
+        &[
+            (0, 0, &[(1, 1.0, 1.0)]),
+            (1, 0, &[(0, 1.0, 1.0)]),
+            (1, 1, &[(2, 0.25, 1.0), (3, 0.75, 1.0)]),
+            (0, 1, &[(2, 0.2, 1.0), (3, 0.8, 1.0)]),
+            (2, 2, &[(2, 1.0, 1.0)]),
+            (3, 2, &[(3, 1.0, 1.0)]),
+        ],
+        0,
+    );
+    let d = counter_dkcba(&[], &[], &[], 0);
+    let p = full(&m, &d);
+    let nf = d.num_states();
+    let mut target = FixedBitSet::with_capacity(p.num_states());
+    target.insert(2 * nf);
+    let r = max_reach_target(&p, &target, 1e-12);
+    let ev = evaluate_reach(&p, &r.policy, &target);
+    for s in [0, nf] {
+        assert!((r.values[s] - 0.25).abs() < 1e-12);
+        assert!((ev[s] - 0.25).abs() < 1e-12, "state {s}: {}", ev[s]);
+    }
+}
+
+// ---------------------------------------------------------------- risk
+
+fn mean_plus_std(d: &Dwell) -> f64 {
+    match *d {
+        Dwell::Exponential { mean } => 2.0 * mean,
+        Dwell::Deterministic { value } => value,
+        _ => unreachable!("tests use exponential and point masses"),
+    }
+}
+
+fn check_risk(m: &Smdp, p: &Product, gamma: f64) {
+    let w = winning(p);
+    let risk = succ_risk_with(p, m, mean_plus_std);
+    let r = min_risk(p, &w, &risk, gamma, 1e-10);
+    assert!(r.error_bound(gamma) <= 1e-10);
+    let lp = min_risk_lp(p, &w, &risk, gamma).expect("LP solves");
+    assert_all_close(&r.values, &lp, 1e-7, "risk VI vs LP");
+    for s in 0..p.num_states() {
+        assert_eq!(w.states.contains(s), r.policy[s].is_some());
+        if let Some(c) = r.policy[s] {
+            assert!(w.allows(c as usize));
+        }
+    }
+    let ev = evaluate_risk(p, &r.policy, &risk, gamma);
+    for s in w.states.ones() {
+        assert!(close(ev[s], r.values[s], 1e-9), "π_win attains V* at {s}");
+    }
+}
+
+#[test]
+fn risk_on_robot5() {
+    let m = robot(5);
+    for k in [4, 8] {
+        check_risk(&m, &full(&m, &phi_ex(k)), 0.9);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+    #[test]
+    fn risk_on_random_products(seed in any::<u64>(), gamma in 0.1f64..0.99) {
+        let (m, _, p) = random_product(seed);
+        check_risk(&m, &p, gamma);
+    }
+}
+
+/// Hand-solved: in g, `fast` (point mass 1) and `slow` (point mass 3) both loop:
+/// V = 1/(1−γ); Q(slow) = 3 + γ·V.
+#[test]
+fn hand_solved_risk() {
+    let m = explicit(
+        &[("g", &[])],
+        &["fast", "slow"],
+        &[(0, 0, &[(0, 1.0, -1.0)]), (0, 1, &[(0, 1.0, -3.0)])],
+        0,
+    );
+    let d = counter_dkcba(&[], &[], &[], 0);
+    let p = full(&m, &d);
+    let w = winning(&p);
+    let risk = succ_risk_with(&p, &m, mean_plus_std);
+    let r = min_risk(&p, &w, &risk, 0.9, 1e-12);
+    assert!((r.values[0] - 10.0).abs() < 1e-11);
+    assert!((r.q[1] - (3.0 + 9.0)).abs() < 1e-11);
+    assert_eq!(r.policy[0], Some(0));
+}
