@@ -3,6 +3,7 @@
 //! (LP and a sound iterative method), and the minimal discounted dwell-time risk
 //! inside W. Depends on `product` and `smdp`. Owner: exact analysis.
 
+pub mod analysis;
 pub mod eval;
 pub mod graph;
 pub mod mec;
