@@ -367,9 +367,27 @@ pub fn to_text(r: &Report) -> String {
         "\npolicy π* ({} reachable product states with Pr_max > 0; memory = automaton state)",
         r.policy.len()
     );
-    let w0 = r.policy.iter().map(|e| e.state.len()).max().unwrap_or(0).max(5);
-    let w1 = r.policy.iter().map(|e| e.memory.len()).max().unwrap_or(0).max(6);
-    let w2 = r.policy.iter().map(|e| e.action.len()).max().unwrap_or(0).max(6);
+    let w0 = r
+        .policy
+        .iter()
+        .map(|e| e.state.len())
+        .max()
+        .unwrap_or(0)
+        .max(5);
+    let w1 = r
+        .policy
+        .iter()
+        .map(|e| e.memory.len())
+        .max()
+        .unwrap_or(0)
+        .max(6);
+    let w2 = r
+        .policy
+        .iter()
+        .map(|e| e.action.len())
+        .max()
+        .unwrap_or(0)
+        .max(6);
     let _ = writeln!(
         s,
         "  {:<w0$}  {:<w1$}  {:<w2$}  {:<3}  {:<12}  risk",

@@ -2,10 +2,11 @@
 //! (and anyone wanting the ground truth) runs it: product, W and W_p, max probability
 //! with π_tr, min risk with π_win, and the combined policy π*.
 
-use super::reach::{ReachResult, max_reach};
+use super::reach::{ReachResult, max_reach_with};
 use super::risk::{RiskResult, combined, min_risk, succ_risk};
-use super::winning::{Winning, winning};
+use super::winning::{Winning, winning_with};
 use crate::automata::dkcba::Dkcba;
+use crate::product::Predecessors;
 use crate::product::Product;
 use crate::product::build::{full, reachable, reachable_set};
 use crate::smdp::{RiskMeasure, Smdp};
@@ -62,8 +63,10 @@ pub fn analyse(smdp: &Smdp, d: &Dkcba, params: &Params) -> Analysis {
         ProductKind::Reachable => reachable(smdp, d),
     };
     let reachable = reachable_set(&product);
-    let winning = winning(&product);
-    let reach = max_reach(&product, &winning, params.eps_prob);
+    let pred = Predecessors::new(&product);
+    let winning = winning_with(&product, &pred);
+    let reach = max_reach_with(&product, &pred, &winning, params.eps_prob);
+    drop(pred);
     let succ_risk = succ_risk(&product, smdp, params.risk);
     let risk = min_risk(
         &product,

@@ -8,12 +8,8 @@ use fixedbitset::FixedBitSet;
 
 /// States from which `target` is reachable with positive probability under some
 /// policy: backward reachability over every choice.
-pub fn can_reach(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> FixedBitSet {
-    let owner = p.choice_owner();
-    can_reach_owned(pred, &owner, target)
-}
-
-fn can_reach_owned(pred: &Predecessors, owner: &[u32], target: &FixedBitSet) -> FixedBitSet {
+pub fn can_reach(pred: &Predecessors, target: &FixedBitSet) -> FixedBitSet {
+    let owner = &pred.owner;
     let mut seen = target.clone();
     seen.grow(pred.start.len() - 1);
     let mut stack: Vec<u32> = target.ones().map(|s| s as u32).collect();
@@ -42,9 +38,9 @@ pub struct Prob1 {
 /// Prob1E by the nested fixpoint νU. μR. target ∪ {s ∈ U | ∃c: succ(c) ⊆ U, succ(c) ∩ R ≠ ∅};
 /// each inner least fixpoint is a backward search, linear in the product.
 pub fn prob1e(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Prob1 {
-    let owner = p.choice_owner();
+    let owner = &pred.owner;
     let n = p.num_states();
-    let mut u = can_reach_owned(pred, &owner, target);
+    let mut u = can_reach(pred, target);
     loop {
         let mut r = target.clone();
         r.grow(n);

@@ -55,7 +55,7 @@ pub(crate) struct Split {
 }
 
 pub(crate) fn split(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Split {
-    let can = can_reach(p, pred, target);
+    let can = can_reach(pred, target);
     let one = prob1e(p, pred, target);
     let mut maybe = can;
     maybe.difference_with(&one.states);
@@ -81,7 +81,7 @@ impl Blocks {
     fn new(p: &Product, pred: &Predecessors, s: &Split) -> Blocks {
         let n = p.num_states();
         let m = mecs(p, &s.maybe);
-        let owner = p.choice_owner();
+        let owner = &pred.owner;
         // Backward BFS from `one` over maybe states; unreached maybe states cannot exist
         // (every maybe state reaches W), but append any for safety.
         let mut order: Vec<u32> = Vec::with_capacity(s.maybe.count_ones(..));
@@ -162,7 +162,12 @@ fn expect(p: &Product, c: usize, x: &[f64]) -> f64 {
 /// collapse, stopped when every interval is at most `2·eps` wide, so that `values`
 /// is within `eps` of the true value; and the attaining policy π_tr.
 pub fn max_reach(p: &Product, w: &Winning, eps: f64) -> ReachResult {
-    let mut r = max_reach_target(p, &w.states, eps);
+    max_reach_with(p, &Predecessors::new(p), w, eps)
+}
+
+/// [`max_reach`] with a precomputed predecessor relation.
+pub fn max_reach_with(p: &Product, pred: &Predecessors, w: &Winning, eps: f64) -> ReachResult {
+    let mut r = max_reach_target_with(p, pred, &w.states, eps);
     for x in w.states.ones() {
         r.policy[x] = p.choices(x as u32).find(|&c| w.allows(c)).map(|c| c as u32);
     }
@@ -174,8 +179,17 @@ pub fn max_reach(p: &Product, w: &Winning, eps: f64) -> ReachResult {
 /// end components; they are collapsed, and the policy never idles in them. On the
 /// target the policy is the state's first choice.
 pub fn max_reach_target(p: &Product, target: &FixedBitSet, eps: f64) -> ReachResult {
-    let pred = Predecessors::new(p);
-    let s = split(p, &pred, target);
+    max_reach_target_with(p, &Predecessors::new(p), target, eps)
+}
+
+/// [`max_reach_target`] with a precomputed predecessor relation.
+pub fn max_reach_target_with(
+    p: &Product,
+    pred: &Predecessors,
+    target: &FixedBitSet,
+    eps: f64,
+) -> ReachResult {
+    let s = split(p, pred, target);
     let n = p.num_states();
     let mut lower = vec![0.0; n];
     let mut upper = vec![0.0; n];
@@ -186,7 +200,7 @@ pub fn max_reach_target(p: &Product, target: &FixedBitSet, eps: f64) -> ReachRes
     for x in s.maybe.ones() {
         upper[x] = 1.0;
     }
-    let blocks = Blocks::new(p, &pred, &s);
+    let blocks = Blocks::new(p, pred, &s);
     let mut iterations = 0;
     while blocks.len() > 0 && iterations < MAX_ITERATIONS {
         iterations += 1;
@@ -212,7 +226,7 @@ pub fn max_reach_target(p: &Product, target: &FixedBitSet, eps: f64) -> ReachRes
         .zip(&upper)
         .map(|(l, u)| 0.5 * (l + u))
         .collect();
-    let policy = extract(p, &pred, target, &s, &blocks, &values);
+    let policy = extract(p, pred, target, &s, &blocks, &values);
     ReachResult {
         values,
         lower,
@@ -234,7 +248,7 @@ fn extract(
     values: &[f64],
 ) -> Vec<Option<u32>> {
     let n = p.num_states();
-    let owner = p.choice_owner();
+    let owner = &pred.owner;
     let mut policy: Vec<Option<u32>> = (0..n as u32)
         .map(|x| {
             let r = p.choices(x);

@@ -32,7 +32,7 @@ pub fn winning(p: &Product) -> Winning {
 /// [`winning`] with a precomputed predecessor relation.
 pub fn winning_with(p: &Product, pred: &Predecessors) -> Winning {
     let n = p.num_states();
-    let owner = p.choice_owner();
+    let owner = &pred.owner;
     let mut live: Vec<u32> = (0..n as u32).map(|s| p.choices(s).len() as u32).collect();
     let mut in_w = FixedBitSet::with_capacity(n);
     in_w.insert_range(..);

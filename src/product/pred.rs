@@ -11,6 +11,8 @@ pub struct Predecessors {
     pub start: Vec<u32>,
     /// Predecessor choices.
     pub choice: Vec<u32>,
+    /// The state owning each choice ([`Product::choice_owner`]).
+    pub owner: Vec<u32>,
 }
 
 impl Predecessors {
@@ -33,7 +35,11 @@ impl Predecessors {
                 fill[t] += 1;
             }
         }
-        Predecessors { start, choice }
+        Predecessors {
+            start,
+            choice,
+            owner: p.choice_owner(),
+        }
     }
     /// The choices leading into state `t`.
     #[inline]
