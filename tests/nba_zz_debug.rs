@@ -5,10 +5,22 @@ fn dump() {
         return;
     };
     let f = nba_support::read_spot(&t);
-    let t0 = std::time::Instant::now();
-    let b = kobuchi::automata::ltl2nba::translate_negation(&f);
-    eprintln!("time {:?} states {}", t0.elapsed(), b.num_states());
-    if std::env::var("HOA").is_ok() {
-        println!("{}", kobuchi::export::hoa::nba_to_hoa(&b, &t));
-    }
+    let n = kobuchi::ltl::nnf::negate(&f.ltl);
+    let s = kobuchi::ltl::simplify::simplify(&n);
+    eprintln!("nnf  {}", f.with_ltl(n.clone()).to_spot());
+    eprintln!("simp {}", f.with_ltl(s.clone()).to_spot());
+    let r = kobuchi::automata::ltl2nba::rewrite::rewrite(&s);
+    eprintln!("rw   {}", f.with_ltl(r.clone()).to_spot());
+    eprintln!(
+        "cont {}",
+        f.with_ltl(kobuchi::automata::ltl2nba::containment::simplify(&r))
+            .to_spot()
+    );
+    let r = kobuchi::automata::ltl2nba::rewrite::rewrite(&n);
+    eprintln!("rw0  {}", f.with_ltl(r.clone()).to_spot());
+    eprintln!(
+        "cont0 {}",
+        f.with_ltl(kobuchi::automata::ltl2nba::containment::simplify(&r))
+            .to_spot()
+    );
 }

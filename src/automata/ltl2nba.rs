@@ -21,9 +21,20 @@ use crate::ltl::Formula;
 ///
 /// Propositions are bits of a `u64` letter, so `f.aps` must have at most 64 entries.
 pub fn ltl_to_nba(f: &Formula) -> Nba {
-    let plain = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&f.ltl));
-    let rewritten = containment::simplify(&rewrite::rewrite(&plain));
-    from_nnf(&rewritten, &f.aps)
+    // Our passes after the front end's simplifier, and without it: either can give the
+    // smaller automaton (its rules and ours pick different normal forms).
+    let nnf = crate::ltl::nnf::nnf(&f.ltl);
+    let ours = |g: &crate::ltl::Ltl| containment::simplify(&rewrite::rewrite(g));
+    let a = ours(&crate::ltl::simplify::simplify(&nnf));
+    let b = ours(&nnf);
+    let mut best = from_nnf(&a, &f.aps);
+    if b != a {
+        let other = from_nnf(&b, &f.aps);
+        if smaller(&other, &best) {
+            best = other;
+        }
+    }
+    best
 }
 
 fn smaller(a: &Nba, b: &Nba) -> bool {

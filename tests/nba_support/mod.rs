@@ -1,6 +1,6 @@
 //! Shared by the nba_* tests: a direct LTL evaluator on lassos (written from the
 //! semantics, independent of the automata code), proptest strategies, and a tiny reader
-//! for the Spot-syntax corpora (until the crate's parser is merged).
+//! for the Spot-syntax corpora.
 #![allow(dead_code)]
 
 use kobuchi::ltl::eval::Lasso;
@@ -114,137 +114,9 @@ pub fn arb_lasso(naps: u32) -> impl Strategy<Value = Lasso> {
         .prop_map(|(prefix, cycle)| Lasso { prefix, cycle })
 }
 
-/// Reads one formula in the Spot syntax of the corpora (`GFp0 -> GFp1`,
-/// `p0 U (p1 & X(p2 U p3))`): props `p<N>`, `true`/`false`, `! X F G`, `U R W M`, `&`,
-/// `|`, `->`, `<->`; runs of `X F G` glued to a name are unary operators, as in Spot.
+/// Parses one formula with the crate's parser (Spot syntax); panics on bad input.
 pub fn read_spot(s: &str) -> Formula {
-    let toks = lex(s);
-    let mut pos = 0;
-    let mut aps: Vec<String> = Vec::new();
-    let ltl = parse_equiv(&toks, &mut pos, &mut aps);
-    assert_eq!(pos, toks.len(), "trailing input in {s}");
-    Formula { aps, ltl }
-}
-
-fn lex(s: &str) -> Vec<String> {
-    let cs: Vec<char> = s.chars().collect();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < cs.len() {
-        let c = cs[i];
-        if c.is_whitespace() {
-            i += 1;
-        } else if c.is_alphanumeric() || c == '_' {
-            let j0 = i;
-            while i < cs.len() && (cs[i].is_alphanumeric() || cs[i] == '_') {
-                i += 1;
-            }
-            let word: String = cs[j0..i].iter().collect();
-            let mut w = word.as_str();
-            while w.len() > 1 && matches!(&w[..1], "X" | "F" | "G") {
-                out.push(w[..1].to_string());
-                w = &w[1..];
-            }
-            out.push(w.to_string());
-        } else if s[..].chars().skip(i).take(3).collect::<String>() == "<->" {
-            out.push("<->".into());
-            i += 3;
-        } else if cs[i..].starts_with(&['-', '>']) {
-            out.push("->".into());
-            i += 2;
-        } else {
-            out.push(c.to_string());
-            i += 1;
-        }
-    }
-    out
-}
-
-fn parse_equiv(t: &[String], p: &mut usize, aps: &mut Vec<String>) -> Ltl {
-    let a = parse_implies(t, p, aps);
-    if t.get(*p).map(String::as_str) == Some("<->") {
-        *p += 1;
-        let b = parse_equiv(t, p, aps);
-        return Ltl::equiv(a, b);
-    }
-    a
-}
-
-fn parse_implies(t: &[String], p: &mut usize, aps: &mut Vec<String>) -> Ltl {
-    let a = parse_or(t, p, aps);
-    if t.get(*p).map(String::as_str) == Some("->") {
-        *p += 1;
-        let b = parse_implies(t, p, aps);
-        return Ltl::implies(a, b);
-    }
-    a
-}
-
-fn parse_or(t: &[String], p: &mut usize, aps: &mut Vec<String>) -> Ltl {
-    let mut a = parse_and(t, p, aps);
-    while t.get(*p).map(String::as_str) == Some("|") {
-        *p += 1;
-        let b = parse_and(t, p, aps);
-        a = Ltl::or(a, b);
-    }
-    a
-}
-
-fn parse_and(t: &[String], p: &mut usize, aps: &mut Vec<String>) -> Ltl {
-    let mut a = parse_binary_temporal(t, p, aps);
-    while t.get(*p).map(String::as_str) == Some("&") {
-        *p += 1;
-        let b = parse_binary_temporal(t, p, aps);
-        a = Ltl::and(a, b);
-    }
-    a
-}
-
-fn parse_binary_temporal(t: &[String], p: &mut usize, aps: &mut Vec<String>) -> Ltl {
-    let a = parse_unary(t, p, aps);
-    let op = t.get(*p).cloned();
-    match op.as_deref() {
-        Some(o @ ("U" | "R" | "W" | "M")) => {
-            *p += 1;
-            let b = parse_binary_temporal(t, p, aps);
-            match o {
-                "U" => Ltl::until(a, b),
-                "R" => Ltl::release(a, b),
-                "W" => Ltl::weak_until(a, b),
-                _ => Ltl::strong_release(a, b),
-            }
-        }
-        _ => a,
-    }
-}
-
-fn parse_unary(t: &[String], p: &mut usize, aps: &mut Vec<String>) -> Ltl {
-    let tok = t[*p].clone();
-    *p += 1;
-    match tok.as_str() {
-        "!" => Ltl::lnot(parse_unary(t, p, aps)),
-        "X" => Ltl::next(parse_unary(t, p, aps)),
-        "F" => Ltl::finally(parse_unary(t, p, aps)),
-        "G" => Ltl::globally(parse_unary(t, p, aps)),
-        "(" => {
-            let f = parse_equiv(t, p, aps);
-            assert_eq!(t[*p], ")");
-            *p += 1;
-            f
-        }
-        "true" | "1" => Ltl::True,
-        "false" | "0" => Ltl::False,
-        name => {
-            let i = match aps.iter().position(|a| a == name) {
-                Some(i) => i,
-                None => {
-                    aps.push(name.to_string());
-                    aps.len() - 1
-                }
-            };
-            Ltl::Ap(i as u32)
-        }
-    }
+    kobuchi::ltl::parse::parse(s).unwrap_or_else(|d| panic!("{d}"))
 }
 
 /// The formulas of a corpus file (`/work/shared/formulas/<name>.ltl` or the crate's

@@ -148,6 +148,23 @@ fn junction(xs: Vec<Ltl>, and: bool) -> Ltl {
     acc
 }
 
+/// The operands of `f` as an `&` (`and`) or `|` (otherwise) when there are several and
+/// one of them is a junction of the dual kind with a suffix-invariant operand mixed
+/// with others.
+fn splittable(f: &Ltl, and: bool) -> Option<Vec<Ltl>> {
+    let mut parts = Vec::new();
+    flatten(f.clone(), and, &mut parts);
+    if parts.len() < 2 {
+        return None;
+    }
+    let mixed = parts.iter().any(|p| {
+        let mut inner = Vec::new();
+        flatten(p.clone(), !and, &mut inner);
+        inner.len() > 1 && inner.iter().any(suffix_invariant) && !inner.iter().all(suffix_invariant)
+    });
+    mixed.then_some(parts)
+}
+
 /// An equivalent NNF formula, usually with fewer temporal subformulas.
 pub fn rewrite(f: &Ltl) -> Ltl {
     use Ltl::*;
@@ -169,6 +186,14 @@ pub fn rewrite(f: &Ltl) -> Ltl {
             if eventual(&a) {
                 return a;
             }
+            // F(d1 | d2) = F d1 | F d2, when some d_i has a suffix-invariant conjunct
+            // that the next rule can pull out (the pure F's merge again).
+            if let Some(ds) = splittable(&a, false) {
+                return junction(
+                    ds.into_iter().map(|d| rewrite(&Ltl::finally(d))).collect(),
+                    false,
+                );
+            }
             // F(x & q) = F x & q for suffix-invariant q.
             let mut xs = Vec::new();
             flatten(a.clone(), true, &mut xs);
@@ -183,6 +208,13 @@ pub fn rewrite(f: &Ltl) -> Ltl {
             let a = rewrite(a);
             if universal(&a) {
                 return a;
+            }
+            // G(c1 & c2) = G c1 & G c2, when some c_i has a suffix-invariant disjunct.
+            if let Some(cs) = splittable(&a, true) {
+                return junction(
+                    cs.into_iter().map(|c| rewrite(&Ltl::globally(c))).collect(),
+                    true,
+                );
             }
             // G(x | q) = G x | q for suffix-invariant q.
             let mut xs = Vec::new();
