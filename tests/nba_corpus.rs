@@ -56,3 +56,44 @@ fn corpus_sizes_and_semantics() {
     }
     assert!(over.is_empty(), "{over:?}");
 }
+
+/// Formulas over 12–21 propositions stay cheap (guards are cubes, never letter lists)
+/// and correct.
+#[test]
+fn many_propositions() {
+    use kobuchi::automata::ltl2nba::{MAX_APS, try_translate_negation};
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let texts = [
+        (0..6)
+            .map(|i| format!("G(p{} -> F p{})", 2 * i, 2 * i + 1))
+            .collect::<Vec<_>>()
+            .join(" & "),
+        // Six nested U: the negation nests R, whose TGBA grows exponentially with depth.
+        (0..6)
+            .map(|i| format!("p{i}"))
+            .collect::<Vec<_>>()
+            .join(" U "),
+        (0..10)
+            .map(|i| format!("(p{} | X p{})", 2 * i, 2 * i + 1))
+            .collect::<Vec<_>>()
+            .join(" & ")
+            + " & G F p0",
+    ];
+    for text in &texts {
+        let f = nba_support::read_spot(text);
+        let b = translate_negation(&f);
+        assert!(b.num_states() < 100, "{text}: {} states", b.num_states());
+        for _ in 0..300 {
+            let w = random_lasso(&mut rng, f.aps.len());
+            assert_eq!(b.accepts(&w), !holds(&f.ltl, &w), "{text} on {w:?}");
+        }
+    }
+    // More propositions than a letter has bits: an input error, not a panic.
+    let wide = (0..=MAX_APS)
+        .map(|i| format!("q{i}"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    let f = nba_support::read_spot(&wide);
+    let err = try_translate_negation(&f).expect_err("65 propositions");
+    assert_eq!(err.exit_code(), 2);
+}

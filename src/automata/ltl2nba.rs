@@ -17,10 +17,42 @@ pub mod vwaa;
 use super::nba::Nba;
 use crate::ltl::Formula;
 
+/// The most propositions a formula may have: a letter is a `u64` bitmask.
+pub const MAX_APS: usize = 64;
+
+/// [`ltl_to_nba`] for input that has not been checked: an input error (exit code 2)
+/// when `f` has more than [`MAX_APS`] propositions.
+pub fn try_ltl_to_nba(f: &Formula) -> crate::Result<Nba> {
+    check_aps(f)?;
+    Ok(ltl_to_nba(f))
+}
+
+/// [`translate_negation`] for unchecked input; see [`try_ltl_to_nba`].
+pub fn try_translate_negation(phi: &Formula) -> crate::Result<Nba> {
+    check_aps(phi)?;
+    Ok(translate_negation(phi))
+}
+
+fn check_aps(f: &Formula) -> crate::Result<()> {
+    if f.aps.len() > MAX_APS {
+        return Err(crate::Error::Input(format!(
+            "the formula has {} atomic propositions; at most {MAX_APS} are supported",
+            f.aps.len()
+        )));
+    }
+    Ok(())
+}
+
 /// A state-based Büchi automaton accepting exactly the words satisfying `f`.
 ///
-/// Propositions are bits of a `u64` letter, so `f.aps` must have at most 64 entries.
+/// Propositions are bits of a `u64` letter: `f` must have at most [`MAX_APS`] of them
+/// (panics otherwise; use [`try_ltl_to_nba`] on unchecked input).
 pub fn ltl_to_nba(f: &Formula) -> Nba {
+    assert!(
+        f.aps.len() <= MAX_APS,
+        "at most {MAX_APS} propositions (got {}); use try_ltl_to_nba",
+        f.aps.len()
+    );
     // Our passes after the front end's simplifier, and without it: either can give the
     // smaller automaton (its rules and ours pick different normal forms).
     let nnf = crate::ltl::nnf::nnf(&f.ltl);
