@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 
-use super::vwaa::{Set, Trans, Vwaa, product_raw, subset};
+use super::vwaa::{Set, Trans, Vwaa, subset};
 use crate::automata::{Cube, Guard};
 
 /// A TGBA edge: cube, target, and the acceptance sets it misses (sorted).
@@ -81,29 +81,65 @@ pub fn build(v: &Vwaa) -> Tgba {
     let mut edges: Vec<Vec<Edge>> = vec![Vec::new()];
     let mut next = 0usize;
     while next < sets.len() {
-        let trans: Vec<Trans> = match &sets[next] {
-            None => v.initial.clone(),
+        let with_rej: Vec<(Trans, Vec<u32>)> = match &sets[next] {
+            // Taken once: its marks do not matter; use G&O's.
+            None => v
+                .initial
+                .iter()
+                .map(|t| (t.clone(), rejections(v, &finals, t)))
+                .collect(),
+            // For pruning, marks are tracked per component: f is missed when f's own
+            // chosen transition keeps f pending. These only grow along the product, so
+            // dominated partial products can be pruned at every step (no n^k blow-up of
+            // the raw product).
             Some(e) => {
-                let mut acc = vec![Trans {
-                    cube: Cube::TRUE,
-                    to: vec![],
-                }];
+                let mut acc: Vec<(Trans, Vec<u32>)> = vec![(
+                    Trans {
+                        cube: Cube::TRUE,
+                        to: vec![],
+                    },
+                    vec![],
+                )];
                 for &q in e {
-                    acc = product_raw(&acc, &v.delta[q as usize]);
+                    let mark = finals.binary_search(&q).ok().map(|k| k as u32);
+                    let mut out = Vec::with_capacity(acc.len() * 2);
+                    for (t, r) in &acc {
+                        for d in &v.delta[q as usize] {
+                            let Some(cube) = t.cube.and(d.cube) else {
+                                continue;
+                            };
+                            let mut r2 = r.clone();
+                            if let Some(k) = mark
+                                && d.to.binary_search(&q).is_ok()
+                            {
+                                r2.push(k);
+                                r2.sort_unstable();
+                                r2.dedup();
+                            }
+                            out.push((
+                                Trans {
+                                    cube,
+                                    to: super::vwaa::union(&t.to, &d.to),
+                                },
+                                r2,
+                            ));
+                        }
+                    }
+                    acc = simplify(out);
                     if acc.is_empty() {
                         break;
                     }
                 }
-                acc
+                // The final marks are G&O's (more generous, so smaller automata); a run
+                // accepting under the per-component marks also accepts under these.
+                acc.into_iter()
+                    .map(|(t, _)| {
+                        let r = rejections(v, &finals, &t);
+                        (t, r)
+                    })
+                    .collect()
             }
         };
-        let with_rej: Vec<(Trans, Vec<u32>)> = trans
-            .into_iter()
-            .map(|t| {
-                let r = rejections(v, &finals, &t);
-                (t, r)
-            })
-            .collect();
         let mut out = Vec::new();
         for (t, rej) in simplify(with_rej) {
             let to = match ids.get(&t.to) {
