@@ -5,6 +5,7 @@ pub mod automaton_dot;
 pub mod automaton_json;
 pub mod explicit;
 pub mod hoa;
+pub mod mdp;
 pub mod model_dot;
 pub mod prism;
 pub mod write;

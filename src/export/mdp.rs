@@ -1,0 +1,655 @@
+//! The one intermediate form every model writer reads ([`ExportModel`]): a finite MDP or
+//! DTMC with integer state variables, named actions, labels and per-choice rewards,
+//! built from a model, a product, or the Markov chain a policy induces on a product.
+//! Names that are not PRISM identifiers are mapped to safe ones here, once.
+
+use crate::product::Product;
+use crate::smdp::{Outcome, Smdp};
+use fixedbitset::FixedBitSet;
+use std::collections::VecDeque;
+
+/// Whether the exported model has choices (MDP) or one distribution per state (DTMC).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A Markov decision process (the time-abstract SMDP or its product).
+    Mdp,
+    /// A discrete-time Markov chain (the chain a policy induces).
+    Dtmc,
+}
+
+/// An integer state variable with the range `low..=high`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Variable {
+    /// PRISM identifier (`x`, `y`, `s`, `q`).
+    pub name: String,
+    /// Smallest value.
+    pub low: i64,
+    /// Largest value.
+    pub high: i64,
+}
+
+/// A set of states under a name (a proposition, `acc`, `win`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Label {
+    /// PRISM-safe label name (see [`label_name`]).
+    pub name: String,
+    /// The states carrying the label.
+    pub states: FixedBitSet,
+}
+
+/// A reward structure: one value per choice (for a DTMC: per state).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reward {
+    /// Reward structure name (`dwell`, `risk`).
+    pub name: String,
+    /// The expected reward of each choice, indexed like the choices.
+    pub per_choice: Vec<f64>,
+}
+
+/// Rewards of the *model's* choices, flattened state by state in choice order
+/// (see [`model_choice_offsets`]); products and induced chains lift them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChoiceRewards {
+    /// Reward structure name.
+    pub name: String,
+    /// One value per flat model choice.
+    pub per_choice: Vec<f64>,
+}
+
+/// A finite MDP/DTMC ready to be written in any format, states and choices in CSR form.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExportModel {
+    /// MDP or DTMC.
+    pub kind: Kind,
+    /// Free-text lines describing the model (written as comments).
+    pub header: Vec<String>,
+    /// The state variables; a state is a tuple of their values.
+    pub variables: Vec<Variable>,
+    /// Valuations, `variables.len()` values per state.
+    pub values: Vec<i64>,
+    /// A readable name per state (model state name, automaton state).
+    pub names: Vec<String>,
+    /// Initial states, sorted.
+    pub initial: Vec<u32>,
+    /// PRISM-safe action names (see [`action_names`]).
+    pub actions: Vec<String>,
+    /// Labels, in output order.
+    pub labels: Vec<Label>,
+    /// Per state, start of its choices (length = states + 1).
+    pub choice_start: Vec<u32>,
+    /// Action of each choice (index into `actions`).
+    pub choice_action: Vec<u32>,
+    /// Per choice, start of its successors (length = choices + 1).
+    pub succ_start: Vec<u32>,
+    /// Successor state of each entry.
+    pub succ_target: Vec<u32>,
+    /// Probability of each entry.
+    pub succ_prob: Vec<f64>,
+    /// Reward structures.
+    pub rewards: Vec<Reward>,
+    /// Extra comment lines explaining variable values (e.g. what each `q` is).
+    pub value_notes: Vec<String>,
+}
+
+impl ExportModel {
+    /// Number of states.
+    pub fn num_states(&self) -> usize {
+        self.names.len()
+    }
+    /// Number of choices.
+    pub fn num_choices(&self) -> usize {
+        self.choice_action.len()
+    }
+    /// Number of transitions (successor entries).
+    pub fn num_transitions(&self) -> usize {
+        self.succ_target.len()
+    }
+    /// The choices of state `s`.
+    pub fn choices(&self, s: usize) -> std::ops::Range<usize> {
+        self.choice_start[s] as usize..self.choice_start[s + 1] as usize
+    }
+    /// The successor entries of choice `c`.
+    pub fn succs(&self, c: usize) -> std::ops::Range<usize> {
+        self.succ_start[c] as usize..self.succ_start[c + 1] as usize
+    }
+    /// The valuation of state `s`.
+    pub fn valuation(&self, s: usize) -> &[i64] {
+        let n = self.variables.len();
+        &self.values[s * n..(s + 1) * n]
+    }
+    /// The valuation as `x=5,y=5,q=3` (the key the Storm harness matches states by).
+    pub fn valuation_key(&self, s: usize) -> String {
+        self.variables
+            .iter()
+            .zip(self.valuation(s))
+            .map(|(v, x)| format!("{}={}", v.name, x))
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+}
+
+/// Which product states are initial in an export of a product or an induced chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    /// Only the product's initial state (PRISM-faithful: the model as it runs).
+    Initial,
+    /// Every exported state, so a checker reports a value for each of them.
+    All,
+}
+
+// ---------------------------------------------------------------------------------
+// Names
+
+/// Words PRISM or Storm reserve; never used as identifiers in an export.
+const RESERVED: &[&str] = &[
+    "A",
+    "C",
+    "E",
+    "F",
+    "G",
+    "I",
+    "P",
+    "Pmax",
+    "Pmin",
+    "R",
+    "Rmax",
+    "Rmin",
+    "S",
+    "T",
+    "U",
+    "W",
+    "X",
+    "bool",
+    "clock",
+    "const",
+    "ctmc",
+    "ctmdp",
+    "deadlock",
+    "double",
+    "dtmc",
+    "endinit",
+    "endinvariant",
+    "endmodule",
+    "endobservables",
+    "endplayer",
+    "endrewards",
+    "endsystem",
+    "false",
+    "filter",
+    "formula",
+    "func",
+    "global",
+    "init",
+    "int",
+    "invariant",
+    "label",
+    "ma",
+    "max",
+    "mdp",
+    "min",
+    "module",
+    "nondeterministic",
+    "observable",
+    "observables",
+    "player",
+    "pomdp",
+    "prob",
+    "probabilistic",
+    "pta",
+    "rate",
+    "rewards",
+    "smg",
+    "stochastic",
+    "system",
+    "true",
+];
+
+/// Names the exporter itself uses for labels and variables.
+const OWN_NAMES: &[&str] = &["acc", "win", "x", "y", "s", "q"];
+
+/// Whether `name` is a PRISM identifier (letter or `_`, then letters, digits, `_`).
+pub fn is_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+fn sanitize(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if s.is_empty() { "_".into() } else { s }
+}
+
+/// The PRISM label for proposition `prop`: the name itself when it is an identifier
+/// that PRISM/Storm and the exporter do not reserve, else `ap_` + the name with every
+/// other character replaced by `_`.
+pub fn label_name(prop: &str) -> String {
+    if is_identifier(prop) && !RESERVED.contains(&prop) && !OWN_NAMES.contains(&prop) {
+        prop.to_string()
+    } else {
+        format!("ap_{}", sanitize(prop))
+    }
+}
+
+/// PRISM action names for `actions`: a name that is an identifier and not reserved
+/// stays, others become `act_` + sanitised name; clashes get `_<index>` appended.
+pub fn action_names(actions: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::with_capacity(actions.len());
+    for (i, a) in actions.iter().enumerate() {
+        let mut n = if is_identifier(a) && !RESERVED.contains(&a.as_str()) {
+            a.clone()
+        } else {
+            format!("act_{}", sanitize(a))
+        };
+        if out.contains(&n) || (n != *a && actions.contains(&n)) {
+            n = format!("{n}_{i}");
+        }
+        out.push(n);
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------
+// Model states as variables
+
+/// The state variables of a model and each state's values: `x`, `y` for a grid model
+/// whose states are named `(x,y)` at the documented positions (so the valuation *is*
+/// the name), else one variable `s` = state index.
+pub fn model_variables(smdp: &Smdp) -> (Vec<Variable>, Vec<i64>) {
+    if let Some(g) = &smdp.grid {
+        let ok = smdp.num_states() == (g.width * g.height) as usize
+            && smdp
+                .states
+                .iter()
+                .enumerate()
+                .all(|(i, name)| *name == grid_name(i, g.width));
+        if ok {
+            let vars = vec![
+                Variable {
+                    name: "x".into(),
+                    low: 1,
+                    high: g.width as i64,
+                },
+                Variable {
+                    name: "y".into(),
+                    low: 1,
+                    high: g.height as i64,
+                },
+            ];
+            let mut values = Vec::with_capacity(2 * smdp.num_states());
+            for i in 0..smdp.num_states() as u32 {
+                values.push((i % g.width + 1) as i64);
+                values.push((i / g.width + 1) as i64);
+            }
+            return (vars, values);
+        }
+    }
+    let vars = vec![Variable {
+        name: "s".into(),
+        low: 0,
+        high: smdp.num_states().saturating_sub(1) as i64,
+    }];
+    (vars, (0..smdp.num_states() as i64).collect())
+}
+
+fn grid_name(i: usize, width: u32) -> String {
+    let w = width as usize;
+    format!("({},{})", i % w + 1, i / w + 1)
+}
+
+/// Start of each state's choices in the flat list of model choices (length = states + 1).
+pub fn model_choice_offsets(smdp: &Smdp) -> Vec<u32> {
+    let mut off = Vec::with_capacity(smdp.num_states() + 1);
+    let mut n = 0u32;
+    off.push(0);
+    for cs in &smdp.choices {
+        n += cs.len() as u32;
+        off.push(n);
+    }
+    off
+}
+
+/// Σ_{s'} T(s'|s,a)·f(outcome) for every model choice, flattened (see
+/// [`model_choice_offsets`]): the expected reward of a choice when `f` gives the
+/// reward of one outcome (its mean dwell time, its risk).
+pub fn expected_choice_rewards(
+    smdp: &Smdp,
+    name: &str,
+    f: impl Fn(&Outcome) -> f64,
+) -> ChoiceRewards {
+    let per_choice = smdp
+        .choices
+        .iter()
+        .flatten()
+        .map(|c| c.outcomes.iter().map(|o| o.prob * f(o)).sum())
+        .collect();
+    ChoiceRewards {
+        name: name.to_string(),
+        per_choice,
+    }
+}
+
+fn prop_labels(smdp: &Smdp, model_state_of: impl Fn(usize) -> usize, n: usize) -> Vec<Label> {
+    let props = smdp.propositions();
+    let mut labels: Vec<Label> = props
+        .iter()
+        .map(|p| Label {
+            name: label_name(p),
+            states: FixedBitSet::with_capacity(n),
+        })
+        .collect();
+    for i in 0..n {
+        for l in &smdp.labels[model_state_of(i)] {
+            let k = props
+                .binary_search(l)
+                .expect("propositions() lists every label");
+            labels[k].states.insert(i);
+        }
+    }
+    labels
+}
+
+// ---------------------------------------------------------------------------------
+// Builders
+
+impl ExportModel {
+    /// The time-abstract MDP of `smdp`: same states, actions and probabilities; dwell
+    /// times survive only through `rewards` (per model choice).
+    pub fn from_smdp(smdp: &Smdp, rewards: &[ChoiceRewards]) -> ExportModel {
+        let (variables, values) = model_variables(smdp);
+        let n = smdp.num_states();
+        let mut choice_start = Vec::with_capacity(n + 1);
+        let mut choice_action = Vec::new();
+        let mut succ_start = vec![0u32];
+        let mut succ_target = Vec::new();
+        let mut succ_prob = Vec::new();
+        choice_start.push(0);
+        for cs in &smdp.choices {
+            for c in cs {
+                choice_action.push(c.action.0);
+                for o in &c.outcomes {
+                    succ_target.push(o.target.0);
+                    succ_prob.push(o.prob);
+                }
+                succ_start.push(succ_target.len() as u32);
+            }
+            choice_start.push(choice_action.len() as u32);
+        }
+        let rewards = rewards
+            .iter()
+            .map(|r| Reward {
+                name: r.name.clone(),
+                per_choice: r.per_choice.clone(),
+            })
+            .collect();
+        ExportModel {
+            kind: Kind::Mdp,
+            header: vec![
+                format!("time-abstract MDP of the SMDP '{}'", smdp.name),
+                format!(
+                    "{} states, {} actions; dwell times are kept only as rewards",
+                    n,
+                    smdp.actions.len()
+                ),
+            ],
+            variables,
+            values,
+            names: smdp.states.clone(),
+            initial: vec![smdp.initial.0],
+            actions: action_names(&smdp.actions),
+            labels: prop_labels(smdp, |i| i, n),
+            choice_start,
+            choice_action,
+            succ_start,
+            succ_target,
+            succ_prob,
+            rewards,
+            value_notes: Vec::new(),
+        }
+    }
+
+    /// The product MDP `p` of `smdp` with an automaton whose states are named
+    /// `aut_names`: variables (model variables, `q`), labels for the propositions,
+    /// `acc` (automaton sink) and, if `win` is given, `win` (W). Rewards are lifted from
+    /// the model choice behind each product choice.
+    pub fn from_product(
+        smdp: &Smdp,
+        p: &Product,
+        aut_names: &[String],
+        win: Option<&FixedBitSet>,
+        rewards: &[ChoiceRewards],
+        start: Start,
+    ) -> ExportModel {
+        let keep: Vec<u32> = (0..p.num_states() as u32).collect();
+        let choose = |s: u32| p.choices(s).collect::<Vec<_>>();
+        let mut m = lift(smdp, p, aut_names, win, rewards, &keep, choose, Kind::Mdp);
+        m.initial = match start {
+            Start::Initial => vec![p.initial],
+            Start::All => keep,
+        };
+        m.header = vec![
+            format!("product MDP of the SMDP '{}' with det(B,K)", smdp.name),
+            format!(
+                "{} product states (model state, automaton state), {} automaton states, sink q={}",
+                p.num_states(),
+                p.num_aut_states,
+                p.aut_sink
+            ),
+        ];
+        m
+    }
+
+    /// The Markov chain `policy` induces on the product (`policy[s]` = a product choice
+    /// of `s`): the states reachable from the initial product state (`Start::Initial`)
+    /// or from every product state (`Start::All`). A state without a policy choice
+    /// takes its first choice (documented: the policy leaves such states free).
+    pub fn induced(
+        smdp: &Smdp,
+        p: &Product,
+        aut_names: &[String],
+        win: Option<&FixedBitSet>,
+        policy: &[Option<u32>],
+        rewards: &[ChoiceRewards],
+        start: Start,
+    ) -> ExportModel {
+        let pick = |s: u32| -> usize {
+            match policy.get(s as usize).copied().flatten() {
+                Some(c) if p.choices(s).contains(&(c as usize)) => c as usize,
+                _ => p.choices(s).start,
+            }
+        };
+        let n = p.num_states();
+        let mut seen = FixedBitSet::with_capacity(n);
+        let mut queue = VecDeque::new();
+        let roots: Vec<u32> = match start {
+            Start::Initial => vec![p.initial],
+            Start::All => (0..n as u32).collect(),
+        };
+        for &r in &roots {
+            if !seen.put(r as usize) {
+                queue.push_back(r);
+            }
+        }
+        while let Some(s) = queue.pop_front() {
+            for e in p.succs(pick(s)) {
+                let t = p.succ_target[e];
+                if !seen.put(t as usize) {
+                    queue.push_back(t);
+                }
+            }
+        }
+        let keep: Vec<u32> = seen.ones().map(|i| i as u32).collect();
+        let mut m = lift(
+            smdp,
+            p,
+            aut_names,
+            win,
+            rewards,
+            &keep,
+            |s| vec![pick(s)],
+            Kind::Dtmc,
+        );
+        let index_of = |s: u32| keep.binary_search(&s).expect("kept") as u32;
+        m.initial = roots.iter().map(|&r| index_of(r)).collect();
+        m.header = vec![
+            format!(
+                "Markov chain induced by the policy on the product of the SMDP '{}' with det(B,K)",
+                smdp.name
+            ),
+            format!(
+                "{} of {} product states ({}); one choice per state",
+                keep.len(),
+                n,
+                match start {
+                    Start::Initial => "reachable from the initial state",
+                    Start::All => "all",
+                }
+            ),
+        ];
+        m
+    }
+}
+
+/// Builds the export of the product states `keep` (sorted), each with the product
+/// choices `choose(s)`, renumbering states to positions in `keep`.
+#[allow(clippy::too_many_arguments)]
+fn lift(
+    smdp: &Smdp,
+    p: &Product,
+    aut_names: &[String],
+    win: Option<&FixedBitSet>,
+    rewards: &[ChoiceRewards],
+    keep: &[u32],
+    choose: impl Fn(u32) -> Vec<usize>,
+    kind: Kind,
+) -> ExportModel {
+    let (mvars, mvalues) = model_variables(smdp);
+    let nv = mvars.len();
+    let mut variables = mvars;
+    variables.push(Variable {
+        name: "q".into(),
+        low: 0,
+        high: p.num_aut_states.saturating_sub(1) as i64,
+    });
+    let offsets = model_choice_offsets(smdp);
+    let index_of = |s: u32| -> u32 {
+        if keep.len() == p.num_states() {
+            s
+        } else {
+            keep.binary_search(&s).expect("successor kept") as u32
+        }
+    };
+    let n = keep.len();
+    let mut values = Vec::with_capacity(n * (nv + 1));
+    let mut names = Vec::with_capacity(n);
+    let mut choice_start = vec![0u32];
+    let mut choice_action = Vec::new();
+    let mut succ_start = vec![0u32];
+    let mut succ_target = Vec::new();
+    let mut succ_prob = Vec::new();
+    let mut rew: Vec<Reward> = rewards
+        .iter()
+        .map(|r| Reward {
+            name: r.name.clone(),
+            per_choice: Vec::new(),
+        })
+        .collect();
+    for &s in keep {
+        let ms = p.model_state[s as usize] as usize;
+        let q = p.aut_state[s as usize];
+        values.extend_from_slice(&mvalues[ms * nv..(ms + 1) * nv]);
+        values.push(q as i64);
+        names.push(format!("{} q={}", smdp.states[ms], q));
+        for c in choose(s) {
+            choice_action.push(p.choice_action[c].0);
+            for e in p.succs(c) {
+                succ_target.push(index_of(p.succ_target[e]));
+                succ_prob.push(p.succ_prob[e]);
+            }
+            succ_start.push(succ_target.len() as u32);
+            let flat = (offsets[ms] + p.choice_model[c]) as usize;
+            for (r, src) in rew.iter_mut().zip(rewards) {
+                r.per_choice.push(src.per_choice[flat]);
+            }
+        }
+        choice_start.push(choice_action.len() as u32);
+    }
+    let mut labels = prop_labels(smdp, |i| p.model_state[keep[i] as usize] as usize, n);
+    let mut acc = FixedBitSet::with_capacity(n);
+    for (i, &s) in keep.iter().enumerate() {
+        if p.is_rejecting(s) {
+            acc.insert(i);
+        }
+    }
+    labels.push(Label {
+        name: "acc".into(),
+        states: acc,
+    });
+    if let Some(w) = win {
+        let mut ws = FixedBitSet::with_capacity(n);
+        for (i, &s) in keep.iter().enumerate() {
+            if w.contains(s as usize) {
+                ws.insert(i);
+            }
+        }
+        labels.push(Label {
+            name: "win".into(),
+            states: ws,
+        });
+    }
+    let value_notes = (0..p.num_aut_states as usize)
+        .map(|q| {
+            let name = aut_names.get(q).map(String::as_str).unwrap_or("?");
+            let sink = if q as u32 == p.aut_sink {
+                " (rejecting sink)"
+            } else {
+                ""
+            };
+            format!("q={q} : {name}{sink}")
+        })
+        .collect();
+    ExportModel {
+        kind,
+        header: Vec::new(),
+        variables,
+        values,
+        names,
+        initial: Vec::new(),
+        actions: action_names(&smdp.actions),
+        labels,
+        choice_start,
+        choice_action,
+        succ_start,
+        succ_target,
+        succ_prob,
+        rewards: rew,
+        value_notes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_made_safe() {
+        assert_eq!(label_name("a"), "a");
+        assert_eq!(label_name("init"), "ap_init");
+        assert_eq!(label_name("acc"), "ap_acc");
+        assert_eq!(label_name("low battery"), "ap_low_battery");
+        let acts: Vec<String> = ["UL", "go-left", "act_go_left", "max"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        let n = action_names(&acts);
+        assert_eq!(n[0], "UL");
+        assert_eq!(n[1], "act_go_left_1");
+        assert_eq!(n[2], "act_go_left");
+        assert_eq!(n[3], "act_max");
+        for x in &n {
+            assert!(is_identifier(x));
+        }
+    }
+}
