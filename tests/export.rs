@@ -1,0 +1,529 @@
+//! Export round trips: every exported (state, action, successor, probability) must be a
+//! transition of the input model (base model, product, induced chain), and every input
+//! transition must be exported. The exports are read back by small readers written
+//! here, independent of the writers, for the PRISM language and the explicit files.
+
+use kobuchi::export::explicit::to_explicit;
+use kobuchi::export::mdp::{ExportModel, expected_choice_rewards};
+use kobuchi::export::model_dot::to_dot;
+use kobuchi::export::prism::to_prism;
+use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::{BTreeMap, BTreeSet};
+
+// ---------------------------------------------------------------------------------
+// A reader for the PRISM language as kobuchi writes it (one module, integer
+// variables, one command per line, labels as boolean expressions over comparisons).
+
+/// A read-back PRISM model: variables, commands, labels, rewards.
+#[derive(Debug, Default)]
+struct Prism {
+    kind: String,
+    vars: Vec<(String, i64, i64, Option<i64>)>,
+    /// (action, guard valuation, [(prob, successor valuation)])
+    commands: Vec<(String, Vec<i64>, Vec<(f64, Vec<i64>)>)>,
+    labels: BTreeMap<String, Expr>,
+    init: Option<Expr>,
+    /// reward name → [(action or "", guard valuation, value)]
+    rewards: BTreeMap<String, Vec<(String, Vec<i64>, f64)>>,
+}
+
+#[derive(Debug, Clone)]
+enum Expr {
+    Const(bool),
+    Cmp(String, String, i64),
+    And(Vec<Expr>),
+    Or(Vec<Expr>),
+}
+
+impl Expr {
+    fn eval(&self, vars: &[String], val: &[i64]) -> bool {
+        match self {
+            Expr::Const(b) => *b,
+            Expr::Cmp(v, op, k) => {
+                let i = vars.iter().position(|x| x == v).expect("known variable");
+                match op.as_str() {
+                    "=" => val[i] == *k,
+                    ">=" => val[i] >= *k,
+                    "<=" => val[i] <= *k,
+                    _ => panic!("operator {op}"),
+                }
+            }
+            Expr::And(es) => es.iter().all(|e| e.eval(vars, val)),
+            Expr::Or(es) => es.iter().any(|e| e.eval(vars, val)),
+        }
+    }
+}
+
+/// Recursive descent over `|`, `&`, parentheses, `v=k`, `v>=k`, `v<=k`, true/false.
+fn parse_expr(text: &str) -> Expr {
+    let toks: Vec<String> = tokenize(text);
+    let mut pos = 0;
+    let e = parse_or(&toks, &mut pos);
+    assert_eq!(pos, toks.len(), "trailing tokens in {text}");
+    e
+}
+
+fn tokenize(text: &str) -> Vec<String> {
+    let mut toks = Vec::new();
+    let cs: Vec<char> = text.chars().collect();
+    let mut i = 0;
+    while i < cs.len() {
+        let c = cs[i];
+        if c.is_whitespace() {
+            i += 1;
+        } else if "()|&=".contains(c) {
+            toks.push(c.to_string());
+            i += 1;
+        } else if c == '>' || c == '<' {
+            assert_eq!(cs[i + 1], '=');
+            toks.push(format!("{c}="));
+            i += 2;
+        } else {
+            let start = i;
+            while i < cs.len() && (cs[i].is_ascii_alphanumeric() || cs[i] == '_' || cs[i] == '-')
+            {
+                i += 1;
+            }
+            assert!(i > start, "unexpected {c} in {text}");
+            toks.push(cs[start..i].iter().collect());
+        }
+    }
+    toks
+}
+
+fn parse_or(t: &[String], p: &mut usize) -> Expr {
+    let mut v = vec![parse_and(t, p)];
+    while *p < t.len() && t[*p] == "|" {
+        *p += 1;
+        v.push(parse_and(t, p));
+    }
+    if v.len() == 1 { v.pop().unwrap() } else { Expr::Or(v) }
+}
+
+fn parse_and(t: &[String], p: &mut usize) -> Expr {
+    let mut v = vec![parse_atom(t, p)];
+    while *p < t.len() && t[*p] == "&" {
+        *p += 1;
+        v.push(parse_atom(t, p));
+    }
+    if v.len() == 1 { v.pop().unwrap() } else { Expr::And(v) }
+}
+
+fn parse_atom(t: &[String], p: &mut usize) -> Expr {
+    let tok = &t[*p];
+    *p += 1;
+    match tok.as_str() {
+        "(" => {
+            let e = parse_or(t, p);
+            assert_eq!(t[*p], ")");
+            *p += 1;
+            e
+        }
+        "true" => Expr::Const(true),
+        "false" => Expr::Const(false),
+        var => {
+            let op = t[*p].clone();
+            let k: i64 = t[*p + 1].parse().expect("integer");
+            *p += 2;
+            Expr::Cmp(var.to_string(), op, k)
+        }
+    }
+}
+
+fn guard_valuation(vars: &[String], guard: &str) -> Vec<i64> {
+    let mut val = vec![i64::MIN; vars.len()];
+    for part in guard.split(" & ") {
+        let (v, k) = part.trim().split_once('=').expect("v=k");
+        let i = vars.iter().position(|x| x == v).expect("variable");
+        val[i] = k.parse().expect("integer");
+    }
+    assert!(val.iter().all(|&x| x != i64::MIN), "guard {guard} names every variable");
+    val
+}
+
+fn read_prism(text: &str) -> Prism {
+    let mut m = Prism::default();
+    // Join multi-line label/init bodies into statements.
+    let lines: Vec<&str> = text
+        .lines()
+        .map(|l| l.split("//").next().unwrap())
+        .filter(|l| !l.trim().is_empty())
+        .collect();
+    let mut i = 0;
+    let mut reward: Option<String> = None;
+    let names = |m: &Prism| m.vars.iter().map(|v| v.0.clone()).collect::<Vec<_>>();
+    while i < lines.len() {
+        let l = lines[i].trim();
+        i += 1;
+        if l == "mdp" || l == "dtmc" {
+            m.kind = l.to_string();
+        } else if l.starts_with("module ") || l == "endmodule" {
+        } else if l == "init" {
+            let mut body = String::new();
+            while lines[i].trim() != "endinit" {
+                body.push_str(lines[i]);
+                i += 1;
+            }
+            i += 1;
+            m.init = Some(parse_expr(&body));
+        } else if let Some(rest) = l.strip_prefix("label \"") {
+            let (name, after) = rest.split_once('"').unwrap();
+            let mut body = after.trim().trim_start_matches('=').to_string();
+            while !body.trim_end().ends_with(';') {
+                body.push_str(lines[i]);
+                i += 1;
+            }
+            let body = body.trim().trim_end_matches(';');
+            m.labels.insert(name.to_string(), parse_expr(body));
+        } else if let Some(rest) = l.strip_prefix("rewards \"") {
+            let name = rest.trim_end_matches('"').to_string();
+            m.rewards.insert(name.clone(), Vec::new());
+            reward = Some(name);
+        } else if l == "endrewards" {
+            reward = None;
+        } else if let Some(r) = &reward {
+            let body = l.trim_end_matches(';');
+            let (lhs, v) = body.rsplit_once(" : ").expect("guard : value");
+            let (act, guard) = if let Some(rest) = lhs.strip_prefix('[') {
+                let (a, g) = rest.split_once("] ").unwrap();
+                (a.to_string(), g)
+            } else {
+                (String::new(), lhs)
+            };
+            let val = guard_valuation(&names(&m), guard);
+            m.rewards
+                .get_mut(r)
+                .unwrap()
+                .push((act, val, v.parse().unwrap()));
+        } else if l.starts_with('[') {
+            let body = l.trim_end_matches(';');
+            let (lhs, rhs) = body.split_once(" -> ").expect("command");
+            let (act, guard) = lhs[1..].split_once("] ").unwrap();
+            let vars = names(&m);
+            let src = guard_valuation(&vars, guard);
+            let mut succ = Vec::new();
+            for part in rhs.split(" + ") {
+                let (p, upd) = part.split_once(':').unwrap();
+                let mut val = src.clone();
+                for u in upd.split('&') {
+                    let u = u.trim().trim_start_matches('(').trim_end_matches(')');
+                    let (v, k) = u.split_once("'=").unwrap();
+                    let idx = vars.iter().position(|x| x == v).unwrap();
+                    val[idx] = k.parse().unwrap();
+                }
+                succ.push((p.parse::<f64>().unwrap(), val));
+            }
+            m.commands.push((act.to_string(), src, succ));
+        } else if let Some((name, decl)) = l.split_once(" : [") {
+            let (range, rest) = decl.split_once(']').unwrap();
+            let (lo, hi) = range.split_once("..").unwrap();
+            let init = rest
+                .trim()
+                .trim_end_matches(';')
+                .strip_prefix("init ")
+                .map(|k| k.trim().parse().unwrap());
+            m.vars.push((
+                name.trim().to_string(),
+                lo.parse().unwrap(),
+                hi.parse().unwrap(),
+                init,
+            ));
+        } else {
+            panic!("unexpected PRISM line: {l}");
+        }
+    }
+    m
+}
+
+// ---------------------------------------------------------------------------------
+// A reader for the explicit files.
+
+struct Explicit {
+    /// (src, local choice, dst, prob, action)
+    rows: Vec<(usize, usize, usize, f64, String)>,
+    header: Vec<usize>,
+    sta_vars: Vec<String>,
+    sta: Vec<Vec<i64>>,
+    lab_names: Vec<String>,
+    lab: BTreeMap<usize, BTreeSet<String>>,
+}
+
+fn read_explicit(tra: &str, lab: &str, sta: &str, mdp: bool) -> Explicit {
+    let mut lines = tra.lines();
+    let header: Vec<usize> = lines
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let rows = lines
+        .map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            if mdp {
+                (
+                    f[0].parse().unwrap(),
+                    f[1].parse().unwrap(),
+                    f[2].parse().unwrap(),
+                    f[3].parse().unwrap(),
+                    f[4].to_string(),
+                )
+            } else {
+                (
+                    f[0].parse().unwrap(),
+                    0,
+                    f[1].parse().unwrap(),
+                    f[2].parse().unwrap(),
+                    String::new(),
+                )
+            }
+        })
+        .collect();
+    let mut sl = sta.lines();
+    let sta_vars = sl
+        .next()
+        .unwrap()
+        .trim_matches(|c| c == '(' || c == ')')
+        .split(',')
+        .map(String::from)
+        .collect();
+    let sta = sl
+        .enumerate()
+        .map(|(i, l)| {
+            let (idx, vals) = l.split_once(':').unwrap();
+            assert_eq!(idx.parse::<usize>().unwrap(), i);
+            vals.trim_matches(|c| c == '(' || c == ')')
+                .split(',')
+                .map(|x| x.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    let mut ll = lab.lines();
+    let lab_names: Vec<String> = ll
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .enumerate()
+        .map(|(i, d)| {
+            let (k, n) = d.split_once('=').unwrap();
+            assert_eq!(k.parse::<usize>().unwrap(), i);
+            n.trim_matches('"').to_string()
+        })
+        .collect();
+    let mut labm = BTreeMap::new();
+    for l in ll {
+        let (s, ids) = l.split_once(':').unwrap();
+        let set = ids
+            .split_whitespace()
+            .map(|i| lab_names[i.parse::<usize>().unwrap()].clone())
+            .collect();
+        labm.insert(s.parse().unwrap(), set);
+    }
+    Explicit {
+        rows,
+        header,
+        sta_vars,
+        sta,
+        lab_names,
+        lab: labm,
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// Models
+
+/// A small random SMDP (local generator: exponential dwell times with known means).
+fn random_model(rng: &mut ChaCha8Rng, name: &str) -> Smdp {
+    let n = rng.random_range(1..=7usize);
+    let na = rng.random_range(1..=3usize);
+    let props = ["p0", "p1", "init"];
+    let mut choices = Vec::new();
+    let mut labels = Vec::new();
+    for _ in 0..n {
+        let mut cs = Vec::new();
+        for a in 0..na {
+            if a > 0 && rng.random_bool(0.3) {
+                continue;
+            }
+            let k = rng.random_range(1..=n.min(3));
+            let mut targets: Vec<u32> = (0..n as u32).collect();
+            for i in 0..k {
+                let j = rng.random_range(i..n);
+                targets.swap(i, j);
+            }
+            let mut targets = targets[..k].to_vec();
+            targets.sort();
+            let w: Vec<f64> = (0..k).map(|_| rng.random_range(0.05..1.0)).collect();
+            let total: f64 = w.iter().sum();
+            let outcomes = targets
+                .iter()
+                .zip(&w)
+                .map(|(&t, &x)| Outcome {
+                    target: StateId(t),
+                    prob: x / total,
+                    dwell: Dwell::Exponential {
+                        mean: rng.random_range(0.5..10.0),
+                    },
+                })
+                .collect();
+            cs.push(Choice {
+                action: ActionId(a as u32),
+                outcomes,
+            });
+        }
+        choices.push(cs);
+        let mut l: Vec<String> = props
+            .iter()
+            .filter(|_| rng.random_bool(0.4))
+            .map(|s| s.to_string())
+            .collect();
+        l.sort();
+        labels.push(l);
+    }
+    Smdp {
+        name: name.to_string(),
+        states: (0..n).map(|i| format!("st {i}")).collect(),
+        actions: ["go", "go-left", "max"][..na]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        labels,
+        choices,
+        initial: StateId(rng.random_range(0..n as u32)),
+        spec: None,
+        grid: None,
+    }
+}
+
+fn exp_mean(d: &Dwell) -> f64 {
+    match d {
+        Dwell::Exponential { mean } => *mean,
+        _ => panic!("local generator uses exponential dwell only"),
+    }
+}
+
+/// The model's transitions as (src, action name, dst) → prob.
+fn model_transitions(m: &Smdp) -> BTreeMap<(usize, String, usize), f64> {
+    let mut t = BTreeMap::new();
+    for (s, cs) in m.choices.iter().enumerate() {
+        for c in cs {
+            for o in &c.outcomes {
+                t.insert(
+                    (s, m.actions[c.action.0 as usize].clone(), o.target.0 as usize),
+                    o.prob,
+                );
+            }
+        }
+    }
+    t
+}
+
+/// Model states by the valuation the export gives them (`s` = index).
+fn state_of_valuation(vars: &[String], val: &[i64]) -> usize {
+    assert_eq!(vars, ["s"]);
+    val[0] as usize
+}
+
+fn check_base_export(m: &Smdp) {
+    let dwell = expected_choice_rewards(m, "dwell", |o| exp_mean(&o.dwell));
+    let e = ExportModel::from_smdp(m, std::slice::from_ref(&dwell));
+    let want = model_transitions(m);
+    // Action names may be made PRISM-safe: map them back by position.
+    let safe = kobuchi::export::mdp::action_names(&m.actions);
+    let unsafe_name = |a: &str| m.actions[safe.iter().position(|x| x == a).unwrap()].clone();
+
+    // PRISM language.
+    let text = to_prism(&e);
+    let p = read_prism(&text);
+    assert_eq!(p.kind, "mdp");
+    let vars: Vec<String> = p.vars.iter().map(|v| v.0.clone()).collect();
+    assert_eq!(p.vars[0].3, Some(m.initial.0 as i64), "initial state");
+    let mut got = BTreeMap::new();
+    for (a, src, succ) in &p.commands {
+        let s = state_of_valuation(&vars, src);
+        let mut total = 0.0;
+        for (prob, dst) in succ {
+            let d = state_of_valuation(&vars, dst);
+            let key = (s, unsafe_name(a), d);
+            assert_eq!(want.get(&key), Some(prob), "exported {key:?} is in the model");
+            assert!(got.insert(key, *prob).is_none(), "exported once");
+            total += prob;
+        }
+        assert!((total - 1.0).abs() < 1e-9);
+    }
+    assert_eq!(got, want, "every model transition is exported");
+    // Labels: each proposition's label holds exactly where the model has it.
+    for prop in m.propositions() {
+        let name = kobuchi::export::mdp::label_name(&prop);
+        let expr = &p.labels[&name];
+        for s in 0..m.num_states() {
+            assert_eq!(
+                expr.eval(&vars, &[s as i64]),
+                m.labels[s].contains(&prop),
+                "label {prop} at state {s}"
+            );
+        }
+    }
+    // Dwell reward: Σ T · mean, computed here from the generator's parameters.
+    let mut rew = BTreeMap::new();
+    for (a, val, v) in &p.rewards["dwell"] {
+        rew.insert((state_of_valuation(&vars, val), unsafe_name(a)), *v);
+    }
+    for (s, cs) in m.choices.iter().enumerate() {
+        for c in cs {
+            let want: f64 = c.outcomes.iter().map(|o| o.prob * exp_mean(&o.dwell)).sum();
+            let got = rew
+                .get(&(s, m.actions[c.action.0 as usize].clone()))
+                .copied()
+                .unwrap_or(0.0);
+            assert!((got - want).abs() <= 1e-12 * want.max(1.0));
+        }
+    }
+
+    // Explicit files.
+    let files = to_explicit(&e);
+    let x = read_explicit(&files.tra, &files.lab, &files.sta, true);
+    let nchoices: usize = m.choices.iter().map(Vec::len).sum();
+    assert_eq!(x.header, vec![m.num_states(), nchoices, want.len()]);
+    assert_eq!(x.sta_vars, vec!["s".to_string()]);
+    let mut got = BTreeMap::new();
+    let mut local_action = BTreeMap::new();
+    for (s, c, d, prob, a) in &x.rows {
+        let s = state_of_valuation(&x.sta_vars, &x.sta[*s]);
+        let d = state_of_valuation(&x.sta_vars, &x.sta[*d]);
+        let key = (s, unsafe_name(a), d);
+        assert_eq!(want.get(&key), Some(prob));
+        got.insert(key, *prob);
+        // One action per (state, local choice).
+        let prev = local_action.insert((s, *c), a.clone());
+        assert!(prev.is_none() || prev.as_ref() == Some(a));
+    }
+    assert_eq!(got, want);
+    assert_eq!(&x.lab_names[..2], &["init".to_string(), "deadlock".to_string()]);
+    for s in 0..m.num_states() {
+        let mut expect: BTreeSet<String> = m.labels[s]
+            .iter()
+            .map(|l| kobuchi::export::mdp::label_name(l))
+            .collect();
+        if s == m.initial.0 as usize {
+            expect.insert("init".into());
+        }
+        assert_eq!(x.lab.get(&s).cloned().unwrap_or_default(), expect);
+    }
+
+    // DOT: one edge per transition, stable.
+    let dot = to_dot(&e, &m.name);
+    let edges = dot.lines().filter(|l| l.contains("-> s")).count();
+    assert_eq!(edges, want.len() + e.initial.len());
+    assert_eq!(dot, to_dot(&e, &m.name));
+}
+
+#[test]
+fn base_model_round_trips_random() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0x6b6f_6275);
+    for i in 0..300 {
+        let m = random_model(&mut rng, &format!("random{i}"));
+        check_base_export(&m);
+    }
+}
