@@ -82,8 +82,7 @@ fn tokenize(text: &str) -> Vec<String> {
             i += 2;
         } else {
             let start = i;
-            while i < cs.len() && (cs[i].is_ascii_alphanumeric() || cs[i] == '_' || cs[i] == '-')
-            {
+            while i < cs.len() && (cs[i].is_ascii_alphanumeric() || cs[i] == '_' || cs[i] == '-') {
                 i += 1;
             }
             assert!(i > start, "unexpected {c} in {text}");
@@ -99,7 +98,11 @@ fn parse_or(t: &[String], p: &mut usize) -> Expr {
         *p += 1;
         v.push(parse_and(t, p));
     }
-    if v.len() == 1 { v.pop().unwrap() } else { Expr::Or(v) }
+    if v.len() == 1 {
+        v.pop().unwrap()
+    } else {
+        Expr::Or(v)
+    }
 }
 
 fn parse_and(t: &[String], p: &mut usize) -> Expr {
@@ -108,7 +111,11 @@ fn parse_and(t: &[String], p: &mut usize) -> Expr {
         *p += 1;
         v.push(parse_atom(t, p));
     }
-    if v.len() == 1 { v.pop().unwrap() } else { Expr::And(v) }
+    if v.len() == 1 {
+        v.pop().unwrap()
+    } else {
+        Expr::And(v)
+    }
 }
 
 fn parse_atom(t: &[String], p: &mut usize) -> Expr {
@@ -139,7 +146,10 @@ fn guard_valuation(vars: &[String], guard: &str) -> Vec<i64> {
         let i = vars.iter().position(|x| x == v).expect("variable");
         val[i] = k.parse().expect("integer");
     }
-    assert!(val.iter().all(|&x| x != i64::MIN), "guard {guard} names every variable");
+    assert!(
+        val.iter().all(|&x| x != i64::MIN),
+        "guard {guard} names every variable"
+    );
     val
 }
 
@@ -410,7 +420,11 @@ fn model_transitions(m: &Smdp) -> BTreeMap<(usize, String, usize), f64> {
         for c in cs {
             for o in &c.outcomes {
                 t.insert(
-                    (s, m.actions[c.action.0 as usize].clone(), o.target.0 as usize),
+                    (
+                        s,
+                        m.actions[c.action.0 as usize].clone(),
+                        o.target.0 as usize,
+                    ),
                     o.prob,
                 );
             }
@@ -446,7 +460,11 @@ fn check_base_export(m: &Smdp) {
         for (prob, dst) in succ {
             let d = state_of_valuation(&vars, dst);
             let key = (s, unsafe_name(a), d);
-            assert_eq!(want.get(&key), Some(prob), "exported {key:?} is in the model");
+            assert_eq!(
+                want.get(&key),
+                Some(prob),
+                "exported {key:?} is in the model"
+            );
             assert!(got.insert(key, *prob).is_none(), "exported once");
             total += prob;
         }
@@ -500,7 +518,10 @@ fn check_base_export(m: &Smdp) {
         assert!(prev.is_none() || prev.as_ref() == Some(a));
     }
     assert_eq!(got, want);
-    assert_eq!(&x.lab_names[..2], &["init".to_string(), "deadlock".to_string()]);
+    assert_eq!(
+        &x.lab_names[..2],
+        &["init".to_string(), "deadlock".to_string()]
+    );
     for s in 0..m.num_states() {
         let mut expect: BTreeSet<String> = m.labels[s]
             .iter()

@@ -117,6 +117,19 @@ impl ExportModel {
         let n = self.variables.len();
         &self.values[s * n..(s + 1) * n]
     }
+    /// Declares an empty label for each proposition of `props` the model has no label
+    /// for (e.g. a formula's proposition that no state carries: it is false everywhere).
+    pub fn ensure_props<S: AsRef<str>>(&mut self, props: &[S]) {
+        for p in props {
+            let name = label_name(p.as_ref());
+            if !self.labels.iter().any(|l| l.name == name) {
+                self.labels.push(Label {
+                    name,
+                    states: FixedBitSet::with_capacity(self.num_states()),
+                });
+            }
+        }
+    }
     /// The valuation as `x=5,y=5,q=3` (the key the Storm harness matches states by).
     pub fn valuation_key(&self, s: usize) -> String {
         self.variables

@@ -99,6 +99,48 @@ def avoid_region(model, label):
     return sub.model, list(sub.new_to_old_state_index_mapping)
 
 
+def storm_explicit(job):
+    """Storm's explicit dialect from PRISM's explicit files, next to them.
+
+    PRISM: .tra starts with a counts line and MDP rows end with the action name;
+    .lab declares `0="init" 1="deadlock" ...` and rows are `state: indices`;
+    .trew/.srew start with a counts line.  Storm: .tra starts with the model hint
+    (`mdp`/`dtmc`) and rows have no action; .lab is `#DECLARATION names #END` then
+    `state name name`; reward files have no counts line.  Returns the new paths.
+    """
+    with open(job["tra"]) as f:
+        lines = f.read().splitlines()
+    fields = len(lines[0].split())
+    kind = "mdp" if fields == 3 else "dtmc"
+    width = 4 if kind == "mdp" else 3
+    tra = job["tra"] + ".storm"
+    with open(tra, "w") as f:
+        f.write(kind + "\n")
+        for row in lines[1:]:
+            f.write(" ".join(row.split()[:width]) + "\n")
+    with open(job["lab"]) as f:
+        lab_lines = f.read().splitlines()
+    names = {}
+    for decl in lab_lines[0].split():
+        i, name = decl.split("=", 1)
+        names[i] = name.strip('"')
+    lab = job["lab"] + ".storm"
+    with open(lab, "w") as f:
+        f.write("#DECLARATION\n" + " ".join(names.values()) + "\n#END\n")
+        for row in lab_lines[1:]:
+            state, ids = row.split(":", 1)
+            f.write(state + " " + " ".join(names[i] for i in ids.split()) + "\n")
+    out = {"tra": tra, "lab": lab, "trew": None, "srew": None}
+    for key in ("trew", "srew"):
+        if job.get(key):
+            with open(job[key]) as f:
+                body = f.read().splitlines()[1:]
+            out[key] = job[key] + ".storm"
+            with open(out[key], "w") as f:
+                f.write("\n".join(body) + "\n")
+    return out
+
+
 def build(job, prog, props):
     """The sparse model of a job: from the PRISM program, or the explicit files."""
     if prog is not None:
@@ -108,9 +150,10 @@ def build(job, prog, props):
         opts.set_build_state_valuations()
         opts.set_build_choice_labels()
         return stormpy.build_model[float](prog, options=opts)
+    files = storm_explicit(job)
     return stormpy.build_model_from_explicit(
-        job["tra"], job["lab"],
-        state_rewards=job.get("srew"), transition_rewards=job.get("trew"))
+        files["tra"], files["lab"],
+        state_rewards=files["srew"], transition_rewards=files["trew"])
 
 
 def run_job(job, env):
