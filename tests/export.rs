@@ -548,3 +548,64 @@ fn base_model_round_trips_random() {
         check_base_export(&m);
     }
 }
+
+// ---------------------------------------------------------------------------------
+// One small golden (reviewed by hand): a three-state machine.
+
+fn toy() -> Smdp {
+    let o = |t: u32, prob: f64, mean: f64| Outcome {
+        target: StateId(t),
+        prob,
+        dwell: Dwell::Exponential { mean },
+    };
+    Smdp {
+        name: "toy".into(),
+        states: vec!["idle".into(), "busy".into(), "broken".into()],
+        actions: vec!["work".into(), "repair".into()],
+        labels: vec![vec!["ok".into()], vec!["ok".into(), "paid".into()], vec![]],
+        choices: vec![
+            vec![Choice {
+                action: ActionId(0),
+                outcomes: vec![o(1, 0.9, 2.0), o(2, 0.1, 4.0)],
+            }],
+            vec![Choice {
+                action: ActionId(0),
+                outcomes: vec![o(0, 0.75, 1.0), o(2, 0.25, 3.0)],
+            }],
+            vec![
+                Choice {
+                    action: ActionId(0),
+                    outcomes: vec![o(2, 1.0, 0.5)],
+                },
+                Choice {
+                    action: ActionId(1),
+                    outcomes: vec![o(0, 1.0, 10.0)],
+                },
+            ],
+        ],
+        initial: StateId(0),
+        spec: None,
+        grid: None,
+    }
+}
+
+#[test]
+fn toy_golden() {
+    let m = toy();
+    check_base_export(&m);
+    let dwell = expected_choice_rewards(&m, "dwell", |o| exp_mean(&o.dwell));
+    let e = ExportModel::from_smdp(&m, &[dwell]);
+    let mut settings = insta::Settings::clone_current();
+    settings.set_snapshot_path(concat!(env!("CARGO_MANIFEST_DIR"), "/golden/export"));
+    settings.set_prepend_module_to_snapshot(false);
+    settings.bind(|| {
+        insta::assert_snapshot!("toy_prism", to_prism(&e));
+        let files = to_explicit(&e);
+        let mut all = String::new();
+        for (ext, text) in files.files() {
+            all.push_str(&format!("==> toy.{ext} <==\n{text}"));
+        }
+        insta::assert_snapshot!("toy_explicit", all);
+        insta::assert_snapshot!("toy_dot", to_dot(&e, "toy"));
+    });
+}

@@ -185,7 +185,11 @@ pub fn set_expr(m: &ExportModel, set: &FixedBitSet) -> String {
         } else {
             parts.push(format!("({})", ranges.join(" | ")));
         }
-        groups.push(format!("({})", parts.join(" & ")));
+        groups.push(if parts.len() == 1 {
+            parts.pop().expect("one part")
+        } else {
+            format!("({})", parts.join(" & "))
+        });
         i = j;
     }
     groups.join("\n  | ")
