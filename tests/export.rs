@@ -609,3 +609,266 @@ fn toy_golden() {
         insta::assert_snapshot!("toy_dot", to_dot(&e, "toy"));
     });
 }
+
+// ---------------------------------------------------------------------------------
+// Products and induced chains: every exported (s,q) -a-> (s',q') must be a model
+// transition s -a-> s' with the same probability and q' = δ(q, L(s')).
+
+use fixedbitset::FixedBitSet;
+use kobuchi::automata::dkcba::Dkcba;
+use kobuchi::automata::{Cube, Guard};
+use kobuchi::export::mdp::Start;
+use kobuchi::product::Product;
+
+/// A random deterministic complete automaton over `aps` (one guard per letter) whose
+/// last state is a rejecting sink.
+fn random_automaton(rng: &mut ChaCha8Rng, aps: &[&str]) -> Dkcba {
+    let n = rng.random_range(2..=4u32);
+    let sink = n - 1;
+    let letters = 1u64 << aps.len();
+    let all = letters - 1;
+    let edges = (0..n)
+        .map(|q| {
+            (0..letters)
+                .map(|l| {
+                    let t = if q == sink {
+                        sink
+                    } else {
+                        rng.random_range(0..n)
+                    };
+                    (
+                        Guard::cube(Cube {
+                            pos: l,
+                            neg: all & !l,
+                        }),
+                        t,
+                    )
+                })
+                .collect()
+        })
+        .collect();
+    Dkcba {
+        aps: aps.iter().map(|s| s.to_string()).collect(),
+        k: 1,
+        initial: 0,
+        sink,
+        edges,
+        names: (0..n).map(|q| format!("F{q}")).collect(),
+    }
+}
+
+fn letter(m: &Smdp, d: &Dkcba, s: usize) -> u64 {
+    d.aps
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| m.labels[s].contains(a))
+        .fold(0, |acc, (i, _)| acc | 1 << i)
+}
+
+/// The reachable product, built here by breadth-first search (test-local builder).
+fn local_product(m: &Smdp, d: &Dkcba) -> Product {
+    let nq = d.num_states() as u32;
+    let mut index = std::collections::HashMap::new();
+    let mut states: Vec<(u32, u32)> = Vec::new();
+    let init = (
+        m.initial.0,
+        d.step(d.initial, letter(m, d, m.initial.0 as usize)),
+    );
+    index.insert(init, 0u32);
+    states.push(init);
+    let mut p = Product {
+        num_aut_states: nq,
+        aut_sink: d.sink,
+        model_state: vec![],
+        aut_state: vec![],
+        initial: 0,
+        choice_start: vec![0],
+        choice_action: vec![],
+        choice_model: vec![],
+        succ_start: vec![0],
+        succ_target: vec![],
+        succ_prob: vec![],
+        succ_outcome: vec![],
+    };
+    let mut i = 0;
+    while i < states.len() {
+        let (s, q) = states[i];
+        p.model_state.push(s);
+        p.aut_state.push(q);
+        for (ci, c) in m.choices[s as usize].iter().enumerate() {
+            p.choice_action.push(c.action);
+            p.choice_model.push(ci as u32);
+            for (oi, o) in c.outcomes.iter().enumerate() {
+                let t = o.target.0;
+                let key = (t, d.step(q, letter(m, d, t as usize)));
+                let next = states.len() as u32;
+                let id = *index.entry(key).or_insert_with(|| {
+                    states.push(key);
+                    next
+                });
+                p.succ_target.push(id);
+                p.succ_prob.push(o.prob);
+                p.succ_outcome.push(oi as u32);
+            }
+            p.succ_start.push(p.succ_target.len() as u32);
+        }
+        p.choice_start.push(p.choice_action.len() as u32);
+        i += 1;
+    }
+    p
+}
+
+/// Checks a PRISM export of a product or induced chain against the model and the
+/// automaton directly; `policy` = Some(π) for an induced chain. Returns the number
+/// of exported states.
+fn check_product_export(
+    m: &Smdp,
+    d: &Dkcba,
+    p: &Product,
+    win: &FixedBitSet,
+    policy: Option<&[Option<u32>]>,
+    text: &str,
+) -> usize {
+    let want = model_transitions(m);
+    let safe = kobuchi::export::mdp::action_names(&m.actions);
+    let unsafe_name = |a: &str| m.actions[safe.iter().position(|x| x == a).unwrap()].clone();
+    let r = read_prism(text);
+    assert_eq!(r.kind, if policy.is_some() { "dtmc" } else { "mdp" });
+    let vars: Vec<String> = r.vars.iter().map(|v| v.0.clone()).collect();
+    assert_eq!(vars, ["s", "q"]);
+    // Product states by (s, q).
+    let by_pair: std::collections::HashMap<(i64, i64), usize> = (0..p.num_states())
+        .map(|i| ((p.model_state[i] as i64, p.aut_state[i] as i64), i))
+        .collect();
+    let mut seen = BTreeSet::new();
+    let mut actions_of: BTreeMap<(i64, i64), Vec<String>> = BTreeMap::new();
+    for (a, src, succ) in &r.commands {
+        let (s, q) = (src[0], src[1]);
+        actions_of.entry((s, q)).or_default().push(unsafe_name(a));
+        seen.insert((s, q));
+        let mut total = 0.0;
+        for (prob, dst) in succ {
+            let (t, q2) = (dst[0], dst[1]);
+            let key = (s as usize, unsafe_name(a), t as usize);
+            assert_eq!(want.get(&key), Some(prob), "model has {key:?}");
+            assert_eq!(
+                q2,
+                d.step(q as u32, letter(m, d, t as usize)) as i64,
+                "q' = δ(q, L(s'))"
+            );
+            total += prob;
+        }
+        assert!((total - 1.0).abs() < 1e-9);
+    }
+    for (&(s, q), acts) in &actions_of {
+        let i = by_pair[&(s, q)];
+        match policy {
+            None => {
+                // All the product state's choices, once each.
+                let mut all: Vec<String> = p
+                    .choices(i as u32)
+                    .map(|c| m.actions[p.choice_action[c].0 as usize].clone())
+                    .collect();
+                all.sort();
+                let mut got = acts.clone();
+                got.sort();
+                assert_eq!(got, all);
+            }
+            Some(pi) => {
+                assert_eq!(acts.len(), 1, "one choice per state in the induced chain");
+                let c = pi[i]
+                    .map(|c| c as usize)
+                    .unwrap_or(p.choices(i as u32).start);
+                assert_eq!(acts[0], m.actions[p.choice_action[c].0 as usize]);
+            }
+        }
+    }
+    // Labels acc / win / propositions, at every exported state.
+    for &(s, q) in &seen {
+        let i = by_pair[&(s, q)];
+        let val = [s, q];
+        assert_eq!(r.labels["acc"].eval(&vars, &val), q as u32 == d.sink);
+        assert_eq!(r.labels["win"].eval(&vars, &val), win.contains(i));
+        for prop in m.propositions() {
+            let name = kobuchi::export::mdp::label_name(&prop);
+            assert_eq!(
+                r.labels[&name].eval(&vars, &val),
+                m.labels[s as usize].contains(&prop)
+            );
+        }
+    }
+    // The product's initial state is the one initial state.
+    assert_eq!(
+        (r.vars[0].3, r.vars[1].3),
+        (
+            Some(p.model_state[p.initial as usize] as i64),
+            Some(p.aut_state[p.initial as usize] as i64)
+        )
+    );
+    seen.len()
+}
+
+#[test]
+fn product_and_induced_round_trip_random() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0x7072_6f64);
+    for i in 0..200 {
+        let mut m = random_model(&mut rng, &format!("random{i}"));
+        // The automaton reads p0, p1 and one proposition no state has.
+        m.labels.iter_mut().for_each(|l| l.retain(|x| x != "init"));
+        let d = random_automaton(&mut rng, &["p0", "p1", "never"]);
+        let p = local_product(&m, &d);
+        let mut win = FixedBitSet::with_capacity(p.num_states());
+        for s in 0..p.num_states() {
+            if !p.is_rejecting(s as u32) && rng.random_bool(0.5) {
+                win.insert(s);
+            }
+        }
+        let risk = expected_choice_rewards(&m, "risk", |o| exp_mean(&o.dwell) * 2.0);
+        let e = ExportModel::from_product(
+            &m,
+            &p,
+            &d.names,
+            Some(&win),
+            std::slice::from_ref(&risk),
+            Start::Initial,
+        );
+        let n = check_product_export(&m, &d, &p, &win, None, &to_prism(&e));
+        assert_eq!(n, p.num_states());
+        let policy: Vec<Option<u32>> = (0..p.num_states() as u32)
+            .map(|s| {
+                let cs = p.choices(s);
+                (rng.random_bool(0.9)).then(|| rng.random_range(cs.start..cs.end) as u32)
+            })
+            .collect();
+        let e = ExportModel::induced(
+            &m,
+            &p,
+            &d.names,
+            Some(&win),
+            &policy,
+            std::slice::from_ref(&risk),
+            Start::Initial,
+        );
+        let text = to_prism(&e);
+        let n = check_product_export(&m, &d, &p, &win, Some(&policy), &text);
+        assert_eq!(n, e.num_states());
+        // Rewards of the chain: the chosen choice's expected risk.
+        let r = read_prism(&text);
+        for (_, val, v) in &r.rewards["risk"] {
+            let (s, q) = (val[0] as u32, val[1] as u32);
+            let i = (0..p.num_states())
+                .find(|&i| p.model_state[i] == s && p.aut_state[i] == q)
+                .unwrap();
+            let c = policy[i]
+                .map(|c| c as usize)
+                .unwrap_or(p.choices(i as u32).start);
+            let ch = &m.choices[s as usize][p.choice_model[c] as usize];
+            let want: f64 = ch
+                .outcomes
+                .iter()
+                .map(|o| o.prob * 2.0 * exp_mean(&o.dwell))
+                .sum();
+            assert!((v - want).abs() <= 1e-12 * want.max(1.0));
+        }
+    }
+}
