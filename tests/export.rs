@@ -823,7 +823,11 @@ fn product_and_induced_round_trip_random() {
                 win.insert(s);
             }
         }
-        let risk = expected_choice_rewards(&m, "risk", |o| exp_mean(&o.dwell) * 2.0);
+        let risk = kobuchi::export::mdp::lift_rewards(
+            &m,
+            &p,
+            &expected_choice_rewards(&m, "risk", |o| exp_mean(&o.dwell) * 2.0),
+        );
         let e = ExportModel::from_product(
             &m,
             &p,

@@ -344,6 +344,44 @@ pub fn expected_choice_rewards(
     }
 }
 
+/// Model choice rewards as rewards of the product choices (each product choice is a
+/// model choice: `choice_model`).
+pub fn lift_rewards(smdp: &Smdp, p: &Product, r: &ChoiceRewards) -> Reward {
+    let offsets = model_choice_offsets(smdp);
+    let mut per_choice = Vec::with_capacity(p.num_choices());
+    for s in 0..p.num_states() as u32 {
+        let ms = p.model_state[s as usize] as usize;
+        for c in p.choices(s) {
+            per_choice.push(r.per_choice[(offsets[ms] + p.choice_model[c]) as usize]);
+        }
+    }
+    Reward {
+        name: r.name.clone(),
+        per_choice,
+    }
+}
+
+/// Σ_e succ_prob[e]·per_succ[e] for every product choice: the expected reward of a
+/// choice from a reward per successor entry (e.g. `exact::risk::succ_risk`).
+pub fn expected_product_rewards(p: &Product, name: &str, per_succ: &[f64]) -> Reward {
+    Reward {
+        name: name.to_string(),
+        per_choice: (0..p.num_choices())
+            .map(|c| p.succs(c).map(|e| p.succ_prob[e] * per_succ[e]).sum())
+            .collect(),
+    }
+}
+
+/// The base model's reward structures: `dwell` (expected mean dwell time per choice)
+/// and, when a risk measure is given, `risk` (expected f(D) per choice).
+pub fn model_rewards(smdp: &Smdp, risk: Option<crate::smdp::RiskMeasure>) -> Vec<ChoiceRewards> {
+    let mut v = vec![expected_choice_rewards(smdp, "dwell", |o| o.dwell.mean())];
+    if let Some(m) = risk {
+        v.push(expected_choice_rewards(smdp, "risk", |o| m.apply(&o.dwell)));
+    }
+    v
+}
+
 fn prop_labels(smdp: &Smdp, model_state_of: impl Fn(usize) -> usize, n: usize) -> Vec<Label> {
     let props = smdp.propositions();
     let mut labels: Vec<Label> = props
@@ -425,14 +463,14 @@ impl ExportModel {
 
     /// The product MDP `p` of `smdp` with an automaton whose states are named
     /// `aut_names`: variables (model variables, `q`), labels for the propositions,
-    /// `acc` (automaton sink) and, if `win` is given, `win` (W). Rewards are lifted from
-    /// the model choice behind each product choice.
+    /// `acc` (automaton sink) and, if `win` is given, `win` (W). `rewards` are per
+    /// product choice (see [`lift_rewards`], [`expected_product_rewards`]).
     pub fn from_product(
         smdp: &Smdp,
         p: &Product,
         aut_names: &[String],
         win: Option<&FixedBitSet>,
-        rewards: &[ChoiceRewards],
+        rewards: &[Reward],
         start: Start,
     ) -> ExportModel {
         let keep: Vec<u32> = (0..p.num_states() as u32).collect();
@@ -464,7 +502,7 @@ impl ExportModel {
         aut_names: &[String],
         win: Option<&FixedBitSet>,
         policy: &[Option<u32>],
-        rewards: &[ChoiceRewards],
+        rewards: &[Reward],
         start: Start,
     ) -> ExportModel {
         let pick = |s: u32| -> usize {
@@ -533,7 +571,7 @@ fn lift(
     p: &Product,
     aut_names: &[String],
     win: Option<&FixedBitSet>,
-    rewards: &[ChoiceRewards],
+    rewards: &[Reward],
     keep: &[u32],
     choose: impl Fn(u32) -> Vec<usize>,
     kind: Kind,
@@ -546,7 +584,6 @@ fn lift(
         low: 0,
         high: p.num_aut_states.saturating_sub(1) as i64,
     });
-    let offsets = model_choice_offsets(smdp);
     let index_of = |s: u32| -> u32 {
         if keep.len() == p.num_states() {
             s
@@ -582,9 +619,8 @@ fn lift(
                 succ_prob.push(p.succ_prob[e]);
             }
             succ_start.push(succ_target.len() as u32);
-            let flat = (offsets[ms] + p.choice_model[c]) as usize;
             for (r, src) in rew.iter_mut().zip(rewards) {
-                r.per_choice.push(src.per_choice[flat]);
+                r.per_choice.push(src.per_choice[c]);
             }
         }
         choice_start.push(choice_action.len() as u32);
