@@ -324,3 +324,272 @@ fn storm_reads_base_exports() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------
+// Products and induced chains against kobuchi's exact analysis
+
+use kobuchi::automata::dkcba::Dkcba;
+use kobuchi::exact::analysis::{Analysis, Params, ProductKind, analyse};
+use kobuchi::export::mdp::{Reward, Start, expected_product_rewards};
+use kobuchi::smdp::RiskMeasure;
+
+/// Formulas over p0, p1 for the random cases.
+const FORMULAS: &[&str] = &[
+    "G F p0",
+    "G !p1",
+    "G F p0 & G F p1",
+    "G (p0 -> F p1)",
+    "F G p0",
+    "G F p0 & G !p1",
+    "p0 U p1",
+    "G (p1 -> X p0)",
+];
+
+/// One product case: the model, φ, K, the analysis of the full product S × F.
+struct Case {
+    id: String,
+    smdp: Smdp,
+    phi: kobuchi::ltl::Formula,
+    #[allow(dead_code)]
+    k: u32,
+    dkcba: Dkcba,
+    a: Analysis,
+    gamma_r: f64,
+}
+
+fn case(id: String, smdp: Smdp, formula: &str, k: u32, risk: RiskMeasure, gamma_r: f64) -> Case {
+    let phi = kobuchi::ltl::parse::parse(formula).expect("formula");
+    let dkcba = kobuchi::automata::pipeline::translate(&phi, k).dkcba;
+    let params = Params {
+        risk,
+        gamma_r,
+        eps_prob: 1e-12,
+        eps_risk: 1e-12,
+        kind: ProductKind::Full,
+    };
+    let a = analyse(&smdp, &dkcba, &params);
+    Case {
+        id,
+        smdp,
+        phi,
+        k,
+        dkcba,
+        a,
+        gamma_r,
+    }
+}
+
+fn risk_reward(c: &Case) -> Vec<Reward> {
+    vec![expected_product_rewards(
+        &c.a.product,
+        "risk",
+        &c.a.succ_risk,
+    )]
+}
+
+/// The product export (every state initial) and the chain π* induces (every state).
+fn exports(c: &Case) -> (ExportModel, ExportModel) {
+    let r = risk_reward(c);
+    let w = Some(&c.a.winning.states);
+    let mut prod =
+        ExportModel::from_product(&c.smdp, &c.a.product, &c.dkcba.names, w, &r, Start::All);
+    prod.ensure_props(&c.phi.aps);
+    let chain = ExportModel::induced(
+        &c.smdp,
+        &c.a.product,
+        &c.dkcba.names,
+        w,
+        &c.a.policy,
+        &r,
+        Start::All,
+    );
+    (prod, chain)
+}
+
+/// Adds the Storm jobs of a case: product and chain, as PRISM language when small
+/// (Storm's PRISM builder is quadratic in the number of commands), explicit otherwise.
+fn add_jobs(batch: &mut Batch, c: &Case, prism: bool) {
+    let (prod, chain) = exports(c);
+    let g = c.gamma_r;
+    let (rp, rc) = if prism {
+        (
+            format!("R{{\"risk\"}}min=? [ Cdiscount={g} ]"),
+            format!("R{{\"risk\"}}=? [ Cdiscount={g} ]"),
+        )
+    } else {
+        (
+            format!("Rmin=? [ Cdiscount={g} ]"),
+            format!("R=? [ Cdiscount={g} ]"),
+        )
+    };
+    let qp = [
+        ("sat", "Pmax=? [ G !\"acc\" ]".to_string(), None),
+        ("risk", rp, Some("acc")),
+    ];
+    let qc = [
+        ("sat", "P=? [ G !\"acc\" ]".to_string(), None),
+        ("risk", rc, None),
+    ];
+    if prism {
+        batch.prism(&format!("{}/product", c.id), &prod, &qp);
+        batch.prism(&format!("{}/chain", c.id), &chain, &qc);
+    } else {
+        batch.explicit(&format!("{}/product", c.id), &prod, &qp);
+        batch.explicit(&format!("{}/chain", c.id), &chain, &qc);
+    }
+}
+
+/// Storm's value at each exported state, keyed by our valuation key (explicit jobs
+/// report state indices, which are the export's own: map them through the `.sta`).
+fn by_valuation(
+    e: &ExportModel,
+    vals: &serde_json::Map<String, Value>,
+    prism: bool,
+) -> std::collections::HashMap<String, f64> {
+    if prism {
+        vals.iter().map(|(k, v)| (k.clone(), num(v))).collect()
+    } else {
+        vals.iter()
+            .map(|(k, v)| (e.valuation_key(k.parse().unwrap()), num(v)))
+            .collect()
+    }
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
+}
+
+/// Compares Storm's results of a case with the analysis; returns the number of
+/// state values compared.
+fn compare(res: &Value, c: &Case, prism: bool) -> usize {
+    let (prod, chain) = exports(c);
+    let p = &c.a.product;
+    let key_of = |i: usize| prod.valuation_key(i);
+    let mut compared = 0;
+
+    // Pmax[G !acc] = sat_prob at every product state.
+    let sat = by_valuation(
+        &prod,
+        values(res, &format!("{}/product", c.id), "sat"),
+        prism,
+    );
+    assert_eq!(
+        sat.len(),
+        p.num_states(),
+        "{}: Storm sees every product state",
+        c.id
+    );
+    for i in 0..p.num_states() {
+        let (s, o) = (sat[&key_of(i)], c.a.reach.values[i]);
+        assert!(
+            (s - o).abs() <= 1e-8,
+            "{} {}: Storm Pmax[G !acc] = {s}, ours {o}",
+            c.id,
+            key_of(i)
+        );
+        compared += 1;
+    }
+    // Min discounted risk on the sure-avoid region = W over W_p.
+    let job = &res[&format!("{}/product", c.id)]["queries"]["risk"];
+    assert!(job.get("error").is_none(), "{}: {}", c.id, job["error"]);
+    let region: std::collections::BTreeSet<String> = job["region"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| {
+            let k = k.as_str().unwrap();
+            if prism {
+                k.to_string()
+            } else {
+                prod.valuation_key(k.parse().unwrap())
+            }
+        })
+        .collect();
+    let w: std::collections::BTreeSet<String> = c.a.winning.states.ones().map(key_of).collect();
+    assert_eq!(region, w, "{}: Storm's sure-avoid region is our W", c.id);
+    let risk = by_valuation(
+        &prod,
+        values(res, &format!("{}/product", c.id), "risk"),
+        prism,
+    );
+    for i in c.a.winning.states.ones() {
+        let (s, o) = (risk[&key_of(i)], c.a.risk.values[i]);
+        assert!(
+            close(s, o, 1e-8),
+            "{} {}: Storm min risk {s}, ours {o}",
+            c.id,
+            key_of(i)
+        );
+        compared += 1;
+    }
+    // The chain of π*: it attains sat_prob everywhere and the min risk on W.
+    let csat = by_valuation(
+        &chain,
+        values(res, &format!("{}/chain", c.id), "sat"),
+        prism,
+    );
+    let crisk = by_valuation(
+        &chain,
+        values(res, &format!("{}/chain", c.id), "risk"),
+        prism,
+    );
+    for i in 0..p.num_states() {
+        let k = key_of(i);
+        let (s, o) = (csat[&k], c.a.reach.values[i]);
+        assert!(
+            (s - o).abs() <= 1e-8,
+            "{} {k}: π* gives {s}, optimum {o}",
+            c.id
+        );
+        compared += 1;
+        if c.a.winning.states.contains(i) {
+            let (s, o) = (crisk[&k], c.a.risk.values[i]);
+            assert!(close(s, o, 1e-8), "{} {k}: π* risk {s}, min {o}", c.id);
+            compared += 1;
+        }
+    }
+    compared
+}
+
+/// Random small models × formulas × K: the product and π*'s chain agree with Storm at
+/// every state; half of the cases go through the PRISM language, half through the
+/// explicit files.
+#[test]
+fn storm_agrees_on_random_products() {
+    let Some(py) = python() else { return };
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5707_0002);
+    let mut batch = Batch::new();
+    let mut cases = Vec::new();
+    for i in 0..240 {
+        let mut m = random_model(&mut rng, &format!("r{i}"));
+        for l in m.labels.iter_mut() {
+            if rng.random_bool(0.3) {
+                l.push("p1".into());
+            }
+        }
+        let f = FORMULAS[i % FORMULAS.len()];
+        let k = rng.random_range(0..=3u32);
+        let risk = RiskMeasure::MeanStd {
+            lambda: rng.random_range(0.0..2.0),
+        };
+        let gamma = [0.5, 0.9, 0.95][i % 3];
+        let c = case(format!("r{i}"), m, f, k, risk, gamma);
+        add_jobs(&mut batch, &c, i % 2 == 0);
+        cases.push(c);
+    }
+    let res = batch.run(&py);
+    let mut compared = 0;
+    let mut nonempty_w = 0;
+    for (i, c) in cases.iter().enumerate() {
+        compared += compare(&res, c, i % 2 == 0);
+        nonempty_w += usize::from(c.a.winning.states.count_ones(..) > 0);
+    }
+    eprintln!(
+        "{} random products, {nonempty_w} with non-empty W: {compared} state values agree with Storm",
+        cases.len()
+    );
+    assert!(
+        nonempty_w > cases.len() / 4,
+        "enough cases exercise the risk check"
+    );
+}

@@ -81,7 +81,7 @@ def avoid_region(model, label):
     formula = stormpy.parse_properties(f'Pmin=? [ F "{label}" ]')[0]
     prob0, _ = stormpy.analysis.compute_prob01_states(model, formula)
     region = prob0
-    if region.number_of_set_bits() == 0:
+    if region.get_number_of_set_bits() == 0:
         return None, []
     matrix = model.transition_matrix
     rows = []
@@ -91,7 +91,7 @@ def avoid_region(model, label):
         for row in range(matrix.get_row_group_start(s), matrix.get_row_group_end(s)):
             if all(region.get(e.column) for e in matrix.get_row(row) if float(e.value) != 0.0):
                 rows.append(row)
-    choices = stormpy.BitVector(model.nr_choices, rows)
+    choices = stormpy.datastructures.BitVector(model.nr_choices, rows)
     # The submodel builder wants its initial states inside the region; values are
     # read per state, so make the whole region initial.
     model.set_initial_states(region)
