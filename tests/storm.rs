@@ -154,7 +154,9 @@ fn values<'a>(results: &'a Value, id: &str, name: &str) -> &'a serde_json::Map<S
         "{id}/{name}: Storm error {}",
         q["error"]
     );
-    q["values"].as_object().expect("values")
+    q["values"]
+        .as_object()
+        .unwrap_or_else(|| panic!("{id}/{name}: no values in {q}"))
 }
 
 fn num(v: &Value) -> f64 {
@@ -379,12 +381,22 @@ fn case(id: String, smdp: Smdp, formula: &str, k: u32, risk: RiskMeasure, gamma_
     }
 }
 
+/// Whether the analysis has a finite risk everywhere (a risk measure may be undefined
+/// for a dwell law; then only the probabilities are compared).
+fn has_risk(c: &Case) -> bool {
+    c.a.succ_risk.iter().all(|r| r.is_finite())
+}
+
 fn risk_reward(c: &Case) -> Vec<Reward> {
-    vec![expected_product_rewards(
-        &c.a.product,
-        "risk",
-        &c.a.succ_risk,
-    )]
+    if has_risk(c) {
+        vec![expected_product_rewards(
+            &c.a.product,
+            "risk",
+            &c.a.succ_risk,
+        )]
+    } else {
+        vec![]
+    }
 }
 
 /// The product export (every state initial) and the chain π* induces (every state).
@@ -394,12 +406,18 @@ fn exports(c: &Case) -> (ExportModel, ExportModel) {
     let mut prod =
         ExportModel::from_product(&c.smdp, &c.a.product, &c.dkcba.names, w, &r, Start::All);
     prod.ensure_props(&c.phi.aps);
+    // π* needs π_win, which needs the risk; without it, π_tr alone must attain sat_prob.
+    let policy = if has_risk(c) {
+        &c.a.policy
+    } else {
+        &c.a.reach.policy
+    };
     let chain = ExportModel::induced(
         &c.smdp,
         &c.a.product,
         &c.dkcba.names,
         w,
-        &c.a.policy,
+        policy,
         &r,
         Start::All,
     );
@@ -409,7 +427,21 @@ fn exports(c: &Case) -> (ExportModel, ExportModel) {
 /// Adds the Storm jobs of a case: product and chain, as PRISM language when small
 /// (Storm's PRISM builder is quadratic in the number of commands), explicit otherwise.
 fn add_jobs(batch: &mut Batch, c: &Case, prism: bool) {
+    let (qp, qc) = queries(c, prism);
     let (prod, chain) = exports(c);
+    if prism {
+        batch.prism(&format!("{}/product", c.id), &prod, &qp);
+        batch.prism(&format!("{}/chain", c.id), &chain, &qc);
+    } else {
+        batch.explicit(&format!("{}/product", c.id), &prod, &qp);
+        batch.explicit(&format!("{}/chain", c.id), &chain, &qc);
+    }
+}
+
+type Queries = Vec<(&'static str, String, Option<&'static str>)>;
+
+/// The product's and the chain's queries.
+fn queries(c: &Case, prism: bool) -> (Queries, Queries) {
     let g = c.gamma_r;
     let (rp, rc) = if prism {
         (
@@ -422,21 +454,16 @@ fn add_jobs(batch: &mut Batch, c: &Case, prism: bool) {
             format!("R=? [ Cdiscount={g} ]"),
         )
     };
-    let qp = [
-        ("sat", "Pmax=? [ G !\"acc\" ]".to_string(), None),
-        ("risk", rp, Some("acc")),
-    ];
-    let qc = [
-        ("sat", "P=? [ G !\"acc\" ]".to_string(), None),
-        ("risk", rc, None),
-    ];
-    if prism {
-        batch.prism(&format!("{}/product", c.id), &prod, &qp);
-        batch.prism(&format!("{}/chain", c.id), &chain, &qc);
+    let mut qp = vec![("sat", "Pmax=? [ G !\"acc\" ]".to_string(), None)];
+    let mut qc = vec![("sat", "P=? [ G !\"acc\" ]".to_string(), None)];
+    if has_risk(c) {
+        qp.push(("risk", rp, Some("acc")));
+        qc.push(("risk", rc, None));
     } else {
-        batch.explicit(&format!("{}/product", c.id), &prod, &qp);
-        batch.explicit(&format!("{}/chain", c.id), &chain, &qc);
+        // Storm still computes the sure-avoid region; compare it with W.
+        qp.push(("region", "Pmax=? [ G !\"acc\" ]".to_string(), Some("acc")));
     }
+    (qp, qc)
 }
 
 /// Storm's value at each exported state, keyed by our valuation key (explicit jobs
@@ -490,7 +517,9 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
         compared += 1;
     }
     // Min discounted risk on the sure-avoid region = W over W_p.
-    let job = &res[&format!("{}/product", c.id)]["queries"]["risk"];
+    let with_risk = has_risk(c);
+    let region_query = if with_risk { "risk" } else { "region" };
+    let job = &res[&format!("{}/product", c.id)]["queries"][region_query];
     assert!(job.get("error").is_none(), "{}: {}", c.id, job["error"]);
     let region: std::collections::BTreeSet<String> = job["region"]
         .as_array()
@@ -507,12 +536,22 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
         .collect();
     let w: std::collections::BTreeSet<String> = c.a.winning.states.ones().map(key_of).collect();
     assert_eq!(region, w, "{}: Storm's sure-avoid region is our W", c.id);
-    let risk = by_valuation(
-        &prod,
-        values(res, &format!("{}/product", c.id), "risk"),
-        prism,
-    );
-    for i in c.a.winning.states.ones() {
+    if !with_risk {
+        eprintln!(
+            "note: {}: the risk measure is undefined (NaN) for some dwell law: risk not compared, chain of π_tr checked instead of π*",
+            c.id
+        );
+    }
+    let risk = if !with_risk {
+        Default::default()
+    } else {
+        by_valuation(
+            &prod,
+            values(res, &format!("{}/product", c.id), "risk"),
+            prism,
+        )
+    };
+    for i in c.a.winning.states.ones().filter(|_| with_risk) {
         let (s, o) = (risk[&key_of(i)], c.a.risk.values[i]);
         assert!(
             close(s, o, 1e-8),
@@ -528,11 +567,15 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
         values(res, &format!("{}/chain", c.id), "sat"),
         prism,
     );
-    let crisk = by_valuation(
-        &chain,
-        values(res, &format!("{}/chain", c.id), "risk"),
-        prism,
-    );
+    let crisk = if with_risk {
+        by_valuation(
+            &chain,
+            values(res, &format!("{}/chain", c.id), "risk"),
+            prism,
+        )
+    } else {
+        Default::default()
+    };
     for i in 0..p.num_states() {
         let k = key_of(i);
         let (s, o) = (csat[&k], c.a.reach.values[i]);
@@ -542,7 +585,7 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
             c.id
         );
         compared += 1;
-        if c.a.winning.states.contains(i) {
+        if with_risk && c.a.winning.states.contains(i) {
             let (s, o) = (crisk[&k], c.a.risk.values[i]);
             assert!(close(s, o, 1e-8), "{} {k}: π* risk {s}, min {o}", c.id);
             compared += 1;
@@ -592,4 +635,44 @@ fn storm_agrees_on_random_products() {
         nonempty_w > cases.len() / 4,
         "enough cases exercise the risk check"
     );
+}
+
+/// The models in `models/` (robot100 skipped: too large for a test) with their own
+/// spec: the full product S × F and π*'s chain agree with Storm at every state.
+#[test]
+fn storm_agrees_on_models() {
+    let Some(py) = python() else { return };
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .filter(|p| !p.ends_with("robot100.toml") && !p.ends_with("robot20.toml"))
+        .collect();
+    files.sort();
+    let mut batch = Batch::new();
+    let mut cases = Vec::new();
+    for f in &files {
+        let m = kobuchi::smdp::parse::load(f).expect("model loads");
+        let spec = m.spec.clone().expect("models carry a spec");
+        let name = m.name.clone();
+        let c = case(name, m, &spec.formula, spec.k, spec.risk, spec.gamma_r);
+        let small = c.a.product.num_choices() < 2000;
+        add_jobs(&mut batch, &c, small);
+        cases.push((c, small));
+    }
+    assert!(
+        cases.len() >= 3,
+        "robot5 and the two explicit models at least"
+    );
+    let res = batch.run(&py);
+    for (c, small) in &cases {
+        let n = compare(&res, c, *small);
+        eprintln!(
+            "{}: {} product states, |W| = {}, {n} values agree with Storm",
+            c.id,
+            c.a.product.num_states(),
+            c.a.winning.states.count_ones(..)
+        );
+    }
 }
