@@ -647,7 +647,7 @@ fn storm_agrees_on_models() {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .filter(|p| !p.ends_with("robot100.toml") && !p.ends_with("robot20.toml"))
+        .filter(|p| !p.ends_with("robot100.toml"))
         .collect();
     files.sort();
     let mut batch = Batch::new();
@@ -674,5 +674,110 @@ fn storm_agrees_on_models() {
             c.a.product.num_states(),
             c.a.winning.states.count_ones(..)
         );
+    }
+}
+
+/// The full product's state for "start the model in `s`": (s, δ(F_I, L(s))).
+fn start_state(c: &Case, s: usize) -> usize {
+    let d = &c.dkcba;
+    let l = kobuchi::product::build::letter_of(&c.smdp, &d.aps, StateId(s as u32));
+    let q = d.step(d.initial, l) as usize;
+    let i = s * d.num_states() + q;
+    assert_eq!(
+        (c.a.product.model_state[i], c.a.product.aut_state[i]),
+        (s as u32, q as u32),
+        "full product numbering"
+    );
+    i
+}
+
+/// Storm's LTL value on the base model bounds ours from above for every K, and ours is
+/// non-decreasing in K (det(B,K) accepts more words as K grows) and approaches Storm's
+/// on robot5, where bounded revisits are achievable.
+#[test]
+fn storm_ltl_bounds_bounded_synthesis() {
+    let Some(py) = python() else { return };
+    let mut batch = Batch::new();
+    // (id, model, formula, Ks)
+    let mut groups: Vec<(String, Smdp, String, Vec<u32>)> = Vec::new();
+    let robot = kobuchi::smdp::parse::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("models/robot5.toml"),
+    )
+    .unwrap();
+    let f = robot.spec.as_ref().unwrap().formula.clone();
+    groups.push(("robot5".into(), robot, f, vec![2, 4, 6, 8, 12, 20]));
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5707_0003);
+    for i in 0..40 {
+        let mut m = random_model(&mut rng, &format!("l{i}"));
+        for l in m.labels.iter_mut() {
+            if rng.random_bool(0.3) {
+                l.push("p1".into());
+            }
+        }
+        groups.push((
+            format!("l{i}"),
+            m,
+            FORMULAS[i % FORMULAS.len()].to_string(),
+            vec![0, 1, 2, 3],
+        ));
+    }
+    let risk = RiskMeasure::MeanStd { lambda: 1.0 };
+    let mut all_cases = Vec::new();
+    for (id, m, f, ks) in &groups {
+        let phi = kobuchi::ltl::parse::parse(f).unwrap();
+        let mut e = ExportModel::from_smdp(m, &[]);
+        e.ensure_props(&phi.aps);
+        e.initial = (0..m.num_states() as u32).collect();
+        let prop = format!("Pmax=? [ {} ]", kobuchi::export::prism::ltl_to_prism(&phi));
+        batch.prism(&format!("{id}/ltl"), &e, &[("ltl", prop, None)]);
+        let cases: Vec<Case> = ks
+            .iter()
+            .map(|&k| case(format!("{id}/K{k}"), m.clone(), f, k, risk, 0.9))
+            .collect();
+        all_cases.push(cases);
+    }
+    let res = batch.run(&py);
+    for ((id, m, f, ks), cases) in groups.iter().zip(&all_cases) {
+        let storm = values(&res, &format!("{id}/ltl"), "ltl");
+        let (vars, vals) = kobuchi::export::mdp::model_variables(m);
+        let key = |s: usize| {
+            vars.iter()
+                .zip(&vals[s * vars.len()..(s + 1) * vars.len()])
+                .map(|(v, x)| format!("{}={x}", v.name))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        for s in 0..m.num_states() {
+            let lt = num(&storm[&key(s)]);
+            let ours: Vec<f64> = cases
+                .iter()
+                .map(|c| c.a.reach.values[start_state(c, s)])
+                .collect();
+            for (k, o) in ks.iter().zip(&ours) {
+                assert!(
+                    *o <= lt + 1e-8,
+                    "{id} {f} state {}: ours {o} at K={k} exceeds Storm's Pmax[φ] = {lt}",
+                    m.states[s]
+                );
+            }
+            for w in ours.windows(2) {
+                assert!(
+                    w[1] >= w[0] - 1e-9,
+                    "{id} state {}: not monotone in K: {ours:?}",
+                    m.states[s]
+                );
+            }
+            if id == "robot5" && s == m.initial.0 as usize {
+                eprintln!("robot5 {} Pmax[φ] (Storm) = {lt}", m.states[s]);
+                for (k, o) in ks.iter().zip(&ours) {
+                    eprintln!("  K = {k:2}: sat_prob = {o:.12}, gap = {:.3e}", lt - o);
+                }
+                let (first, last) = (lt - ours[0], lt - ours[ours.len() - 1]);
+                assert!(
+                    last < first || first < 1e-9,
+                    "robot5: the gap to Storm does not shrink with K ({first} → {last})"
+                );
+            }
+        }
     }
 }

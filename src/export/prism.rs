@@ -197,7 +197,8 @@ pub fn set_expr(m: &ExportModel, set: &FixedBitSet) -> String {
 
 /// φ in PRISM/Storm property syntax over the exported labels (see
 /// [`label_name`]), fully parenthesised (Storm parses `G F a & G b` as
-/// `G F (a & G b)`); `W`, `R`, `M`, `xor` are rewritten with `U`, `G`, `!`, `&`, `|`.
+/// `G F (a & G b)`); `->`, `<->`, `xor`, `W`, `R`, `M` are rewritten with `U`, `G`,
+/// `!`, `&`, `|` (Storm's LTL grammar lacks them).
 pub fn ltl_to_prism(f: &Formula) -> String {
     let mut out = String::new();
     write_ltl(&mut out, &f.ltl, &f.aps);
@@ -229,8 +230,19 @@ fn write_ltl(out: &mut String, f: &Ltl, aps: &[String]) {
         }
         Ltl::And(a, b) => bin(out, a, "&", b),
         Ltl::Or(a, b) => bin(out, a, "|", b),
-        Ltl::Implies(a, b) => bin(out, a, "=>", b),
-        Ltl::Equiv(a, b) => bin(out, a, "<=>", b),
+        // Storm's path-formula grammar has no `=>`/`<=>`: spell them with `!`, `&`, `|`.
+        Ltl::Implies(a, b) => {
+            let e = Ltl::or(Ltl::lnot((**a).clone()), (**b).clone());
+            write_ltl(out, &e, aps);
+        }
+        Ltl::Equiv(a, b) => {
+            let (a, b) = ((**a).clone(), (**b).clone());
+            let e = Ltl::or(
+                Ltl::and(a.clone(), b.clone()),
+                Ltl::and(Ltl::lnot(a), Ltl::lnot(b)),
+            );
+            write_ltl(out, &e, aps);
+        }
         Ltl::Xor(a, b) => {
             let e = Ltl::lnot(Ltl::equiv((**a).clone(), (**b).clone()));
             write_ltl(out, &e, aps);
