@@ -16,13 +16,16 @@ use std::collections::{BTreeMap, BTreeSet};
 // A reader for the PRISM language as kobuchi writes it (one module, integer
 // variables, one command per line, labels as boolean expressions over comparisons).
 
+/// A read-back command: action, guard valuation, [(probability, successor valuation)].
+type Command = (String, Vec<i64>, Vec<(f64, Vec<i64>)>);
+
 /// A read-back PRISM model: variables, commands, labels, rewards.
 #[derive(Debug, Default)]
 struct Prism {
     kind: String,
     vars: Vec<(String, i64, i64, Option<i64>)>,
     /// (action, guard valuation, [(prob, successor valuation)])
-    commands: Vec<(String, Vec<i64>, Vec<(f64, Vec<i64>)>)>,
+    commands: Vec<Command>,
     labels: BTreeMap<String, Expr>,
     init: Option<Expr>,
     /// reward name → [(action or "", guard valuation, value)]

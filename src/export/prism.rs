@@ -225,7 +225,7 @@ fn write_ltl(out: &mut String, f: &Ltl, aps: &[String]) {
             let _ = write!(out, "\"{}\"", label_name(&aps[*i as usize]));
         }
         Ltl::Not(a) => {
-            out.push_str("!");
+            out.push('!');
             write_ltl(out, a, aps);
         }
         Ltl::And(a, b) => bin(out, a, "&", b),
