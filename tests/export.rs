@@ -436,14 +436,46 @@ fn model_transitions(m: &Smdp) -> BTreeMap<(usize, String, usize), f64> {
     t
 }
 
-/// Model states by the valuation the export gives them (`s` = index).
-fn state_of_valuation(vars: &[String], val: &[i64]) -> usize {
-    assert_eq!(vars, ["s"]);
-    val[0] as usize
+/// The valuation each model state must get, derived here from the state names: a grid
+/// model's `(x,y)` cells are `x`, `y`; any other model's states are `s` = index.
+struct Naming {
+    vars: Vec<String>,
+    vals: Vec<Vec<i64>>,
+    index: std::collections::HashMap<Vec<i64>, usize>,
+}
+
+fn naming(m: &Smdp) -> Naming {
+    let cell = |n: &str| -> Option<Vec<i64>> {
+        let (x, y) = n.strip_prefix('(')?.strip_suffix(')')?.split_once(',')?;
+        Some(vec![x.parse().ok()?, y.parse().ok()?])
+    };
+    let grid: Option<Vec<Vec<i64>>> = m
+        .grid
+        .as_ref()
+        .and_then(|_| m.states.iter().map(|n| cell(n)).collect());
+    let (vars, vals) = match grid {
+        Some(v) => (vec!["x".to_string(), "y".to_string()], v),
+        None => (
+            vec!["s".to_string()],
+            (0..m.num_states() as i64).map(|i| vec![i]).collect(),
+        ),
+    };
+    let index = vals
+        .iter()
+        .cloned()
+        .enumerate()
+        .map(|(i, v)| (v, i))
+        .collect();
+    Naming { vars, vals, index }
 }
 
 fn check_base_export(m: &Smdp) {
-    let dwell = expected_choice_rewards(m, "dwell", |o| exp_mean(&o.dwell));
+    let nm = naming(m);
+    let state_of_valuation = |vars: &[String], val: &[i64]| -> usize {
+        assert_eq!(vars, nm.vars.as_slice());
+        nm.index[val]
+    };
+    let dwell = expected_choice_rewards(m, "dwell", |o| o.dwell.mean());
     let e = ExportModel::from_smdp(m, std::slice::from_ref(&dwell));
     let want = model_transitions(m);
     // Action names may be made PRISM-safe: map them back by position.
@@ -455,7 +487,8 @@ fn check_base_export(m: &Smdp) {
     let p = read_prism(&text);
     assert_eq!(p.kind, "mdp");
     let vars: Vec<String> = p.vars.iter().map(|v| v.0.clone()).collect();
-    assert_eq!(p.vars[0].3, Some(m.initial.0 as i64), "initial state");
+    let init: Vec<i64> = p.vars.iter().map(|v| v.3.unwrap()).collect();
+    assert_eq!(state_of_valuation(&vars, &init), m.initial.0 as usize);
     let mut got = BTreeMap::new();
     for (a, src, succ) in &p.commands {
         let s = state_of_valuation(&vars, src);
@@ -480,7 +513,7 @@ fn check_base_export(m: &Smdp) {
         let expr = &p.labels[&name];
         for s in 0..m.num_states() {
             assert_eq!(
-                expr.eval(&vars, &[s as i64]),
+                expr.eval(&vars, &nm.vals[s]),
                 m.labels[s].contains(&prop),
                 "label {prop} at state {s}"
             );
@@ -488,12 +521,14 @@ fn check_base_export(m: &Smdp) {
     }
     // Dwell reward: Σ T · mean, computed here from the generator's parameters.
     let mut rew = BTreeMap::new();
+    // (Means from Dwell::mean; for the local generator's exponentials that is the
+    // parameter, checked in base_model_round_trips_random through exp_mean.)
     for (a, val, v) in &p.rewards["dwell"] {
         rew.insert((state_of_valuation(&vars, val), unsafe_name(a)), *v);
     }
     for (s, cs) in m.choices.iter().enumerate() {
         for c in cs {
-            let want: f64 = c.outcomes.iter().map(|o| o.prob * exp_mean(&o.dwell)).sum();
+            let want: f64 = c.outcomes.iter().map(|o| o.prob * o.dwell.mean()).sum();
             let got = rew
                 .get(&(s, m.actions[c.action.0 as usize].clone()))
                 .copied()
@@ -507,7 +542,7 @@ fn check_base_export(m: &Smdp) {
     let x = read_explicit(&files.tra, &files.lab, &files.sta, true);
     let nchoices: usize = m.choices.iter().map(Vec::len).sum();
     assert_eq!(x.header, vec![m.num_states(), nchoices, want.len()]);
-    assert_eq!(x.sta_vars, vec!["s".to_string()]);
+    assert_eq!(x.sta_vars, nm.vars);
     let mut got = BTreeMap::new();
     let mut local_action = BTreeMap::new();
     for (s, c, d, prob, a) in &x.rows {
@@ -738,7 +773,11 @@ fn check_product_export(
     let r = read_prism(text);
     assert_eq!(r.kind, if policy.is_some() { "dtmc" } else { "mdp" });
     let vars: Vec<String> = r.vars.iter().map(|v| v.0.clone()).collect();
-    assert_eq!(vars, ["s", "q"]);
+    let nm = naming(m);
+    let k = nm.vars.len();
+    assert_eq!(&vars[..k], nm.vars.as_slice());
+    assert_eq!(vars[k], "q");
+    let split = |v: &[i64]| (nm.index[&v[..k]] as i64, v[k]);
     // Product states by (s, q).
     let by_pair: std::collections::HashMap<(i64, i64), usize> = (0..p.num_states())
         .map(|i| ((p.model_state[i] as i64, p.aut_state[i] as i64), i))
@@ -746,12 +785,12 @@ fn check_product_export(
     let mut seen = BTreeSet::new();
     let mut actions_of: BTreeMap<(i64, i64), Vec<String>> = BTreeMap::new();
     for (a, src, succ) in &r.commands {
-        let (s, q) = (src[0], src[1]);
+        let (s, q) = split(src);
         actions_of.entry((s, q)).or_default().push(unsafe_name(a));
         seen.insert((s, q));
         let mut total = 0.0;
         for (prob, dst) in succ {
-            let (t, q2) = (dst[0], dst[1]);
+            let (t, q2) = split(dst);
             let key = (s as usize, unsafe_name(a), t as usize);
             assert_eq!(want.get(&key), Some(prob), "model has {key:?}");
             assert_eq!(
@@ -789,7 +828,8 @@ fn check_product_export(
     // Labels acc / win / propositions, at every exported state.
     for &(s, q) in &seen {
         let i = by_pair[&(s, q)];
-        let val = [s, q];
+        let mut val = nm.vals[s as usize].clone();
+        val.push(q);
         assert_eq!(r.labels["acc"].eval(&vars, &val), q as u32 == d.sink);
         assert_eq!(r.labels["win"].eval(&vars, &val), win.contains(i));
         for prop in m.propositions() {
@@ -801,11 +841,12 @@ fn check_product_export(
         }
     }
     // The product's initial state is the one initial state.
+    let init: Vec<i64> = r.vars.iter().map(|v| v.3.unwrap()).collect();
     assert_eq!(
-        (r.vars[0].3, r.vars[1].3),
+        split(&init),
         (
-            Some(p.model_state[p.initial as usize] as i64),
-            Some(p.aut_state[p.initial as usize] as i64)
+            p.model_state[p.initial as usize] as i64,
+            p.aut_state[p.initial as usize] as i64
         )
     );
     seen.len()
@@ -876,6 +917,61 @@ fn product_and_induced_round_trip_random() {
                 .map(|o| o.prob * 2.0 * exp_mean(&o.dwell))
                 .sum();
             assert!((v - want).abs() <= 1e-12 * want.max(1.0));
+        }
+    }
+}
+
+/// The models in `models/`: base model, reachable and full product (built by
+/// `product::build`), and π*'s chain, all checked against the model and automaton.
+#[test]
+fn models_round_trip() {
+    use kobuchi::exact::analysis::{Params, ProductKind, analyse};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 3);
+    for f in &files {
+        let m = kobuchi::smdp::parse::load(f).expect("model loads");
+        check_base_export(&m);
+        if m.num_states() > 1000 {
+            continue; // robot100: the base model only
+        }
+        let spec = m.spec.clone().expect("models carry a spec");
+        let phi = kobuchi::ltl::parse::parse(&spec.formula).unwrap();
+        let d = kobuchi::automata::pipeline::translate(&phi, spec.k).dkcba;
+        for kind in [ProductKind::Reachable, ProductKind::Full] {
+            let params = Params {
+                risk: spec.risk,
+                gamma_r: spec.gamma_r,
+                eps_prob: 1e-9,
+                eps_risk: 1e-9,
+                kind,
+            };
+            let a = analyse(&m, &d, &params);
+            let w = &a.winning.states;
+            let e =
+                ExportModel::from_product(&m, &a.product, &d.names, Some(w), &[], Start::Initial);
+            let n = check_product_export(&m, &d, &a.product, w, None, &to_prism(&e));
+            assert_eq!(
+                n,
+                a.product.num_states(),
+                "{}: every product state exported",
+                m.name
+            );
+            let e = ExportModel::induced(
+                &m,
+                &a.product,
+                &d.names,
+                Some(w),
+                &a.policy,
+                &[],
+                Start::Initial,
+            );
+            check_product_export(&m, &d, &a.product, w, Some(&a.policy), &to_prism(&e));
         }
     }
 }
