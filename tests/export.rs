@@ -975,3 +975,116 @@ fn models_round_trip() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------
+// The command line, end to end.
+
+fn kobuchi(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_kobuchi"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("run kobuchi")
+}
+
+#[test]
+fn cli_writes_every_format() {
+    let dir = tempfile::tempdir().unwrap();
+    let stem = dir.path().join("r5");
+    let stem_s = stem.display().to_string();
+    let o = kobuchi(&[
+        "export",
+        "models/robot5.toml",
+        "--to",
+        "explicit",
+        "-o",
+        &format!("{stem_s}.tra"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for ext in ["tra", "lab", "sta", "dwell.trew", "risk.trew"] {
+        assert!(
+            dir.path().join(format!("r5.{ext}")).exists(),
+            "r5.{ext} written"
+        );
+    }
+    let tra = std::fs::read_to_string(format!("{stem_s}.tra")).unwrap();
+    let lab = std::fs::read_to_string(format!("{stem_s}.lab")).unwrap();
+    let sta = std::fs::read_to_string(format!("{stem_s}.sta")).unwrap();
+    let x = read_explicit(&tra, &lab, &sta, true);
+    let m = kobuchi::smdp::parse::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/robot5.toml"
+    )))
+    .unwrap();
+    assert_eq!(x.header, vec![25, 100, model_transitions(&m).len()]);
+
+    // Standard output: the explicit files one after another, with headers.
+    let o = kobuchi(&["export", "models/queue.toml", "--to", "explicit", "-o", "-"]);
+    let out = String::from_utf8(o.stdout).unwrap();
+    for h in [
+        "==> queue.tra <==",
+        "==> queue.lab <==",
+        "==> queue.sta <==",
+    ] {
+        assert!(out.contains(h), "{h} in {out}");
+    }
+
+    // Product and chain in the PRISM language and DOT; deterministic output.
+    for extra in [
+        &["--product"][..],
+        &["--policy"][..],
+        &["--product", "--full"][..],
+    ] {
+        for to in ["prism", "dot"] {
+            let mut args = vec!["export", "models/robot5.toml", "--to", to];
+            args.extend_from_slice(extra);
+            let a = kobuchi(&args);
+            assert!(
+                a.status.success(),
+                "{args:?}: {}",
+                String::from_utf8_lossy(&a.stderr)
+            );
+            assert_eq!(a.stdout, kobuchi(&args).stdout, "{args:?} is deterministic");
+            let text = String::from_utf8(a.stdout).unwrap();
+            if to == "prism" {
+                let want = if extra.contains(&"--policy") {
+                    "dtmc"
+                } else {
+                    "mdp"
+                };
+                assert_eq!(read_prism(&text).kind, want);
+            } else {
+                assert!(text.starts_with("digraph"));
+            }
+        }
+    }
+}
+
+#[test]
+fn cli_bad_input_is_exit_2() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["export", "models/robot5.toml", "--initial", "(9,9)"],
+            "(9,9)",
+        ),
+        (
+            &["export", "models/robot5.toml", "--product", "--spec", "G F"],
+            "error",
+        ),
+        (&["export", "models/robot5.toml", "--to", "svg"], "svg"),
+    ];
+    for (args, needle) in cases {
+        let o = kobuchi(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    // A file that cannot be written is an I/O error (exit 1), not a panic.
+    let o = kobuchi(&[
+        "export",
+        "models/queue.toml",
+        "-o",
+        "/nonexistent/dir/q.prism",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+}
