@@ -651,7 +651,7 @@ fn lift(
     let value_notes = (0..p.num_aut_states as usize)
         .map(|q| {
             let name = aut_names.get(q).map(String::as_str).unwrap_or("?");
-            let sink = if q as u32 == p.aut_sink {
+            let sink = if q as u32 == p.aut_sink && name != "sink" {
                 " (rejecting sink)"
             } else {
                 ""
