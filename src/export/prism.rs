@@ -198,7 +198,8 @@ pub fn set_expr(m: &ExportModel, set: &FixedBitSet) -> String {
 /// φ in PRISM/Storm property syntax over the exported labels (see
 /// [`label_name`]), fully parenthesised (Storm parses `G F a & G b` as
 /// `G F (a & G b)`); `->`, `<->`, `xor`, `W`, `R`, `M` are rewritten with `U`, `G`,
-/// `!`, `&`, `|` (Storm's LTL grammar lacks them).
+/// `!`, `&`, `|` (Storm 2.0 rejects `=>` in path formulas; the others are rewritten
+/// to rely on the smallest grammar).
 pub fn ltl_to_prism(f: &Formula) -> String {
     let mut out = String::new();
     write_ltl(&mut out, &f.ltl, &f.aps);
