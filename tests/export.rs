@@ -1072,6 +1072,7 @@ fn cli_bad_input_is_exit_2() {
             "error",
         ),
         (&["export", "models/robot5.toml", "--to", "svg"], "svg"),
+        (&["export", "models/robot5.toml", "--compact"], "--compact"),
     ];
     for (args, needle) in cases {
         let o = kobuchi(args);

@@ -84,6 +84,20 @@ impl Batch {
             "queries": queries_json(queries),
         }));
     }
+    /// A job for PRISM-language text written elsewhere (the compact product).
+    fn prism_text(
+        &mut self,
+        id: &str,
+        text: &str,
+        vars: &[&str],
+        queries: &[(&str, String, Option<&str>)],
+    ) {
+        let path = self.write(&format!("{}.prism", sanitize(id)), text);
+        self.jobs.push(json!({
+            "id": id, "format": "prism", "model": path, "vars": vars,
+            "queries": queries_json(queries),
+        }));
+    }
     /// An explicit-files job (first reward structure, if any, as transition/state rewards).
     fn explicit(&mut self, id: &str, m: &ExportModel, queries: &[(&str, String, Option<&str>)]) {
         let f = to_explicit(m);
@@ -618,6 +632,9 @@ fn storm_agrees_on_random_products() {
         let gamma = [0.5, 0.9, 0.95][i % 3];
         let c = case(format!("r{i}"), m, f, k, risk, gamma);
         add_jobs(&mut batch, &c, i % 2 == 0);
+        if i % 4 == 1 {
+            add_compact_job(&mut batch, &c);
+        }
         cases.push(c);
     }
     let res = batch.run(&py);
@@ -625,6 +642,9 @@ fn storm_agrees_on_random_products() {
     let mut nonempty_w = 0;
     for (i, c) in cases.iter().enumerate() {
         compared += compare(&res, c, i % 2 == 0);
+        if i % 4 == 1 {
+            compared += compare_compact(&res, c);
+        }
         nonempty_w += usize::from(c.a.winning.states.count_ones(..) > 0);
     }
     eprintln!(
@@ -659,15 +679,26 @@ fn storm_agrees_on_models() {
         let c = case(name, m, &spec.formula, spec.k, spec.risk, spec.gamma_r);
         let small = c.a.product.num_choices() < 2000;
         add_jobs(&mut batch, &c, small);
-        cases.push((c, small));
+        // Storm's PRISM builder evaluates every guard in every state: robot20's
+        // 176800 product states × 1600 commands take minutes, so only the smaller ones.
+        let compact = c.a.product.num_states() <= 20_000;
+        if compact {
+            add_compact_job(&mut batch, &c);
+        }
+        cases.push((c, small, compact));
     }
     assert!(
         cases.len() >= 3,
         "robot5 and the two explicit models at least"
     );
     let res = batch.run(&py);
-    for (c, small) in &cases {
-        let n = compare(&res, c, *small);
+    for (c, small, compact) in &cases {
+        let n = compare(&res, c, *small)
+            + if *compact {
+                compare_compact(&res, c)
+            } else {
+                0
+            };
         eprintln!(
             "{}: {} product states, |W| = {}, {n} values agree with Storm",
             c.id,
@@ -780,4 +811,59 @@ fn storm_ltl_bounds_bounded_synthesis() {
             }
         }
     }
+}
+
+/// The compact PRISM product (one command per model choice, `q` updated by formulas;
+/// Storm builds the product itself) of a case, every state initial.
+fn add_compact_job(batch: &mut Batch, c: &Case) {
+    let (prod, _) = exports(c);
+    let rewards: Vec<_> = prod
+        .rewards
+        .iter()
+        .map(|r| kobuchi::export::mdp::unlift_rewards(&c.smdp, &c.a.product, r))
+        .collect();
+    let text = kobuchi::export::prism::product_compact(&c.smdp, &c.dkcba, &prod, &rewards);
+    let vars: Vec<&str> = prod.variables.iter().map(|v| v.name.as_str()).collect();
+    let (qp, _) = queries(c, true);
+    batch.prism_text(&format!("{}/compact", c.id), &text, &vars, &qp);
+}
+
+/// Storm on the compact product gives our sat_prob at every state and our risk on W.
+fn compare_compact(res: &Value, c: &Case) -> usize {
+    let (prod, _) = exports(c);
+    let id = format!("{}/compact", c.id);
+    let sat = values(res, &id, "sat");
+    assert_eq!(
+        sat.len(),
+        c.a.product.num_states(),
+        "{id}: Storm builds S × F"
+    );
+    let mut n = 0;
+    for i in 0..c.a.product.num_states() {
+        let (s, o) = (num(&sat[&prod.valuation_key(i)]), c.a.reach.values[i]);
+        assert!(
+            (s - o).abs() <= 1e-8,
+            "{id} {}: Storm {s}, ours {o}",
+            prod.valuation_key(i)
+        );
+        n += 1;
+    }
+    if has_risk(c) {
+        let risk = values(res, &id, "risk");
+        assert_eq!(
+            risk.len(),
+            c.a.winning.states.count_ones(..),
+            "{id}: region = W"
+        );
+        for i in c.a.winning.states.ones() {
+            let (s, o) = (num(&risk[&prod.valuation_key(i)]), c.a.risk.values[i]);
+            assert!(
+                close(s, o, 1e-8),
+                "{id} {}: Storm risk {s}, ours {o}",
+                prod.valuation_key(i)
+            );
+            n += 1;
+        }
+    }
+    n
 }

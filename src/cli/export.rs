@@ -4,8 +4,8 @@
 use crate::exact::analysis::{Analysis, Params, ProductKind, analyse};
 use crate::export::explicit::to_explicit;
 use crate::export::mdp::{
-    ExportModel, Reward, Start, expected_choice_rewards, expected_product_rewards, lift_rewards,
-    model_rewards,
+    ChoiceRewards, ExportModel, Reward, Start, expected_choice_rewards, expected_product_rewards,
+    lift_rewards, model_rewards, unlift_rewards,
 };
 use crate::export::model_dot::to_dot;
 use crate::export::prism::to_prism;
@@ -41,6 +41,11 @@ pub struct Args {
     /// With --product: the full product S × F instead of its reachable part.
     #[arg(long)]
     pub full: bool,
+    /// With --product --to prism: one command per model choice, the automaton state
+    /// updated by formulas, so that Storm/PRISM build the product themselves (much faster
+    /// to build for large products; same states, labels and rewards).
+    #[arg(long)]
+    pub compact: bool,
     /// Mark every exported state initial (so a model checker reports all of them).
     #[arg(long)]
     pub all_initial: bool,
@@ -71,6 +76,16 @@ pub fn run(args: Args) -> crate::Result<()> {
         smdp.initial = smdp
             .state_by_name(name)
             .ok_or_else(|| crate::Error::Input(format!("unknown state '{name}' (--initial)")))?;
+    }
+    if args.compact && (!args.product || args.policy || args.to != To::Prism) {
+        return Err(crate::Error::Input(
+            "--compact needs --product and --to prism (and no --policy)".into(),
+        ));
+    }
+    if args.compact {
+        let (model, smdp_d, rewards) = build_compact(&smdp, &args)?;
+        let text = crate::export::prism::product_compact(&smdp, &smdp_d, &model, &rewards);
+        return write(args.output.as_deref(), &text);
     }
     let model = build(&smdp, &args)?;
     for r in &model.rewards {
@@ -123,8 +138,42 @@ fn write(path: Option<&Path>, text: &str) -> crate::Result<()> {
     write_output(path, text).map_err(|e| crate::Error::io(path.unwrap_or(Path::new("-")), e))
 }
 
+/// The listed product, its automaton and its rewards per model choice, for `--compact`.
+fn build_compact(
+    smdp: &Smdp,
+    args: &Args,
+) -> crate::Result<(
+    ExportModel,
+    crate::automata::dkcba::Dkcba,
+    Vec<ChoiceRewards>,
+)> {
+    let (m, d, a) = build_product(smdp, args)?;
+    let rewards = m
+        .rewards
+        .iter()
+        .map(|r| unlift_rewards(smdp, &a.product, r))
+        .collect();
+    Ok((m, d, rewards))
+}
+
 /// The export for the options: base model, product, or induced chain.
 fn build(smdp: &Smdp, args: &Args) -> crate::Result<ExportModel> {
+    if !args.product && !args.policy {
+        let rewards = model_rewards(smdp, smdp.spec.as_ref().map(|s| s.risk));
+        let mut m = ExportModel::from_smdp(smdp, &rewards);
+        if args.all_initial {
+            m.initial = (0..smdp.num_states() as u32).collect();
+        }
+        return Ok(m);
+    }
+    Ok(build_product(smdp, args)?.0)
+}
+
+/// The product or induced-chain export, with the automaton and the analysis behind it.
+fn build_product(
+    smdp: &Smdp,
+    args: &Args,
+) -> crate::Result<(ExportModel, crate::automata::dkcba::Dkcba, Analysis)> {
     let (risk_measure, gamma_r) = smdp
         .spec
         .as_ref()
@@ -135,14 +184,6 @@ fn build(smdp: &Smdp, args: &Args) -> crate::Result<ExportModel> {
     } else {
         Start::Initial
     };
-    if !args.product && !args.policy {
-        let rewards = model_rewards(smdp, smdp.spec.as_ref().map(|s| s.risk));
-        let mut m = ExportModel::from_smdp(smdp, &rewards);
-        if args.all_initial {
-            m.initial = (0..smdp.num_states() as u32).collect();
-        }
-        return Ok(m);
-    }
     let formula_text = match (&args.spec, &smdp.spec) {
         (Some(f), _) => f.clone(),
         (None, Some(s)) => s.formula.clone(),
@@ -175,8 +216,8 @@ fn build(smdp: &Smdp, args: &Args) -> crate::Result<ExportModel> {
         },
     };
     let a = analyse(smdp, &dkcba, &params);
-    let p = &a.product;
     let rewards = product_rewards(smdp, &a);
+    let p = &a.product;
     let mut m = if args.policy {
         ExportModel::induced(
             smdp,
@@ -202,7 +243,7 @@ fn build(smdp: &Smdp, args: &Args) -> crate::Result<ExportModel> {
         "phi = {formula_text}, K = {k}, risk = {}, gamma_r = {gamma_r}",
         risk_measure.name()
     ));
-    Ok(m)
+    Ok((m, dkcba, a))
 }
 
 /// The product's reward structures: `risk` (Σ T·Risk per choice, from the exact

@@ -361,6 +361,23 @@ pub fn lift_rewards(smdp: &Smdp, p: &Product, r: &ChoiceRewards) -> Reward {
     }
 }
 
+/// Product choice rewards back on the model choices (they do not depend on the
+/// automaton state); model choices that no product state uses get 0.
+pub fn unlift_rewards(smdp: &Smdp, p: &Product, r: &Reward) -> ChoiceRewards {
+    let offsets = model_choice_offsets(smdp);
+    let mut per_choice = vec![0.0; offsets[smdp.num_states()] as usize];
+    for s in 0..p.num_states() as u32 {
+        let ms = p.model_state[s as usize] as usize;
+        for c in p.choices(s) {
+            per_choice[(offsets[ms] + p.choice_model[c]) as usize] = r.per_choice[c];
+        }
+    }
+    ChoiceRewards {
+        name: r.name.clone(),
+        per_choice,
+    }
+}
+
 /// Σ_e succ_prob[e]·per_succ[e] for every product choice: the expected reward of a
 /// choice from a reward per successor entry (e.g. `exact::risk::succ_risk`).
 pub fn expected_product_rewards(p: &Product, name: &str, per_succ: &[f64]) -> Reward {

@@ -313,3 +313,154 @@ mod tests {
         );
     }
 }
+
+/// The product of `smdp` with `d` in the PRISM language *without listing it*: one
+/// command per model choice, the automaton state `q` updated by a formula
+/// `delta_<letter>` (an if-then-else chain over `q`: δ(q, letter)) applied to the
+/// label of the state entered, so Storm/PRISM build the product themselves. Same
+/// states, labels (`acc`, `win` from `p`/`win`) and rewards (per model choice) as the
+/// listed export of [`ExportModel::from_product`], but the file has |S|·|A| commands
+/// instead of |S×F|·|A|, which model checkers build far faster. Initial states: those
+/// of `listed` (the listed export of the same product, for its labels and init).
+pub fn product_compact(
+    smdp: &crate::smdp::Smdp,
+    d: &crate::automata::dkcba::Dkcba,
+    listed: &ExportModel,
+    rewards: &[super::mdp::ChoiceRewards],
+) -> String {
+    use crate::product::build::letter_of;
+    use crate::smdp::StateId;
+    let base = ExportModel::from_smdp(smdp, &[]);
+    let mut out = String::new();
+    let mut header = listed.clone();
+    header.rewards = rewards
+        .iter()
+        .map(|r| super::mdp::Reward {
+            name: r.name.clone(),
+            per_choice: Vec::new(),
+        })
+        .collect();
+    write_header(&mut out, &header);
+    out.push_str(
+        "// Compact form: one command per model choice; q is updated by delta_<letter>,\n",
+    );
+    out.push_str("// the automaton's transition on the label of the state entered.\n\n");
+    out.push_str("mdp\n\n");
+    // One formula per letter that some state carries.
+    let letters: Vec<u64> = (0..smdp.num_states())
+        .map(|s| letter_of(smdp, &d.aps, StateId(s as u32)))
+        .collect();
+    let mut used = letters.clone();
+    used.sort_unstable();
+    used.dedup();
+    let nq = d.num_states();
+    for &l in &used {
+        // The most common successor is the default; only the others are tested.
+        let succ: Vec<u32> = (0..nq as u32).map(|q| d.step(q, l)).collect();
+        let mut counts = std::collections::BTreeMap::new();
+        for &t in &succ {
+            *counts.entry(t).or_insert(0usize) += 1;
+        }
+        let default = counts
+            .iter()
+            .max_by_key(|&(t, n)| (*n, std::cmp::Reverse(*t)))
+            .map(|(&t, _)| t)
+            .unwrap_or(0);
+        let _ = write!(out, "formula delta_{l} = ");
+        let mut open = 0;
+        for (q, &t) in succ.iter().enumerate() {
+            if t != default {
+                let _ = write!(out, "(q={q} ? {t} : ");
+                open += 1;
+            }
+        }
+        let _ = write!(out, "{default}");
+        out.push_str(&")".repeat(open));
+        out.push_str(";\n");
+    }
+    out.push_str("\nmodule kobuchi\n");
+    let single_init = listed.initial.len() == 1;
+    for (k, v) in listed.variables.iter().enumerate() {
+        let _ = write!(out, "  {} : [{}..{}]", v.name, v.low, v.high);
+        if single_init {
+            let _ = write!(
+                out,
+                " init {}",
+                listed.valuation(listed.initial[0] as usize)[k]
+            );
+        }
+        out.push_str(";\n");
+    }
+    out.push('\n');
+    for s in 0..base.num_states() {
+        let guard = guard_of(&base, s);
+        for c in base.choices(s) {
+            let _ = write!(
+                out,
+                "  [{}] {} -> ",
+                base.actions[base.choice_action[c] as usize], guard
+            );
+            for (i, e) in base.succs(c).enumerate() {
+                if i > 0 {
+                    out.push_str(" + ");
+                }
+                let t = base.succ_target[e] as usize;
+                let _ = write!(out, "{}:", fmt_num(base.succ_prob[e]));
+                for (v, x) in base.variables.iter().zip(base.valuation(t)) {
+                    let _ = write!(out, "({}'={})&", v.name, x);
+                }
+                let _ = write!(out, "(q'=delta_{})", letters[t]);
+            }
+            out.push_str(";\n");
+        }
+    }
+    out.push_str("endmodule\n\n");
+    if !single_init {
+        let mut set = FixedBitSet::with_capacity(listed.num_states());
+        for &i in &listed.initial {
+            set.insert(i as usize);
+        }
+        let all = set.count_ones(..) == listed.num_states()
+            && listed.num_states() == base.num_states() * nq;
+        let expr = if all {
+            "true".into()
+        } else {
+            set_expr(listed, &set)
+        };
+        let _ = writeln!(out, "init\n  {expr}\nendinit\n");
+    }
+    for l in &base.labels {
+        let _ = writeln!(
+            out,
+            "label \"{}\" =\n  {};",
+            l.name,
+            set_expr(&base, &l.states)
+        );
+    }
+    for l in &listed.labels {
+        if base.labels.iter().any(|b| b.name == l.name) {
+            continue;
+        }
+        let expr = if l.name == "acc" {
+            format!("q={}", d.sink)
+        } else {
+            set_expr(listed, &l.states)
+        };
+        let _ = writeln!(out, "label \"{}\" =\n  {};", l.name, expr);
+    }
+    let offsets = super::mdp::model_choice_offsets(smdp);
+    for r in rewards {
+        let _ = writeln!(out, "\nrewards \"{}\"", r.name);
+        for s in 0..base.num_states() {
+            for (k, c) in base.choices(s).enumerate() {
+                let v = r.per_choice[offsets[s] as usize + k];
+                if v != 0.0 {
+                    let a = &base.actions[base.choice_action[c] as usize];
+                    let _ = writeln!(out, "  [{a}] {} : {};", guard_of(&base, s), fmt_num(v));
+                }
+            }
+        }
+        out.push_str("endrewards\n");
+    }
+    out
+}
