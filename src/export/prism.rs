@@ -276,44 +276,6 @@ fn write_ltl(out: &mut String, f: &Ltl, aps: &[String]) {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn numbers_round_trip() {
-        for &x in &[
-            0.0,
-            1.0,
-            0.5,
-            0.1,
-            1.0 / 3.0,
-            1e-7,
-            2.5e-300,
-            12345.678,
-            1e20,
-        ] {
-            let s = fmt_num(x);
-            assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
-        }
-    }
-
-    #[test]
-    fn ltl_is_parenthesised() {
-        let f = Formula {
-            aps: vec!["a".into(), "init".into()],
-            ltl: Ltl::and(
-                Ltl::globally(Ltl::finally(Ltl::Ap(0))),
-                Ltl::weak_until(Ltl::Ap(1), Ltl::lnot(Ltl::Ap(0))),
-            ),
-        };
-        assert_eq!(
-            ltl_to_prism(&f),
-            "((G (F \"a\")) & ((\"ap_init\" U !\"a\") | (G \"ap_init\")))"
-        );
-    }
-}
-
 /// The product of `smdp` with `d` in the PRISM language *without listing it*: one
 /// command per model choice, the automaton state `q` updated by a formula
 /// `delta_<letter>` (an if-then-else chain over `q`: δ(q, letter)) applied to the
@@ -451,9 +413,9 @@ pub fn product_compact(
     let offsets = super::mdp::model_choice_offsets(smdp);
     for r in rewards {
         let _ = writeln!(out, "\nrewards \"{}\"", r.name);
-        for s in 0..base.num_states() {
+        for (s, &off) in offsets[..base.num_states()].iter().enumerate() {
             for (k, c) in base.choices(s).enumerate() {
-                let v = r.per_choice[offsets[s] as usize + k];
+                let v = r.per_choice[off as usize + k];
                 if v != 0.0 {
                     let a = &base.actions[base.choice_action[c] as usize];
                     let _ = writeln!(out, "  [{a}] {} : {};", guard_of(&base, s), fmt_num(v));
@@ -463,4 +425,42 @@ pub fn product_compact(
         out.push_str("endrewards\n");
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_round_trip() {
+        for &x in &[
+            0.0,
+            1.0,
+            0.5,
+            0.1,
+            1.0 / 3.0,
+            1e-7,
+            2.5e-300,
+            12345.678,
+            1e20,
+        ] {
+            let s = fmt_num(x);
+            assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
+        }
+    }
+
+    #[test]
+    fn ltl_is_parenthesised() {
+        let f = Formula {
+            aps: vec!["a".into(), "init".into()],
+            ltl: Ltl::and(
+                Ltl::globally(Ltl::finally(Ltl::Ap(0))),
+                Ltl::weak_until(Ltl::Ap(1), Ltl::lnot(Ltl::Ap(0))),
+            ),
+        };
+        assert_eq!(
+            ltl_to_prism(&f),
+            "((G (F \"a\")) & ((\"ap_init\" U !\"a\") | (G \"ap_init\")))"
+        );
+    }
 }
