@@ -4,7 +4,7 @@
 
 use kobuchi::automata::counting::determinise;
 use kobuchi::automata::minimise::minimise;
-use kobuchi::automata::pipeline::nba_of_negation;
+use kobuchi::automata::pipeline::{nba_of_negation, translate};
 use kobuchi::ltl::parse::parse_named;
 use std::fmt::Write;
 use std::path::Path;
@@ -78,4 +78,17 @@ fn sizes_sb() {
 #[test]
 fn sizes_paper() {
     settings().bind(|| insta::assert_snapshot!("sizes_paper", size_table("formulas/paper.ltl")));
+}
+
+#[test]
+fn phi_ex_hoa() {
+    let text = "G F a & G F b & G !c";
+    let phi = parse_named("<formula>", text).unwrap();
+    let t = translate(&phi, 3);
+    let nba = kobuchi::export::hoa::nba_to_hoa(&t.nba, &format!("!({text})"));
+    let det = kobuchi::export::hoa::dkcba_to_hoa(&t.dkcba, &format!("det(B,3) for {text}"));
+    settings().bind(|| {
+        insta::assert_snapshot!("phi_ex_nba_hoa", nba);
+        insta::assert_snapshot!("phi_ex_det3_hoa", det);
+    });
 }

@@ -6,6 +6,7 @@ use crate::automata::counting::MAX_K;
 use crate::automata::pipeline::{nba_of_negation, translate};
 use crate::export::automaton_dot::{dkcba_to_dot, nba_to_dot};
 use crate::export::automaton_json::TranslateSummary;
+use crate::export::hoa::{dkcba_to_hoa, nba_to_hoa};
 use crate::export::write::write_output;
 use crate::ltl::Formula;
 use crate::ltl::parse::parse_named;
@@ -60,7 +61,7 @@ pub fn run(args: Args) -> crate::Result<()> {
     match (&args.formula, &args.formula_file) {
         (Some(text), _) => {
             let phi = parse_named("<formula>", text)?;
-            out.push_str(&render(&phi, text.trim(), &args)?);
+            out.push_str(&render(&phi, text.trim(), &args));
         }
         (None, Some(path)) => {
             let (name, text) = read_source(path)?;
@@ -75,7 +76,7 @@ pub fn run(args: Args) -> crate::Result<()> {
                 }
                 total += 1;
                 match parse_named(&name, body) {
-                    Ok(phi) => out.push_str(&render(&phi, trimmed, &args)?),
+                    Ok(phi) => out.push_str(&render(&phi, trimmed, &args)),
                     Err(d) => {
                         failed += 1;
                         eprintln!("{}", d.relocate(&name, &text, start));
@@ -113,48 +114,28 @@ fn read_source(path: &std::path::Path) -> crate::Result<(String, String)> {
 }
 
 /// The requested output for one formula (`text` is how it was written).
-fn render(phi: &Formula, text: &str, args: &Args) -> crate::Result<String> {
+fn render(phi: &Formula, text: &str, args: &Args) -> String {
     let nba_name = format!("!({text})");
     match args.k {
         None => {
             let nba = nba_of_negation(phi);
-            Ok(match args.format {
-                Format::Hoa => hoa::nba(&nba, &nba_name)?,
+            match args.format {
+                Format::Hoa => nba_to_hoa(&nba, &nba_name),
                 Format::Dot => nba_to_dot(&nba, &nba_name),
                 Format::Json => TranslateSummary::new(text, &nba, None).to_json_line(),
-            })
+            }
         }
         Some(k) => {
             let t = translate(phi, k);
             let name = format!("det(B,{k}) for {text}");
-            Ok(match args.format {
-                Format::Hoa => hoa::dkcba(&t.dkcba, &name)?,
+            match args.format {
+                Format::Hoa => dkcba_to_hoa(&t.dkcba, &name),
                 Format::Dot => dkcba_to_dot(&t.dkcba, &name),
                 Format::Json => {
                     TranslateSummary::new(text, &t.nba, Some((&t.dkcba, t.unminimised_states)))
                         .to_json_line()
                 }
-            })
+            }
         }
-    }
-}
-
-/// HOA output, delegated to the HOA writers of `crate::export::hoa`.
-mod hoa {
-    use crate::automata::dkcba::Dkcba;
-    use crate::automata::nba::Nba;
-
-    pub fn nba(nba: &Nba, name: &str) -> crate::Result<String> {
-        let _ = (nba, name);
-        Err(crate::Error::Failed(
-            "HOA output is not available yet; use --format dot or json".into(),
-        ))
-    }
-
-    pub fn dkcba(d: &Dkcba, name: &str) -> crate::Result<String> {
-        let _ = (d, name);
-        Err(crate::Error::Failed(
-            "HOA output is not available yet; use --format dot or json".into(),
-        ))
     }
 }
