@@ -49,7 +49,7 @@ fn formula(num_aps: u32, ltl: Ltl) -> Formula {
 fn random_formulas_sound_monotone_and_complete_in_the_limit() {
     let mut rng = ChaCha8Rng::seed_from_u64(20261212);
     let (mut cases, mut accepted, mut satisfied) = (0usize, 0usize, 0usize);
-    for _ in 0..400 {
+    for _ in 0..1000 {
         let num_aps = rng.random_range(1..=4);
         let depth = rng.random_range(1..=5);
         let phi = formula(num_aps, random_ltl(&mut rng, num_aps, depth));
@@ -85,7 +85,7 @@ fn random_formulas_sound_monotone_and_complete_in_the_limit() {
         }
     }
     // The cases are not degenerate: both verdicts occur often.
-    assert!(cases >= 3000, "{cases} cases");
+    assert!(cases >= 8000, "{cases} cases");
     assert!(
         accepted > cases / 10 && satisfied > accepted,
         "{accepted}/{satisfied}/{cases}"
