@@ -90,46 +90,79 @@ pub fn partition(guards: &[&Guard]) -> Vec<Class> {
     classes
 }
 
-/// A guard equivalent to the disjunction of `cubes`, with subsumed cubes removed and
-/// pairs differing in the polarity of one literal merged; the result is sorted.
+/// Whether every letter of `c` satisfies some cube of `cover` (split on a literal of a
+/// partially overlapping cube until each part is inside one cube or outside all).
+pub fn cube_covered(c: Cube, cover: &[Cube]) -> bool {
+    let relevant: Vec<Cube> = cover
+        .iter()
+        .copied()
+        .filter(|&d| c.and(d).is_some())
+        .collect();
+    if relevant.iter().any(|&d| c.implies(d)) {
+        return true;
+    }
+    let Some(d) = relevant.first() else {
+        return false;
+    };
+    // d overlaps c without containing it: some literal of d is free in c.
+    let free = (d.pos | d.neg) & !(c.pos | c.neg);
+    let b = free & free.wrapping_neg();
+    let with = Cube {
+        pos: c.pos | b,
+        neg: c.neg,
+    };
+    let without = Cube {
+        pos: c.pos,
+        neg: c.neg | b,
+    };
+    cube_covered(with, &relevant) && cube_covered(without, &relevant)
+}
+
+/// A guard equivalent to the disjunction of `cubes`, smaller when possible: each cube
+/// is enlarged by dropping literals while the disjunction still covers it, then cubes
+/// covered by the others are removed; the result is sorted.
 pub fn simplify_cubes(mut cubes: Vec<Cube>) -> Guard {
-    loop {
-        cubes.sort_unstable();
-        cubes.dedup();
-        let mut changed = false;
-        // Subsumption: drop c when another cube d is implied by it (c ⊆ d).
-        let mut keep = vec![true; cubes.len()];
-        for i in 0..cubes.len() {
-            for j in 0..cubes.len() {
-                if i != j && keep[j] && cubes[i].implies(cubes[j]) {
-                    keep[i] = false;
-                    changed = true;
-                    break;
-                }
+    cubes.sort_unstable();
+    cubes.dedup();
+    if cubes.contains(&Cube::TRUE) {
+        return Guard::tt();
+    }
+    // Expand: drop a literal when the larger cube is still inside the union.
+    let original = cubes.clone();
+    for c in cubes.iter_mut() {
+        for i in 0..64 {
+            let b = 1u64 << i;
+            if (c.pos | c.neg) & b == 0 {
+                continue;
             }
-        }
-        let mut it = keep.iter();
-        cubes.retain(|_| *it.next().unwrap_or(&true));
-        // Resolution: x∧c and ¬x∧c give c.
-        'outer: for i in 0..cubes.len() {
-            for j in i + 1..cubes.len() {
-                let (a, b) = (cubes[i], cubes[j]);
-                let dp = a.pos ^ b.pos;
-                if a.pos | a.neg == b.pos | b.neg && dp == a.neg ^ b.neg && dp.count_ones() == 1 {
-                    cubes[i] = Cube {
-                        pos: a.pos & !dp,
-                        neg: a.neg & !dp,
-                    };
-                    cubes.swap_remove(j);
-                    changed = true;
-                    break 'outer;
-                }
+            let larger = Cube {
+                pos: c.pos & !b,
+                neg: c.neg & !b,
+            };
+            if cube_covered(larger, &original) {
+                *c = larger;
             }
-        }
-        if !changed {
-            break;
         }
     }
+    cubes.sort_unstable();
+    cubes.dedup();
+    // Irredundant: drop cubes that the remaining ones cover (largest cubes kept first).
+    cubes.sort_by_key(|c| std::cmp::Reverse((c.pos | c.neg).count_zeros()));
+    let mut i = cubes.len();
+    while i > 0 {
+        i -= 1;
+        let c = cubes[i];
+        let others: Vec<Cube> = cubes
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, &d)| d)
+            .collect();
+        if cube_covered(c, &others) {
+            cubes.remove(i);
+        }
+    }
+    cubes.sort_unstable();
     Guard { cubes }
 }
 
@@ -194,6 +227,36 @@ mod tests {
     }
 
     #[test]
+    fn covering_agrees_with_letters() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..1000 {
+            let c = random_guard(&mut rng, 4)
+                .cubes
+                .first()
+                .copied()
+                .unwrap_or(Cube::TRUE);
+            let mut cover = Vec::new();
+            for _ in 0..rng.random_range(0..4) {
+                cover.extend(random_guard(&mut rng, 4).cubes);
+            }
+            let by_letters =
+                (0u64..16).all(|l| !c.matches(l) || cover.iter().any(|d| d.matches(l)));
+            assert_eq!(cube_covered(c, &cover), by_letters, "{c:?} {cover:?}");
+        }
+    }
+
+    #[test]
+    fn simplify_finds_the_short_forms() {
+        let c = |pos, neg| Cube { pos, neg };
+        // !b | !a&b | a&b&c = !a | !b | c
+        let g = simplify_cubes(vec![c(0, 2), c(2, 1), c(7, 0)]);
+        assert_eq!(g.cubes.len(), 3);
+        assert!(g.cubes.iter().all(|q| (q.pos | q.neg).count_ones() == 1));
+        // a | !a = true
+        assert!(simplify_cubes(vec![c(1, 0), c(0, 1)]).is_true());
+    }
+
+    #[test]
     fn simplify_preserves_the_function() {
         let mut rng = ChaCha8Rng::seed_from_u64(8);
         for _ in 0..500 {
@@ -205,7 +268,7 @@ mod tests {
                 cubes: cubes.clone(),
             };
             let s = simplify_cubes(cubes);
-            assert!(s.cubes.len() <= g.cubes.len());
+            assert!(s.cubes.len() <= g.cubes.len().max(1));
             for letter in 0u64..16 {
                 assert_eq!(g.matches(letter), s.matches(letter));
             }
