@@ -260,3 +260,95 @@ fn grid_variants() {
         Dwell::Deterministic { value: 0.5 }
     );
 }
+
+mod generated {
+    use super::check_well_formed;
+    use kobuchi::smdp::parse::parse_model;
+    use kobuchi::smdp::random::random_smdp;
+    use kobuchi::smdp::write::to_toml;
+    use kobuchi::smdp::{RiskMeasure, Spec};
+    use proptest::prelude::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn random_models_are_well_formed_and_exact() {
+        for seed in 0..300u64 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let m = random_smdp(
+                &mut rng,
+                1 + (seed % 9) as usize,
+                1 + (seed % 3) as usize,
+                2,
+            );
+            check_well_formed(&m);
+            for c in m.choices.iter().flatten() {
+                // Dyadic probabilities: the sum is exactly 1 in any order.
+                assert_eq!(c.outcomes.iter().map(|o| o.prob).sum::<f64>(), 1.0);
+                assert_eq!(c.outcomes.iter().rev().map(|o| o.prob).sum::<f64>(), 1.0);
+            }
+            let mut again = ChaCha8Rng::seed_from_u64(seed);
+            assert_eq!(
+                m,
+                random_smdp(
+                    &mut again,
+                    1 + (seed % 9) as usize,
+                    1 + (seed % 3) as usize,
+                    2
+                )
+            );
+        }
+    }
+
+    #[test]
+    fn random_models_use_every_family() {
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        let mut seen = std::collections::BTreeSet::new();
+        for _ in 0..20 {
+            let m = random_smdp(&mut rng, 6, 2, 1);
+            seen.extend(
+                m.choices
+                    .iter()
+                    .flatten()
+                    .flat_map(|c| c.outcomes.iter().map(|o| o.dwell.family())),
+            );
+        }
+        assert_eq!(seen.len(), 7);
+    }
+
+    proptest! {
+        /// Writing a model and reading it back gives the same model (the reader sorts
+        /// choices by action and outcomes by target exactly as the generator does).
+        #[test]
+        fn write_then_parse_round_trips(seed: u64, n in 1usize..12, a in 1usize..4, p in 0usize..4, with_spec: bool) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut m = random_smdp(&mut rng, n, a, p);
+            m.name = "round \"trip\"".to_string();
+            if with_spec {
+                // No formula parse involved beyond the LTL parser's own acceptance.
+                m.spec = Some(Spec { formula: "G F p0".into(), k: 3, risk: RiskMeasure::Cvar { alpha: 0.125 }, gamma_r: 0.5 });
+            }
+            let text = to_toml(&m);
+            let back = parse_model("rt.toml", &text).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+            prop_assert_eq!(back, m);
+        }
+
+        /// Arbitrary edits of a valid file never panic the reader.
+        #[test]
+        fn mutated_files_never_panic(seed: u64, cuts in proptest::collection::vec((0usize..4000, 0usize..6, any::<char>()), 1..6)) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let m = random_smdp(&mut rng, 4, 2, 2);
+            let mut text = to_toml(&m);
+            for (pos, len, c) in cuts {
+                let mut pos = pos.min(text.len());
+                while !text.is_char_boundary(pos) { pos -= 1; }
+                let mut end = (pos + len).min(text.len());
+                while !text.is_char_boundary(end) { end += 1; }
+                text.replace_range(pos..end, &c.to_string());
+            }
+            if let Err(d) = parse_model("m.toml", &text) {
+                let _ = d.to_string();
+            }
+        }
+    }
+}

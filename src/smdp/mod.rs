@@ -8,6 +8,7 @@ pub mod parse;
 pub mod random;
 pub mod risk;
 pub mod sim;
+pub mod write;
 
 pub use dwell::Dwell;
 pub use risk::RiskMeasure;
