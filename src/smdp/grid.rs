@@ -19,7 +19,7 @@ pub const MOVES: [(&str, [(i64, i64); 2]); 4] = [
 ];
 
 /// Largest number of cells a grid may have (keeps a typo from allocating gigabytes).
-pub const MAX_CELLS: u64 = 10_000_000;
+pub const MAX_CELLS: u64 = 1_000_000;
 
 /// How the dwell time of a move depends on the cell it leaves.
 #[derive(Clone, Debug, PartialEq)]
