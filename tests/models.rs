@@ -352,3 +352,74 @@ mod generated {
         }
     }
 }
+
+/// The explicit models' specs have non-trivial winning regions. Expected W_p (projected
+/// on model state and action, over the reachable product) derived by hand from the
+/// semantics of det(B,K) (SEMANTICS.md: no K+1 consecutive letters without the
+/// proposition), written in the model files' comments.
+#[test]
+fn explicit_models_have_nontrivial_winning_regions() {
+    use kobuchi::automata::pipeline::translate;
+    use kobuchi::exact::winning::winning;
+    use kobuchi::product::build::reachable;
+    use std::collections::BTreeSet;
+
+    let cases: [(&str, u32, &[&str], bool); 4] = [
+        (
+            "queue.toml",
+            5,
+            &[
+                "q0:normal",
+                "q1:boost",
+                "q1:normal",
+                "q2:boost",
+                "q2:normal",
+                "q3:boost",
+            ],
+            true,
+        ),
+        (
+            "queue.toml",
+            4,
+            &["q0:normal", "q1:boost", "q1:normal", "q2:boost"],
+            true,
+        ),
+        (
+            "maintenance.toml",
+            3,
+            &[
+                "inspected:run",
+                "new:inspect",
+                "new:run",
+                "worn:inspect",
+                "worn:repair",
+            ],
+            true,
+        ),
+        // K = 0: the first letter (new) already lacks `checked`.
+        ("maintenance.toml", 0, &[], false),
+    ];
+    for (file, k, want, initial_wins) in cases {
+        let m = load_model(file);
+        let phi = kobuchi::ltl::parse::parse(&m.spec.as_ref().unwrap().formula).unwrap();
+        let t = translate(&phi, k);
+        let p = reachable(&m, &t.dkcba);
+        let w = winning(&p);
+        let mut got = BTreeSet::new();
+        for s in 0..p.num_states() as u32 {
+            for c in p.choices(s) {
+                if w.allows(c) {
+                    let ms = &m.states[p.model_state[s as usize] as usize];
+                    got.insert(format!("{ms}:{}", m.actions[p.choice_action[c].0 as usize]));
+                }
+            }
+        }
+        let want: BTreeSet<String> = want.iter().map(|s| s.to_string()).collect();
+        assert_eq!(got, want, "{file} K={k}");
+        assert_eq!(
+            w.states.contains(p.initial as usize),
+            initial_wins,
+            "{file} K={k}"
+        );
+    }
+}
