@@ -468,6 +468,23 @@ fn invalid_parameters_are_rejected_without_panic() {
     );
 }
 
+/// Deep tails: P(τ > f_α) = α to 1e-9 relative even for tiny α (survival computed by
+/// statrs' incomplete gamma / erfc, independently of the quantile code).
+#[test]
+fn deep_tail_quantiles_keep_precision() {
+    for d in families() {
+        for alpha in [1e-4, 1e-8, 1e-12] {
+            let q = RiskMeasure::Quantile { alpha }.apply(&d);
+            let s = d.survival(q);
+            if matches!(d, Dwell::Uniform { .. }) {
+                assert!(close(s, alpha, 1e-3), "{d}: S(q) = {s} vs {alpha}");
+            } else {
+                assert!(close(s, alpha, 1e-9), "{d}: S(q) = {s} vs {alpha}");
+            }
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(16))]
 

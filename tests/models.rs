@@ -29,6 +29,7 @@ fn load_model(name: &str) -> Smdp {
 
 /// Structural sanity every loaded model must have.
 fn check_well_formed(m: &Smdp) {
+    m.check().unwrap();
     assert!(m.num_states() > 0);
     assert_eq!(m.labels.len(), m.num_states());
     assert_eq!(m.choices.len(), m.num_states());
@@ -422,4 +423,27 @@ fn explicit_models_have_nontrivial_winning_regions() {
             "{file} K={k}"
         );
     }
+}
+
+#[test]
+fn check_rejects_broken_models() {
+    let good = grid::robot(3);
+    assert!(good.check().is_ok());
+    assert_eq!(good.action_by_name("DR"), Some(kobuchi::smdp::ActionId(3)));
+    assert_eq!(good.action_by_name("XX"), None);
+    let mut m = good.clone();
+    m.choices[0][0].outcomes[0].prob = 0.25;
+    assert!(m.check().unwrap_err().contains("sum"));
+    let mut m = good.clone();
+    m.choices[4].clear();
+    assert!(m.check().unwrap_err().contains("no enabled action"));
+    let mut m = good.clone();
+    m.choices[4].swap(0, 1);
+    assert!(m.check().is_err());
+    let mut m = good.clone();
+    m.choices[4][0].outcomes[0].dwell = Dwell::Exponential { mean: -1.0 };
+    assert!(m.check().is_err());
+    let mut m = good;
+    m.initial = kobuchi::smdp::StateId(9);
+    assert!(m.check().is_err());
 }

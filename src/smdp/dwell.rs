@@ -277,7 +277,7 @@ impl Dwell {
 
     /// inf{t | P(τ > t) ≤ α} for α ∈ [0, 1]: the quantile at 1 − α, computed from α so
     /// that small tails keep their precision (closed forms except for gamma/Erlang,
-    /// where statrs' safeguarded Newton inversion of the cdf is used).
+    /// where statrs' inversion of the cdf is refined by Newton steps on the survival).
     pub fn upper_quantile(&self, alpha: f64) -> f64 {
         if !(0.0..=1.0).contains(&alpha) || self.check_params().is_err() {
             return f64::NAN;
@@ -295,7 +295,7 @@ impl Dwell {
                 (mu + sigma * z).exp()
             }
             Dwell::Gamma { .. } | Dwell::Erlang { .. } => match self.law() {
-                Some(Law::Gamma(d)) => d.inverse_cdf(1.0 - alpha),
+                Some(Law::Gamma(d)) => gamma_upper_quantile(&d, alpha),
                 _ => f64::NAN,
             },
         }
@@ -315,6 +315,29 @@ impl Dwell {
             Some(Law::Weibull(d)) => d.sample(rng),
         }
     }
+}
+
+/// inf{t | P(τ > t) ≤ α} of a gamma law: statrs' inversion of the cdf, refined by
+/// Newton steps on the survival function (which statrs computes to full relative
+/// precision in the tail, where 1 − cdf would cancel).
+fn gamma_upper_quantile(d: &Gamma, alpha: f64) -> f64 {
+    let mut t = d.inverse_cdf(1.0 - alpha);
+    for _ in 0..8 {
+        let dens = d.pdf(t);
+        if !(dens > 0.0 && t.is_finite()) {
+            break;
+        }
+        let next = t + (d.sf(t) - alpha) / dens;
+        if !(next > 0.0 && next.is_finite()) {
+            break;
+        }
+        let done = (next - t).abs() <= 1e-15 * t;
+        t = next;
+        if done {
+            break;
+        }
+    }
+    t
 }
 
 /// Writes the distribution as a TOML inline table, as model files spell it.

@@ -96,6 +96,82 @@ impl Smdp {
             .position(|s| s == name)
             .map(|i| StateId(i as u32))
     }
+    /// The action called `name`.
+    pub fn action_by_name(&self, name: &str) -> Option<ActionId> {
+        self.actions
+            .iter()
+            .position(|a| a == name)
+            .map(|i| ActionId(i as u32))
+    }
+    /// Checks the invariants the model file reader guarantees, for models built in
+    /// code: index ranges, non-empty choices sorted by action, outcomes sorted by
+    /// distinct target with probabilities > 0 summing to 1 (±1e-9), valid dwell laws,
+    /// sorted labels. The error names the state (and action) at fault.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.states.len();
+        if n == 0 || self.labels.len() != n || self.choices.len() != n {
+            return Err(format!(
+                "{} states, {} label sets, {} choice lists",
+                n,
+                self.labels.len(),
+                self.choices.len()
+            ));
+        }
+        if self.initial.0 as usize >= n {
+            return Err(format!(
+                "initial state index {} out of range",
+                self.initial.0
+            ));
+        }
+        for (s, cs) in self.choices.iter().enumerate() {
+            let name = &self.states[s];
+            if cs.is_empty() {
+                return Err(format!("state {name} has no enabled action"));
+            }
+            if !cs.windows(2).all(|w| w[0].action < w[1].action) {
+                return Err(format!("choices of state {name} are not sorted by action"));
+            }
+            if !self.labels[s].windows(2).all(|w| w[0] < w[1]) {
+                return Err(format!(
+                    "labels of state {name} are not sorted and distinct"
+                ));
+            }
+            for c in cs {
+                let Some(a) = self.actions.get(c.action.0 as usize) else {
+                    return Err(format!(
+                        "state {name}: action index {} out of range",
+                        c.action.0
+                    ));
+                };
+                if c.outcomes.is_empty()
+                    || !c.outcomes.windows(2).all(|w| w[0].target < w[1].target)
+                {
+                    return Err(format!(
+                        "state {name}, action {a}: outcomes empty or not sorted by distinct target"
+                    ));
+                }
+                let mut sum = 0.0;
+                for o in &c.outcomes {
+                    if o.target.0 as usize >= n || !(o.prob > 0.0 && o.prob <= 1.0) {
+                        return Err(format!(
+                            "state {name}, action {a}: bad outcome (target {}, prob {})",
+                            o.target.0, o.prob
+                        ));
+                    }
+                    o.dwell
+                        .validate()
+                        .map_err(|e| format!("state {name}, action {a}: {e}"))?;
+                    sum += o.prob;
+                }
+                if (sum - 1.0).abs() > 1e-9 {
+                    return Err(format!(
+                        "state {name}, action {a}: probabilities sum to {sum}"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
     /// The choice of `s` for action `a`, if enabled.
     pub fn choice(&self, s: StateId, a: ActionId) -> Option<&Choice> {
         self.choices[s.0 as usize].iter().find(|c| c.action == a)
