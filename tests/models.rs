@@ -447,3 +447,26 @@ fn check_rejects_broken_models() {
     m.initial = kobuchi::smdp::StateId(9);
     assert!(m.check().is_err());
 }
+
+/// A formula error lands at the same place inside the model file as in the bare
+/// formula, for basic, literal and multi-line strings.
+#[test]
+fn formula_errors_are_relocated_into_the_file() {
+    let body = "initial = \"s\"\n[[states]]\nname = \"s\"\nlabels = [\"a\"]\n[[transitions]]\nfrom = \"s\"\naction = \"go\"\nto = \"s\"\nprob = 1.0\ndwell = { dist = \"deterministic\", value = 1 }\n[spec]\nk = 2\n";
+    let bad = "G F (a & X)) | b";
+    let bare = kobuchi::ltl::parse::parse(bad).unwrap_err();
+    for (open, close) in [
+        ("\"", "\""),
+        ("'", "'"),
+        ("'''\n", "'''"),
+        ("\"\"\"", "\"\"\""),
+    ] {
+        let line = format!("formula = {open}{bad}{close}\n");
+        let text = format!("{body}{line}");
+        let d = parse_model("f.toml", &text).unwrap_err();
+        let content = body.len() + "formula = ".len() + open.len();
+        assert_eq!(d.span.start, content + bare.span.start, "{open}");
+        assert_eq!(d.message, bare.message);
+        assert_eq!(d.source_name, "f.toml");
+    }
+}

@@ -1,6 +1,7 @@
 //! MODEL stage: semi-Markov decision processes — states with labels, actions,
 //! transition probabilities T(s'|s,a) and dwell-time distributions D(·|s,a,s') —
-//! loaded from TOML model files (explicit or `grid`). Depends on `diag` only.
+//! loaded from TOML model files (explicit or `grid`). Depends on `diag`, and on `ltl`
+//! to check the formula of a `[spec]`.
 
 pub mod dwell;
 pub mod grid;

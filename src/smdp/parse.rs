@@ -38,7 +38,12 @@ pub fn load(path: &Path) -> crate::Result<Smdp> {
 pub fn parse_model(source_name: &str, text: &str) -> Result<Smdp, Diagnostic> {
     let raw: RawModel = toml::from_str(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
-        let message = e.message().trim().to_string();
+        // serde names Rust types; say what a model author writes instead.
+        let message = e
+            .message()
+            .trim()
+            .replace("expected f64", "expected a number")
+            .replace("expected u32", "expected an integer in 0..=4294967295");
         Diagnostic::new(source_name, text, Span::new(span.start, span.end), message)
     })?;
     let ck = Checker { source_name, text };
