@@ -470,3 +470,33 @@ fn formula_errors_are_relocated_into_the_file() {
         assert_eq!(d.source_name, "f.toml");
     }
 }
+
+#[test]
+fn top_level_dwell_is_the_default() {
+    let text = "initial = \"s\"\ndwell = { dist = \"uniform\", low = 1, high = 2 }\n[[states]]\nname = \"s\"\n[[states]]\nname = \"t\"\n[[transitions]]\nfrom = \"s\"\naction = \"b\"\nto = \"t\"\nprob = 0.5\n[[transitions]]\nfrom = \"s\"\naction = \"b\"\nto = \"s\"\nprob = 0.5\ndwell = { dist = \"lognormal\", mu = 0, sigma = 1 }\n[[transitions]]\nfrom = \"t\"\naction = \"a\"\nto = \"s\"\nprob = 1\n";
+    let m = parse_model("d.toml", text).unwrap();
+    // Actions in order of first use; outcomes sorted by target.
+    assert_eq!(m.actions, ["b", "a"]);
+    let c = &m.choices[0][0];
+    assert_eq!(
+        c.outcomes[0].dwell,
+        Dwell::LogNormal {
+            mu: 0.0,
+            sigma: 1.0
+        }
+    );
+    assert_eq!(
+        c.outcomes[1].dwell,
+        Dwell::Uniform {
+            low: 1.0,
+            high: 2.0
+        }
+    );
+    assert_eq!(
+        m.choices[1][0].outcomes[0].dwell,
+        Dwell::Uniform {
+            low: 1.0,
+            high: 2.0
+        }
+    );
+}
