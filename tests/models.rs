@@ -500,3 +500,51 @@ fn top_level_dwell_is_the_default() {
         }
     );
 }
+
+mod grids {
+    use kobuchi::smdp::Dwell;
+    use kobuchi::smdp::parse::parse_model;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Any W×H grid file: every move follows SEMANTICS.md's rule (written out here,
+        /// independently of the generator) and the dwell mean is base + slope·d with
+        /// d the Chebyshev distance to (ceil(W/2), ceil(H/2)).
+        #[test]
+        fn grid_dynamics_follow_the_wall_rule(w in 1u32..12, h in 1u32..12, ix in 0u32..100, iy in 0u32..100, base in 1u32..5, slope in 0u32..4) {
+            let (ix, iy) = (1 + ix % w, 1 + iy % h);
+            let text = format!("[grid]\nwidth = {w}\nheight = {h}\ninitial = \"({ix},{iy})\"\ndwell = {{ dist = \"exponential\", base = {base}, slope = {slope} }}\n");
+            let m = parse_model("g.toml", &text).unwrap();
+            prop_assert_eq!(m.num_states(), (w * h) as usize);
+            prop_assert_eq!(&m.states[m.initial.0 as usize], &format!("({ix},{iy})"));
+            let (mx, my) = (w.div_ceil(2) as i64, h.div_ceil(2) as i64);
+            let dirs = [((0i64, -1i64), (-1i64, 0i64)), ((0, -1), (1, 0)), ((0, 1), (-1, 0)), ((0, 1), (1, 0))];
+            for y in 1..=h as i64 {
+                for x in 1..=w as i64 {
+                    let s = m.state_by_name(&format!("({x},{y})")).unwrap();
+                    let mean = base as f64 + slope as f64 * (x - mx).abs().max((y - my).abs()) as f64;
+                    for (c, (d1, d2)) in m.choices[s.0 as usize].iter().zip(dirs) {
+                        let on = |(dx, dy): (i64, i64)| {
+                            let (nx, ny) = (x + dx, y + dy);
+                            (nx >= 1 && ny >= 1 && nx <= w as i64 && ny <= h as i64).then(|| format!("({nx},{ny})"))
+                        };
+                        let mut want: Vec<(String, f64)> = match (on(d1), on(d2)) {
+                            (Some(a), Some(b)) => vec![(a, 0.5), (b, 0.5)],
+                            (Some(a), None) | (None, Some(a)) => vec![(a, 1.0)],
+                            (None, None) => vec![(format!("({x},{y})"), 1.0)],
+                        };
+                        want.sort_by(|a, b| a.0.cmp(&b.0));
+                        let mut got: Vec<(String, f64)> = c.outcomes.iter().map(|o| (m.states[o.target.0 as usize].clone(), o.prob)).collect();
+                        got.sort_by(|a, b| a.0.cmp(&b.0));
+                        prop_assert_eq!(got, want);
+                        for o in &c.outcomes {
+                            prop_assert_eq!(&o.dwell, &Dwell::Exponential { mean });
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
