@@ -1,0 +1,389 @@
+//! `kobuchi check` end to end through the binary: JSON figures against an independent
+//! computation (a robot world and φ_ex's det(B,K) built here from SEMANTICS.md and run
+//! through the library), overrides, bad input (exit 2 with a located diagnostic), and
+//! golden snapshots of `check --format json` for every model in models/.
+
+use kobuchi::automata::dkcba::Dkcba;
+use kobuchi::automata::{Cube, Guard};
+use kobuchi::exact::analysis::{Params, ProductKind, analyse};
+use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, RiskMeasure, Smdp, StateId};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn crate_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn kobuchi(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_kobuchi"))
+        .args(args)
+        .current_dir(crate_dir())
+        .output()
+        .expect("the binary runs")
+}
+
+fn json_of(args: &[&str]) -> Value {
+    let out = kobuchi(args);
+    assert!(
+        out.status.success(),
+        "kobuchi {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+// ------------------------------------------------ the independent computation
+
+/// φ_ex's det(B,K) from its meaning: counters (letters since a, since b), sink beyond K
+/// or on c.
+fn phi_ex(k: u32) -> Dkcba {
+    let r = k + 1;
+    let sink = r * r;
+    let mut edges = Vec::new();
+    for q in 0..sink {
+        let (i, j) = (q % r, q / r);
+        let mut out = Vec::new();
+        for letter in 0..8u64 {
+            let (a, b, c) = (letter & 1 != 0, letter & 2 != 0, letter & 4 != 0);
+            let (i2, j2) = (if a { 0 } else { i + 1 }, if b { 0 } else { j + 1 });
+            let t = if c || i2 > k || j2 > k {
+                sink
+            } else {
+                i2 + j2 * r
+            };
+            let cube = Cube {
+                pos: letter,
+                neg: !letter & 7,
+            };
+            out.push((Guard::cube(cube), t));
+        }
+        edges.push(out);
+    }
+    edges.push(vec![(Guard::tt(), sink)]);
+    Dkcba {
+        aps: ["a", "b", "c"].map(String::from).to_vec(),
+        k,
+        initial: 0,
+        sink,
+        edges,
+        names: (0..=sink).map(|q| q.to_string()).collect(),
+    }
+}
+
+/// The N×N robot world of SEMANTICS.md, from its text.
+fn robot(n: u32) -> Smdp {
+    let m = n.div_ceil(2) as i64;
+    let ni = n as i64;
+    let idx = |x: i64, y: i64| ((y - 1) * ni + (x - 1)) as u32;
+    let dirs = [
+        ((0, -1), (-1, 0)),
+        ((0, -1), (1, 0)),
+        ((0, 1), (-1, 0)),
+        ((0, 1), (1, 0)),
+    ];
+    let (mut states, mut labels, mut choices) = (Vec::new(), Vec::new(), Vec::new());
+    for y in 1..=ni {
+        for x in 1..=ni {
+            states.push(format!("({x},{y})"));
+            let mut l = Vec::new();
+            if (x, y) == (1, 1) {
+                l.push("a".to_string());
+            }
+            if (x, y) == (ni, 1) {
+                l.push("b".to_string());
+            }
+            if (x, y) == (m, ni) || (x, y) == (ni, m) {
+                l.push("c".to_string());
+            }
+            labels.push(l);
+            let mean = 1.0 + 10.0 * (x - m).abs().max((y - m).abs()) as f64;
+            let inside = |(dx, dy): (i64, i64)| {
+                (1..=ni).contains(&(x + dx)) && (1..=ni).contains(&(y + dy))
+            };
+            let mut cs = Vec::new();
+            for (ai, &(d1, d2)) in dirs.iter().enumerate() {
+                let t1 = idx(x + d1.0, y + d1.1);
+                let t2 = idx(x + d2.0, y + d2.1);
+                let mut outs = match (inside(d1), inside(d2)) {
+                    (true, true) => vec![(t1, 0.5), (t2, 0.5)],
+                    (true, false) => vec![(t1, 1.0)],
+                    (false, true) => vec![(t2, 1.0)],
+                    (false, false) => vec![(idx(x, y), 1.0)],
+                };
+                outs.sort_by_key(|o| o.0);
+                let outcomes = outs
+                    .into_iter()
+                    .map(|(t, p)| Outcome {
+                        target: StateId(t),
+                        prob: p,
+                        dwell: Dwell::Exponential { mean },
+                    })
+                    .collect();
+                cs.push(Choice {
+                    action: ActionId(ai as u32),
+                    outcomes,
+                });
+            }
+            choices.push(cs);
+        }
+    }
+    Smdp {
+        name: format!("robot{n}"),
+        states,
+        actions: ["UL", "UR", "DL", "DR"].map(String::from).to_vec(),
+        labels,
+        choices,
+        initial: StateId(idx(ni, ni)),
+        spec: None,
+        grid: None,
+    }
+}
+
+struct Truth {
+    states: usize,
+    transitions: usize,
+    w: usize,
+    wp: usize,
+    reach_states: usize,
+    reach_w: usize,
+    sat_prob: f64,
+    risk: Option<f64>,
+}
+
+fn truth(n: u32, k: u32, initial: Option<&str>) -> Truth {
+    let mut m = robot(n);
+    if let Some(name) = initial {
+        m.initial = m.state_by_name(name).expect("state exists");
+    }
+    let d = phi_ex(k);
+    let params = Params {
+        risk: RiskMeasure::MeanStd { lambda: 1.0 },
+        gamma_r: 0.9,
+        eps_prob: 1e-12,
+        eps_risk: 1e-11,
+        kind: ProductKind::Full,
+    };
+    let a = analyse(&m, &d, &params);
+    let init = a.product.initial as usize;
+    let in_w = a.winning.states.contains(init);
+    Truth {
+        states: a.product.num_states(),
+        transitions: a.product.num_transitions(),
+        w: a.winning.states.count_ones(..),
+        wp: a.winning.pairs.count_ones(..),
+        reach_states: a.reachable.count_ones(..),
+        reach_w: a.winning.states.intersection(&a.reachable).count(),
+        sat_prob: a.reach.values[init],
+        risk: in_w.then(|| a.risk.values[init]),
+    }
+}
+
+fn assert_matches(j: &Value, t: &Truth) {
+    assert_eq!(j["product"]["states"], t.states);
+    assert_eq!(j["product"]["transitions"], t.transitions);
+    assert_eq!(j["product"]["reachable_states"], t.reach_states);
+    assert_eq!(j["winning"]["states"], t.w);
+    assert_eq!(j["winning"]["pairs"], t.wp);
+    assert_eq!(j["winning"]["reachable_states"], t.reach_w);
+    let p = j["initial"]["sat_prob"].as_f64().expect("sat_prob is a number");
+    assert!((p - t.sat_prob).abs() <= 1e-8, "{p} vs {}", t.sat_prob);
+    assert_eq!(j["initial"]["in_winning"], t.risk.is_some());
+    match t.risk {
+        Some(r) => {
+            let v = j["initial"]["risk"].as_f64().expect("risk is a number");
+            assert!((v - r).abs() <= 1e-7 * r.max(1.0), "{v} vs {r}");
+        }
+        None => assert!(j["initial"]["risk"].is_null()),
+    }
+}
+
+// ------------------------------------------------ end to end
+
+#[test]
+fn robot5_json_matches_independent_computation() {
+    let j = json_of(&["check", "models/robot5.toml", "--format", "json"]);
+    assert_eq!(j["initial"]["state"], "(5,5)");
+    assert_eq!(j["k"], 20);
+    assert_matches(&j, &truth(5, 20, None));
+}
+
+#[test]
+fn overrides_k_initial_and_spec() {
+    let j = json_of(&["check", "models/robot5.toml", "-k", "6", "--format", "json"]);
+    assert_matches(&j, &truth(5, 6, None));
+    let j = json_of(&[
+        "check",
+        "models/robot5.toml",
+        "--initial",
+        "(3,3)",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(j["initial"]["state"], "(3,3)");
+    assert_matches(&j, &truth(5, 20, Some("(3,3)")));
+    // The same formula written differently gives the same figures.
+    let j = json_of(&[
+        "check",
+        "models/robot5.toml",
+        "--spec",
+        "G !c & G F b & G F a",
+        "-k",
+        "4",
+        "--format",
+        "json",
+    ]);
+    let t = truth(5, 4, None);
+    let p = j["initial"]["sat_prob"].as_f64().unwrap();
+    assert!((p - t.sat_prob).abs() <= 1e-8);
+    assert_eq!(j["winning"]["reachable_states"], t.reach_w);
+}
+
+#[test]
+fn reachable_product_gives_the_same_initial_figures() {
+    let a = json_of(&["check", "models/robot5.toml", "--format", "json"]);
+    let b = json_of(&[
+        "check",
+        "models/robot5.toml",
+        "--product",
+        "reachable",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(b["product"]["analysed"], "reachable");
+    assert!(b["winning"]["states"].is_null());
+    for key in ["reachable_states", "reachable_pairs"] {
+        assert_eq!(a["winning"][key], b["winning"][key]);
+    }
+    assert_eq!(a["product"]["reachable_states"], b["product"]["reachable_states"]);
+    assert_eq!(
+        a["product"]["reachable_transitions"],
+        b["product"]["reachable_transitions"]
+    );
+    assert_eq!(a["initial"], b["initial"]);
+    assert_eq!(a["policy"], b["policy"]);
+}
+
+#[test]
+fn text_output_has_summary_and_policy() {
+    let out = kobuchi(&["check", "models/robot5.toml"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("winning"), "{text}");
+    assert!(text.contains("initial    (5,5)"), "{text}");
+    assert!(text.contains("policy π*"), "{text}");
+    assert!(text.contains("UL") || text.contains("UR") || text.contains("DL"));
+}
+
+#[test]
+fn output_file_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("r.json");
+    let p = path.to_str().unwrap();
+    let out = kobuchi(&["check", "models/robot5.toml", "--format", "json", "-o", p]);
+    assert!(out.status.success());
+    assert!(out.stdout.is_empty());
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(j["initial"]["state"], "(5,5)");
+}
+
+#[test]
+fn policy_listing_names_states_memory_and_actions() {
+    let j = json_of(&["check", "models/robot5.toml", "--format", "json"]);
+    let policy = j["policy"].as_array().expect("policy is a list");
+    assert!(!policy.is_empty());
+    assert_eq!(policy[0]["state"], "(5,5)");
+    for e in policy {
+        assert!(["UL", "UR", "DL", "DR"].contains(&e["action"].as_str().unwrap()));
+        assert!(e["memory"].is_string());
+        let p = e["sat_prob"].as_f64().unwrap();
+        assert!(p > 0.0 && p <= 1.0);
+        assert_eq!(e["risk"].is_null(), !e["in_winning"].as_bool().unwrap());
+    }
+}
+
+// ------------------------------------------------ bad input
+
+fn assert_exit2(args: &[&str], needle: &str) {
+    let out = kobuchi(args);
+    assert_eq!(out.status.code(), Some(2), "kobuchi {args:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(needle), "stderr of {args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bad_input_exits_2_with_a_diagnostic() {
+    assert_exit2(
+        &["check", "models/robot5.toml", "--initial", "(9,9)"],
+        "(9,9)",
+    );
+    assert_exit2(
+        &["check", "models/robot5.toml", "--spec", "G (a &"],
+        "--spec:1:",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "name = \"x\"\n[grid]\nsize = \"five\"\n").unwrap();
+    assert_exit2(&["check", bad.to_str().unwrap()], "bad.toml:");
+    // A model without [spec] needs --spec.
+    let nospec = dir.path().join("nospec.toml");
+    std::fs::write(
+        &nospec,
+        "name = \"g\"\n[grid]\nsize = 2\ninitial = \"(1,1)\"\nlabels = { a = [\"(1,1)\"] }\ndwell = { dist = \"exponential\", base = 1.0, slope = 1.0 }\n",
+    )
+    .unwrap();
+    assert_exit2(&["check", nospec.to_str().unwrap()], "--spec");
+    let out = kobuchi(&[
+        "check",
+        nospec.to_str().unwrap(),
+        "--spec",
+        "G F a",
+        "-k",
+        "3",
+        "--format",
+        "json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+// ------------------------------------------------ goldens
+
+fn models() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(crate_dir().join("models"))
+        .expect("models/ exists")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn golden_check_json_for_every_model() {
+    let mut settings = insta::Settings::clone_current();
+    settings.set_snapshot_path(crate_dir().join("golden/check"));
+    settings.set_prepend_module_to_snapshot(false);
+    settings.bind(|| {
+        for path in models() {
+            let rel = path.strip_prefix(crate_dir()).unwrap();
+            let rel = rel.to_str().unwrap();
+            let out = kobuchi(&["check", rel, "--format", "json"]);
+            assert!(
+                out.status.success(),
+                "{rel}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let name = Path::new(rel).file_stem().unwrap().to_str().unwrap().to_string();
+            insta::assert_snapshot!(name, String::from_utf8(out.stdout).unwrap());
+        }
+    });
+}
+
+#[test]
+fn output_is_deterministic() {
+    let a = kobuchi(&["check", "models/robot5.toml", "--format", "json"]);
+    let b = kobuchi(&["check", "models/robot5.toml", "--format", "json"]);
+    assert!(a.status.success());
+    assert_eq!(a.stdout, b.stdout);
+}
