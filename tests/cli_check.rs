@@ -98,9 +98,8 @@ fn robot(n: u32) -> Smdp {
             }
             labels.push(l);
             let mean = 1.0 + 10.0 * (x - m).abs().max((y - m).abs()) as f64;
-            let inside = |(dx, dy): (i64, i64)| {
-                (1..=ni).contains(&(x + dx)) && (1..=ni).contains(&(y + dy))
-            };
+            let inside =
+                |(dx, dy): (i64, i64)| (1..=ni).contains(&(x + dx)) && (1..=ni).contains(&(y + dy));
             let mut cs = Vec::new();
             for (ai, &(d1, d2)) in dirs.iter().enumerate() {
                 let t1 = idx(x + d1.0, y + d1.1);
@@ -186,7 +185,9 @@ fn assert_matches(j: &Value, t: &Truth) {
     assert_eq!(j["winning"]["states"], t.w);
     assert_eq!(j["winning"]["pairs"], t.wp);
     assert_eq!(j["winning"]["reachable_states"], t.reach_w);
-    let p = j["initial"]["sat_prob"].as_f64().expect("sat_prob is a number");
+    let p = j["initial"]["sat_prob"]
+        .as_f64()
+        .expect("sat_prob is a number");
     assert!((p - t.sat_prob).abs() <= 1e-8, "{p} vs {}", t.sat_prob);
     assert_eq!(j["initial"]["in_winning"], t.risk.is_some());
     match t.risk {
@@ -255,7 +256,10 @@ fn reachable_product_gives_the_same_initial_figures() {
     for key in ["reachable_states", "reachable_pairs"] {
         assert_eq!(a["winning"][key], b["winning"][key]);
     }
-    assert_eq!(a["product"]["reachable_states"], b["product"]["reachable_states"]);
+    assert_eq!(
+        a["product"]["reachable_states"],
+        b["product"]["reachable_states"]
+    );
     assert_eq!(
         a["product"]["reachable_transitions"],
         b["product"]["reachable_transitions"]
@@ -344,7 +348,11 @@ fn bad_input_exits_2_with_a_diagnostic() {
         "--format",
         "json",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 // ------------------------------------------------ goldens
@@ -374,7 +382,12 @@ fn golden_check_json_for_every_model() {
                 "{rel}: {}",
                 String::from_utf8_lossy(&out.stderr)
             );
-            let name = Path::new(rel).file_stem().unwrap().to_str().unwrap().to_string();
+            let name = Path::new(rel)
+                .file_stem()
+                .unwrap()
+                .to_str()
+                .unwrap()
+                .to_string();
             insta::assert_snapshot!(name, String::from_utf8(out.stdout).unwrap());
         }
     });

@@ -4,7 +4,7 @@
 
 use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::{Analysis, Params, ProductKind, analyse};
-use crate::smdp::{RiskMeasure, Smdp, StateId};
+use crate::smdp::{RiskMeasure, Smdp};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -410,10 +410,53 @@ pub fn to_text(r: &Report) -> String {
 
 /// Loads the model, applies `--initial`, parses φ and translates it.
 fn load_inputs(args: &Args) -> crate::Result<(Smdp, Dkcba, String, Params)> {
-    let _ = (args, StateId(0));
-    Err(crate::Error::Failed(
-        "`check` needs the model loader and translator (not merged yet)".into(),
-    ))
+    let path = args.model.display().to_string();
+    let mut smdp = crate::smdp::parse::load(&args.model)?;
+    let spec = smdp.spec.clone();
+    let (formula, phi) = match (&args.spec, &spec) {
+        (Some(f), _) => (f.clone(), crate::ltl::parse::parse_named("--spec", f)?),
+        (None, Some(s)) => (
+            s.formula.clone(),
+            crate::ltl::parse::parse_named(&format!("{path} [spec] formula"), &s.formula)?,
+        ),
+        (None, None) => {
+            return Err(crate::Error::Input(format!(
+                "{path}: the model has no [spec]; give the formula with --spec"
+            )));
+        }
+    };
+    let k = args.k.or(spec.as_ref().map(|s| s.k)).ok_or_else(|| {
+        crate::Error::Input(format!(
+            "{path}: the model has no [spec] with a K; give the counter bound with -k"
+        ))
+    })?;
+    if let Some(name) = &args.initial {
+        smdp.initial = smdp.state_by_name(name).ok_or_else(|| {
+            let shown: Vec<&str> = smdp.states.iter().take(6).map(String::as_str).collect();
+            crate::Error::Input(format!(
+                "unknown state `{name}` given to --initial; {path} has {} states: {}{}",
+                smdp.num_states(),
+                shown.join(", "),
+                if smdp.num_states() > shown.len() {
+                    ", …"
+                } else {
+                    ""
+                }
+            ))
+        })?;
+    }
+    let dkcba = crate::automata::pipeline::translate(&phi, k).dkcba;
+    let params = Params {
+        risk: spec.as_ref().map_or(DEFAULT_RISK, |s| s.risk),
+        gamma_r: spec.as_ref().map_or(DEFAULT_GAMMA_R, |s| s.gamma_r),
+        eps_prob: EPS_PROB,
+        eps_risk: EPS_RISK,
+        kind: match args.product {
+            ProductArg::Full => ProductKind::Full,
+            ProductArg::Reachable => ProductKind::Reachable,
+        },
+    };
+    Ok((smdp, dkcba, formula, params))
 }
 
 /// Runs `kobuchi check`.

@@ -13,7 +13,7 @@ pub const MAX_ITERATIONS: usize = 10_000_000;
 /// Risk(s,a,s') = f(D(·|s,a,s')) for every successor entry of the product, computed
 /// once per model outcome.
 pub fn succ_risk(p: &Product, smdp: &Smdp, m: RiskMeasure) -> Vec<f64> {
-    succ_risk_with(p, smdp, |d| risk_of(m, d))
+    succ_risk_with(p, smdp, |d| m.apply(d))
 }
 
 /// [`succ_risk`] with any function of the dwell distribution.
@@ -40,33 +40,6 @@ pub fn succ_risk_with(p: &Product, smdp: &Smdp, f: impl Fn(&Dwell) -> f64) -> Ve
         }
     }
     out
-}
-
-// Stand-in until the models helper's `RiskMeasure::apply` is merged: closed forms of
-// mean + λ·std for every family; quantile and CVaR for exponential and point masses.
-fn risk_of(m: RiskMeasure, d: &Dwell) -> f64 {
-    let (mean, var) = match *d {
-        Dwell::Exponential { mean } => (mean, mean * mean),
-        Dwell::Gamma { shape, scale } => (shape * scale, shape * scale * scale),
-        Dwell::Erlang { k, rate } => (k as f64 / rate, k as f64 / (rate * rate)),
-        Dwell::Deterministic { value } => (value, 0.0),
-        Dwell::Uniform { low, high } => ((low + high) / 2.0, (high - low).powi(2) / 12.0),
-        Dwell::LogNormal { mu, sigma } => {
-            let s2 = sigma * sigma;
-            (
-                (mu + s2 / 2.0).exp(),
-                (s2.exp() - 1.0) * (2.0 * mu + s2).exp(),
-            )
-        }
-        Dwell::Weibull { .. } => (f64::NAN, f64::NAN),
-    };
-    match (m, d) {
-        (RiskMeasure::MeanStd { lambda }, _) => mean + lambda * var.sqrt(),
-        (_, Dwell::Deterministic { value }) => *value,
-        (RiskMeasure::Quantile { alpha }, Dwell::Exponential { mean }) => -mean * alpha.ln(),
-        (RiskMeasure::Cvar { alpha }, Dwell::Exponential { mean }) => mean * (1.0 - alpha.ln()),
-        _ => f64::NAN,
-    }
 }
 
 /// Minimal discounted risk values, Q-values and π_win on W.
