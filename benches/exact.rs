@@ -1,4 +1,4 @@
-//! Exact-analysis benchmark on the robot worlds robot20 and robot100 with
+//! Exact-analysis benchmark on the robot worlds robot20 and robot100 (`smdp::grid`) with
 //! φ_ex = G F a & G F b & G !c, K = 20 (SEMANTICS.md): product build (full and
 //! reachable), winning fixpoint, max probability, min risk. One timed pass per world
 //! prints the figures (time, transitions per second, peak memory from VmHWM, reset
@@ -7,132 +7,26 @@
 
 use criterion::Criterion;
 use kobuchi::automata::dkcba::Dkcba;
-use kobuchi::automata::{Cube, Guard};
+use kobuchi::automata::pipeline::translate;
 use kobuchi::exact::reach::max_reach;
-use kobuchi::exact::risk::{min_risk, succ_risk_with};
+use kobuchi::exact::risk::{min_risk, succ_risk};
 use kobuchi::exact::winning::winning;
+use kobuchi::ltl::parse::parse;
 use kobuchi::product::build::{full, reachable};
-use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
+use kobuchi::smdp::RiskMeasure;
+use kobuchi::smdp::grid::robot;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 const K: u32 = 20;
 const GAMMA_R: f64 = 0.9;
+const PHI_EX: &str = "G F a & G F b & G !c";
+const RISK: RiskMeasure = RiskMeasure::MeanStd { lambda: 1.0 };
 
-/// det(B,K) of φ_ex written from its meaning: counters of letters since the last `a`
-/// and the last `b`, sink beyond K or on `c`; (K+1)² + 1 states.
+/// det(B,K) of φ_ex through the real pipeline (negate, NBA, count, minimise).
 fn phi_ex(k: u32) -> Dkcba {
-    let r = k + 1;
-    let sink = r * r;
-    let mut edges = Vec::new();
-    for q in 0..sink {
-        let (i, j) = (q % r, q / r);
-        let mut out = Vec::new();
-        for letter in 0..8u64 {
-            let cube = Guard::cube(Cube {
-                pos: letter,
-                neg: !letter & 7,
-            });
-            let (a, b, c) = (letter & 1 != 0, letter & 2 != 0, letter & 4 != 0);
-            let i2 = if a { 0 } else { i + 1 };
-            let j2 = if b { 0 } else { j + 1 };
-            let t = if c || i2 > k || j2 > k {
-                sink
-            } else {
-                i2 + j2 * r
-            };
-            out.push((cube, t));
-        }
-        edges.push(out);
-    }
-    edges.push(vec![(Guard::tt(), sink)]);
-    let mut names: Vec<String> = (0..sink)
-        .map(|q| format!("({},{})", q % r, q / r))
-        .collect();
-    names.push("sink".into());
-    Dkcba {
-        aps: ["a", "b", "c"].map(String::from).to_vec(),
-        k,
-        initial: 0,
-        sink,
-        edges,
-        names,
-    }
-}
-
-/// The N×N robot world of SEMANTICS.md.
-fn robot(n: u32) -> Smdp {
-    let m = n.div_ceil(2) as i64;
-    let idx = |x: i64, y: i64| ((y - 1) * n as i64 + (x - 1)) as u32;
-    let dirs: [((i64, i64), (i64, i64)); 4] = [
-        ((0, -1), (-1, 0)),
-        ((0, -1), (1, 0)),
-        ((0, 1), (-1, 0)),
-        ((0, 1), (1, 0)),
-    ];
-    let (mut states, mut labels, mut choices) = (Vec::new(), Vec::new(), Vec::new());
-    for y in 1..=n as i64 {
-        for x in 1..=n as i64 {
-            states.push(format!("({x},{y})"));
-            let mut l = Vec::new();
-            if (x, y) == (1, 1) {
-                l.push("a".to_string());
-            }
-            if (x, y) == (n as i64, 1) {
-                l.push("b".to_string());
-            }
-            if (x, y) == (m, n as i64) || (x, y) == (n as i64, m) {
-                l.push("c".to_string());
-            }
-            labels.push(l);
-            let mean = 1.0 + 10.0 * (x - m).abs().max((y - m).abs()) as f64;
-            let inside = |(dx, dy): (i64, i64)| {
-                (1..=n as i64).contains(&(x + dx)) && (1..=n as i64).contains(&(y + dy))
-            };
-            let mut cs = Vec::new();
-            for (ai, &(d1, d2)) in dirs.iter().enumerate() {
-                let mut outs = match (inside(d1), inside(d2)) {
-                    (true, true) => vec![
-                        (idx(x + d1.0, y + d1.1), 0.5),
-                        (idx(x + d2.0, y + d2.1), 0.5),
-                    ],
-                    (true, false) => vec![(idx(x + d1.0, y + d1.1), 1.0)],
-                    (false, true) => vec![(idx(x + d2.0, y + d2.1), 1.0)],
-                    (false, false) => vec![(idx(x, y), 1.0)],
-                };
-                outs.sort_by_key(|o| o.0);
-                cs.push(Choice {
-                    action: ActionId(ai as u32),
-                    outcomes: outs
-                        .into_iter()
-                        .map(|(t, p)| Outcome {
-                            target: StateId(t),
-                            prob: p,
-                            dwell: Dwell::Exponential { mean },
-                        })
-                        .collect(),
-                });
-            }
-            choices.push(cs);
-        }
-    }
-    Smdp {
-        name: format!("robot{n}"),
-        states,
-        actions: ["UL", "UR", "DL", "DR"].map(String::from).to_vec(),
-        labels,
-        choices,
-        initial: StateId(idx(n as i64, n as i64)),
-        spec: None,
-        grid: None,
-    }
-}
-
-fn mean_plus_std(d: &Dwell) -> f64 {
-    match *d {
-        Dwell::Exponential { mean } => 2.0 * mean,
-        _ => f64::NAN,
-    }
+    let phi = parse(PHI_EX).expect("φ_ex parses");
+    translate(&phi, k).dkcba
 }
 
 fn vm_hwm_mb() -> f64 {
@@ -148,7 +42,9 @@ fn reset_hwm() {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
 
-fn phase<T>(name: &str, transitions: usize, f: impl FnOnce() -> T) -> T {
+/// Runs `f` once, timed, with the peak-RSS counter reset first; prints the figures,
+/// the rate counted in `transitions(&result)` successor entries.
+fn phase<T>(name: &str, f: impl FnOnce() -> T, transitions: impl Fn(&T) -> usize) -> T {
     reset_hwm();
     let t0 = Instant::now();
     let out = f();
@@ -156,7 +52,7 @@ fn phase<T>(name: &str, transitions: usize, f: impl FnOnce() -> T) -> T {
     println!(
         "  {name:<22} {:>9.3} ms  {:>8.1} M transitions/s  peak RSS {:>8.1} MB",
         dt * 1e3,
-        transitions as f64 / dt / 1e6,
+        transitions(&out) as f64 / dt / 1e6,
         vm_hwm_mb()
     );
     out
@@ -166,7 +62,11 @@ fn figures(n: u32, k: u32) {
     let m = robot(n);
     let d = phi_ex(k);
     println!("robot{n}, K = {k}, det(B,K) {} states", d.num_states());
-    let p = phase("full product build", 0, || full(&m, &d));
+    let p = phase(
+        "full product build",
+        || full(&m, &d),
+        |p| p.num_transitions(),
+    );
     let tr = p.num_transitions();
     println!(
         "  full product: {} states, {} choices, {} transitions",
@@ -174,30 +74,40 @@ fn figures(n: u32, k: u32) {
         p.num_choices(),
         tr
     );
-    let w = phase("winning fixpoint", tr, || winning(&p));
+    let w = phase("winning fixpoint", || winning(&p), |_| tr);
     println!(
         "  |W| = {}, |W_p| = {}",
         w.states.count_ones(..),
         w.pairs.count_ones(..)
     );
-    let r = phase("max probability", tr, || max_reach(&p, &w, 1e-9));
+    let r = phase("max probability", || max_reach(&p, &w, 1e-9), |_| tr);
     println!(
         "  max-prob iterations {}, error bound {:.1e}, Pr_max(initial) = {:.9}",
         r.iterations,
         r.error_bound(),
         r.values[p.initial as usize]
     );
-    let risk = phase("risk per transition", tr, || {
-        succ_risk_with(&p, &m, mean_plus_std)
-    });
-    let v = phase("min risk", tr, || min_risk(&p, &w, &risk, GAMMA_R, 1e-9));
+    let risk = phase("risk per transition", || succ_risk(&p, &m, RISK), |_| tr);
+    let v = phase(
+        "min risk",
+        || min_risk(&p, &w, &risk, GAMMA_R, 1e-9),
+        |v| {
+            // Entries touched: W_p successors, once per sweep.
+            let per_sweep: usize = w.pairs.ones().map(|c| p.succs(c).len()).sum();
+            per_sweep * v.iterations
+        },
+    );
     println!(
         "  min-risk iterations {}, error bound {:.1e}",
         v.iterations,
         v.error_bound(GAMMA_R)
     );
     drop((p, w, r, risk, v));
-    let rp = phase("reachable product", 0, || reachable(&m, &d));
+    let rp = phase(
+        "reachable product",
+        || reachable(&m, &d),
+        |p| p.num_transitions(),
+    );
     println!(
         "  reachable product: {} states, {} transitions",
         rp.num_states(),
@@ -210,7 +120,7 @@ fn criterion_benches(c: &mut Criterion, n: u32) {
     let d = phi_ex(K);
     let p = full(&m, &d);
     let w = winning(&p);
-    let risk = succ_risk_with(&p, &m, mean_plus_std);
+    let risk = succ_risk(&p, &m, RISK);
     let mut g = c.benchmark_group(format!("robot{n}"));
     g.sample_size(10)
         .warm_up_time(Duration::from_millis(500))
