@@ -400,3 +400,25 @@ fn output_is_deterministic() {
     assert!(a.status.success());
     assert_eq!(a.stdout, b.stdout);
 }
+
+#[test]
+fn propositions_missing_from_the_model_are_false_and_warned() {
+    let out = kobuchi(&["check", "models/robot5.toml", "--spec", "G F zz", "-k", "2"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("warning: proposition `zz`"), "{text}");
+    // zz is false everywhere: G F zz fails surely.
+    let j = json_of(&[
+        "check",
+        "models/robot5.toml",
+        "--spec",
+        "G F zz",
+        "-k",
+        "2",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(j["warnings"].as_array().unwrap().len(), 1);
+    assert_eq!(j["initial"]["sat_prob"], 0.0);
+    assert_eq!(j["winning"]["states"], 0);
+}
