@@ -691,3 +691,19 @@ fn hand_solved_risk() {
     assert!((r.q[1] - (3.0 + 9.0)).abs() < 1e-11);
     assert_eq!(r.policy[0], Some(0));
 }
+
+/// Asking for more precision than doubles hold stops at the floating-point fixpoint
+/// instead of spinning, with honest bounds.
+#[test]
+fn zero_tolerance_terminates() {
+    let m = robot(5);
+    let p = full(&m, &phi_ex(6));
+    let w = winning(&p);
+    let r = max_reach(&p, &w, 0.0);
+    assert!(r.iterations < 10_000, "{} sweeps", r.iterations);
+    assert!(r.error_bound() < 1e-12);
+    let risk = succ_risk_with(&p, &m, mean_plus_std);
+    let v = min_risk(&p, &w, &risk, 0.9, 0.0);
+    assert!(v.iterations < 10_000, "{} sweeps", v.iterations);
+    assert!(v.error_bound(0.9) < 1e-9);
+}

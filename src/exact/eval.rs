@@ -121,6 +121,7 @@ fn reach_in_chain(
             break;
         }
         let mut width: f64 = 0.0;
+        let mut changed = false;
         for &s in &order {
             let c = chosen(s as usize).expect("a state with edges has a choice");
             let (mut lo, mut up) = (0.0, 0.0);
@@ -129,11 +130,12 @@ fn reach_in_chain(
                 lo += p.succ_prob[e] * lower[t];
                 up += p.succ_prob[e] * upper[t];
             }
+            changed |= lower[s as usize] != lo || upper[s as usize] != up;
             lower[s as usize] = lo;
             upper[s as usize] = up;
             width = width.max(up - lo);
         }
-        if width <= 2.0 * SAFETY_PRECISION {
+        if width <= 2.0 * SAFETY_PRECISION || !changed {
             break;
         }
     }

@@ -205,6 +205,7 @@ pub fn max_reach_target_with(
     while blocks.len() > 0 && iterations < MAX_ITERATIONS {
         iterations += 1;
         let mut width: f64 = 0.0;
+        let mut changed = false;
         for b in 0..blocks.len() {
             let (mut lo, mut up) = (0.0f64, 0.0f64);
             for &c in blocks.exits(b) {
@@ -212,12 +213,14 @@ pub fn max_reach_target_with(
                 up = up.max(expect(p, c as usize, &upper));
             }
             for &x in blocks.members(b) {
+                changed |= lower[x as usize] != lo || upper[x as usize] != up;
                 lower[x as usize] = lo;
                 upper[x as usize] = up;
             }
             width = width.max(up - lo);
         }
-        if width <= 2.0 * eps {
+        // A sweep that changes nothing is a floating-point fixpoint: the bounds are final.
+        if width <= 2.0 * eps || !changed {
             break;
         }
     }

@@ -72,7 +72,8 @@ fn q_value(p: &Product, c: usize, risk: &[f64], gamma_r: f64, v: &[f64]) -> f64 
 }
 
 /// Min discounted risk on W over W_p choices by (Jacobi) value iteration from 0, until
-/// γ_r/(1−γ_r)·residual ≤ `eps`; `risk` is per successor entry ([`succ_risk`]).
+/// γ_r/(1−γ_r)·residual ≤ `eps` (or the residual is down to rounding noise; the
+/// result's bound tells which); `risk` is per successor entry ([`succ_risk`]).
 pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) -> RiskResult {
     use rayon::prelude::*;
     let n = p.num_states();
@@ -105,11 +106,15 @@ pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) 
         iterations += 1;
         let next = sweep(&v);
         residual = 0.0;
+        let mut scale: f64 = 1.0;
         for (&s, &x) in states.iter().zip(&next) {
             residual = residual.max((x - v[s as usize]).abs());
+            scale = scale.max(x.abs());
             v[s as usize] = x;
         }
-        if factor * residual <= eps {
+        // Below a few ulps of the values the residual is rounding noise: stop there
+        // (the reported bound then says what was reached) rather than spin.
+        if factor * residual <= eps || residual <= 4.0 * f64::EPSILON * scale {
             break;
         }
     }
