@@ -707,3 +707,66 @@ fn zero_tolerance_terminates() {
     assert!(v.iterations < 10_000, "{} sweeps", v.iterations);
     assert!(v.error_bound(0.9) < 1e-9);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    /// Every MEC found is an end component (each member has an internal choice, internal
+    /// choices stay inside, members are mutually reachable through them) and lies in the
+    /// largest closed subset of `within`. (Maximality itself is checked indirectly: the
+    /// collapsed interval iteration agrees with the LP on arbitrary targets.)
+    #[test]
+    fn mecs_are_end_components(seed in any::<u64>()) {
+        use kobuchi::exact::mec::mecs;
+        let (_, _, p) = random_product(seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xec);
+        let mut within = FixedBitSet::with_capacity(p.num_states());
+        within.extend((0..p.num_states()).filter(|_| rng.random_bool(0.8)));
+        let m = mecs(&p, &within);
+        for s in 0..p.num_states() {
+            let id = m.id[s];
+            if id == u32::MAX {
+                continue;
+            }
+            prop_assert!(within.contains(s));
+            let internal: Vec<usize> = p.choices(s as u32).filter(|&c| m.internal.contains(c)).collect();
+            prop_assert!(!internal.is_empty());
+            for c in p.choices(s as u32) {
+                let inside = p.succs(c).all(|e| m.id[p.succ_target[e] as usize] == id);
+                prop_assert_eq!(inside, m.internal.contains(c));
+            }
+            // Mutual reachability through internal choices.
+            let mut seen = vec![false; p.num_states()];
+            let mut stack = vec![s];
+            seen[s] = true;
+            while let Some(x) = stack.pop() {
+                for c in p.choices(x as u32).filter(|&c| m.internal.contains(c)) {
+                    for e in p.succs(c) {
+                        let t = p.succ_target[e] as usize;
+                        if !seen[t] {
+                            seen[t] = true;
+                            stack.push(t);
+                        }
+                    }
+                }
+            }
+            for t in 0..p.num_states() {
+                prop_assert_eq!(seen[t], m.id[t] == id, "state {} from {}", t, s);
+            }
+        }
+        // The largest subset of `within` where every state has a choice staying in it
+        // contains every end component.
+        let mut c: Vec<bool> = (0..p.num_states()).map(|s| within.contains(s)).collect();
+        loop {
+            let next: Vec<bool> = (0..p.num_states())
+                .map(|s| c[s] && p.choices(s as u32).any(|ch| p.succs(ch).all(|e| c[p.succ_target[e] as usize])))
+                .collect();
+            if next == c { break; }
+            c = next;
+        }
+        for s in 0..p.num_states() {
+            if m.id[s] != u32::MAX {
+                prop_assert!(c[s]);
+            }
+        }
+    }
+}

@@ -88,3 +88,56 @@ pub fn tarjan(g: &Csr) -> (Vec<u32>, u32) {
     }
     (comp, count)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn reach(g: &Csr, from: u32) -> Vec<bool> {
+        let mut seen = vec![false; g.len()];
+        let mut stack = vec![from];
+        seen[from as usize] = true;
+        while let Some(v) = stack.pop() {
+            for &w in g.succ(v) {
+                if !seen[w as usize] {
+                    seen[w as usize] = true;
+                    stack.push(w);
+                }
+            }
+        }
+        seen
+    }
+
+    proptest! {
+        /// Same component iff mutually reachable; edges never go to a later component.
+        #[test]
+        fn tarjan_matches_mutual_reachability(
+            n in 1usize..12,
+            edges in proptest::collection::vec((0u32..12, 0u32..12), 0..40),
+        ) {
+            let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n];
+            for (a, b) in edges {
+                if (a as usize) < n && (b as usize) < n {
+                    adj[a as usize].push(b);
+                }
+            }
+            let mut g = Csr { start: vec![0], adj: Vec::new() };
+            for a in &adj {
+                g.adj.extend(a);
+                g.start.push(g.adj.len() as u32);
+            }
+            let (comp, count) = tarjan(&g);
+            let r: Vec<Vec<bool>> = (0..n as u32).map(|v| reach(&g, v)).collect();
+            for u in 0..n {
+                prop_assert!(comp[u] < count);
+                for v in 0..n {
+                    prop_assert_eq!(comp[u] == comp[v], r[u][v] && r[v][u]);
+                }
+                for &w in g.succ(u as u32) {
+                    prop_assert!(comp[w as usize] <= comp[u]);
+                }
+            }
+        }
+    }
+}
