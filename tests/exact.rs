@@ -749,8 +749,8 @@ proptest! {
                     }
                 }
             }
-            for t in 0..p.num_states() {
-                prop_assert_eq!(seen[t], m.id[t] == id, "state {} from {}", t, s);
+            for (t, &seen_t) in seen.iter().enumerate() {
+                prop_assert_eq!(seen_t, m.id[t] == id, "state {} from {}", t, s);
             }
         }
         // The largest subset of `within` where every state has a choice staying in it
@@ -763,10 +763,8 @@ proptest! {
             if next == c { break; }
             c = next;
         }
-        for s in 0..p.num_states() {
-            if m.id[s] != u32::MAX {
-                prop_assert!(c[s]);
-            }
+        for (s, &closed) in c.iter().enumerate() {
+            prop_assert!(m.id[s] == u32::MAX || closed);
         }
     }
 }
