@@ -1,5 +1,166 @@
 //! LEARNING stage: the paper's Algorithm 1 and the shared-support learner, seeing the
 //! model only through a simulator. Depends on `product`, `automata`, `smdp::sim`.
 //! Owner: learning.
+//!
+//! [`learn`] runs the three phases: phase 1 learns W_p (with [`shared`] or [`paper`])
+//! together with the posteriors of T and D, then π_tr is learned outside W^∞
+//! ([`transient`]); phase 2 plans the risk on the learned model ([`plan`]); phase 3
+//! combines both into π̃*. No function here takes an `Smdp`.
 
 pub mod bayes;
+pub mod config;
+pub mod data;
+pub mod explore;
+pub mod paper;
+pub mod plan;
+pub mod region;
+pub mod shared;
+pub mod space;
+pub mod transient;
+
+pub use config::{LearnConfig, LearnerKind, ProductKind};
+
+use crate::automata::dkcba::Dkcba;
+use crate::smdp::sim::Simulator;
+use crate::smdp::ActionId;
+use data::Observations;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use region::Region;
+use space::Space;
+
+/// What a phase-1 learner reports after each episode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// Episodes done.
+    pub episode: u32,
+    /// |W_p^k| over the usable states.
+    pub wp_size: u32,
+}
+
+/// The outcome of phase 1.
+pub struct Phase1 {
+    /// W^∞ and W_p^∞.
+    pub region: Region,
+    /// The data kept, with its posteriors.
+    pub obs: Observations,
+    /// Whether `obs` is keyed by model pair (shared) or product pair (paper).
+    pub per_model_pair: bool,
+    /// |W_p^k| for k = 0, 1, ..., episodes.
+    pub curve: Vec<u32>,
+    /// Episodes run.
+    pub episodes: u32,
+    /// Simulated steps in phase 1.
+    pub transitions: u64,
+}
+
+/// Everything learned: region, posteriors, the combined policy π̃*.
+pub struct LearnResult {
+    /// The learner's product index.
+    pub space: Space,
+    /// Phase 1.
+    pub phase1: Phase1,
+    /// π̃*(s⊗) per product state index of `space` (None on Acc⊗ and unusable states).
+    pub policy: Vec<Option<ActionId>>,
+    /// Ṽ of phase 2 on W^∞ (NaN elsewhere).
+    pub risk_value: Vec<f64>,
+    /// Simulated steps of π_tr's Q-learning.
+    pub tr_transitions: u64,
+}
+
+impl LearnResult {
+    /// |W_p^∞| over the usable states.
+    pub fn wp_size(&self) -> u32 {
+        self.phase1.region.wp_count
+    }
+    /// Whether (s, q) is in the learned W^∞.
+    pub fn in_w(&self, s: u32, q: u32) -> bool {
+        self.phase1.region.alive_state(self.space.ps(s, q))
+    }
+    /// The model pair of action `a` at model state `s`.
+    fn model_pair(&self, s: u32, a: ActionId) -> Option<u32> {
+        self.space
+            .model_pairs(s)
+            .find(|&mp| self.space.mp_action[mp as usize] == a)
+    }
+    /// Whether ((s, q), a) is in the learned W_p^∞.
+    pub fn in_wp(&self, s: u32, q: u32, a: ActionId) -> bool {
+        self.model_pair(s, a)
+            .is_some_and(|mp| self.phase1.region.alive_pair(self.space.pp(mp, q)))
+    }
+    /// π̃*((s, q)).
+    pub fn action(&self, s: u32, q: u32) -> Option<ActionId> {
+        self.policy[self.space.ps(s, q) as usize]
+    }
+    fn key(&self, s: u32, q: u32, a: ActionId) -> Option<u32> {
+        let mp = self.model_pair(s, a)?;
+        Some(if self.phase1.per_model_pair {
+            mp
+        } else {
+            self.space.pp(mp, q)
+        })
+    }
+    /// T̃(·|(s, q), a) over the successors seen (model states).
+    pub fn t_tilde(&self, s: u32, q: u32, a: ActionId) -> Vec<(u32, f64)> {
+        self.key(s, q, a)
+            .map_or_else(Vec::new, |k| self.phase1.obs.t_tilde(k))
+    }
+    /// The mean of D̃(·|(s, q), a, s2), if (s2) was seen.
+    pub fn dwell_mean(&self, s: u32, q: u32, a: ActionId, s2: u32) -> Option<f64> {
+        let k = self.key(s, q, a)?;
+        self.phase1.obs.d_tilde(k, s2).map(|d| d.mean())
+    }
+    /// Total simulated steps.
+    pub fn transitions(&self) -> u64 {
+        self.phase1.transitions + self.tr_transitions
+    }
+}
+
+/// Runs phases 1–3 against `sim` for the automaton `aut`. `usable(s, q)` restricts the
+/// product states (e.g. to the reachable part; `None` = all of S × F).
+pub fn learn(
+    sim: &mut impl Simulator,
+    aut: &Dkcba,
+    usable: Option<&dyn Fn(u32, u32) -> bool>,
+    cfg: &LearnConfig,
+    progress: &mut dyn FnMut(Progress),
+) -> LearnResult {
+    let mut space = Space::new(sim, aut);
+    if let Some(f) = usable {
+        space.restrict(f);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let phase1 = match cfg.learner {
+        LearnerKind::Shared => shared::run(sim, &space, cfg, &mut rng, progress),
+        LearnerKind::Paper => paper::run(sim, &space, cfg, &mut rng, progress),
+    };
+    let tr = transient::learn(sim, &space, &phase1.region, cfg, &mut rng);
+    let pl = plan::plan(
+        &space,
+        &phase1.region,
+        &phase1.obs,
+        phase1.per_model_pair,
+        cfg.risk,
+        cfg.gamma_r,
+    );
+    let mut policy = vec![None; space.num_states()];
+    for ps in space.allowed.ones() {
+        let ps = ps as u32;
+        if space.rejecting(ps) {
+            continue;
+        }
+        let mp = if phase1.region.alive_state(ps) {
+            pl.choice[ps as usize]
+        } else {
+            Some(transient::policy(&space, &tr, ps))
+        };
+        policy[ps as usize] = mp.map(|m| space.mp_action[m as usize]);
+    }
+    LearnResult {
+        space,
+        phase1,
+        policy,
+        risk_value: pl.value,
+        tr_transitions: tr.transitions,
+    }
+}
