@@ -40,9 +40,9 @@ mod tests {
 
     #[test]
     fn softmax_frequencies_follow_the_closed_form() {
-        let scores = [0.0, 1.0, -0.5];
-        let beta = 1.5;
-        let z: f64 = scores.iter().map(|s| (beta * s as f64).exp()).sum();
+        let scores: [f64; 3] = [0.0, 1.0, -0.5];
+        let beta: f64 = 1.5;
+        let z: f64 = scores.iter().map(|s| (beta * *s).exp()).sum();
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         let mut hits = [0u32; 3];
         let n = 60_000;

@@ -164,3 +164,57 @@ pub fn learn(
         tr_transitions: tr.transitions,
     }
 }
+
+#[cfg(test)]
+pub(crate) mod testkit;
+
+#[cfg(test)]
+mod tests {
+    use super::testkit::{counting_dkcba, exact_wp, robot};
+    use super::*;
+    use crate::smdp::sim::ModelSimulator;
+
+    fn run(n: u32, k: u32, kind: LearnerKind, seed: u64) -> (LearnResult, Vec<Vec<bool>>) {
+        let m = robot(n);
+        let aut = counting_dkcba(k);
+        let wp = exact_wp(&m, &aut);
+        let mut sim = ModelSimulator::new(m, seed ^ 0x5eed);
+        let mut cfg = LearnConfig::new(kind);
+        cfg.seed = seed;
+        let r = learn(&mut sim, &aut, None, &cfg, &mut |_| {});
+        (r, wp)
+    }
+
+    fn same_wp(r: &LearnResult, wp: &[Vec<bool>]) -> bool {
+        let nq = r.space.nq;
+        wp.iter().enumerate().all(|(mp, row)| {
+            (0..nq).all(|q| row[q as usize] == r.phase1.region.alive_pair(r.space.pp(mp as u32, q)))
+        })
+    }
+
+    #[test]
+    fn shared_learner_finds_exact_wp_on_robot5() {
+        for seed in 0..3 {
+            let (r, wp) = run(5, 20, LearnerKind::Shared, seed);
+            assert!(same_wp(&r, &wp), "seed {seed}");
+            let want: u32 = wp.iter().flatten().filter(|&&b| b).count() as u32;
+            let first = r.phase1.curve.iter().position(|&c| c == want).unwrap();
+            eprintln!(
+                "seed {seed}: |W_p| = {want}, first episode {first}, episodes {}, transitions {}",
+                r.phase1.episodes, r.phase1.transitions
+            );
+        }
+    }
+
+    #[test]
+    fn paper_learner_finds_exact_wp_on_a_small_robot() {
+        let (r, wp) = run(3, 3, LearnerKind::Paper, 1);
+        let want: u32 = wp.iter().flatten().filter(|&&b| b).count() as u32;
+        eprintln!(
+            "|W_p| = {want}, learned {}, episodes {}",
+            r.wp_size(),
+            r.phase1.episodes
+        );
+        assert!(same_wp(&r, &wp));
+    }
+}

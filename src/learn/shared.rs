@@ -78,26 +78,31 @@ pub fn run(
     let mut scores: Vec<f64> = Vec::new();
     let mut acts: Vec<u32> = Vec::new();
     while episodes < cfg.episodes {
-        // Start states: usable states of W^k with an alive pair sampled less than
-        // `min_pair_samples` times; none left ends the phase.
+        // Start states: usable states of W^k with an alive pair of the fewest
+        // observations, while that is below `min_pair_samples`; else the phase ends.
         starts.clear();
+        let mut fewest = u32::MAX;
         for ps in space.allowed.ones() {
             let ps = ps as Ps;
             if !fx.region.alive_state(ps) {
                 continue;
             }
             let (s, q) = space.split(ps);
-            let mut under = false;
-            for mp in space.model_pairs(s) {
-                if fx.region.alive_pair(space.pp(mp, q)) {
-                    under |= obs.total(mp) < cfg.min_pair_samples;
-                }
+            let here = space
+                .model_pairs(s)
+                .filter(|&mp| fx.region.alive_pair(space.pp(mp, q)))
+                .map(|mp| obs.total(mp))
+                .min()
+                .unwrap_or(u32::MAX);
+            if here < fewest {
+                fewest = here;
+                starts.clear();
             }
-            if under {
+            if here == fewest {
                 starts.push(ps);
             }
         }
-        if starts.is_empty() {
+        if starts.is_empty() || fewest >= cfg.min_pair_samples {
             break;
         }
         let mut cur = starts[rng.random_range(0..starts.len())];
