@@ -48,6 +48,8 @@ pub struct Phase1 {
     pub per_model_pair: bool,
     /// |W_p^k| for k = 0, 1, ..., episodes.
     pub curve: Vec<u32>,
+    /// Phase-1 steps simulated by the end of episode k, k = 0, 1, ..., episodes.
+    pub steps_at: Vec<u64>,
     /// Episodes run.
     pub episodes: u32,
     /// Simulated steps in phase 1.

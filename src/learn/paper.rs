@@ -105,6 +105,7 @@ pub fn run(
         alive,
     };
     let mut curve = vec![st.region.wp_count];
+    let mut steps_at = vec![0u64];
     let (mut transitions, mut episodes) = (0u64, 0u32);
     let (mut acts, mut scores) = (Vec::new(), Vec::new());
     let r_acc = (1.0 - cfg.gamma_acc) * cfg.r_n;
@@ -178,6 +179,7 @@ pub fn run(
             st.obs.update_posteriors();
         }
         curve.push(st.region.wp_count);
+        steps_at.push(transitions);
         progress(Progress {
             episode: episodes,
             wp_size: st.region.wp_count,
@@ -189,6 +191,7 @@ pub fn run(
         obs: st.obs,
         per_model_pair: false,
         curve,
+        steps_at,
         episodes,
         transitions,
     }

@@ -72,6 +72,7 @@ pub fn run(
     };
     let mut obs = Observations::new(space.num_model_pairs(), cfg.t_prior, cfg.d_prior);
     let mut curve = vec![fx.region.wp_count];
+    let mut steps_at = vec![0u64];
     let mut transitions = 0u64;
     let mut episodes = 0u32;
     let mut starts: Vec<Ps> = Vec::new();
@@ -137,6 +138,7 @@ pub fn run(
             obs.update_posteriors();
         }
         curve.push(fx.region.wp_count);
+        steps_at.push(transitions);
         progress(Progress {
             episode: episodes,
             wp_size: fx.region.wp_count,
@@ -148,6 +150,7 @@ pub fn run(
         obs,
         per_model_pair: true,
         curve,
+        steps_at,
         episodes,
         transitions,
     }

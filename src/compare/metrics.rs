@@ -1,0 +1,157 @@
+//! One run compared with the truth: the Ind^k curve and first exact episode, the
+//! satisfaction probability of π̃* and the risk of π̃_win evaluated exactly on the true
+//! product, the share of W states with an optimal action, and posterior errors on W_p.
+
+use super::truth::Truth;
+use crate::exact::eval::{evaluate_risk, evaluate_safety};
+use crate::learn::{LearnConfig, LearnResult};
+use crate::smdp::Smdp;
+
+/// The comparison of one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunMetrics {
+    /// Phase-1 episodes run.
+    pub episodes: u32,
+    /// Phase-1 simulated steps.
+    pub transitions: u64,
+    /// π_tr simulated steps.
+    pub tr_transitions: u64,
+    /// The first episode k with W_p^k = W_p (None: never within the budget).
+    pub first_exact: Option<u32>,
+    /// Phase-1 steps up to that episode.
+    pub transitions_to_exact: Option<u64>,
+    /// Ind^k = |W_p| / |W_p^k| for k = 0..=episodes.
+    pub ind: Vec<f64>,
+    /// Pr(φ_B) of π̃* at the initial state, exactly on the true product.
+    pub sat_prob: f64,
+    /// Mean of (V^π̃ − V*)/V* over reachable W states (V* > 0).
+    pub risk_gap: f64,
+    /// Share of reachable W states where π̃* takes a risk-optimal action of A_φ.
+    pub optimal_share: f64,
+    /// Mean over W_p of max_s' |T̃ − T|.
+    pub t_error_mean: f64,
+    /// Max over W_p of max_s' |T̃ − T|.
+    pub t_error_max: f64,
+    /// Mean over W_p's (pair, s') of |μ̃ − μ|/μ.
+    pub dwell_error_mean: f64,
+    /// Max of the same.
+    pub dwell_error_max: f64,
+}
+
+/// π̃* as a product policy (choice index per product state).
+pub fn product_policy(truth: &Truth, res: &LearnResult) -> Vec<Option<u32>> {
+    let p = &truth.product;
+    (0..p.num_states())
+        .map(|i| {
+            let (s, q) = (p.model_state[i], p.aut_state[i]);
+            let a = res.action(s, q)?;
+            p.choices(i as u32)
+                .find(|&c| p.choice_action[c] == a)
+                .map(|c| c as u32)
+        })
+        .collect()
+}
+
+/// Compares `res` with `truth`.
+pub fn compare(smdp: &Smdp, truth: &Truth, res: &LearnResult, cfg: &LearnConfig) -> RunMetrics {
+    let _ = cfg;
+    let p = &truth.product;
+    let wp = truth.wp_size();
+    let ind: Vec<f64> = res
+        .phase1
+        .curve
+        .iter()
+        .map(|&c| if c == 0 { 0.0 } else { wp as f64 / c as f64 })
+        .collect();
+    // Exact equality of the sets at the end; the curve is monotone and W_p ⊆ W_p^k,
+    // so the first k with |W_p^k| = |W_p| is the first with equal sets.
+    let mut equal = true;
+    for i in 0..p.num_states() {
+        let (s, q) = (p.model_state[i], p.aut_state[i]);
+        for c in p.choices(i as u32) {
+            if truth.win.pairs.contains(c) != res.in_wp(s, q, p.choice_action[c]) {
+                equal = false;
+            }
+        }
+    }
+    let first_exact = if equal {
+        res.phase1.curve.iter().position(|&c| c == wp).map(|k| k as u32)
+    } else {
+        None
+    };
+    let transitions_to_exact = first_exact.map(|k| res.phase1.steps_at[k as usize]);
+    let policy = product_policy(truth, res);
+    let safety = evaluate_safety(p, &policy);
+    let sat_prob = safety[p.initial as usize];
+    let v = evaluate_risk(p, &policy, &truth.risk_of, truth.gamma_r);
+    let (mut gap, mut ng, mut opt, mut nw) = (0.0, 0u32, 0u32, 0u32);
+    for i in truth.win.states.ones() {
+        if !truth.reachable.contains(i) {
+            continue;
+        }
+        nw += 1;
+        let vstar = truth.risk.values[i];
+        if vstar > 0.0 && v[i].is_finite() {
+            gap += (v[i] - vstar) / vstar;
+            ng += 1;
+        }
+        if let Some(c) = policy[i] {
+            let qc = truth.risk.q[c as usize];
+            if qc.is_finite() && qc <= vstar + 1e-9 * vstar.abs().max(1.0) {
+                opt += 1;
+            }
+        }
+    }
+    let (mut te_sum, mut te_max, mut nt) = (0.0, 0.0f64, 0u32);
+    let (mut de_sum, mut de_max, mut nd) = (0.0, 0.0f64, 0u32);
+    for i in 0..p.num_states() {
+        let (s, q) = (p.model_state[i], p.aut_state[i]);
+        for c in p.choices(i as u32) {
+            if !truth.win.pairs.contains(c) {
+                continue;
+            }
+            let a = p.choice_action[c];
+            let choice = &smdp.choices[s as usize][p.choice_model[c] as usize];
+            let learned = res.t_tilde(s, q, a);
+            let mut err = 0.0f64;
+            for o in &choice.outcomes {
+                let lt = learned
+                    .iter()
+                    .find(|(t, _)| *t == o.target.0)
+                    .map_or(0.0, |x| x.1);
+                err = err.max((lt - o.prob).abs());
+                if let Some(m) = res.dwell_mean(s, q, a, o.target.0) {
+                    let mu = o.dwell.mean();
+                    let e = (m - mu).abs() / mu;
+                    de_sum += e;
+                    de_max = de_max.max(e);
+                    nd += 1;
+                }
+            }
+            for (t, lt) in &learned {
+                if !choice.outcomes.iter().any(|o| o.target.0 == *t) {
+                    err = err.max(*lt);
+                }
+            }
+            te_sum += err;
+            te_max = te_max.max(err);
+            nt += 1;
+        }
+    }
+    let ratio = |a: f64, n: u32| if n == 0 { 0.0 } else { a / n as f64 };
+    RunMetrics {
+        episodes: res.phase1.episodes,
+        transitions: res.phase1.transitions,
+        tr_transitions: res.tr_transitions,
+        first_exact,
+        transitions_to_exact,
+        ind,
+        sat_prob,
+        risk_gap: ratio(gap, ng),
+        optimal_share: ratio(opt as f64, nw),
+        t_error_mean: ratio(te_sum, nt),
+        t_error_max: te_max,
+        dwell_error_mean: ratio(de_sum, nd),
+        dwell_error_max: de_max,
+    }
+}

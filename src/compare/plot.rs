@@ -1,0 +1,191 @@
+//! SVG pictures (plotters): the Ind^k curve over episodes (mean, min, max over runs; the
+//! paper's Fig. 1a) and, for grid models, the world with the learned policy's actions
+//! along a sampled path (the paper's Fig. 1b).
+
+use super::report::IndCurve;
+use crate::learn::LearnResult;
+use crate::smdp::sim::{ModelSimulator, Simulator};
+use crate::smdp::{Smdp, StateId};
+use plotters::prelude::*;
+
+fn failed<E: std::fmt::Display>(e: E) -> crate::Error {
+    crate::Error::Failed(format!("plot: {e}"))
+}
+
+/// The Ind^k curve as SVG.
+pub fn ind_svg(curve: &IndCurve, title: &str) -> crate::Result<String> {
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (720, 420)).into_drawing_area();
+        root.fill(&WHITE).map_err(failed)?;
+        let n = curve.mean.len().max(2) as f64;
+        let lo = curve.min.iter().cloned().fold(1.0, f64::min).clamp(0.0, 1.0);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(48)
+            .build_cartesian_2d(0f64..n - 1.0, (lo - 0.02).max(0.0)..1.02)
+            .map_err(failed)?;
+        chart
+            .configure_mesh()
+            .x_desc("episode k")
+            .y_desc("Ind^k = |W_p| / |W_p^k|")
+            .draw()
+            .map_err(failed)?;
+        let series = |v: &[f64]| -> Vec<(f64, f64)> {
+            // At most ~2000 points per line: the curve is monotone between samples.
+            let step = (v.len() / 2000).max(1);
+            v.iter()
+                .enumerate()
+                .filter(|(i, _)| i % step == 0 || *i + 1 == v.len())
+                .map(|(i, &y)| (i as f64, y))
+                .collect()
+        };
+        let grey = RGBColor(150, 150, 150);
+        chart
+            .draw_series(LineSeries::new(series(&curve.min), grey.stroke_width(1)))
+            .map_err(failed)?
+            .label("min / max over runs")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+        chart
+            .draw_series(LineSeries::new(series(&curve.max), grey.stroke_width(1)))
+            .map_err(failed)?;
+        chart
+            .draw_series(LineSeries::new(series(&curve.mean), BLUE.stroke_width(2)))
+            .map_err(failed)?
+            .label("mean over runs")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(failed)?;
+        root.present().map_err(failed)?;
+    }
+    Ok(buf)
+}
+
+/// The direction (dx, dy) an action name points to on the grid (y grows downwards).
+fn direction(name: &str) -> Option<(f64, f64)> {
+    match name {
+        "UL" => Some((-1.0, -1.0)),
+        "UR" => Some((1.0, -1.0)),
+        "DL" => Some((-1.0, 1.0)),
+        "DR" => Some((1.0, 1.0)),
+        "U" | "up" => Some((0.0, -1.0)),
+        "D" | "down" => Some((0.0, 1.0)),
+        "L" | "left" => Some((-1.0, 0.0)),
+        "R" | "right" => Some((1.0, 0.0)),
+        _ => None,
+    }
+}
+
+/// A path of `steps` steps of π̃* on the true model from the initial state:
+/// (model state, action taken) per step.
+pub fn sample_path(smdp: &Smdp, res: &LearnResult, steps: u32, seed: u64) -> Vec<(u32, u32)> {
+    let mut sim = ModelSimulator::new(smdp.clone(), seed);
+    let (mut s, mut q) = res.space.split(res.space.initial);
+    sim.reset(StateId(s));
+    let mut path = Vec::new();
+    for _ in 0..steps {
+        let Some(a) = res.action(s, q) else { break };
+        path.push((s, a.0));
+        let (s2, _) = sim.step(a);
+        let next = res.space.succ(q, s2.0);
+        (s, q) = res.space.split(next);
+    }
+    path
+}
+
+/// The grid world with labels, the learned actions along a sampled path (black arrows
+/// at each cell's first visit) and the path itself (red); `None` for non-grid models.
+pub fn grid_svg(smdp: &Smdp, res: &LearnResult, seed: u64) -> crate::Result<Option<String>> {
+    let Some(g) = smdp.grid.as_ref() else {
+        return Ok(None);
+    };
+    let cell = 72i32;
+    let pad = 24i32;
+    let (w, h) = (g.width as i32 * cell + 2 * pad, g.height as i32 * cell + 2 * pad + 24);
+    let path = sample_path(smdp, res, 4 * (g.width + g.height), seed);
+    let center = |s: u32| {
+        let x = (s % g.width) as i32;
+        let y = (s / g.width) as i32;
+        (pad + x * cell + cell / 2, pad + y * cell + cell / 2)
+    };
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (w as u32, h as u32)).into_drawing_area();
+        root.fill(&WHITE).map_err(failed)?;
+        for s in 0..smdp.num_states() as u32 {
+            let (cx, cy) = center(s);
+            let labels = &smdp.labels[s as usize];
+            let fill = if labels.iter().any(|l| l == "c") {
+                RGBColor(240, 150, 150)
+            } else if labels.iter().any(|l| l == "a") {
+                RGBColor(150, 180, 240)
+            } else if labels.iter().any(|l| l == "b") {
+                RGBColor(150, 220, 150)
+            } else {
+                RGBColor(250, 250, 250)
+            };
+            let (x0, y0) = (cx - cell / 2, cy - cell / 2);
+            root.draw(&Rectangle::new([(x0, y0), (x0 + cell, y0 + cell)], fill.filled()))
+                .map_err(failed)?;
+            root.draw(&Rectangle::new(
+                [(x0, y0), (x0 + cell, y0 + cell)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(failed)?;
+            let text = format!("{} {}", smdp.states[s as usize], labels.join(","));
+            root.draw(&Text::new(text, (x0 + 3, y0 + 3), ("sans-serif", 11)))
+                .map_err(failed)?;
+        }
+        let mut seen = vec![false; smdp.num_states()];
+        for &(s, a) in &path {
+            if std::mem::replace(&mut seen[s as usize], true) {
+                continue;
+            }
+            let Some((dx, dy)) = direction(&smdp.actions[a as usize]) else {
+                continue;
+            };
+            let (cx, cy) = center(s);
+            let len = cell as f64 * 0.3;
+            let norm = (dx * dx + dy * dy as f64).sqrt();
+            let (ux, uy) = (dx / norm, dy / norm);
+            let tip = (cx + (ux * len) as i32, cy + (uy * len) as i32);
+            let tail = (cx - (ux * len * 0.4) as i32, cy - (uy * len * 0.4) as i32);
+            root.draw(&PathElement::new(vec![tail, tip], BLACK.stroke_width(2)))
+                .map_err(failed)?;
+            for rot in [2.6f64, -2.6] {
+                let (c, si) = (rot.cos(), rot.sin());
+                let hx = ux * c - uy * si;
+                let hy = ux * si + uy * c;
+                let end = (tip.0 + (hx * 9.0) as i32, tip.1 + (hy * 9.0) as i32);
+                root.draw(&PathElement::new(vec![tip, end], BLACK.stroke_width(2)))
+                    .map_err(failed)?;
+            }
+        }
+        let pts: Vec<(i32, i32)> = path
+            .iter()
+            .enumerate()
+            .map(|(i, &(s, _))| {
+                let (cx, cy) = center(s);
+                let j = (i % 7) as i32 - 3;
+                (cx + 2 * j, cy + 2 * j)
+            })
+            .collect();
+        root.draw(&PathElement::new(pts, RED.mix(0.7).stroke_width(2)))
+            .map_err(failed)?;
+        root.draw(&Text::new(
+            "black: learned action (first visit); red: sampled path from the initial state",
+            (pad, h - 22),
+            ("sans-serif", 12),
+        ))
+        .map_err(failed)?;
+        root.present().map_err(failed)?;
+    }
+    Ok(Some(buf))
+}

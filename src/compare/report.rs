@@ -1,0 +1,273 @@
+//! Aggregating the runs of a validation: medians and extremes over runs, the mean/min/max
+//! Ind^k curve, and the JSON (stable names) and text renderings.
+
+use super::{RunMetrics, Truth};
+use crate::learn::{LearnerKind, ProductKind};
+use serde::Serialize;
+
+/// Median and maximum over runs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MedianMax {
+    /// The median (mean of the two middle values for an even count).
+    pub median: Option<f64>,
+    /// The maximum.
+    pub max: Option<f64>,
+}
+
+/// The satisfaction probability at the initial state.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SatProb {
+    /// Pr_max(s_I ⊨ φ_B), exact.
+    pub optimal: f64,
+    /// The smallest over runs of Pr(φ_B) under π̃*, exact.
+    pub learned_min: f64,
+    /// Its median over runs.
+    pub learned_median: f64,
+    /// Runs whose π̃* attains the optimum within 1e-6.
+    pub optimal_runs: u32,
+}
+
+/// The risk of π̃_win against V*.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RiskGap {
+    /// Median over runs of the mean relative gap (V^π̃ − V*)/V* on reachable W states.
+    pub gap_median: f64,
+    /// Maximum over runs of the same.
+    pub gap_max: f64,
+    /// Median over runs of the share of reachable W states with a risk-optimal action.
+    pub optimal_action_share_median: f64,
+    /// Minimum over runs of that share.
+    pub optimal_action_share_min: f64,
+}
+
+/// Posterior errors on W_p.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PosteriorError {
+    /// Median over runs of the mean over W_p of max_s' |T̃ − T|.
+    pub t_error_median: f64,
+    /// Maximum over runs and W_p of max_s' |T̃ − T|.
+    pub t_error_max: f64,
+    /// Median over runs of the mean relative error of the dwell means.
+    pub dwell_mean_error_median: f64,
+    /// Maximum over runs and W_p of that relative error.
+    pub dwell_mean_error_max: f64,
+}
+
+/// The Ind^k curve over runs (a finished run keeps its last value).
+#[derive(Clone, Debug, PartialEq)]
+pub struct IndCurve {
+    /// Mean over runs per episode.
+    pub mean: Vec<f64>,
+    /// Minimum over runs per episode.
+    pub min: Vec<f64>,
+    /// Maximum over runs per episode.
+    pub max: Vec<f64>,
+}
+
+/// The validation report; serialised with stable names.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// Number of runs R.
+    pub runs: u32,
+    /// Runs that reached W_p^k = W_p.
+    pub converged_runs: u32,
+    /// First episode with W_p^k = W_p, over converged runs.
+    pub episodes_to_converge: MedianMax,
+    /// Phase-1 steps until then, over converged runs.
+    pub transitions_to_converge: MedianMax,
+    /// The satisfaction probability.
+    pub sat_prob: SatProb,
+    /// The risk gap.
+    pub risk: RiskGap,
+    /// Posterior errors.
+    pub posterior: PosteriorError,
+    /// Phase-1 episodes run, over runs.
+    pub episodes: MedianMax,
+    /// All simulated steps (phase 1 and π_tr), over runs.
+    pub transitions: MedianMax,
+    /// First episode at which the mean Ind^k reaches 0.99.
+    pub ind_099_episode: Option<u32>,
+    /// The model's name.
+    pub model: String,
+    /// The learner.
+    pub learner: LearnerKind,
+    /// The product.
+    pub product: ProductKind,
+    /// The seed.
+    pub seed: u64,
+    /// Product states.
+    pub product_states: usize,
+    /// |W|.
+    pub w_size: u32,
+    /// |W_p|.
+    pub wp_size: u32,
+}
+
+fn median(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
+fn median_max(mut v: Vec<f64>) -> MedianMax {
+    let max = v.iter().cloned().reduce(f64::max);
+    MedianMax {
+        median: median(&mut v),
+        max,
+    }
+}
+
+/// The Ind^k curve over `runs`.
+pub fn ind_curve(runs: &[RunMetrics]) -> IndCurve {
+    let len = runs.iter().map(|r| r.ind.len()).max().unwrap_or(0);
+    let mut c = IndCurve {
+        mean: Vec::with_capacity(len),
+        min: Vec::with_capacity(len),
+        max: Vec::with_capacity(len),
+    };
+    for k in 0..len {
+        let vals = runs
+            .iter()
+            .map(|r| r.ind.get(k).or(r.ind.last()).copied().unwrap_or(0.0));
+        let (mut s, mut lo, mut hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for v in vals {
+            s += v;
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        c.mean.push(s / runs.len() as f64);
+        c.min.push(lo);
+        c.max.push(hi);
+    }
+    c
+}
+
+impl Report {
+    /// Aggregates `runs`.
+    pub fn new(
+        model: &str,
+        learner: LearnerKind,
+        truth: &Truth,
+        runs: &[RunMetrics],
+        seed: u64,
+    ) -> Report {
+        let conv: Vec<&RunMetrics> = runs.iter().filter(|r| r.first_exact.is_some()).collect();
+        let opt = truth.sat_opt();
+        let sats: Vec<f64> = runs.iter().map(|r| r.sat_prob).collect();
+        let f = |g: fn(&RunMetrics) -> f64| runs.iter().map(g).collect::<Vec<f64>>();
+        let curve = ind_curve(runs);
+        Report {
+            runs: runs.len() as u32,
+            converged_runs: conv.len() as u32,
+            episodes_to_converge: median_max(
+                conv.iter().map(|r| r.first_exact.unwrap_or(0) as f64).collect(),
+            ),
+            transitions_to_converge: median_max(
+                conv.iter()
+                    .map(|r| r.transitions_to_exact.unwrap_or(0) as f64)
+                    .collect(),
+            ),
+            sat_prob: SatProb {
+                optimal: opt,
+                learned_min: sats.iter().cloned().fold(f64::INFINITY, f64::min),
+                learned_median: median(&mut sats.clone()).unwrap_or(f64::NAN),
+                optimal_runs: sats.iter().filter(|&&s| (s - opt).abs() <= 1e-6).count() as u32,
+            },
+            risk: RiskGap {
+                gap_median: median(&mut f(|r| r.risk_gap)).unwrap_or(f64::NAN),
+                gap_max: f(|r| r.risk_gap).into_iter().fold(f64::NEG_INFINITY, f64::max),
+                optimal_action_share_median: median(&mut f(|r| r.optimal_share))
+                    .unwrap_or(f64::NAN),
+                optimal_action_share_min: f(|r| r.optimal_share)
+                    .into_iter()
+                    .fold(f64::INFINITY, f64::min),
+            },
+            posterior: PosteriorError {
+                t_error_median: median(&mut f(|r| r.t_error_mean)).unwrap_or(f64::NAN),
+                t_error_max: f(|r| r.t_error_max).into_iter().fold(0.0, f64::max),
+                dwell_mean_error_median: median(&mut f(|r| r.dwell_error_mean))
+                    .unwrap_or(f64::NAN),
+                dwell_mean_error_max: f(|r| r.dwell_error_max).into_iter().fold(0.0, f64::max),
+            },
+            episodes: median_max(f(|r| r.episodes as f64)),
+            transitions: median_max(f(|r| (r.transitions + r.tr_transitions) as f64)),
+            ind_099_episode: curve.mean.iter().position(|&m| m >= 0.99).map(|k| k as u32),
+            model: model.to_string(),
+            learner,
+            product: truth.kind,
+            seed,
+            product_states: truth.product.num_states(),
+            w_size: truth.w_size(),
+            wp_size: truth.wp_size(),
+        }
+    }
+    /// Pretty JSON with a trailing newline.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
+        s.push('\n');
+        s
+    }
+    /// A readable summary.
+    pub fn to_text(&self) -> String {
+        let o = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v}"));
+        let mut s = String::new();
+        s += &format!(
+            "validate {} (learner {:?}, product {:?}, {} runs, seed {})\n",
+            self.model, self.learner, self.product, self.runs, self.seed
+        );
+        s += &format!(
+            "  product: {} states, |W| = {}, |W_p| = {}\n",
+            self.product_states, self.w_size, self.wp_size
+        );
+        s += &format!(
+            "  W_p^k = W_p in {}/{} runs; episodes to converge: median {}, max {}; transitions: median {}, max {}\n",
+            self.converged_runs,
+            self.runs,
+            o(self.episodes_to_converge.median),
+            o(self.episodes_to_converge.max),
+            o(self.transitions_to_converge.median),
+            o(self.transitions_to_converge.max)
+        );
+        s += &format!(
+            "  mean Ind^k reaches 0.99 at episode {}\n",
+            self.ind_099_episode
+                .map_or("-".to_string(), |k| k.to_string())
+        );
+        s += &format!(
+            "  sat prob at the initial state: optimal {:.6}, learned min {:.6}, median {:.6} ({} runs optimal within 1e-6)\n",
+            self.sat_prob.optimal,
+            self.sat_prob.learned_min,
+            self.sat_prob.learned_median,
+            self.sat_prob.optimal_runs
+        );
+        s += &format!(
+            "  risk gap (V^pi - V*)/V*: median {:.4}%, max {:.4}%; optimal actions: median {:.1}%, min {:.1}%\n",
+            100.0 * self.risk.gap_median,
+            100.0 * self.risk.gap_max,
+            100.0 * self.risk.optimal_action_share_median,
+            100.0 * self.risk.optimal_action_share_min
+        );
+        s += &format!(
+            "  posterior on W_p: |T~ - T| median {:.4}, max {:.4}; dwell mean rel. error median {:.4}, max {:.4}\n",
+            self.posterior.t_error_median,
+            self.posterior.t_error_max,
+            self.posterior.dwell_mean_error_median,
+            self.posterior.dwell_mean_error_max
+        );
+        s += &format!(
+            "  per run: episodes median {}, max {}; simulated steps median {}, max {}\n",
+            o(self.episodes.median),
+            o(self.episodes.max),
+            o(self.transitions.median),
+            o(self.transitions.max)
+        );
+        s
+    }
+}
