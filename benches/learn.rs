@@ -1,1 +1,56 @@
-fn main() {}
+//! Learning benchmarks on robot5 (issue 4's targets). First the 50-run validations of
+//! both learners, timed once and printed with their figures (median/worst episodes and
+//! transitions, steps per second, wall time); then criterion timings of one run.
+//! `cargo bench --bench learn`.
+
+use criterion::{Criterion, criterion_group};
+use kobuchi::cli::learn::{Problem, config_for, problem_of};
+use kobuchi::compare::{self, Report, Truth};
+use kobuchi::learn::{LearnerKind, ProductKind};
+use std::hint::black_box;
+use std::time::Instant;
+
+fn robot5() -> Problem {
+    problem_of(kobuchi::smdp::grid::robot(5), "robot5").expect("robot5")
+}
+
+fn fifty_runs(p: &Problem, kind: LearnerKind, product: ProductKind, episodes: Option<u32>) {
+    let truth = Truth::new(&p.smdp, &p.dkcba, product, p.spec.risk, p.spec.gamma_r);
+    let cfg = config_for(p, kind, 1, episodes);
+    let t = Instant::now();
+    let v = compare::validate(&p.smdp, &p.dkcba, truth, &cfg, 50, 1, &|| {});
+    let wall = t.elapsed().as_secs_f64();
+    let rep = Report::new("robot5", kind, &v.truth, &v.runs, 1);
+    let steps: u64 = v.runs.iter().map(|r| r.transitions + r.tr_transitions).sum();
+    println!("== {kind:?} learner, {product:?} product, 50 runs ==");
+    print!("{}", rep.to_text());
+    println!(
+        "  wall {wall:.2} s on {} threads; {steps} simulated steps, {:.3e} steps/s",
+        rayon::current_num_threads(),
+        steps as f64 / wall
+    );
+}
+
+fn single_run(c: &mut Criterion) {
+    let p = robot5();
+    let truth = Truth::new(&p.smdp, &p.dkcba, ProductKind::Full, p.spec.risk, p.spec.gamma_r);
+    let cfg = config_for(&p, LearnerKind::Shared, 1, None);
+    let mut g = c.benchmark_group("learn");
+    g.sample_size(10);
+    g.bench_function("robot5_shared_full_one_run", |b| {
+        b.iter(|| {
+            black_box(compare::learn_run(&p.smdp, &p.dkcba, &truth, &cfg, 1, 0, &mut |_| {}))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, single_run);
+
+fn main() {
+    let p = robot5();
+    fifty_runs(&p, LearnerKind::Shared, ProductKind::Full, None);
+    fifty_runs(&p, LearnerKind::Paper, ProductKind::Reachable, Some(12_000));
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

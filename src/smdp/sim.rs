@@ -108,26 +108,9 @@ impl Simulator for ModelSimulator {
     }
 }
 
-/// One dwell time drawn from `d` (parameters were validated on load).
+/// One dwell time drawn from `d` (the model's seeded sampler).
 fn sample_dwell(d: &Dwell, rng: &mut ChaCha8Rng) -> f64 {
-    use rand::distr::Distribution;
-    use statrs::distribution as sd;
-    let x = match *d {
-        Dwell::Exponential { mean } => sd::Exp::new(1.0 / mean).map(|e| e.sample(rng)).ok(),
-        Dwell::Gamma { shape, scale } => sd::Gamma::new(shape, 1.0 / scale)
-            .map(|g| g.sample(rng))
-            .ok(),
-        Dwell::Erlang { k, rate } => sd::Gamma::new(k as f64, rate).map(|g| g.sample(rng)).ok(),
-        Dwell::Deterministic { value } => Some(value),
-        Dwell::Uniform { low, high } => Some(low + (high - low) * rng.random::<f64>()),
-        Dwell::LogNormal { mu, sigma } => {
-            sd::LogNormal::new(mu, sigma).map(|g| g.sample(rng)).ok()
-        }
-        Dwell::Weibull { shape, scale } => {
-            sd::Weibull::new(shape, scale).map(|g| g.sample(rng)).ok()
-        }
-    };
-    x.unwrap_or(0.0)
+    d.sample(rng)
 }
 
 #[cfg(test)]
