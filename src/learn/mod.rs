@@ -68,6 +68,8 @@ pub struct LearnResult {
     pub risk_value: Vec<f64>,
     /// Simulated steps of π_tr's Q-learning.
     pub tr_transitions: u64,
+    /// π_tr's learned Q (per product pair of `space`) and update counts.
+    pub tr: transient::Transient,
 }
 
 impl LearnResult {
@@ -136,7 +138,7 @@ pub fn learn(
         LearnerKind::Shared => shared::run(sim, &space, cfg, &mut rng, progress),
         LearnerKind::Paper => paper::run(sim, &space, cfg, &mut rng, progress),
     };
-    let tr = transient::learn(sim, &space, &phase1.region, cfg, &mut rng);
+    let tr = transient::learn(sim, &space, &phase1, cfg, &mut rng);
     let pl = plan::plan(
         &space,
         &phase1.region,
@@ -164,6 +166,7 @@ pub fn learn(
         policy,
         risk_value: pl.value,
         tr_transitions: tr.transitions,
+        tr,
     }
 }
 

@@ -1,11 +1,12 @@
 //! π_tr: Q-learning outside the learned W^∞ with the paper's reward R and discount Γ
 //! (R = (1 − γ_acc) r_n and Γ = γ_acc on Acc⊗, R = 0 and Γ = γ elsewhere), ε-greedy
-//! behaviour, Robbins–Monro steps α_i = 1/n_i^ω, and episodes ending on entering W^∞
+//! behaviour, Robbins–Monro steps α_i = 1/n_i^ω, episodes starting in the initial
+//! product state (every other one, if it is outside W^∞) or uniformly outside W^∞ and ending on entering W^∞
 //! (value 0: R is 0 there forever), on entering Acc⊗ (absorbing, value r_n in closed
 //! form), or after `tr_max_steps`.
 
+use super::Phase1;
 use super::config::LearnConfig;
-use super::region::Region;
 use super::space::{Ps, Space};
 use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
@@ -16,6 +17,8 @@ use rand_chacha::ChaCha8Rng;
 pub struct Transient {
     /// Q(s⊗, a) per product pair.
     pub q: Vec<f64>,
+    /// Updates per product pair.
+    pub n: Vec<u32>,
     /// Simulated steps spent.
     pub transitions: u64,
 }
@@ -36,14 +39,28 @@ fn greedy(space: &Space, q: &[f64], ps: Ps, rng: Option<&mut ChaCha8Rng>) -> u32
     }
 }
 
+/// max_a Q(s⊗, a) over the actions tried at s⊗ (0, the initial Q, if none was): an
+/// untried action's Q = 0 is no estimate and would make every target optimistic.
+fn value(space: &Space, q: &[f64], n: &[u32], ps: Ps) -> f64 {
+    let (s, qa) = space.split(ps);
+    space
+        .model_pairs(s)
+        .map(|mp| space.pp(mp, qa) as usize)
+        .filter(|&pp| n[pp] > 0)
+        .map(|pp| q[pp])
+        .reduce(f64::max)
+        .unwrap_or(0.0)
+}
+
 /// Learns π_tr on the usable states outside W^∞.
 pub fn learn(
     sim: &mut impl Simulator,
     space: &Space,
-    region: &Region,
+    phase1: &Phase1,
     cfg: &LearnConfig,
     rng: &mut ChaCha8Rng,
 ) -> Transient {
+    let region = &phase1.region;
     let mut q = vec![0.0; space.num_pairs()];
     let mut n = vec![0u32; space.num_pairs()];
     let outside: Vec<Ps> = space
@@ -54,11 +71,23 @@ pub fn learn(
         .collect();
     let mut transitions = 0;
     if outside.is_empty() {
-        return Transient { q, transitions };
+        return Transient { q, n, transitions };
     }
-    for _ in 0..cfg.tr_episodes {
-        let mut cur = outside[rng.random_range(0..outside.len())];
+    // Exploring starts: three episodes in four start uniformly in the states outside
+    // W^∞ that the learned model (the successors seen in phase 1) reaches from the
+    // initial state, where π_tr decides the satisfaction probability; the fourth
+    // uniformly outside W^∞, so π_tr is trained everywhere.
+    let near = reachable_outside(space, phase1);
+    let mut traj: Vec<(u32, Ps)> = Vec::new();
+    for ep in 0..cfg.tr_episodes {
+        let pool = if !near.is_empty() && ep % 4 != 3 {
+            &near
+        } else {
+            &outside
+        };
+        let mut cur = pool[rng.random_range(0..pool.len())];
         sim.reset(StateId(space.split(cur).0));
+        traj.clear();
         for _ in 0..cfg.tr_max_steps {
             let (s, qa) = space.split(cur);
             let mp = if rng.random::<f64>() < cfg.tr_epsilon {
@@ -70,33 +99,75 @@ pub fn learn(
             let (s2, _) = sim.step(space.mp_action[mp as usize]);
             transitions += 1;
             let next = space.succ(qa, s2.0);
-            let (target, done) = if region.alive_state(next) {
-                (0.0, true)
-            } else if space.rejecting(next) {
-                // R + Γ·V(Acc⊗) with V(Acc⊗) = Σ_t γ_acc^t (1 − γ_acc) r_n = r_n.
-                ((1.0 - cfg.gamma_acc) * cfg.r_n + cfg.gamma_acc * cfg.r_n, true)
-            } else {
-                let (s3, q3) = space.split(next);
-                let m = space
-                    .model_pairs(s3)
-                    .map(|m| q[space.pp(m, q3) as usize])
-                    .fold(f64::NEG_INFINITY, f64::max);
-                (cfg.gamma * m, false)
-            };
-            let pp = space.pp(mp, qa) as usize;
-            n[pp] += 1;
-            let alpha = (n[pp] as f64).powf(-cfg.tr_omega);
-            q[pp] += alpha * (target - q[pp]);
-            if done {
+            traj.push((space.pp(mp, qa), next));
+            if region.alive_state(next) || space.rejecting(next) {
                 break;
             }
             cur = next;
         }
+        // The episode's Q-learning updates, applied last transition first (backward
+        // replay), so a terminal value travels back along the whole episode at once.
+        for &(pp, next) in traj.iter().rev() {
+            let target = if region.alive_state(next) {
+                0.0
+            } else if space.rejecting(next) {
+                // R + Γ·V(Acc⊗) with V(Acc⊗) = Σ_t γ_acc^t (1 − γ_acc) r_n = r_n.
+                (1.0 - cfg.gamma_acc) * cfg.r_n + cfg.gamma_acc * cfg.r_n
+            } else {
+                cfg.gamma * value(space, &q, &n, next)
+            };
+            let pp = pp as usize;
+            n[pp] += 1;
+            let alpha = (n[pp] as f64).powf(-cfg.tr_omega);
+            q[pp] += alpha * (target - q[pp]);
+        }
     }
-    Transient { q, transitions }
+    Transient { q, n, transitions }
 }
 
-/// π_tr(s⊗): an argmax of the learned Q (lowest action on ties).
+/// The usable states outside W^∞ reachable from the initial state through seen successors.
+fn reachable_outside(space: &Space, phase1: &Phase1) -> Vec<Ps> {
+    let mut seen = fixedbitset::FixedBitSet::with_capacity(space.num_states());
+    let mut stack = vec![space.initial];
+    seen.insert(space.initial as usize);
+    let mut out = Vec::new();
+    while let Some(ps) = stack.pop() {
+        if space.rejecting(ps) || phase1.region.alive_state(ps) {
+            continue;
+        }
+        if space.allowed.contains(ps as usize) {
+            out.push(ps);
+        }
+        let (s, q) = space.split(ps);
+        for mp in space.model_pairs(s) {
+            let key = if phase1.per_model_pair { mp } else { space.pp(mp, q) };
+            for sc in phase1.obs.succs(key) {
+                let next = space.succ(q, sc.target);
+                if !seen.put(next as usize) {
+                    stack.push(next);
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+/// π_tr(s⊗): an argmax of the learned Q over the actions tried there (all actions if
+/// none was; lowest action on ties). An untried action keeps its initial Q = 0, the best
+/// possible value, and would otherwise win every argmax.
 pub fn policy(space: &Space, tr: &Transient, ps: Ps) -> u32 {
-    greedy(space, &tr.q, ps, None)
+    let (s, qa) = space.split(ps);
+    let tried = |mp: u32| tr.n[space.pp(mp, qa) as usize] > 0;
+    if !space.model_pairs(s).any(tried) {
+        return greedy(space, &tr.q, ps, None);
+    }
+    let mut best = None;
+    for mp in space.model_pairs(s).filter(|&mp| tried(mp)) {
+        let v = tr.q[space.pp(mp, qa) as usize];
+        if best.is_none_or(|(_, b)| v > b) {
+            best = Some((mp, v));
+        }
+    }
+    best.map(|(mp, _)| mp).unwrap_or(space.model_pairs(s).start)
 }
