@@ -21,7 +21,11 @@ fn fifty_runs(p: &Problem, kind: LearnerKind, product: ProductKind, episodes: Op
     let v = compare::validate(&p.smdp, &p.dkcba, truth, &cfg, 50, 1, &|| {});
     let wall = t.elapsed().as_secs_f64();
     let rep = Report::new("robot5", kind, &v.truth, &v.runs, 1);
-    let steps: u64 = v.runs.iter().map(|r| r.transitions + r.tr_transitions).sum();
+    let steps: u64 = v
+        .runs
+        .iter()
+        .map(|r| r.transitions + r.tr_transitions)
+        .sum();
     println!("== {kind:?} learner, {product:?} product, 50 runs ==");
     print!("{}", rep.to_text());
     println!(
@@ -33,13 +37,27 @@ fn fifty_runs(p: &Problem, kind: LearnerKind, product: ProductKind, episodes: Op
 
 fn single_run(c: &mut Criterion) {
     let p = robot5();
-    let truth = Truth::new(&p.smdp, &p.dkcba, ProductKind::Full, p.spec.risk, p.spec.gamma_r);
+    let truth = Truth::new(
+        &p.smdp,
+        &p.dkcba,
+        ProductKind::Full,
+        p.spec.risk,
+        p.spec.gamma_r,
+    );
     let cfg = config_for(&p, LearnerKind::Shared, 1, None);
     let mut g = c.benchmark_group("learn");
     g.sample_size(10);
     g.bench_function("robot5_shared_full_one_run", |b| {
         b.iter(|| {
-            black_box(compare::learn_run(&p.smdp, &p.dkcba, &truth, &cfg, 1, 0, &mut |_| {}))
+            black_box(compare::learn_run(
+                &p.smdp,
+                &p.dkcba,
+                &truth,
+                &cfg,
+                1,
+                0,
+                &mut |_| {},
+            ))
         })
     });
     g.finish();

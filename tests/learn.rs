@@ -18,13 +18,21 @@ fn config(p: &kobuchi::cli::learn::Problem, kind: LearnerKind) -> LearnConfig {
 #[test]
 fn shared_learner_finds_exact_wp_and_an_optimal_policy_on_robot5() {
     let p = robot5();
-    let truth = Truth::new(&p.smdp, &p.dkcba, ProductKind::Full, p.spec.risk, p.spec.gamma_r);
+    let truth = Truth::new(
+        &p.smdp,
+        &p.dkcba,
+        ProductKind::Full,
+        p.spec.risk,
+        p.spec.gamma_r,
+    );
     let cfg = config(&p, LearnerKind::Shared);
     for run in 0..6 {
         let r = compare::learn_run(&p.smdp, &p.dkcba, &truth, &cfg, 42, run, &mut |_| {});
         let m = compare::metrics::compare(&p.smdp, &truth, &r, &cfg);
         // W_p^k = W_p, pair by pair (checked inside `compare`), within the budget.
-        let k = m.first_exact.expect("W_p^k = W_p within the episode budget");
+        let k = m
+            .first_exact
+            .expect("W_p^k = W_p within the episode budget");
         assert!(k <= cfg.episodes);
         assert_eq!(r.wp_size(), truth.wp_size());
         // The exact satisfaction probability of the learned policy is the optimum.
@@ -41,19 +49,32 @@ fn shared_learner_finds_exact_wp_and_an_optimal_policy_on_robot5() {
 fn learned_wp_is_always_a_superset_of_the_exact_one() {
     // Both learners are optimistic: W_p ⊆ W_p^k for every k, so Ind^k ≤ 1.
     let p = robot5();
-    let truth = Truth::new(&p.smdp, &p.dkcba, ProductKind::Reachable, p.spec.risk, p.spec.gamma_r);
+    let truth = Truth::new(
+        &p.smdp,
+        &p.dkcba,
+        ProductKind::Reachable,
+        p.spec.risk,
+        p.spec.gamma_r,
+    );
     for kind in [LearnerKind::Shared, LearnerKind::Paper] {
         let mut cfg = config(&p, kind);
         cfg.episodes = 300;
         let r = compare::learn_run(&p.smdp, &p.dkcba, &truth, &cfg, 3, 0, &mut |_| {});
         let m = compare::metrics::compare(&p.smdp, &truth, &r, &cfg);
         assert!(m.ind.iter().all(|&x| x <= 1.0 + 1e-15), "{kind:?}");
-        assert!(m.ind.windows(2).all(|w| w[0] <= w[1]), "{kind:?}: Ind^k not monotone");
+        assert!(
+            m.ind.windows(2).all(|w| w[0] <= w[1]),
+            "{kind:?}: Ind^k not monotone"
+        );
         let prod = &truth.product;
         for i in 0..prod.num_states() {
             for c in prod.choices(i as u32) {
                 if truth.win.pairs.contains(c) {
-                    assert!(r.in_wp(prod.model_state[i], prod.aut_state[i], prod.choice_action[c]));
+                    assert!(r.in_wp(
+                        prod.model_state[i],
+                        prod.aut_state[i],
+                        prod.choice_action[c]
+                    ));
                 }
             }
         }
@@ -62,9 +83,18 @@ fn learned_wp_is_always_a_superset_of_the_exact_one() {
 
 fn report_json(threads: usize, seed: u64) -> String {
     let p = robot5();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
-        let truth = Truth::new(&p.smdp, &p.dkcba, ProductKind::Full, p.spec.risk, p.spec.gamma_r);
+        let truth = Truth::new(
+            &p.smdp,
+            &p.dkcba,
+            ProductKind::Full,
+            p.spec.risk,
+            p.spec.gamma_r,
+        );
         let cfg = config(&p, LearnerKind::Shared);
         let v = compare::validate(&p.smdp, &p.dkcba, truth, &cfg, 4, seed, &|| {});
         Report::new("robot5", LearnerKind::Shared, &v.truth, &v.runs, seed).to_json()
@@ -78,5 +108,9 @@ fn same_seed_same_json_for_any_thread_count() {
     let c = report_json(3, 9);
     assert_eq!(a, b);
     assert_eq!(a, c);
-    assert_ne!(a, report_json(2, 10), "a different seed should change something");
+    assert_ne!(
+        a,
+        report_json(2, 10),
+        "a different seed should change something"
+    );
 }

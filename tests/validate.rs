@@ -8,7 +8,10 @@ fn kobuchi() -> Command {
 }
 
 fn crate_path(p: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p).display().to_string()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(p)
+        .display()
+        .to_string()
 }
 
 fn settings() -> insta::Settings {
@@ -26,7 +29,11 @@ fn robot5_json_golden() {
         .env("RAYON_NUM_THREADS", "2")
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let json = String::from_utf8(out.stdout).unwrap();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     // The contract of issue 4, independent of the snapshot.
@@ -46,7 +53,16 @@ fn json_does_not_depend_on_the_thread_count() {
     let run = |threads: &str| {
         kobuchi()
             .args(["validate", &crate_path("models/robot5.toml")])
-            .args(["--runs", "3", "--seed", "5", "--format", "json", "--learner", "paper"])
+            .args([
+                "--runs",
+                "3",
+                "--seed",
+                "5",
+                "--format",
+                "json",
+                "--learner",
+                "paper",
+            ])
             .args(["--product", "reachable", "--episodes", "400"])
             .env("RAYON_NUM_THREADS", threads)
             .output()
@@ -64,7 +80,11 @@ fn plots_are_written_for_a_grid() {
         .args(["--plots", &dir.path().display().to_string()])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for f in ["ind.svg", "grid.svg"] {
         let svg = std::fs::read_to_string(dir.path().join(f)).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("</svg>"), "{f}");
@@ -86,14 +106,26 @@ fn every_small_model_validates_and_non_grids_get_no_grid_picture() {
         let dir = tempfile::tempdir().unwrap();
         let out = kobuchi()
             .args(["validate", &path.display().to_string(), "--runs", "2"])
-            .args(["--format", "json", "--plots", &dir.path().display().to_string()])
+            .args([
+                "--format",
+                "json",
+                "--plots",
+                &dir.path().display().to_string(),
+            ])
             .output()
             .unwrap();
-        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["runs"], 2, "{name}");
         assert!(dir.path().join("ind.svg").exists());
-        assert!(!dir.path().join("grid.svg").exists(), "{name} is not a grid");
+        assert!(
+            !dir.path().join("grid.svg").exists(),
+            "{name} is not a grid"
+        );
         n += 1;
     }
     assert!(n >= 1, "no non-grid model found in models/");
@@ -110,7 +142,10 @@ fn bad_input_exits_with_2() {
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "name = \"x\"\n[grid]\nsize = \"five\"\n").unwrap();
     for sub in ["validate", "learn"] {
-        let out = kobuchi().args([sub, &bad.display().to_string()]).output().unwrap();
+        let out = kobuchi()
+            .args([sub, &bad.display().to_string()])
+            .output()
+            .unwrap();
         assert_eq!(out.status.code(), Some(2), "{sub}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains("bad.toml"), "{sub}: {err}");
@@ -130,6 +165,20 @@ fn learn_json_is_deterministic_and_names_states() {
     assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
     assert_eq!(a.stdout, b.stdout);
     let v: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
-    assert_eq!(v["initial_in_w"], true);
-    assert_eq!(v["policy"][0]["state"].as_str().map(|s| s.starts_with('(')), Some(true));
+    // Whether (5,5) is winning, against the exact analysis (it is not: Pr_max < 1).
+    let p =
+        kobuchi::cli::learn::load_problem(Path::new(&crate_path("models/robot5.toml"))).unwrap();
+    let truth = kobuchi::compare::Truth::new(
+        &p.smdp,
+        &p.dkcba,
+        kobuchi::learn::ProductKind::Full,
+        p.spec.risk,
+        p.spec.gamma_r,
+    );
+    let init_in_w = truth.win.states.contains(truth.product.initial as usize);
+    assert_eq!(v["initial_in_w"], init_in_w);
+    assert_eq!(
+        v["policy"][0]["state"].as_str().map(|s| s.starts_with('(')),
+        Some(true)
+    );
 }

@@ -13,7 +13,10 @@ pub fn run() -> crate::Result<()> {
     let t0 = Instant::now();
     let p = problem_of(crate::smdp::grid::robot(5), "robot5")?;
     let spec = &p.spec;
-    println!("kobuchi: the surveillance robot (robot5), phi = {}, K = {}", spec.formula, spec.k);
+    println!(
+        "kobuchi: the surveillance robot (robot5), phi = {}, K = {}",
+        spec.formula, spec.k
+    );
     println!(
         "  det(B,K): {} states; model: {} states, {} actions",
         p.dkcba.num_states(),
@@ -21,7 +24,13 @@ pub fn run() -> crate::Result<()> {
         p.smdp.actions.len()
     );
     // 1. Exact check.
-    let truth = Truth::new(&p.smdp, &p.dkcba, ProductKind::Full, spec.risk, spec.gamma_r);
+    let truth = Truth::new(
+        &p.smdp,
+        &p.dkcba,
+        ProductKind::Full,
+        spec.risk,
+        spec.gamma_r,
+    );
     let init = truth.product.initial as usize;
     println!(
         "1. exact: product {} states, |W| = {}, |W_p| = {}; Pr_max(phi) at (5,5) = {:.6}; V*(initial) = {:.4}",
@@ -59,7 +68,13 @@ pub fn run() -> crate::Result<()> {
     {
         write_plot(out, "grid.svg", &svg)?;
     }
-    let truth_r = Truth::new(&p.smdp, &p.dkcba, ProductKind::Reachable, spec.risk, spec.gamma_r);
+    let truth_r = Truth::new(
+        &p.smdp,
+        &p.dkcba,
+        ProductKind::Reachable,
+        spec.risk,
+        spec.gamma_r,
+    );
     let cfg_p = config_for(&p, LearnerKind::Paper, 1, Some(12_000));
     let vp = compare::validate(&p.smdp, &p.dkcba, truth_r, &cfg_p, 4, 1, &|| {});
     let rep_p = Report::new(&p.smdp.name, LearnerKind::Paper, &vp.truth, &vp.runs, 1);
@@ -68,7 +83,10 @@ pub fn run() -> crate::Result<()> {
     write_plot(
         out,
         "ind_paper.svg",
-        &plot::ind_svg(&curve_p, "robot5: Ind^k, paper's learner, reachable product")?,
+        &plot::ind_svg(
+            &curve_p,
+            "robot5: Ind^k, paper's learner, reachable product",
+        )?,
     )?;
     println!(
         "plots: out/ind_shared.svg, out/ind_paper.svg, out/grid.svg; total {:.1} s",

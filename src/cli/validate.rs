@@ -44,7 +44,8 @@ pub struct Args {
 pub fn write_plot(dir: &Path, name: &str, contents: &str) -> crate::Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
     let path = dir.join(name);
-    crate::export::write::write_output(Some(&path), contents).map_err(|e| crate::Error::io(&path, e))
+    crate::export::write::write_output(Some(&path), contents)
+        .map_err(|e| crate::Error::io(&path, e))
 }
 
 /// Runs `kobuchi validate`.
@@ -71,7 +72,11 @@ pub fn run(args: Args) -> crate::Result<()> {
     }
     let report = Report::new(&p.smdp.name, args.learner, &v.truth, &v.runs, args.seed);
     if args.bench {
-        let steps: u64 = v.runs.iter().map(|r| r.transitions + r.tr_transitions).sum();
+        let steps: u64 = v
+            .runs
+            .iter()
+            .map(|r| r.transitions + r.tr_transitions)
+            .sum();
         eprintln!(
             "bench: exact analysis {:.3} s; {} runs in {:.3} s wall ({} threads); {} simulated steps, {:.3e} steps/s",
             t_exact.as_secs_f64(),
@@ -90,7 +95,8 @@ pub fn run(args: Args) -> crate::Result<()> {
         );
         write_plot(dir, "ind.svg", &plot::ind_svg(&curve, &title)?)?;
         if let Some(first) = &v.first
-            && let Some(svg) = plot::grid_svg(&p.smdp, first, compare::derive_seed(args.seed, 0, 2))?
+            && let Some(svg) =
+                plot::grid_svg(&p.smdp, first, compare::derive_seed(args.seed, 0, 2))?
         {
             write_plot(dir, "grid.svg", &svg)?;
         }

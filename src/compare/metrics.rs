@@ -75,7 +75,11 @@ pub fn compare(smdp: &Smdp, truth: &Truth, res: &LearnResult, cfg: &LearnConfig)
         }
     }
     let first_exact = if equal {
-        res.phase1.curve.iter().position(|&c| c == wp).map(|k| k as u32)
+        res.phase1
+            .curve
+            .iter()
+            .position(|&c| c == wp)
+            .map(|k| k as u32)
     } else {
         None
     };

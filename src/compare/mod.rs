@@ -22,9 +22,8 @@ use rayon::prelude::*;
 
 /// splitmix64: a seed per (seed, run, stream), independent of scheduling.
 pub fn derive_seed(seed: u64, run: u64, stream: u64) -> u64 {
-    let mut z = seed
-        ^ run.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03);
+    let mut z =
+        seed ^ run.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03);
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);

@@ -19,7 +19,12 @@ pub fn ind_svg(curve: &IndCurve, title: &str) -> crate::Result<String> {
         let root = SVGBackend::with_string(&mut buf, (720, 420)).into_drawing_area();
         root.fill(&WHITE).map_err(failed)?;
         let n = curve.mean.len().max(2) as f64;
-        let lo = curve.min.iter().cloned().fold(1.0, f64::min).clamp(0.0, 1.0);
+        let lo = curve
+            .min
+            .iter()
+            .cloned()
+            .fold(1.0, f64::min)
+            .clamp(0.0, 1.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(12)
@@ -108,7 +113,10 @@ pub fn grid_svg(smdp: &Smdp, res: &LearnResult, seed: u64) -> crate::Result<Opti
     };
     let cell = 72i32;
     let pad = 24i32;
-    let (w, h) = (g.width as i32 * cell + 2 * pad, g.height as i32 * cell + 2 * pad + 24);
+    let (w, h) = (
+        g.width as i32 * cell + 2 * pad,
+        g.height as i32 * cell + 2 * pad + 24,
+    );
     let path = sample_path(smdp, res, 4 * (g.width + g.height), seed);
     let center = |s: u32| {
         let x = (s % g.width) as i32;
@@ -132,8 +140,11 @@ pub fn grid_svg(smdp: &Smdp, res: &LearnResult, seed: u64) -> crate::Result<Opti
                 RGBColor(250, 250, 250)
             };
             let (x0, y0) = (cx - cell / 2, cy - cell / 2);
-            root.draw(&Rectangle::new([(x0, y0), (x0 + cell, y0 + cell)], fill.filled()))
-                .map_err(failed)?;
+            root.draw(&Rectangle::new(
+                [(x0, y0), (x0 + cell, y0 + cell)],
+                fill.filled(),
+            ))
+            .map_err(failed)?;
             root.draw(&Rectangle::new(
                 [(x0, y0), (x0 + cell, y0 + cell)],
                 BLACK.stroke_width(1),

@@ -167,7 +167,9 @@ impl Report {
             runs: runs.len() as u32,
             converged_runs: conv.len() as u32,
             episodes_to_converge: median_max(
-                conv.iter().map(|r| r.first_exact.unwrap_or(0) as f64).collect(),
+                conv.iter()
+                    .map(|r| r.first_exact.unwrap_or(0) as f64)
+                    .collect(),
             ),
             transitions_to_converge: median_max(
                 conv.iter()
@@ -182,7 +184,9 @@ impl Report {
             },
             risk: RiskGap {
                 gap_median: median(&mut f(|r| r.risk_gap)).unwrap_or(f64::NAN),
-                gap_max: f(|r| r.risk_gap).into_iter().fold(f64::NEG_INFINITY, f64::max),
+                gap_max: f(|r| r.risk_gap)
+                    .into_iter()
+                    .fold(f64::NEG_INFINITY, f64::max),
                 optimal_action_share_median: median(&mut f(|r| r.optimal_share))
                     .unwrap_or(f64::NAN),
                 optimal_action_share_min: f(|r| r.optimal_share)
@@ -192,8 +196,7 @@ impl Report {
             posterior: PosteriorError {
                 t_error_median: median(&mut f(|r| r.t_error_mean)).unwrap_or(f64::NAN),
                 t_error_max: f(|r| r.t_error_max).into_iter().fold(0.0, f64::max),
-                dwell_mean_error_median: median(&mut f(|r| r.dwell_error_mean))
-                    .unwrap_or(f64::NAN),
+                dwell_mean_error_median: median(&mut f(|r| r.dwell_error_mean)).unwrap_or(f64::NAN),
                 dwell_mean_error_max: f(|r| r.dwell_error_max).into_iter().fold(0.0, f64::max),
             },
             episodes: median_max(f(|r| r.episodes as f64)),

@@ -37,10 +37,7 @@ impl DirichletPrior {
     /// Posterior concentrations for successor counts `counts` (the unseen category last,
     /// if `alpha_new > 0`).
     pub fn posterior(&self, counts: &[u32]) -> Vec<f64> {
-        let mut a: Vec<f64> = counts
-            .iter()
-            .map(|&c| c as f64 + self.alpha_seen)
-            .collect();
+        let mut a: Vec<f64> = counts.iter().map(|&c| c as f64 + self.alpha_seen).collect();
         if self.alpha_new > 0.0 {
             a.push(self.alpha_new);
         }
@@ -195,9 +192,7 @@ impl NormalGamma {
             mu: (self.kappa * self.mu + sum) / kappa,
             kappa,
             alpha: self.alpha + nf / 2.0,
-            beta: self.beta
-                + 0.5 * ss
-                + self.kappa * nf * (mean - self.mu).powi(2) / (2.0 * kappa),
+            beta: self.beta + 0.5 * ss + self.kappa * nf * (mean - self.mu).powi(2) / (2.0 * kappa),
         }
     }
     /// Entropy of the joint density of (μ, λ): H[Gamma(α, β)] + E[H[N(μ, 1/(κλ))]].
@@ -415,7 +410,8 @@ mod tests {
                 if z <= 0.0 {
                     continue;
                 }
-                let lp = (alpha[0] - 1.0) * x.ln() + (alpha[1] - 1.0) * y.ln()
+                let lp = (alpha[0] - 1.0) * x.ln()
+                    + (alpha[1] - 1.0) * y.ln()
                     + (alpha[2] - 1.0) * z.ln()
                     - ln_b;
                 acc -= lp.exp() * lp * h * h;
@@ -534,7 +530,12 @@ mod tests {
         }
         assert!(close(post.mu, emu / z, 1e-3), "{} {}", post.mu, emu / z);
         let (_, sigma) = post.plug_in();
-        assert!(close(sigma * sigma, evar / z, 2e-2), "{} {}", sigma * sigma, evar / z);
+        assert!(
+            close(sigma * sigma, evar / z, 2e-2),
+            "{} {}",
+            sigma * sigma,
+            evar / z
+        );
     }
 
     #[test]
@@ -578,8 +579,16 @@ mod tests {
         let tail = &v[(0.9 * n as f64) as usize..];
         let cvar = tail.iter().sum::<f64>() / tail.len() as f64;
         assert!(close(est.mean(), mean, 5e-3));
-        assert!(close(est.risk(RiskMeasure::Quantile { alpha: 0.1 }), q, 1e-2));
-        assert!(close(est.risk(RiskMeasure::Cvar { alpha: 0.1 }), cvar, 1e-2));
+        assert!(close(
+            est.risk(RiskMeasure::Quantile { alpha: 0.1 }),
+            q,
+            1e-2
+        ));
+        assert!(close(
+            est.risk(RiskMeasure::Cvar { alpha: 0.1 }),
+            cvar,
+            1e-2
+        ));
         assert!(est.std() > 0.0 && Distribution::mean(&normal).unwrap() == 0.7);
     }
 }

@@ -21,8 +21,8 @@ pub mod transient;
 pub use config::{LearnConfig, LearnerKind, ProductKind};
 
 use crate::automata::dkcba::Dkcba;
-use crate::smdp::sim::Simulator;
 use crate::smdp::ActionId;
+use crate::smdp::sim::Simulator;
 use data::Observations;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -30,7 +30,10 @@ pub fn robot(n: u32) -> Smdp {
             let mean = 1.0 + 10.0 * ((x as i64 - m).abs().max((y as i64 - m).abs())) as f64;
             let mut cs = Vec::new();
             // (dy, dx) pairs: UL = up/left, UR = up/right, DL = down/left, DR = down/right.
-            for (ai, (vy, hx)) in [(-1i64, -1i64), (-1, 1), (1, -1), (1, 1)].iter().enumerate() {
+            for (ai, (vy, hx)) in [(-1i64, -1i64), (-1, 1), (1, -1), (1, 1)]
+                .iter()
+                .enumerate()
+            {
                 let vert = {
                     let ny = y as i64 + vy;
                     (1..=n as i64).contains(&ny).then(|| idx(x, ny as u32))
@@ -95,7 +98,11 @@ pub fn counting_dkcba(k: u32) -> Dkcba {
                 let (a, b, c) = (letter & 1 != 0, letter & 2 != 0, letter & 4 != 0);
                 let ni = if a { 0 } else { i + 1 };
                 let nj = if b { 0 } else { j + 1 };
-                let t = if c || ni > k || nj > k { sink } else { id(ni, nj) };
+                let t = if c || ni > k || nj > k {
+                    sink
+                } else {
+                    id(ni, nj)
+                };
                 e.push((Guard::cube(cube), t));
             }
             edges.push(e);

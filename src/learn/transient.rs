@@ -140,7 +140,11 @@ fn reachable_outside(space: &Space, phase1: &Phase1) -> Vec<Ps> {
         }
         let (s, q) = space.split(ps);
         for mp in space.model_pairs(s) {
-            let key = if phase1.per_model_pair { mp } else { space.pp(mp, q) };
+            let key = if phase1.per_model_pair {
+                mp
+            } else {
+                space.pp(mp, q)
+            };
             for sc in phase1.obs.succs(key) {
                 let next = space.succ(q, sc.target);
                 if !seen.put(next as usize) {
