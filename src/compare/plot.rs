@@ -164,7 +164,7 @@ pub fn grid_svg(smdp: &Smdp, res: &LearnResult, seed: u64) -> crate::Result<Opti
             };
             let (cx, cy) = center(s);
             let len = cell as f64 * 0.3;
-            let norm = (dx * dx + dy * dy as f64).sqrt();
+            let norm = (dx * dx + dy * dy).sqrt();
             let (ux, uy) = (dx / norm, dy / norm);
             let tip = (cx + (ux * len) as i32, cy + (uy * len) as i32);
             let tail = (cx - (ux * len * 0.4) as i32, cy - (uy * len * 0.4) as i32);

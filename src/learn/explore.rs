@@ -19,7 +19,7 @@ pub fn softmax_pick(scores: &[f64], beta: f64, rng: &mut ChaCha8Rng) -> usize {
 /// Draws an index with probability ∝ `w` (uniformly if all are zero).
 pub fn pick_weighted(w: &[f64], rng: &mut ChaCha8Rng) -> usize {
     let total: f64 = w.iter().sum();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return rng.random_range(0..w.len());
     }
     let u = rng.random::<f64>() * total;

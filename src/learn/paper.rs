@@ -175,7 +175,7 @@ pub fn run(
             }
         }
         episodes += 1;
-        if episodes % cfg.ell.max(1) == 0 {
+        if episodes.is_multiple_of(cfg.ell.max(1)) {
             st.obs.update_posteriors();
         }
         curve.push(st.region.wp_count);

@@ -134,7 +134,7 @@ pub fn run(
             cur = next;
         }
         episodes += 1;
-        if episodes % cfg.ell.max(1) == 0 {
+        if episodes.is_multiple_of(cfg.ell.max(1)) {
             obs.update_posteriors();
         }
         curve.push(fx.region.wp_count);
