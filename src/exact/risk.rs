@@ -13,7 +13,7 @@ pub const MAX_ITERATIONS: usize = 10_000_000;
 /// Risk(s,a,s') = f(D(·|s,a,s')) for every successor entry of the product, computed
 /// once per model outcome.
 pub fn succ_risk(p: &Product, smdp: &Smdp, m: RiskMeasure) -> Vec<f64> {
-    succ_risk_with(p, smdp, |d| risk_of(m, d))
+    succ_risk_with(p, smdp, |d| m.apply(d))
 }
 
 /// [`succ_risk`] with any function of the dwell distribution.
@@ -40,33 +40,6 @@ pub fn succ_risk_with(p: &Product, smdp: &Smdp, f: impl Fn(&Dwell) -> f64) -> Ve
         }
     }
     out
-}
-
-// Stand-in until the models helper's `RiskMeasure::apply` is merged: closed forms of
-// mean + λ·std for every family; quantile and CVaR for exponential and point masses.
-fn risk_of(m: RiskMeasure, d: &Dwell) -> f64 {
-    let (mean, var) = match *d {
-        Dwell::Exponential { mean } => (mean, mean * mean),
-        Dwell::Gamma { shape, scale } => (shape * scale, shape * scale * scale),
-        Dwell::Erlang { k, rate } => (k as f64 / rate, k as f64 / (rate * rate)),
-        Dwell::Deterministic { value } => (value, 0.0),
-        Dwell::Uniform { low, high } => ((low + high) / 2.0, (high - low).powi(2) / 12.0),
-        Dwell::LogNormal { mu, sigma } => {
-            let s2 = sigma * sigma;
-            (
-                (mu + s2 / 2.0).exp(),
-                (s2.exp() - 1.0) * (2.0 * mu + s2).exp(),
-            )
-        }
-        Dwell::Weibull { .. } => (f64::NAN, f64::NAN),
-    };
-    match (m, d) {
-        (RiskMeasure::MeanStd { lambda }, _) => mean + lambda * var.sqrt(),
-        (_, Dwell::Deterministic { value }) => *value,
-        (RiskMeasure::Quantile { alpha }, Dwell::Exponential { mean }) => -mean * alpha.ln(),
-        (RiskMeasure::Cvar { alpha }, Dwell::Exponential { mean }) => mean * (1.0 - alpha.ln()),
-        _ => f64::NAN,
-    }
 }
 
 /// Minimal discounted risk values, Q-values and π_win on W.
@@ -99,7 +72,8 @@ fn q_value(p: &Product, c: usize, risk: &[f64], gamma_r: f64, v: &[f64]) -> f64 
 }
 
 /// Min discounted risk on W over W_p choices by (Jacobi) value iteration from 0, until
-/// γ_r/(1−γ_r)·residual ≤ `eps`; `risk` is per successor entry ([`succ_risk`]).
+/// γ_r/(1−γ_r)·residual ≤ `eps` (or the residual is down to rounding noise; the
+/// result's bound tells which); `risk` is per successor entry ([`succ_risk`]).
 pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) -> RiskResult {
     use rayon::prelude::*;
     let n = p.num_states();
@@ -132,11 +106,15 @@ pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) 
         iterations += 1;
         let next = sweep(&v);
         residual = 0.0;
+        let mut scale: f64 = 1.0;
         for (&s, &x) in states.iter().zip(&next) {
             residual = residual.max((x - v[s as usize]).abs());
+            scale = scale.max(x.abs());
             v[s as usize] = x;
         }
-        if factor * residual <= eps {
+        // Below a few ulps of the values the residual is rounding noise: stop there
+        // (the reported bound then says what was reached) rather than spin.
+        if factor * residual <= eps || residual <= 4.0 * f64::EPSILON * scale {
             break;
         }
     }
