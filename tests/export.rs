@@ -578,6 +578,18 @@ fn check_base_export(m: &Smdp) {
     assert_eq!(dot, to_dot(&e, &m.name));
 }
 
+/// `smdp::random::random_smdp` models (every dwell family; means via `Dwell::mean`).
+#[test]
+fn base_model_round_trips_random_smdp() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0x7261_6e64);
+    for _ in 0..200 {
+        let n = rng.random_range(1..=12usize);
+        let na = rng.random_range(1..=4usize);
+        let m = kobuchi::smdp::random::random_smdp(&mut rng, n, na, 3);
+        check_base_export(&m);
+    }
+}
+
 #[test]
 fn base_model_round_trips_random() {
     let mut rng = ChaCha8Rng::seed_from_u64(0x6b6f_6275);

@@ -617,13 +617,22 @@ fn storm_agrees_on_random_products() {
     let mut rng = ChaCha8Rng::seed_from_u64(0x5707_0002);
     let mut batch = Batch::new();
     let mut cases = Vec::new();
-    for i in 0..240 {
-        let mut m = random_model(&mut rng, &format!("r{i}"));
-        for l in m.labels.iter_mut() {
-            if rng.random_bool(0.3) {
-                l.push("p1".into());
+    for i in 0..320 {
+        // Local generator (arbitrary probabilities, exponential dwell) for the first
+        // 240; `smdp::random::random_smdp` (every dwell family) for the rest.
+        let m = if i < 240 {
+            let mut m = random_model(&mut rng, &format!("r{i}"));
+            for l in m.labels.iter_mut() {
+                if rng.random_bool(0.3) {
+                    l.push("p1".into());
+                }
             }
-        }
+            m
+        } else {
+            let n = rng.random_range(1..=6usize);
+            let na = rng.random_range(1..=3usize);
+            kobuchi::smdp::random::random_smdp(&mut rng, n, na, 2)
+        };
         let f = FORMULAS[i % FORMULAS.len()];
         let k = rng.random_range(0..=3u32);
         let risk = RiskMeasure::MeanStd {
