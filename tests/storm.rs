@@ -366,8 +366,6 @@ struct Case {
     id: String,
     smdp: Smdp,
     phi: kobuchi::ltl::Formula,
-    #[allow(dead_code)]
-    k: u32,
     dkcba: Dkcba,
     a: Analysis,
     gamma_r: f64,
@@ -388,7 +386,6 @@ fn case(id: String, smdp: Smdp, formula: &str, k: u32, risk: RiskMeasure, gamma_
         id,
         smdp,
         phi,
-        k,
         dkcba,
         a,
         gamma_r,

@@ -97,6 +97,14 @@ pub fn run(args: Args) -> crate::Result<()> {
         }
     }
     let title = smdp.name.clone();
+    if args.to == To::Prism && (model.num_states() as f64) * (model.num_choices() as f64) > 1e8 {
+        eprintln!(
+            "note: {} states and {} commands: model checkers build a PRISM-language file in \
+             time states × commands; --compact (with --product) or --to explicit is faster",
+            model.num_states(),
+            model.num_choices()
+        );
+    }
     match args.to {
         To::Prism => write(args.output.as_deref(), &to_prism(&model)),
         To::Dot => write(args.output.as_deref(), &to_dot(&model, &title)),
