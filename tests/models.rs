@@ -29,6 +29,7 @@ fn load_model(name: &str) -> Smdp {
 
 /// Structural sanity every loaded model must have.
 fn check_well_formed(m: &Smdp) {
+    m.check().unwrap();
     assert!(m.num_states() > 0);
     assert_eq!(m.labels.len(), m.num_states());
     assert_eq!(m.choices.len(), m.num_states());
@@ -259,4 +260,291 @@ fn grid_variants() {
         m.choices[4][0].outcomes[0].dwell,
         Dwell::Deterministic { value: 0.5 }
     );
+}
+
+mod generated {
+    use super::check_well_formed;
+    use kobuchi::smdp::parse::parse_model;
+    use kobuchi::smdp::random::random_smdp;
+    use kobuchi::smdp::write::to_toml;
+    use kobuchi::smdp::{RiskMeasure, Spec};
+    use proptest::prelude::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn random_models_are_well_formed_and_exact() {
+        for seed in 0..300u64 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let m = random_smdp(
+                &mut rng,
+                1 + (seed % 9) as usize,
+                1 + (seed % 3) as usize,
+                2,
+            );
+            check_well_formed(&m);
+            for c in m.choices.iter().flatten() {
+                // Dyadic probabilities: the sum is exactly 1 in any order.
+                assert_eq!(c.outcomes.iter().map(|o| o.prob).sum::<f64>(), 1.0);
+                assert_eq!(c.outcomes.iter().rev().map(|o| o.prob).sum::<f64>(), 1.0);
+            }
+            let mut again = ChaCha8Rng::seed_from_u64(seed);
+            assert_eq!(
+                m,
+                random_smdp(
+                    &mut again,
+                    1 + (seed % 9) as usize,
+                    1 + (seed % 3) as usize,
+                    2
+                )
+            );
+        }
+    }
+
+    #[test]
+    fn random_models_use_every_family() {
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        let mut seen = std::collections::BTreeSet::new();
+        for _ in 0..20 {
+            let m = random_smdp(&mut rng, 6, 2, 1);
+            seen.extend(
+                m.choices
+                    .iter()
+                    .flatten()
+                    .flat_map(|c| c.outcomes.iter().map(|o| o.dwell.family())),
+            );
+        }
+        assert_eq!(seen.len(), 7);
+    }
+
+    proptest! {
+        /// Writing a model and reading it back gives the same model (the reader sorts
+        /// choices by action and outcomes by target exactly as the generator does).
+        #[test]
+        fn write_then_parse_round_trips(seed: u64, n in 1usize..12, a in 1usize..4, p in 0usize..4, with_spec: bool) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut m = random_smdp(&mut rng, n, a, p);
+            m.name = "round \"trip\"".to_string();
+            if with_spec {
+                // No formula parse involved beyond the LTL parser's own acceptance.
+                m.spec = Some(Spec { formula: "G F p0".into(), k: 3, risk: RiskMeasure::Cvar { alpha: 0.125 }, gamma_r: 0.5 });
+            }
+            let text = to_toml(&m);
+            let back = parse_model("rt.toml", &text).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+            prop_assert_eq!(back, m);
+        }
+
+        /// Arbitrary edits of a valid file never panic the reader.
+        #[test]
+        fn mutated_files_never_panic(seed: u64, cuts in proptest::collection::vec((0usize..4000, 0usize..6, any::<char>()), 1..6)) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let m = random_smdp(&mut rng, 4, 2, 2);
+            let mut text = to_toml(&m);
+            for (pos, len, c) in cuts {
+                let mut pos = pos.min(text.len());
+                while !text.is_char_boundary(pos) { pos -= 1; }
+                let mut end = (pos + len).min(text.len());
+                while !text.is_char_boundary(end) { end += 1; }
+                text.replace_range(pos..end, &c.to_string());
+            }
+            if let Err(d) = parse_model("m.toml", &text) {
+                let _ = d.to_string();
+            }
+        }
+    }
+}
+
+/// The explicit models' specs have non-trivial winning regions. Expected W_p (projected
+/// on model state and action, over the reachable product) derived by hand from the
+/// semantics of det(B,K) (SEMANTICS.md: no K+1 consecutive letters without the
+/// proposition), written in the model files' comments.
+#[test]
+fn explicit_models_have_nontrivial_winning_regions() {
+    use kobuchi::automata::pipeline::translate;
+    use kobuchi::exact::winning::winning;
+    use kobuchi::product::build::reachable;
+    use std::collections::BTreeSet;
+
+    let cases: [(&str, u32, &[&str], bool); 4] = [
+        (
+            "queue.toml",
+            5,
+            &[
+                "q0:normal",
+                "q1:boost",
+                "q1:normal",
+                "q2:boost",
+                "q2:normal",
+                "q3:boost",
+            ],
+            true,
+        ),
+        (
+            "queue.toml",
+            4,
+            &["q0:normal", "q1:boost", "q1:normal", "q2:boost"],
+            true,
+        ),
+        (
+            "maintenance.toml",
+            3,
+            &[
+                "inspected:run",
+                "new:inspect",
+                "new:run",
+                "worn:inspect",
+                "worn:repair",
+            ],
+            true,
+        ),
+        // K = 0: the first letter (new) already lacks `checked`.
+        ("maintenance.toml", 0, &[], false),
+    ];
+    for (file, k, want, initial_wins) in cases {
+        let m = load_model(file);
+        let phi = kobuchi::ltl::parse::parse(&m.spec.as_ref().unwrap().formula).unwrap();
+        let t = translate(&phi, k);
+        let p = reachable(&m, &t.dkcba);
+        let w = winning(&p);
+        let mut got = BTreeSet::new();
+        for s in 0..p.num_states() as u32 {
+            for c in p.choices(s) {
+                if w.allows(c) {
+                    let ms = &m.states[p.model_state[s as usize] as usize];
+                    got.insert(format!("{ms}:{}", m.actions[p.choice_action[c].0 as usize]));
+                }
+            }
+        }
+        let want: BTreeSet<String> = want.iter().map(|s| s.to_string()).collect();
+        assert_eq!(got, want, "{file} K={k}");
+        assert_eq!(
+            w.states.contains(p.initial as usize),
+            initial_wins,
+            "{file} K={k}"
+        );
+    }
+}
+
+#[test]
+fn check_rejects_broken_models() {
+    let good = grid::robot(3);
+    assert!(good.check().is_ok());
+    assert_eq!(good.action_by_name("DR"), Some(kobuchi::smdp::ActionId(3)));
+    assert_eq!(good.action_by_name("XX"), None);
+    let mut m = good.clone();
+    m.choices[0][0].outcomes[0].prob = 0.25;
+    assert!(m.check().unwrap_err().contains("sum"));
+    let mut m = good.clone();
+    m.choices[4].clear();
+    assert!(m.check().unwrap_err().contains("no enabled action"));
+    let mut m = good.clone();
+    m.choices[4].swap(0, 1);
+    assert!(m.check().is_err());
+    let mut m = good.clone();
+    m.choices[4][0].outcomes[0].dwell = Dwell::Exponential { mean: -1.0 };
+    assert!(m.check().is_err());
+    let mut m = good;
+    m.initial = kobuchi::smdp::StateId(9);
+    assert!(m.check().is_err());
+}
+
+/// A formula error lands at the same place inside the model file as in the bare
+/// formula, for basic, literal and multi-line strings.
+#[test]
+fn formula_errors_are_relocated_into_the_file() {
+    let body = "initial = \"s\"\n[[states]]\nname = \"s\"\nlabels = [\"a\"]\n[[transitions]]\nfrom = \"s\"\naction = \"go\"\nto = \"s\"\nprob = 1.0\ndwell = { dist = \"deterministic\", value = 1 }\n[spec]\nk = 2\n";
+    let bad = "G F (a & X)) | b";
+    let bare = kobuchi::ltl::parse::parse(bad).unwrap_err();
+    for (open, close) in [
+        ("\"", "\""),
+        ("'", "'"),
+        ("'''\n", "'''"),
+        ("\"\"\"", "\"\"\""),
+    ] {
+        let line = format!("formula = {open}{bad}{close}\n");
+        let text = format!("{body}{line}");
+        let d = parse_model("f.toml", &text).unwrap_err();
+        let content = body.len() + "formula = ".len() + open.len();
+        assert_eq!(d.span.start, content + bare.span.start, "{open}");
+        assert_eq!(d.message, bare.message);
+        assert_eq!(d.source_name, "f.toml");
+    }
+}
+
+#[test]
+fn top_level_dwell_is_the_default() {
+    let text = "initial = \"s\"\ndwell = { dist = \"uniform\", low = 1, high = 2 }\n[[states]]\nname = \"s\"\n[[states]]\nname = \"t\"\n[[transitions]]\nfrom = \"s\"\naction = \"b\"\nto = \"t\"\nprob = 0.5\n[[transitions]]\nfrom = \"s\"\naction = \"b\"\nto = \"s\"\nprob = 0.5\ndwell = { dist = \"lognormal\", mu = 0, sigma = 1 }\n[[transitions]]\nfrom = \"t\"\naction = \"a\"\nto = \"s\"\nprob = 1\n";
+    let m = parse_model("d.toml", text).unwrap();
+    // Actions in order of first use; outcomes sorted by target.
+    assert_eq!(m.actions, ["b", "a"]);
+    let c = &m.choices[0][0];
+    assert_eq!(
+        c.outcomes[0].dwell,
+        Dwell::LogNormal {
+            mu: 0.0,
+            sigma: 1.0
+        }
+    );
+    assert_eq!(
+        c.outcomes[1].dwell,
+        Dwell::Uniform {
+            low: 1.0,
+            high: 2.0
+        }
+    );
+    assert_eq!(
+        m.choices[1][0].outcomes[0].dwell,
+        Dwell::Uniform {
+            low: 1.0,
+            high: 2.0
+        }
+    );
+}
+
+mod grids {
+    use kobuchi::smdp::Dwell;
+    use kobuchi::smdp::parse::parse_model;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Any W×H grid file: every move follows SEMANTICS.md's rule (written out here,
+        /// independently of the generator) and the dwell mean is base + slope·d with
+        /// d the Chebyshev distance to (ceil(W/2), ceil(H/2)).
+        #[test]
+        fn grid_dynamics_follow_the_wall_rule(w in 1u32..12, h in 1u32..12, ix in 0u32..100, iy in 0u32..100, base in 1u32..5, slope in 0u32..4) {
+            let (ix, iy) = (1 + ix % w, 1 + iy % h);
+            let text = format!("[grid]\nwidth = {w}\nheight = {h}\ninitial = \"({ix},{iy})\"\ndwell = {{ dist = \"exponential\", base = {base}, slope = {slope} }}\n");
+            let m = parse_model("g.toml", &text).unwrap();
+            prop_assert_eq!(m.num_states(), (w * h) as usize);
+            prop_assert_eq!(&m.states[m.initial.0 as usize], &format!("({ix},{iy})"));
+            let (mx, my) = (w.div_ceil(2) as i64, h.div_ceil(2) as i64);
+            let dirs = [((0i64, -1i64), (-1i64, 0i64)), ((0, -1), (1, 0)), ((0, 1), (-1, 0)), ((0, 1), (1, 0))];
+            for y in 1..=h as i64 {
+                for x in 1..=w as i64 {
+                    let s = m.state_by_name(&format!("({x},{y})")).unwrap();
+                    let mean = base as f64 + slope as f64 * (x - mx).abs().max((y - my).abs()) as f64;
+                    for (c, (d1, d2)) in m.choices[s.0 as usize].iter().zip(dirs) {
+                        let on = |(dx, dy): (i64, i64)| {
+                            let (nx, ny) = (x + dx, y + dy);
+                            (nx >= 1 && ny >= 1 && nx <= w as i64 && ny <= h as i64).then(|| format!("({nx},{ny})"))
+                        };
+                        let mut want: Vec<(String, f64)> = match (on(d1), on(d2)) {
+                            (Some(a), Some(b)) => vec![(a, 0.5), (b, 0.5)],
+                            (Some(a), None) | (None, Some(a)) => vec![(a, 1.0)],
+                            (None, None) => vec![(format!("({x},{y})"), 1.0)],
+                        };
+                        want.sort_by(|a, b| a.0.cmp(&b.0));
+                        let mut got: Vec<(String, f64)> = c.outcomes.iter().map(|o| (m.states[o.target.0 as usize].clone(), o.prob)).collect();
+                        got.sort_by(|a, b| a.0.cmp(&b.0));
+                        prop_assert_eq!(got, want);
+                        for o in &c.outcomes {
+                            prop_assert_eq!(&o.dwell, &Dwell::Exponential { mean });
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
