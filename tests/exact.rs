@@ -498,7 +498,8 @@ fn reach_on_robot5() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    // About one random product in six has fractional values; 600 cases give ~100.
+    #![proptest_config(ProptestConfig::with_cases(600))]
     #[test]
     fn reach_on_random_products(seed in any::<u64>()) {
         let (m, d, p) = random_product(seed);
@@ -765,6 +766,39 @@ proptest! {
         }
         for (s, &closed) in c.iter().enumerate() {
             prop_assert!(m.id[s] == u32::MAX || closed);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(60))]
+    /// The models helper's random SMDPs (all dwell families) with every risk measure:
+    /// iteration against LP for probabilities and risk, policies against evaluation.
+    #[test]
+    fn shared_random_models_all_risk_measures(seed in any::<u64>(), which in 0usize..3) {
+        use kobuchi::exact::risk::succ_risk;
+        use kobuchi::smdp::RiskMeasure;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let ns = rng.random_range(1..=6usize);
+        let na = rng.random_range(1..=3usize);
+        let m = kobuchi::smdp::random::random_smdp(&mut rng, ns, na, 2);
+        let d = random_dkcba(&mut rng, &["p0", "p1"]);
+        let p = full(&m, &d);
+        check_reach(&p);
+        let measure = [
+            RiskMeasure::MeanStd { lambda: 1.0 },
+            RiskMeasure::Quantile { alpha: 0.05 },
+            RiskMeasure::Cvar { alpha: 0.1 },
+        ][which];
+        let w = winning(&p);
+        let risk = succ_risk(&p, &m, measure);
+        prop_assert!(risk.iter().all(|r| r.is_finite() && *r >= 0.0));
+        let r = min_risk(&p, &w, &risk, 0.9, 1e-10);
+        let lp = min_risk_lp(&p, &w, &risk, 0.9).expect("LP solves");
+        assert_all_close(&r.values, &lp, 1e-7, "risk VI vs LP");
+        let ev = evaluate_risk(&p, &r.policy, &risk, 0.9);
+        for s in w.states.ones() {
+            prop_assert!(close(ev[s], r.values[s], 1e-9));
         }
     }
 }
