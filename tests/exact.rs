@@ -802,3 +802,20 @@ proptest! {
         }
     }
 }
+
+/// The parallel full build gives the same product whatever the number of threads.
+#[test]
+fn full_product_is_thread_count_independent() {
+    let m = robot(5);
+    let d = phi_ex(20);
+    let build = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| full(&m, &d))
+    };
+    let one = build(1);
+    assert_eq!(one, build(3));
+    assert_eq!(one.num_states(), 25 * d.num_states());
+}

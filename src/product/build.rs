@@ -119,7 +119,12 @@ fn to_u32(n: usize) -> u32 {
 }
 
 /// The full product S × F: state `i` is (`i / |F|`, `i % |F|`), i.e. `s * |F| + q`.
+///
+/// Every array position is known in advance (state `s·|F|+q` repeats the layout of
+/// model state `s`), so the model states are filled in parallel (rayon) into disjoint
+/// slices; the result does not depend on the number of threads.
 pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
+    use rayon::prelude::*;
     let nf = d.num_states();
     let ns = smdp.num_states();
     let step = AutStep::new(smdp, d);
@@ -128,45 +133,106 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
     let total_choices = m.action.len() * nf;
     let total_succ = m.target.len() * nf;
     to_u32(total_succ);
-    let mut p = Product {
-        num_aut_states: nf as u32,
-        aut_sink: d.sink,
-        model_state: Vec::with_capacity(n),
-        aut_state: Vec::with_capacity(n),
-        initial: 0,
-        choice_start: Vec::with_capacity(n + 1),
-        choice_action: Vec::with_capacity(total_choices),
-        choice_model: Vec::with_capacity(total_choices),
-        succ_start: Vec::with_capacity(total_choices + 1),
-        succ_target: Vec::with_capacity(total_succ),
-        succ_prob: Vec::with_capacity(total_succ),
-        succ_outcome: Vec::with_capacity(total_succ),
-    };
-    p.choice_start.push(0);
-    p.succ_start.push(0);
-    let nf32 = nf as u32;
-    for s in 0..ns as u32 {
-        let cr = m.choices(s);
-        for q in 0..nf32 {
-            p.model_state.push(s);
-            p.aut_state.push(q);
-            for (ci, c) in cr.clone().enumerate() {
-                p.choice_action.push(crate::smdp::ActionId(m.action[c]));
-                p.choice_model.push(ci as u32);
-                for (oi, o) in m.outcomes(c).enumerate() {
-                    let t = m.target[o];
-                    p.succ_target.push(t * nf32 + step.step(q, t));
-                    p.succ_prob.push(m.prob[o]);
-                    p.succ_outcome.push(oi as u32);
-                }
-                p.succ_start.push(p.succ_target.len() as u32);
-            }
-            p.choice_start.push(p.choice_action.len() as u32);
+    to_u32(n);
+    let mut model_state = vec![0u32; n];
+    let mut aut_state = vec![0u32; n];
+    let mut choice_start = vec![0u32; n + 1];
+    let mut choice_action = vec![crate::smdp::ActionId(0); total_choices];
+    let mut choice_model = vec![0u32; total_choices];
+    let mut succ_start = vec![0u32; total_choices + 1];
+    let mut succ_target = vec![0u32; total_succ];
+    let mut succ_prob = vec![0f64; total_succ];
+    let mut succ_outcome = vec![0u32; total_succ];
+    // One chunk of every array per model state.
+    let mut chunks = Vec::with_capacity(ns);
+    {
+        let (mut ms, mut aq, mut cs) = (
+            &mut model_state[..],
+            &mut aut_state[..],
+            &mut choice_start[..n],
+        );
+        let (mut ca, mut cm, mut ss) = (
+            &mut choice_action[..],
+            &mut choice_model[..],
+            &mut succ_start[..total_choices],
+        );
+        let (mut st, mut sp, mut so) = (
+            &mut succ_target[..],
+            &mut succ_prob[..],
+            &mut succ_outcome[..],
+        );
+        for s in 0..ns as u32 {
+            let cr = m.choices(s);
+            let nc = cr.len() * nf;
+            let no = (m.out_start[cr.end] - m.out_start[cr.start]) as usize * nf;
+            let (a, r) = std::mem::take(&mut ms).split_at_mut(nf);
+            ms = r;
+            let (b, r) = std::mem::take(&mut aq).split_at_mut(nf);
+            aq = r;
+            let (c, r) = std::mem::take(&mut cs).split_at_mut(nf);
+            cs = r;
+            let (e, r) = std::mem::take(&mut ca).split_at_mut(nc);
+            ca = r;
+            let (f, r) = std::mem::take(&mut cm).split_at_mut(nc);
+            cm = r;
+            let (g, r) = std::mem::take(&mut ss).split_at_mut(nc);
+            ss = r;
+            let (h, r) = std::mem::take(&mut st).split_at_mut(no);
+            st = r;
+            let (i, r) = std::mem::take(&mut sp).split_at_mut(no);
+            sp = r;
+            let (j, r) = std::mem::take(&mut so).split_at_mut(no);
+            so = r;
+            chunks.push((s, a, b, c, e, f, g, h, i, j));
         }
     }
+    let nf32 = nf as u32;
+    chunks
+        .into_par_iter()
+        .for_each(|(s, ms, aq, cs, ca, cm, ss, st, sp, so)| {
+            let cr = m.choices(s);
+            let nc = cr.len();
+            let first_out = m.out_start[cr.start] as usize;
+            let no = m.out_start[cr.end] as usize - first_out;
+            let c_base = cr.start * nf;
+            let e_base = first_out * nf;
+            for q in 0..nf {
+                ms[q] = s;
+                aq[q] = q as u32;
+                cs[q] = (c_base + q * nc) as u32;
+                for (ci, c) in cr.clone().enumerate() {
+                    let lc = q * nc + ci;
+                    ca[lc] = crate::smdp::ActionId(m.action[c]);
+                    cm[lc] = ci as u32;
+                    let off = m.out_start[c] as usize - first_out;
+                    ss[lc] = (e_base + q * no + off) as u32;
+                    for (oi, o) in m.outcomes(c).enumerate() {
+                        let le = q * no + off + oi;
+                        let t = m.target[o];
+                        st[le] = t * nf32 + step.step(q as u32, t);
+                        sp[le] = m.prob[o];
+                        so[le] = oi as u32;
+                    }
+                }
+            }
+        });
+    choice_start[n] = total_choices as u32;
+    succ_start[total_choices] = total_succ as u32;
     let s0 = smdp.initial.0;
-    p.initial = s0 * nf32 + step.step(d.initial, s0);
-    p
+    Product {
+        num_aut_states: nf32,
+        aut_sink: d.sink,
+        model_state,
+        aut_state,
+        initial: s0 * nf32 + step.step(d.initial, s0),
+        choice_start,
+        choice_action,
+        choice_model,
+        succ_start,
+        succ_target,
+        succ_prob,
+        succ_outcome,
+    }
 }
 
 /// The part of S × F reachable from (s_I, δ(F_I, L(s_I))), numbered in BFS order
