@@ -819,3 +819,88 @@ fn full_product_is_thread_count_independent() {
     assert_eq!(one, build(3));
     assert_eq!(one.num_states(), 25 * d.num_states());
 }
+
+/// The product with only `policy`'s choice kept per state (its induced chain as an MDP).
+fn restrict(p: &Product, policy: &[Option<u32>]) -> Product {
+    let mut q = Product {
+        choice_start: vec![0],
+        choice_action: Vec::new(),
+        choice_model: Vec::new(),
+        succ_start: vec![0],
+        succ_target: Vec::new(),
+        succ_prob: Vec::new(),
+        succ_outcome: Vec::new(),
+        ..p.clone()
+    };
+    for c in policy {
+        let c = c.expect("total policy") as usize;
+        q.choice_action.push(p.choice_action[c]);
+        q.choice_model.push(p.choice_model[c]);
+        for e in p.succs(c) {
+            q.succ_target.push(p.succ_target[e]);
+            q.succ_prob.push(p.succ_prob[e]);
+            q.succ_outcome.push(p.succ_outcome[e]);
+        }
+        q.succ_start.push(q.succ_target.len() as u32);
+        q.choice_start.push(q.choice_action.len() as u32);
+    }
+    q
+}
+
+/// (I − γP) V = r by Gaussian elimination with partial pivoting (dense, small n).
+#[allow(clippy::needless_range_loop)] // index arithmetic reads clearer here
+fn solve_discounted(p: &Product, policy: &[Option<u32>], risk: &[f64], gamma: f64) -> Vec<f64> {
+    let n = p.num_states();
+    let mut a = vec![vec![0.0; n + 1]; n];
+    for s in 0..n {
+        a[s][s] += 1.0;
+        let c = policy[s].unwrap() as usize;
+        for e in p.succs(c) {
+            a[s][p.succ_target[e] as usize] -= gamma * p.succ_prob[e];
+            a[s][n] += p.succ_prob[e] * risk[e];
+        }
+    }
+    for col in 0..n {
+        let piv = (col..n)
+            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
+            .unwrap();
+        a.swap(col, piv);
+        for row in 0..n {
+            if row != col {
+                let f = a[row][col] / a[col][col];
+                if f != 0.0 {
+                    for k in col..=n {
+                        a[row][k] -= f * a[col][k];
+                    }
+                }
+            }
+        }
+    }
+    (0..n).map(|i| a[i][n] / a[i][i]).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+    /// Arbitrary (not optimal) policies: the chain evaluation against W and the LP on
+    /// the policy-restricted product, and the discounted risk against a direct solve.
+    #[test]
+    fn evaluation_of_arbitrary_policies(seed in any::<u64>()) {
+        let (m, _, p) = random_product(seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9011c7);
+        let policy: Vec<Option<u32>> = (0..p.num_states() as u32)
+            .map(|s| {
+                let r = p.choices(s);
+                Some(rng.random_range(r.start as u32..r.end as u32))
+            })
+            .collect();
+        let q = restrict(&p, &policy);
+        let wq = winning(&q);
+        let lp = max_reach_lp(&q, &wq).expect("LP solves");
+        let ev = evaluate_safety(&p, &policy);
+        assert_all_close(&ev, &lp, 1e-7, "chain evaluation vs LP on the restricted product");
+        let risk = succ_risk_with(&p, &m, mean_plus_std);
+        let v = evaluate_risk(&p, &policy, &risk, 0.8);
+        let direct = solve_discounted(&p, &policy, &risk, 0.8);
+        assert_all_close(&v, &direct, 1e-9, "risk evaluation vs direct solve");
+    }
+}
