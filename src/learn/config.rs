@@ -89,7 +89,7 @@ impl LearnConfig {
             gamma: 0.9999,
             gamma_acc: 0.9,
             r_n: -1.0,
-            tr_episodes: 50_000,
+            tr_episodes: 5_000,
             tr_max_steps: 200,
             tr_epsilon: 0.5,
             tr_omega: 0.7,

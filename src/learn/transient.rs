@@ -79,6 +79,7 @@ pub fn learn(
     // uniformly outside W^∞, so π_tr is trained everywhere.
     let near = reachable_outside(space, phase1);
     let mut traj: Vec<(u32, Ps)> = Vec::new();
+    let mut replay: Vec<(u32, Ps)> = Vec::new();
     for ep in 0..cfg.tr_episodes {
         let pool = if !near.is_empty() && ep % 4 != 3 {
             &near
@@ -107,6 +108,7 @@ pub fn learn(
         }
         // The episode's Q-learning updates, applied last transition first (backward
         // replay), so a terminal value travels back along the whole episode at once.
+        replay.extend_from_slice(&traj);
         for &(pp, next) in traj.iter().rev() {
             let target = if region.alive_state(next) {
                 0.0
@@ -122,7 +124,158 @@ pub fn learn(
             q[pp] += alpha * (target - q[pp]);
         }
     }
+    if phase1.per_model_pair {
+        shared_fixpoint(space, phase1, cfg, &mut q, &mut n, &replay);
+    } else {
+        replay_to_fixpoint(space, region, cfg, &mut q, &n, replay);
+    }
     Transient { q, n, transitions }
+}
+
+/// The shared learner's replay limit: its experience is per model pair, so every
+/// observed (s,a,s') — of phase 1 and of π_tr's episodes — is replayed at every automaton
+/// state: Q((s,q),a) = Σ_s' N(s,a,s')/N(s,a) · (R + Γ max_a' Q((s', δ(q,L(s'))), a'))
+/// on the usable states outside W^∞, over the model pairs with data.
+fn shared_fixpoint(
+    space: &Space,
+    phase1: &Phase1,
+    cfg: &LearnConfig,
+    q: &mut [f64],
+    n: &mut [u32],
+    replay: &[(u32, Ps)],
+) {
+    let nm = space.num_model_pairs();
+    let mut counts: Vec<Vec<(u32, u32)>> = (0..nm as u32)
+        .map(|mp| {
+            phase1
+                .obs
+                .succs(mp)
+                .iter()
+                .map(|sc| (sc.target, sc.count))
+                .collect()
+        })
+        .collect();
+    for &(pp, next) in replay {
+        let (mp, _) = space.split_pair(pp);
+        let (s2, _) = space.split(next);
+        let list = &mut counts[mp as usize];
+        match list.binary_search_by_key(&s2, |x| x.0) {
+            Ok(i) => list[i].1 += 1,
+            Err(i) => list.insert(i, (s2, 1)),
+        }
+    }
+    let dist: Vec<Vec<(u32, f64)>> = counts
+        .iter()
+        .map(|l| {
+            let t: u32 = l.iter().map(|x| x.1).sum();
+            l.iter().map(|&(s2, c)| (s2, c as f64 / t as f64)).collect()
+        })
+        .collect();
+    let region = &phase1.region;
+    let mut pairs: Vec<(u32, u32, u32)> = Vec::new(); // (pp, mp, q)
+    for ps in space.allowed.ones() {
+        let ps = ps as Ps;
+        if space.rejecting(ps) || region.alive_state(ps) {
+            continue;
+        }
+        let (s, qa) = space.split(ps);
+        for mp in space.model_pairs(s) {
+            if !dist[mp as usize].is_empty() {
+                let pp = space.pp(mp, qa);
+                n[pp as usize] = n[pp as usize].max(1);
+                pairs.push((pp, mp, qa));
+            }
+        }
+    }
+    // Sweep from the highest automaton state down: counters grow along a path, so this
+    // order follows most transitions backwards.
+    pairs.sort_unstable_by_key(|&(pp, _, qa)| (std::cmp::Reverse(qa), pp));
+    let acc = (1.0 - cfg.gamma_acc) * cfg.r_n + cfg.gamma_acc * cfg.r_n;
+    for _ in 0..100_000 {
+        let mut delta: f64 = 0.0;
+        for &(pp, mp, qa) in &pairs {
+            let mut v = 0.0;
+            for &(s2, p) in &dist[mp as usize] {
+                let next = space.succ(qa, s2);
+                let t = if region.alive_state(next) {
+                    0.0
+                } else if space.rejecting(next) {
+                    acc
+                } else {
+                    cfg.gamma * value(space, q, n, next)
+                };
+                v += p * t;
+            }
+            delta = delta.max((v - q[pp as usize]).abs());
+            q[pp as usize] = v;
+        }
+        if delta <= 1e-12 {
+            break;
+        }
+    }
+}
+
+/// Experience replay run to its limit: Q-learning that replays the collected transitions
+/// again and again with Robbins–Monro steps converges to the Q of the empirical model,
+/// Q(s⊗,a) = Σ_s⊗' N(s⊗,a,s⊗')/N(s⊗,a) · (R(s⊗') + Γ(s⊗') max_a' Q(s⊗',a')); we compute
+/// that limit directly by Gauss–Seidel sweeps (relative change ≤ 1e-12, at most 10⁵ sweeps).
+fn replay_to_fixpoint(
+    space: &Space,
+    region: &super::region::Region,
+    cfg: &LearnConfig,
+    q: &mut [f64],
+    n: &[u32],
+    mut replay: Vec<(u32, Ps)>,
+) {
+    replay.sort_unstable();
+    // CSR over pairs: (next, count) runs.
+    let mut pairs: Vec<u32> = Vec::new();
+    let mut start: Vec<u32> = vec![0];
+    let mut edges: Vec<(Ps, f64)> = Vec::new();
+    let mut i = 0;
+    while i < replay.len() {
+        let pp = replay[i].0;
+        let mut j = i;
+        while j < replay.len() && replay[j].0 == pp {
+            j += 1;
+        }
+        let total = (j - i) as f64;
+        let mut k = i;
+        while k < j {
+            let next = replay[k].1;
+            let mut l = k;
+            while l < j && replay[l].1 == next {
+                l += 1;
+            }
+            edges.push((next, (l - k) as f64 / total));
+            k = l;
+        }
+        pairs.push(pp);
+        start.push(edges.len() as u32);
+        i = j;
+    }
+    let acc = (1.0 - cfg.gamma_acc) * cfg.r_n + cfg.gamma_acc * cfg.r_n;
+    for _ in 0..100_000 {
+        let mut delta: f64 = 0.0;
+        for (x, &pp) in pairs.iter().enumerate() {
+            let mut v = 0.0;
+            for &(next, p) in &edges[start[x] as usize..start[x + 1] as usize] {
+                let t = if region.alive_state(next) {
+                    0.0
+                } else if space.rejecting(next) {
+                    acc
+                } else {
+                    cfg.gamma * value(space, q, n, next)
+                };
+                v += p * t;
+            }
+            delta = delta.max((v - q[pp as usize]).abs());
+            q[pp as usize] = v;
+        }
+        if delta <= 1e-12 {
+            break;
+        }
+    }
 }
 
 /// The usable states outside W^∞ reachable from the initial state through seen successors.
