@@ -87,6 +87,8 @@ pub struct Report {
     pub transitions: MedianMax,
     /// First episode at which the mean Ind^k reaches 0.99.
     pub ind_099_episode: Option<u32>,
+    /// Mean over runs of Ind^k after the last episode.
+    pub ind_final_mean: f64,
     /// The model's name.
     pub model: String,
     /// The learner.
@@ -202,6 +204,7 @@ impl Report {
             episodes: median_max(f(|r| r.episodes as f64)),
             transitions: median_max(f(|r| (r.transitions + r.tr_transitions) as f64)),
             ind_099_episode: curve.mean.iter().position(|&m| m >= 0.99).map(|k| k as u32),
+            ind_final_mean: curve.mean.last().copied().unwrap_or(f64::NAN),
             model: model.to_string(),
             learner,
             product: truth.kind,
@@ -239,9 +242,10 @@ impl Report {
             o(self.transitions_to_converge.max)
         );
         s += &format!(
-            "  mean Ind^k reaches 0.99 at episode {}\n",
+            "  mean Ind^k reaches 0.99 at episode {}; final mean Ind^k {:.4}\n",
             self.ind_099_episode
-                .map_or("-".to_string(), |k| k.to_string())
+                .map_or("-".to_string(), |k| k.to_string()),
+            self.ind_final_mean
         );
         s += &format!(
             "  sat prob at the initial state: optimal {:.6}, learned min {:.6}, median {:.6} ({} runs optimal within 1e-6)\n",

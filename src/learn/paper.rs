@@ -2,7 +2,8 @@
 //! elsewhere; W^k = states with a pair of Q = 0, W_p^k = pairs with Q = 0, with a sticky
 //! dead flag (a negative Q halved towards 0 would round to −0.0 == 0 and come back);
 //! π_ex = π_W⊥ on ∂W^k and π_ent elsewhere; episodes start in ∂W^k computed on the
-//! estimated support (the successors seen), or in W^k while ∂W^k is empty; an episode
+//! estimated support (the successors seen), or while ∂W^k is empty in a state of W^k
+//! with an alive pair never tried (else anywhere in W^k); an episode
 //! ends on leaving W^k or after `max_steps`; data of pairs leaving W_p^k is dropped;
 //! posteriors (here: the exploration scores) are updated every ℓ episodes. The posterior
 //! is per product pair, as in the paper.
@@ -29,6 +30,10 @@ struct State<'a> {
     bnd: Vec<u32>,
     boundary: IndexSet,
     alive: IndexSet,
+    /// Per product state, alive pairs never tried.
+    untried: Vec<u32>,
+    /// Usable states of W^k with an alive pair never tried.
+    fresh: IndexSet,
 }
 
 impl State<'_> {
@@ -52,6 +57,7 @@ impl State<'_> {
         self.obs.clear(pp);
         if self.region.kill(sp, pp) {
             self.alive.remove(ps);
+            self.fresh.remove(ps);
             self.boundary.remove(ps);
             for i in 0..self.rev[ps as usize].len() {
                 let p = self.rev[ps as usize][i];
@@ -94,6 +100,11 @@ pub fn run(
             alive.insert(ps as Ps);
         }
     }
+    let mut fresh = IndexSet::new(space.num_states());
+    for &ps in alive.items() {
+        fresh.insert(ps);
+    }
+    let untried = region.alive_count.clone();
     let mut st = State {
         space,
         region,
@@ -103,6 +114,8 @@ pub fn run(
         bnd: vec![0; space.num_states()],
         boundary: IndexSet::new(space.num_states()),
         alive,
+        untried,
+        fresh,
     };
     let mut curve = vec![st.region.wp_count];
     let mut steps_at = vec![0u64];
@@ -110,10 +123,12 @@ pub fn run(
     let (mut acts, mut scores) = (Vec::new(), Vec::new());
     let r_acc = (1.0 - cfg.gamma_acc) * cfg.r_n;
     while episodes < cfg.episodes {
-        let pool = if st.boundary.is_empty() {
-            &st.alive
-        } else {
+        let pool = if !st.boundary.is_empty() {
             &st.boundary
+        } else if !st.fresh.is_empty() {
+            &st.fresh
+        } else {
+            &st.alive
         };
         if pool.is_empty() {
             break;
@@ -147,6 +162,12 @@ pub fn run(
             let (s2, tau) = sim.step(space.mp_action[mp as usize]);
             transitions += 1;
             let next = space.succ(qa, s2.0);
+            if st.obs.total(pp) == 0 {
+                st.untried[cur as usize] -= 1;
+                if st.untried[cur as usize] == 0 {
+                    st.fresh.remove(cur);
+                }
+            }
             if st.obs.record(pp, s2.0, tau) {
                 st.rev[next as usize].push(pp);
                 if !st.region.alive_state(next) {
