@@ -33,12 +33,16 @@ pub fn run() -> crate::Result<()> {
     );
     let init = truth.product.initial as usize;
     println!(
-        "1. exact: product {} states, |W| = {}, |W_p| = {}; Pr_max(phi) at (5,5) = {:.6}; V*(initial) = {:.4}",
+        "1. exact: product {} states, |W| = {}, |W_p| = {}; Pr_max(phi) at (5,5) = {:.6}; {}",
         truth.product.num_states(),
         truth.w_size(),
         truth.wp_size(),
         truth.sat_opt(),
-        truth.risk.values[init]
+        if truth.win.states.contains(init) {
+            format!("V*(initial) = {:.4}", truth.risk.values[init])
+        } else {
+            "the initial state is outside W (pi_tr must reach W)".to_string()
+        }
     );
     // 2. One learning run of the default learner.
     let cfg = config_for(&p, LearnerKind::Shared, 1, None);
