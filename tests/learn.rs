@@ -114,3 +114,34 @@ fn same_seed_same_json_for_any_thread_count() {
         "a different seed should change something"
     );
 }
+
+mod random_models {
+    use super::*;
+    use kobuchi::automata::pipeline::translate;
+    use proptest::prelude::*;
+    use rand::SeedableRng;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+        /// On random models (probabilities ≥ 1/64) the shared learner, sampling every
+        /// alive pair 2000 times ((63/64)^2000 < 1e-13 to miss a successor), ends with
+        /// W_p^k equal to the exact W_p, pair by pair; before that W_p ⊆ W_p^k always.
+        #[test]
+        fn shared_learner_matches_exact_wp(seed in any::<u64>(), n in 2usize..7, m in 1usize..4) {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let smdp = kobuchi::smdp::random::random_smdp(&mut rng, n, m, 2);
+            let phi = kobuchi::ltl::parse::parse("G F p0 & G F p1").unwrap();
+            let aut = translate(&phi, 2).dkcba;
+            let truth = Truth::new(&smdp, &aut, ProductKind::Full,
+                kobuchi::smdp::RiskMeasure::MeanStd { lambda: 1.0 }, 0.9);
+            let mut cfg = LearnConfig::new(LearnerKind::Shared);
+            cfg.min_pair_samples = 2000;
+            cfg.episodes = 100_000;
+            cfg.tr_episodes = 200;
+            let r = compare::learn_run(&smdp, &aut, &truth, &cfg, seed, 0, &mut |_| {});
+            let met = compare::metrics::compare(&smdp, &truth, &r, &cfg);
+            prop_assert!(met.ind.iter().all(|&x| x <= 1.0 + 1e-15));
+            prop_assert!(met.first_exact.is_some(), "learned {} exact {}", r.wp_size(), truth.wp_size());
+        }
+    }
+}
