@@ -578,6 +578,18 @@ fn check_base_export(m: &Smdp) {
     assert_eq!(dot, to_dot(&e, &m.name));
 }
 
+/// `smdp::random::random_smdp` models (every dwell family; means via `Dwell::mean`).
+#[test]
+fn base_model_round_trips_random_smdp() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0x7261_6e64);
+    for _ in 0..200 {
+        let n = rng.random_range(1..=12usize);
+        let na = rng.random_range(1..=4usize);
+        let m = kobuchi::smdp::random::random_smdp(&mut rng, n, na, 3);
+        check_base_export(&m);
+    }
+}
+
 #[test]
 fn base_model_round_trips_random() {
     let mut rng = ChaCha8Rng::seed_from_u64(0x6b6f_6275);
@@ -1072,6 +1084,7 @@ fn cli_bad_input_is_exit_2() {
             "error",
         ),
         (&["export", "models/robot5.toml", "--to", "svg"], "svg"),
+        (&["export", "models/robot5.toml", "--compact"], "--compact"),
     ];
     for (args, needle) in cases {
         let o = kobuchi(args);
