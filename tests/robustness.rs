@@ -1113,3 +1113,66 @@ fn known_bug_export_ignores_bad_spec() {
         o.summary()
     );
 }
+
+/// More than 64 propositions (letters are `u64` bitmasks) must be a located error.
+/// Today nothing checks it: a debug build panics with "attempt to shift left with
+/// overflow" (src/automata/ltl2nba/vwaa.rs, `lit`), a release build wraps the shift so
+/// that `p64` silently aliases `p0` and prints a wrong automaton with exit 0.
+#[test]
+#[ignore = "known bug: formulas with more than 64 propositions are not rejected"]
+fn known_bug_more_than_64_propositions() {
+    let f: Vec<String> = (0..65).map(|i| format!("F p{i}")).collect();
+    let f = f.join(" & ");
+    let o = run(&["translate", "--format", "json", "--", &f]);
+    assert!(
+        o.code == Some(2) && has_location(&o.stderr, "<formula>"),
+        "{}",
+        o.summary()
+    );
+    let spec = format!("--spec={f}");
+    let o = run(&["check", &spec, "-k", "1", "models/queue.toml"]);
+    assert!(
+        o.code == Some(2) && has_location(&o.stderr, "--spec"),
+        "{}",
+        o.summary()
+    );
+}
+
+/// A formula whose det(B,K) explodes must stop with a clear limit error, not run for
+/// ever or allocate without bound. Today `F p0 & … & F p15` with `-k 1` runs past the
+/// timeout, and with 24 propositions it allocates 2.5 GB within it (`check --spec`
+/// the same): det(B,K) is built over every letter of 2^|AP| and has no size limit.
+#[test]
+#[ignore = "known bug: no size limit on det(B,K)"]
+fn known_bug_det_blowup_has_no_limit() {
+    for n in [16, 24] {
+        let f: Vec<String> = (0..n).map(|i| format!("F p{i}")).collect();
+        let f = f.join(" & ");
+        let o = run(&["translate", "--format", "json", "-k", "1", "--", &f]);
+        let clean = o.code == Some(0) || (o.code == Some(2) && o.stdout.is_empty());
+        assert!(
+            clean,
+            "translate -k 1 with {n} propositions: {}",
+            o.summary()
+        );
+    }
+}
+
+/// A grid within the documented limit (at most 10⁶ cells) whose exact analysis needs
+/// more memory than there is must fail with a clear error. Today `check` of a 300×300
+/// robot aborts on a failed allocation of 1.27 GB (under the 3 GB address-space limit
+/// here; without one the OOM killer ends it). robot100 (10⁴ cells) already peaks at
+/// 1.5 GB.
+#[test]
+#[ignore = "known bug: product size has no limit; large grids abort on allocation failure"]
+fn known_bug_large_grid_aborts() {
+    let text = std::fs::read_to_string(root().join("models/robot5.toml"))
+        .unwrap()
+        .replace("size = 5", "size = 300")
+        .replace("(5,5)", "(300,300)")
+        .replace("\"(5,1)\"", "\"(300,1)\"");
+    let o = run_on("big.toml", text.as_bytes(), &["check", "{}"]);
+    let clean =
+        o.code == Some(0) || (o.code.is_some_and(|c| c == 1 || c == 2) && o.stdout.is_empty());
+    assert!(clean, "{}", o.summary());
+}
