@@ -33,6 +33,23 @@ const TIMEOUT: Duration = Duration::from_secs(20);
 /// Address-space limit of every run (KiB): far above what the small models need
 /// (robot20 `check` peaks near 60 MB), far below "allocate without limit".
 const MEMORY_KIB: u64 = 3_000_000;
+/// Multiplier of the number of random cases: env `KOBUCHI_ROBUST_SCALE` (default 1),
+/// for longer local hunts; CI runs the default.
+fn scale() -> usize {
+    std::env::var("KOBUCHI_ROBUST_SCALE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1)
+}
+
+/// Added to every seed: env `KOBUCHI_ROBUST_SEED` (default 0), to explore other cases.
+fn extra_seed() -> u64 {
+    std::env::var("KOBUCHI_ROBUST_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0)
+}
+
 /// Worker threads running cases (the machine and CI have two cores).
 const WORKERS: usize = 2;
 
@@ -322,10 +339,13 @@ fn mutate_model(text: &str, rng: &mut ChaCha8Rng) -> (Vec<u8>, String) {
             (join(&ls), format!("swap lines {} and {}", i + 1, j + 1))
         }
         3 => {
+            // Over ASCII bytes only, so the text stays UTF-8 (see
+            // `known_bug_invalid_utf8_model`).
             let mut b = text.as_bytes().to_vec();
+            let ascii: Vec<usize> = (0..b.len()).filter(|&i| b[i].is_ascii()).collect();
             let flips = rng.random_range(1..4);
             for _ in 0..flips {
-                let i = rng.random_range(0..b.len());
+                let i = ascii[rng.random_range(0..ascii.len())];
                 b[i] = FLIP_CHARS[rng.random_range(0..FLIP_CHARS.len())];
             }
             (b, format!("flip {flips} characters"))
@@ -403,13 +423,13 @@ fn model_command(path: &str, rng: &mut ChaCha8Rng) -> Vec<String> {
 /// nothing on stdout.
 #[test]
 fn model_mutations() {
-    const PER_MODEL: usize = 80;
+    let per_model = 80 * scale();
     let dir = tempfile::tempdir().expect("temp dir");
     let mut cases = Vec::new();
     for (m, name) in SMALL_MODELS.iter().enumerate() {
         let text = std::fs::read_to_string(root().join(format!("models/{name}.toml"))).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0000 + m as u64);
-        for c in 0..PER_MODEL {
+        let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0000 + m as u64 + extra_seed());
+        for c in 0..per_model {
             let (bytes, what) = mutate_model(&text, &mut rng);
             let file = format!("{name}_{c:03}.toml");
             std::fs::write(dir.path().join(&file), &bytes).unwrap();
@@ -516,11 +536,11 @@ fn corpus_formulas() -> Vec<String> {
 /// stdout; both commands agree on whether the formula is malformed.
 #[test]
 fn formula_mutations() {
-    const CASES: usize = 150;
+    let cases_n = 150 * scale();
     let corpus = corpus_formulas();
     assert!(corpus.len() > 20, "formula corpus found");
-    let mut rng = ChaCha8Rng::seed_from_u64(0xf0_4a_11);
-    let cases: Vec<String> = (0..CASES)
+    let mut rng = ChaCha8Rng::seed_from_u64(0xf0_4a_11 + extra_seed());
+    let cases: Vec<String> = (0..cases_n)
         .map(|_| {
             let f = &corpus[rng.random_range(0..corpus.len())];
             let mut m = mutate_formula(f, &mut rng);
@@ -1039,15 +1059,17 @@ fn known_bug_huge_k() {
             || (o.code == Some(2) && o.stdout.is_empty() && o.stderr.contains("-k"));
         assert!(clean, "kobuchi {}: {}", args.join(" "), o.summary());
     }
+    // `translate` rejects K > 2³¹ − 2, `check` silently clamps it (and then hangs).
+    let o = run(&["check", "-k", "4294967295", "models/queue.toml"]);
+    let clean = o.code == Some(0) || (o.code == Some(2) && o.stdout.is_empty());
+    assert!(clean, "check -k 4294967295: {}", o.summary());
     let text = std::fs::read_to_string(root().join("models/queue.toml")).unwrap();
-    let text = text.replace("k = 5", "k = 2147483646");
-    let o = run_on("q.toml", text.as_bytes(), &["check", "{}"]);
-    let clean = o.code == Some(0) || (o.code == Some(2) && has_location(&o.stderr, "q.toml"));
-    assert!(
-        clean,
-        "check with k = 2147483646 in the file: {}",
-        o.summary()
-    );
+    for k in ["2147483646", "4294967295"] {
+        let text = text.replace("k = 5", &format!("k = {k}"));
+        let o = run_on("q.toml", text.as_bytes(), &["check", "{}"]);
+        let clean = o.code == Some(0) || (o.code == Some(2) && has_location(&o.stderr, "q.toml"));
+        assert!(clean, "check with k = {k} in the file: {}", o.summary());
+    }
 }
 
 /// A gamma law with a huge shape and a quantile or CVaR risk hangs in the quantile
@@ -1076,8 +1098,8 @@ fn known_bug_gamma_huge_shape() {
     }
 }
 
-/// Finite parameters whose mean or risk overflows (exponential rate 1e-320, lognormal
-/// mu 1e20) load without complaint: `check` reports risk `inf` and exits 0, `export`
+/// Finite parameters whose mean or risk overflows (Erlang rate 1e-320, lognormal
+/// mu 1e20, exponential mean 1e308, Weibull shape 1e-300) load without complaint: `check` reports risk `inf` and exits 0, `export`
 /// exits 1 with `reward "dwell" of choice 0 is inf` and no location. Bad input should
 /// be rejected at load, located at the dwell table (exit 2).
 #[test]
@@ -1087,6 +1109,7 @@ fn known_bug_infinite_mean_dwell() {
         "{ dist = \"erlang\", k = 3, rate = 1e-320 }",
         "{ dist = \"lognormal\", mu = 1e20, sigma = 0.4 }",
         "{ dist = \"exponential\", mean = 1e308 }",
+        "{ dist = \"weibull\", shape = 1e-300, scale = 8.0 }",
     ] {
         let text = one_state(dwell, "{ measure = \"mean+std\", lambda = 1.0 }");
         for args in [&["check", "{}"][..], &["export", "{}"]] {
