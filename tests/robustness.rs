@@ -192,7 +192,11 @@ fn verdict(o: &Outcome, file: &str) -> Option<String> {
     match o.code {
         Some(0) => None,
         Some(2) => {
-            if !has_location(&o.stderr, file) {
+            // A missing `[spec]` has no position to point at; naming the file is enough.
+            let no_spec = o
+                .stderr
+                .contains(&format!("error: {file}: the model has no [spec]"));
+            if !has_location(&o.stderr, file) && !no_spec {
                 Some(format!("exit 2 without a `{file}:line:col: error:` line"))
             } else if !o.stdout.is_empty() {
                 Some("exit 2 with output on stdout".into())
@@ -437,9 +441,13 @@ fn model_mutations() {
             cases.push((file, what, cmd, bytes));
         }
     }
+    let rejected = AtomicUsize::new(0);
     let failures = par_cases(&cases, |_, (file, what, cmd, bytes)| {
         let args: Vec<&str> = cmd.iter().map(String::as_str).collect();
         let o = run_in(dir.path(), &args, None);
+        if o.code == Some(2) {
+            rejected.fetch_add(1, Ordering::Relaxed);
+        }
         verdict(&o, file).map(|why| {
             format!(
                 "{why}\n  mutation: {what}\n  command: kobuchi {}\n  {}\n  input:\n{}",
@@ -449,6 +457,11 @@ fn model_mutations() {
             )
         })
     });
+    eprintln!(
+        "model mutations: {} cases, {} rejected with exit 2",
+        cases.len(),
+        rejected.load(Ordering::Relaxed)
+    );
     assert_no_failures("model mutations", cases.len(), &failures);
 }
 
@@ -550,8 +563,12 @@ fn formula_mutations() {
             m
         })
         .collect();
+    let rejected = AtomicUsize::new(0);
     let failures = par_cases(&cases, |_, f| {
         let t = run(&["translate", "--format", "json", "--", f]);
+        if t.code == Some(2) {
+            rejected.fetch_add(1, Ordering::Relaxed);
+        }
         let mut why = verdict(&t, "<formula>");
         if why.is_none() && t.code == Some(2) && !has_caret(&t.stderr) {
             why = Some("formula error without a caret line".into());
@@ -576,6 +593,11 @@ fn formula_mutations() {
         }
         why.map(|w| format!("check --spec: {w}\n  formula: {f:?}\n  {}", c.summary()))
     });
+    eprintln!(
+        "formula mutations: {} cases, {} rejected with exit 2",
+        cases.len(),
+        rejected.load(Ordering::Relaxed)
+    );
     assert_no_failures("formula mutations", cases.len(), &failures);
 }
 
