@@ -411,13 +411,35 @@ const SMALL_MODELS: &[&str] = &["robot5", "queue", "maintenance", "robot20"];
 
 /// A subcommand line for a mutated model at `path`.
 fn model_command(path: &str, rng: &mut ChaCha8Rng) -> Vec<String> {
-    let v: Vec<&str> = match rng.random_range(0..8) {
+    let v: Vec<&str> = match rng.random_range(0..12) {
         0..=2 => vec!["check", path],
         3 => vec!["check", "--format", "json", "--product", "reachable", path],
         4 => vec!["export", path],
         5 => vec!["export", "--product", "--to", "dot", path],
-        6 => vec!["learn", "--episodes", "30", path],
-        _ => vec!["validate", "--runs", "1", "--episodes", "30", path],
+        6 => vec!["export", "--policy", "--to", "prism", path],
+        7 => vec!["learn", "--episodes", "30", path],
+        8 => vec!["learn", "--learner", "paper", "--episodes", "100", path],
+        9 => vec![
+            "learn",
+            "--product",
+            "reachable",
+            "--format",
+            "json",
+            "--episodes",
+            "30",
+            path,
+        ],
+        10 => vec!["validate", "--runs", "1", "--episodes", "30", path],
+        _ => vec![
+            "validate",
+            "--runs",
+            "2",
+            "--episodes",
+            "30",
+            "--format",
+            "json",
+            path,
+        ],
     };
     v.into_iter().map(String::from).collect()
 }
@@ -1220,4 +1242,26 @@ fn known_bug_large_grid_aborts() {
     let clean =
         o.code == Some(0) || (o.code.is_some_and(|c| c == 1 || c == 2) && o.stdout.is_empty());
     assert!(clean, "{}", o.summary());
+}
+
+/// A model without `[spec]` given to a subcommand that needs one: `check` says
+/// `error: FILE: the model has no [spec]; …`, `export --policy` / `--product` say
+/// `error: the model has no [spec]: …` without naming the file.
+#[test]
+#[ignore = "known bug: export's missing-[spec] error does not name the file"]
+fn known_bug_export_no_spec_message_lacks_file() {
+    let text = "initial = \"s\"\n[[states]]\nname = \"s\"\n[[transitions]]\nfrom = \"s\"\n\
+                action = \"a\"\nto = \"s\"\nprob = 1.0\ndwell = { dist = \"deterministic\", value = 1.0 }\n";
+    for args in [
+        &["export", "--policy", "{}"][..],
+        &["export", "--product", "{}"],
+    ] {
+        let o = run_on("n.toml", text.as_bytes(), args);
+        assert!(
+            o.code == Some(2) && o.stderr.contains("n.toml"),
+            "kobuchi {}: {}",
+            args.join(" "),
+            o.summary()
+        );
+    }
 }
