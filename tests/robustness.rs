@@ -586,8 +586,13 @@ fn formula_mutations() {
         })
         .collect();
     let rejected = AtomicUsize::new(0);
-    let failures = par_cases(&cases, |_, f| {
-        let t = run(&["translate", "--format", "json", "--", f]);
+    let failures = par_cases(&cases, |i, f| {
+        // Every other case also builds det(B,1) and prints HOA.
+        let t = if i % 2 == 0 {
+            run(&["translate", "--format", "json", "--", f])
+        } else {
+            run(&["translate", "-k", "1", "--", f])
+        };
         if t.code == Some(2) {
             rejected.fetch_add(1, Ordering::Relaxed);
         }
