@@ -172,6 +172,42 @@ fn has_location(stderr: &str, file: &str) -> bool {
     })
 }
 
+/// Checks the first `file:line:col: error:` diagnostic in `stderr` against `source`
+/// (the file's text): the quoted line must be line `line` of the source and the caret
+/// must stand under column `col` (counted in characters). `None` if consistent.
+fn location_mismatch(stderr: &str, file: &str, source: &str) -> Option<String> {
+    let lines: Vec<&str> = stderr.split('\n').collect();
+    let (k, l, c) = lines.iter().enumerate().find_map(|(k, l)| {
+        let rest = l.strip_prefix(file)?.strip_prefix(':')?;
+        let mut parts = rest.splitn(3, ':');
+        let line: usize = parts.next()?.parse().ok()?;
+        let col: usize = parts.next()?.parse().ok()?;
+        parts
+            .next()?
+            .starts_with(" error:")
+            .then_some((k, line, col))
+    })?;
+    let src: Vec<&str> = source.split('\n').collect();
+    let Some(want) = src.get(l.wrapping_sub(1)) else {
+        return Some(format!(
+            "line {l} is past the end of the source ({} lines)",
+            src.len()
+        ));
+    };
+    let shown = lines.get(k + 1).copied().unwrap_or("");
+    if shown != *want {
+        return Some(format!(
+            "quoted line {shown:?} is not line {l} of the source, {want:?}"
+        ));
+    }
+    let caret = lines.get(k + 2).copied().unwrap_or("");
+    let pad = caret.chars().take_while(|&ch| ch == ' ').count();
+    if !caret[pad..].starts_with('^') || pad + 1 != c {
+        return Some(format!("caret line {caret:?} does not point at column {c}"));
+    }
+    None
+}
+
 /// Whether stderr has a caret line: only blanks then at least one `^`.
 fn has_caret(stderr: &str) -> bool {
     stderr.lines().any(|l| {
@@ -470,7 +506,9 @@ fn model_mutations() {
         if o.code == Some(2) {
             rejected.fetch_add(1, Ordering::Relaxed);
         }
-        verdict(&o, file).map(|why| {
+        let source = String::from_utf8_lossy(bytes);
+        let why = verdict(&o, file).or_else(|| location_mismatch(&o.stderr, file, &source));
+        why.map(|why| {
             format!(
                 "{why}\n  mutation: {what}\n  command: kobuchi {}\n  {}\n  input:\n{}",
                 cmd.join(" "),
@@ -596,7 +634,8 @@ fn formula_mutations() {
         if t.code == Some(2) {
             rejected.fetch_add(1, Ordering::Relaxed);
         }
-        let mut why = verdict(&t, "<formula>");
+        let mut why =
+            verdict(&t, "<formula>").or_else(|| location_mismatch(&t.stderr, "<formula>", f));
         if why.is_none() && t.code == Some(2) && !has_caret(&t.stderr) {
             why = Some("formula error without a caret line".into());
         }
@@ -608,7 +647,7 @@ fn formula_mutations() {
         }
         let spec = format!("--spec={f}");
         let c = run(&["check", &spec, "-k", "2", "models/queue.toml"]);
-        let mut why = verdict(&c, "--spec");
+        let mut why = verdict(&c, "--spec").or_else(|| location_mismatch(&c.stderr, "--spec", f));
         if why.is_none() && c.code == Some(2) && !has_caret(&c.stderr) {
             why = Some("formula error without a caret line".into());
         }
@@ -1012,12 +1051,15 @@ fn number_sweep() {
     assert!(cases.len() > 300, "sweep found the numbers");
     let failures = par_cases(&cases, |_, (file, what)| {
         let o = run_in(dir.path(), &["check", file], None);
-        verdict(&o, file).map(|why| {
-            format!(
-                "{why}\n  {what}\n  command: kobuchi check {file}\n  {}",
-                o.summary()
-            )
-        })
+        let source = std::fs::read_to_string(dir.path().join(file)).unwrap();
+        verdict(&o, file)
+            .or_else(|| location_mismatch(&o.stderr, file, &source))
+            .map(|why| {
+                format!(
+                    "{why}\n  {what}\n  command: kobuchi check {file}\n  {}",
+                    o.summary()
+                )
+            })
     });
     assert_no_failures("number replacements", cases.len(), &failures);
 }
@@ -1269,4 +1311,18 @@ fn known_bug_export_no_spec_message_lacks_file() {
             o.summary()
         );
     }
+}
+
+/// The location checker itself: it accepts a consistent diagnostic and catches a wrong
+/// line, a wrong column and a line past the end.
+#[test]
+fn location_checker_self_test() {
+    let src = "a = 1\nbb = x\n";
+    let good = "f:2:6: error: bad\nbb = x\n     ^ expected a value";
+    assert_eq!(location_mismatch(good, "f", src), None);
+    assert!(location_mismatch("f:1:6: error: bad\nbb = x\n     ^", "f", src).is_some());
+    assert!(location_mismatch("f:2:5: error: bad\nbb = x\n     ^", "f", src).is_some());
+    assert!(location_mismatch("f:9:1: error: bad\n\n^", "f", src).is_some());
+    assert!(has_location(good, "f") && has_caret(good));
+    assert!(!has_location("error: f: bad", "f"));
 }
