@@ -1326,3 +1326,20 @@ fn location_checker_self_test() {
     assert!(has_location(good, "f") && has_caret(good));
     assert!(!has_location("error: f: bad", "f"));
 }
+
+/// A chain of `<->` of 20–24 operands (a 100-character formula) makes the translation
+/// exponential: `a <-> b <-> …` with 20 operands takes 8 s and 1.1 GB, with 24 it
+/// aborts on a failed allocation under the 3 GB limit; with 20 distinct propositions
+/// it runs past the timeout. Spot translates the negation of the first in 1 ms
+/// (1 state). It must finish, or stop with a clear limit error.
+#[test]
+#[ignore = "known bug: exponential blow-up on <-> chains"]
+fn known_bug_iff_chain_blowup() {
+    let alternating: Vec<&str> = ["a", "b"].iter().copied().cycle().take(24).collect();
+    let distinct: Vec<String> = (0..20).map(|i| format!("p{i}")).collect();
+    for f in [alternating.join(" <-> "), distinct.join(" <-> ")] {
+        let o = run(&["translate", "--format", "json", "--", &f]);
+        let clean = o.code == Some(0) || (o.code == Some(2) && o.stdout.is_empty());
+        assert!(clean, "translate {f:?}: {}", o.summary());
+    }
+}
