@@ -1343,3 +1343,50 @@ fn known_bug_iff_chain_blowup() {
         assert!(clean, "translate {f:?}: {}", o.summary());
     }
 }
+
+/// `-o` onto a symbolic link must write through it (the link stays, its target gets
+/// the output), and a new output file gets the mode any other file created here gets
+/// (umask), not 0600. Today the atomic write renames its temporary file over the path:
+/// the link is replaced by a regular file (target unchanged), the output is `rw-------`,
+/// and as root `-o /dev/null` (or a FIFO) replaces the device node with a regular file
+/// — this is how `/dev/full` was clobbered while probing; it is not tested here.
+#[test]
+#[ignore = "known bug: -o replaces symlinks and special files; output mode 0600"]
+fn known_bug_output_replaces_links_and_mode() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("real.txt"), "old\n").unwrap();
+    std::os::unix::fs::symlink("real.txt", d.join("link.txt")).unwrap();
+    let queue = root().join("models/queue.toml");
+    let queue = queue.to_str().unwrap();
+    let o = run_in(d, &["check", queue, "-o", "link.txt"], None);
+    assert_eq!(o.code, Some(0), "{}", o.summary());
+    let meta = std::fs::symlink_metadata(d.join("link.txt")).unwrap();
+    assert!(
+        meta.file_type().is_symlink(),
+        "link.txt was replaced by a regular file"
+    );
+    assert_ne!(
+        std::fs::read_to_string(d.join("real.txt")).unwrap(),
+        "old\n"
+    );
+    // The mode a plain `File::create` gets under the same umask.
+    std::fs::File::create(d.join("probe")).unwrap();
+    let want = std::fs::metadata(d.join("probe"))
+        .unwrap()
+        .permissions()
+        .mode()
+        & 0o777;
+    let o = run_in(d, &["check", queue, "-o", "new.txt"], None);
+    assert_eq!(o.code, Some(0), "{}", o.summary());
+    let got = std::fs::metadata(d.join("new.txt"))
+        .unwrap()
+        .permissions()
+        .mode()
+        & 0o777;
+    assert_eq!(
+        got, want,
+        "mode of the output file: {got:o}, expected {want:o}"
+    );
+}
