@@ -13,8 +13,11 @@
 //! timeout; `--runs 0` is an error (exit 2); `--episodes 0` may work (no learning)
 //! or be rejected (exit 2), but must not panic.
 //!
-//! Cases that currently fail because of bugs outside this file are collected in
-//! `known_bugs`, ignored until fixed, so the rest stays green.
+//! Cases that currently fail because of bugs outside this file are the `known_bug_*`
+//! functions, ignored until fixed, so the rest stays green
+//! (`cargo test --release --test robustness -- --ignored` runs them). For a longer
+//! hunt, `KOBUCHI_ROBUST_SCALE=6 KOBUCHI_ROBUST_SEED=<n>` multiplies the random cases
+//! and shifts their seeds. The default run takes ~6 s in release mode on 2 cores.
 
 #![cfg(unix)]
 
