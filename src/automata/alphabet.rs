@@ -166,6 +166,25 @@ pub fn simplify_cubes(mut cubes: Vec<Cube>) -> Guard {
     Guard { cubes }
 }
 
+/// [`simplify_cubes`] with a memo: det(B,K) repeats the same few unions of letter
+/// classes on many edges.
+#[derive(Debug, Default)]
+pub struct Simplifier {
+    memo: HashMap<Vec<Cube>, Guard>,
+}
+
+impl Simplifier {
+    /// The simplified guard of the disjunction of `cubes`.
+    pub fn simplify(&mut self, cubes: Vec<Cube>) -> Guard {
+        if let Some(g) = self.memo.get(&cubes) {
+            return g.clone();
+        }
+        let g = simplify_cubes(cubes.clone());
+        self.memo.insert(cubes, g.clone());
+        g
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

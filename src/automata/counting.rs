@@ -2,7 +2,7 @@
 //! universal co-Büchi automaton (SEMANTICS.md), lazily ([`Counting`]) and materialised
 //! ([`determinise`]). See docs/counting.md for the construction and its shortcut.
 
-use super::alphabet::{partition, simplify_cubes};
+use super::alphabet::{Simplifier, partition};
 use super::dkcba::Dkcba;
 use super::nba::Nba;
 use super::{Cube, Guard, Letter};
@@ -187,6 +187,7 @@ pub fn determinise(nba: &Nba, k: u32) -> Dkcba {
     let mut states: Vec<CountState> = Vec::new();
     let mut edges: Vec<Vec<(Guard, u32)>> = Vec::new();
     let mut cache: HashMap<FixedBitSet, Classes> = HashMap::new();
+    let mut simplifier = Simplifier::default();
     let mut intern = |s: CountState, states: &mut Vec<CountState>| -> u32 {
         match index.entry(s) {
             Entry::Occupied(e) => *e.get(),
@@ -230,7 +231,7 @@ pub fn determinise(nba: &Nba, k: u32) -> Dkcba {
         }
         edges.push(
             out.into_iter()
-                .map(|(t, cs)| (simplify_cubes(cs), t))
+                .map(|(t, cs)| (simplifier.simplify(cs), t))
                 .collect(),
         );
     }

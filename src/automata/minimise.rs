@@ -3,10 +3,10 @@
 //! the classes on which every guard is constant, and blocks are split by the block
 //! their states reach on each class.
 
-use super::alphabet::{partition, simplify_cubes};
+use super::alphabet::{Simplifier, partition};
 use super::dkcba::Dkcba;
 use super::{Cube, Guard};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// The minimal automaton with the same language as `d`.
 ///
@@ -32,9 +32,15 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
         }
     }
     // 2. The alphabet classes of all guards, and the transition table on them.
-    let mut distinct: Vec<&Guard> = d.edges.iter().flatten().map(|(g, _)| g).collect();
-    distinct.sort();
-    distinct.dedup();
+    let mut seen: HashSet<&Guard> = HashSet::new();
+    let mut distinct: Vec<&Guard> = d
+        .edges
+        .iter()
+        .flatten()
+        .map(|(g, _)| g)
+        .filter(|g| seen.insert(g))
+        .collect();
+    distinct.sort(); // a fixed class order, whatever the input's edge order
     let atoms: Vec<Vec<Cube>> = partition(&distinct).into_iter().map(|c| c.cubes).collect();
     let table: Vec<Vec<u32>> = (0..n as u32)
         .map(|q| atoms.iter().map(|a| d.step(q, a[0].pos)).collect())
@@ -78,6 +84,7 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
     };
     visit(block[d.initial as usize], &mut order);
     let mut edges: Vec<Vec<(Guard, u32)>> = Vec::new();
+    let mut simplifier = Simplifier::default();
     let mut i = 0;
     while i < order.len() {
         let b = order[i];
@@ -97,7 +104,7 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
         }
         edges.push(
             out.into_iter()
-                .map(|(t, cs)| (simplify_cubes(cs), t))
+                .map(|(t, cs)| (simplifier.simplify(cs), t))
                 .collect(),
         );
     }
