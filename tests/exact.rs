@@ -691,3 +691,80 @@ fn hand_solved_risk() {
     assert!((r.q[1] - (3.0 + 9.0)).abs() < 1e-11);
     assert_eq!(r.policy[0], Some(0));
 }
+
+/// Asking for more precision than doubles hold stops at the floating-point fixpoint
+/// instead of spinning, with honest bounds.
+#[test]
+fn zero_tolerance_terminates() {
+    let m = robot(5);
+    let p = full(&m, &phi_ex(6));
+    let w = winning(&p);
+    let r = max_reach(&p, &w, 0.0);
+    assert!(r.iterations < 10_000, "{} sweeps", r.iterations);
+    assert!(r.error_bound() < 1e-12);
+    let risk = succ_risk_with(&p, &m, mean_plus_std);
+    let v = min_risk(&p, &w, &risk, 0.9, 0.0);
+    assert!(v.iterations < 10_000, "{} sweeps", v.iterations);
+    assert!(v.error_bound(0.9) < 1e-9);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    /// Every MEC found is an end component (each member has an internal choice, internal
+    /// choices stay inside, members are mutually reachable through them) and lies in the
+    /// largest closed subset of `within`. (Maximality itself is checked indirectly: the
+    /// collapsed interval iteration agrees with the LP on arbitrary targets.)
+    #[test]
+    fn mecs_are_end_components(seed in any::<u64>()) {
+        use kobuchi::exact::mec::mecs;
+        let (_, _, p) = random_product(seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xec);
+        let mut within = FixedBitSet::with_capacity(p.num_states());
+        within.extend((0..p.num_states()).filter(|_| rng.random_bool(0.8)));
+        let m = mecs(&p, &within);
+        for s in 0..p.num_states() {
+            let id = m.id[s];
+            if id == u32::MAX {
+                continue;
+            }
+            prop_assert!(within.contains(s));
+            let internal: Vec<usize> = p.choices(s as u32).filter(|&c| m.internal.contains(c)).collect();
+            prop_assert!(!internal.is_empty());
+            for c in p.choices(s as u32) {
+                let inside = p.succs(c).all(|e| m.id[p.succ_target[e] as usize] == id);
+                prop_assert_eq!(inside, m.internal.contains(c));
+            }
+            // Mutual reachability through internal choices.
+            let mut seen = vec![false; p.num_states()];
+            let mut stack = vec![s];
+            seen[s] = true;
+            while let Some(x) = stack.pop() {
+                for c in p.choices(x as u32).filter(|&c| m.internal.contains(c)) {
+                    for e in p.succs(c) {
+                        let t = p.succ_target[e] as usize;
+                        if !seen[t] {
+                            seen[t] = true;
+                            stack.push(t);
+                        }
+                    }
+                }
+            }
+            for (t, &seen_t) in seen.iter().enumerate() {
+                prop_assert_eq!(seen_t, m.id[t] == id, "state {} from {}", t, s);
+            }
+        }
+        // The largest subset of `within` where every state has a choice staying in it
+        // contains every end component.
+        let mut c: Vec<bool> = (0..p.num_states()).map(|s| within.contains(s)).collect();
+        loop {
+            let next: Vec<bool> = (0..p.num_states())
+                .map(|s| c[s] && p.choices(s as u32).any(|ch| p.succs(ch).all(|e| c[p.succ_target[e] as usize])))
+                .collect();
+            if next == c { break; }
+            c = next;
+        }
+        for (s, &closed) in c.iter().enumerate() {
+            prop_assert!(m.id[s] == u32::MAX || closed);
+        }
+    }
+}
