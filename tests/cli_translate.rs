@@ -113,3 +113,25 @@ fn output_file_and_dot() {
             .count();
     assert_eq!(nodes, 10, "{dot}");
 }
+
+#[test]
+fn hoa_is_the_default_and_files_give_one_automaton_per_formula() {
+    let out = kobuchi(&["translate", PHI_EX, "-k", "3"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let hoa = text(&out.stdout);
+    assert!(hoa.starts_with("HOA: v1\n"), "{hoa}");
+    // (3+1)² + 1 states, the sink the only marked one.
+    assert!(hoa.contains("\nStates: 17\n"), "{hoa}");
+    assert_eq!(hoa.matches(" {0}\n").count(), 1, "{hoa}");
+    assert!(hoa.contains("deterministic complete"), "{hoa}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("f.ltl");
+    std::fs::write(&path, "F a\nG b\n\nGFa -> GFb\n").unwrap();
+    let out = kobuchi(&["translate", "-f", path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let all = text(&out.stdout);
+    assert_eq!(all.matches("HOA: v1\n").count(), 3, "{all}");
+    assert_eq!(all.matches("--END--\n").count(), 3, "{all}");
+    assert!(all.contains("acc-name: Buchi"));
+}

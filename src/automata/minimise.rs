@@ -40,8 +40,13 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
         .map(|(g, _)| g)
         .filter(|g| seen.insert(g))
         .collect();
-    distinct.sort(); // a fixed class order, whatever the input's edge order
-    let atoms: Vec<Vec<Cube>> = partition(&distinct).into_iter().map(|c| c.cubes).collect();
+    distinct.sort();
+    let mut atoms: Vec<Vec<Cube>> = partition(&distinct).into_iter().map(|c| c.cubes).collect();
+    // Classes in the order of their smallest letter (a cube's smallest letter is its
+    // positive part). The breadth-first numbering below then visits successors in the
+    // order of the smallest letter leading to them, which depends only on the language,
+    // not on how B or the guards were written.
+    atoms.sort_by_key(|a| a.iter().map(|c| c.pos).min());
     let table: Vec<Vec<u32>> = (0..n as u32)
         .map(|q| atoms.iter().map(|a| d.step(q, a[0].pos)).collect())
         .collect();
@@ -177,6 +182,65 @@ mod tests {
                 assert_eq!(d.accepts(&w), expect, "case {case}");
                 assert_eq!(m.accepts(&w), expect, "case {case}");
                 assert_eq!(mm.accepts(&w), expect, "case {case}");
+            }
+        }
+    }
+
+    /// Renumbering the states and rewriting the guards (each cube split in two on a
+    /// free proposition, edges reversed) does not change the minimal automaton.
+    #[test]
+    fn numbering_is_canonical() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for case in 0..200 {
+            let nba = random_nba(&mut rng, 3, 4);
+            let d = determinise(&nba, rng.random_range(0..3));
+            let n = d.num_states() as u32;
+            // A random permutation of the states.
+            let mut perm: Vec<u32> = (0..n).collect();
+            for i in (1..perm.len()).rev() {
+                perm.swap(i, rng.random_range(0..=i));
+            }
+            let mut edges = vec![Vec::new(); n as usize];
+            for (q, es) in d.edges.iter().enumerate() {
+                let mut out: Vec<(Guard, u32)> = es
+                    .iter()
+                    .map(|(g, t)| {
+                        let mut cubes = Vec::new();
+                        for &c in &g.cubes {
+                            match (0..3).map(|i| 1u64 << i).find(|b| (c.pos | c.neg) & b == 0) {
+                                Some(b) => {
+                                    cubes.push(Cube {
+                                        pos: c.pos | b,
+                                        ..c
+                                    });
+                                    cubes.push(Cube {
+                                        neg: c.neg | b,
+                                        ..c
+                                    });
+                                }
+                                None => cubes.push(c),
+                            }
+                        }
+                        (Guard { cubes }, perm[*t as usize])
+                    })
+                    .collect();
+                out.reverse();
+                edges[perm[q] as usize] = out;
+            }
+            let e = Dkcba {
+                initial: perm[d.initial as usize],
+                sink: perm[d.sink as usize],
+                edges,
+                names: vec![String::new(); n as usize],
+                ..d.clone()
+            };
+            let (m1, m2) = (minimise(&d), minimise(&e));
+            assert_eq!(m1.num_states(), m2.num_states(), "case {case}");
+            assert_eq!((m1.initial, m1.sink), (m2.initial, m2.sink), "case {case}");
+            for q in 0..m1.num_states() as u32 {
+                for l in 0..8u64 {
+                    assert_eq!(m1.step(q, l), m2.step(q, l), "case {case}");
+                }
             }
         }
     }
