@@ -3,10 +3,10 @@
 //! the classes on which every guard is constant, and blocks are split by the block
 //! their states reach on each class.
 
-use super::alphabet::{partition, simplify_cubes};
+use super::alphabet::{Simplifier, partition};
 use super::dkcba::Dkcba;
 use super::{Cube, Guard};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// The minimal automaton with the same language as `d`.
 ///
@@ -32,10 +32,21 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
         }
     }
     // 2. The alphabet classes of all guards, and the transition table on them.
-    let mut distinct: Vec<&Guard> = d.edges.iter().flatten().map(|(g, _)| g).collect();
+    let mut seen: HashSet<&Guard> = HashSet::new();
+    let mut distinct: Vec<&Guard> = d
+        .edges
+        .iter()
+        .flatten()
+        .map(|(g, _)| g)
+        .filter(|g| seen.insert(g))
+        .collect();
     distinct.sort();
-    distinct.dedup();
-    let atoms: Vec<Vec<Cube>> = partition(&distinct).into_iter().map(|c| c.cubes).collect();
+    let mut atoms: Vec<Vec<Cube>> = partition(&distinct).into_iter().map(|c| c.cubes).collect();
+    // Classes in the order of their smallest letter (a cube's smallest letter is its
+    // positive part). The breadth-first numbering below then visits successors in the
+    // order of the smallest letter leading to them, which depends only on the language,
+    // not on how B or the guards were written.
+    atoms.sort_by_key(|a| a.iter().map(|c| c.pos).min());
     let table: Vec<Vec<u32>> = (0..n as u32)
         .map(|q| atoms.iter().map(|a| d.step(q, a[0].pos)).collect())
         .collect();
@@ -78,6 +89,7 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
     };
     visit(block[d.initial as usize], &mut order);
     let mut edges: Vec<Vec<(Guard, u32)>> = Vec::new();
+    let mut simplifier = Simplifier::default();
     let mut i = 0;
     while i < order.len() {
         let b = order[i];
@@ -97,7 +109,7 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
         }
         edges.push(
             out.into_iter()
-                .map(|(t, cs)| (simplify_cubes(cs), t))
+                .map(|(t, cs)| (simplifier.simplify(cs), t))
                 .collect(),
         );
     }
@@ -170,6 +182,65 @@ mod tests {
                 assert_eq!(d.accepts(&w), expect, "case {case}");
                 assert_eq!(m.accepts(&w), expect, "case {case}");
                 assert_eq!(mm.accepts(&w), expect, "case {case}");
+            }
+        }
+    }
+
+    /// Renumbering the states and rewriting the guards (each cube split in two on a
+    /// free proposition, edges reversed) does not change the minimal automaton.
+    #[test]
+    fn numbering_is_canonical() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for case in 0..200 {
+            let nba = random_nba(&mut rng, 3, 4);
+            let d = determinise(&nba, rng.random_range(0..3));
+            let n = d.num_states() as u32;
+            // A random permutation of the states.
+            let mut perm: Vec<u32> = (0..n).collect();
+            for i in (1..perm.len()).rev() {
+                perm.swap(i, rng.random_range(0..=i));
+            }
+            let mut edges = vec![Vec::new(); n as usize];
+            for (q, es) in d.edges.iter().enumerate() {
+                let mut out: Vec<(Guard, u32)> = es
+                    .iter()
+                    .map(|(g, t)| {
+                        let mut cubes = Vec::new();
+                        for &c in &g.cubes {
+                            match (0..3).map(|i| 1u64 << i).find(|b| (c.pos | c.neg) & b == 0) {
+                                Some(b) => {
+                                    cubes.push(Cube {
+                                        pos: c.pos | b,
+                                        ..c
+                                    });
+                                    cubes.push(Cube {
+                                        neg: c.neg | b,
+                                        ..c
+                                    });
+                                }
+                                None => cubes.push(c),
+                            }
+                        }
+                        (Guard { cubes }, perm[*t as usize])
+                    })
+                    .collect();
+                out.reverse();
+                edges[perm[q] as usize] = out;
+            }
+            let e = Dkcba {
+                initial: perm[d.initial as usize],
+                sink: perm[d.sink as usize],
+                edges,
+                names: vec![String::new(); n as usize],
+                ..d.clone()
+            };
+            let (m1, m2) = (minimise(&d), minimise(&e));
+            assert_eq!(m1.num_states(), m2.num_states(), "case {case}");
+            assert_eq!((m1.initial, m1.sink), (m2.initial, m2.sink), "case {case}");
+            for q in 0..m1.num_states() as u32 {
+                for l in 0..8u64 {
+                    assert_eq!(m1.step(q, l), m2.step(q, l), "case {case}");
+                }
             }
         }
     }
