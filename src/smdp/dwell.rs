@@ -8,6 +8,26 @@ use statrs::distribution::{
 };
 use statrs::function::gamma::gamma;
 
+/// Smallest accepted time-valued parameter (exponential mean, gamma/Weibull scale)
+/// and rate (Erlang): below it 1/x overflows or statrs loses the law.
+pub const MIN_TIME: f64 = 1e-100;
+/// Largest accepted time-valued parameter or rate: keeps means, standard deviations
+/// and risk values (with moderate λ or α) far from overflow.
+pub const MAX_TIME: f64 = 1e100;
+/// Smallest gamma shape: the quantile's small-t expansion stays representable.
+pub const MIN_GAMMA_SHAPE: f64 = 1e-2;
+/// Largest gamma shape and Erlang `k`: statrs' cdf inversion slows down and loses
+/// accuracy for huge shapes (shape 1e15 takes 1.3 s, 1e20 does not finish).
+pub const MAX_GAMMA_SHAPE: f64 = 1e6;
+/// Smallest Weibull shape: Γ(1 + 2/shape) (in the variance) stays finite.
+pub const MIN_WEIBULL_SHAPE: f64 = 0.1;
+/// Largest Weibull shape (the law is then a point mass to double precision).
+pub const MAX_WEIBULL_SHAPE: f64 = 1e3;
+/// Bound on |mu| of a lognormal: e^230 ≈ 1e100 (see [`MAX_TIME`]).
+pub const MAX_LOGNORMAL_MU: f64 = 230.0;
+/// Bound on sigma of a lognormal: e^(sigma²) stays finite with room to spare.
+pub const MAX_LOGNORMAL_SIGMA: f64 = 10.0;
+
 /// A dwell-time distribution on [0, ∞). Parameters are validated on load (all > 0).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Dwell {
@@ -98,9 +118,13 @@ impl Dwell {
 
     /// Checks the parameters; on failure names the offending parameter and says why.
     /// All must be finite; scales, rates, shapes and means > 0, `k` ≥ 1, a
-    /// deterministic value and the lower end of a uniform ≥ 0, `high` > `low`.
+    /// deterministic value and the lower end of a uniform ≥ 0, `high` > `low`. Each
+    /// parameter must also lie in the range where the maths here is reliable and fast
+    /// (times and rates in [[`MIN_TIME`], [`MAX_TIME`]], shapes bounded, see
+    /// docs/models.md); inside these ranges mean and standard deviation are finite.
     pub fn check_params(&self) -> Result<(), (&'static str, String)> {
-        fn positive(name: &'static str, v: f64) -> Result<(), (&'static str, String)> {
+        type Check = Result<(), (&'static str, String)>;
+        fn positive(name: &'static str, v: f64) -> Check {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
@@ -110,7 +134,7 @@ impl Dwell {
                 ))
             }
         }
-        fn non_negative(name: &'static str, v: f64) -> Result<(), (&'static str, String)> {
+        fn non_negative(name: &'static str, v: f64) -> Check {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
             } else {
@@ -120,19 +144,57 @@ impl Dwell {
                 ))
             }
         }
+        /// `v` (already known finite) within [lo, hi].
+        fn within(name: &'static str, v: f64, lo: f64, hi: f64) -> Check {
+            if (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err((
+                    name,
+                    format!(
+                        "`{name}` must lie in [{}, {}], the supported range, found {}",
+                        short(lo),
+                        short(hi),
+                        short(v)
+                    ),
+                ))
+            }
+        }
+        fn time(name: &'static str, v: f64) -> Check {
+            positive(name, v)?;
+            within(name, v, MIN_TIME, MAX_TIME)
+        }
         match *self {
-            Dwell::Exponential { mean } => positive("mean", mean),
-            Dwell::Gamma { shape, scale } | Dwell::Weibull { shape, scale } => {
+            Dwell::Exponential { mean } => time("mean", mean),
+            Dwell::Gamma { shape, scale } => {
                 positive("shape", shape)?;
-                positive("scale", scale)
+                within("shape", shape, MIN_GAMMA_SHAPE, MAX_GAMMA_SHAPE)?;
+                time("scale", scale)
+            }
+            Dwell::Weibull { shape, scale } => {
+                positive("shape", shape)?;
+                within("shape", shape, MIN_WEIBULL_SHAPE, MAX_WEIBULL_SHAPE)?;
+                time("scale", scale)
             }
             Dwell::Erlang { k, rate } => {
                 if k == 0 {
                     return Err(("k", "`k` must be an integer >= 1, found 0".to_string()));
                 }
-                positive("rate", rate)
+                if f64::from(k) > MAX_GAMMA_SHAPE {
+                    return Err((
+                        "k",
+                        format!(
+                            "`k` must lie in [1, {}], the supported range, found {k}",
+                            short(MAX_GAMMA_SHAPE)
+                        ),
+                    ));
+                }
+                time("rate", rate)
             }
-            Dwell::Deterministic { value } => non_negative("value", value),
+            Dwell::Deterministic { value } => {
+                non_negative("value", value)?;
+                within("value", value, 0.0, MAX_TIME)
+            }
             Dwell::Uniform { low, high } => {
                 non_negative("low", low)?;
                 if !high.is_finite() || high <= low {
@@ -141,13 +203,15 @@ impl Dwell {
                         format!("`high` must be a finite number > low = {low}, found {high}"),
                     ));
                 }
-                Ok(())
+                within("high", high, 0.0, MAX_TIME)
             }
             Dwell::LogNormal { mu, sigma } => {
                 if !mu.is_finite() {
                     return Err(("mu", format!("`mu` must be a finite number, found {mu}")));
                 }
-                positive("sigma", sigma)
+                within("mu", mu, -MAX_LOGNORMAL_MU, MAX_LOGNORMAL_MU)?;
+                positive("sigma", sigma)?;
+                within("sigma", sigma, 0.0, MAX_LOGNORMAL_SIGMA)
             }
         }
     }
@@ -294,10 +358,8 @@ impl Dwell {
                 let z = -Normal::standard().inverse_cdf(alpha);
                 (mu + sigma * z).exp()
             }
-            Dwell::Gamma { .. } | Dwell::Erlang { .. } => match self.law() {
-                Some(Law::Gamma(d)) => gamma_upper_quantile(&d, alpha),
-                _ => f64::NAN,
-            },
+            Dwell::Gamma { shape, scale } => gamma_upper_quantile(shape, scale, alpha),
+            Dwell::Erlang { k, rate } => gamma_upper_quantile(f64::from(k), 1.0 / rate, alpha),
         }
     }
 
@@ -317,11 +379,20 @@ impl Dwell {
     }
 }
 
-/// inf{t | P(τ > t) ≤ α} of a gamma law: statrs' inversion of the cdf, refined by
-/// Newton steps on the survival function (which statrs computes to full relative
-/// precision in the tail, where 1 − cdf would cancel).
-fn gamma_upper_quantile(d: &Gamma, alpha: f64) -> f64 {
+/// inf{t | P(τ > t) ≤ α} of a gamma law with the given shape and scale, computed on
+/// the standard law (scale 1; statrs' inversion has an absolute floor near 1e-9) and
+/// scaled. Where statrs' answer is tiny the small-t expansion P(G ≤ t) ≈ t^k/Γ(k+1)
+/// (relative error ≈ t) replaces it; Newton steps on the survival function (which
+/// statrs computes to full relative precision in the tail) refine the result.
+fn gamma_upper_quantile(shape: f64, scale: f64, alpha: f64) -> f64 {
+    let Ok(d) = Gamma::new(shape, 1.0) else {
+        return f64::NAN;
+    };
     let mut t = d.inverse_cdf(1.0 - alpha);
+    if t < 1e-8 {
+        let p = 1.0 - alpha;
+        t = (p * gamma(shape + 1.0)).powf(1.0 / shape);
+    }
     for _ in 0..8 {
         let dens = d.pdf(t);
         if !(dens > 0.0 && t.is_finite()) {
@@ -337,7 +408,16 @@ fn gamma_upper_quantile(d: &Gamma, alpha: f64) -> f64 {
             break;
         }
     }
-    t
+    t * scale
+}
+
+/// A number for messages: plain when moderate, in e-notation when tiny or huge.
+fn short(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e5).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
 }
 
 /// Writes the distribution as a TOML inline table, as model files spell it.
@@ -354,3 +434,4 @@ impl fmt::Display for Dwell {
         write!(f, " }}")
     }
 }
+

@@ -14,6 +14,10 @@ pub mod write;
 pub use dwell::Dwell;
 pub use risk::RiskMeasure;
 
+/// Largest counter bound `k` a `[spec]` may give: det(B,K) grows at least linearly in
+/// K (K = 10 000 already takes ~40 s for `G F a`), so larger values are an input error.
+pub const MAX_SPEC_K: u32 = 10_000;
+
 /// Index of a model state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct StateId(pub u32);

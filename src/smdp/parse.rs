@@ -28,9 +28,24 @@ pub const PROB_TOLERANCE: f64 = 1e-9;
 pub const DEFAULT_GAMMA_R: f64 = 0.9;
 
 /// Reads and parses the model file at `path` (errors: I/O → exit 1, bad model → 2).
+/// A file that is not UTF-8 is bad input, located at its first invalid byte.
 pub fn load(path: &Path) -> crate::Result<Smdp> {
-    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
-    Ok(parse_model(&path.display().to_string(), &text)?)
+    let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
+    let name = path.display().to_string();
+    let text = utf8_text(&name, &bytes)?;
+    Ok(parse_model(&name, text)?)
+}
+
+/// `bytes` as UTF-8 text, or a diagnostic at the first byte that is not (the source
+/// shown is the valid prefix followed by the rest decoded lossily).
+pub fn utf8_text<'a>(source_name: &str, bytes: &'a [u8]) -> Result<&'a str, Diagnostic> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        let shown = String::from_utf8_lossy(bytes);
+        Diagnostic::new(source_name, &shown, Span::new(at, at + 1), "invalid UTF-8")
+            .expected(["UTF-8 text"])
+            .found(format!("byte 0x{:02x}", bytes[at]))
+    })
 }
 
 /// Parses a model from `text`; `source_name` names it in diagnostics and, through its
@@ -46,7 +61,17 @@ pub fn parse_model(source_name: &str, text: &str) -> Result<Smdp, Diagnostic> {
             .replace("expected u32", "expected an integer in 0..=4294967295");
         Diagnostic::new(source_name, text, Span::new(span.start, span.end), message)
     })?;
-    let ck = Checker { source_name, text };
+    let mut ck = Checker {
+        source_name,
+        text,
+        risk: None,
+    };
+    // The spec's risk measure, if valid, to check every dwell law's risk value as it
+    // is read (an invalid measure is reported later, in file order).
+    ck.risk = raw.spec.as_ref().and_then(|s| match &s.get_ref().risk {
+        None => Some(RiskMeasure::PAPER),
+        Some(r) => ck.risk(r).ok(),
+    });
     ck.model(raw)
 }
 
@@ -166,6 +191,9 @@ impl<'de, K: Deserialize<'de>, V: Deserialize<'de>> Deserialize<'de> for Ordered
 struct Checker<'a> {
     source_name: &'a str,
     text: &'a str,
+    /// The `[spec]` risk measure (if any and valid): every dwell law must give it a
+    /// finite value.
+    risk: Option<RiskMeasure>,
 }
 
 /// Dwell parameter keys, in the order [`RawDwell`] lists them.
@@ -661,6 +689,26 @@ impl<'a> Checker<'a> {
                     )
                     .found(format!("{far} at distance {max_distance} from the centre")));
             }
+            // Both ends of the linear range must be valid laws with a finite risk (the
+            // risk value grows monotonically with the mean of these families).
+            for (end, v) in [("base", base), ("slope", far)] {
+                let law = if family == "exponential" {
+                    Dwell::Exponential { mean: v }
+                } else {
+                    Dwell::Deterministic { value: v }
+                };
+                if let Err((_, msg)) = law.check_params() {
+                    return Err(self
+                        .diag(
+                            span_of(end).unwrap_or(raw.span()),
+                            format!("invalid {key} of dist = \"{family}\" on the grid: {msg}"),
+                        )
+                        .hint(format!(
+                            "the {key} is base + slope·d, d = 0..={max_distance} (distance from the centre)"
+                        )));
+                }
+                self.check_risk(raw, &law)?;
+            }
             return Ok(lin);
         }
         let law = match family {
@@ -693,7 +741,33 @@ impl<'a> Checker<'a> {
                 format!("invalid parameter of dist = \"{family}\": {msg}"),
             ));
         }
+        self.check_risk(raw, &law)?;
         Ok(GridDwell::Fixed(law))
+    }
+
+    /// The `[spec]` risk measure must give `law` a finite value.
+    fn check_risk(&self, raw: &Spanned<RawDwell>, law: &Dwell) -> Result<(), Diagnostic> {
+        let Some(risk) = self.risk else {
+            return Ok(());
+        };
+        let v = risk.apply(law);
+        if v.is_finite() {
+            return Ok(());
+        }
+        let param = match risk {
+            RiskMeasure::MeanStd { .. } => "lambda",
+            _ => "alpha",
+        };
+        Err(self
+            .diag(
+                raw.span(),
+                "the risk measure of [spec] is not finite for this dwell law",
+            )
+            .expected(["a finite risk value"])
+            .found(format!("{} = {v} for {law}", risk.name()))
+            .hint(format!(
+                "use smaller dwell parameters or a smaller `{param}` in [spec] risk = {risk}"
+            )))
     }
 
     // ----- grid models
@@ -813,9 +887,17 @@ impl<'a> Checker<'a> {
                 v
             }
         };
+        let k = *s.k.get_ref();
+        if k > super::MAX_SPEC_K {
+            return Err(self
+                .diag(s.k.span(), "counter bound `k` is too large")
+                .expected([format!("an integer in 0..={}", super::MAX_SPEC_K)])
+                .found(format!("{k}"))
+                .hint("det(B,K) grows at least linearly in K (K = 10000 takes ~40 s for `G F a`)"));
+        }
         Ok(Spec {
             formula,
-            k: *s.k.get_ref(),
+            k,
             risk,
             gamma_r,
         })
