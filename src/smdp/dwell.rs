@@ -435,3 +435,165 @@ impl fmt::Display for Dwell {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use statrs::distribution::{ContinuousCDF, Gamma};
+
+    /// Gamma with shape 1 is the exponential law: its upper quantile is −θ ln α in
+    /// closed form, at any scale in the supported range (statrs' inversion alone has
+    /// an absolute floor near 1e-9 and gave 9.3e-10 for scale 1e-100).
+    #[test]
+    fn gamma_quantile_is_scale_free() {
+        for scale in [MIN_TIME, 1e-30, 1e-9, 1.0, 1e30, MAX_TIME] {
+            for alpha in [0.999, 0.5, 0.1, 1e-6, 1e-12] {
+                let q = Dwell::Gamma { shape: 1.0, scale }.upper_quantile(alpha);
+                let exact = -scale * f64::ln(alpha);
+                assert!(
+                    ((q - exact) / exact).abs() < 1e-12,
+                    "scale {scale:e} alpha {alpha}: {q:e} vs {exact:e}"
+                );
+            }
+        }
+    }
+
+    /// For small shapes the quantile near 0 comes from the small-t expansion; the
+    /// lower-tail cdf (statrs' regularised gamma, computed directly) checks it.
+    #[test]
+    fn gamma_quantile_small_shape_matches_cdf() {
+        for shape in [MIN_GAMMA_SHAPE, 0.05, 0.1, 0.5] {
+            for alpha in [0.999, 0.9, 0.5] {
+                let q = Dwell::Gamma { shape, scale: 1.0 }.upper_quantile(alpha);
+                let p = Gamma::new(shape, 1.0).unwrap().cdf(q);
+                assert!(
+                    ((p - (1.0 - alpha)) / (1.0 - alpha)).abs() < 1e-6,
+                    "shape {shape} alpha {alpha}: q {q:e}, cdf {p:e}"
+                );
+            }
+        }
+    }
+
+    /// Out-of-range parameters name the parameter (the inputs of the robustness bugs).
+    #[test]
+    fn out_of_range_parameters_are_named() {
+        let cases = [
+            (
+                Dwell::Gamma {
+                    shape: 1e20,
+                    scale: 1.0,
+                },
+                "shape",
+            ),
+            (
+                Dwell::Gamma {
+                    shape: 1e-3,
+                    scale: 1.0,
+                },
+                "shape",
+            ),
+            (
+                Dwell::Gamma {
+                    shape: 2.0,
+                    scale: 1e-320,
+                },
+                "scale",
+            ),
+            (Dwell::Erlang { k: 3, rate: 1e-320 }, "rate"),
+            (
+                Dwell::Erlang {
+                    k: 2_000_000,
+                    rate: 1.0,
+                },
+                "k",
+            ),
+            (
+                Dwell::LogNormal {
+                    mu: 1e20,
+                    sigma: 0.4,
+                },
+                "mu",
+            ),
+            (
+                Dwell::LogNormal {
+                    mu: 0.0,
+                    sigma: 11.0,
+                },
+                "sigma",
+            ),
+            (Dwell::Exponential { mean: 1e308 }, "mean"),
+            (
+                Dwell::Weibull {
+                    shape: 1e-300,
+                    scale: 8.0,
+                },
+                "shape",
+            ),
+            (
+                Dwell::Weibull {
+                    shape: 1e4,
+                    scale: 8.0,
+                },
+                "shape",
+            ),
+            (
+                Dwell::Uniform {
+                    low: 0.0,
+                    high: 1e200,
+                },
+                "high",
+            ),
+            (Dwell::Deterministic { value: 1e200 }, "value"),
+        ];
+        for (d, key) in cases {
+            assert_eq!(d.check_params().map_err(|e| e.0), Err(key), "{d}");
+        }
+    }
+
+    /// A parameter drawn log-uniformly from [lo, hi].
+    fn log_range(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+        (0.0..=1.0f64).prop_map(move |u| (lo.ln() + u * (hi.ln() - lo.ln())).exp().clamp(lo, hi))
+    }
+
+    fn any_law() -> impl Strategy<Value = Dwell> {
+        let time = || log_range(MIN_TIME, MAX_TIME);
+        prop_oneof![
+            time().prop_map(|mean| Dwell::Exponential { mean }),
+            (log_range(MIN_GAMMA_SHAPE, MAX_GAMMA_SHAPE), time())
+                .prop_map(|(shape, scale)| Dwell::Gamma { shape, scale }),
+            (1..=MAX_GAMMA_SHAPE as u32, time()).prop_map(|(k, rate)| Dwell::Erlang { k, rate }),
+            (log_range(MIN_WEIBULL_SHAPE, MAX_WEIBULL_SHAPE), time())
+                .prop_map(|(shape, scale)| Dwell::Weibull { shape, scale }),
+            (
+                -MAX_LOGNORMAL_MU..=MAX_LOGNORMAL_MU,
+                log_range(1e-300, MAX_LOGNORMAL_SIGMA)
+            )
+                .prop_map(|(mu, sigma)| Dwell::LogNormal { mu, sigma }),
+            time().prop_map(|value| Dwell::Deterministic { value }),
+            (time(), 0.0..1.0f64).prop_map(|(high, f)| Dwell::Uniform {
+                low: f * high,
+                high
+            }),
+        ]
+    }
+
+    proptest! {
+        /// Every law accepted by `check_params` has a finite mean and standard
+        /// deviation, and finite risk values for moderate λ and α (so the load-time
+        /// risk check only rejects extreme risk parameters).
+        #[test]
+        fn accepted_laws_have_finite_moments_and_risk(d in any_law(), lambda in 0.0..100.0f64,
+                                                      alpha in 1e-6..0.999f64) {
+            prop_assert!(d.check_params().is_ok(), "{}", d);
+            prop_assert!(d.mean().is_finite() && d.std().is_finite(), "{}", d);
+            for r in [
+                crate::smdp::RiskMeasure::MeanStd { lambda },
+                crate::smdp::RiskMeasure::Quantile { alpha },
+                crate::smdp::RiskMeasure::Cvar { alpha },
+            ] {
+                let v = r.apply(&d);
+                prop_assert!(v.is_finite() && v >= 0.0, "{} under {}: {}", d, r, v);
+            }
+        }
+    }
+}

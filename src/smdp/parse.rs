@@ -893,7 +893,9 @@ impl<'a> Checker<'a> {
                 .diag(s.k.span(), "counter bound `k` is too large")
                 .expected([format!("an integer in 0..={}", super::MAX_SPEC_K)])
                 .found(format!("{k}"))
-                .hint("det(B,K) grows at least linearly in K (K = 10000 takes ~40 s for `G F a`)"));
+                .hint(
+                    "det(B,K) grows at least linearly in K (K = 10000 takes ~40 s for `G F a`)",
+                ));
         }
         Ok(Spec {
             formula,
@@ -971,5 +973,86 @@ impl<'a> Checker<'a> {
             return Err(self.diag(param.span(), format!("invalid risk parameter: {msg}")));
         }
         Ok(measure)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The first invalid byte is located (line and column counted by hand) and shown.
+    #[test]
+    fn invalid_utf8_is_located() {
+        let e = utf8_text("m.toml", b"name = \"x\xff\"\n").unwrap_err();
+        let shown = e.to_string();
+        assert!(
+            shown.starts_with("m.toml:1:10: error: invalid UTF-8"),
+            "{shown}"
+        );
+        assert_eq!(e.found.as_deref(), Some("byte 0xff"));
+        assert_eq!(e.expected, ["UTF-8 text"]);
+        // A truncated two-byte sequence on line 3, after a valid multi-byte character.
+        let e = utf8_text("m.toml", b"a = 1\n\nb = \"\xc3\xa9\xc3(\"\n").unwrap_err();
+        assert!(e.to_string().starts_with("m.toml:3:7: error:"), "{e}");
+        assert_eq!(e.found.as_deref(), Some("byte 0xc3"));
+        assert_eq!(utf8_text("m.toml", "ok é".as_bytes()), Ok("ok é"));
+    }
+
+    /// `load` reports a non-UTF-8 file as bad input (exit 2), not as an I/O error.
+    #[test]
+    fn load_rejects_invalid_utf8_with_exit_2() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.toml");
+        std::fs::write(&path, b"name = \"x\xff\"\ninitial = \"s\"\n").unwrap();
+        let e = load(&path).unwrap_err();
+        assert_eq!(e.exit_code(), 2, "{e}");
+    }
+
+    fn with_k(k: &str) -> String {
+        format!(
+            "initial = \"s\"\n[[states]]\nname = \"s\"\nlabels = [\"a\"]\n[[transitions]]\n\
+             from = \"s\"\naction = \"go\"\nto = \"s\"\nprob = 1.0\n\
+             dwell = {{ dist = \"exponential\", mean = 1.0 }}\n[spec]\nformula = \"G F a\"\nk = {k}\n"
+        )
+    }
+
+    /// `k` up to [`MAX_SPEC_K`](super::super::MAX_SPEC_K) loads; one more is a located error.
+    #[test]
+    fn spec_k_limit() {
+        let max = super::super::MAX_SPEC_K;
+        let m = parse_model("m.toml", &with_k(&max.to_string())).unwrap();
+        assert_eq!(m.spec.unwrap().k, max);
+        for k in [max + 1, u32::MAX] {
+            let e = parse_model("m.toml", &with_k(&k.to_string())).unwrap_err();
+            assert!(e.to_string().starts_with("m.toml:13:5: error:"), "{e}");
+        }
+    }
+
+    /// The risk check runs for the default measure too, and a risk error in `[spec]`
+    /// itself is still reported as such (not as an infinite risk of a dwell law).
+    #[test]
+    fn risk_values_are_checked_at_load() {
+        let text = |dwell: &str, risk: &str| {
+            format!(
+                "initial = \"s\"\n[[states]]\nname = \"s\"\n[[transitions]]\nfrom = \"s\"\n\
+                 action = \"go\"\nto = \"s\"\nprob = 1.0\ndwell = {dwell}\n[spec]\n\
+                 formula = \"G F a\"\nk = 1\n{risk}"
+            )
+        };
+        let big = "{ dist = \"exponential\", mean = 1e100 }";
+        assert!(parse_model("m.toml", &text(big, "")).is_ok());
+        let e = parse_model(
+            "m.toml",
+            &text(big, "risk = { measure = \"mean+std\", lambda = 1e300 }\n"),
+        )
+        .unwrap_err();
+        assert!(e.message.contains("not finite"), "{e}");
+        assert!(e.to_string().starts_with("m.toml:9:9: error:"), "{e}");
+        let e = parse_model(
+            "m.toml",
+            &text(big, "risk = { measure = \"quantile\", alpha = 2.0 }\n"),
+        )
+        .unwrap_err();
+        assert!(e.message.contains("invalid risk parameter"), "{e}");
     }
 }
