@@ -1169,8 +1169,7 @@ fn known_bug_huge_k() {
 /// A gamma law with a huge shape and a quantile or CVaR risk hangs in the quantile
 /// (statrs `Gamma::inverse_cdf`; shape 1e15 takes 1.3 s, 1e20 does not finish).
 #[test]
-#[ignore = "known bug: gamma quantile hangs for shape 1e20"]
-fn known_bug_gamma_huge_shape() {
+fn gamma_huge_shape() {
     for risk in [
         "{ measure = \"quantile\", alpha = 0.1 }",
         "{ measure = \"cvar\", alpha = 0.1 }",
@@ -1197,8 +1196,7 @@ fn known_bug_gamma_huge_shape() {
 /// exits 1 with `reward "dwell" of choice 0 is inf` and no location. Bad input should
 /// be rejected at load, located at the dwell table (exit 2).
 #[test]
-#[ignore = "known bug: dwell laws with infinite mean are accepted"]
-fn known_bug_infinite_mean_dwell() {
+fn infinite_mean_dwell() {
     for dwell in [
         "{ dist = \"erlang\", k = 3, rate = 1e-320 }",
         "{ dist = \"lognormal\", mu = 1e20, sigma = 0.4 }",
