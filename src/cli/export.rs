@@ -167,6 +167,11 @@ fn build_compact(
 /// The export for the options: base model, product, or induced chain.
 fn build(smdp: &Smdp, args: &Args) -> crate::Result<ExportModel> {
     if !args.product && !args.policy {
+        // A formula given but not needed for the base model is still checked: a typo
+        // must not pass silently.
+        if let Some(f) = &args.spec {
+            crate::ltl::parse::parse_named("--spec", f)?;
+        }
         let rewards = model_rewards(smdp, smdp.spec.as_ref().map(|s| s.risk));
         let mut m = ExportModel::from_smdp(smdp, &rewards);
         if args.all_initial {
@@ -196,18 +201,20 @@ fn build_product(
         (Some(f), _) => f.clone(),
         (None, Some(s)) => s.formula.clone(),
         (None, None) => {
-            return Err(crate::Error::Input(
-                "the model has no [spec]: give the formula with --spec".into(),
-            ));
+            return Err(crate::Error::Input(format!(
+                "{}: the model has no [spec]; give the formula with --spec",
+                args.model.display()
+            )));
         }
     };
     let k = match (args.k, &smdp.spec) {
         (Some(k), _) => k,
         (None, Some(s)) => s.k,
         (None, None) => {
-            return Err(crate::Error::Input(
-                "the model has no [spec]: give the bound with -k".into(),
-            ));
+            return Err(crate::Error::Input(format!(
+                "{}: the model has no [spec] with a K; give the counter bound with -k",
+                args.model.display()
+            )));
         }
     };
     let phi = crate::ltl::parse::parse_named("--spec", &formula_text)?;

@@ -2,32 +2,84 @@
 //! rename) or to standard output for `-`.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Writes `contents` to `path`, or to stdout when `path` is `-` or absent.
-/// A file is replaced atomically, so readers never see a partial result.
+///
+/// A regular file is replaced atomically (a temporary file in the same folder, synced,
+/// then renamed), so readers never see a partial result and a failed run leaves the
+/// old file as it was. A symbolic link is followed (the link stays, its target is
+/// replaced); a special file (a FIFO, a device) is written directly. A new file gets the
+/// mode a plain `File::create` would (0666 less the umask); a replaced one keeps its mode.
 pub fn write_output(path: Option<&Path>, contents: &str) -> std::io::Result<()> {
     match path {
         None => write_stdout(contents),
         Some(p) if p.as_os_str() == "-" => write_stdout(contents),
         Some(p) => {
-            let dir = match p.parent() {
-                Some(d) if !d.as_os_str().is_empty() => d,
-                _ => Path::new("."),
-            };
-            let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
-            tmp.write_all(contents.as_bytes())?;
-            // A temporary file is private (0600); the result gets the permissions of the
-            // file it replaces, or the usual 0644 for a new file.
-            match std::fs::metadata(p) {
-                Ok(m) => tmp.as_file().set_permissions(m.permissions())?,
-                Err(_) => set_default_permissions(tmp.as_file())?,
+            let target = resolve_links(p)?;
+            match std::fs::metadata(&target) {
+                Ok(m) if !m.is_file() && !m.is_dir() => {
+                    let mut f = std::fs::OpenOptions::new().write(true).open(&target)?;
+                    f.write_all(contents.as_bytes())?;
+                    f.flush()
+                }
+                Ok(m) => replace_atomically(&target, contents, Some(m.permissions())),
+                Err(_) => replace_atomically(&target, contents, None),
             }
-            tmp.as_file().sync_all()?;
-            tmp.persist(p).map_err(|e| e.error)?;
-            Ok(())
         }
     }
+}
+
+/// Follows symbolic links (at most 40, as the kernel does) to the path finally written.
+fn resolve_links(p: &Path) -> std::io::Result<PathBuf> {
+    let mut cur = p.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&cur) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let next = std::fs::read_link(&cur)?;
+                cur = match cur.parent() {
+                    Some(dir) if next.is_relative() => dir.join(next),
+                    _ => next,
+                };
+            }
+            _ => return Ok(cur),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+fn replace_atomically(
+    target: &Path,
+    contents: &str,
+    keep: Option<std::fs::Permissions>,
+) -> std::io::Result<()> {
+    static COUNTER: AtomicU32 = AtomicU32::new(0);
+    let dir = match target.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let name = target
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy());
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp = dir.join(format!(".{name}.kobuchi-{}-{n}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        f.write_all(contents.as_bytes())?;
+        if let Some(perms) = keep {
+            f.set_permissions(perms)?;
+        }
+        f.sync_all()?;
+        std::fs::rename(&tmp, target)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 fn write_stdout(contents: &str) -> std::io::Result<()> {
@@ -37,17 +89,6 @@ fn write_stdout(contents: &str) -> std::io::Result<()> {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         r => r,
     }
-}
-
-#[cfg(unix)]
-fn set_default_permissions(file: &std::fs::File) -> std::io::Result<()> {
-    use std::os::unix::fs::PermissionsExt;
-    file.set_permissions(std::fs::Permissions::from_mode(0o644))
-}
-
-#[cfg(not(unix))]
-fn set_default_permissions(_: &std::fs::File) -> std::io::Result<()> {
-    Ok(())
 }
 
 #[cfg(test)]
@@ -65,10 +106,29 @@ mod tests {
         {
             use std::os::unix::fs::PermissionsExt;
             let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
-            assert_eq!(mode, 0o644);
+            // 0666 less the umask, as for File::create.
+            std::fs::File::create(dir.path().join("probe")).unwrap();
+            let probe = std::fs::metadata(dir.path().join("probe")).unwrap();
+            assert_eq!(mode, probe.permissions().mode() & 0o777);
+            std::fs::remove_file(dir.path().join("probe")).unwrap();
         }
         // Only the result is left in the folder: no temporary file behind.
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    #[cfg(unix)]
+    fn a_symlink_is_followed_and_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("real.txt"), "old").unwrap();
+        std::os::unix::fs::symlink("real.txt", dir.path().join("link.txt")).unwrap();
+        write_output(Some(&dir.path().join("link.txt")), "new").unwrap();
+        let meta = std::fs::symlink_metadata(dir.path().join("link.txt")).unwrap();
+        assert!(meta.file_type().is_symlink());
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("real.txt")).unwrap(),
+            "new"
+        );
     }
 
     #[test]
