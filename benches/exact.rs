@@ -26,7 +26,7 @@ const RISK: RiskMeasure = RiskMeasure::MeanStd { lambda: 1.0 };
 /// det(B,K) of φ_ex through the real pipeline (negate, NBA, count, minimise).
 fn phi_ex(k: u32) -> Dkcba {
     let phi = parse(PHI_EX).expect("φ_ex parses");
-    translate(&phi, k).dkcba
+    translate(&phi, k).expect("translates").dkcba
 }
 
 fn vm_hwm_mb() -> f64 {

@@ -53,7 +53,7 @@ fn random_formulas_sound_monotone_and_complete_in_the_limit() {
         let num_aps = rng.random_range(1..=4);
         let depth = rng.random_range(1..=5);
         let phi = formula(num_aps, random_ltl(&mut rng, num_aps, depth));
-        let nba = nba_of_negation(&phi);
+        let nba = nba_of_negation(&phi).expect("translates");
         let k = rng.random_range(0..=3);
         let lazy_k = Counting::new(&nba, k);
         let lazy_k1 = Counting::new(&nba, k + 1);
@@ -101,7 +101,7 @@ fn materialised_minimised_and_lazy_agree() {
         let depth = rng.random_range(1..=4);
         let phi = formula(num_aps, random_ltl(&mut rng, num_aps, depth));
         let k = rng.random_range(1..=2);
-        let t = translate(&phi, k);
+        let t = translate(&phi, k).expect("translates");
         let full = determinise(&t.nba, k);
         assert_eq!(full.num_states(), t.unminimised_states);
         assert!(t.dkcba.num_states() <= full.num_states());
@@ -135,16 +135,16 @@ fn phi_ex_through_the_translator() {
         ),
     };
     for k in 1..=30u32 {
-        let t = translate(&phi, k);
+        let t = translate(&phi, k).expect("translates");
         let closed = ((k + 1) * (k + 1) + 1) as usize;
         assert_eq!(t.dkcba.num_states(), closed, "K = {k}");
         assert!(t.unminimised_states >= closed);
     }
-    let t = translate(&phi, 20);
+    let t = translate(&phi, 20).expect("translates");
     assert!(t.dkcba.num_states() <= 443);
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for k in [1u32, 2, 4] {
-        let d = translate(&phi, k).dkcba;
+        let d = translate(&phi, k).expect("translates").dkcba;
         for _ in 0..2000 {
             let mut w = random_lasso(&mut rng, 3, 8, 8);
             for l in w.prefix.iter_mut().chain(w.cycle.iter_mut()) {

@@ -60,7 +60,7 @@ fn phi_ex_det_equals_its_meaning_in_spot() {
     let mut jobs = Vec::new();
     let mut sizes = Vec::new();
     for k in 1..=6u32 {
-        let t = translate(&phi, k);
+        let t = translate(&phi, k).expect("translates");
         sizes.push(t.dkcba.num_states());
         jobs.push(serde_json::json!({
             "k": k,

@@ -33,7 +33,7 @@ fn size_table(rel: &str) -> String {
             continue;
         }
         let phi = parse_named(rel, f).unwrap_or_else(|d| panic!("{d}"));
-        let nba = nba_of_negation(&phi);
+        let nba = nba_of_negation(&phi).expect("translates");
         let mut row = vec![nba.num_states(), nba.num_edges()];
         for k in [2, 5] {
             let d = determinise(&nba, k);
@@ -84,7 +84,7 @@ fn sizes_paper() {
 fn phi_ex_hoa() {
     let text = "G F a & G F b & G !c";
     let phi = parse_named("<formula>", text).unwrap();
-    let t = translate(&phi, 3);
+    let t = translate(&phi, 3).expect("translates");
     let nba = kobuchi::export::hoa::nba_to_hoa(&t.nba, &format!("!({text})"));
     let det = kobuchi::export::hoa::dkcba_to_hoa(&t.dkcba, &format!("det(B,3) for {text}"));
     settings().bind(|| {

@@ -131,7 +131,7 @@ mod random_models {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
             let smdp = kobuchi::smdp::random::random_smdp(&mut rng, n, m, 2);
             let phi = kobuchi::ltl::parse::parse("G F p0 & G F p1").unwrap();
-            let aut = translate(&phi, 2).dkcba;
+            let aut = translate(&phi, 2).expect("translates").dkcba;
             let truth = Truth::new(&smdp, &aut, ProductKind::Full,
                 kobuchi::smdp::RiskMeasure::MeanStd { lambda: 1.0 }, 0.9);
             let mut cfg = LearnConfig::new(LearnerKind::Shared);

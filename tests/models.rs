@@ -403,7 +403,7 @@ fn explicit_models_have_nontrivial_winning_regions() {
     for (file, k, want, initial_wins) in cases {
         let m = load_model(file);
         let phi = kobuchi::ltl::parse::parse(&m.spec.as_ref().unwrap().formula).unwrap();
-        let t = translate(&phi, k);
+        let t = translate(&phi, k).expect("translates");
         let p = reachable(&m, &t.dkcba);
         let w = winning(&p);
         let mut got = BTreeSet::new();

@@ -32,6 +32,12 @@ fn bits(mut m: u64) -> impl Iterator<Item = u64> {
 /// Classes are returned in a deterministic order (first appearance during refinement);
 /// together they cover every letter, including the letters no guard accepts.
 pub fn partition(guards: &[&Guard]) -> Vec<Class> {
+    partition_limited(guards, usize::MAX).expect("no limit")
+}
+
+/// [`partition`], or `None` as soon as the refinement holds more than `limit` cubes (a
+/// budget: the partition can have 2^|AP| classes).
+pub fn partition_limited(guards: &[&Guard], limit: usize) -> Option<Vec<Class>> {
     let n = guards.len();
     let mut atoms: Vec<(Cube, FixedBitSet)> = vec![(Cube::TRUE, FixedBitSet::with_capacity(n))];
     for (j, g) in guards.iter().enumerate() {
@@ -70,6 +76,9 @@ pub fn partition(guards: &[&Guard]) -> Vec<Class> {
                     next.push((rem, sig));
                 }
             }
+            if next.len() > limit {
+                return None;
+            }
             atoms = next;
         }
     }
@@ -87,7 +96,7 @@ pub fn partition(guards: &[&Guard]) -> Vec<Class> {
             }
         }
     }
-    classes
+    Some(classes)
 }
 
 /// Whether every letter of `c` satisfies some cube of `cover` (split on a literal of a
@@ -127,6 +136,18 @@ pub fn simplify_cubes(mut cubes: Vec<Cube>) -> Guard {
     if cubes.contains(&Cube::TRUE) {
         return Guard::tt();
     }
+    if cubes.len() > MERGE_ABOVE {
+        // Many cubes (a partition of 2^AP can have exponentially many): first merge
+        // pairs `c ∧ x`, `c ∧ ¬x` into `c` (linear), and skip the quadratic passes
+        // below if that does not shrink the set enough.
+        cubes = merge_adjacent(cubes);
+        if cubes.contains(&Cube::TRUE) {
+            return Guard::tt();
+        }
+        if cubes.len() > MERGE_ABOVE {
+            return Guard { cubes };
+        }
+    }
     // Expand: drop a literal when the larger cube is still inside the union.
     let original = cubes.clone();
     for c in cubes.iter_mut() {
@@ -164,6 +185,49 @@ pub fn simplify_cubes(mut cubes: Vec<Cube>) -> Guard {
     }
     cubes.sort_unstable();
     Guard { cubes }
+}
+
+/// Above this many cubes [`simplify_cubes`] merges adjacent cubes before (or
+/// instead of) its quadratic expand and irredundant passes.
+const MERGE_ABOVE: usize = 128;
+
+/// The union of `cubes` with pairs differing in the polarity of one literal replaced
+/// by their merge, to a fixpoint; sorted. Each merge removes a cube, so the work is
+/// O(n · 64) hash look-ups.
+fn merge_adjacent(cubes: Vec<Cube>) -> Vec<Cube> {
+    let mut set: std::collections::HashSet<Cube> = cubes.iter().copied().collect();
+    let mut work = cubes;
+    while let Some(c) = work.pop() {
+        if !set.contains(&c) {
+            continue;
+        }
+        let lits = c.pos | c.neg;
+        for i in 0..64 {
+            let b = 1u64 << i;
+            if lits & b == 0 {
+                continue;
+            }
+            let flip = Cube {
+                pos: c.pos ^ b,
+                neg: c.neg ^ b,
+            };
+            if set.contains(&flip) {
+                set.remove(&c);
+                set.remove(&flip);
+                let m = Cube {
+                    pos: c.pos & !b,
+                    neg: c.neg & !b,
+                };
+                if set.insert(m) {
+                    work.push(m);
+                }
+                break;
+            }
+        }
+    }
+    let mut out: Vec<Cube> = set.into_iter().collect();
+    out.sort_unstable();
+    out
 }
 
 /// [`simplify_cubes`] with a memo: det(B,K) repeats the same few unions of letter

@@ -2,7 +2,7 @@
 //! universal co-Büchi automaton (SEMANTICS.md), lazily ([`Counting`]) and materialised
 //! ([`determinise`]). See docs/counting.md for the construction and its shortcut.
 
-use super::alphabet::{Simplifier, partition};
+use super::alphabet::{Simplifier, partition_limited};
 use super::dkcba::Dkcba;
 use super::nba::Nba;
 use super::{Cube, Guard, Letter};
@@ -11,9 +11,19 @@ use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 use std::rc::Rc;
 
-/// Largest supported K; larger values are clamped to it (a run would need more than
-/// two billion letters to tell the difference).
-pub const MAX_K: u32 = i32::MAX as u32 - 1;
+/// Largest supported K. det(B,K) has Θ(K) states already for `G F a` and its
+/// minimisation is super-linear in them, so beyond this bound a translation takes
+/// minutes; [`try_determinise`] rejects larger K, [`Counting::new`] clamps it.
+pub const MAX_K: u32 = 10_000;
+
+/// Most states [`try_determinise`] materialises before giving up (an input error):
+/// at about 100 bytes a state plus its edges, a few hundred MB.
+pub const MAX_DKCBA_STATES: usize = 2_000_000;
+
+/// Most letter classes [`try_determinise`] computes and follows in total (a class of
+/// the alphabet partition of a support, and each (state, class) step, count one):
+/// the work of the construction, which grows with 2^|AP| even when few states do.
+pub const MAX_DKCBA_STEPS: usize = 4_000_000;
 
 /// A state of det(B,K): the rejecting sink `Acc_d`, or a counting function F with
 /// `F[q] = -1` when no run is in `q`, else the largest number of accepting states
@@ -134,21 +144,26 @@ impl<'a> Counting<'a> {
 /// letter and the automaton then picks a successor (docs/counting.md).
 pub fn universal_states(nba: &Nba) -> FixedBitSet {
     let n = nba.num_states();
-    // moves[q][c]: targets available from q on letter class c of q's guards.
-    let moves: Vec<Vec<Vec<u32>>> = (0..n)
+    // moves[q][c]: targets available from q on letter class c of q's guards; `None`
+    // when q's partition exceeds the step budget: q then counts as losing, which keeps
+    // the result an under-approximation.
+    let moves: Vec<Option<Vec<Vec<u32>>>> = (0..n)
         .map(|q| {
             let edges = &nba.edges[q];
             let guards: Vec<&Guard> = edges.iter().map(|(g, _)| g).collect();
-            partition(&guards)
-                .into_iter()
-                .map(|c| c.guards.ones().map(|e| edges[e].1).collect())
-                .collect()
+            Some(
+                partition_limited(&guards, MAX_DKCBA_STEPS)?
+                    .into_iter()
+                    .map(|c| c.guards.ones().map(|e| edges[e].1).collect())
+                    .collect(),
+            )
         })
         .collect();
     let cpre = |x: &FixedBitSet, q: usize| {
-        moves[q]
-            .iter()
-            .all(|ts| ts.iter().any(|&t| x.contains(t as usize)))
+        moves[q].as_ref().is_some_and(|m| {
+            m.iter()
+                .all(|ts| ts.iter().any(|&t| x.contains(t as usize)))
+        })
     };
     let mut z = FixedBitSet::with_capacity(n);
     z.insert_range(..);
@@ -181,7 +196,45 @@ type Classes = Rc<Vec<(Vec<Cube>, Vec<(u32, u32)>)>>;
 /// breadth-first order from F_I (state 0); the sink is always present (last if
 /// unreachable). One edge per successor, its guard the union of the letter classes
 /// (induced by the guards of the B states with F ≥ 0) that lead there.
+///
+/// No size limit; on unchecked input use [`try_determinise`].
 pub fn determinise(nba: &Nba, k: u32) -> Dkcba {
+    build(nba, k, usize::MAX, usize::MAX).expect("no limit")
+}
+
+/// [`determinise`] within limits: an input error (exit code 2) when `k` exceeds
+/// [`MAX_K`], or the construction exceeds [`MAX_DKCBA_STATES`] states or
+/// [`MAX_DKCBA_STEPS`] letter-class steps.
+pub fn try_determinise(nba: &Nba, k: u32) -> crate::Result<Dkcba> {
+    if k > MAX_K {
+        return Err(crate::Error::Input(format!(
+            "-k {k} is too large: det(B,K) supports K at most {MAX_K}"
+        )));
+    }
+    build(nba, k, MAX_DKCBA_STATES, MAX_DKCBA_STEPS).map_err(|hit| {
+        let what = match hit {
+            Limit::States => format!("more than {MAX_DKCBA_STATES} states"),
+            Limit::Steps => format!("more than {MAX_DKCBA_STEPS} letter-class steps"),
+        };
+        crate::Error::Input(format!(
+            "det(B,K) for -k {k} needs {what} (B for the negated formula has {} states over {} atomic propositions); \
+             use a smaller -k or a formula with fewer propositions",
+            nba.num_states(),
+            nba.aps.len()
+        ))
+    })
+}
+
+/// Which budget of [`build`] ran out.
+#[derive(Debug)]
+enum Limit {
+    States,
+    Steps,
+}
+
+/// det(`nba`, `k`) with at most `max_states` states and `max_steps` letter-class steps.
+fn build(nba: &Nba, k: u32, max_states: usize, max_steps: usize) -> Result<Dkcba, Limit> {
+    let mut steps = 0usize;
     let c = Counting::new(nba, k);
     let mut index: HashMap<CountState, u32> = HashMap::new();
     let mut states: Vec<CountState> = Vec::new();
@@ -217,10 +270,18 @@ pub fn determinise(nba: &Nba, k: u32) -> Dkcba {
                 support.insert(q);
             }
         }
-        let classes = cache
-            .entry(support)
-            .or_insert_with_key(|support| support_classes(nba, support))
-            .clone();
+        let classes = match cache.entry(support) {
+            Entry::Occupied(e) => e.get().clone(),
+            Entry::Vacant(e) => {
+                let cl = support_classes(nba, e.key(), max_steps - steps).ok_or(Limit::Steps)?;
+                steps += cl.len();
+                e.insert(cl).clone()
+            }
+        };
+        steps += classes.len();
+        if steps > max_steps {
+            return Err(Limit::Steps);
+        }
         let mut out: Vec<(u32, Vec<Cube>)> = Vec::new();
         for (cubes, fired) in classes.iter() {
             let t = intern(c.step_with(f, fired.iter().copied()), &mut states);
@@ -234,6 +295,9 @@ pub fn determinise(nba: &Nba, k: u32) -> Dkcba {
                 .map(|(t, cs)| (simplifier.simplify(cs), t))
                 .collect(),
         );
+        if states.len() > max_states {
+            return Err(Limit::States);
+        }
     }
     let sink = match index.get(&CountState::Sink) {
         Some(&s) => s,
@@ -244,31 +308,33 @@ pub fn determinise(nba: &Nba, k: u32) -> Dkcba {
             s
         }
     };
-    Dkcba {
+    Ok(Dkcba {
         aps: nba.aps.clone(),
         k: c.k(),
         initial: 0,
         sink,
         edges,
         names: states.iter().map(CountState::name).collect(),
-    }
+    })
 }
 
-fn support_classes(nba: &Nba, support: &FixedBitSet) -> Classes {
+/// The letter classes of `support`, or `None` when the partition needs more than
+/// `limit` cubes.
+fn support_classes(nba: &Nba, support: &FixedBitSet, limit: usize) -> Option<Classes> {
     let all: Vec<(u32, &Guard, u32)> = support
         .ones()
         .flat_map(|q| nba.edges[q].iter().map(move |(g, t)| (q as u32, g, *t)))
         .collect();
     let guards: Vec<&Guard> = all.iter().map(|&(_, g, _)| g).collect();
-    Rc::new(
-        partition(&guards)
+    Some(Rc::new(
+        partition_limited(&guards, limit)?
             .into_iter()
             .map(|cl| {
                 let fired = cl.guards.ones().map(|e| (all[e].0, all[e].2)).collect();
                 (cl.cubes, fired)
             })
             .collect(),
-    )
+    ))
 }
 
 #[cfg(test)]

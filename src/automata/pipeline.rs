@@ -1,9 +1,9 @@
 //! The whole automaton stage for one specification: ¬φ → NNF → simplified → NBA B →
 //! det(B,K) → minimal det(B,K). This is what the product is built from.
 
-use super::counting::determinise;
+use super::counting::try_determinise;
 use super::dkcba::Dkcba;
-use super::ltl2nba::ltl_to_nba;
+use super::ltl2nba::try_ltl_to_nba;
 use super::minimise::minimise;
 use super::nba::Nba;
 use crate::ltl::Formula;
@@ -23,20 +23,23 @@ pub struct Translation {
     pub dkcba: Dkcba,
 }
 
-/// The Büchi automaton for ¬`phi` (negation, NNF, simplification, translation).
-pub fn nba_of_negation(phi: &Formula) -> Nba {
+/// The Büchi automaton for ¬`phi` (negation, NNF, simplification, translation); an
+/// input error when `phi` has more than 64 propositions.
+pub fn nba_of_negation(phi: &Formula) -> crate::Result<Nba> {
     let neg = phi.with_ltl(simplify(&negate(&phi.ltl)));
-    ltl_to_nba(&neg)
+    try_ltl_to_nba(&neg)
 }
 
-/// Translates `phi` into B for ¬φ and the minimal det(B,`k`).
-pub fn translate(phi: &Formula, k: u32) -> Translation {
-    let nba = nba_of_negation(phi);
-    let full = determinise(&nba, k);
-    Translation {
+/// Translates `phi` into B for ¬φ and the minimal det(B,`k`); an input error (exit 2)
+/// when `k` exceeds [`MAX_K`](super::counting::MAX_K), `phi` has too many propositions
+/// or det(B,K) exceeds [`MAX_DKCBA_STATES`](super::counting::MAX_DKCBA_STATES).
+pub fn translate(phi: &Formula, k: u32) -> crate::Result<Translation> {
+    let nba = nba_of_negation(phi)?;
+    let full = try_determinise(&nba, k)?;
+    Ok(Translation {
         formula: phi.clone(),
         unminimised_states: full.num_states(),
         dkcba: minimise(&full),
         nba,
-    }
+    })
 }

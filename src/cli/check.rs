@@ -445,7 +445,18 @@ fn load_inputs(args: &Args) -> crate::Result<(Smdp, Dkcba, String, Params)> {
             ))
         })?;
     }
-    let dkcba = crate::automata::pipeline::translate(&phi, k).dkcba;
+    if k > crate::automata::counting::MAX_K {
+        let given = if args.k.is_some() {
+            format!("-k {k}")
+        } else {
+            format!("{path}: [spec] k = {k}")
+        };
+        return Err(crate::Error::Input(format!(
+            "{given} is too large (at most {})",
+            crate::automata::counting::MAX_K
+        )));
+    }
+    let dkcba = crate::automata::pipeline::translate(&phi, k)?.dkcba;
     // The product uses u32 indices; refuse (rather than abort) beyond them.
     let outcomes: usize = smdp
         .choices

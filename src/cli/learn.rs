@@ -65,7 +65,9 @@ pub fn problem_of(smdp: Smdp, source: &str) -> crate::Result<Problem> {
         ))
     })?;
     let phi = crate::ltl::parse::parse_named(&format!("{source} [spec] formula"), &spec.formula)?;
-    let dkcba = crate::automata::pipeline::translate(&phi, spec.k).dkcba;
+    let dkcba = crate::automata::pipeline::translate(&phi, spec.k)
+        .map_err(|e| crate::Error::Input(format!("{source}: [spec] {e}")))?
+        .dkcba;
     Ok(Problem { smdp, spec, dkcba })
 }
 

@@ -24,6 +24,10 @@ pub const MAX_NESTING: u32 = 256;
 /// later recursive passes (NNF, simplification, translation, printing, drop).
 pub const MAX_DEPTH: u32 = 1000;
 
+/// The most distinct atomic propositions a formula may have (letters are `u64`
+/// bitmasks); the 65th is a located error.
+pub const MAX_APS: usize = crate::automata::ltl2nba::MAX_APS;
+
 /// Parses one formula; errors name the source `<formula>`.
 pub fn parse(text: &str) -> Result<Formula, Diagnostic> {
     parse_named("<formula>", text)
@@ -516,7 +520,7 @@ impl<'a> Parser<'a> {
                         .expected(&["a name between the quotes"])
                         .found("`\"\"`"));
                 }
-                let i = self.intern(name);
+                let i = self.intern(name, t.span)?;
                 self.bump(t);
                 Ok((Ltl::Ap(i), 0))
             }
@@ -545,14 +549,22 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn intern(&mut self, name: &str) -> ApIndex {
+    /// The index of proposition `name`, new ones numbered in order of appearance; an
+    /// error at the 65th distinct one (a letter is a `u64` bitmask).
+    fn intern(&mut self, name: &str, at: Span) -> R<ApIndex> {
         if let Some(&i) = self.index.get(name) {
-            return i;
+            return Ok(i);
+        }
+        if self.aps.len() >= MAX_APS {
+            return Err(PErr::new(at, format!("at most {MAX_APS} atomic propositions"))
+                .expected(&["one of the 64 propositions already used"])
+                .found(format!("a 65th proposition `{name}`"))
+                .hint("letters are 64-bit masks: split the specification or encode propositions"));
         }
         let i = self.aps.len() as ApIndex;
         self.aps.push(name.to_string());
         self.index.insert(name.to_string(), i);
-        i
+        Ok(i)
     }
 
     /// The previous token, if it was an operator written as a single letter.
