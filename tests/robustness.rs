@@ -1116,12 +1116,11 @@ fn known_bug_invalid_utf8_model() {
     );
 }
 
-/// A batch with one bad formula fails (exit 2) and must not write the output file.
-/// Today: `-o out.txt` is overwritten with the automata of the good formulas (and
-/// without `-o` they go to stdout before the error).
+/// A batch with one bad formula fails (exit 2). With `-o` the output file is left as
+/// it was (atomic write contract); to stdout, the good lines' results are printed and
+/// the bad lines' diagnostics go to stderr, as Spot's tools do.
 #[test]
-#[ignore = "known bug: translate -f writes partial output on a failing batch"]
-fn known_bug_translate_batch_partial_output() {
+fn translate_batch_with_a_bad_line() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     std::fs::write(d.join("mixed.ltl"), "G F a\nG (b\n").unwrap();
@@ -1134,15 +1133,33 @@ fn known_bug_translate_batch_partial_output() {
         "out.txt changed"
     );
     let o = run_in(d, &["translate", "-f", "mixed.ltl"], None);
-    assert!(o.code == Some(2) && o.stdout.is_empty(), "{}", o.summary());
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.code == Some(2)
+            && stdout.starts_with("HOA: v1")
+            && stdout.matches("--END--").count() == 1
+            && has_location(&o.stderr, "mixed.ltl"),
+        "{}",
+        o.summary()
+    );
 }
 
-/// A huge K must work or stop with a clear limit error within the timeout. Today
-/// det(B,K) construction/minimisation is super-linear in K (K = 3000: 3 s, K = 10000:
-/// 39 s for `G F a`) and any K up to 2³¹ − 2 is accepted, so this hangs.
+/// `translate -f` on a file that is not UTF-8: a diagnostic at the first bad byte.
 #[test]
-#[ignore = "known bug: -k 100000 hangs instead of a limit error"]
-fn known_bug_huge_k() {
+fn translate_file_not_utf8() {
+    let o = run_on("f.ltl", b"G F a\nF (b &\xff c)\n", &["translate", "-f", "{}"]);
+    assert!(
+        o.code == Some(2) && o.stderr.contains("f.ltl:2:7:") && o.stdout.is_empty(),
+        "{}",
+        o.summary()
+    );
+}
+
+/// A huge K must work or stop with a clear limit error within the timeout:
+/// det(B,K) construction/minimisation is super-linear in K, so K above
+/// `counting::MAX_K` is rejected.
+#[test]
+fn huge_k_is_a_limit_error() {
     for args in [
         &["translate", "-k", "100000", "G F a"][..],
         &["check", "-k", "100000", "models/queue.toml"],
@@ -1155,8 +1172,16 @@ fn known_bug_huge_k() {
     }
     // `translate` rejects K > 2³¹ − 2, `check` silently clamps it (and then hangs).
     let o = run(&["check", "-k", "4294967295", "models/queue.toml"]);
-    let clean = o.code == Some(0) || (o.code == Some(2) && o.stdout.is_empty());
+    let clean = o.code == Some(2) && o.stdout.is_empty() && o.stderr.contains("-k");
     assert!(clean, "check -k 4294967295: {}", o.summary());
+}
+
+/// A huge `k` in the model file's `[spec]` must be a located error (at the `k` key).
+/// Today `check` rejects it (exit 2) without a line and column: the model loader
+/// (src/smdp) does not check `k` against `counting::MAX_K`.
+#[test]
+#[ignore = "known bug: [spec] k above MAX_K is not located by the model loader"]
+fn known_bug_huge_k_in_model_file() {
     let text = std::fs::read_to_string(root().join("models/queue.toml")).unwrap();
     for k in ["2147483646", "4294967295"] {
         let text = text.replace("k = 5", &format!("k = {k}"));
@@ -1231,13 +1256,10 @@ fn known_bug_export_ignores_bad_spec() {
     );
 }
 
-/// More than 64 propositions (letters are `u64` bitmasks) must be a located error.
-/// Today nothing checks it: a debug build panics with "attempt to shift left with
-/// overflow" (src/automata/ltl2nba/vwaa.rs, `lit`), a release build wraps the shift so
-/// that `p64` silently aliases `p0` and prints a wrong automaton with exit 0.
+/// More than 64 propositions (letters are `u64` bitmasks) must be a located error:
+/// the parser stops at the 65th ("at most 64 atomic propositions").
 #[test]
-#[ignore = "known bug: formulas with more than 64 propositions are not rejected"]
-fn known_bug_more_than_64_propositions() {
+fn more_than_64_propositions() {
     let f: Vec<String> = (0..65).map(|i| format!("F p{i}")).collect();
     let f = f.join(" & ");
     let o = run(&["translate", "--format", "json", "--", &f]);
@@ -1256,12 +1278,10 @@ fn known_bug_more_than_64_propositions() {
 }
 
 /// A formula whose det(B,K) explodes must stop with a clear limit error, not run for
-/// ever or allocate without bound. Today `F p0 & … & F p15` with `-k 1` runs past the
-/// timeout, and with 24 propositions it allocates 2.5 GB within it (`check --spec`
-/// the same): det(B,K) is built over every letter of 2^|AP| and has no size limit.
+/// ever or allocate without bound: det(B,K) has a state and a letter-class budget
+/// (`counting::MAX_DKCBA_STATES`, `MAX_DKCBA_STEPS`).
 #[test]
-#[ignore = "known bug: no size limit on det(B,K)"]
-fn known_bug_det_blowup_has_no_limit() {
+fn det_blowup_has_a_limit() {
     for n in [16, 24] {
         let f: Vec<String> = (0..n).map(|i| format!("F p{i}")).collect();
         let f = f.join(" & ");
