@@ -954,7 +954,9 @@ fn models_round_trip() {
         }
         let spec = m.spec.clone().expect("models carry a spec");
         let phi = kobuchi::ltl::parse::parse(&spec.formula).unwrap();
-        let d = kobuchi::automata::pipeline::translate(&phi, spec.k).expect("translates").dkcba;
+        let d = kobuchi::automata::pipeline::translate(&phi, spec.k)
+            .expect("translates")
+            .dkcba;
         for kind in [ProductKind::Reachable, ProductKind::Full] {
             let params = Params {
                 risk: spec.risk,

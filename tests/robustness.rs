@@ -1147,7 +1147,11 @@ fn translate_batch_with_a_bad_line() {
 /// `translate -f` on a file that is not UTF-8: a diagnostic at the first bad byte.
 #[test]
 fn translate_file_not_utf8() {
-    let o = run_on("f.ltl", b"G F a\nF (b &\xff c)\n", &["translate", "-f", "{}"]);
+    let o = run_on(
+        "f.ltl",
+        b"G F a\nF (b &\xff c)\n",
+        &["translate", "-f", "{}"],
+    );
     assert!(
         o.code == Some(2) && o.stderr.contains("f.ltl:2:7:") && o.stdout.is_empty(),
         "{}",

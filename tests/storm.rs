@@ -373,7 +373,9 @@ struct Case {
 
 fn case(id: String, smdp: Smdp, formula: &str, k: u32, risk: RiskMeasure, gamma_r: f64) -> Case {
     let phi = kobuchi::ltl::parse::parse(formula).expect("formula");
-    let dkcba = kobuchi::automata::pipeline::translate(&phi, k).expect("translates").dkcba;
+    let dkcba = kobuchi::automata::pipeline::translate(&phi, k)
+        .expect("translates")
+        .dkcba;
     let params = Params {
         risk,
         gamma_r,

@@ -20,10 +20,15 @@ pub const MAX_K: u32 = 10_000;
 /// at about 100 bytes a state plus its edges, a few hundred MB.
 pub const MAX_DKCBA_STATES: usize = 2_000_000;
 
-/// Most letter classes [`try_determinise`] computes and follows in total (a class of
-/// the alphabet partition of a support, and each (state, class) step, count one):
-/// the work of the construction, which grows with 2^|AP| even when few states do.
-pub const MAX_DKCBA_STEPS: usize = 4_000_000;
+/// Most letter-class steps [`try_determinise`] takes in total (a class of the alphabet
+/// partition of a support, and each (state, class) step, count one): the work of the
+/// construction, which grows with 2^|AP| even when few states do. `GF p0 & … & GF p4`
+/// at K = 10 (161 052 states) takes about 5 M.
+pub const MAX_DKCBA_STEPS: usize = 16_000_000;
+
+/// Most cubes one alphabet partition may hold in [`try_determinise`] (it can have
+/// 2^|AP| classes: `F p0 & … & F p23` needs 2^24); bounds the memory of one step.
+pub const MAX_PARTITION_CUBES: usize = 2_000_000;
 
 /// A state of det(B,K): the rejecting sink `Acc_d`, or a counting function F with
 /// `F[q] = -1` when no run is in `q`, else the largest number of accepting states
@@ -152,7 +157,7 @@ pub fn universal_states(nba: &Nba) -> FixedBitSet {
             let edges = &nba.edges[q];
             let guards: Vec<&Guard> = edges.iter().map(|(g, _)| g).collect();
             Some(
-                partition_limited(&guards, MAX_DKCBA_STEPS)?
+                partition_limited(&guards, MAX_PARTITION_CUBES)?
                     .into_iter()
                     .map(|c| c.guards.ones().map(|e| edges[e].1).collect())
                     .collect(),
@@ -199,22 +204,24 @@ type Classes = Rc<Vec<(Vec<Cube>, Vec<(u32, u32)>)>>;
 ///
 /// No size limit; on unchecked input use [`try_determinise`].
 pub fn determinise(nba: &Nba, k: u32) -> Dkcba {
-    build(nba, k, usize::MAX, usize::MAX).expect("no limit")
+    build(nba, k, usize::MAX, usize::MAX, usize::MAX).expect("no limit")
 }
 
 /// [`determinise`] within limits: an input error (exit code 2) when `k` exceeds
-/// [`MAX_K`], or the construction exceeds [`MAX_DKCBA_STATES`] states or
-/// [`MAX_DKCBA_STEPS`] letter-class steps.
+/// [`MAX_K`], or the construction exceeds [`MAX_DKCBA_STATES`] states,
+/// [`MAX_DKCBA_STEPS`] letter-class steps or [`MAX_PARTITION_CUBES`] in a partition.
 pub fn try_determinise(nba: &Nba, k: u32) -> crate::Result<Dkcba> {
     if k > MAX_K {
         return Err(crate::Error::Input(format!(
             "-k {k} is too large: det(B,K) supports K at most {MAX_K}"
         )));
     }
-    build(nba, k, MAX_DKCBA_STATES, MAX_DKCBA_STEPS).map_err(|hit| {
+    build(nba, k, MAX_DKCBA_STATES, MAX_DKCBA_STEPS, MAX_PARTITION_CUBES).map_err(|hit| {
         let what = match hit {
             Limit::States => format!("more than {MAX_DKCBA_STATES} states"),
-            Limit::Steps => format!("more than {MAX_DKCBA_STEPS} letter-class steps"),
+            Limit::Steps => format!(
+                "more than {MAX_DKCBA_STEPS} letter-class steps or {MAX_PARTITION_CUBES} cubes in one alphabet partition"
+            ),
         };
         crate::Error::Input(format!(
             "det(B,K) for -k {k} needs {what} (B for the negated formula has {} states over {} atomic propositions); \
@@ -232,8 +239,15 @@ enum Limit {
     Steps,
 }
 
-/// det(`nba`, `k`) with at most `max_states` states and `max_steps` letter-class steps.
-fn build(nba: &Nba, k: u32, max_states: usize, max_steps: usize) -> Result<Dkcba, Limit> {
+/// det(`nba`, `k`) with at most `max_states` states, `max_steps` letter-class steps
+/// and `max_cubes` cubes in one partition.
+fn build(
+    nba: &Nba,
+    k: u32,
+    max_states: usize,
+    max_steps: usize,
+    max_cubes: usize,
+) -> Result<Dkcba, Limit> {
     let mut steps = 0usize;
     let c = Counting::new(nba, k);
     let mut index: HashMap<CountState, u32> = HashMap::new();
@@ -273,7 +287,8 @@ fn build(nba: &Nba, k: u32, max_states: usize, max_steps: usize) -> Result<Dkcba
         let classes = match cache.entry(support) {
             Entry::Occupied(e) => e.get().clone(),
             Entry::Vacant(e) => {
-                let cl = support_classes(nba, e.key(), max_steps - steps).ok_or(Limit::Steps)?;
+                let limit = (max_steps - steps).min(max_cubes);
+                let cl = support_classes(nba, e.key(), limit).ok_or(Limit::Steps)?;
                 steps += cl.len();
                 e.insert(cl).clone()
             }

@@ -2,9 +2,9 @@
 //! as HOA, DOT or a JSON size summary; with `-f` one result per formula line.
 
 use crate::Error;
-use crate::diag::{Diagnostic, Span};
 use crate::automata::counting::MAX_K;
 use crate::automata::pipeline::{nba_of_negation, translate};
+use crate::diag::{Diagnostic, Span};
 use crate::export::automaton_dot::{dkcba_to_dot, nba_to_dot};
 use crate::export::automaton_json::TranslateSummary;
 use crate::export::hoa::{dkcba_to_hoa, nba_to_hoa};
@@ -123,11 +123,7 @@ pub fn run(args: Args) -> crate::Result<()> {
         }
     }
     if failed > 0 {
-        let kept = if to_file {
-            "; nothing was written"
-        } else {
-            ""
-        };
+        let kept = if to_file { "; nothing was written" } else { "" };
         return Err(Error::Input(format!(
             "{failed} of {total} formulas failed{kept}"
         )));
@@ -155,10 +151,12 @@ fn read_source(path: &std::path::Path) -> crate::Result<(String, String)> {
             let at = e.utf8_error().valid_up_to();
             let bad = e.as_bytes()[at];
             let lossy = String::from_utf8_lossy(e.as_bytes()).into_owned();
-            Err(Diagnostic::new(&name, &lossy, Span::point(at), "the file is not UTF-8 text")
-                .expected(["UTF-8 text"])
-                .found(format!("byte 0x{bad:02x}"))
-                .into())
+            Err(
+                Diagnostic::new(&name, &lossy, Span::point(at), "the file is not UTF-8 text")
+                    .expected(["UTF-8 text"])
+                    .found(format!("byte 0x{bad:02x}"))
+                    .into(),
+            )
         }
     }
 }

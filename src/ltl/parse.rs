@@ -556,10 +556,14 @@ impl<'a> Parser<'a> {
             return Ok(i);
         }
         if self.aps.len() >= MAX_APS {
-            return Err(PErr::new(at, format!("at most {MAX_APS} atomic propositions"))
-                .expected(&["one of the 64 propositions already used"])
-                .found(format!("a 65th proposition `{name}`"))
-                .hint("letters are 64-bit masks: split the specification or encode propositions"));
+            return Err(
+                PErr::new(at, format!("at most {MAX_APS} atomic propositions"))
+                    .expected(&["one of the 64 propositions already used"])
+                    .found(format!("a 65th proposition `{name}`"))
+                    .hint(
+                        "letters are 64-bit masks: split the specification or encode propositions",
+                    ),
+            );
         }
         let i = self.aps.len() as ApIndex;
         self.aps.push(name.to_string());
