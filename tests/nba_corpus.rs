@@ -93,7 +93,15 @@ fn many_propositions() {
         .map(|i| format!("q{i}"))
         .collect::<Vec<_>>()
         .join(" & ");
-    let f = nba_support::read_spot(&wide);
+    let d = kobuchi::ltl::parse::parse(&wide).expect_err("the parser rejects q64");
+    assert_eq!(d.line_col(), (1, wide.find("q64").unwrap() + 1));
+    // A formula built without the parser is still refused by the translator.
+    let f = kobuchi::ltl::Formula {
+        aps: (0..=MAX_APS).map(|i| format!("q{i}")).collect(),
+        ltl: (1..=MAX_APS as u32).fold(kobuchi::ltl::Ltl::Ap(0), |a, i| {
+            kobuchi::ltl::Ltl::And(Box::new(a), Box::new(kobuchi::ltl::Ltl::Ap(i)))
+        }),
+    };
     let err = try_translate_negation(&f).expect_err("65 propositions");
     assert_eq!(err.exit_code(), 2);
 }
