@@ -357,4 +357,40 @@ mod tests {
             }
         }
     }
+
+    /// Above `MERGE_ABOVE` cubes (random subsets of the 2^9 minterms, and random
+    /// cubes), the merged guard is the same function, checked on all 512 letters.
+    #[test]
+    fn many_cubes_merge_to_the_same_function() {
+        let mut rng = ChaCha8Rng::seed_from_u64(10);
+        let full = (1u64 << 9) - 1;
+        for round in 0..60 {
+            let cubes: Vec<Cube> = if round % 2 == 0 {
+                (0..=full)
+                    .filter(|_| rng.random_range(0..10) < 8)
+                    .map(|m| Cube {
+                        pos: m,
+                        neg: full & !m,
+                    })
+                    .collect()
+            } else {
+                (0..200)
+                    .flat_map(|_| random_guard(&mut rng, 9).cubes)
+                    .collect()
+            };
+            let g = Guard {
+                cubes: cubes.clone(),
+            };
+            let s = simplify_cubes(cubes);
+            for letter in 0..=full {
+                assert_eq!(g.matches(letter), s.matches(letter), "letter {letter}");
+            }
+        }
+        // All 2^9 minterms: the whole alphabet.
+        let all = (0..=full).map(|m| Cube {
+            pos: m,
+            neg: full & !m,
+        });
+        assert!(simplify_cubes(all.collect()).is_true());
+    }
 }

@@ -598,4 +598,29 @@ pub(crate) mod tests {
         assert!(d.accepts(&w(1 << 39)));
         assert!(!d.accepts(&w(0)));
     }
+
+    /// K above [`MAX_K`] and a det(B,K) beyond the step budget are input errors; within
+    /// the limits `try_determinise` builds exactly what `determinise` builds.
+    #[test]
+    fn limits_are_input_errors() {
+        let nba = nba_not_phi_ex();
+        let e = try_determinise(&nba, MAX_K + 1).expect_err("K too large");
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("-k"), "{e}");
+        let d = try_determinise(&nba, 5).expect("small");
+        assert_eq!(d.edges, determinise(&nba, 5).edges);
+        // B for G !p0 | … | G !p23: the initial support splits 2^24 letters.
+        let n = 24;
+        let mut edges = vec![(1..=n).map(|i| (cube(0, 1 << (i - 1)), i)).collect()];
+        edges.extend((1..=n).map(|i| vec![(cube(0, 1 << (i - 1)), i)]));
+        let wide = Nba {
+            aps: (0..n).map(|i| format!("p{i}")).collect(),
+            initial: 0,
+            accepting: (0..=n).map(|q| q > 0).collect(),
+            edges,
+        };
+        let e = try_determinise(&wide, 1).expect_err("2^24 letter classes");
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("partition"), "{e}");
+    }
 }
