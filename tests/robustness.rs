@@ -1359,8 +1359,14 @@ fn location_checker_self_test() {
 /// aborts on a failed allocation under the 3 GB limit; with 20 distinct propositions
 /// it runs past the timeout. Spot translates the negation of the first in 1 ms
 /// (1 state). It must finish, or stop with a clear limit error.
+/// Cause: `ltl::nnf` rewrites `a <-> b` as `(a & b) | (!a & !b)` (and `xor` alike),
+/// copying both operands in both polarities, so an n-operand chain becomes a tree of
+/// 2^n nodes before the translator sees it. A fix needs either Boolean subformulas
+/// handled as guards (truth table / BDD; the 20 distinct operands' xor still has 2^19
+/// cubes in DNF, so that case also needs a size-limit error from a fallible NNF) or
+/// hash-consed sharing through NNF, simplification and the VWAA construction.
 #[test]
-#[ignore = "known bug: exponential blow-up on <-> chains"]
+#[ignore = "known bug: ltl::nnf doubles the tree at each <->/xor (2^n nodes for an n-operand chain)"]
 fn known_bug_iff_chain_blowup() {
     let alternating: Vec<&str> = ["a", "b"].iter().copied().cycle().take(24).collect();
     let distinct: Vec<String> = (0..20).map(|i| format!("p{i}")).collect();
