@@ -382,8 +382,8 @@ fn mutate_model(text: &str, rng: &mut ChaCha8Rng) -> (Vec<u8>, String) {
             (join(&ls), format!("swap lines {} and {}", i + 1, j + 1))
         }
         3 => {
-            // Over ASCII bytes only, so the text stays UTF-8 (see
-            // `known_bug_invalid_utf8_model`).
+            // Over ASCII bytes only, so the text stays UTF-8 (invalid UTF-8 has its
+            // own test, `invalid_utf8_model`).
             let mut b = text.as_bytes().to_vec();
             let ascii: Vec<usize> = (0..b.len()).filter(|&i| b[i].is_ascii()).collect();
             let flips = rng.random_range(1..4);
@@ -395,7 +395,7 @@ fn mutate_model(text: &str, rng: &mut ChaCha8Rng) -> (Vec<u8>, String) {
         }
         4 => {
             // A random ASCII byte (control characters included) over an ASCII byte;
-            // invalid UTF-8 is a known bug, see `known_bug_invalid_utf8_model`.
+            // invalid UTF-8 has its own test, `invalid_utf8_model`.
             let mut b = text.as_bytes().to_vec();
             let ascii: Vec<usize> = (0..b.len()).filter(|&i| b[i].is_ascii()).collect();
             let i = ascii[rng.random_range(0..ascii.len())];
@@ -1093,11 +1093,9 @@ fn one_state(dwell: &str, risk: &str) -> String {
 }
 
 /// Invalid UTF-8 in a model or formula file is bad input: exit 2 with the location of
-/// the first bad byte. Today: exit 1, `error: m.toml: stream did not contain valid
-/// UTF-8` (the file is read with `read_to_string`, an I/O error).
+/// the first bad byte (it once was an I/O error, exit 1, without a location).
 #[test]
-#[ignore = "known bug: invalid UTF-8 input exits 1 without a location"]
-fn known_bug_invalid_utf8_model() {
+fn invalid_utf8_model() {
     let o = run_on(
         "m.toml",
         b"name = \"x\xff\"\ninitial = \"s\"\n",
@@ -1181,11 +1179,9 @@ fn huge_k_is_a_limit_error() {
 }
 
 /// A huge `k` in the model file's `[spec]` must be a located error (at the `k` key).
-/// Today `check` rejects it (exit 2) without a line and column: the model loader
-/// (src/smdp) does not check `k` against `counting::MAX_K`.
+/// (It once was rejected only later, without a line and column.)
 #[test]
-#[ignore = "known bug: [spec] k above MAX_K is not located by the model loader"]
-fn known_bug_huge_k_in_model_file() {
+fn huge_k_in_model_file() {
     let text = std::fs::read_to_string(root().join("models/queue.toml")).unwrap();
     for k in ["2147483646", "4294967295"] {
         let text = text.replace("k = 5", &format!("k = {k}"));
@@ -1245,11 +1241,10 @@ fn infinite_mean_dwell() {
     }
 }
 
-/// `export --spec` with a malformed formula and without `--product` exits 0 and
-/// ignores the formula; bad input should be reported (exit 2) even if unused.
+/// `export --spec` with a malformed formula and without `--product`: bad input is
+/// reported (exit 2) even when the formula is not needed (it once was ignored).
 #[test]
-#[ignore = "known bug: export ignores a malformed --spec without --product"]
-fn known_bug_export_ignores_bad_spec() {
+fn export_rejects_a_bad_spec() {
     let o = run(&["export", "--spec", "G F (", "models/queue.toml"]);
     assert!(
         o.code == Some(2) && has_location(&o.stderr, "--spec"),
@@ -1298,30 +1293,28 @@ fn det_blowup_has_a_limit() {
 }
 
 /// A grid within the documented limit (at most 10⁶ cells) whose exact analysis needs
-/// more memory than there is must fail with a clear error. Today `check` of a 300×300
-/// robot aborts on a failed allocation of 1.27 GB (under the 3 GB address-space limit
-/// here; without one the OOM killer ends it). robot100 (10⁴ cells) already peaks at
-/// 1.5 GB.
+/// more memory than there is must fail with a clear error (it once aborted on a failed
+/// allocation): the product size limit (`product::build::MAX_PRODUCT_TRANSITIONS`)
+/// refuses a 300×300 robot with exit 2. robot100 (10⁴ cells) peaks at 1.5 GB.
 #[test]
-#[ignore = "known bug: product size has no limit; large grids abort on allocation failure"]
-fn known_bug_large_grid_aborts() {
+fn large_grid_is_refused_with_a_limit_error() {
     let text = std::fs::read_to_string(root().join("models/robot5.toml"))
         .unwrap()
         .replace("size = 5", "size = 300")
         .replace("(5,5)", "(300,300)")
         .replace("\"(5,1)\"", "\"(300,1)\"");
     let o = run_on("big.toml", text.as_bytes(), &["check", "{}"]);
-    let clean =
-        o.code == Some(0) || (o.code.is_some_and(|c| c == 1 || c == 2) && o.stdout.is_empty());
-    assert!(clean, "{}", o.summary());
+    assert!(
+        o.code == Some(2) && o.stdout.is_empty() && o.stderr.contains("KOBUCHI_MAX_TRANSITIONS"),
+        "{}",
+        o.summary()
+    );
 }
 
-/// A model without `[spec]` given to a subcommand that needs one: `check` says
-/// `error: FILE: the model has no [spec]; …`, `export --policy` / `--product` say
-/// `error: the model has no [spec]: …` without naming the file.
+/// A model without `[spec]` given to a subcommand that needs one: every subcommand
+/// says `error: FILE: the model has no [spec]; …` (export once did not name the file).
 #[test]
-#[ignore = "known bug: export's missing-[spec] error does not name the file"]
-fn known_bug_export_no_spec_message_lacks_file() {
+fn export_no_spec_message_names_the_file() {
     let text = "initial = \"s\"\n[[states]]\nname = \"s\"\n[[transitions]]\nfrom = \"s\"\n\
                 action = \"a\"\nto = \"s\"\nprob = 1.0\ndwell = { dist = \"deterministic\", value = 1.0 }\n";
     for args in [
@@ -1377,13 +1370,11 @@ fn known_bug_iff_chain_blowup() {
 
 /// `-o` onto a symbolic link must write through it (the link stays, its target gets
 /// the output), and a new output file gets the mode any other file created here gets
-/// (umask), not 0600. Today the atomic write renames its temporary file over the path:
-/// the link is replaced by a regular file (target unchanged), the output is `rw-------`,
-/// and as root `-o /dev/null` (or a FIFO) replaces the device node with a regular file
-/// — this is how `/dev/full` was clobbered while probing; it is not tested here.
+/// (umask), not 0600. The atomic write once renamed its temporary file over the path,
+/// replacing links, FIFOs and (as root) device nodes; special files are now written
+/// directly (device nodes are not tested here).
 #[test]
-#[ignore = "known bug: -o replaces symlinks and special files; output mode 0600"]
-fn known_bug_output_replaces_links_and_mode() {
+fn output_follows_links_and_umask() {
     use std::os::unix::fs::PermissionsExt;
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

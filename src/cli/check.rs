@@ -457,21 +457,7 @@ fn load_inputs(args: &Args) -> crate::Result<(Smdp, Dkcba, String, Params)> {
         )));
     }
     let dkcba = crate::automata::pipeline::translate(&phi, k)?.dkcba;
-    // The product uses u32 indices; refuse (rather than abort) beyond them.
-    let outcomes: usize = smdp
-        .choices
-        .iter()
-        .flatten()
-        .map(|c| c.outcomes.len())
-        .sum();
-    let entries = (outcomes as u128) * dkcba.num_states() as u128;
-    if entries > u32::MAX as u128 {
-        return Err(crate::Error::Failed(format!(
-            "the product S × F would have {entries} transitions ({} model states × {} automaton states), more than the 2^32 the CSR layout indexes",
-            smdp.num_states(),
-            dkcba.num_states()
-        )));
-    }
+    crate::product::build::check_size(&smdp, &dkcba)?;
     let params = Params {
         risk: spec.as_ref().map_or(DEFAULT_RISK, |s| s.risk),
         gamma_r: spec.as_ref().map_or(DEFAULT_GAMMA_R, |s| s.gamma_r),

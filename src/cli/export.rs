@@ -219,6 +219,7 @@ fn build_product(
     };
     let phi = crate::ltl::parse::parse_named("--spec", &formula_text)?;
     let dkcba = crate::automata::pipeline::translate(&phi, k)?.dkcba;
+    crate::product::build::check_size(smdp, &dkcba)?;
     let params = Params {
         risk: risk_measure,
         gamma_r,

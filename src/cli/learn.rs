@@ -68,6 +68,8 @@ pub fn problem_of(smdp: Smdp, source: &str) -> crate::Result<Problem> {
     let dkcba = crate::automata::pipeline::translate(&phi, spec.k)
         .map_err(|e| crate::Error::Input(format!("{source}: [spec] {e}")))?
         .dkcba;
+    crate::product::build::check_size(&smdp, &dkcba)
+        .map_err(|e| crate::Error::Input(format!("{source}: {e}")))?;
     Ok(Problem { smdp, spec, dkcba })
 }
 

@@ -118,6 +118,37 @@ fn to_u32(n: usize) -> u32 {
     u32::try_from(n).expect("product too large for u32 indices (more than 4·10⁹ entries)")
 }
 
+/// Default bound on the transitions of S × F that the analyses will build: about
+/// 43 bytes each at peak (robot100, K = 20: 35 M transitions, 1.5 GB), so ~4.3 GB.
+/// `KOBUCHI_MAX_TRANSITIONS` overrides it; the CSR layout never allows more than 2^32.
+pub const MAX_PRODUCT_TRANSITIONS: u64 = 100_000_000;
+
+/// Refuses, with an input error naming the sizes, a product S × F whose transitions
+/// exceed [`MAX_PRODUCT_TRANSITIONS`] (or `KOBUCHI_MAX_TRANSITIONS`), so a too large
+/// model ends with a message rather than an aborted allocation.
+pub fn check_size(smdp: &Smdp, d: &Dkcba) -> crate::Result<()> {
+    let outcomes: u64 = smdp
+        .choices
+        .iter()
+        .flatten()
+        .map(|c| c.outcomes.len() as u64)
+        .sum();
+    let entries = outcomes as u128 * d.num_states() as u128;
+    let limit = std::env::var("KOBUCHI_MAX_TRANSITIONS")
+        .ok()
+        .and_then(|v| v.trim().parse::<u64>().ok())
+        .unwrap_or(MAX_PRODUCT_TRANSITIONS)
+        .min(u32::MAX as u64);
+    if entries > limit as u128 {
+        return Err(crate::Error::Input(format!(
+            "the product S × F would have {entries} transitions ({} model states × {} automaton states), more than the limit of {limit} (set KOBUCHI_MAX_TRANSITIONS to raise it, up to 2^32 - 1)",
+            smdp.num_states(),
+            d.num_states()
+        )));
+    }
+    Ok(())
+}
+
 /// The full product S × F: state `i` is (`i / |F|`, `i % |F|`), i.e. `s * |F| + q`.
 ///
 /// Every array position is known in advance (state `s·|F|+q` repeats the layout of
