@@ -13,10 +13,7 @@ use kobuchi::automata::ltl2nba::translate_negation;
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("translate");
     for name in ["dac", "eh", "sb"] {
-        let Some(fs) = nba_support::corpus(name) else {
-            eprintln!("corpus {name} not found; skipped");
-            continue;
-        };
+        let fs = nba_support::corpus(name);
         let (mut states, mut edges) = (0, 0);
         for (_, f) in &fs {
             let b = translate_negation(f);

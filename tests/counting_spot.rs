@@ -4,28 +4,16 @@
 //! K+1 letters has an `a` and a `b`), and have exactly one state more than Spot's
 //! minimal weak deterministic automaton of that formula (which omits the sink).
 //!
-//! The interpreter: env `KOBUCHI_PYTHON`, else `<crate>/.venv/bin/python`, else
-//! `/work/venv/bin/python`; without one the test prints "skipped: no oracle" unless
-//! `KOBUCHI_REQUIRE_ORACLES=1`.
+//! The interpreter is found by `common/oracle.rs` (`KOBUCHI_PYTHON` or `.venv`).
+
+#[path = "common/oracle.rs"]
+mod oracle;
 
 use kobuchi::automata::pipeline::translate;
 use kobuchi::export::hoa::dkcba_to_hoa;
 use kobuchi::ltl::parse::parse;
 use std::io::Write;
-use std::path::PathBuf;
 use std::process::{Command, Stdio};
-
-fn python() -> Option<PathBuf> {
-    if let Ok(p) = std::env::var("KOBUCHI_PYTHON") {
-        return Some(PathBuf::from(p));
-    }
-    let local = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
-    if local.exists() {
-        return Some(local);
-    }
-    let shared = PathBuf::from("/work/venv/bin/python");
-    shared.exists().then_some(shared)
-}
 
 const SCRIPT: &str = r#"
 import sys, json, spot
@@ -48,12 +36,7 @@ fn window(p: &str, k: u32) -> String {
 
 #[test]
 fn phi_ex_det_equals_its_meaning_in_spot() {
-    let Some(py) = python() else {
-        assert!(
-            std::env::var("KOBUCHI_REQUIRE_ORACLES").as_deref() != Ok("1"),
-            "KOBUCHI_REQUIRE_ORACLES=1 but no Python with Spot found"
-        );
-        println!("skipped: no oracle (no Python with Spot found)");
+    let Some(py) = oracle::python("spot") else {
         return;
     };
     let phi = parse("G F a & G F b & G !c").unwrap();

@@ -8,9 +8,10 @@
 //! - `simplify` and `nnf` results are language-equivalent to their input according to
 //!   Spot (`spot.are_equivalent`, via automata).
 //!
-//! Python is found via `KOBUCHI_PYTHON`, else `<crate>/.venv/bin/python`, else
-//! `/work/venv/bin/python`; without one the tests print "skipped: no oracle", unless
-//! `KOBUCHI_REQUIRE_ORACLES=1`.
+//! Python is found by `common/oracle.rs` (`KOBUCHI_PYTHON` or `.venv`).
+
+#[path = "common/oracle.rs"]
+mod oracle;
 
 use kobuchi::ltl::eval::{Lasso, eval};
 use kobuchi::ltl::nnf::nnf;
@@ -21,25 +22,8 @@ use kobuchi::ltl::{Formula, Ltl};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
-
-fn python() -> Option<PathBuf> {
-    let candidates = [
-        std::env::var_os("KOBUCHI_PYTHON").map(PathBuf::from),
-        Some(Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python")),
-        Some(PathBuf::from("/work/venv/bin/python")),
-    ];
-    let found = candidates.into_iter().flatten().find(|p| p.exists());
-    if found.is_none() {
-        assert!(
-            std::env::var("KOBUCHI_REQUIRE_ORACLES").as_deref() != Ok("1"),
-            "KOBUCHI_REQUIRE_ORACLES=1 but no Python with Spot was found"
-        );
-        println!("skipped: no oracle (no Python with Spot)");
-    }
-    found
-}
 
 /// Spot reads each `(left, right)` pair; `mode` is `same` (identical formulas after
 /// Spot's parse) or `equiv` (same language). Returns the indices that fail.
@@ -210,7 +194,9 @@ fn corpus_formulas() -> Vec<String> {
 
 #[test]
 fn spot_reads_our_inputs_as_we_do() {
-    let Some(py) = python() else { return };
+    let Some(py) = oracle::python("spot") else {
+        return;
+    };
     let names: Vec<String> = ["p0", "p1", "b_c", "U"]
         .iter()
         .map(|s| s.to_string())
@@ -239,7 +225,9 @@ fn spot_reads_our_inputs_as_we_do() {
 
 #[test]
 fn spot_confirms_simplify_and_nnf_preserve_the_language() {
-    let Some(py) = python() else { return };
+    let Some(py) = oracle::python("spot") else {
+        return;
+    };
     let names: Vec<String> = (0..4).map(|i| format!("p{i}")).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(14);
     let mut pairs = Vec::new();
@@ -292,7 +280,9 @@ print(json.dumps(out))
 
 #[test]
 fn evaluator_agrees_with_spot_on_random_words() {
-    let Some(py) = python() else { return };
+    let Some(py) = oracle::python("spot") else {
+        return;
+    };
     let n = 3;
     let names: Vec<String> = (0..n).map(|i| format!("p{i}")).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(15);

@@ -29,10 +29,7 @@ fn corpus_sizes_and_semantics() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut over = Vec::new();
     for (name, ltl2ba) in [("dac", 298), ("eh", 59), ("sb", 121)] {
-        let Some(fs) = corpus(name) else {
-            println!("skipped: corpus {name} not found");
-            continue;
-        };
+        let fs = corpus(name);
         let mut states = 0;
         let mut edges = 0;
         for (text, f) in &fs {

@@ -3,11 +3,11 @@
 //! `spot.translate(¬φ)`, and det(B,K) (K = 1, 2, 3) is deterministic, included in L(φ)
 //! and in L(det(B,K+1)). Corpora plus a few hundred random formulas, one Python process.
 //!
-//! The interpreter: env `KOBUCHI_PYTHON`, else `<crate>/.venv/bin/python`, else
-//! `/work/venv/bin/python`; without one the test prints "skipped: no oracle" unless
-//! `KOBUCHI_REQUIRE_ORACLES=1`.
+//! The interpreter is found by `common/oracle.rs` (`KOBUCHI_PYTHON` or `.venv`).
 
 mod nba_support;
+#[path = "common/oracle.rs"]
+mod oracle;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -20,30 +20,6 @@ use kobuchi::ltl::random::random_ltl;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::{Value, json};
-
-fn python() -> Option<PathBuf> {
-    if let Ok(p) = std::env::var("KOBUCHI_PYTHON") {
-        return Some(PathBuf::from(p));
-    }
-    let local = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
-    if local.exists() {
-        return Some(local);
-    }
-    let shared = PathBuf::from("/work/venv/bin/python");
-    shared.exists().then_some(shared)
-}
-
-fn oracle_or_skip() -> Option<PathBuf> {
-    let p = python();
-    if p.is_none() {
-        assert!(
-            std::env::var("KOBUCHI_REQUIRE_ORACLES").as_deref() != Ok("1"),
-            "KOBUCHI_REQUIRE_ORACLES=1 but no Python with Spot found"
-        );
-        println!("skipped: no oracle (no Python with Spot found)");
-    }
-    p
-}
 
 /// Runs the batch through tests/oracle/spot_check.py.
 fn ask_spot(py: &PathBuf, jobs: &[Value]) -> Vec<Value> {
@@ -73,9 +49,8 @@ fn ask_spot(py: &PathBuf, jobs: &[Value]) -> Vec<Value> {
 fn formulas() -> Vec<(String, Formula)> {
     let mut fs = Vec::new();
     for name in ["dac", "eh", "sb"] {
-        if let Some(c) = nba_support::corpus(name) {
-            fs.extend(c.into_iter().map(|(t, f)| (format!("{name}: {t}"), f)));
-        }
+        let c = nba_support::corpus(name);
+        fs.extend(c.into_iter().map(|(t, f)| (format!("{name}: {t}"), f)));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(2026);
     for i in 0..300 {
@@ -87,7 +62,9 @@ fn formulas() -> Vec<(String, Formula)> {
 
 #[test]
 fn nba_equivalent_to_spot() {
-    let Some(py) = oracle_or_skip() else { return };
+    let Some(py) = oracle::python("spot") else {
+        return;
+    };
     let fs = formulas();
     let jobs: Vec<Value> = fs
         .iter()
@@ -118,7 +95,9 @@ fn nba_equivalent_to_spot() {
 #[test]
 fn det_checked_by_spot() {
     use kobuchi::automata::{counting, minimise};
-    let Some(py) = oracle_or_skip() else { return };
+    let Some(py) = oracle::python("spot") else {
+        return;
+    };
     // det(B,K) may not be merged yet: a placeholder panics with todo!().
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));

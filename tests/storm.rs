@@ -4,6 +4,9 @@
 //! valuation. Skips with a message when no Python with stormpy is found, unless
 //! `KOBUCHI_REQUIRE_ORACLES=1`.
 
+#[path = "common/oracle.rs"]
+mod oracle;
+
 use kobuchi::export::explicit::to_explicit;
 use kobuchi::export::mdp::{ExportModel, expected_choice_rewards};
 use kobuchi::export::prism::to_prism;
@@ -16,46 +19,6 @@ use std::process::Command;
 
 // ---------------------------------------------------------------------------------
 // Oracle discovery and the batch protocol
-
-/// The Python interpreter with stormpy, per the project's discovery order, or `None`
-/// after printing why (panics instead when oracles are required).
-fn python() -> Option<PathBuf> {
-    let required = std::env::var("KOBUCHI_REQUIRE_ORACLES").is_ok_and(|v| v == "1");
-    let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let candidates: Vec<PathBuf> = std::env::var_os("KOBUCHI_PYTHON")
-        .map(PathBuf::from)
-        .into_iter()
-        .chain([
-            crate_dir.join(".venv/bin/python"),
-            PathBuf::from("/work/venv/bin/python"),
-        ])
-        .collect();
-    for py in candidates {
-        if !py.exists() {
-            continue;
-        }
-        let ok = Command::new(&py)
-            .args(["-c", "import stormpy"])
-            .output()
-            .is_ok_and(|o| o.status.success());
-        if ok {
-            return Some(py);
-        }
-        if required {
-            panic!("{} cannot import stormpy", py.display());
-        }
-        eprintln!(
-            "skipped: no oracle ({} cannot import stormpy)",
-            py.display()
-        );
-        return None;
-    }
-    if required {
-        panic!("KOBUCHI_REQUIRE_ORACLES=1 but no Python with stormpy was found");
-    }
-    eprintln!("skipped: no oracle (no Python with stormpy; set KOBUCHI_PYTHON)");
-    None
-}
 
 /// A batch of Storm jobs sharing one temporary directory.
 struct Batch {
@@ -278,7 +241,9 @@ fn random_model(rng: &mut ChaCha8Rng, name: &str) -> Smdp {
 /// dwell reward equals a value iteration done here on the input model.
 #[test]
 fn storm_reads_base_exports() {
-    let Some(py) = python() else { return };
+    let Some(py) = oracle::python("stormpy") else {
+        return;
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(0x5707_0001);
     let mut batch = Batch::new();
     let mut models = Vec::new();
@@ -612,7 +577,9 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
 /// explicit files.
 #[test]
 fn storm_agrees_on_random_products() {
-    let Some(py) = python() else { return };
+    let Some(py) = oracle::python("stormpy") else {
+        return;
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(0x5707_0002);
     let mut batch = Batch::new();
     let mut cases = Vec::new();
@@ -669,7 +636,9 @@ fn storm_agrees_on_random_products() {
 /// spec: the full product S × F and π*'s chain agree with Storm at every state.
 #[test]
 fn storm_agrees_on_models() {
-    let Some(py) = python() else { return };
+    let Some(py) = oracle::python("stormpy") else {
+        return;
+    };
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
@@ -735,7 +704,9 @@ fn start_state(c: &Case, s: usize) -> usize {
 /// on robot5, where bounded revisits are achievable.
 #[test]
 fn storm_ltl_bounds_bounded_synthesis() {
-    let Some(py) = python() else { return };
+    let Some(py) = oracle::python("stormpy") else {
+        return;
+    };
     let mut batch = Batch::new();
     // (id, model, formula, Ks)
     let mut groups: Vec<(String, Smdp, String, Vec<u32>)> = Vec::new();

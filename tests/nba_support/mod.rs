@@ -119,22 +119,19 @@ pub fn read_spot(s: &str) -> Formula {
     kobuchi::ltl::parse::parse(s).unwrap_or_else(|d| panic!("{d}"))
 }
 
-/// The formulas of a corpus file (`/work/shared/formulas/<name>.ltl` or the crate's
-/// `formulas/literature/<name>.ltl`), or `None` when neither exists.
-pub fn corpus(name: &str) -> Option<Vec<(String, Formula)>> {
+/// The formulas of the crate's corpus file `formulas/literature/<name>.ltl`.
+///
+/// # Panics
+/// When the file is missing (the corpora are part of the crate).
+pub fn corpus(name: &str) -> Vec<(String, Formula)> {
     let local = format!(
         "{}/formulas/literature/{name}.ltl",
         env!("CARGO_MANIFEST_DIR")
     );
-    let shared = format!("/work/shared/formulas/{name}.ltl");
-    let text = std::fs::read_to_string(local)
-        .or_else(|_| std::fs::read_to_string(shared))
-        .ok()?;
-    Some(
-        text.lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty() && !l.starts_with('#'))
-            .map(|l| (l.to_string(), read_spot(l)))
-            .collect(),
-    )
+    let text = std::fs::read_to_string(&local).unwrap_or_else(|e| panic!("{local}: {e}"));
+    text.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(|l| (l.to_string(), read_spot(l)))
+        .collect()
 }
