@@ -18,7 +18,7 @@ use super::nba::Nba;
 use crate::ltl::Formula;
 
 /// The most propositions a formula may have: a letter is a `u64` bitmask.
-pub const MAX_APS: usize = 64;
+pub use crate::ltl::MAX_APS;
 
 /// [`ltl_to_nba`] for input that has not been checked: an input error (exit code 2)
 /// when `f` has more than [`MAX_APS`] propositions.

@@ -9,6 +9,10 @@ pub mod print;
 pub mod random;
 pub mod simplify;
 
+/// The most atomic propositions a formula may have: a letter
+/// ([`eval::Letter`]) is a `u64` bitmask.
+pub const MAX_APS: usize = eval::Letter::BITS as usize;
+
 /// Index of an atomic proposition in a [`Formula`]'s `aps` list.
 pub type ApIndex = u32;
 

@@ -24,9 +24,9 @@ pub const MAX_NESTING: u32 = 256;
 /// later recursive passes (NNF, simplification, translation, printing, drop).
 pub const MAX_DEPTH: u32 = 1000;
 
-/// The most distinct atomic propositions a formula may have (letters are `u64`
-/// bitmasks); the 65th is a located error.
-pub const MAX_APS: usize = crate::automata::ltl2nba::MAX_APS;
+/// The most distinct atomic propositions a formula may have; the 65th is a located
+/// error.
+pub use super::MAX_APS;
 
 /// Parses one formula; errors name the source `<formula>`.
 pub fn parse(text: &str) -> Result<Formula, Diagnostic> {
