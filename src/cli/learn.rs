@@ -31,7 +31,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Phase-1 episode budget (default: 2000 shared, 20000 paper).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub episodes: Option<u32>,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
@@ -240,13 +240,15 @@ pub fn run(args: Args) -> crate::Result<()> {
             );
             s += &format!("  pi_tr: {} simulated steps\n", r.tr_transitions);
             s += &format!(
-                "  initial state {} (automaton state {q0}) in learned W: {}\n",
+                "  initial state {} [{}] in learned W: {}\n",
                 p.smdp.states[s0 as usize],
+                p.dkcba.names[q0 as usize],
                 r.in_w(s0, q0)
             );
-            s += "  policy on the product states it reaches (state, automaton state: action):\n";
+            s += "  policy on the product states it reaches (state [automaton state]: action):\n";
             for row in reachable_policy(&p.smdp, &r) {
-                s += &format!("    {} {}: {}\n", row.state, row.aut, row.action);
+                let memory = &p.dkcba.names[row.aut as usize];
+                s += &format!("    {} [{memory}]: {}\n", row.state, row.action);
             }
             s
         }

@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "full")]
     pub product: ProductKind,
     /// Phase-1 episode budget per run.
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub episodes: Option<u32>,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]

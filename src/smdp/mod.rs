@@ -94,12 +94,23 @@ impl Smdp {
     pub fn num_states(&self) -> usize {
         self.states.len()
     }
-    /// The state called `name`.
+    /// The state called `name`; failing an exact match, the one whose name equals it
+    /// once white space is removed from both (so `( 5 , 5 )` finds `(5,5)`), if unique.
     pub fn state_by_name(&self, name: &str) -> Option<StateId> {
-        self.states
+        if let Some(i) = self.states.iter().position(|s| s == name) {
+            return Some(StateId(i as u32));
+        }
+        let squeeze = |t: &str| t.chars().filter(|c| !c.is_whitespace()).collect::<String>();
+        let want = squeeze(name);
+        let mut found = self
+            .states
             .iter()
-            .position(|s| s == name)
-            .map(|i| StateId(i as u32))
+            .enumerate()
+            .filter(|(_, s)| squeeze(s) == want);
+        match (found.next(), found.next()) {
+            (Some((i, _)), None) => Some(StateId(i as u32)),
+            _ => None,
+        }
     }
     /// The action called `name`.
     pub fn action_by_name(&self, name: &str) -> Option<ActionId> {
@@ -187,5 +198,21 @@ impl Smdp {
         all.sort();
         all.dedup();
         all
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn state_names_match_exactly_then_without_white_space() {
+        let mut m = super::grid::robot(3);
+        assert_eq!(m.state_by_name("(2,3)"), m.state_by_name(" ( 2 , 3 ) "));
+        assert!(m.state_by_name("(2,3)").is_some());
+        assert_eq!(m.state_by_name("(4,4)"), None);
+        // Ambiguous once squeezed: no guess.
+        m.states[0] = "a b".into();
+        m.states[1] = "ab ".into();
+        assert_eq!(m.state_by_name("ab"), None);
+        assert_eq!(m.state_by_name("a b").map(|s| s.0), Some(0));
     }
 }
