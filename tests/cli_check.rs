@@ -3,13 +3,15 @@
 //! through the library), overrides, bad input (exit 2 with a located diagnostic), and
 //! golden snapshots of `check --format json` for every model in models/.
 
-use kobuchi::automata::dkcba::Dkcba;
-use kobuchi::automata::{Cube, Guard};
 use kobuchi::exact::analysis::{Params, ProductKind, analyse};
-use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, RiskMeasure, Smdp, StateId};
+use kobuchi::smdp::RiskMeasure;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+#[path = "common/handmade.rs"]
+mod handmade;
+use handmade::{phi_ex, robot};
 
 fn crate_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -34,110 +36,6 @@ fn json_of(args: &[&str]) -> Value {
 }
 
 // ------------------------------------------------ the independent computation
-
-/// φ_ex's det(B,K) from its meaning: counters (letters since a, since b), sink beyond K
-/// or on c.
-fn phi_ex(k: u32) -> Dkcba {
-    let r = k + 1;
-    let sink = r * r;
-    let mut edges = Vec::new();
-    for q in 0..sink {
-        let (i, j) = (q % r, q / r);
-        let mut out = Vec::new();
-        for letter in 0..8u64 {
-            let (a, b, c) = (letter & 1 != 0, letter & 2 != 0, letter & 4 != 0);
-            let (i2, j2) = (if a { 0 } else { i + 1 }, if b { 0 } else { j + 1 });
-            let t = if c || i2 > k || j2 > k {
-                sink
-            } else {
-                i2 + j2 * r
-            };
-            let cube = Cube {
-                pos: letter,
-                neg: !letter & 7,
-            };
-            out.push((Guard::cube(cube), t));
-        }
-        edges.push(out);
-    }
-    edges.push(vec![(Guard::tt(), sink)]);
-    Dkcba {
-        aps: ["a", "b", "c"].map(String::from).to_vec(),
-        k,
-        initial: 0,
-        sink,
-        edges,
-        names: (0..=sink).map(|q| q.to_string()).collect(),
-    }
-}
-
-/// The N×N robot world of SEMANTICS.md, from its text.
-fn robot(n: u32) -> Smdp {
-    let m = n.div_ceil(2) as i64;
-    let ni = n as i64;
-    let idx = |x: i64, y: i64| ((y - 1) * ni + (x - 1)) as u32;
-    let dirs = [
-        ((0, -1), (-1, 0)),
-        ((0, -1), (1, 0)),
-        ((0, 1), (-1, 0)),
-        ((0, 1), (1, 0)),
-    ];
-    let (mut states, mut labels, mut choices) = (Vec::new(), Vec::new(), Vec::new());
-    for y in 1..=ni {
-        for x in 1..=ni {
-            states.push(format!("({x},{y})"));
-            let mut l = Vec::new();
-            if (x, y) == (1, 1) {
-                l.push("a".to_string());
-            }
-            if (x, y) == (ni, 1) {
-                l.push("b".to_string());
-            }
-            if (x, y) == (m, ni) || (x, y) == (ni, m) {
-                l.push("c".to_string());
-            }
-            labels.push(l);
-            let mean = 1.0 + 10.0 * (x - m).abs().max((y - m).abs()) as f64;
-            let inside =
-                |(dx, dy): (i64, i64)| (1..=ni).contains(&(x + dx)) && (1..=ni).contains(&(y + dy));
-            let mut cs = Vec::new();
-            for (ai, &(d1, d2)) in dirs.iter().enumerate() {
-                let t1 = idx(x + d1.0, y + d1.1);
-                let t2 = idx(x + d2.0, y + d2.1);
-                let mut outs = match (inside(d1), inside(d2)) {
-                    (true, true) => vec![(t1, 0.5), (t2, 0.5)],
-                    (true, false) => vec![(t1, 1.0)],
-                    (false, true) => vec![(t2, 1.0)],
-                    (false, false) => vec![(idx(x, y), 1.0)],
-                };
-                outs.sort_by_key(|o| o.0);
-                let outcomes = outs
-                    .into_iter()
-                    .map(|(t, p)| Outcome {
-                        target: StateId(t),
-                        prob: p,
-                        dwell: Dwell::Exponential { mean },
-                    })
-                    .collect();
-                cs.push(Choice {
-                    action: ActionId(ai as u32),
-                    outcomes,
-                });
-            }
-            choices.push(cs);
-        }
-    }
-    Smdp {
-        name: format!("robot{n}"),
-        states,
-        actions: ["UL", "UR", "DL", "DR"].map(String::from).to_vec(),
-        labels,
-        choices,
-        initial: StateId(idx(ni, ni)),
-        spec: None,
-        grid: None,
-    }
-}
 
 struct Truth {
     states: usize,
