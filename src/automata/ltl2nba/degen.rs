@@ -8,9 +8,6 @@
 
 use std::collections::HashMap;
 
-use petgraph::algo::tarjan_scc;
-use petgraph::graph::DiGraph;
-
 use super::gba::Tgba;
 use crate::automata::nba::Nba;
 use crate::automata::{Cube, Guard};
@@ -45,43 +42,22 @@ struct SccInfo {
 }
 
 fn scc_info(g: &Tgba, reverse: bool) -> SccInfo {
-    let n = g.edges.len();
-    let mut dg = DiGraph::<(), ()>::with_capacity(n, 0);
-    let nodes: Vec<_> = (0..n).map(|_| dg.add_node(())).collect();
-    for (s, es) in g.edges.iter().enumerate() {
-        for e in es {
-            dg.add_edge(nodes[s], nodes[e.to as usize], ());
-        }
-    }
-    let comps = tarjan_scc(&dg);
-    let mut scc = vec![0; n];
-    for (c, comp) in comps.iter().enumerate() {
-        for v in comp {
-            scc[v.index()] = c;
-        }
-    }
+    let (scc, comps) = g.sccs();
     let mut sets = Vec::with_capacity(comps.len());
     let mut trivial = Vec::with_capacity(comps.len());
-    for (c, comp) in comps.iter().enumerate() {
-        let internal: Vec<&super::gba::Edge> = comp
-            .iter()
-            .flat_map(|v| g.edges[v.index()].iter())
-            .filter(|e| scc[e.to as usize] == c)
-            .collect();
-        trivial.push(internal.is_empty());
-        if internal.is_empty() {
-            sets.push(None);
-            continue;
-        }
+    for comp in &comps {
+        trivial.push(comp.internal.is_empty());
         // Every set must be hit by some internal edge, else no accepting run stays here.
-        let capable =
-            (0..g.num_sets).all(|k| internal.iter().any(|e| e.rej.binary_search(&k).is_err()));
-        if !capable {
+        if !comp.can_accept(g.num_sets) {
             sets.push(None);
             continue;
         }
         let mut rel: Vec<u32> = (0..g.num_sets)
-            .filter(|&k| internal.iter().any(|e| e.rej.binary_search(&k).is_ok()))
+            .filter(|&k| {
+                comp.internal
+                    .iter()
+                    .any(|e| e.rej.binary_search(&k).is_ok())
+            })
             .collect();
         if reverse {
             rel.reverse();

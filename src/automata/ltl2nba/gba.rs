@@ -5,6 +5,9 @@
 
 use std::collections::HashMap;
 
+use petgraph::algo::tarjan_scc;
+use petgraph::graph::DiGraph;
+
 use super::vwaa::{Set, Trans, Vwaa, subset};
 use crate::automata::{Cube, Guard};
 
@@ -26,6 +29,63 @@ pub struct Tgba {
     pub num_sets: u32,
     /// Outgoing edges per state.
     pub edges: Vec<Vec<Edge>>,
+}
+
+/// One strongly connected component of a TGBA and the edges that stay inside it.
+pub struct Scc<'a> {
+    /// Its states.
+    pub states: Vec<usize>,
+    /// Its internal edges (source and target in the component).
+    pub internal: Vec<&'a Edge>,
+}
+
+impl Scc<'_> {
+    /// Whether a run can stay here and be accepted: some internal edge, and every
+    /// acceptance set hit by one of them.
+    pub fn can_accept(&self, num_sets: u32) -> bool {
+        !self.internal.is_empty()
+            && (0..num_sets).all(|k| {
+                self.internal
+                    .iter()
+                    .any(|e| e.rej.binary_search(&k).is_err())
+            })
+    }
+}
+
+impl Tgba {
+    /// The SCC decomposition (Tarjan, petgraph): the component of each state, and the
+    /// components in reverse topological order.
+    pub fn sccs(&self) -> (Vec<usize>, Vec<Scc<'_>>) {
+        let n = self.edges.len();
+        let mut dg = DiGraph::<(), ()>::with_capacity(n, 0);
+        let nodes: Vec<_> = (0..n).map(|_| dg.add_node(())).collect();
+        for (s, es) in self.edges.iter().enumerate() {
+            for e in es {
+                dg.add_edge(nodes[s], nodes[e.to as usize], ());
+            }
+        }
+        let comps = tarjan_scc(&dg);
+        let mut comp_of = vec![0; n];
+        for (c, comp) in comps.iter().enumerate() {
+            for v in comp {
+                comp_of[v.index()] = c;
+            }
+        }
+        let sccs = comps
+            .iter()
+            .enumerate()
+            .map(|(c, comp)| {
+                let states: Vec<usize> = comp.iter().map(|v| v.index()).collect();
+                let internal = states
+                    .iter()
+                    .flat_map(|&v| self.edges[v].iter())
+                    .filter(|e| comp_of[e.to as usize] == c)
+                    .collect();
+                Scc { states, internal }
+            })
+            .collect();
+        (comp_of, sccs)
+    }
 }
 
 /// The acceptance sets (indices into `finals`) that the transition `(cube, to)` misses.

@@ -5,8 +5,6 @@
 //! least its marks. Spot does the same on its TGBA (Babiak et al., TACAS 2013).
 
 use fixedbitset::FixedBitSet;
-use petgraph::algo::tarjan_scc;
-use petgraph::graph::DiGraph;
 
 use super::gba::{Edge, Tgba};
 use super::guards::{cube_implies_cubes, guard_implies, guard_minus, simplify};
@@ -33,33 +31,11 @@ fn merge(es: Vec<Edge>) -> Vec<Edge> {
 /// is hit by an internal edge; renumbers breadth-first from 0.
 fn remove_useless(g: &Tgba) -> Tgba {
     let n = g.edges.len();
-    let mut dg = DiGraph::<(), ()>::with_capacity(n, 0);
-    let nodes: Vec<_> = (0..n).map(|_| dg.add_node(())).collect();
-    for (s, es) in g.edges.iter().enumerate() {
-        for e in es {
-            dg.add_edge(nodes[s], nodes[e.to as usize], ());
-        }
-    }
-    let comps = tarjan_scc(&dg);
-    let mut scc = vec![0; n];
-    for (c, comp) in comps.iter().enumerate() {
-        for v in comp {
-            scc[v.index()] = c;
-        }
-    }
+    let (_, comps) = g.sccs();
     let mut useful = FixedBitSet::with_capacity(n);
-    for (c, comp) in comps.iter().enumerate() {
-        let internal: Vec<&Edge> = comp
-            .iter()
-            .flat_map(|v| g.edges[v.index()].iter())
-            .filter(|e| scc[e.to as usize] == c)
-            .collect();
-        let good = !internal.is_empty()
-            && (0..g.num_sets).all(|k| internal.iter().any(|e| e.rej.binary_search(&k).is_err()));
-        if good {
-            for v in comp {
-                useful.insert(v.index());
-            }
+    for comp in comps.iter().filter(|c| c.can_accept(g.num_sets)) {
+        for &v in &comp.states {
+            useful.insert(v);
         }
     }
     let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];

@@ -59,6 +59,17 @@ pub fn union(a: &[u32], b: &[u32]) -> Set {
     v
 }
 
+/// `x ∧ X(me)`: every transition of `x` also keeps the state `me` pending.
+fn and_stay(x: &[Trans], me: u32) -> Vec<Trans> {
+    product(
+        x,
+        &[Trans {
+            cube: Cube::TRUE,
+            to: vec![me],
+        }],
+    )
+}
+
 /// The pairwise conjunction `a ⊗ b` (unsatisfiable cubes dropped), simplified.
 pub fn product(a: &[Trans], b: &[Trans]) -> Vec<Trans> {
     simplify(product_raw(a, b))
@@ -209,25 +220,13 @@ impl Builder {
             Ltl::Globally(a) => {
                 let me = self.state(f);
                 let x = self.delta(a);
-                product(
-                    &x,
-                    &[Trans {
-                        cube: tt,
-                        to: vec![me],
-                    }],
-                )
+                and_stay(&x, me)
             }
             Ltl::Until(a, b) => {
                 let me = self.state(f);
                 let mut x = self.delta(b);
                 let y = self.delta(a);
-                x.extend(product(
-                    &y,
-                    &[Trans {
-                        cube: tt,
-                        to: vec![me],
-                    }],
-                ));
+                x.extend(and_stay(&y, me));
                 simplify(x)
             }
             Ltl::WeakUntil(a, b) => {
@@ -235,41 +234,16 @@ impl Builder {
                 let me = self.state(f);
                 let mut x = self.delta(b);
                 let y = self.delta(a);
-                x.extend(product(
-                    &y,
-                    &[Trans {
-                        cube: tt,
-                        to: vec![me],
-                    }],
-                ));
+                x.extend(and_stay(&y, me));
                 simplify(x)
             }
-            Ltl::Release(a, b) => {
-                // a R b = (a ∧ b) ∨ (b ∧ X(a R b))
+            Ltl::Release(a, b) | Ltl::StrongRelease(a, b) => {
+                // a R b = (a ∧ b) ∨ (b ∧ X(a R b)); a M b has the same δ and is an
+                // eventuality (its acceptance differs, not its transitions)
                 let me = self.state(f);
                 let (x, y) = (self.delta(a), self.delta(b));
                 let mut out = product(&x, &y);
-                out.extend(product(
-                    &y,
-                    &[Trans {
-                        cube: tt,
-                        to: vec![me],
-                    }],
-                ));
-                simplify(out)
-            }
-            Ltl::StrongRelease(a, b) => {
-                // a M b = (a ∧ b) ∨ (b ∧ X(a M b)), an eventuality
-                let me = self.state(f);
-                let (x, y) = (self.delta(a), self.delta(b));
-                let mut out = product(&x, &y);
-                out.extend(product(
-                    &y,
-                    &[Trans {
-                        cube: tt,
-                        to: vec![me],
-                    }],
-                ));
+                out.extend(and_stay(&y, me));
                 simplify(out)
             }
             Ltl::Implies(..) | Ltl::Equiv(..) | Ltl::Xor(..) => {
