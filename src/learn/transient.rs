@@ -52,6 +52,26 @@ fn value(space: &Space, q: &[f64], n: &[u32], ps: Ps) -> f64 {
         .unwrap_or(0.0)
 }
 
+/// The Q-learning target of a step into `next`: 0 inside W^∞ (R = 0 there forever);
+/// on Acc⊗, R + Γ·V(Acc⊗) with V(Acc⊗) = Σ_t γ_acc^t (1 − γ_acc) r_n = r_n in closed
+/// form (absorbing); elsewhere γ · max over the tried actions of Q(next, ·).
+fn target(
+    space: &Space,
+    region: &super::region::Region,
+    cfg: &LearnConfig,
+    q: &[f64],
+    n: &[u32],
+    next: Ps,
+) -> f64 {
+    if region.alive_state(next) {
+        0.0
+    } else if space.rejecting(next) {
+        (1.0 - cfg.gamma_acc) * cfg.r_n + cfg.gamma_acc * cfg.r_n
+    } else {
+        cfg.gamma * value(space, q, n, next)
+    }
+}
+
 /// Learns π_tr on the usable states outside W^∞.
 pub fn learn(
     sim: &mut impl Simulator,
@@ -110,14 +130,7 @@ pub fn learn(
         // replay), so a terminal value travels back along the whole episode at once.
         replay.extend_from_slice(&traj);
         for &(pp, next) in traj.iter().rev() {
-            let target = if region.alive_state(next) {
-                0.0
-            } else if space.rejecting(next) {
-                // R + Γ·V(Acc⊗) with V(Acc⊗) = Σ_t γ_acc^t (1 − γ_acc) r_n = r_n.
-                (1.0 - cfg.gamma_acc) * cfg.r_n + cfg.gamma_acc * cfg.r_n
-            } else {
-                cfg.gamma * value(space, &q, &n, next)
-            };
+            let target = target(space, region, cfg, &q, &n, next);
             let pp = pp as usize;
             n[pp] += 1;
             let alpha = (n[pp] as f64).powf(-cfg.tr_omega);
@@ -190,21 +203,13 @@ fn shared_fixpoint(
     // Sweep from the highest automaton state down: counters grow along a path, so this
     // order follows most transitions backwards.
     pairs.sort_unstable_by_key(|&(pp, _, qa)| (std::cmp::Reverse(qa), pp));
-    let acc = (1.0 - cfg.gamma_acc) * cfg.r_n + cfg.gamma_acc * cfg.r_n;
     for _ in 0..100_000 {
         let mut delta: f64 = 0.0;
         for &(pp, mp, qa) in &pairs {
             let mut v = 0.0;
             for &(s2, p) in &dist[mp as usize] {
                 let next = space.succ(qa, s2);
-                let t = if region.alive_state(next) {
-                    0.0
-                } else if space.rejecting(next) {
-                    acc
-                } else {
-                    cfg.gamma * value(space, q, n, next)
-                };
-                v += p * t;
+                v += p * target(space, region, cfg, q, n, next);
             }
             delta = delta.max((v - q[pp as usize]).abs());
             q[pp as usize] = v;
@@ -254,20 +259,12 @@ fn replay_to_fixpoint(
         start.push(edges.len() as u32);
         i = j;
     }
-    let acc = (1.0 - cfg.gamma_acc) * cfg.r_n + cfg.gamma_acc * cfg.r_n;
     for _ in 0..100_000 {
         let mut delta: f64 = 0.0;
         for (x, &pp) in pairs.iter().enumerate() {
             let mut v = 0.0;
             for &(next, p) in &edges[start[x] as usize..start[x + 1] as usize] {
-                let t = if region.alive_state(next) {
-                    0.0
-                } else if space.rejecting(next) {
-                    acc
-                } else {
-                    cfg.gamma * value(space, q, n, next)
-                };
-                v += p * t;
+                v += p * target(space, region, cfg, q, n, next);
             }
             delta = delta.max((v - q[pp as usize]).abs());
             q[pp as usize] = v;
