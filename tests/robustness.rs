@@ -1349,21 +1349,21 @@ fn location_checker_self_test() {
 /// exponential: `a <-> b <-> …` with 20 operands takes 8 s and 1.1 GB, with 24 it
 /// aborts on a failed allocation under the 3 GB limit; with 20 distinct propositions
 /// it runs past the timeout. Spot translates the negation of the first in 1 ms
-/// (1 state). It must finish, or stop with a clear limit error.
+/// (1 state). It must finish, or stop with a clear limit error — it now stops with one
+/// (`pipeline::MAX_NNF_NODES`), computed from the NNF's size before building it.
 /// Cause: `ltl::nnf` rewrites `a <-> b` as `(a & b) | (!a & !b)` (and `xor` alike),
 /// copying both operands in both polarities, so an n-operand chain becomes a tree of
-/// 2^n nodes before the translator sees it. A fix needs either Boolean subformulas
+/// 2^n nodes before the translator sees it. A real fix needs either Boolean subformulas
 /// handled as guards (truth table / BDD; the 20 distinct operands' xor still has 2^19
 /// cubes in DNF, so that case also needs a size-limit error from a fallible NNF) or
 /// hash-consed sharing through NNF, simplification and the VWAA construction.
 #[test]
-#[ignore = "known bug: ltl::nnf doubles the tree at each <->/xor (2^n nodes for an n-operand chain)"]
-fn known_bug_iff_chain_blowup() {
+fn iff_chain_is_a_limit_error() {
     let alternating: Vec<&str> = ["a", "b"].iter().copied().cycle().take(24).collect();
     let distinct: Vec<String> = (0..20).map(|i| format!("p{i}")).collect();
     for f in [alternating.join(" <-> "), distinct.join(" <-> ")] {
         let o = run(&["translate", "--format", "json", "--", &f]);
-        let clean = o.code == Some(0) || (o.code == Some(2) && o.stdout.is_empty());
+        let clean = o.code == Some(2) && o.stdout.is_empty() && o.stderr.contains("<->");
         assert!(clean, "translate {f:?}: {}", o.summary());
     }
 }

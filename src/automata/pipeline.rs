@@ -7,7 +7,7 @@ use super::ltl2nba::try_ltl_to_nba;
 use super::minimise::minimise;
 use super::nba::Nba;
 use crate::ltl::Formula;
-use crate::ltl::nnf::negate;
+use crate::ltl::nnf::{negate, nnf_size};
 use crate::ltl::simplify::simplify;
 
 /// The automata of one specification φ.
@@ -23,9 +23,26 @@ pub struct Translation {
     pub dkcba: Dkcba,
 }
 
+/// The most nodes the negation normal form of ¬φ may have beyond 4 × |φ|: `<->` and
+/// `xor` are expanded by copying both operands, so a chain of n of them grows as 2ⁿ.
+pub const MAX_NNF_NODES: u64 = 10_000;
+
 /// The Büchi automaton for ¬`phi` (negation, NNF, simplification, translation); an
-/// input error when `phi` has more than 64 propositions.
+/// input error when `phi` has more than 64 propositions or its NNF would exceed
+/// max([`MAX_NNF_NODES`], 4·|φ|) nodes.
 pub fn nba_of_negation(phi: &Formula) -> crate::Result<Nba> {
+    let nodes = nnf_size(&phi.ltl, true);
+    let limit = MAX_NNF_NODES.max(4 * phi.ltl.size() as u64);
+    if nodes > limit {
+        return Err(crate::Error::Input(format!(
+            "the negation normal form of ¬φ would have {} nodes (limit {limit}): `<->` and `xor` copy both operands; rewrite the chain",
+            if nodes == u64::MAX {
+                "more than 1.8e19".to_string()
+            } else {
+                nodes.to_string()
+            }
+        )));
+    }
     let neg = phi.with_ltl(simplify(&negate(&phi.ltl)));
     try_ltl_to_nba(&neg)
 }

@@ -14,6 +14,51 @@ pub fn negate(f: &Ltl) -> Ltl {
     to_nnf(f, true)
 }
 
+/// The number of nodes of `nnf(f)` (with `negated`, of `negate(f)`), computed in
+/// linear time without building it, saturating at `u64::MAX`. `<->` and `xor` copy both
+/// operands in both polarities, so a chain of n of them has about 2ⁿ nodes.
+pub fn nnf_size(f: &Ltl, negated: bool) -> u64 {
+    let (pos, neg) = sizes(f);
+    if negated { neg } else { pos }
+}
+
+/// (size of nnf(f), size of nnf(¬f)).
+fn sizes(f: &Ltl) -> (u64, u64) {
+    use Ltl::*;
+    let add = |xs: &[u64]| xs.iter().fold(1u64, |acc, &x| acc.saturating_add(x));
+    match f {
+        True | False => (1, 1),
+        Ap(_) => (1, 2),
+        Not(a) => {
+            let (p, n) = sizes(a);
+            (n, p)
+        }
+        Next(a) | Finally(a) | Globally(a) => {
+            let (p, n) = sizes(a);
+            (add(&[p]), add(&[n]))
+        }
+        And(a, b)
+        | Or(a, b)
+        | Until(a, b)
+        | Release(a, b)
+        | WeakUntil(a, b)
+        | StrongRelease(a, b) => {
+            let ((pa, na), (pb, nb)) = (sizes(a), sizes(b));
+            (add(&[pa, pb]), add(&[na, nb]))
+        }
+        Implies(a, b) => {
+            let ((pa, na), (pb, nb)) = (sizes(a), sizes(b));
+            (add(&[na, pb]), add(&[pa, nb]))
+        }
+        // (a & b) | (!a & !b), and its negation (a & !b) | (!a & b): 3 junctions.
+        Equiv(a, b) | Xor(a, b) => {
+            let ((pa, na), (pb, nb)) = (sizes(a), sizes(b));
+            let both = add(&[2, pa, pb, na, nb]);
+            (both, both)
+        }
+    }
+}
+
 /// True when `f` is in negation normal form.
 pub fn is_nnf(f: &Ltl) -> bool {
     use Ltl::*;
@@ -61,5 +106,31 @@ fn to_nnf(f: &Ltl, neg: bool) -> Ltl {
         (WeakUntil(a, b), true) => Ltl::strong_release(n(a), n(b)),
         (StrongRelease(a, b), false) => Ltl::strong_release(p(a), p(b)),
         (StrongRelease(a, b), true) => Ltl::weak_until(n(a), n(b)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ltl::random::random_ltl;
+    use rand::SeedableRng;
+
+    #[test]
+    fn nnf_size_is_the_size_of_the_nnf() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..2000 {
+            let f = random_ltl(&mut rng, 3, 5);
+            assert_eq!(nnf_size(&f, false), nnf(&f).size() as u64, "{f:?}");
+            assert_eq!(nnf_size(&f, true), negate(&f).size() as u64, "{f:?}");
+        }
+    }
+
+    #[test]
+    fn an_iff_chain_doubles_without_being_built() {
+        let mut f = Ltl::Ap(0);
+        for i in 1..200 {
+            f = Ltl::equiv(f, Ltl::Ap(i % 2));
+        }
+        assert_eq!(nnf_size(&f, false), u64::MAX);
     }
 }
