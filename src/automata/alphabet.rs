@@ -99,32 +99,39 @@ pub fn partition_limited(guards: &[&Guard], limit: usize) -> Option<Vec<Class>> 
     Some(classes)
 }
 
-/// Whether every letter of `c` satisfies some cube of `cover` (split on a literal of a
-/// partially overlapping cube until each part is inside one cube or outside all).
-pub fn cube_covered(c: Cube, cover: &[Cube]) -> bool {
-    let relevant: Vec<Cube> = cover
-        .iter()
-        .copied()
-        .filter(|&d| c.and(d).is_some())
-        .collect();
-    if relevant.iter().any(|&d| c.implies(d)) {
-        return true;
+/// Whether every letter of `c` satisfies some cube of `cubes`: split `c` on a variable
+/// of a compatible but not implied cube until every branch is implied by one cube or
+/// compatible with none (depth bounded by the variables occurring in `cubes`).
+pub fn cube_covered(c: Cube, cubes: &[Cube]) -> bool {
+    let mut compat: Vec<Cube> = Vec::new();
+    for &d in cubes {
+        if c.implies(d) {
+            return true;
+        }
+        if c.and(d).is_some() {
+            compat.push(d);
+        }
     }
-    let Some(d) = relevant.first() else {
+    if compat.is_empty() {
         return false;
-    };
-    // d overlaps c without containing it: some literal of d is free in c.
-    let free = (d.pos | d.neg) & !(c.pos | c.neg);
-    let b = free & free.wrapping_neg();
-    let with = Cube {
-        pos: c.pos | b,
+    }
+    // A variable that some compatible cube fixes and `c` leaves free.
+    let fixed = c.pos | c.neg;
+    let free = compat
+        .iter()
+        .map(|d| (d.pos | d.neg) & !fixed)
+        .find(|m| *m != 0)
+        .expect("a compatible cube that is not implied fixes a free variable");
+    let bit = free & free.wrapping_neg();
+    let hi = Cube {
+        pos: c.pos | bit,
         neg: c.neg,
     };
-    let without = Cube {
+    let lo = Cube {
         pos: c.pos,
-        neg: c.neg | b,
+        neg: c.neg | bit,
     };
-    cube_covered(with, &relevant) && cube_covered(without, &relevant)
+    cube_covered(hi, &compat) && cube_covered(lo, &compat)
 }
 
 /// A guard equivalent to the disjunction of `cubes`, smaller when possible: each cube

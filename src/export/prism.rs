@@ -28,38 +28,8 @@ pub fn to_prism(m: &ExportModel) -> String {
     });
     out.push_str("module kobuchi\n");
     let single_init = m.initial.len() == 1;
-    for (k, v) in m.variables.iter().enumerate() {
-        let _ = write!(out, "  {} : [{}..{}]", v.name, v.low, v.high);
-        if single_init {
-            let _ = write!(out, " init {}", m.valuation(m.initial[0] as usize)[k]);
-        }
-        out.push_str(";\n");
-    }
-    out.push('\n');
-    for s in 0..m.num_states() {
-        let guard = guard_of(m, s);
-        for c in m.choices(s) {
-            let _ = write!(
-                out,
-                "  [{}] {} -> ",
-                m.actions[m.choice_action[c] as usize], guard
-            );
-            for (i, e) in m.succs(c).enumerate() {
-                if i > 0 {
-                    out.push_str(" + ");
-                }
-                let t = m.succ_target[e] as usize;
-                let _ = write!(out, "{}:", fmt_num(m.succ_prob[e]));
-                for (k, (v, x)) in m.variables.iter().zip(m.valuation(t)).enumerate() {
-                    if k > 0 {
-                        out.push('&');
-                    }
-                    let _ = write!(out, "({}'={})", v.name, x);
-                }
-            }
-            out.push_str(";\n");
-        }
-    }
+    write_variables(&mut out, m, single_init);
+    write_commands(&mut out, m, None);
     out.push_str("endmodule\n\n");
     if !single_init {
         let mut set = FixedBitSet::with_capacity(m.num_states());
@@ -129,6 +99,52 @@ fn write_header(out: &mut String, m: &ExportModel) {
 }
 
 /// `x=5 & y=5 & q=3`: the guard selecting state `s`.
+/// The variable declarations of the module, with `init` values when there is a single
+/// initial state, and a blank line.
+fn write_variables(out: &mut String, m: &ExportModel, single_init: bool) {
+    for (k, v) in m.variables.iter().enumerate() {
+        let _ = write!(out, "  {} : [{}..{}]", v.name, v.low, v.high);
+        if single_init {
+            let _ = write!(out, " init {}", m.valuation(m.initial[0] as usize)[k]);
+        }
+        out.push_str(";\n");
+    }
+    out.push('\n');
+}
+
+/// One guarded command per choice: `[a] guard -> p:(x'=..)&(y'=..) + …;`, with `extra`
+/// (given the target state) appended to every update.
+fn write_commands(out: &mut String, m: &ExportModel, extra: Option<&dyn Fn(usize) -> String>) {
+    for s in 0..m.num_states() {
+        let guard = guard_of(m, s);
+        for c in m.choices(s) {
+            let _ = write!(
+                out,
+                "  [{}] {} -> ",
+                m.actions[m.choice_action[c] as usize], guard
+            );
+            for (i, e) in m.succs(c).enumerate() {
+                if i > 0 {
+                    out.push_str(" + ");
+                }
+                let t = m.succ_target[e] as usize;
+                let _ = write!(out, "{}:", fmt_num(m.succ_prob[e]));
+                for (k, (v, x)) in m.variables.iter().zip(m.valuation(t)).enumerate() {
+                    if k > 0 {
+                        out.push('&');
+                    }
+                    let _ = write!(out, "({}'={})", v.name, x);
+                }
+                if let Some(extra) = extra {
+                    out.push('&');
+                    out.push_str(&extra(t));
+                }
+            }
+            out.push_str(";\n");
+        }
+    }
+}
+
 fn guard_of(m: &ExportModel, s: usize) -> String {
     m.variables
         .iter()
@@ -342,40 +358,9 @@ pub fn product_compact(
     }
     out.push_str("\nmodule kobuchi\n");
     let single_init = listed.initial.len() == 1;
-    for (k, v) in listed.variables.iter().enumerate() {
-        let _ = write!(out, "  {} : [{}..{}]", v.name, v.low, v.high);
-        if single_init {
-            let _ = write!(
-                out,
-                " init {}",
-                listed.valuation(listed.initial[0] as usize)[k]
-            );
-        }
-        out.push_str(";\n");
-    }
-    out.push('\n');
-    for s in 0..base.num_states() {
-        let guard = guard_of(&base, s);
-        for c in base.choices(s) {
-            let _ = write!(
-                out,
-                "  [{}] {} -> ",
-                base.actions[base.choice_action[c] as usize], guard
-            );
-            for (i, e) in base.succs(c).enumerate() {
-                if i > 0 {
-                    out.push_str(" + ");
-                }
-                let t = base.succ_target[e] as usize;
-                let _ = write!(out, "{}:", fmt_num(base.succ_prob[e]));
-                for (v, x) in base.variables.iter().zip(base.valuation(t)) {
-                    let _ = write!(out, "({}'={})&", v.name, x);
-                }
-                let _ = write!(out, "(q'=delta_{})", letters[t]);
-            }
-            out.push_str(";\n");
-        }
-    }
+    write_variables(&mut out, listed, single_init);
+    let q_update = |t: usize| format!("(q'=delta_{})", letters[t]);
+    write_commands(&mut out, &base, Some(&q_update));
     out.push_str("endmodule\n\n");
     if !single_init {
         let mut set = FixedBitSet::with_capacity(listed.num_states());

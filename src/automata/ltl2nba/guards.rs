@@ -5,40 +5,9 @@ use crate::automata::{Cube, Guard};
 
 /// Whether every letter satisfying `c` satisfies some cube of `cubes`.
 ///
-/// Splits `c` on a variable of a compatible but not implied cube until every branch is
-/// implied by one cube or compatible with none; the depth is bounded by the variables
-/// that occur in `cubes`.
-pub fn cube_implies_cubes(c: Cube, cubes: &[Cube]) -> bool {
-    let mut compat: Vec<Cube> = Vec::new();
-    for &d in cubes {
-        if c.implies(d) {
-            return true;
-        }
-        if c.and(d).is_some() {
-            compat.push(d);
-        }
-    }
-    if compat.is_empty() {
-        return false;
-    }
-    // A variable that some compatible cube fixes and `c` leaves free.
-    let fixed = c.pos | c.neg;
-    let free = compat
-        .iter()
-        .map(|d| (d.pos | d.neg) & !fixed)
-        .find(|m| *m != 0)
-        .expect("a compatible cube that is not implied fixes a free variable");
-    let bit = free & free.wrapping_neg();
-    let hi = Cube {
-        pos: c.pos | bit,
-        neg: c.neg,
-    };
-    let lo = Cube {
-        pos: c.pos,
-        neg: c.neg | bit,
-    };
-    cube_implies_cubes(hi, &compat) && cube_implies_cubes(lo, &compat)
-}
+/// Whether every letter of `c` satisfies some cube of `cubes` (the one implementation
+/// lives with the alphabet classes).
+pub use crate::automata::alphabet::cube_covered as cube_implies_cubes;
 
 /// Whether `a` implies `b` (every letter of `a` is a letter of `b`).
 pub fn guard_implies(a: &Guard, b: &Guard) -> bool {
