@@ -28,7 +28,7 @@ fn fifty_runs(p: &Problem, kind: LearnerKind, product: ProductKind, episodes: Op
         .map(|r| r.transitions + r.tr_transitions)
         .sum();
     println!("== {kind:?} learner, {product:?} product, 50 runs ==");
-    print!("{}", rep.to_text());
+    print!("{}", kobuchi::report::Render::text(&rep));
     println!(
         "  wall {wall:.2} s on {} threads; {steps} simulated steps, {:.3e} steps/s",
         rayon::current_num_threads(),

@@ -117,18 +117,18 @@ fn bad_policy_exits_2_with_a_located_error() {
 #[test]
 fn sweep_prints_and_plots_the_curve() {
     let dir = tempfile::tempdir().unwrap();
-    let svg = dir.path().join("s.svg");
+    let svg = dir.path().join("sweep.svg");
     let out = ok(&[
         "sweep",
         "models/robot5.toml",
-        "--k",
+        "-k",
         "1..30",
         "--step",
         "3",
         "--format",
         "json",
-        "--plot",
-        svg.to_str().unwrap(),
+        "--plots",
+        dir.path().to_str().unwrap(),
     ]);
     let v: Value = serde_json::from_str(&out).unwrap();
     let pts = v["points"].as_array().unwrap();

@@ -79,7 +79,13 @@ fn report_json(threads: usize, seed: u64) -> String {
         let truth = Analysis::of_kind(&p, ProductKind::Full);
         let cfg = config(&p, LearnerKind::Shared);
         let v = compare::validate(&p.smdp, p.dkcba(), truth, &cfg, 4, seed, &|| {});
-        Report::new("robot5", LearnerKind::Shared, &v.truth, &v.runs, seed).to_json()
+        kobuchi::report::Render::json(&Report::new(
+            "robot5",
+            LearnerKind::Shared,
+            &v.truth,
+            &v.runs,
+            seed,
+        ))
     })
 }
 

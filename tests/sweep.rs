@@ -4,7 +4,8 @@
 //! K; the text report is pinned and the plot is an SVG.
 
 use kobuchi::exact::analysis::{Params, ProductKind, analyse};
-use kobuchi::exact::sweep::{sweep, to_text};
+use kobuchi::exact::sweep::sweep;
+use kobuchi::report::Render as _;
 use std::path::PathBuf;
 
 #[test]
@@ -56,5 +57,5 @@ fn robot5_sweep_from_1_to_20() {
     let mut settings = insta::Settings::clone_current();
     settings.set_snapshot_path(dir.join("golden/policy"));
     settings.set_prepend_module_to_snapshot(false);
-    settings.bind(|| insta::assert_snapshot!("robot5_sweep", to_text(&r)));
+    settings.bind(|| insta::assert_snapshot!("robot5_sweep", r.text()));
 }

@@ -1,7 +1,7 @@
 //! `kobuchi check`: the exact analysis of a model, rendered as text or JSON.
 
-use super::{ModelArgs, ProductArg, ReportFormat, write_out};
-use crate::report::check::{check, to_json, to_text};
+use super::{ModelArgs, OutputArgs, ProductArg, ReportFormat, write_out};
+use crate::report::check::check;
 use std::path::PathBuf;
 
 /// Options of `kobuchi check`.
@@ -13,14 +13,11 @@ pub struct Args {
     /// Analyse the full product S × F or only its reachable part.
     #[arg(long, value_enum, default_value_t = ProductArg::Full)]
     pub product: ProductArg,
-    /// Output format.
-    #[arg(long, value_enum, default_value_t = ReportFormat::Text)]
-    pub format: ReportFormat,
-    /// Output file (`-` or absent: standard output).
-    #[arg(short = 'o', long = "output")]
-    pub output: Option<PathBuf>,
+    /// Output format and file.
+    #[command(flatten)]
+    pub out: OutputArgs<ReportFormat>,
     /// Also write π* as a kobuchi policy file (docs/policies.md).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub save_policy: Option<PathBuf>,
 }
 
@@ -34,9 +31,5 @@ pub fn run(args: Args) -> crate::Result<()> {
             &crate::report::policy::save_optimal(&problem, &a),
         )?;
     }
-    let out = match args.format {
-        ReportFormat::Json => to_json(&r),
-        ReportFormat::Text => to_text(&r),
-    };
-    write_out(args.output.as_deref(), &out)
+    args.out.write(&r)
 }

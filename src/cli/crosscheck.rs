@@ -1,19 +1,25 @@
 //! `kobuchi crosscheck`: ltlcross-style checks of kobuchi's translation against other
 //! translators (command templates) or HOA files, with a size table and snapshots.
 
-use super::{ReportFormat, write_out};
-use crate::report::crosscheck::{Options, Request, Tool, formulas_of_file, run, to_json, to_text};
+use super::{DEFAULT_SEED, KSpec, OutputArgs, ReportFormat};
+use crate::report::crosscheck::{Options, Request, Tool, formulas_of_file, run};
 use std::path::PathBuf;
 use std::time::Duration;
 
 /// Options of `kobuchi crosscheck`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A file of formulas, one a line (`#` comments).
-    #[arg(short = 'F', long = "file", required_unless_present = "formula")]
+    /// A file of formulas, one a line (`#` comments; `--file` is an old spelling).
+    #[arg(
+        short = 'F',
+        long = "formula-file",
+        alias = "file",
+        value_name = "FILE",
+        required_unless_present = "formula"
+    )]
     pub file: Option<PathBuf>,
     /// A formula (may be repeated).
-    #[arg(short = 'f', long = "formula")]
+    #[arg(short = 'f', long = "formula", value_name = "TEXT")]
     pub formula: Vec<String>,
     /// A translator: `{name}CMD %f > %O` (%f: the formula, quoted; %O: output file).
     /// Run for φ and for ¬φ. May be repeated.
@@ -22,27 +28,25 @@ pub struct Args {
     /// A HOA file (or pattern with %i = formula number) with an automaton for ¬φ.
     #[arg(long = "neg-automaton", value_name = "FILE.hoa")]
     pub neg_automaton: Vec<String>,
-    /// K values for det(B,K) (sizes and comparison), e.g. `-k 2,5`.
-    #[arg(short = 'k', long = "k", value_delimiter = ',', default_value = "2")]
-    pub k: Vec<u32>,
+    /// K values for det(B,K) (sizes and comparison): a K, a list `2,5` or a range
+    /// `1..4`.
+    #[arg(short = 'k', long = "k", value_name = "K", value_parser = KSpec::parse, default_value = "2")]
+    pub k: KSpec,
     /// Seed of the sampled lassos.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Seconds allowed per tool run.
     #[arg(long, default_value_t = 60)]
     pub timeout: u64,
-    /// Output format.
-    #[arg(long, value_enum, default_value_t = ReportFormat::Text)]
-    pub format: ReportFormat,
     /// Write the size table (JSON) to this file.
     #[arg(long)]
     pub snapshot: Option<PathBuf>,
     /// Compare the size table with this snapshot: what grew, shrank, broke.
     #[arg(long = "compare-snapshot")]
     pub compare_snapshot: Option<PathBuf>,
-    /// Output file (`-` or absent: standard output).
-    #[arg(short = 'o', long = "output")]
-    pub output: Option<PathBuf>,
+    /// Output format and file.
+    #[command(flatten)]
+    pub out: OutputArgs<ReportFormat>,
 }
 
 /// Runs `kobuchi crosscheck`; exit code 1 when a check failed or a pinned row broke.
@@ -69,7 +73,7 @@ pub fn run_cli(args: Args) -> crate::Result<()> {
         formulas,
         tools,
         options: Options {
-            ks: args.k.clone(),
+            ks: args.k.values(1)?,
             seed: args.seed,
             ..Options::default()
         },
@@ -77,11 +81,7 @@ pub fn run_cli(args: Args) -> crate::Result<()> {
         compare: args.compare_snapshot.clone(),
     };
     let outcome = run(&req)?;
-    let out = match args.format {
-        ReportFormat::Json => to_json(&outcome),
-        ReportFormat::Text => to_text(&outcome),
-    };
-    write_out(args.output.as_deref(), &out)?;
+    args.out.write(&outcome)?;
     if outcome.ok() {
         Ok(())
     } else {

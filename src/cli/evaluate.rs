@@ -1,11 +1,9 @@
 //! `kobuchi evaluate`: a policy file (kobuchi JSON, CSV, Storm scheduler, PRISM
 //! strategy) evaluated exactly on the product and compared with the optimum.
 
-use super::{ModelArgs, ProductArg, ReportFormat, write_out};
+use super::{ModelArgs, OutputArgs, ProductArg, ReportFormat};
 use crate::exact::analysis::Analysis;
-use crate::report::policy::{
-    EvaluateOptions, PolicyFormat, UndefinedPolicy, evaluate, to_json, to_text,
-};
+use crate::report::policy::{EvaluateOptions, PolicyFormat, UndefinedPolicy, evaluate};
 use std::path::PathBuf;
 
 /// `--policy-format`.
@@ -37,7 +35,7 @@ pub struct Args {
     #[command(flatten)]
     pub model: ModelArgs,
     /// The policy file.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub policy: PathBuf,
     /// Its format (default: by extension, `.csv` → csv, else kobuchi).
     #[arg(long, value_enum)]
@@ -45,18 +43,17 @@ pub struct Args {
     /// What to do at reachable states the policy does not cover.
     #[arg(long, value_enum, default_value_t = UndefinedArg::Error)]
     pub undefined: UndefinedArg,
-    /// Evaluate on the full product S × F or on its reachable part.
+    /// Evaluate on the full product S × F or on its reachable part. The default is
+    /// `reachable` here (`full` elsewhere): a policy file names the states it reaches,
+    /// and on S × F every unreachable state would be counted as undefined.
     #[arg(long, value_enum, default_value_t = ProductArg::Reachable)]
     pub product: ProductArg,
     /// Losing states to list.
     #[arg(long, default_value_t = 10)]
     pub top: usize,
-    /// Output format (JSON also lists every state reachable under the policy).
-    #[arg(long, value_enum, default_value_t = ReportFormat::Text)]
-    pub format: ReportFormat,
-    /// Output file (`-` or absent: standard output).
-    #[arg(short = 'o', long = "output")]
-    pub output: Option<PathBuf>,
+    /// Output format (JSON also lists every state reachable under the policy) and file.
+    #[command(flatten)]
+    pub out: OutputArgs<ReportFormat>,
 }
 
 /// Runs `kobuchi evaluate`.
@@ -81,7 +78,7 @@ pub fn run(args: Args) -> crate::Result<()> {
         &a.product,
         undefined,
     )?;
-    let json = args.format == ReportFormat::Json;
+    let json = args.out.json();
     let r = evaluate(
         &problem,
         &a,
@@ -92,8 +89,5 @@ pub fn run(args: Args) -> crate::Result<()> {
             all_states: json,
         },
     );
-    write_out(
-        args.output.as_deref(),
-        &if json { to_json(&r) } else { to_text(&r) },
-    )
+    args.out.write(&r)
 }

@@ -1,8 +1,8 @@
 //! `kobuchi export`: the time-abstract model, its product with det(B,K), or the Markov
 //! chain the optimal policy π* induces, as PRISM language, PRISM explicit files, DOT,
-//! Storm's DRN or UMB.
+//! Storm's DRN or UMB (`--what model|product|chain`).
 
-use super::{ModelArgs, ProductArg, write_out};
+use super::{ModelArgs, OutputArgs, ProductArg, write_out};
 use crate::export::build::{compact_rewards, model, non_finite_reward, policy_chain, product};
 use crate::export::exchange;
 use crate::export::explicit::to_explicit;
@@ -12,9 +12,10 @@ use crate::problem::load_model;
 use std::path::{Path, PathBuf};
 
 /// Output formats of `kobuchi export`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum ExportFormat {
     /// PRISM language (`mdp` / `dtmc`).
+    #[default]
     Prism,
     /// PRISM explicit files: FILE.tra, FILE.lab, FILE.sta and reward files.
     Explicit,
@@ -26,34 +27,41 @@ pub enum ExportFormat {
     Umb,
 }
 
+/// `--what`: what `export` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum What {
+    /// The time-abstract model.
+    Model,
+    /// The product with det(B,K) (labels "acc", "win"; rewards "risk", "dwell").
+    Product,
+    /// The Markov chain a policy induces on the product: π*, or the one of --policy.
+    Chain,
+}
+
 /// Options of `kobuchi export`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The model, φ, K and the initial state.
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Output format (`--to` is an old spelling).
-    #[arg(long, alias = "to", value_enum, default_value = "prism")]
-    pub format: ExportFormat,
-    /// Export the product with det(B,K) (labels "acc", "win"; rewards "risk", "dwell"):
-    /// its reachable part, or with `--product=full` all of S × F.
-    #[arg(
-        long,
-        value_enum,
-        num_args = 0..=1,
-        require_equals = true,
-        default_missing_value = "reachable"
-    )]
+    /// What to write (default: `chain` with --policy, `product` with --product, else
+    /// `model`).
+    #[arg(long, value_enum)]
+    pub what: Option<What>,
+    /// The product of `--what product|chain`: S × F (`full`, the default, as in every
+    /// subcommand) or its part reachable from the initial state. A chain is induced
+    /// from the initial state, so `--what chain` builds it on the reachable product
+    /// unless `--product full` is given.
+    #[arg(long, value_enum)]
     pub product: Option<ProductArg>,
-    /// Export the Markov chain induced by the optimal policy π* on the reachable product,
-    /// or with `--policy=FILE` by the policy in FILE (any format `evaluate` reads,
-    /// detected by extension: `.csv`, else kobuchi JSON).
-    #[arg(long, num_args = 0..=1, require_equals = true)]
-    pub policy: Option<Option<PathBuf>>,
+    /// Write the chain induced by the policy in FILE (any format `evaluate` reads,
+    /// detected by extension: `.csv`, else kobuchi JSON); implies `--what chain`.
+    #[arg(long, value_name = "FILE")]
+    pub policy: Option<PathBuf>,
     /// Same as `--product full` (old spelling).
     #[arg(long, hide = true)]
     pub full: bool,
-    /// With --product --format prism: one command per model choice, the automaton
+    /// With --what product --format prism: one command per model choice, the automaton
     /// state updated by formulas, so that Storm/PRISM build the product themselves
     /// (much faster to build for large products; same states, labels and rewards).
     #[arg(long)]
@@ -61,30 +69,49 @@ pub struct Args {
     /// Mark every exported state initial (so a model checker reports all of them).
     #[arg(long)]
     pub all_initial: bool,
-    /// Output file, or `-` for standard output (default). For `explicit`, the stem:
-    /// FILE.tra, FILE.lab, FILE.sta, FILE.<reward>.trew|srew.
-    #[arg(short = 'o', long = "output")]
-    pub output: Option<PathBuf>,
+    /// Output format and file; for `explicit`, FILE is the stem: FILE.tra, FILE.lab,
+    /// FILE.sta, FILE.<reward>.trew|srew.
+    #[command(flatten)]
+    pub out: OutputArgs<ExportFormat>,
+    /// Same as `--format` (old spelling).
+    #[arg(long = "to", value_enum, hide = true)]
+    pub to: Option<ExportFormat>,
 }
 
 /// Runs `kobuchi export`.
 pub fn run(args: Args) -> crate::Result<()> {
-    let kind = match (args.product, args.full) {
-        (Some(ProductArg::Full), _) | (_, true) => Some(ProductArg::Full),
-        (p, false) => p,
+    let format = args.to.unwrap_or(args.out.format);
+    let kind = if args.full {
+        Some(ProductArg::Full)
+    } else {
+        args.product
     };
-    let chain = args.policy.is_some();
-    let wants_product = kind.is_some() || chain;
-    if args.compact && (kind.is_none() || chain || args.format != ExportFormat::Prism) {
+    let what = args.what.unwrap_or(match (&args.policy, kind) {
+        (Some(_), _) => What::Chain,
+        (None, Some(_)) => What::Product,
+        (None, None) => What::Model,
+    });
+    if args.policy.is_some() && what != What::Chain {
         return Err(crate::Error::Input(
-            "--compact needs --product and --format prism (and no --policy)".into(),
+            "--policy FILE exports the chain it induces: it needs --what chain".into(),
         ));
     }
-    let (m, title) = if wants_product {
-        let kind = kind.unwrap_or(ProductArg::Reachable).into();
-        let problem = args.model.problem(kind)?;
+    if args.compact && (what != What::Product || format != ExportFormat::Prism) {
+        return Err(crate::Error::Input(
+            "--compact needs --what product and --format prism".into(),
+        ));
+    }
+    let output = args.out.output.as_deref();
+    let (m, title) = if what != What::Model {
+        let chain = what == What::Chain;
+        let default = if chain {
+            ProductArg::Reachable
+        } else {
+            ProductArg::Full
+        };
+        let problem = args.model.problem(kind.unwrap_or(default).into())?;
         let (m, a) = match &args.policy {
-            Some(Some(file)) => {
+            Some(file) => {
                 let a = crate::exact::analysis::Analysis::of(&problem);
                 let (pol, _) = crate::export::scheduler::load(
                     file,
@@ -96,12 +123,12 @@ pub fn run(args: Args) -> crate::Result<()> {
                 )?;
                 (policy_chain(&problem, &a, &pol, args.all_initial), a)
             }
-            _ => product(&problem, chain, args.all_initial),
+            None => product(&problem, chain, args.all_initial),
         };
         if args.compact {
             let rewards = compact_rewards(&problem.smdp, &m, &a);
             let text = product_compact(&problem.smdp, problem.dkcba(), &m, &rewards);
-            return write_out(args.output.as_deref(), &text);
+            return write_out(output, &text);
         }
         (m, problem.smdp.name.clone())
     } else {
@@ -119,9 +146,7 @@ pub fn run(args: Args) -> crate::Result<()> {
             "reward \"{name}\" of choice {c} is {v} (the risk measure is undefined for its dwell law)"
         )));
     }
-    if args.format == ExportFormat::Prism
-        && (m.num_states() as f64) * (m.num_choices() as f64) > 1e8
-    {
+    if format == ExportFormat::Prism && (m.num_states() as f64) * (m.num_choices() as f64) > 1e8 {
         eprintln!(
             "note: {} states and {} commands: model checkers build a PRISM-language file in \
              time states × commands; --compact (with --product) or --format explicit is faster",
@@ -129,18 +154,17 @@ pub fn run(args: Args) -> crate::Result<()> {
             m.num_choices()
         );
     }
-    match args.format {
-        ExportFormat::Prism => write_out(args.output.as_deref(), &to_prism(&m)),
-        ExportFormat::Dot => write_out(args.output.as_deref(), &to_dot(&m, &title)),
-        ExportFormat::Drn => write_out(args.output.as_deref(), &exchange::to_drn(&m)?),
+    match format {
+        ExportFormat::Prism => write_out(output, &to_prism(&m)),
+        ExportFormat::Dot => write_out(output, &to_dot(&m, &title)),
+        ExportFormat::Drn => write_out(output, &exchange::to_drn(&m)?),
         ExportFormat::Umb => {
-            let out = args.output.as_deref();
-            crate::export::write::write_output_bytes(out, &exchange::to_umb(&m)?)
-                .map_err(|e| crate::Error::io(out.unwrap_or(Path::new("-")), e))
+            crate::export::write::write_output_bytes(output, &exchange::to_umb(&m)?)
+                .map_err(|e| crate::Error::io(output.unwrap_or(Path::new("-")), e))
         }
         ExportFormat::Explicit => {
             let files = to_explicit(&m);
-            match args.output.as_deref() {
+            match output {
                 Some(p) if p.as_os_str() != "-" => {
                     let stem = explicit_stem(p);
                     for (ext, text) in files.files() {

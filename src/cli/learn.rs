@@ -1,6 +1,9 @@
 //! `kobuchi learn`: learn W_p, T, D and the policy π̃* of a model from simulation only.
 
-use super::{LearnerArg, ModelArgs, PacArgs, ProductArg, ReportFormat, progress_bar, write_out};
+use super::{
+    DEFAULT_SEED, LearnerArg, ModelArgs, OutputArgs, PacArgs, ProductArg, ReportFormat,
+    progress_bar, write_out,
+};
 use crate::compare;
 use crate::report::learn::report;
 use std::path::PathBuf;
@@ -18,7 +21,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = ProductArg::Full)]
     pub product: ProductArg,
     /// Seed of the simulator and the learner.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Phase-1 episode budget (default: 2000 shared, 20000 paper).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
@@ -26,14 +29,11 @@ pub struct Args {
     /// PAC guarantees.
     #[command(flatten)]
     pub pac: PacArgs,
-    /// Output format.
-    #[arg(long, value_enum, default_value_t = ReportFormat::Text)]
-    pub format: ReportFormat,
-    /// Output file (`-` or absent: standard output).
-    #[arg(short = 'o', long = "output")]
-    pub output: Option<PathBuf>,
+    /// Output format and file.
+    #[command(flatten)]
+    pub out: OutputArgs<ReportFormat>,
     /// Also write the learned policy π̃* as a kobuchi policy file (docs/policies.md).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub save_policy: Option<PathBuf>,
 }
 
@@ -67,9 +67,5 @@ pub fn run(args: Args) -> crate::Result<()> {
     }
     let mut rep = report(&problem, learner, args.seed, &r);
     rep.guarantee = guarantee;
-    let out = match args.format {
-        ReportFormat::Json => rep.to_json(),
-        ReportFormat::Text => rep.to_text(),
-    };
-    write_out(args.output.as_deref(), &out)
+    args.out.write(&rep)
 }

@@ -98,9 +98,10 @@ pub struct ModelArgs {
     /// The LTL formula φ in Spot syntax (overrides the model's [spec]).
     #[arg(long)]
     pub spec: Option<String>,
-    /// Counter bound K of det(B,K) (overrides the model's [spec]).
-    #[arg(short = 'k', long = "k")]
-    pub k: Option<u32>,
+    /// Counter bound K of det(B,K) (overrides the model's [spec]); `sweep` also takes
+    /// a list `1,5,9` or a range `1..30`.
+    #[arg(short = 'k', long = "k", value_name = "K", value_parser = KSpec::parse)]
+    pub k: Option<KSpec>,
     /// Initial state, by name (overrides the model's), e.g. `(3,3)` or `x=1,y=2`.
     #[arg(long)]
     pub initial: Option<String>,
@@ -142,17 +143,26 @@ fn parse_input_format(s: &str) -> Result<InputFormat, String> {
 impl ModelArgs {
     /// The problem these options ask for, on the product of `product`.
     pub fn problem(&self, product: ProductKind) -> crate::Result<Problem> {
-        let problem = Problem::load(&self.model, &self.request(product)?)?;
+        self.load(&self.request(product)?)
+    }
+    /// The problem of `req` (these options, perhaps with another K), its warnings shown.
+    pub fn load(&self, req: &Request) -> crate::Result<Problem> {
+        let problem = Problem::load(&self.model, req)?;
         for w in &problem.warnings {
             eprintln!("warning: {}: {w}", self.model.display());
         }
         Ok(problem)
     }
-    /// The request these options make.
+    /// The request these options make (`-k` must be one K).
     pub fn request(&self, product: ProductKind) -> crate::Result<Request> {
+        let k = self.k.as_ref().map(KSpec::one).transpose()?;
+        self.request_with_k(product, k)
+    }
+    /// The request these options make with the counter bound `k` in place of `-k`.
+    pub fn request_with_k(&self, product: ProductKind, k: Option<u32>) -> crate::Result<Request> {
         Ok(Request {
             spec: self.spec.clone(),
-            k: self.k,
+            k,
             initial: self.initial.clone(),
             product,
             automaton: self.automaton.clone(),
@@ -204,13 +214,125 @@ impl From<LearnerArg> for LearnerKind {
 }
 
 /// `--format` of the reports.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum ReportFormat {
     /// Readable text.
+    #[default]
     Text,
-    /// JSON with stable field names.
+    /// JSON with stable field names, numbers at full precision.
     Json,
 }
+
+impl From<ReportFormat> for crate::report::Format {
+    fn from(f: ReportFormat) -> Self {
+        match f {
+            ReportFormat::Text => crate::report::Format::Text,
+            ReportFormat::Json => crate::report::Format::Json,
+        }
+    }
+}
+
+/// What a subcommand writes and where: the same two options in every subcommand, with
+/// the formats `F` of that subcommand (the reports' `text|json`, `translate`'s
+/// automaton formats, `export`'s model formats).
+#[derive(Debug, Clone, clap::Args)]
+pub struct OutputArgs<F>
+where
+    F: clap::ValueEnum + Default + Clone + Send + Sync + 'static,
+{
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = F::default())]
+    pub format: F,
+    /// Output file, written atomically (`-` or absent: standard output).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+impl OutputArgs<ReportFormat> {
+    /// Renders `report` in the chosen format and writes it to the chosen output: the
+    /// one place the CLI renders a report.
+    pub fn write(&self, report: &dyn crate::report::Render) -> crate::Result<()> {
+        write_out(
+            self.output.as_deref(),
+            &crate::report::render(report, self.format.into()),
+        )
+    }
+    /// Whether JSON was asked for.
+    pub fn json(&self) -> bool {
+        self.format == ReportFormat::Json
+    }
+}
+
+/// `-k`: one counter bound K, a list `1,5,9` or a range `A..B` (inclusive; `A..=B`
+/// too); the one grammar of every subcommand's `-k`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum KSpec {
+    /// One K.
+    One(u32),
+    /// `K1,K2,…`.
+    List(Vec<u32>),
+    /// `A..B`, inclusive.
+    Range(u32, u32),
+}
+
+impl KSpec {
+    /// Parses `-k`'s text (clap's value parser).
+    pub fn parse(text: &str) -> Result<KSpec, String> {
+        let bad = || format!("`{text}`: expected K, K1,K2,… or A..B (non-negative integers)");
+        let num = |s: &str| s.trim().parse::<u32>().map_err(|_| bad());
+        if let Some((a, b)) = text.split_once("..") {
+            let (a, b) = (num(a)?, num(b.strip_prefix('=').unwrap_or(b))?);
+            if a > b {
+                return Err(bad());
+            }
+            Ok(KSpec::Range(a, b))
+        } else if text.contains(',') {
+            Ok(KSpec::List(
+                text.split(',').map(num).collect::<Result<_, _>>()?,
+            ))
+        } else {
+            Ok(KSpec::One(num(text)?))
+        }
+    }
+    /// The one K of a subcommand that analyses a single det(B,K); a list or a range is
+    /// an input error.
+    pub fn one(&self) -> crate::Result<u32> {
+        match self {
+            KSpec::One(k) => Ok(*k),
+            _ => Err(crate::Error::Input(
+                "-k: this subcommand takes one K, not a list or a range (those are for `sweep` and `crosscheck`)".into(),
+            )),
+        }
+    }
+    /// The Ks, every `step`-th of a range (its last one always), each at most
+    /// [`MAX_K`](crate::automata::counting::MAX_K).
+    pub fn values(&self, step: u32) -> crate::Result<Vec<u32>> {
+        if step == 0 {
+            return Err(crate::Error::Input("--step must be at least 1".into()));
+        }
+        let ks = match self {
+            KSpec::One(k) => vec![*k],
+            KSpec::List(ks) => ks.clone(),
+            KSpec::Range(a, b) => {
+                let mut v: Vec<u32> = (*a..=*b).step_by(step as usize).collect();
+                if v.last() != Some(b) {
+                    v.push(*b);
+                }
+                v
+            }
+        };
+        let max = crate::automata::counting::MAX_K;
+        if let Some(&k) = ks.iter().find(|&&k| k > max) {
+            return Err(crate::Error::Input(format!(
+                "-k: K = {k} is too large (at most {max})"
+            )));
+        }
+        Ok(ks)
+    }
+}
+
+/// `--seed`: the one default of every subcommand that samples.
+pub const DEFAULT_SEED: u64 = 0;
 
 /// Writes `text` to `path` atomically (`-` or none: standard output).
 pub fn write_out(path: Option<&Path>, text: &str) -> crate::Result<()> {

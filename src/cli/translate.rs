@@ -1,16 +1,17 @@
 //! `kobuchi translate`: the Büchi automaton B for ¬φ, or with `-k` the minimal det(B,K),
-//! as HOA, DOT or a JSON size summary; with `-f` one result per formula line.
+//! as HOA, DOT or a JSON size summary; with `-F` one result per formula line.
 
-use super::write_out;
+use super::{KSpec, OutputArgs, write_out};
 use crate::Error;
 use crate::export::translate::{AutomatonFormat, Target, formula, lines, utf8_source};
 use std::io::Write as _;
 use std::path::PathBuf;
 
 /// Output formats of `kobuchi translate`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
     /// HOA v1, one automaton after another.
+    #[default]
     Hoa,
     /// Graphviz DOT, one digraph per formula.
     Dot,
@@ -21,52 +22,64 @@ pub enum Format {
 /// Options of `kobuchi translate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The LTL formula φ in Spot syntax, e.g. 'G F a & G F b & G !c'.
+    /// The LTL formula φ in Spot syntax, e.g. 'G F a & G F b & G !c' (same as -f).
     #[arg(
-        required_unless_present = "formula_file",
+        required_unless_present_any = ["formula_file", "formulas"],
         conflicts_with = "formula_file"
     )]
     pub formula: Option<String>,
+    /// An LTL formula φ (may be repeated; one result each, in order).
+    #[arg(
+        short = 'f',
+        long = "formula",
+        value_name = "TEXT",
+        conflicts_with = "formula_file"
+    )]
+    pub formulas: Vec<String>,
     /// Read formulas from FILE, one a line (`-` for stdin; blank and `#` lines skipped).
-    #[arg(short = 'f', long = "formula-file", value_name = "FILE")]
+    #[arg(short = 'F', long = "formula-file", value_name = "FILE")]
     pub formula_file: Option<PathBuf>,
     /// Output det(B,K) for this K (minimal) instead of the Büchi automaton B for ¬φ.
-    #[arg(short = 'k', value_name = "K")]
-    pub k: Option<u32>,
-    /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Hoa)]
-    pub format: Format,
-    /// Write to FILE (atomically) instead of stdout; `-` is stdout. With -f, FILE is
-    /// written only if every line succeeds (else it is left as it was, exit 2).
-    #[arg(short = 'o', long, value_name = "FILE")]
-    pub output: Option<PathBuf>,
+    #[arg(short = 'k', long = "k", value_name = "K", value_parser = KSpec::parse)]
+    pub k: Option<KSpec>,
+    /// Output format and file (with -F, FILE is written only if every line succeeds;
+    /// else it is left as it was, exit 2).
+    #[command(flatten)]
+    pub out: OutputArgs<Format>,
 }
 
 /// Runs `kobuchi translate`.
 ///
-/// With `-f`, every line is tried: to stdout, the results of the good lines are
+/// With `-F`, every line is tried: to stdout, the results of the good lines are
 /// printed and the diagnostics of the bad ones go to stderr (as Spot's tools do);
 /// with `-o FILE`, nothing is written unless every line succeeded (the old file stays
 /// as it was). Either way one bad line makes the exit code 2.
 pub fn run(args: Args) -> crate::Result<()> {
     let target = Target {
-        k: args.k,
-        format: match args.format {
+        k: args.k.as_ref().map(KSpec::one).transpose()?,
+        format: match args.out.format {
             Format::Hoa => AutomatonFormat::Hoa,
             Format::Dot => AutomatonFormat::Dot,
             Format::Json => AutomatonFormat::Json,
         },
     };
     target.check()?;
-    let to_file = args.output.as_deref().is_some_and(|p| p.as_os_str() != "-");
+    let to_file = args
+        .out
+        .output
+        .as_deref()
+        .is_some_and(|p| p.as_os_str() != "-");
     let mut out = String::new();
     let mut failed = 0usize;
-    let total = match (&args.formula, &args.formula_file) {
-        (Some(text), _) => {
-            out.push_str(&formula(text, &target)?);
-            1
+    let texts: Vec<&String> = args.formula.iter().chain(&args.formulas).collect();
+    let total = match (texts.is_empty(), &args.formula_file) {
+        (false, _) => {
+            for text in &texts {
+                out.push_str(&formula(text, &target)?);
+            }
+            texts.len()
         }
-        (None, Some(path)) => {
+        (true, Some(path)) => {
             let (name, bytes) = if path.as_os_str() == "-" {
                 let mut b = Vec::new();
                 std::io::Read::read_to_end(&mut std::io::stdin(), &mut b)
@@ -95,9 +108,9 @@ pub fn run(args: Args) -> crate::Result<()> {
                 Ok(())
             })?
         }
-        (None, None) => {
+        (true, None) => {
             return Err(Error::Input(
-                "give a FORMULA or -f/--formula-file FILE".into(),
+                "give a FORMULA, -f/--formula TEXT or -F/--formula-file FILE".into(),
             ));
         }
     };
@@ -107,5 +120,5 @@ pub fn run(args: Args) -> crate::Result<()> {
             "{failed} of {total} formulas failed{kept}"
         )));
     }
-    write_out(args.output.as_deref(), &out)
+    write_out(args.out.output.as_deref(), &out)
 }

@@ -1,8 +1,12 @@
 //! `kobuchi validate`: R learning runs in parallel, each compared with the exact analysis.
 
-use super::{LearnerArg, ModelArgs, PacArgs, ProductArg, ReportFormat, progress_bar, write_out};
+use super::{
+    DEFAULT_SEED, LearnerArg, ModelArgs, OutputArgs, PacArgs, ProductArg, ReportFormat,
+    progress_bar, write_out,
+};
 use crate::compare::{self, Report, coverage, plot};
 use crate::exact::analysis::Analysis;
+use crate::report::validate::{ExternalPolicy, Validation};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -16,7 +20,7 @@ pub struct Args {
     #[arg(long, default_value_t = 10)]
     pub runs: u32,
     /// Seed; run r uses seeds derived from (seed, r).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// The phase-1 learner.
     #[arg(long, value_enum, default_value = "shared")]
@@ -30,21 +34,19 @@ pub struct Args {
     /// PAC guarantees: with --confidence, measure their coverage instead.
     #[command(flatten)]
     pub pac: PacArgs,
-    /// Output format.
-    #[arg(long, value_enum, default_value_t = ReportFormat::Text)]
-    pub format: ReportFormat,
-    /// Folder for the SVG plots (Ind^k curve; grid picture for grid models).
-    #[arg(long)]
+    /// Folder for the SVG plots: DIR/ind.svg (Ind^k curve) and, for grid models,
+    /// DIR/grid.svg.
+    #[arg(long, value_name = "DIR")]
     pub plots: Option<PathBuf>,
     /// Print wall time and simulated steps per second to stderr.
     #[arg(long)]
     pub bench: bool,
-    /// Output file (`-` or absent: standard output).
-    #[arg(short = 'o', long = "output")]
-    pub output: Option<PathBuf>,
+    /// Output format and file.
+    #[command(flatten)]
+    pub out: OutputArgs<ReportFormat>,
     /// Policy files learned elsewhere (any format `evaluate` reads), evaluated exactly
     /// on the same product and reported beside the learned runs.
-    #[arg(long, num_args = 1..)]
+    #[arg(long, num_args = 1.., value_name = "FILE")]
     pub policy: Vec<PathBuf>,
 }
 
@@ -71,11 +73,7 @@ pub fn run(args: Args) -> crate::Result<()> {
     if let Some(runs) = coverage::coverage_runs(smdp, aut, &truth, &cfg, args.runs, args.seed, 1.0)
     {
         let rep = coverage::CoverageReport::new(&smdp.name, &cfg, &truth, &runs, 1.0);
-        let out = match args.format {
-            ReportFormat::Json => rep.to_json(),
-            ReportFormat::Text => rep.to_text(),
-        };
-        return write_out(args.output.as_deref(), &out);
+        return args.out.write(&rep);
     }
     let pb = progress_bar(args.runs as u64, "validate");
     let tick = || {
@@ -130,29 +128,13 @@ pub fn run(args: Args) -> crate::Result<()> {
             all_states: false,
         };
         let r = crate::report::policy::evaluate(&problem, &v.truth, &pol, cov, opts);
-        external.push((file.display().to_string(), r));
+        external.push(ExternalPolicy {
+            file: file.display().to_string(),
+            report: r,
+        });
     }
-    let out = match args.format {
-        ReportFormat::Json if external.is_empty() => report.to_json(),
-        ReportFormat::Json => {
-            let mut j = format!(
-                "{{\n\"validation\": {},\n\"policies\": [\n",
-                report.to_json()
-            );
-            for (i, (_, r)) in external.iter().enumerate() {
-                let sep = if i + 1 < external.len() { "," } else { "" };
-                j += &format!("{}{sep}\n", crate::report::policy::to_json(r).trim_end());
-            }
-            j + "]\n}\n"
-        }
-        ReportFormat::Text => {
-            let mut t = report.to_text();
-            for (file, r) in &external {
-                t += &format!("\npolicy {file}, evaluated exactly\n");
-                t += &crate::report::policy::to_text(r);
-            }
-            t
-        }
-    };
-    write_out(args.output.as_deref(), &out)
+    args.out.write(&Validation {
+        validation: report,
+        policies: external,
+    })
 }

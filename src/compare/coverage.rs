@@ -254,43 +254,4 @@ impl CoverageReport {
             risk_assumption_holds: exp_dwell,
         }
     }
-    /// Pretty JSON with a final newline.
-    pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("serialises");
-        s.push('\n');
-        s
-    }
-    /// Readable text.
-    pub fn to_text(&self) -> String {
-        let r = |n: u32| format!("{n}/{}", self.runs);
-        let mut s = format!(
-            "coverage of the guarantees on {} ({} runs, confidence {}, pmin {:?}, epsilon {:?})\n",
-            self.model, self.runs, self.confidence, self.pmin, self.epsilon
-        );
-        s += &format!(
-            "  all statements true in {} (coverage {:.4}): W_p^k = W_p {}, T in its intervals {}, Pr(phi) {}, Pr_max {}\n",
-            r(self.covered_runs),
-            self.coverage,
-            r(self.wp_equal_runs),
-            r(self.t_covered_runs),
-            r(self.sat_covered_runs),
-            r(self.pr_max_covered_runs)
-        );
-        if let Some(k) = self.risk_covered_runs {
-            s += &format!("  risk on W in its intervals {}\n", r(k));
-        }
-        s += &format!(
-            "  mean width: Pr(phi) {:.6}, Pr_max {:.6} (exact Pr_max {:.6}); stopped on epsilon {}, on the budget {}\n",
-            self.sat_width_mean,
-            self.pr_max_width_mean,
-            self.pr_max_exact,
-            self.stopped_by_epsilon,
-            self.stopped_by_budget
-        );
-        s += &format!(
-            "  per run (mean): {:.1} episodes, {:.0} simulated steps learning, {:.0} certifying\n",
-            self.episodes_mean, self.learn_steps_mean, self.certify_steps_mean
-        );
-        s
-    }
 }

@@ -1,5 +1,5 @@
 //! Aggregating the runs of a validation: medians and extremes over runs, the mean/min/max
-//! Ind^k curve, and the JSON (stable names) and text renderings.
+//! Ind^k curve, as serde data with stable names (rendered by [`crate::report::validate`]).
 
 use super::RunMetrics;
 use crate::exact::analysis::Analysis;
@@ -214,68 +214,5 @@ impl Report {
             w_size: truth.w_size(),
             wp_size: truth.wp_size(),
         }
-    }
-    /// Pretty JSON with a trailing newline.
-    pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
-        s.push('\n');
-        s
-    }
-    /// A readable summary.
-    pub fn to_text(&self) -> String {
-        let o = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v}"));
-        let mut s = String::new();
-        s += &format!(
-            "validate {} (learner {:?}, product {:?}, {} runs, seed {})\n",
-            self.model, self.learner, self.product, self.runs, self.seed
-        );
-        s += &format!(
-            "  product: {} states, |W| = {}, |W_p| = {}\n",
-            self.product_states, self.w_size, self.wp_size
-        );
-        s += &format!(
-            "  W_p^k = W_p in {}/{} runs; episodes to converge: median {}, max {}; transitions: median {}, max {}\n",
-            self.converged_runs,
-            self.runs,
-            o(self.episodes_to_converge.median),
-            o(self.episodes_to_converge.max),
-            o(self.transitions_to_converge.median),
-            o(self.transitions_to_converge.max)
-        );
-        s += &format!(
-            "  mean Ind^k reaches 0.99 at episode {}; final mean Ind^k {:.4}\n",
-            self.ind_099_episode
-                .map_or("-".to_string(), |k| k.to_string()),
-            self.ind_final_mean
-        );
-        s += &format!(
-            "  sat prob at the initial state: optimal {:.6}, learned min {:.6}, median {:.6} ({} runs optimal within 1e-6)\n",
-            self.sat_prob.optimal,
-            self.sat_prob.learned_min,
-            self.sat_prob.learned_median,
-            self.sat_prob.optimal_runs
-        );
-        s += &format!(
-            "  risk gap (V^pi - V*)/V*: median {:.4}%, max {:.4}%; optimal actions: median {:.1}%, min {:.1}%\n",
-            100.0 * self.risk.gap_median,
-            100.0 * self.risk.gap_max,
-            100.0 * self.risk.optimal_action_share_median,
-            100.0 * self.risk.optimal_action_share_min
-        );
-        s += &format!(
-            "  posterior on W_p: |T~ - T| median {:.4}, max {:.4}; dwell mean rel. error median {:.4}, max {:.4}\n",
-            self.posterior.t_error_median,
-            self.posterior.t_error_max,
-            self.posterior.dwell_mean_error_median,
-            self.posterior.dwell_mean_error_max
-        );
-        s += &format!(
-            "  per run: episodes median {}, max {}; simulated steps median {}, max {}\n",
-            o(self.episodes.median),
-            o(self.episodes.max),
-            o(self.transitions.median),
-            o(self.transitions.max)
-        );
-        s
     }
 }

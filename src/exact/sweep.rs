@@ -10,7 +10,6 @@ use crate::automata::pipeline::nba_of_negation;
 use crate::ltl::Formula;
 use crate::smdp::Smdp;
 use serde::Serialize;
-use std::fmt::Write as _;
 
 /// One K of a sweep.
 #[derive(Clone, Debug, Serialize)]
@@ -96,37 +95,4 @@ pub fn sweep(
         k_nonempty_winning,
         k_converged,
     })
-}
-
-/// The sweep as text: a summary line, then one row per K.
-pub fn to_text(r: &SweepReport) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "model      {}", r.model);
-    let _ = writeln!(s, "formula    {}   ({} product)", r.formula, r.product);
-    let opt = |k: Option<u32>| k.map_or_else(|| "none".into(), |k| k.to_string());
-    let _ = writeln!(
-        s,
-        "least K    with W ≠ ∅: {}; with Pr_max within {:e} of its value at the largest K: {}",
-        opt(r.k_nonempty_winning),
-        r.epsilon,
-        opt(r.k_converged)
-    );
-    let _ = writeln!(
-        s,
-        "\n  {:>4}  {:>10}  {:>10}  {:>8}  {:<14}  ±",
-        "K", "|det(B,K)|", "product", "|W|", "Pr_max"
-    );
-    for p in &r.points {
-        let _ = writeln!(
-            s,
-            "  {:>4}  {:>10}  {:>10}  {:>8}  {:<14}  {:.1e}",
-            p.k,
-            p.automaton_states,
-            p.product_states,
-            p.winning_states,
-            super::evaluate::round_sig(p.pr_max),
-            p.error
-        );
-    }
-    s
 }

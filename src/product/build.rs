@@ -138,7 +138,7 @@ pub fn check_size(smdp: &Smdp, d: &Dkcba) -> crate::Result<()> {
     let limit = transition_limit();
     if entries > limit as u128 {
         return Err(crate::Error::Input(format!(
-            "the product S × F would have {entries} transitions ({} model states × {} automaton states), more than the limit of {limit} (set KOBUCHI_MAX_TRANSITIONS to raise it, up to 2^32 - 1)",
+            "the product S × F would have {entries} transitions ({} model states × {} automaton states), more than the limit of {limit}; try --product reachable, which builds only the part reachable from the initial state (or set KOBUCHI_MAX_TRANSITIONS to raise the limit, up to 2^32 - 1)",
             smdp.num_states(),
             d.num_states()
         )));

@@ -24,8 +24,8 @@ pub struct Report {
     /// The HOA file B was read from, with its hash (absent: kobuchi's translation).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub automaton_source: Option<String>,
-    /// The risk measure, e.g. `mean+std(lambda=1)`.
-    pub risk_measure: String,
+    /// The risk measure, e.g. `{"kind": "mean+std", "lambda": 1.0}`.
+    pub risk_measure: RiskMeasureView,
     /// γ_r.
     pub gamma_r: f64,
     /// Product sizes.
@@ -116,13 +116,54 @@ pub struct PolicyEntry {
     pub risk: Option<f64>,
 }
 
+/// A risk measure as a JSON object: its kind and its parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind")]
+pub enum RiskMeasureView {
+    /// μ + λσ.
+    #[serde(rename = "mean+std")]
+    MeanStd {
+        /// λ.
+        lambda: f64,
+    },
+    /// The α-quantile.
+    #[serde(rename = "quantile")]
+    Quantile {
+        /// α.
+        alpha: f64,
+    },
+    /// CVaR at α.
+    #[serde(rename = "cvar")]
+    Cvar {
+        /// α.
+        alpha: f64,
+    },
+}
+
+impl From<RiskMeasure> for RiskMeasureView {
+    fn from(m: RiskMeasure) -> Self {
+        match m {
+            RiskMeasure::MeanStd { lambda } => RiskMeasureView::MeanStd { lambda },
+            RiskMeasure::Quantile { alpha } => RiskMeasureView::Quantile { alpha },
+            RiskMeasure::Cvar { alpha } => RiskMeasureView::Cvar { alpha },
+        }
+    }
+}
+
+impl std::fmt::Display for RiskMeasureView {
+    /// `mean+std(lambda=1)`, `quantile(alpha=0.1)`, `cvar(alpha=0.1)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            RiskMeasureView::MeanStd { lambda } => write!(f, "mean+std(lambda={lambda})"),
+            RiskMeasureView::Quantile { alpha } => write!(f, "quantile(alpha={alpha})"),
+            RiskMeasureView::Cvar { alpha } => write!(f, "cvar(alpha={alpha})"),
+        }
+    }
+}
+
 /// A readable name of a risk measure.
 pub fn risk_name(m: RiskMeasure) -> String {
-    match m {
-        RiskMeasure::MeanStd { lambda } => format!("mean+std(lambda={lambda})"),
-        RiskMeasure::Quantile { alpha } => format!("quantile(alpha={alpha})"),
-        RiskMeasure::Cvar { alpha } => format!("cvar(alpha={alpha})"),
-    }
+    RiskMeasureView::from(m).to_string()
 }
 
 /// Runs the exact analysis of `problem` and builds its report.
@@ -161,7 +202,7 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
             d.names[p.aut_state[s] as usize].clone(),
         )
     };
-    let risk_at = |s: usize| w.states.contains(s).then(|| round_sig(a.risk.values[s]));
+    let risk_at = |s: usize| w.states.contains(s).then(|| a.risk.values[s]);
     let (state, memory) = name_of(init);
     let mut warnings = Vec::new();
     for ap in crate::product::build::missing_aps(m, d) {
@@ -184,7 +225,7 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
                 memory,
                 action,
                 in_winning: w.states.contains(s),
-                sat_prob: round_sig(a.reach.values[s]),
+                sat_prob: a.reach.values[s],
                 risk: risk_at(s),
             }
         })
@@ -198,7 +239,7 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
             crate::automata::source::AutomatonSource::Translated => None,
             src => Some(src.display_name()),
         },
-        risk_measure: risk_name(a.params.risk),
+        risk_measure: a.params.risk.into(),
         gamma_r: a.params.gamma_r,
         product: ProductCounts {
             analysed: a.kind.name(),
@@ -217,13 +258,13 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
             state,
             memory,
             in_winning: w.states.contains(init),
-            sat_prob: round_sig(a.reach.values[init]),
+            sat_prob: a.reach.values[init],
             risk: risk_at(init),
         },
         precision: Precision {
-            sat_prob_error: round2(a.reach.error_bound()),
+            sat_prob_error: a.reach.error_bound(),
             sat_prob_iterations: a.reach.iterations,
-            risk_error: round2(a.risk.error_bound(a.params.gamma_r)),
+            risk_error: a.risk.error_bound(a.params.gamma_r),
             risk_iterations: a.risk.iterations,
         },
         warnings,
@@ -231,19 +272,24 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
     }
 }
 
-/// The report as pretty JSON (with a final newline).
-pub fn to_json(r: &Report) -> String {
-    let mut s = serde_json::to_string_pretty(r).expect("report serialises");
-    s.push('\n');
-    s
-}
-
+/// A figure as text: rounded to [`DIGITS`] significant digits, `-` when absent.
 fn fmt_opt(x: Option<f64>) -> String {
-    x.map_or_else(|| "-".into(), |v| format!("{v}"))
+    x.map_or_else(|| "-".into(), |v| format!("{}", round_sig(v)))
 }
 
-/// The report as text: a short summary, then the policy.
-pub fn to_text(r: &Report) -> String {
+impl super::Render for Report {
+    /// Pretty JSON, numbers at full precision.
+    fn json(&self) -> String {
+        super::json(self)
+    }
+    /// A short summary, then the policy; figures rounded to [`DIGITS`] significant
+    /// digits, error bounds to 2.
+    fn text(&self) -> String {
+        text(self)
+    }
+}
+
+fn text(r: &Report) -> String {
     let mut s = String::new();
     for wmsg in &r.warnings {
         let _ = writeln!(s, "warning: {wmsg}");
@@ -278,15 +324,15 @@ pub fn to_text(r: &Report) -> String {
         r.initial.state,
         r.initial.memory,
         if r.initial.in_winning { "in" } else { "not in" },
-        r.initial.sat_prob,
+        round_sig(r.initial.sat_prob),
         fmt_opt(r.initial.risk)
     );
     let _ = writeln!(
         s,
         "precision  Pr ± {:e} ({} sweeps), risk ± {:e} ({} sweeps; {}, γ_r = {})",
-        r.precision.sat_prob_error,
+        round2(r.precision.sat_prob_error),
         r.precision.sat_prob_iterations,
-        r.precision.risk_error,
+        round2(r.precision.risk_error),
         r.precision.risk_iterations,
         r.risk_measure,
         r.gamma_r
@@ -330,7 +376,7 @@ pub fn to_text(r: &Report) -> String {
             e.memory,
             e.action,
             if e.in_winning { "yes" } else { "no" },
-            e.sat_prob,
+            round_sig(e.sat_prob),
             fmt_opt(e.risk)
         );
     }

@@ -76,17 +76,17 @@ pub fn run(req: &Request) -> crate::Result<Outcome> {
     })
 }
 
-/// The outcome as text: the report, then the snapshot changes.
-pub fn to_text(o: &Outcome) -> String {
-    let mut s = o.report.to_text();
-    if let Some(d) = &o.snapshot_diff {
-        s.push_str("\nagainst the snapshot:\n");
-        s.push_str(&d.to_text());
+impl super::Render for Outcome {
+    /// The report, then the snapshot changes.
+    fn text(&self) -> String {
+        let mut s = self.report.to_text();
+        if let Some(d) = &self.snapshot_diff {
+            s.push_str("\nagainst the snapshot:\n");
+            s.push_str(&d.to_text());
+        }
+        s
     }
-    s
-}
-
-/// The outcome as pretty JSON.
-pub fn to_json(o: &Outcome) -> String {
-    serde_json::to_string_pretty(o).expect("serialisable") + "\n"
+    fn json(&self) -> String {
+        super::json(self)
+    }
 }

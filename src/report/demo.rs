@@ -1,6 +1,7 @@
 //! The running example end to end, as `kobuchi` with no subcommand runs it: exact check
 //! of robot5, one learning run, a small validation of both learners, and the plots.
 
+use super::Render as _;
 use crate::compare::{self, Report, plot};
 use crate::exact::analysis::Analysis;
 use crate::learn::{LearnerKind, ProductKind};
@@ -56,7 +57,7 @@ pub fn running_example(say: &mut dyn FnMut(&str)) -> crate::Result<Vec<(String, 
     let rep = Report::new(&smdp.name, LearnerKind::Shared, &v.truth, &v.runs, 1);
     say(&format!(
         "3. {}",
-        rep.to_text().trim_end().replace('\n', "\n   ")
+        rep.text().trim_end().replace('\n', "\n   ")
     ));
     let curve = compare::report::ind_curve(&v.runs);
     plots.push((
@@ -74,7 +75,7 @@ pub fn running_example(say: &mut dyn FnMut(&str)) -> crate::Result<Vec<(String, 
     let rep_p = Report::new(&smdp.name, LearnerKind::Paper, &vp.truth, &vp.runs, 1);
     say(&format!(
         "4. {}",
-        rep_p.to_text().trim_end().replace('\n', "\n   ")
+        rep_p.text().trim_end().replace('\n', "\n   ")
     ));
     let curve_p = compare::report::ind_curve(&vp.runs);
     plots.push((

@@ -129,15 +129,11 @@ fn reachable_policy(problem: &Problem, r: &LearnResult) -> Vec<PolicyRow> {
         .collect()
 }
 
-impl LearnReport {
-    /// Pretty JSON with a final newline.
-    pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("serialises");
-        s.push('\n');
-        s
+impl super::Render for LearnReport {
+    fn json(&self) -> String {
+        super::json(self)
     }
-    /// Readable text.
-    pub fn to_text(&self) -> String {
+    fn text(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(
             s,

@@ -1,15 +1,23 @@
 //! Policy reports for the CLI: the exact evaluation of a policy against the optimum
-//! (`kobuchi evaluate`), π* as a policy file (`--save-policy`), and K sweeps
-//! (`kobuchi sweep`). Thin wrappers over `exact::evaluate` and `exact::sweep` taking a
+//! (`kobuchi evaluate`) and π* as a policy file (`--save-policy`). Thin wrappers over
+//! `exact::evaluate` taking a
 //! [`Problem`] (docs/policies.md).
 
-use crate::exact::analysis::{Analysis, Params};
+use crate::exact::analysis::Analysis;
 use crate::problem::Problem;
 
-pub use crate::exact::evaluate::{EvaluationReport, to_json, to_text};
-pub use crate::exact::sweep::{SweepReport, to_text as sweep_text};
+pub use crate::exact::evaluate::{EvaluationReport, to_text};
 pub use crate::policy::read::PolicyFormat;
 pub use crate::policy::{Coverage, ProductPolicy, UndefinedPolicy};
+
+impl super::Render for EvaluationReport {
+    fn json(&self) -> String {
+        super::json(self)
+    }
+    fn text(&self) -> String {
+        to_text(self)
+    }
+}
 
 /// Options of an evaluation report.
 #[derive(Clone, Copy, Debug)]
@@ -49,61 +57,6 @@ pub fn save_optimal(problem: &Problem, a: &Analysis) -> String {
         comment: "π* of kobuchi check (memory = automaton state)".into(),
     };
     crate::exact::evaluate::optimal_policy_json(a, &problem.smdp, problem.dkcba(), &header)
-}
-
-/// The sweep of `problem`'s model and formula over `ks` (its own K is ignored), on
-/// its product kind, with ε for the convergence K.
-pub fn sweep(problem: &Problem, ks: &[u32], epsilon: f64) -> crate::Result<SweepReport> {
-    let mut r = crate::exact::sweep::sweep(
-        &problem.smdp,
-        problem.formula(),
-        ks,
-        &Params::new(&problem.settings, problem.product),
-        epsilon,
-    )?;
-    r.formula = problem.formula_text.clone();
-    Ok(r)
-}
-
-/// The sweep as pretty JSON (final newline).
-pub fn sweep_json(r: &SweepReport) -> String {
-    let mut s = serde_json::to_string_pretty(r).expect("report serialises");
-    s.push('\n');
-    s
-}
-
-/// Parses `A..B` (inclusive), `A..=B`, a single `K` or a list `K1,K2,…`, taking every
-/// `step`-th K of a range; an input error otherwise.
-pub fn parse_ks(text: &str, step: u32) -> crate::Result<Vec<u32>> {
-    let bad = || {
-        crate::Error::Input(format!(
-            "--k `{text}`: expected A..B, K or K1,K2,… (non-negative integers)"
-        ))
-    };
-    let num = |s: &str| s.trim().parse::<u32>().map_err(|_| bad());
-    if step == 0 {
-        return Err(crate::Error::Input("--step must be at least 1".into()));
-    }
-    let ks: Vec<u32> = if let Some((a, b)) = text.split_once("..") {
-        let (a, b) = (num(a)?, num(b.trim_start_matches('='))?);
-        if a > b {
-            return Err(bad());
-        }
-        let mut v: Vec<u32> = (a..=b).step_by(step as usize).collect();
-        if v.last() != Some(&b) {
-            v.push(b);
-        }
-        v
-    } else {
-        text.split(',').map(num).collect::<crate::Result<_>>()?
-    };
-    if let Some(&k) = ks.iter().find(|&&k| k > crate::automata::counting::MAX_K) {
-        return Err(crate::Error::Input(format!(
-            "--k: K = {k} is too large (at most {})",
-            crate::automata::counting::MAX_K
-        )));
-    }
-    Ok(ks)
 }
 
 /// The learned policy π̃* of `r` as kobuchi policy JSON: every (model state, automaton

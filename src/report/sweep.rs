@@ -1,0 +1,62 @@
+//! The `sweep` report: Pr_max and |W| per K ([`crate::exact::sweep`]) rendered as text
+//! (Pr_max rounded to 9 significant digits) and JSON (full precision).
+
+use super::Render;
+use crate::exact::analysis::Params;
+use crate::problem::Problem;
+use std::fmt::Write as _;
+
+pub use crate::exact::sweep::{SweepPoint, SweepReport};
+
+/// The sweep of `problem`'s model and formula over `ks` (its own K is ignored), on
+/// its product kind; `tolerance` decides the convergence K.
+pub fn sweep(problem: &Problem, ks: &[u32], tolerance: f64) -> crate::Result<SweepReport> {
+    let mut r = crate::exact::sweep::sweep(
+        &problem.smdp,
+        problem.formula(),
+        ks,
+        &Params::new(&problem.settings, problem.product),
+        tolerance,
+    )?;
+    r.formula = problem.formula_text.clone();
+    Ok(r)
+}
+
+impl Render for SweepReport {
+    /// A summary line, then one row per K.
+    fn text(&self) -> String {
+        let r = self;
+        let mut s = String::new();
+        let _ = writeln!(s, "model      {}", r.model);
+        let _ = writeln!(s, "formula    {}   ({} product)", r.formula, r.product);
+        let opt = |k: Option<u32>| k.map_or_else(|| "none".into(), |k| k.to_string());
+        let _ = writeln!(
+            s,
+            "least K    with W ≠ ∅: {}; with Pr_max within {:e} of its value at the largest K: {}",
+            opt(r.k_nonempty_winning),
+            r.epsilon,
+            opt(r.k_converged)
+        );
+        let _ = writeln!(
+            s,
+            "\n  {:>4}  {:>10}  {:>10}  {:>8}  {:<14}  ±",
+            "K", "|det(B,K)|", "product", "|W|", "Pr_max"
+        );
+        for p in &r.points {
+            let _ = writeln!(
+                s,
+                "  {:>4}  {:>10}  {:>10}  {:>8}  {:<14}  {:.1e}",
+                p.k,
+                p.automaton_states,
+                p.product_states,
+                p.winning_states,
+                super::check::round_sig(p.pr_max),
+                p.error
+            );
+        }
+        s
+    }
+    fn json(&self) -> String {
+        super::json(self)
+    }
+}

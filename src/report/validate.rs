@@ -1,0 +1,151 @@
+//! The `validate` reports: the learned runs against the exact analysis
+//! ([`crate::compare::Report`]), the coverage of the PAC guarantees
+//! ([`crate::compare::coverage::CoverageReport`]), and external policies evaluated
+//! beside the learned runs ([`Validation`]).
+
+use super::Render;
+use crate::compare::Report;
+use crate::compare::coverage::CoverageReport;
+use crate::exact::evaluate::EvaluationReport;
+use serde::Serialize;
+
+impl Render for Report {
+    fn json(&self) -> String {
+        super::json(self)
+    }
+    /// A readable summary.
+    fn text(&self) -> String {
+        let o = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v}"));
+        let mut s = String::new();
+        s += &format!(
+            "validate {} (learner {:?}, product {:?}, {} runs, seed {})\n",
+            self.model, self.learner, self.product, self.runs, self.seed
+        );
+        s += &format!(
+            "  product: {} states, |W| = {}, |W_p| = {}\n",
+            self.product_states, self.w_size, self.wp_size
+        );
+        s += &format!(
+            "  W_p^k = W_p in {}/{} runs; episodes to converge: median {}, max {}; transitions: median {}, max {}\n",
+            self.converged_runs,
+            self.runs,
+            o(self.episodes_to_converge.median),
+            o(self.episodes_to_converge.max),
+            o(self.transitions_to_converge.median),
+            o(self.transitions_to_converge.max)
+        );
+        s += &format!(
+            "  mean Ind^k reaches 0.99 at episode {}; final mean Ind^k {:.4}\n",
+            self.ind_099_episode
+                .map_or("-".to_string(), |k| k.to_string()),
+            self.ind_final_mean
+        );
+        s += &format!(
+            "  sat prob at the initial state: optimal {:.6}, learned min {:.6}, median {:.6} ({} runs optimal within 1e-6)\n",
+            self.sat_prob.optimal,
+            self.sat_prob.learned_min,
+            self.sat_prob.learned_median,
+            self.sat_prob.optimal_runs
+        );
+        s += &format!(
+            "  risk gap (V^pi - V*)/V*: median {:.4}%, max {:.4}%; optimal actions: median {:.1}%, min {:.1}%\n",
+            100.0 * self.risk.gap_median,
+            100.0 * self.risk.gap_max,
+            100.0 * self.risk.optimal_action_share_median,
+            100.0 * self.risk.optimal_action_share_min
+        );
+        s += &format!(
+            "  posterior on W_p: |T~ - T| median {:.4}, max {:.4}; dwell mean rel. error median {:.4}, max {:.4}\n",
+            self.posterior.t_error_median,
+            self.posterior.t_error_max,
+            self.posterior.dwell_mean_error_median,
+            self.posterior.dwell_mean_error_max
+        );
+        s += &format!(
+            "  per run: episodes median {}, max {}; simulated steps median {}, max {}\n",
+            o(self.episodes.median),
+            o(self.episodes.max),
+            o(self.transitions.median),
+            o(self.transitions.max)
+        );
+        s
+    }
+}
+
+impl Render for CoverageReport {
+    fn json(&self) -> String {
+        super::json(self)
+    }
+    /// Readable text.
+    fn text(&self) -> String {
+        let r = |n: u32| format!("{n}/{}", self.runs);
+        let mut s = format!(
+            "coverage of the guarantees on {} ({} runs, confidence {}, pmin {:?}, epsilon {:?})\n",
+            self.model, self.runs, self.confidence, self.pmin, self.epsilon
+        );
+        s += &format!(
+            "  all statements true in {} (coverage {:.4}): W_p^k = W_p {}, T in its intervals {}, Pr(phi) {}, Pr_max {}\n",
+            r(self.covered_runs),
+            self.coverage,
+            r(self.wp_equal_runs),
+            r(self.t_covered_runs),
+            r(self.sat_covered_runs),
+            r(self.pr_max_covered_runs)
+        );
+        if let Some(k) = self.risk_covered_runs {
+            s += &format!("  risk on W in its intervals {}\n", r(k));
+        }
+        s += &format!(
+            "  mean width: Pr(phi) {:.6}, Pr_max {:.6} (exact Pr_max {:.6}); stopped on epsilon {}, on the budget {}\n",
+            self.sat_width_mean,
+            self.pr_max_width_mean,
+            self.pr_max_exact,
+            self.stopped_by_epsilon,
+            self.stopped_by_budget
+        );
+        s += &format!(
+            "  per run (mean): {:.1} episodes, {:.0} simulated steps learning, {:.0} certifying\n",
+            self.episodes_mean, self.learn_steps_mean, self.certify_steps_mean
+        );
+        s
+    }
+}
+
+/// `validate --policy`: the validation and the external policies, evaluated exactly.
+#[derive(Clone, Debug, Serialize)]
+pub struct Validation {
+    /// The learned runs against the exact analysis.
+    pub validation: Report,
+    /// Each external policy's evaluation, in the order given.
+    pub policies: Vec<ExternalPolicy>,
+}
+
+/// One external policy of `validate --policy`.
+#[derive(Clone, Debug, Serialize)]
+#[serde(transparent)]
+pub struct ExternalPolicy {
+    /// The file it was read from (text only).
+    #[serde(skip)]
+    pub file: String,
+    /// Its exact evaluation.
+    pub report: EvaluationReport,
+}
+
+impl Render for Validation {
+    /// Without external policies, just the validation report.
+    fn json(&self) -> String {
+        if self.policies.is_empty() {
+            self.validation.json()
+        } else {
+            super::json(self)
+        }
+    }
+    fn text(&self) -> String {
+        let mut t = self.validation.text();
+        for p in &self.policies {
+            t += &format!("\npolicy {}, evaluated exactly\n", p.file);
+            t += &p.report.text();
+        }
+        t
+    }
+}
