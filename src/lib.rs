@@ -6,7 +6,8 @@
 //! formula (`ltl`) → automaton (`automata`) → product (`product`, joined by the model
 //! `smdp`, which the PRISM-language front end `prism` and the exchange `formats` read
 //! and write) → `policy` (policies on the product, their files) → `problem` (model, φ,
-//! K, settings: one loader) → `exact` | `learn` → `compare` → `report` → `export`, with
+//! K, settings: one loader) → `exact` | `learn` → `compare` → `crosscheck` (kobuchi's
+//! translation against other translators: it runs them) → `report` → `export`, with
 //! `graph` (CSR graphs, the one SCC routine) below them all. A module uses only modules
 //! before it in this list; `cli` parses, calls and renders.
 
@@ -17,6 +18,7 @@
 
 pub mod automata;
 pub mod compare;
+pub mod crosscheck;
 pub mod diag;
 pub mod exact;
 pub mod export;

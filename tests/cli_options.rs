@@ -10,7 +10,9 @@ const COMMANDS: &[&[&str]] = &[
     &["check"],
     &["learn", "--episodes", "1"],
     &["validate", "--runs", "1", "--episodes", "1"],
-    &["export", "--product"],
+    &["evaluate", "--policy", "policies/bad/unknown_state.json"],
+    &["sweep", "--format", "json"],
+    &["export", "--what", "product"],
 ];
 
 /// Runs every command on `model` with `extra` and returns (exit code, stderr) of each.
@@ -135,7 +137,8 @@ fn export_format_and_product_kind_are_the_common_options() {
         "models/queue.toml",
         "--to",
         "dot",
-        "--product",
+        "--what",
+        "product",
         "--full",
     ]);
     assert!(
@@ -144,9 +147,23 @@ fn export_format_and_product_kind_are_the_common_options() {
         String::from_utf8_lossy(&new.stderr)
     );
     assert_eq!(new.stdout, old.stdout);
+    // `--product full` and `--product=full` are one option; `--product KIND` alone
+    // implies `--what product`.
+    let spaced = kobuchi(&[
+        "export",
+        "models/queue.toml",
+        "--format",
+        "dot",
+        "--what",
+        "product",
+        "--product",
+        "full",
+    ]);
+    assert_eq!(spaced.stdout, new.stdout);
     let reach = kobuchi(&[
         "export",
         "--product",
+        "reachable",
         "models/queue.toml",
         "--format",
         "dot",
@@ -156,4 +173,250 @@ fn export_format_and_product_kind_are_the_common_options() {
         reach.stdout, new.stdout,
         "reachable and full products differ"
     );
+}
+
+/// The eight subcommands, each with what it needs besides the options under test
+/// (`MODEL` is replaced by the model, `PHI` by the formula).
+const ALL: &[&[&str]] = &[
+    &["translate", "PHI"],
+    &["check", "MODEL"],
+    &["learn", "MODEL", "--episodes", "1"],
+    &["validate", "MODEL", "--runs", "1", "--episodes", "1"],
+    &[
+        "evaluate",
+        "MODEL",
+        "--policy",
+        "policies/bad/unknown_state.json",
+    ],
+    &["sweep", "MODEL"],
+    &["export", "MODEL"],
+    &["crosscheck", "-f", "PHI"],
+];
+
+fn run_all(commands: &[&[&str]], extra: &[&str]) -> Vec<(Option<i32>, String, String)> {
+    commands
+        .iter()
+        .map(|cmd| {
+            let mut args: Vec<&str> = cmd
+                .iter()
+                .map(|a| match *a {
+                    "MODEL" => "models/robot5.toml",
+                    "PHI" => "G F a",
+                    a => a,
+                })
+                .collect();
+            args.extend_from_slice(extra);
+            let out = kobuchi(&args);
+            (
+                out.status.code(),
+                String::from_utf8_lossy(&out.stdout).into_owned(),
+                String::from_utf8_lossy(&out.stderr).into_owned(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn one_k_grammar_everywhere() {
+    // A bad -k is the same error, exit 2, in all eight subcommands.
+    let r = run_all(ALL, &["-k", "3..x"]);
+    for (i, (code, _, err)) in r.iter().enumerate() {
+        assert_eq!(*code, Some(2), "{:?}: {err}", ALL[i]);
+        assert!(
+            err.contains("`3..x`: expected K, K1,K2,… or A..B"),
+            "{:?}: {err}",
+            ALL[i]
+        );
+        assert_eq!(err, &r[0].2, "{:?} differs from translate", ALL[i]);
+    }
+    // A list where one K is needed: one message from the six that take one K.
+    let single: Vec<&[&str]> = ALL
+        .iter()
+        .copied()
+        .filter(|c| !["sweep", "crosscheck"].contains(&c[0]))
+        .collect();
+    let r = run_all(&single, &["-k", "1,5,9"]);
+    for (i, (code, _, err)) in r.iter().enumerate() {
+        assert_eq!(*code, Some(2), "{:?}: {err}", single[i]);
+        assert!(err.contains("-k: this subcommand takes one K"), "{err}");
+        assert_eq!(err, &r[0].2, "{:?} differs", single[i]);
+    }
+    // The same list and range are Ks of sweep and crosscheck.
+    for k in ["8,9", "8..9"] {
+        let out = kobuchi(&["sweep", "models/robot5.toml", "-k", k, "--format", "json"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["points"].as_array().unwrap().len(), 2);
+        let out = kobuchi(&["crosscheck", "-f", "G F a", "-k", k, "--format", "json"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+#[test]
+fn every_subcommand_takes_format_json_and_output() {
+    let dir = tempfile::tempdir().unwrap();
+    for cmd in ALL {
+        if cmd[0] == "evaluate" {
+            continue; // needs a good policy: below
+        }
+        let file = dir.path().join(format!("{}.out", cmd[0]));
+        let format = match cmd[0] {
+            "export" => "dot",
+            _ => "json",
+        };
+        let extra = ["--format", format, "-o", file.to_str().unwrap(), "-k", "2"];
+        let r = run_all(&[cmd], &extra);
+        assert_eq!(r[0].0, Some(0), "{cmd:?}: {}", r[0].2);
+        assert!(r[0].1.is_empty(), "{cmd:?} wrote to stdout");
+        let text = std::fs::read_to_string(&file).unwrap();
+        if format == "json" {
+            let first = text.lines().next().unwrap_or("");
+            assert!(first.starts_with('{'), "{cmd:?}: {text}");
+        }
+    }
+    let p = dir.path().join("p.json");
+    let p = p.to_str().unwrap();
+    let out = kobuchi(&["check", "models/robot5.toml", "--save-policy", p]);
+    assert!(out.status.success());
+    let o = dir.path().join("e.json");
+    let out = kobuchi(&[
+        "evaluate",
+        "models/robot5.toml",
+        "--policy",
+        p,
+        "--format",
+        "json",
+        "-o",
+        o.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&o).unwrap()).unwrap();
+    assert_eq!(v["initial"]["sat_prob"].as_f64(), Some(249.0 / 256.0));
+}
+
+#[test]
+fn sweep_takes_the_model_options() {
+    // A PRISM model with undefined constants can be swept: --const reaches the loader.
+    let model = "models/prism/bad/undefined_constant.prism";
+    let base = ["sweep", model, "--spec", "F \"x=3\"", "-k", "1..3"];
+    let out = kobuchi(&base);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--const"));
+    let mut args = base.to_vec();
+    args.extend(["--const", "N=3,p=0.5", "--format", "json"]);
+    let out = kobuchi(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // F "x=3" within K-1 steps of a chain that moves with probability 1/2: 0 for K < 4.
+    for p in v["points"].as_array().unwrap() {
+        assert_eq!(p["pr_max"].as_f64(), Some(0.0), "{p}");
+    }
+    // The other model options are accepted too.
+    let out = kobuchi(&[
+        "sweep",
+        "models/prism/robot5.prism",
+        "--spec",
+        "G F a & G F b & G !c",
+        "-k",
+        "20",
+        "--dwell-reward",
+        "dwell",
+        "--dwell-dist",
+        "exponential",
+        "--input-format",
+        "prism",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["points"][0]["pr_max"].as_f64(), Some(249.0 / 256.0));
+}
+
+#[test]
+fn one_default_seed_and_distinct_tolerances() {
+    // --seed defaults to 0 wherever it exists: the default run equals --seed 0.
+    for cmd in [
+        &["learn", "models/robot5.toml", "--episodes", "50"][..],
+        &[
+            "validate",
+            "models/robot5.toml",
+            "--runs",
+            "1",
+            "--episodes",
+            "50",
+        ][..],
+        &["crosscheck", "-f", "G F a"][..],
+    ] {
+        let a = kobuchi(cmd);
+        let mut with = cmd.to_vec();
+        with.extend(["--seed", "0"]);
+        let b = kobuchi(&with);
+        assert!(a.status.success(), "{cmd:?}");
+        assert_eq!(a.stdout, b.stdout, "{cmd:?}");
+    }
+    // sweep's convergence tolerance is --sweep-tolerance; --epsilon is the PAC width
+    // of learn and validate only.
+    let out = kobuchi(&[
+        "sweep",
+        "models/robot5.toml",
+        "-k",
+        "19..20",
+        "--epsilon",
+        "0.1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = kobuchi(&[
+        "sweep",
+        "models/robot5.toml",
+        "-k",
+        "19..20",
+        "--sweep-tolerance",
+        "0.1",
+        "--format",
+        "json",
+    ]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["epsilon"].as_f64(), Some(0.1));
+}
+
+#[test]
+fn formula_and_formula_file_are_the_same_options_where_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("f.ltl");
+    std::fs::write(&f, "G F a\n").unwrap();
+    let f = f.to_str().unwrap();
+    let a = kobuchi(&["translate", "-f", "G F a"]);
+    let b = kobuchi(&["translate", "-F", f]);
+    let c = kobuchi(&["translate", "G F a"]);
+    assert!(a.status.success() && b.status.success());
+    assert_eq!(a.stdout, b.stdout);
+    assert_eq!(a.stdout, c.stdout);
+    let a = kobuchi(&["crosscheck", "-f", "G F a"]);
+    let b = kobuchi(&["crosscheck", "-F", f]);
+    let c = kobuchi(&["crosscheck", "--formula-file", f]);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    assert_eq!(a.stdout, b.stdout);
+    assert_eq!(a.stdout, c.stdout);
 }

@@ -57,7 +57,7 @@ fn formula_file_one_result_per_line_and_bad_lines_reported() {
     let path = dir.path().join("f.ltl");
     std::fs::write(&path, "# comment\nF a\n\na U\nG (b -> X c)\n").unwrap();
     let p = path.to_str().unwrap();
-    let out = kobuchi(&["translate", "-f", p, "-k", "2", "--format", "json"]);
+    let out = kobuchi(&["translate", "-F", p, "-k", "2", "--format", "json"]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
     let stdout = text(&out.stdout);
     let lines: Vec<&str> = stdout.lines().collect();
@@ -90,7 +90,7 @@ fn bad_formula_exits_2_with_a_caret() {
 fn bad_arguments_exit_2() {
     let out = kobuchi(&["translate", "F a", "-k", "4294967295"]);
     assert_eq!(out.status.code(), Some(2));
-    let out = kobuchi(&["translate", "-f", "/nonexistent/formulas.ltl"]);
+    let out = kobuchi(&["translate", "-F", "/nonexistent/formulas.ltl"]);
     assert_eq!(out.status.code(), Some(1), "a missing file is an I/O error");
     assert!(text(&out.stderr).contains("/nonexistent/formulas.ltl"));
 }
@@ -128,7 +128,7 @@ fn hoa_is_the_default_and_files_give_one_automaton_per_formula() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("f.ltl");
     std::fs::write(&path, "F a\nG b\n\nGFa -> GFb\n").unwrap();
-    let out = kobuchi(&["translate", "-f", path.to_str().unwrap()]);
+    let out = kobuchi(&["translate", "-F", path.to_str().unwrap()]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let all = text(&out.stdout);
     assert_eq!(all.matches("HOA: v1\n").count(), 3, "{all}");

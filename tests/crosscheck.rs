@@ -1,4 +1,4 @@
-//! `automata::crosscheck` against Spot: Spot's automata (through a `--tool` command
+//! `crosscheck` against Spot: Spot's automata (through a `--tool` command
 //! template running Spot's Python package) and kobuchi's translation agree on the dac
 //! corpus; automata broken on purpose (one edge removed or added) whose language Spot
 //! finds changed are caught, with a counterexample word that Spot confirms.
@@ -7,13 +7,14 @@
 mod oracle;
 
 use kobuchi::automata::Guard;
-use kobuchi::automata::crosscheck::{
-    Failure, Options, SizeTable, Tool, compare_snapshots, crosscheck, crosscheck_with,
-};
 use kobuchi::automata::nba::Nba;
 use kobuchi::automata::pipeline::nba_of_negation;
+use kobuchi::crosscheck::{
+    Failure, Options, SizeTable, Tool, compare_snapshots, crosscheck, crosscheck_with,
+};
 use kobuchi::export::hoa::nba_to_hoa;
 use kobuchi::ltl::parse::parse;
+use kobuchi::report::Render as _;
 use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -53,8 +54,8 @@ fn crosscheck_against_spot_on_dac() {
     assert_eq!(formulas.len(), 55);
     let tools = [spot_tool(&py, "spot", ", \"Buchi\", \"SBAcc\"")];
     let r = crosscheck_with(&formulas, &tools, &[2], 5);
-    println!("{}", r.to_text());
-    assert!(r.ok(), "{}", r.to_text());
+    println!("{}", r.text());
+    assert!(r.ok(), "{}", r.text());
     assert!(r.skipped.is_empty(), "{:?}", r.skipped);
     // 4 automata per formula: 4 intersections and 4 inclusions.
     assert_eq!(r.product_checks, 55 * 8);
@@ -71,7 +72,7 @@ fn crosscheck_against_spot_on_dac() {
     assert_eq!(sum("kobuchi(!φ)"), 222);
     assert_eq!(sum("spot(!φ)"), 221);
     // The JSON rendering parses back to the same table.
-    let j: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
+    let j: serde_json::Value = serde_json::from_str(&r.json()).unwrap();
     let table: SizeTable = serde_json::from_value(j["sizes"].clone()).unwrap();
     assert_eq!(table, r.sizes);
 }
@@ -93,13 +94,13 @@ fn crosscheck_against_spot_generalised_on_paper() {
             inclusion_k: 3,
         },
     );
-    assert!(r.ok(), "{}", r.to_text());
+    assert!(r.ok(), "{}", r.text());
     // φ_ex: Spot's B for ¬φ_ex is state-based already; det(B,K) agree on samples
     // with kobuchi's (same accepting structure).
     assert!(
         !r.det_differences.iter().any(|d| d.formula == 0),
         "{}",
-        r.to_text()
+        r.text()
     );
 }
 
@@ -197,14 +198,14 @@ fn broken_automata_are_caught_with_a_counterexample() {
         let r = crosscheck_with(std::slice::from_ref(text), &[tool], &[2], 1);
         if e["equivalent"] == true {
             // Same language: no check may fail (det(B,K) may still differ).
-            assert!(r.ok(), "{text}: {what}: {}", r.to_text());
+            assert!(r.ok(), "{text}: {what}: {}", r.text());
             continue;
         }
         changed += 1;
         let f = r
             .failures
             .first()
-            .unwrap_or_else(|| panic!("{text}: {what}: not caught\n{}", r.to_text()));
+            .unwrap_or_else(|| panic!("{text}: {what}: not caught\n{}", r.text()));
         caught += 1;
         let (word, wrong) = match f {
             Failure::Intersection { word, wrong, .. } | Failure::Inclusion { word, wrong, .. } => {
@@ -269,7 +270,7 @@ fn snapshot_records_growth_and_breakage() {
             .collect(),
     };
     let after = crosscheck_with(&formulas[..1], &[tool], &[2], 1);
-    assert!(after.ok(), "{}", after.to_text());
+    assert!(after.ok(), "{}", after.text());
     let d = compare_snapshots(&pinned, &after.sizes);
     // One more state and its self-loop; det(B,K) is unchanged (the state is
     // unreachable).
@@ -278,7 +279,7 @@ fn snapshot_records_growth_and_breakage() {
         .iter()
         .map(|c| (c.measure.as_str(), c.new - c.old))
         .collect();
-    assert_eq!(grew, vec![("states", 1), ("edges", 1)], "{}", d.to_text());
+    assert_eq!(grew, vec![("states", 1), ("edges", 1)], "{}", d.text());
     assert!(d.shrank.is_empty());
     assert!(d.broke.is_empty());
 }

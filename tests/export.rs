@@ -1045,9 +1045,9 @@ fn cli_writes_every_format() {
 
     // Product and chain in the PRISM language and DOT; deterministic output.
     for extra in [
-        &["--product"][..],
-        &["--policy"][..],
-        &["--product", "--full"][..],
+        &["--what", "product", "--product", "reachable"][..],
+        &["--what", "chain"][..],
+        &["--what", "product", "--full"][..],
     ] {
         for to in ["prism", "dot"] {
             let mut args = vec!["export", "models/robot5.toml", "--to", to];
@@ -1061,7 +1061,7 @@ fn cli_writes_every_format() {
             assert_eq!(a.stdout, kobuchi(&args).stdout, "{args:?} is deterministic");
             let text = String::from_utf8(a.stdout).unwrap();
             if to == "prism" {
-                let want = if extra.contains(&"--policy") {
+                let want = if extra.contains(&"chain") {
                     "dtmc"
                 } else {
                     "mdp"
@@ -1082,7 +1082,14 @@ fn cli_bad_input_is_exit_2() {
             "(9,9)",
         ),
         (
-            &["export", "models/robot5.toml", "--product", "--spec", "G F"],
+            &[
+                "export",
+                "models/robot5.toml",
+                "--what",
+                "product",
+                "--spec",
+                "G F",
+            ],
             "error",
         ),
         (&["export", "models/robot5.toml", "--to", "svg"], "svg"),

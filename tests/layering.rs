@@ -1,5 +1,5 @@
 //! Sanity check of the one-way data flow (formula → automaton → product → problem →
-//! exact | learn → compare → report → export, with the graph routines below all): a stage's source may refer only to stages before it. `cli`
+//! exact | learn → compare → crosscheck → report → export, with the graph routines below all): a stage's source may refer only to stages before it. `cli`
 //! drives everything; `exact` and `learn` are siblings and must not see each other —
 //! the learner never gets the exact answer.
 
@@ -12,8 +12,22 @@ use std::path::Path;
 /// type; `policy` reads policies against a product; `problem` bundles what a
 /// subcommand loads.
 const ORDER: &[&str] = &[
-    "graph", "diag", "ltl", "automata", "smdp", "prism", "formats", "product", "policy", "problem",
-    "exact", "learn", "compare", "report", "export",
+    "graph",
+    "diag",
+    "ltl",
+    "automata",
+    "smdp",
+    "prism",
+    "formats",
+    "product",
+    "policy",
+    "problem",
+    "exact",
+    "learn",
+    "compare",
+    "crosscheck",
+    "report",
+    "export",
 ];
 
 /// Pairs (stage, stage it must not use) beyond the order.
@@ -55,8 +69,23 @@ const CLI_MAY_USE: &[&str] = &[
 ];
 
 const STAGES: &[&str] = &[
-    "graph", "diag", "ltl", "automata", "smdp", "prism", "formats", "product", "policy", "problem",
-    "exact", "learn", "compare", "report", "export", "cli",
+    "graph",
+    "diag",
+    "ltl",
+    "automata",
+    "smdp",
+    "prism",
+    "formats",
+    "product",
+    "policy",
+    "problem",
+    "exact",
+    "learn",
+    "compare",
+    "crosscheck",
+    "report",
+    "export",
+    "cli",
 ];
 
 fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {

@@ -454,8 +454,17 @@ fn model_command(path: &str, rng: &mut ChaCha8Rng) -> Vec<String> {
         0..=2 => vec!["check", path],
         3 => vec!["check", "--format", "json", "--product", "reachable", path],
         4 => vec!["export", path],
-        5 => vec!["export", "--product", "--to", "dot", path],
-        6 => vec!["export", "--policy", "--to", "prism", path],
+        5 => vec![
+            "export",
+            "--what",
+            "product",
+            "--product",
+            "reachable",
+            "--to",
+            "dot",
+            path,
+        ],
+        6 => vec!["export", "--what", "chain", "--to", "prism", path],
         7 => vec!["learn", "--episodes", "30", path],
         8 => vec!["learn", "--learner", "paper", "--episodes", "100", path],
         9 => vec![
@@ -716,7 +725,16 @@ fn k_zero_works() {
     let o = assert_ok(&["translate", "-k", "0", "--format", "json", "G F a"]);
     assert!(o.stdout_text().contains("\"k\":0"), "{}", o.stdout_text());
     assert_ok(&["check", "-k", "0", "models/queue.toml"]);
-    assert_ok(&["export", "--product", "-k", "0", "models/maintenance.toml"]);
+    assert_ok(&[
+        "export",
+        "--what",
+        "product",
+        "--product",
+        "reachable",
+        "-k",
+        "0",
+        "models/maintenance.toml",
+    ]);
 }
 
 /// Values clap must reject: negative or non-numeric numbers, unknown enum values,
@@ -808,7 +826,7 @@ fn command_line_formula_errors() {
             let spec = format!("--spec={f}");
             let mut args = vec![cmd, spec.as_str()];
             if cmd == "export" {
-                args.push("--product");
+                args.push("--what=product");
             }
             args.push("models/queue.toml");
             let o = run(&args);
@@ -838,10 +856,10 @@ fn missing_files_and_directories() {
     }
     assert_io_error(
         &r,
-        &["translate", "-f", "formulas/no_such.ltl"],
+        &["translate", "-F", "formulas/no_such.ltl"],
         "formulas/no_such.ltl",
     );
-    assert_io_error(&r, &["translate", "-f", "formulas"], "formulas");
+    assert_io_error(&r, &["translate", "-F", "formulas"], "formulas");
 }
 
 /// The files in `dir`, sorted.
@@ -980,7 +998,7 @@ fn failed_run_leaves_existing_output_unchanged() {
 fn formula_file_errors_are_located() {
     let o = run_in(
         &root(),
-        &["translate", "-f", "-"],
+        &["translate", "-F", "-"],
         Some(b"G F a\nF (b\n\n# c\nX\n"),
     );
     assert_eq!(o.code, Some(2), "{}", o.summary());
@@ -989,7 +1007,7 @@ fn formula_file_errors_are_located() {
     for bad in std::fs::read_dir(root().join("formulas/bad")).unwrap() {
         let p = bad.unwrap().path();
         let rel = format!("formulas/bad/{}", p.file_name().unwrap().to_string_lossy());
-        let o = run(&["translate", "-f", &rel]);
+        let o = run(&["translate", "-F", &rel]);
         let fine = o.code == Some(0) && o.stdout.is_empty();
         let located = o.code == Some(2) && has_location(&o.stderr, &rel) && has_caret(&o.stderr);
         assert!(fine || located, "translate -f {rel}: {}", o.summary());
@@ -1106,7 +1124,7 @@ fn invalid_utf8_model() {
         "{}",
         o.summary()
     );
-    let o = run_on("f.ltl", b"G F a\xff\n", &["translate", "-f", "{}"]);
+    let o = run_on("f.ltl", b"G F a\xff\n", &["translate", "-F", "{}"]);
     assert!(
         o.code == Some(2) && has_location(&o.stderr, "f.ltl"),
         "{}",
@@ -1123,14 +1141,14 @@ fn translate_batch_with_a_bad_line() {
     let d = dir.path();
     std::fs::write(d.join("mixed.ltl"), "G F a\nG (b\n").unwrap();
     std::fs::write(d.join("out.txt"), "old\n").unwrap();
-    let o = run_in(d, &["translate", "-f", "mixed.ltl", "-o", "out.txt"], None);
+    let o = run_in(d, &["translate", "-F", "mixed.ltl", "-o", "out.txt"], None);
     assert_eq!(o.code, Some(2), "{}", o.summary());
     assert_eq!(
         std::fs::read_to_string(d.join("out.txt")).unwrap(),
         "old\n",
         "out.txt changed"
     );
-    let o = run_in(d, &["translate", "-f", "mixed.ltl"], None);
+    let o = run_in(d, &["translate", "-F", "mixed.ltl"], None);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         o.code == Some(2)
@@ -1148,7 +1166,7 @@ fn translate_file_not_utf8() {
     let o = run_on(
         "f.ltl",
         b"G F a\nF (b &\xff c)\n",
-        &["translate", "-f", "{}"],
+        &["translate", "-F", "{}"],
     );
     assert!(
         o.code == Some(2) && o.stderr.contains("f.ltl:2:7:") && o.stdout.is_empty(),
@@ -1165,7 +1183,16 @@ fn huge_k_is_a_limit_error() {
     for args in [
         &["translate", "-k", "100000", "G F a"][..],
         &["check", "-k", "100000", "models/queue.toml"],
-        &["export", "--product", "-k", "100000", "models/queue.toml"],
+        &[
+            "export",
+            "--what",
+            "product",
+            "--product",
+            "reachable",
+            "-k",
+            "100000",
+            "models/queue.toml",
+        ],
     ] {
         let o = run(args);
         let clean = o.code == Some(0)
@@ -1202,7 +1229,14 @@ fn gamma_huge_shape() {
         let text = one_state("{ dist = \"gamma\", shape = 1e20, scale = 1.0 }", risk);
         for cmd in ["check", "export"] {
             let args: &[&str] = if cmd == "export" {
-                &["export", "--product", "{}"]
+                &[
+                    "export",
+                    "--what",
+                    "product",
+                    "--product",
+                    "reachable",
+                    "{}",
+                ]
             } else {
                 &["check", "{}"]
             };
@@ -1318,8 +1352,15 @@ fn export_no_spec_message_names_the_file() {
     let text = "initial = \"s\"\n[[states]]\nname = \"s\"\n[[transitions]]\nfrom = \"s\"\n\
                 action = \"a\"\nto = \"s\"\nprob = 1.0\ndwell = { dist = \"deterministic\", value = 1.0 }\n";
     for args in [
-        &["export", "--policy", "{}"][..],
-        &["export", "--product", "{}"],
+        &["export", "--what", "chain", "{}"][..],
+        &[
+            "export",
+            "--what",
+            "product",
+            "--product",
+            "reachable",
+            "{}",
+        ],
     ] {
         let o = run_on("n.toml", text.as_bytes(), args);
         assert!(

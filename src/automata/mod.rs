@@ -8,7 +8,6 @@
 
 pub mod alphabet;
 pub mod counting;
-pub mod crosscheck;
 pub mod dkcba;
 pub mod hoa;
 pub mod ltl2nba;
@@ -16,6 +15,7 @@ pub mod minimise;
 pub mod nba;
 pub mod pipeline;
 pub mod source;
+pub mod witness;
 
 pub use crate::ltl::eval::Letter;
 

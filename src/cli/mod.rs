@@ -1,8 +1,11 @@
 //! Command-line interface: one subcommand per pipeline stage, in data-flow order. The
-//! CLI parses arguments, calls the library and renders; nothing else. One option means
-//! one thing everywhere (Spot's rule): `--spec`, `-k`, `--initial`, `--product`,
-//! `--format`, `-o/--output`, `--seed`. With no subcommand, `kobuchi` runs the
-//! built-in running example end to end.
+//! CLI parses arguments, calls the library and renders (through
+//! [`OutputArgs::write`], the one place a report is rendered); nothing else. One option
+//! means one thing everywhere (Spot's rule): the model options ([`ModelArgs`]), `-k`
+//! ([`KSpec`]), `-f/--formula`, `-F/--formula-file`, `--product`, `--format` and
+//! `-o/--output` ([`OutputArgs`]), `--seed` ([`DEFAULT_SEED`]), `--policy FILE`,
+//! `--plots DIR`. With no subcommand, `kobuchi` runs the built-in running example end
+//! to end.
 
 pub mod check;
 pub mod crosscheck;
@@ -324,7 +327,7 @@ impl KSpec {
         let max = crate::automata::counting::MAX_K;
         if let Some(&k) = ks.iter().find(|&&k| k > max) {
             return Err(crate::Error::Input(format!(
-                "-k: K = {k} is too large (at most {max})"
+                "-k {k} is too large (at most {max})"
             )));
         }
         Ok(ks)
