@@ -479,7 +479,7 @@ fn check_base_export(m: &Smdp) {
     let e = ExportModel::from_smdp(m, std::slice::from_ref(&dwell));
     let want = model_transitions(m);
     // Action names may be made PRISM-safe: map them back by position.
-    let safe = kobuchi::export::mdp::action_names(&m.actions);
+    let safe = kobuchi::smdp::names::action_names(&m.actions);
     let unsafe_name = |a: &str| m.actions[safe.iter().position(|x| x == a).unwrap()].clone();
 
     // PRISM language.
@@ -509,7 +509,7 @@ fn check_base_export(m: &Smdp) {
     assert_eq!(got, want, "every model transition is exported");
     // Labels: each proposition's label holds exactly where the model has it.
     for prop in m.propositions() {
-        let name = kobuchi::export::mdp::label_name(&prop);
+        let name = kobuchi::smdp::names::label_name(&prop);
         let expr = &p.labels[&name];
         for s in 0..m.num_states() {
             assert_eq!(
@@ -563,7 +563,7 @@ fn check_base_export(m: &Smdp) {
     for s in 0..m.num_states() {
         let mut expect: BTreeSet<String> = m.labels[s]
             .iter()
-            .map(|l| kobuchi::export::mdp::label_name(l))
+            .map(|l| kobuchi::smdp::names::label_name(l))
             .collect();
         if s == m.initial.0 as usize {
             expect.insert("init".into());
@@ -780,7 +780,7 @@ fn check_product_export(
     text: &str,
 ) -> usize {
     let want = model_transitions(m);
-    let safe = kobuchi::export::mdp::action_names(&m.actions);
+    let safe = kobuchi::smdp::names::action_names(&m.actions);
     let unsafe_name = |a: &str| m.actions[safe.iter().position(|x| x == a).unwrap()].clone();
     let r = read_prism(text);
     assert_eq!(r.kind, if policy.is_some() { "dtmc" } else { "mdp" });
@@ -845,7 +845,7 @@ fn check_product_export(
         assert_eq!(r.labels["acc"].eval(&vars, &val), q as u32 == d.sink);
         assert_eq!(r.labels["win"].eval(&vars, &val), win.contains(i));
         for prop in m.propositions() {
-            let name = kobuchi::export::mdp::label_name(&prop);
+            let name = kobuchi::smdp::names::label_name(&prop);
             assert_eq!(
                 r.labels[&name].eval(&vars, &val),
                 m.labels[s as usize].contains(&prop)

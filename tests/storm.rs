@@ -749,7 +749,7 @@ fn storm_ltl_bounds_bounded_synthesis() {
     let res = batch.run(&py);
     for ((id, m, f, ks), cases) in groups.iter().zip(&all_cases) {
         let storm = values(&res, &format!("{id}/ltl"), "ltl");
-        let (vars, vals) = kobuchi::export::mdp::model_variables(m);
+        let (vars, vals) = kobuchi::smdp::names::model_variables(m);
         let key = |s: usize| {
             vars.iter()
                 .zip(&vals[s * vars.len()..(s + 1) * vars.len()])

@@ -3,8 +3,9 @@
 //! translation of an LTL formula into Storm/PRISM property syntax over those labels.
 //! PRISM has no SMDP type: dwell times appear only as the reward structures.
 
-use super::mdp::{ExportModel, Kind, label_name};
+use super::mdp::{ExportModel, Kind};
 use crate::ltl::{Formula, Ltl};
+use crate::smdp::names::label_name;
 use fixedbitset::FixedBitSet;
 use std::fmt::Write;
 

@@ -6,6 +6,7 @@
 pub mod dwell;
 pub mod explicit;
 pub mod grid;
+pub mod names;
 pub mod parse;
 pub mod random;
 pub mod risk;
