@@ -3,7 +3,7 @@
 //! transition must be exported. The exports are read back by small readers written
 //! here, independent of the writers, for the PRISM language and the explicit files.
 
-use kobuchi::export::explicit::to_explicit;
+use kobuchi::export::exchange::to_explicit;
 use kobuchi::export::mdp::{ExportModel, expected_choice_rewards};
 use kobuchi::export::model_dot::to_dot;
 use kobuchi::export::prism::to_prism;
@@ -538,8 +538,9 @@ fn check_base_export(m: &Smdp) {
     }
 
     // Explicit files.
-    let files = to_explicit(&e);
-    let x = read_explicit(&files.tra, &files.lab, &files.sta, true);
+    let files = to_explicit(&e).unwrap();
+    let file = |ext: &str| files.iter().find(|(x, _)| x == ext).unwrap().1.as_str();
+    let x = read_explicit(file("tra"), file("lab"), file("sta"), true);
     let nchoices: usize = m.choices.iter().map(Vec::len).sum();
     assert_eq!(x.header, vec![m.num_states(), nchoices, want.len()]);
     assert_eq!(x.sta_vars, nm.vars);
@@ -650,9 +651,9 @@ fn toy_golden() {
     settings.set_prepend_module_to_snapshot(false);
     settings.bind(|| {
         insta::assert_snapshot!("toy_prism", to_prism(&e));
-        let files = to_explicit(&e);
+        let files = to_explicit(&e).unwrap();
         let mut all = String::new();
-        for (ext, text) in files.files() {
+        for (ext, text) in &files {
             all.push_str(&format!("==> toy.{ext} <==\n{text}"));
         }
         insta::assert_snapshot!("toy_explicit", all);

@@ -644,7 +644,8 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
             Start::All,
         );
         assert_eq!(m.num_states(), p.num_states());
-        let f = kobuchi::export::explicit::to_explicit(&m);
+        let f = kobuchi::export::exchange::to_explicit(&m).unwrap();
+        let file = |ext: &str| &f.iter().find(|(e, _)| e == ext).unwrap().1;
         let base = dir.path().join(job.id.replace(['/', '.'], "_"));
         let w = |ext: &str, text: &str| {
             let path = format!("{}.{ext}", base.display());
@@ -653,14 +654,12 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
         };
         // Storm's explicit reader rejects an empty reward file: all-zero risks go
         // without one (the risk query then reads 0).
-        let srew = match f.rewards.first() {
-            Some((name, ext, text)) if text.lines().count() > 1 => {
-                serde_json::json!(w(&format!("{name}.{ext}"), text))
-            }
+        let srew = match f.get(3) {
+            Some((ext, text)) if text.lines().count() > 1 => serde_json::json!(w(ext, text)),
             _ => serde_json::Value::Null,
         };
         manifest.push(serde_json::json!({
-            "id": job.id, "format": "explicit", "tra": w("tra", &f.tra), "lab": w("lab", &f.lab),
+            "id": job.id, "format": "explicit", "tra": w("tra", file("tra")), "lab": w("lab", file("lab")),
             "trew": null, "srew": srew,
             "queries": [
                 {"name": "sat", "property": "P=? [ G !\"acc\" ]", "restrict_avoid": null},

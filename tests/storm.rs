@@ -7,7 +7,7 @@
 #[path = "common/oracle.rs"]
 mod oracle;
 
-use kobuchi::export::explicit::to_explicit;
+use kobuchi::export::exchange::to_explicit;
 use kobuchi::export::mdp::{ExportModel, expected_choice_rewards};
 use kobuchi::export::prism::to_prism;
 use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
@@ -63,14 +63,15 @@ impl Batch {
     }
     /// An explicit-files job (first reward structure, if any, as transition/state rewards).
     fn explicit(&mut self, id: &str, m: &ExportModel, queries: &[(&str, String, Option<&str>)]) {
-        let f = to_explicit(m);
+        let f = to_explicit(m).unwrap();
+        let file = |ext: &str| &f.iter().find(|(e, _)| e == ext).unwrap().1;
         let base = sanitize(id);
-        let tra = self.write(&format!("{base}.tra"), &f.tra);
-        let lab = self.write(&format!("{base}.lab"), &f.lab);
+        let tra = self.write(&format!("{base}.tra"), file("tra"));
+        let lab = self.write(&format!("{base}.lab"), file("lab"));
         let (mut trew, mut srew) = (Value::Null, Value::Null);
-        if let Some((name, ext, text)) = f.rewards.first() {
-            let p = self.write(&format!("{base}.{name}.{ext}"), text);
-            if *ext == "trew" {
+        if let Some((ext, text)) = f.get(3) {
+            let p = self.write(&format!("{base}.{ext}"), text);
+            if ext.ends_with(".trew") {
                 trew = json!(p);
             } else {
                 srew = json!(p);

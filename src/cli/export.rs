@@ -5,7 +5,6 @@
 use super::{ModelArgs, ProductArg, write_out};
 use crate::export::build::{compact_rewards, model, non_finite_reward, policy_chain, product};
 use crate::export::exchange;
-use crate::export::explicit::to_explicit;
 use crate::export::model_dot::to_dot;
 use crate::export::prism::{product_compact, to_prism};
 use crate::problem::load_model;
@@ -139,18 +138,18 @@ pub fn run(args: Args) -> crate::Result<()> {
                 .map_err(|e| crate::Error::io(out.unwrap_or(Path::new("-")), e))
         }
         ExportFormat::Explicit => {
-            let files = to_explicit(&m);
+            let files = exchange::to_explicit(&m)?;
             match args.output.as_deref() {
                 Some(p) if p.as_os_str() != "-" => {
                     let stem = explicit_stem(p);
-                    for (ext, text) in files.files() {
+                    for (ext, text) in &files {
                         write_out(Some(&PathBuf::from(format!("{stem}.{ext}"))), text)?;
                     }
                     Ok(())
                 }
                 _ => {
                     let mut all = String::new();
-                    for (ext, text) in files.files() {
+                    for (ext, text) in &files {
                         all.push_str(&format!("==> {title}.{ext} <==\n{text}"));
                     }
                     write_out(None, &all)

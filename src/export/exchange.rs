@@ -75,3 +75,26 @@ pub fn to_drn(m: &ExportModel) -> crate::Result<String> {
 pub fn to_umb(m: &ExportModel) -> crate::Result<Vec<u8>> {
     crate::formats::umb::to_umb(&to_explicit_model(m))
 }
+
+/// `m` as PRISM's explicit files (the writer of `formats::explicit`), as (extension,
+/// contents). A DTMC (induced chain) has one choice per state: its choice rewards are
+/// written as state rewards (`.srew`) and its `.tra` has no action column; an MDP's
+/// choice rewards are transition rewards (`.trew`: every successor of a choice carries
+/// the choice's reward, so the expected transition reward is the choice reward).
+pub fn to_explicit(m: &ExportModel) -> crate::Result<Vec<(String, String)>> {
+    let mut x = to_explicit_model(m);
+    if x.model_type == ModelType::Dtmc {
+        x.choice_label.iter_mut().for_each(|l| *l = None);
+        let choice_start = x.choice_start.clone();
+        for r in &mut x.rewards {
+            if let Some(per_choice) = r.action.take() {
+                let per_state = choice_start
+                    .windows(2)
+                    .map(|w| per_choice[w[0] as usize..w[1] as usize].iter().sum())
+                    .collect();
+                r.state = Some(per_state);
+            }
+        }
+    }
+    crate::formats::explicit::to_explicit(&x)
+}

@@ -5,7 +5,6 @@ pub mod automaton_dot;
 pub mod automaton_json;
 pub mod build;
 pub mod exchange;
-pub mod explicit;
 pub mod hoa;
 pub mod mdp;
 pub mod model_dot;

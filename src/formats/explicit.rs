@@ -693,9 +693,11 @@ fn read_trew(r: RewardSource<'_>, m: &ExplicitModel) -> Result<(String, Vec<f64>
     ))
 }
 
-/// The explicit files of `m` as (extension, contents): `tra`, `lab`, `sta` (when it has
-/// valuations), then `<reward>.srew` and `<reward>.trew` per reward part. An MA has no
-/// PRISM explicit form; action names must be single words.
+/// The explicit files of `m` as (extension, contents), the one PRISM-explicit writer:
+/// `tra`, `lab` (`init`, `deadlock`, then the other labels), `sta` (when it has
+/// valuations), then `<reward>.srew` and `<reward>.trew` per reward part, without
+/// comment lines (the structure is named by the file). An MA has no PRISM explicit
+/// form; action names must be single words.
 pub fn to_explicit(m: &ExplicitModel) -> crate::Result<Vec<(String, String)>> {
     super::check_shape(m)?;
     if m.model_type == ModelType::Ma {
@@ -820,12 +822,7 @@ pub fn to_explicit(m: &ExplicitModel) -> crate::Result<Vec<(String, String)>> {
                 .enumerate()
                 .filter(|x| x.1 != 0.0)
                 .collect();
-            let mut t = format!(
-                "# Reward structure \"{}\"\n# State rewards\n{} {}\n",
-                r.name,
-                m.num_states,
-                nz.len()
-            );
+            let mut t = format!("{} {}\n", m.num_states, nz.len());
             for (s, x) in nz {
                 let _ = writeln!(t, "{s} {}", fmt_f64(x));
             }
@@ -854,13 +851,7 @@ pub fn to_explicit(m: &ExplicitModel) -> crate::Result<Vec<(String, String)>> {
             } else {
                 format!("{} {count}", m.num_states)
             };
-            out.push((
-                format!("{}.trew", r.name),
-                format!(
-                    "# Reward structure \"{}\"\n# Transition rewards\n{head}\n{body}",
-                    r.name
-                ),
-            ));
+            out.push((format!("{}.trew", r.name), format!("{head}\n{body}")));
         }
     }
     Ok(out)
