@@ -351,6 +351,34 @@ fn sweep_takes_the_model_options() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["points"][0]["pr_max"].as_f64(), Some(249.0 / 256.0));
+    // --automaton: Spot's B for ¬φ gives the Pr_max and |W| of kobuchi's translation
+    // (as `check --automaton` does at K = 20, README).
+    let sweep = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "models/robot5.toml",
+            "-k",
+            "19,20",
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        let out = kobuchi(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let pts = v["points"].as_array().unwrap().clone();
+        pts.iter()
+            .map(|p| (p["pr_max"].as_f64(), p["winning_states"].as_u64()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        sweep(&["--automaton", "formulas/hoa/phi_ex_spot.hoa"]),
+        sweep(&[])
+    );
 }
 
 #[test]

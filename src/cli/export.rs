@@ -79,7 +79,7 @@ pub struct Args {
 
 /// Runs `kobuchi export`.
 pub fn run(args: Args) -> crate::Result<()> {
-    let format = args.to.unwrap_or(args.out.format);
+    let format = args.to.unwrap_or(args.out.format());
     let kind = if args.full {
         Some(ProductArg::Full)
     } else {

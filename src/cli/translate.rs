@@ -57,7 +57,7 @@ pub struct Args {
 pub fn run(args: Args) -> crate::Result<()> {
     let target = Target {
         k: args.k.as_ref().map(KSpec::one).transpose()?,
-        format: match args.out.format {
+        format: match args.out.format() {
             Format::Hoa => AutomatonFormat::Hoa,
             Format::Dot => AutomatonFormat::Dot,
             Format::Json => AutomatonFormat::Json,

@@ -6,6 +6,7 @@
 use super::analysis::{Params, ProductKind, analyse};
 use crate::automata::counting::try_determinise;
 use crate::automata::minimise::minimise;
+use crate::automata::nba::Nba;
 use crate::automata::pipeline::nba_of_negation;
 use crate::ltl::Formula;
 use crate::smdp::Smdp;
@@ -57,13 +58,26 @@ pub fn sweep(
     params: &Params,
     epsilon: f64,
 ) -> crate::Result<SweepReport> {
+    let nba = nba_of_negation(phi)?;
+    sweep_nba(smdp, &nba, &phi.to_string(), ks, params, epsilon)
+}
+
+/// [`sweep`] with the Büchi automaton B for ¬φ given (translated or read from a HOA
+/// file), φ named `formula` in the report.
+pub fn sweep_nba(
+    smdp: &Smdp,
+    nba: &Nba,
+    formula: &str,
+    ks: &[u32],
+    params: &Params,
+    epsilon: f64,
+) -> crate::Result<SweepReport> {
     let mut ks = ks.to_vec();
     ks.sort_unstable();
     ks.dedup();
-    let nba = nba_of_negation(phi)?;
     let mut points = Vec::with_capacity(ks.len());
     for &k in &ks {
-        let d = minimise(&try_determinise(&nba, k)?);
+        let d = minimise(&try_determinise(nba, k)?);
         crate::product::build::check_size(smdp, &d)?;
         let a = analyse(smdp, &d, params);
         let init = a.product.initial as usize;
@@ -85,7 +99,7 @@ pub fn sweep(
     });
     Ok(SweepReport {
         model: smdp.name.clone(),
-        formula: phi.to_string(),
+        formula: formula.to_string(),
         product: match params.kind {
             ProductKind::Full => "full",
             ProductKind::Reachable => "reachable",

@@ -8,6 +8,9 @@ pub mod settings;
 pub use crate::formats::detect::InputFormat;
 pub use settings::Settings;
 
+mod kspec;
+pub use kspec::KSpec;
+
 use crate::automata::dkcba::Dkcba;
 use crate::automata::pipeline::{Translation, translate, translate_with_nba};
 use crate::automata::source::{AutomatonSource, load_hoa_with_source};

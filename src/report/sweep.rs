@@ -8,18 +8,18 @@ use std::fmt::Write as _;
 
 pub use crate::exact::sweep::{SweepPoint, SweepReport};
 
-/// The sweep of `problem`'s model and formula over `ks` (its own K is ignored), on
-/// its product kind; `tolerance` decides the convergence K.
+/// The sweep of `problem`'s model and B for ¬φ (kobuchi's translation, or the
+/// `--automaton` file) over `ks` (its own K is ignored), on its product kind;
+/// `tolerance` decides the convergence K.
 pub fn sweep(problem: &Problem, ks: &[u32], tolerance: f64) -> crate::Result<SweepReport> {
-    let mut r = crate::exact::sweep::sweep(
+    crate::exact::sweep::sweep_nba(
         &problem.smdp,
-        problem.formula(),
+        &problem.translation.nba,
+        &problem.formula_text,
         ks,
         &Params::new(&problem.settings, problem.product),
         tolerance,
-    )?;
-    r.formula = problem.formula_text.clone();
-    Ok(r)
+    )
 }
 
 impl Render for SweepReport {
