@@ -155,7 +155,23 @@ fn reachable_product_gives_the_same_initial_figures() {
         b["product"]["reachable_transitions"]
     );
     assert_eq!(a["initial"], b["initial"]);
-    assert_eq!(a["policy"], b["policy"]);
+    // JSON keeps full precision: the risks of the two products agree within the stated
+    // error bound, not to the last bit; everything else is equal.
+    let (pa, pb) = (
+        a["policy"].as_array().unwrap(),
+        b["policy"].as_array().unwrap(),
+    );
+    assert_eq!(pa.len(), pb.len());
+    let tol = 2.0 * a["precision"]["risk_error"].as_f64().unwrap().max(1e-9);
+    for (x, y) in pa.iter().zip(pb) {
+        for key in ["state", "memory", "action", "in_winning", "sat_prob"] {
+            assert_eq!(x[key], y[key], "{x} vs {y}");
+        }
+        match (x["risk"].as_f64(), y["risk"].as_f64()) {
+            (Some(r), Some(q)) => assert!((r - q).abs() <= tol * r.abs().max(1.0), "{x} vs {y}"),
+            (r, q) => assert_eq!(r, q),
+        }
+    }
 }
 
 #[test]
