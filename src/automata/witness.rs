@@ -1,7 +1,7 @@
 //! Lasso witnesses of non-emptiness of automaton products: L(A) ∩ L(B) for two Büchi
 //! automata, L(A) ∩ L(D) for a Büchi automaton and a safety automaton det(B,K); and an
 //! automaton moved onto a larger proposition list. The computations behind
-//! `crosscheck`'s checks (the driver lives in [`crate::crosscheck`]).
+//! `crosscheck`'s checks (the driver is the `crosscheck` stage).
 
 use std::collections::HashMap;
 use std::hash::Hash;

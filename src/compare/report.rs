@@ -1,5 +1,5 @@
 //! Aggregating the runs of a validation: medians and extremes over runs, the mean/min/max
-//! Ind^k curve, as serde data with stable names (rendered by [`crate::report::validate`]).
+//! Ind^k curve, as serde data with stable names (rendered by the report stage, `report::validate`).
 
 use super::RunMetrics;
 use crate::exact::analysis::Analysis;

@@ -20,7 +20,7 @@
 //! ([`crate::automata::witness`]); this stage runs the translators ([`tools`]), drives
 //! the checks per formula and keeps the size snapshots ([`snapshot`]). It comes after
 //! `compare` in the data flow, as the other comparison of kobuchi with a reference;
-//! [`crate::report::crosscheck`] renders its results.
+//! the report stage (`report::crosscheck`) renders its results.
 
 pub mod snapshot;
 pub mod tools;
