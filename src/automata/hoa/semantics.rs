@@ -1,0 +1,541 @@
+//! HOA semantics: labels to cubes, the acceptance condition checked against the
+//! supported subset, and the conversion of the raw automaton into a state-based [`Nba`].
+
+use std::collections::HashMap;
+
+use super::syntax::{Acc, Label, PResult, RawAutomaton};
+use super::{Conversion, HoaAutomaton, MAX_LABEL_CUBES, MAX_STATES};
+use crate::automata::nba::Nba;
+use crate::automata::{Cube, Guard};
+use crate::diag::{Diagnostic, Span};
+
+pub(super) struct Ctx<'a> {
+    pub(super) name: &'a str,
+    pub(super) text: &'a str,
+    /// DNF of each alias and of its negation, computed once (an alias may use another
+    /// one twice, so expanding without a cache can take exponential time).
+    pub(super) aliases: std::cell::RefCell<HashMap<(String, bool), Vec<Cube>>>,
+}
+
+impl Ctx<'_> {
+    pub(super) fn err(&self, span: Span, msg: impl Into<String>) -> Diagnostic {
+        Diagnostic::new(self.name, self.text, span, msg)
+    }
+
+    /// The label in DNF (`positive`) or its negation in DNF.
+    pub(super) fn dnf(
+        &self,
+        l: &Label,
+        positive: bool,
+        a: &RawAutomaton,
+        n_aps: u64,
+        depth: usize,
+        whole: Span,
+    ) -> PResult<Vec<Cube>> {
+        let l_node = l;
+        let too_big = |s: Span| {
+            self.err(
+                s,
+                format!(
+                    "label too large: more than {MAX_LABEL_CUBES} cubes in disjunctive normal form"
+                ),
+            )
+        };
+        Ok(match l {
+            Label::True | Label::False => {
+                if matches!(l, Label::True) == positive {
+                    vec![Cube::TRUE]
+                } else {
+                    Vec::new()
+                }
+            }
+            Label::Ap(i, s) => {
+                if *i >= n_aps {
+                    return Err(self
+                        .err(*s, format!("AP index {i} out of range"))
+                        .expected([if n_aps == 0 {
+                            "no AP index (the header declares `AP: 0`)".to_string()
+                        } else {
+                            format!("an AP index below {n_aps} (`AP: {n_aps}`)")
+                        }]));
+                }
+                let bit = 1u64 << i;
+                vec![if positive {
+                    Cube { pos: bit, neg: 0 }
+                } else {
+                    Cube { pos: 0, neg: bit }
+                }]
+            }
+            Label::Alias(name, s) => {
+                let Some(def) = a.aliases.get(name) else {
+                    return Err(self.err(*s, format!("undefined alias `@{name}`")));
+                };
+                if depth > 64 {
+                    return Err(self.err(*s, format!("alias `@{name}` is defined recursively")));
+                }
+                let key = (name.clone(), positive);
+                if let Some(c) = self.aliases.borrow().get(&key) {
+                    return Ok(c.clone());
+                }
+                let c = self.dnf(def, positive, a, n_aps, depth + 1, whole)?;
+                self.aliases.borrow_mut().insert(key, c.clone());
+                c
+            }
+            Label::Not(x) => self.dnf(x, !positive, a, n_aps, depth, whole)?,
+            Label::And(x, y) | Label::Or(x, y) => {
+                let l = self.dnf(x, positive, a, n_aps, depth, whole)?;
+                let r = self.dnf(y, positive, a, n_aps, depth, whole)?;
+                // Under negation, De Morgan swaps the two: ¬(x ∧ y) = ¬x ∨ ¬y.
+                let conjunction = matches!(l_node, Label::And(..)) == positive;
+                let out = if conjunction {
+                    let mut out = Vec::new();
+                    for &c in &l {
+                        for &d in &r {
+                            if let Some(e) = c.and(d) {
+                                out.push(e);
+                            }
+                        }
+                        if out.len() > 4 * MAX_LABEL_CUBES {
+                            out = absorb(out);
+                            if out.len() > MAX_LABEL_CUBES {
+                                return Err(too_big(whole));
+                            }
+                        }
+                    }
+                    absorb(out)
+                } else {
+                    let mut out = l;
+                    out.extend(r);
+                    // Labels written as a DNF (ours, Spot's) keep their cubes as
+                    // written; only large unions are reduced.
+                    if out.len() > 64 { absorb(out) } else { out }
+                };
+                if out.len() > MAX_LABEL_CUBES {
+                    return Err(too_big(whole));
+                }
+                out
+            }
+        })
+    }
+}
+
+/// The cubes without duplicates and without cubes contained in another one (same
+/// union, first occurrences kept in order).
+pub(super) fn absorb(cubes: Vec<Cube>) -> Vec<Cube> {
+    let mut out: Vec<Cube> = Vec::with_capacity(cubes.len());
+    for (i, &c) in cubes.iter().enumerate() {
+        let covered = cubes
+            .iter()
+            .enumerate()
+            .any(|(j, &d)| j != i && c.implies(d) && (c != d || j < i));
+        if !covered {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The acceptance conditions this reader supports.
+pub(super) enum Cond {
+    /// `f`: no run accepts.
+    Nothing,
+    /// A conjunction of `Inf(i)` (empty = `t`: every infinite run accepts).
+    Inf(Vec<u64>),
+}
+
+impl Ctx<'_> {
+    /// Classifies the condition, refusing anything but conjunctions of `Inf`.
+    pub(super) fn condition(
+        &self,
+        a: &RawAutomaton,
+        acc: &Acc,
+        n: u64,
+        whole: Span,
+    ) -> PResult<Cond> {
+        let refuse = |span: Span, what: String| {
+            let named = match &a.acc_name {
+                Some((name, _))
+                    if !matches!(
+                        name.split(' ').next(),
+                        Some("Buchi" | "generalized-Buchi" | "all" | "none")
+                    ) =>
+                {
+                    format!("{} acceptance (`acc-name: {name}`)", acc_kind(name))
+                }
+                _ => what,
+            };
+            self.err(span, format!("{named} is not supported"))
+                .expected(["Büchi or generalised Büchi acceptance: `t`, `f`, or `Inf(i)&…&Inf(j)`"])
+                .found(format!("`{}`", self.text[whole.start..whole.end].trim()))
+                .hint("convert the automaton first, e.g. with Spot's `autfilt --gba` or `ltl2tgba -B`")
+        };
+        match acc {
+            Acc::True => Ok(Cond::Inf(Vec::new())),
+            Acc::False => Ok(Cond::Nothing),
+            Acc::Inf(i, false, s) => {
+                if *i >= n {
+                    return Err(self
+                        .err(*s, format!("acceptance set {i} out of range"))
+                        .expected([format!("a set below {n} (`Acceptance: {n} …`)")]));
+                }
+                Ok(Cond::Inf(vec![*i]))
+            }
+            Acc::Inf(i, true, s) => Err(refuse(*s, format!("the complemented set `Inf(!{i})`"))),
+            Acc::Fin(i, neg, s) => Err(refuse(
+                *s,
+                format!(
+                    "the Fin condition `Fin({}{i})`",
+                    if *neg { "!" } else { "" }
+                ),
+            )),
+            Acc::Or(s) => Err(refuse(*s, "a disjunction of acceptance conditions".into())),
+            Acc::And(x, y) => {
+                let l = self.condition(a, x, n, whole)?;
+                let r = self.condition(a, y, n, whole)?;
+                Ok(match (l, r) {
+                    (Cond::Nothing, _) | (_, Cond::Nothing) => Cond::Nothing,
+                    (Cond::Inf(mut u), Cond::Inf(v)) => {
+                        for i in v {
+                            if !u.contains(&i) {
+                                u.push(i);
+                            }
+                        }
+                        Cond::Inf(u)
+                    }
+                })
+            }
+        }
+    }
+}
+
+/// The family of a named acceptance condition, for messages.
+pub(super) fn acc_kind(name: &str) -> &str {
+    let first = name.split(' ').next().unwrap_or(name);
+    match first {
+        "co-Buchi" => "co-Büchi",
+        "generalized-co-Buchi" => "generalised co-Büchi",
+        "Rabin" | "generalized-Rabin" => "Rabin",
+        "Streett" => "Streett",
+        "parity" => "parity",
+        _ => first,
+    }
+}
+
+/// A transition-based generalised Büchi automaton: the common intermediate form.
+pub(super) struct Tgba {
+    pub(super) starts: Vec<u32>,
+    /// `edges[q]`: (guard, target, marks as a bit set over the condition's sets).
+    pub(super) edges: Vec<Vec<(Guard, u32, u64)>>,
+}
+
+pub(super) fn convert(
+    ctx: &Ctx<'_>,
+    a: &RawAutomaton,
+    model_aps: Option<&[String]>,
+) -> PResult<HoaAutomaton> {
+    ctx.aliases.borrow_mut().clear();
+    let header_span = Span::new(a.start, a.start + 4);
+    let aps = a
+        .aps
+        .as_ref()
+        .map(|(names, _)| names.clone())
+        .unwrap_or_default();
+    if let Some(model) = model_aps {
+        for (ap, s) in &aps {
+            if !model.contains(ap) {
+                let mut known: Vec<String> = model.iter().map(|m| format!("\"{m}\"")).collect();
+                if known.is_empty() {
+                    known.push("none (the model has no labels)".into());
+                }
+                return Err(ctx
+                    .err(*s, format!("AP \"{ap}\" is not a label of the model"))
+                    .expected(known)
+                    .hint("the automaton's AP names must be the model's label names"));
+            }
+        }
+    }
+    let n_aps = aps.len() as u64;
+    let Some((n_sets, acc, acc_span)) = &a.acceptance else {
+        return Err(ctx
+            .err(header_span, "missing `Acceptance:` header")
+            .expected(["`Acceptance: 1 Inf(0)` or another Büchi condition"]));
+    };
+    let cond = ctx.condition(a, acc, *n_sets, *acc_span)?;
+
+    // The number of states and range checks.
+    let declared = a.states.map(|(n, _)| n);
+    let mut max_seen: u64 = 0;
+    for (s, _) in &a.starts {
+        max_seen = max_seen.max(s + 1);
+    }
+    for st in &a.body {
+        max_seen = max_seen.max(st.id + 1);
+        for e in &st.edges {
+            max_seen = max_seen.max(e.target + 1);
+        }
+    }
+    let n = declared.unwrap_or(max_seen);
+    if n as usize > MAX_STATES {
+        let span = a.states.map_or(header_span, |(_, s)| s);
+        return Err(ctx
+            .err(span, format!("too many states ({n})"))
+            .expected([format!("at most {MAX_STATES}")]));
+    }
+    let in_range = |q: u64, span: Span, what: &str| -> PResult<u32> {
+        if q < n {
+            Ok(q as u32)
+        } else {
+            Err(ctx
+                .err(span, format!("{what} {q} out of range"))
+                .expected([format!("a state below {n} (`States: {n}`)")]))
+        }
+    };
+    let mut starts = Vec::new();
+    for &(s, span) in &a.starts {
+        let q = in_range(s, span, "initial state")?;
+        if !starts.contains(&q) {
+            starts.push(q);
+        }
+    }
+    let set_mask = |marks: &[(u64, Span)]| -> PResult<u64> {
+        let mut m = 0u64;
+        for &(i, span) in marks {
+            if i >= *n_sets {
+                return Err(ctx
+                    .err(span, format!("acceptance set {i} out of range"))
+                    .expected([format!("a set below {n_sets} (`Acceptance: {n_sets} …`)")]));
+            }
+            if let Cond::Inf(sets) = &cond
+                && let Some(pos) = sets.iter().position(|&x| x == i)
+            {
+                m |= 1 << pos;
+            }
+        }
+        Ok(m)
+    };
+    let mut defined = vec![false; n as usize];
+    let mut edges: Vec<Vec<(Guard, u32, u64)>> = vec![Vec::new(); n as usize];
+    let mut state_marks = vec![0u64; n as usize];
+    let mut transition_based = false;
+    let mut hoa_edges = 0;
+    for st in &a.body {
+        let q = in_range(st.id, st.span, "state")?;
+        if defined[q as usize] {
+            return Err(ctx.err(st.span, format!("state {q} is defined twice")));
+        }
+        defined[q as usize] = true;
+        state_marks[q as usize] = set_mask(&st.marks)?;
+        let state_guard = match &st.label {
+            Some((l, s)) => Some(ctx.dnf(l, true, a, n_aps, 0, *s)?),
+            None => None,
+        };
+        let explicit = st.edges.iter().filter(|e| e.label.is_some()).count();
+        if explicit != 0 && explicit != st.edges.len() {
+            let e = st.edges.iter().find(|e| e.label.is_none()).expect("one");
+            return Err(ctx
+                .err(e.target_span, "edge without a label among labelled edges")
+                .expected(["`[label] target`"]));
+        }
+        if state_guard.is_some() && explicit != 0 {
+            let (_, s) = st.edges[0].label.as_ref().expect("labelled");
+            return Err(ctx.err(*s, "edge label on a state that has a state label"));
+        }
+        let implicit = state_guard.is_none() && explicit == 0 && !st.edges.is_empty();
+        if implicit {
+            let want = 1u64.checked_shl(n_aps as u32).filter(|_| n_aps < 16);
+            if want != Some(st.edges.len() as u64) {
+                let last = st.edges.last().expect("non-empty").target_span;
+                return Err(ctx
+                    .err(
+                        Span::new(st.edges[0].target_span.start, last.end),
+                        format!(
+                            "implicit labels need one edge per letter: {} edges for {n_aps} APs",
+                            st.edges.len()
+                        ),
+                    )
+                    .expected([match want {
+                        Some(w) => format!("{w} edges"),
+                        None => "explicit labels (too many APs for implicit ones)".into(),
+                    }]));
+            }
+        }
+        for (i, e) in st.edges.iter().enumerate() {
+            hoa_edges += 1;
+            let t = in_range(e.target, e.target_span, "target state")?;
+            let cubes = if let Some((l, s)) = &e.label {
+                ctx.dnf(l, true, a, n_aps, 0, *s)?
+            } else if let Some(g) = &state_guard {
+                g.clone()
+            } else {
+                let all = (1u64 << n_aps) - 1;
+                vec![Cube {
+                    pos: i as u64,
+                    neg: !(i as u64) & all,
+                }]
+            };
+            if !e.marks.is_empty() {
+                transition_based = true;
+            }
+            let m = set_mask(&e.marks)?;
+            if !cubes.is_empty() {
+                edges[q as usize].push((Guard { cubes }, t, m));
+            }
+        }
+    }
+    let tgba = Tgba { starts, edges };
+    let acceptance_sets = match &cond {
+        Cond::Nothing => 0,
+        Cond::Inf(s) => s.len(),
+    };
+    let mut info = Conversion {
+        hoa_states: n as usize,
+        hoa_edges,
+        acceptance_sets,
+        transition_based,
+        split: false,
+        fresh_initial: false,
+    };
+    let mut nba = match cond {
+        Cond::Nothing => state_based(&tgba, &aps, |_| false),
+        Cond::Inf(sets) if !transition_based && sets.len() <= 1 => {
+            let all = sets.is_empty();
+            state_based(&tgba, &aps, |q| all || state_marks[q] != 0)
+        }
+        Cond::Inf(sets) => {
+            info.split = true;
+            // State marks hold on every edge leaving the state.
+            let mut t = tgba;
+            for (q, es) in t.edges.iter_mut().enumerate() {
+                for e in es {
+                    e.2 |= state_marks[q];
+                }
+            }
+            let r = degeneralise(&t, &aps, sets.len());
+            if r.1 {
+                return Err(ctx
+                    .err(header_span, "the state-based automaton would be too large")
+                    .expected([format!("at most {MAX_STATES} states")]));
+            }
+            r.0
+        }
+    };
+    info.fresh_initial = nba.1;
+    let out = std::mem::replace(
+        &mut nba.0,
+        Nba {
+            aps: Vec::new(),
+            initial: 0,
+            accepting: Vec::new(),
+            edges: Vec::new(),
+        },
+    );
+    Ok(HoaAutomaton {
+        name: a.name.clone(),
+        tool: a.tool.clone(),
+        nba: out,
+        info,
+    })
+}
+
+pub(super) fn names(aps: &[(String, Span)]) -> Vec<String> {
+    aps.iter().map(|(n, _)| n.clone()).collect()
+}
+
+/// Gives the automaton one initial state: the only start state, or a fresh
+/// non-accepting state (appended last) with the edges of all start states. Returns
+/// whether a fresh state was added.
+pub(super) fn single_initial(nba: &mut Nba, starts: &[u32]) -> bool {
+    if let [s] = starts {
+        nba.initial = *s;
+        return false;
+    }
+    let mut out: Vec<(Guard, u32)> = Vec::new();
+    for &s in starts {
+        for e in &nba.edges[s as usize] {
+            if !out.contains(e) {
+                out.push(e.clone());
+            }
+        }
+    }
+    nba.initial = nba.edges.len() as u32;
+    nba.edges.push(out);
+    nba.accepting.push(false);
+    true
+}
+
+/// The state-based reading: same states, `accepting(q)` from the state marks.
+pub(super) fn state_based(
+    t: &Tgba,
+    aps: &[(String, Span)],
+    accepting: impl Fn(usize) -> bool,
+) -> (Nba, bool) {
+    let mut nba = Nba {
+        aps: names(aps),
+        initial: 0,
+        accepting: (0..t.edges.len()).map(accepting).collect(),
+        edges: t
+            .edges
+            .iter()
+            .map(|es| es.iter().map(|(g, q, _)| (g.clone(), *q)).collect())
+            .collect(),
+    };
+    let fresh = single_initial(&mut nba, &t.starts);
+    (nba, fresh)
+}
+
+/// Degeneralisation of a transition-based generalised Büchi automaton with `m` sets
+/// into a state-based one: states (q, level, entered through an accepting
+/// transition), reachable ones only, numbered breadth-first. The level waits for set
+/// `level`; a transition advances it over the sets it carries, and reaching `m` makes
+/// the transition accepting and resets the level to 0 (with `m = 0` every transition
+/// is accepting). The target of an accepting transition is an accepting state, so
+/// det(B,K) counts accepting transitions taken. Returns (automaton, fresh initial
+/// state added) and whether the size limit was hit.
+pub(super) fn degeneralise(t: &Tgba, aps: &[(String, Span)], m: usize) -> ((Nba, bool), bool) {
+    let mut index: HashMap<(u32, u32, bool), u32> = HashMap::new();
+    let mut queue: Vec<(u32, u32, bool)> = Vec::new();
+    let mut nba = Nba {
+        aps: names(aps),
+        initial: 0,
+        accepting: Vec::new(),
+        edges: Vec::new(),
+    };
+    let mut starts = Vec::new();
+    for &s in &t.starts {
+        let key = (s, 0, false);
+        let id = *index.entry(key).or_insert_with(|| {
+            queue.push(key);
+            (queue.len() - 1) as u32
+        });
+        starts.push(id);
+    }
+    let mut head = 0;
+    while head < queue.len() {
+        if queue.len() > MAX_STATES {
+            return ((nba, false), true);
+        }
+        let (q, level, flag) = queue[head];
+        head += 1;
+        let mut out = Vec::new();
+        for (g, target, marks) in &t.edges[q as usize] {
+            let mut l = level as usize;
+            while l < m && marks >> l & 1 == 1 {
+                l += 1;
+            }
+            let accepting = l == m;
+            if accepting {
+                l = 0;
+            }
+            let key = (*target, l as u32, accepting);
+            let id = *index.entry(key).or_insert_with(|| {
+                queue.push(key);
+                (queue.len() - 1) as u32
+            });
+            out.push((g.clone(), id));
+        }
+        nba.edges.push(out);
+        nba.accepting.push(flag);
+    }
+    let fresh = single_initial(&mut nba, &starts);
+    ((nba, fresh), false)
+}
