@@ -3,7 +3,7 @@
 
 use std::collections::HashMap;
 
-use super::syntax::{Acc, Label, PResult, RawAutomaton};
+use super::syntax::{Acc, Label, PResult, RawAutomaton, RawState};
 use super::{Conversion, HoaAutomaton, MAX_LABEL_CUBES, MAX_STATES};
 use crate::automata::nba::Nba;
 use crate::automata::{Cube, Guard};
@@ -240,20 +240,7 @@ pub(super) fn convert(
         .as_ref()
         .map(|(names, _)| names.clone())
         .unwrap_or_default();
-    if let Some(model) = model_aps {
-        for (ap, s) in &aps {
-            if !model.contains(ap) {
-                let mut known: Vec<String> = model.iter().map(|m| format!("\"{m}\"")).collect();
-                if known.is_empty() {
-                    known.push("none (the model has no labels)".into());
-                }
-                return Err(ctx
-                    .err(*s, format!("AP \"{ap}\" is not a label of the model"))
-                    .expected(known)
-                    .hint("the automaton's AP names must be the model's label names"));
-            }
-        }
-    }
+    check_model_aps(ctx, &aps, model_aps)?;
     let n_aps = aps.len() as u64;
     let Some((n_sets, acc, acc_span)) = &a.acceptance else {
         return Err(ctx
@@ -261,143 +248,40 @@ pub(super) fn convert(
             .expected(["`Acceptance: 1 Inf(0)` or another Büchi condition"]));
     };
     let cond = ctx.condition(a, acc, *n_sets, *acc_span)?;
-
-    // The number of states and range checks.
-    let declared = a.states.map(|(n, _)| n);
-    let mut max_seen: u64 = 0;
-    for (s, _) in &a.starts {
-        max_seen = max_seen.max(s + 1);
-    }
-    for st in &a.body {
-        max_seen = max_seen.max(st.id + 1);
-        for e in &st.edges {
-            max_seen = max_seen.max(e.target + 1);
-        }
-    }
-    let n = declared.unwrap_or(max_seen);
-    if n as usize > MAX_STATES {
-        let span = a.states.map_or(header_span, |(_, s)| s);
-        return Err(ctx
-            .err(span, format!("too many states ({n})"))
-            .expected([format!("at most {MAX_STATES}")]));
-    }
-    let in_range = |q: u64, span: Span, what: &str| -> PResult<u32> {
-        if q < n {
-            Ok(q as u32)
-        } else {
-            Err(ctx
-                .err(span, format!("{what} {q} out of range"))
-                .expected([format!("a state below {n} (`States: {n}`)")]))
-        }
-    };
+    let n = state_count(ctx, a, header_span)?;
     let mut starts = Vec::new();
     for &(s, span) in &a.starts {
-        let q = in_range(s, span, "initial state")?;
+        let q = in_range(ctx, n, s, span, "initial state")?;
         if !starts.contains(&q) {
             starts.push(q);
         }
     }
-    let set_mask = |marks: &[(u64, Span)]| -> PResult<u64> {
-        let mut m = 0u64;
-        for &(i, span) in marks {
-            if i >= *n_sets {
-                return Err(ctx
-                    .err(span, format!("acceptance set {i} out of range"))
-                    .expected([format!("a set below {n_sets} (`Acceptance: {n_sets} …`)")]));
-            }
-            if let Cond::Inf(sets) = &cond
-                && let Some(pos) = sets.iter().position(|&x| x == i)
-            {
-                m |= 1 << pos;
-            }
-        }
-        Ok(m)
+    let marks = Marks {
+        ctx,
+        n_sets: *n_sets,
+        cond: &cond,
     };
-    let mut defined = vec![false; n as usize];
-    let mut edges: Vec<Vec<(Guard, u32, u64)>> = vec![Vec::new(); n as usize];
-    let mut state_marks = vec![0u64; n as usize];
-    let mut transition_based = false;
-    let mut hoa_edges = 0;
-    for st in &a.body {
-        let q = in_range(st.id, st.span, "state")?;
-        if defined[q as usize] {
-            return Err(ctx.err(st.span, format!("state {q} is defined twice")));
-        }
-        defined[q as usize] = true;
-        state_marks[q as usize] = set_mask(&st.marks)?;
-        let state_guard = match &st.label {
-            Some((l, s)) => Some(ctx.dnf(l, true, a, n_aps, 0, *s)?),
-            None => None,
-        };
-        let explicit = st.edges.iter().filter(|e| e.label.is_some()).count();
-        if explicit != 0 && explicit != st.edges.len() {
-            let e = st.edges.iter().find(|e| e.label.is_none()).expect("one");
-            return Err(ctx
-                .err(e.target_span, "edge without a label among labelled edges")
-                .expected(["`[label] target`"]));
-        }
-        if state_guard.is_some() && explicit != 0 {
-            let (_, s) = st.edges[0].label.as_ref().expect("labelled");
-            return Err(ctx.err(*s, "edge label on a state that has a state label"));
-        }
-        let implicit = state_guard.is_none() && explicit == 0 && !st.edges.is_empty();
-        if implicit {
-            let want = 1u64.checked_shl(n_aps as u32).filter(|_| n_aps < 16);
-            if want != Some(st.edges.len() as u64) {
-                let last = st.edges.last().expect("non-empty").target_span;
-                return Err(ctx
-                    .err(
-                        Span::new(st.edges[0].target_span.start, last.end),
-                        format!(
-                            "implicit labels need one edge per letter: {} edges for {n_aps} APs",
-                            st.edges.len()
-                        ),
-                    )
-                    .expected([match want {
-                        Some(w) => format!("{w} edges"),
-                        None => "explicit labels (too many APs for implicit ones)".into(),
-                    }]));
-            }
-        }
-        for (i, e) in st.edges.iter().enumerate() {
-            hoa_edges += 1;
-            let t = in_range(e.target, e.target_span, "target state")?;
-            let cubes = if let Some((l, s)) = &e.label {
-                ctx.dnf(l, true, a, n_aps, 0, *s)?
-            } else if let Some(g) = &state_guard {
-                g.clone()
-            } else {
-                let all = (1u64 << n_aps) - 1;
-                vec![Cube {
-                    pos: i as u64,
-                    neg: !(i as u64) & all,
-                }]
-            };
-            if !e.marks.is_empty() {
-                transition_based = true;
-            }
-            let m = set_mask(&e.marks)?;
-            if !cubes.is_empty() {
-                edges[q as usize].push((Guard { cubes }, t, m));
-            }
-        }
-    }
-    let tgba = Tgba { starts, edges };
+    let body = read_body(ctx, a, n, n_aps, &marks)?;
+    let tgba = Tgba {
+        starts,
+        edges: body.edges,
+    };
     let acceptance_sets = match &cond {
         Cond::Nothing => 0,
         Cond::Inf(s) => s.len(),
     };
     let mut info = Conversion {
         hoa_states: n as usize,
-        hoa_edges,
+        hoa_edges: body.hoa_edges,
         acceptance_sets,
-        transition_based,
+        transition_based: body.transition_based,
         split: false,
         fresh_initial: false,
     };
+    let state_marks = body.state_marks;
     let mut nba = match cond {
         Cond::Nothing => state_based(&tgba, &aps, |_| false),
-        Cond::Inf(sets) if !transition_based && sets.len() <= 1 => {
+        Cond::Inf(sets) if !body.transition_based && sets.len() <= 1 => {
             let all = sets.is_empty();
             state_based(&tgba, &aps, |q| all || state_marks[q] != 0)
         }
@@ -435,6 +319,192 @@ pub(super) fn convert(
         nba: out,
         info,
     })
+}
+
+/// With `model_aps`, refuses an AP of the automaton that is not a label of the model.
+fn check_model_aps(
+    ctx: &Ctx<'_>,
+    aps: &[(String, Span)],
+    model_aps: Option<&[String]>,
+) -> PResult<()> {
+    let Some(model) = model_aps else {
+        return Ok(());
+    };
+    for (ap, s) in aps {
+        if !model.contains(ap) {
+            let mut known: Vec<String> = model.iter().map(|m| format!("\"{m}\"")).collect();
+            if known.is_empty() {
+                known.push("none (the model has no labels)".into());
+            }
+            return Err(ctx
+                .err(*s, format!("AP \"{ap}\" is not a label of the model"))
+                .expected(known)
+                .hint("the automaton's AP names must be the model's label names"));
+        }
+    }
+    Ok(())
+}
+
+/// The number of states: `States:` if given, else one more than the largest state
+/// mentioned; at most [`MAX_STATES`].
+fn state_count(ctx: &Ctx<'_>, a: &RawAutomaton, header_span: Span) -> PResult<u64> {
+    let declared = a.states.map(|(n, _)| n);
+    let mut max_seen: u64 = 0;
+    for (s, _) in &a.starts {
+        max_seen = max_seen.max(s + 1);
+    }
+    for st in &a.body {
+        max_seen = max_seen.max(st.id + 1);
+        for e in &st.edges {
+            max_seen = max_seen.max(e.target + 1);
+        }
+    }
+    let n = declared.unwrap_or(max_seen);
+    if n as usize > MAX_STATES {
+        let span = a.states.map_or(header_span, |(_, s)| s);
+        return Err(ctx
+            .err(span, format!("too many states ({n})"))
+            .expected([format!("at most {MAX_STATES}")]));
+    }
+    Ok(n)
+}
+
+/// State `q` (a `what`, at `span`) as an index below `n`.
+fn in_range(ctx: &Ctx<'_>, n: u64, q: u64, span: Span, what: &str) -> PResult<u32> {
+    if q < n {
+        Ok(q as u32)
+    } else {
+        Err(ctx
+            .err(span, format!("{what} {q} out of range"))
+            .expected([format!("a state below {n} (`States: {n}`)")]))
+    }
+}
+
+/// Acceptance marks to bit sets over the sets the condition uses.
+struct Marks<'c, 'a> {
+    ctx: &'c Ctx<'a>,
+    n_sets: u64,
+    cond: &'c Cond,
+}
+
+impl Marks<'_, '_> {
+    /// The marks as a bit set (bit `k`: the condition's `k`-th `Inf` set).
+    fn mask(&self, marks: &[(u64, Span)]) -> PResult<u64> {
+        let n_sets = self.n_sets;
+        let mut m = 0u64;
+        for &(i, span) in marks {
+            if i >= n_sets {
+                return Err(self
+                    .ctx
+                    .err(span, format!("acceptance set {i} out of range"))
+                    .expected([format!("a set below {n_sets} (`Acceptance: {n_sets} …`)")]));
+            }
+            if let Cond::Inf(sets) = self.cond
+                && let Some(pos) = sets.iter().position(|&x| x == i)
+            {
+                m |= 1 << pos;
+            }
+        }
+        Ok(m)
+    }
+}
+
+/// The body read into edges with guards and mark sets.
+struct Body {
+    edges: Vec<Vec<(Guard, u32, u64)>>,
+    state_marks: Vec<u64>,
+    transition_based: bool,
+    hoa_edges: usize,
+}
+
+/// Reads every state of the body: its marks, its label or its edges' labels (explicit,
+/// from the state label, or implicit: one edge per letter) and its targets.
+fn read_body(
+    ctx: &Ctx<'_>,
+    a: &RawAutomaton,
+    n: u64,
+    n_aps: u64,
+    marks: &Marks<'_, '_>,
+) -> PResult<Body> {
+    let mut defined = vec![false; n as usize];
+    let mut body = Body {
+        edges: vec![Vec::new(); n as usize],
+        state_marks: vec![0u64; n as usize],
+        transition_based: false,
+        hoa_edges: 0,
+    };
+    for st in &a.body {
+        let q = in_range(ctx, n, st.id, st.span, "state")?;
+        if defined[q as usize] {
+            return Err(ctx.err(st.span, format!("state {q} is defined twice")));
+        }
+        defined[q as usize] = true;
+        body.state_marks[q as usize] = marks.mask(&st.marks)?;
+        let state_guard = match &st.label {
+            Some((l, s)) => Some(ctx.dnf(l, true, a, n_aps, 0, *s)?),
+            None => None,
+        };
+        check_edge_labels(ctx, st, state_guard.is_some(), n_aps)?;
+        for (i, e) in st.edges.iter().enumerate() {
+            body.hoa_edges += 1;
+            let t = in_range(ctx, n, e.target, e.target_span, "target state")?;
+            let cubes = if let Some((l, s)) = &e.label {
+                ctx.dnf(l, true, a, n_aps, 0, *s)?
+            } else if let Some(g) = &state_guard {
+                g.clone()
+            } else {
+                let all = (1u64 << n_aps) - 1;
+                vec![Cube {
+                    pos: i as u64,
+                    neg: !(i as u64) & all,
+                }]
+            };
+            if !e.marks.is_empty() {
+                body.transition_based = true;
+            }
+            let m = marks.mask(&e.marks)?;
+            if !cubes.is_empty() {
+                body.edges[q as usize].push((Guard { cubes }, t, m));
+            }
+        }
+    }
+    Ok(body)
+}
+
+/// A state's edges are all labelled or all unlabelled; labelled ones only without a
+/// state label; implicit ones (no label at all) one per letter.
+fn check_edge_labels(ctx: &Ctx<'_>, st: &RawState, state_label: bool, n_aps: u64) -> PResult<()> {
+    let explicit = st.edges.iter().filter(|e| e.label.is_some()).count();
+    if explicit != 0 && explicit != st.edges.len() {
+        let e = st.edges.iter().find(|e| e.label.is_none()).expect("one");
+        return Err(ctx
+            .err(e.target_span, "edge without a label among labelled edges")
+            .expected(["`[label] target`"]));
+    }
+    if state_label && explicit != 0 {
+        let (_, s) = st.edges[0].label.as_ref().expect("labelled");
+        return Err(ctx.err(*s, "edge label on a state that has a state label"));
+    }
+    let implicit = !state_label && explicit == 0 && !st.edges.is_empty();
+    if implicit {
+        let want = 1u64.checked_shl(n_aps as u32).filter(|_| n_aps < 16);
+        if want != Some(st.edges.len() as u64) {
+            let last = st.edges.last().expect("non-empty").target_span;
+            return Err(ctx
+                .err(
+                    Span::new(st.edges[0].target_span.start, last.end),
+                    format!(
+                        "implicit labels need one edge per letter: {} edges for {n_aps} APs",
+                        st.edges.len()
+                    ),
+                )
+                .expected([match want {
+                    Some(w) => format!("{w} edges"),
+                    None => "explicit labels (too many APs for implicit ones)".into(),
+                }]));
+        }
+    }
+    Ok(())
 }
 
 pub(super) fn names(aps: &[(String, Span)]) -> Vec<String> {
