@@ -220,9 +220,16 @@ fn valuation(text: &str) -> Option<Vec<(String, Value)>> {
     Some(out)
 }
 
-/// Reads a DRN text (`name` is used in diagnostics).
-pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
-    let mut r = Reader::new(name, src);
+/// What the header sections before `@model` say.
+struct Header {
+    model_type: ModelType,
+    reward_names: Vec<String>,
+    n: u64,
+    nr_choices: Option<(u64, Span)>,
+}
+
+/// Reads the header sections up to and including `@model`.
+fn read_header(r: &mut Reader<'_>) -> Result<Header, Diagnostic> {
     let mut model_type = None;
     let mut reward_names: Vec<String> = Vec::new();
     let mut nr_states: Option<(u64, Span)> = None;
@@ -237,20 +244,7 @@ pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
         let lead = l.text.len() - l.text.trim_start().len();
         let span = Span::new(l.start + lead, l.start + lead + t.len());
         if let Some(ty) = t.strip_prefix("@type:") {
-            let ty = ty.trim();
-            let off = l.start + l.text.find(ty).unwrap_or(0);
-            let sp = Span::new(off, off + ty.len());
-            model_type = Some(match ty {
-                "DTMC" => ModelType::Dtmc,
-                "CTMC" => ModelType::Ctmc,
-                "MDP" => ModelType::Mdp,
-                "MA" | "Markov Automaton" => ModelType::Ma,
-                _ => {
-                    return Err(r
-                        .err(sp, format!("model type {ty} is not supported"))
-                        .expected(["DTMC", "CTMC", "MDP", "MA"]));
-                }
-            });
+            model_type = Some(header_type(r, l, ty.trim())?);
         } else if let Some(vt) = t.strip_prefix("@value_type:") {
             let vt = vt.trim();
             if !matches!(vt, "double" | "rational") {
@@ -290,7 +284,7 @@ pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
             };
             let toks = tokens(p);
             let (tok, sp) = toks[0];
-            let v = index(&r, tok, sp, "a count")?;
+            let v = index(r, tok, sp, "a count")?;
             if t == "@nr_states" {
                 nr_states = Some((v, sp));
             } else {
@@ -325,35 +319,57 @@ pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
     if n > u32::MAX as u64 {
         return Err(r.err(n_span, "too many states"));
     }
-    let k = reward_names.len();
-    let mut m = ExplicitModel {
+    Ok(Header {
         model_type,
-        name: String::new(),
-        num_states: n as u32,
-        initial: Vec::new(),
-        choice_start: Vec::new(),
-        choice_label: Vec::new(),
-        entry_start: Vec::new(),
-        entry_target: Vec::new(),
-        entry_value: Vec::new(),
-        markovian: Vec::new(),
-        labels: Vec::new(),
-        rewards: Vec::new(),
-        valuations: None,
-    };
-    let mut label_index = std::collections::HashMap::<String, usize>::new();
-    let mut state_rew: Vec<Option<Vec<f64>>> = Vec::new();
-    let mut action_rew: Vec<Option<Vec<f64>>> = Vec::new();
-    let mut vals: Vec<Option<Vec<(String, Value)>>> = Vec::new();
-    let mut exit: Vec<f64> = Vec::new();
-    let mut state_line: Option<Span> = None;
-    // Closes the current choice: checks that it has entries and sums to one.
-    let close_choice = |r: &Reader<'_>,
-                        m: &ExplicitModel,
-                        span: Option<Span>,
-                        rates: bool|
-     -> Result<(), Diagnostic> {
-        let Some(span) = span else { return Ok(()) };
+        reward_names,
+        n,
+        nr_choices,
+    })
+}
+
+/// The model type of `@type: ty` on line `l`.
+fn header_type(r: &Reader<'_>, l: Line<'_>, ty: &str) -> Result<ModelType, Diagnostic> {
+    let off = l.start + l.text.find(ty).unwrap_or(0);
+    let sp = Span::new(off, off + ty.len());
+    Ok(match ty {
+        "DTMC" => ModelType::Dtmc,
+        "CTMC" => ModelType::Ctmc,
+        "MDP" => ModelType::Mdp,
+        "MA" | "Markov Automaton" => ModelType::Ma,
+        _ => {
+            return Err(r
+                .err(sp, format!("model type {ty} is not supported"))
+                .expected(["DTMC", "CTMC", "MDP", "MA"]));
+        }
+    })
+}
+
+/// The state of the `@model` section being read: the model so far and what is still
+/// open (the current state line and choice).
+struct Body<'r, 'a> {
+    r: &'r mut Reader<'a>,
+    m: ExplicitModel,
+    model_type: ModelType,
+    n: u64,
+    /// The number of reward models.
+    k: usize,
+    label_index: std::collections::HashMap<String, usize>,
+    state_rew: Vec<Option<Vec<f64>>>,
+    action_rew: Vec<Option<Vec<f64>>>,
+    vals: Vec<Option<Vec<(String, Value)>>>,
+    exit: Vec<f64>,
+    state_line: Option<Span>,
+    open_choice: Option<Span>,
+    open_rates: bool,
+}
+
+impl Body<'_, '_> {
+    /// Closes the current choice: checks that it has entries and sums to one.
+    fn close_choice(&mut self) -> Result<(), Diagnostic> {
+        let (r, m) = (&*self.r, &self.m);
+        let Some(span) = self.open_choice.take() else {
+            return Ok(());
+        };
         let c = m.choice_label.len() - 1;
         let from = m.entry_start[c] as usize;
         if from == m.entry_target.len() {
@@ -361,7 +377,7 @@ pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
                 .err(span, "this action has no transitions")
                 .expected(["lines `target : value` after it"]));
         }
-        if !rates {
+        if !self.open_rates {
             let sum: f64 = m.entry_value[from..].iter().sum();
             if (sum - 1.0).abs() > SUM_TOLERANCE {
                 return Err(r
@@ -373,259 +389,303 @@ pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
             }
         }
         Ok(())
-    };
-    let mut open_choice: Option<Span> = None;
-    let mut open_rates = false;
-    while let Some(l) = r.next_content() {
-        let toks = tokens(l);
-        let (head, head_span) = toks[0];
-        match head {
-            "state" => {
-                close_choice(&r, &m, open_choice.take(), open_rates)?;
-                if let Some(sp) = state_line
-                    && m.choice_label.len() as u32 == *m.choice_start.last().unwrap_or(&0)
-                {
-                    return Err(r
-                        .err(sp, "this state has no action")
-                        .expected(["an `action` line"]));
-                }
-                let Some(&(id, id_span)) = toks.get(1) else {
-                    return Err(r
-                        .err(Span::point(head_span.end), "expected a state index")
-                        .expected(["state <index>"]));
-                };
-                let id = index(&r, id, id_span, "a state index")?;
-                let expected = exit.len() as u64;
-                if id != expected {
-                    return Err(r
-                        .err(id_span, format!("state {id} out of order"))
-                        .expected([format!("state {expected}")]));
-                }
-                if id >= n {
-                    return Err(r
-                        .err(id_span, format!("state {id} beyond @nr_states {n}"))
-                        .hint("@nr_states and the states listed disagree"));
-                }
-                state_line = Some(head_span);
-                m.choice_start.push(m.choice_label.len() as u32);
-                let mut rest = &toks[2..];
-                let mut rate = 0.0;
-                if let Some((t, sp)) = rest.first()
-                    && let Some(v) = t.strip_prefix('!')
-                {
-                    if model_type == ModelType::Dtmc || model_type == ModelType::Mdp {
-                        return Err(r.err(
-                            *sp,
-                            format!("an exit rate in a {}", model_type.storm_name()),
-                        ));
-                    }
-                    let vs = Span::new(sp.start + 1, sp.end);
-                    rate = number(&r, v, vs, "rate")?;
-                    if rate < 0.0 {
-                        return Err(r.err(vs, "a negative exit rate"));
-                    }
-                    rest = &rest[1..];
-                }
-                exit.push(rate);
-                let mut srew = None;
-                if let Some((t, sp)) = rest.first()
-                    && t.starts_with('[')
-                {
-                    srew = Some(reward_list(&r, t, *sp, k)?);
-                    rest = &rest[1..];
-                }
-                state_rew.push(srew);
-                for (t, sp) in rest {
-                    if t.starts_with('{') {
-                        return Err(r
-                            .err(*sp, "observations are not supported")
-                            .hint("kobuchi reads fully observable models"));
-                    }
-                    let name = t.trim_matches('"').to_string();
-                    if name.is_empty() {
-                        return Err(r.err(*sp, "an empty label"));
-                    }
-                    let i = *label_index.entry(name.clone()).or_insert_with(|| {
-                        m.labels.push((name, Vec::new()));
-                        m.labels.len() - 1
-                    });
-                    let list = &mut m.labels[i].1;
-                    if list.last() != Some(&(id as u32)) {
-                        list.push(id as u32);
-                    }
-                }
-                // A valuation comment directly below the state line.
-                let next = r.lines.get(r.at).copied();
-                vals.push(next.and_then(|nl| {
-                    let v = valuation(nl.text);
-                    if v.is_some() {
-                        r.at += 1;
-                    }
-                    v
-                }));
-            }
-            "action" => {
-                if state_line.is_none() {
-                    return Err(r
-                        .err(head_span, "an action before the first state")
-                        .expected(["state 0"]));
-                }
-                close_choice(&r, &m, open_choice.take(), open_rates)?;
-                let s = exit.len() - 1;
-                let local = m.choice_label.len() - m.choice_start[s] as usize;
-                let Some(&(name, name_span)) = toks.get(1) else {
-                    return Err(r.err(Span::point(head_span.end), "expected an action name"));
-                };
-                if name.starts_with('[') {
-                    return Err(r.err(name_span, "expected an action name").found(name));
-                }
-                // Storm writes `__NOLABEL__`, or the choice's index when the model has
-                // no choice labels (a PRISM action name never starts with a digit).
-                let label = if name == "__NOLABEL__" || name.parse::<u64>().is_ok() {
-                    None
-                } else {
-                    Some(name.trim_matches('"').to_string())
-                };
-                m.choice_label.push(label);
-                m.entry_start.push(m.entry_target.len() as u32);
-                let mut arew = None;
-                if let Some(&(t, sp)) = toks.get(2) {
-                    if t.starts_with('[') {
-                        arew = Some(reward_list(&r, t, sp, k)?);
-                    } else {
-                        return Err(r
-                            .err(sp, "unexpected text after the action name")
-                            .found(t)
-                            .expected(["[rewards]", "end of line"]));
-                    }
-                }
-                if let Some(&(t, sp)) = toks.get(3) {
-                    return Err(r
-                        .err(sp, "unexpected text after the action rewards")
-                        .found(t));
-                }
-                action_rew.push(arew);
-                // A CTMC's entries are rates; an MA's are probabilities, even those
-                // of the Markovian choice (its rate is the state's `!E`).
-                open_rates = model_type == ModelType::Ctmc;
-                if matches!(model_type, ModelType::Dtmc | ModelType::Ctmc) && local > 0 {
-                    return Err(r
-                        .err(
-                            head_span,
-                            format!("a second action in a {}", model_type.storm_name()),
-                        )
-                        .hint("a Markov chain has one choice per state"));
-                }
-                open_choice = Some(Span::new(
-                    head_span.start,
-                    toks.last().map_or(head_span.end, |t| t.1.end),
+    }
+
+    /// Refuses a state line (the last one) that no action followed.
+    fn check_state_has_action(&self) -> Result<(), Diagnostic> {
+        let m = &self.m;
+        if let Some(sp) = self.state_line
+            && m.choice_label.len() as u32 == *m.choice_start.last().unwrap_or(&0)
+        {
+            return Err(self
+                .r
+                .err(sp, "this state has no action")
+                .expected(["an `action` line"]));
+        }
+        Ok(())
+    }
+
+    /// `state <id> [!rate] [rewards] labels…`, and the valuation comment below it.
+    fn state(&mut self, toks: &[(&str, Span)]) -> Result<(), Diagnostic> {
+        let (_, head_span) = toks[0];
+        self.close_choice()?;
+        self.check_state_has_action()?;
+        let (r, n, model_type) = (&*self.r, self.n, self.model_type);
+        let Some(&(id, id_span)) = toks.get(1) else {
+            return Err(r
+                .err(Span::point(head_span.end), "expected a state index")
+                .expected(["state <index>"]));
+        };
+        let id = index(r, id, id_span, "a state index")?;
+        let expected = self.exit.len() as u64;
+        if id != expected {
+            return Err(r
+                .err(id_span, format!("state {id} out of order"))
+                .expected([format!("state {expected}")]));
+        }
+        if id >= n {
+            return Err(r
+                .err(id_span, format!("state {id} beyond @nr_states {n}"))
+                .hint("@nr_states and the states listed disagree"));
+        }
+        self.state_line = Some(head_span);
+        self.m.choice_start.push(self.m.choice_label.len() as u32);
+        let mut rest = &toks[2..];
+        let mut rate = 0.0;
+        if let Some((t, sp)) = rest.first()
+            && let Some(v) = t.strip_prefix('!')
+        {
+            if model_type == ModelType::Dtmc || model_type == ModelType::Mdp {
+                return Err(r.err(
+                    *sp,
+                    format!("an exit rate in a {}", model_type.storm_name()),
                 ));
             }
-            _ => {
-                if open_choice.is_none() {
-                    return Err(r.err(head_span, "expected `state` or `action`").found(head));
-                }
-                // `target : value`
-                let (target, value) = match toks.as_slice() {
-                    [(t, ts), (":", _), (v, vs)] => ((*t, *ts), (*v, *vs)),
-                    [(t, ts), (v, vs)] if v.starts_with(':') && v.len() > 1 => {
-                        ((*t, *ts), (&v[1..], Span::new(vs.start + 1, vs.end)))
-                    }
-                    [(t, ts), rest @ ..] if t.ends_with(':') && rest.len() == 1 => (
-                        (&t[..t.len() - 1], Span::new(ts.start, ts.end - 1)),
-                        (rest[0].0, rest[0].1),
-                    ),
-                    _ => {
-                        // A bracketed interval swallows the colon-free rest: report it.
-                        if let Some((t, sp)) = toks.iter().find(|(t, _)| t.starts_with('[')) {
-                            return Err(number(&r, t, *sp, "probability").unwrap_err());
-                        }
-                        return Err(r
-                            .err(
-                                Span::new(
-                                    head_span.start,
-                                    toks.last().map_or(head_span.end, |t| t.1.end),
-                                ),
-                                "expected a transition",
-                            )
-                            .expected(["<target> : <value>"]));
-                    }
-                };
-                let t = index(&r, target.0, target.1, "a target state")?;
-                if t >= n {
-                    return Err(r.err(target.1, format!("target state {t} beyond @nr_states {n}")));
-                }
-                let v = number(
-                    &r,
-                    value.0,
-                    value.1,
-                    if open_rates { "rate" } else { "probability" },
-                )?;
-                if v < 0.0 {
-                    return Err(r.err(value.1, "a negative value"));
-                }
-                if !open_rates && v > 1.0 + SUM_TOLERANCE {
-                    return Err(r.err(value.1, format!("probability {v} above 1")));
-                }
-                m.entry_target.push(t as u32);
-                m.entry_value.push(v);
+            let vs = Span::new(sp.start + 1, sp.end);
+            rate = number(r, v, vs, "rate")?;
+            if rate < 0.0 {
+                return Err(r.err(vs, "a negative exit rate"));
+            }
+            rest = &rest[1..];
+        }
+        self.exit.push(rate);
+        let mut srew = None;
+        if let Some((t, sp)) = rest.first()
+            && t.starts_with('[')
+        {
+            srew = Some(reward_list(r, t, *sp, self.k)?);
+            rest = &rest[1..];
+        }
+        self.state_rew.push(srew);
+        self.state_labels(rest, id as u32)?;
+        // A valuation comment directly below the state line.
+        let r = &mut *self.r;
+        let next = r.lines.get(r.at).copied();
+        self.vals.push(next.and_then(|nl| {
+            let v = valuation(nl.text);
+            if v.is_some() {
+                r.at += 1;
+            }
+            v
+        }));
+        Ok(())
+    }
+
+    /// The labels of state `id` at the end of its state line.
+    fn state_labels(&mut self, rest: &[(&str, Span)], id: u32) -> Result<(), Diagnostic> {
+        let m = &mut self.m;
+        for (t, sp) in rest {
+            if t.starts_with('{') {
+                return Err(self
+                    .r
+                    .err(*sp, "observations are not supported")
+                    .hint("kobuchi reads fully observable models"));
+            }
+            let name = t.trim_matches('"').to_string();
+            if name.is_empty() {
+                return Err(self.r.err(*sp, "an empty label"));
+            }
+            let i = *self.label_index.entry(name.clone()).or_insert_with(|| {
+                m.labels.push((name, Vec::new()));
+                m.labels.len() - 1
+            });
+            let list = &mut m.labels[i].1;
+            if list.last() != Some(&id) {
+                list.push(id);
             }
         }
+        Ok(())
     }
-    close_choice(&r, &m, open_choice.take(), open_rates)?;
-    if let Some(sp) = state_line
-        && m.choice_label.len() as u32 == *m.choice_start.last().unwrap_or(&0)
-    {
-        return Err(r
-            .err(sp, "this state has no action")
-            .expected(["an `action` line"]));
-    }
-    if (exit.len() as u64) < n {
-        return Err(r
-            .err(
-                r.eof(),
-                format!("the file ends after {} of {n} states", exit.len()),
-            )
-            .hint("the file is truncated, or @nr_states is wrong"));
-    }
-    m.choice_start.push(m.choice_label.len() as u32);
-    m.entry_start.push(m.entry_target.len() as u32);
-    if let Some((c, sp)) = nr_choices
-        && c != m.choice_label.len() as u64
-    {
-        return Err(r.err(
-            sp,
-            format!(
-                "@nr_choices is {c}, the model has {} choices",
-                m.choice_label.len()
-            ),
+
+    /// `action <name> [rewards]`: opens a choice of the current state.
+    fn action(&mut self, toks: &[(&str, Span)]) -> Result<(), Diagnostic> {
+        let (_, head_span) = toks[0];
+        if self.state_line.is_none() {
+            return Err(self
+                .r
+                .err(head_span, "an action before the first state")
+                .expected(["state 0"]));
+        }
+        self.close_choice()?;
+        let (r, model_type) = (&*self.r, self.model_type);
+        let m = &mut self.m;
+        let s = self.exit.len() - 1;
+        let local = m.choice_label.len() - m.choice_start[s] as usize;
+        let Some(&(name, name_span)) = toks.get(1) else {
+            return Err(r.err(Span::point(head_span.end), "expected an action name"));
+        };
+        if name.starts_with('[') {
+            return Err(r.err(name_span, "expected an action name").found(name));
+        }
+        // Storm writes `__NOLABEL__`, or the choice's index when the model has
+        // no choice labels (a PRISM action name never starts with a digit).
+        let label = if name == "__NOLABEL__" || name.parse::<u64>().is_ok() {
+            None
+        } else {
+            Some(name.trim_matches('"').to_string())
+        };
+        m.choice_label.push(label);
+        m.entry_start.push(m.entry_target.len() as u32);
+        let mut arew = None;
+        if let Some(&(t, sp)) = toks.get(2) {
+            if t.starts_with('[') {
+                arew = Some(reward_list(r, t, sp, self.k)?);
+            } else {
+                return Err(r
+                    .err(sp, "unexpected text after the action name")
+                    .found(t)
+                    .expected(["[rewards]", "end of line"]));
+            }
+        }
+        if let Some(&(t, sp)) = toks.get(3) {
+            return Err(r
+                .err(sp, "unexpected text after the action rewards")
+                .found(t));
+        }
+        self.action_rew.push(arew);
+        // A CTMC's entries are rates; an MA's are probabilities, even those
+        // of the Markovian choice (its rate is the state's `!E`).
+        self.open_rates = model_type == ModelType::Ctmc;
+        if matches!(model_type, ModelType::Dtmc | ModelType::Ctmc) && local > 0 {
+            return Err(r
+                .err(
+                    head_span,
+                    format!("a second action in a {}", model_type.storm_name()),
+                )
+                .hint("a Markov chain has one choice per state"));
+        }
+        self.open_choice = Some(Span::new(
+            head_span.start,
+            toks.last().map_or(head_span.end, |t| t.1.end),
         ));
+        Ok(())
     }
-    // The MA's Markovian choice holds probabilities in DRN: scale them to rates.
-    match model_type {
-        ModelType::Ctmc => m.markovian = vec![true; n as usize],
-        ModelType::Ma => {
-            m.markovian = exit.iter().map(|e| *e > 0.0).collect();
-            for s in 0..m.num_states {
-                if m.markovian[s as usize] {
-                    let c = m.choice_start[s as usize] as usize;
-                    for e in m.entries(c) {
-                        m.entry_value[e] *= exit[s as usize];
+
+    /// `target : value`, an entry of the open choice.
+    fn entry(&mut self, toks: &[(&str, Span)]) -> Result<(), Diagnostic> {
+        let (head, head_span) = toks[0];
+        let (r, n, open_rates) = (&*self.r, self.n, self.open_rates);
+        if self.open_choice.is_none() {
+            return Err(r.err(head_span, "expected `state` or `action`").found(head));
+        }
+        let (target, value) = match toks {
+            [(t, ts), (":", _), (v, vs)] => ((*t, *ts), (*v, *vs)),
+            [(t, ts), (v, vs)] if v.starts_with(':') && v.len() > 1 => {
+                ((*t, *ts), (&v[1..], Span::new(vs.start + 1, vs.end)))
+            }
+            [(t, ts), rest @ ..] if t.ends_with(':') && rest.len() == 1 => (
+                (&t[..t.len() - 1], Span::new(ts.start, ts.end - 1)),
+                (rest[0].0, rest[0].1),
+            ),
+            _ => {
+                // A bracketed interval swallows the colon-free rest: report it.
+                if let Some((t, sp)) = toks.iter().find(|(t, _)| t.starts_with('[')) {
+                    return Err(number(r, t, *sp, "probability").unwrap_err());
+                }
+                return Err(r
+                    .err(
+                        Span::new(
+                            head_span.start,
+                            toks.last().map_or(head_span.end, |t| t.1.end),
+                        ),
+                        "expected a transition",
+                    )
+                    .expected(["<target> : <value>"]));
+            }
+        };
+        let t = index(r, target.0, target.1, "a target state")?;
+        if t >= n {
+            return Err(r.err(target.1, format!("target state {t} beyond @nr_states {n}")));
+        }
+        let v = number(
+            r,
+            value.0,
+            value.1,
+            if open_rates { "rate" } else { "probability" },
+        )?;
+        if v < 0.0 {
+            return Err(r.err(value.1, "a negative value"));
+        }
+        if !open_rates && v > 1.0 + SUM_TOLERANCE {
+            return Err(r.err(value.1, format!("probability {v} above 1")));
+        }
+        self.m.entry_target.push(t as u32);
+        self.m.entry_value.push(v);
+        Ok(())
+    }
+
+    /// Closes the last state, checks the counts and completes the model (MA rates,
+    /// initial states, reward models, valuations).
+    fn finish(
+        mut self,
+        reward_names: &[String],
+        nr_choices: Option<(u64, Span)>,
+    ) -> Result<ExplicitModel, Diagnostic> {
+        self.close_choice()?;
+        self.check_state_has_action()?;
+        let (r, n) = (&*self.r, self.n);
+        let m = &mut self.m;
+        if (self.exit.len() as u64) < n {
+            return Err(r
+                .err(
+                    r.eof(),
+                    format!("the file ends after {} of {n} states", self.exit.len()),
+                )
+                .hint("the file is truncated, or @nr_states is wrong"));
+        }
+        m.choice_start.push(m.choice_label.len() as u32);
+        m.entry_start.push(m.entry_target.len() as u32);
+        if let Some((c, sp)) = nr_choices
+            && c != m.choice_label.len() as u64
+        {
+            return Err(r.err(
+                sp,
+                format!(
+                    "@nr_choices is {c}, the model has {} choices",
+                    m.choice_label.len()
+                ),
+            ));
+        }
+        // The MA's Markovian choice holds probabilities in DRN: scale them to rates.
+        match self.model_type {
+            ModelType::Ctmc => m.markovian = vec![true; n as usize],
+            ModelType::Ma => {
+                m.markovian = self.exit.iter().map(|e| *e > 0.0).collect();
+                for s in 0..m.num_states {
+                    if m.markovian[s as usize] {
+                        let c = m.choice_start[s as usize] as usize;
+                        for e in m.entries(c) {
+                            m.entry_value[e] *= self.exit[s as usize];
+                        }
                     }
                 }
             }
+            _ => {}
         }
-        _ => {}
+        m.initial = self
+            .label_index
+            .get("init")
+            .map(|i| m.labels[*i].1.clone())
+            .unwrap_or_default();
+        if m.initial.is_empty() {
+            return Err(r
+                .err(Span::point(0), "no state is labelled init")
+                .hint("DRN marks the initial states with the label init"));
+        }
+        m.rewards = reward_models(reward_names, &self.state_rew, &self.action_rew);
+        m.valuations = common_valuations(self.vals);
+        Ok(self.m)
     }
-    m.initial = label_index
-        .get("init")
-        .map(|i| m.labels[*i].1.clone())
-        .unwrap_or_default();
-    if m.initial.is_empty() {
-        return Err(r
-            .err(Span::point(0), "no state is labelled init")
-            .hint("DRN marks the initial states with the label init"));
-    }
+}
+
+/// The reward models from the per-state and per-action reward vectors (a missing
+/// vector is zero; a kind no line gave is absent).
+fn reward_models(
+    reward_names: &[String],
+    state_rew: &[Option<Vec<f64>>],
+    action_rew: &[Option<Vec<f64>>],
+) -> Vec<RewardModel> {
+    let mut out = Vec::new();
     for (i, name) in reward_names.iter().enumerate() {
         let state = state_rew.iter().any(Option::is_some).then(|| {
             state_rew
@@ -639,12 +699,17 @@ pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
                 .map(|v| v.as_ref().map_or(0.0, |v| v[i]))
                 .collect()
         });
-        m.rewards.push(RewardModel {
+        out.push(RewardModel {
             name: name.clone(),
             state,
             action,
         });
     }
+    out
+}
+
+/// The valuations when every state has one over the same variables in the same order.
+fn common_valuations(vals: Vec<Option<Vec<(String, Value)>>>) -> Option<Valuations> {
     if vals.iter().all(Option::is_some) && !vals.is_empty() {
         let first: Vec<String> = vals[0]
             .as_ref()
@@ -657,7 +722,7 @@ pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
             v.len() == first.len() && v.iter().zip(&first).all(|(a, b)| &a.0 == b)
         });
         if same {
-            m.valuations = Some(Valuations {
+            return Some(Valuations {
                 variables: first,
                 values: vals
                     .into_iter()
@@ -666,7 +731,51 @@ pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
             });
         }
     }
-    Ok(m)
+    None
+}
+
+/// Reads a DRN text (`name` is used in diagnostics).
+pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
+    let mut r = Reader::new(name, src);
+    let header = read_header(&mut r)?;
+    let mut body = Body {
+        r: &mut r,
+        m: ExplicitModel {
+            model_type: header.model_type,
+            name: String::new(),
+            num_states: header.n as u32,
+            initial: Vec::new(),
+            choice_start: Vec::new(),
+            choice_label: Vec::new(),
+            entry_start: Vec::new(),
+            entry_target: Vec::new(),
+            entry_value: Vec::new(),
+            markovian: Vec::new(),
+            labels: Vec::new(),
+            rewards: Vec::new(),
+            valuations: None,
+        },
+        model_type: header.model_type,
+        n: header.n,
+        k: header.reward_names.len(),
+        label_index: Default::default(),
+        state_rew: Vec::new(),
+        action_rew: Vec::new(),
+        vals: Vec::new(),
+        exit: Vec::new(),
+        state_line: None,
+        open_choice: None,
+        open_rates: false,
+    };
+    while let Some(l) = body.r.next_content() {
+        let toks = tokens(l);
+        match toks[0].0 {
+            "state" => body.state(&toks)?,
+            "action" => body.action(&toks)?,
+            _ => body.entry(&toks)?,
+        }
+    }
+    body.finish(&header.reward_names, header.nr_choices)
 }
 
 /// Whether `name` can stand as one DRN token (labels, reward model and action names).
