@@ -194,6 +194,19 @@ impl Scope for ConstScope<'_> {
     }
 }
 
+/// The source text of the program being resolved, for its diagnostics.
+#[derive(Clone, Copy)]
+struct Src<'a> {
+    name: &'a str,
+    src: &'a str,
+}
+
+impl Src<'_> {
+    fn d(&self, span: Span, msg: String) -> Diagnostic {
+        Diagnostic::new(self.name, self.src, span, msg)
+    }
+}
+
 /// Resolves a parsed program with the constant definitions `consts` (`name`, value text).
 pub fn resolve(
     ast: Ast,
@@ -201,112 +214,221 @@ pub fn resolve(
     name: &str,
     src: &str,
 ) -> Result<Program, Diagnostic> {
-    let d = |span: Span, msg: String| Diagnostic::new(name, src, span, msg);
+    let s = Src { name, src };
     let model_type = ast.model_type.unwrap_or(ModelType::Mdp);
+    let formulas = expand_formulas(&ast, s)?;
+    let values = constant_values(&ast, consts, &formulas, s)?;
+    let constants: Vec<(String, Val)> = ast
+        .constants
+        .iter()
+        .map(|c| (c.name.clone(), values[&c.name]))
+        .collect();
+    let modules = instantiate_modules(&ast, &formulas, s)?;
+    let (vars, var_index) = declare_vars(&ast, &modules, &values, &formulas, s)?;
+    let typer = Typer {
+        s,
+        formulas: &formulas,
+        scope: ConstScope {
+            values: &values,
+            vars: Some(&var_index),
+        },
+    };
+    let mut mc = ModuleCompiler {
+        t: &typer,
+        model_type,
+        modules: &modules,
+        vars: &vars,
+        var_index: &var_index,
+        actions: Vec::new(),
+        global_writes: HashMap::new(),
+    };
+    let mut cmodules = Vec::new();
+    for (mi, m) in modules.iter().enumerate() {
+        cmodules.push(mc.module(mi, m)?);
+    }
+    let actions = mc.actions;
+    let mut labels = Vec::new();
+    for (n, e, sp) in &ast.labels {
+        if labels.iter().any(|(x, _): &(String, CExpr)| x == n) {
+            return Err(s.d(*sp, format!("label \"{n}\" is defined twice")));
+        }
+        labels.push((n.clone(), typer.typed(e, "bool")?));
+    }
+    let rewards = compile_rewards(&ast, &actions, &typer)?;
+    let init = match &ast.init {
+        Some(e) => Some(typer.typed(e, "bool")?),
+        None => None,
+    };
+    Ok(Program {
+        source_name: name.to_string(),
+        source: src.to_string(),
+        model_type,
+        constants,
+        vars,
+        modules: cmodules,
+        actions,
+        labels,
+        rewards,
+        init,
+        formulas,
+    })
+}
 
-    // Formulas, expanded in dependency order (cycles are errors).
+/// Formulas, expanded in dependency order (cycles are errors).
+fn expand_formulas(ast: &Ast, s: Src<'_>) -> Result<HashMap<String, Expr>, Diagnostic> {
     let raw: HashMap<String, (Expr, Span)> = ast
         .formulas
         .iter()
         .map(|(n, e, s)| (n.clone(), (e.clone(), *s)))
         .collect();
     let mut formulas: HashMap<String, Expr> = HashMap::new();
-    fn expand_formula(
-        n: &str,
-        raw: &HashMap<String, (Expr, Span)>,
-        done: &mut HashMap<String, Expr>,
-        stack: &mut Vec<String>,
-        d: &dyn Fn(Span, String) -> Diagnostic,
-    ) -> Result<(), Diagnostic> {
-        if done.contains_key(n) {
-            return Ok(());
-        }
-        let (body, span) = &raw[n];
-        if stack.iter().any(|s| s == n) {
-            return Err(d(
-                *span,
-                format!("formula `{n}` is defined in terms of itself"),
-            ));
-        }
-        stack.push(n.to_string());
-        let mut ids = Vec::new();
-        idents(body, &mut ids);
-        for (id, _) in ids {
-            if raw.contains_key(&id) {
-                expand_formula(&id, raw, done, stack, d)?;
-            }
-        }
-        stack.pop();
-        let e = expand(body, done);
-        done.insert(n.to_string(), e);
-        Ok(())
-    }
     let mut seen_names: HashSet<String> = HashSet::new();
-    for (n, _, s) in &ast.formulas {
+    for (n, _, sp) in &ast.formulas {
         if !seen_names.insert(n.clone()) {
-            return Err(d(*s, format!("formula `{n}` is defined twice")));
+            return Err(s.d(*sp, format!("formula `{n}` is defined twice")));
         }
-        expand_formula(n, &raw, &mut formulas, &mut Vec::new(), &d)?;
+        expand_formula(n, &raw, &mut formulas, &mut Vec::new(), s)?;
     }
+    Ok(formulas)
+}
 
-    // Constants: given values first, then definitions in dependency order.
+/// Expands formula `n` into `done`, the formulas it uses first (`stack`: the ones
+/// being expanded).
+fn expand_formula(
+    n: &str,
+    raw: &HashMap<String, (Expr, Span)>,
+    done: &mut HashMap<String, Expr>,
+    stack: &mut Vec<String>,
+    s: Src<'_>,
+) -> Result<(), Diagnostic> {
+    if done.contains_key(n) {
+        return Ok(());
+    }
+    let (body, span) = &raw[n];
+    if stack.iter().any(|x| x == n) {
+        return Err(s.d(
+            *span,
+            format!("formula `{n}` is defined in terms of itself"),
+        ));
+    }
+    stack.push(n.to_string());
+    let mut ids = Vec::new();
+    idents(body, &mut ids);
+    for (id, _) in ids {
+        if raw.contains_key(&id) {
+            expand_formula(&id, raw, done, stack, s)?;
+        }
+    }
+    stack.pop();
+    let e = expand(body, done);
+    done.insert(n.to_string(), e);
+    Ok(())
+}
+
+/// Constants: given values first, then definitions in dependency order.
+fn constant_values(
+    ast: &Ast,
+    consts: &[(String, String)],
+    formulas: &HashMap<String, Expr>,
+    s: Src<'_>,
+) -> Result<HashMap<String, Val>, Diagnostic> {
     let mut decls: HashMap<String, usize> = HashMap::new();
     for (i, c) in ast.constants.iter().enumerate() {
         if decls.insert(c.name.clone(), i).is_some() || formulas.contains_key(&c.name) {
-            return Err(d(c.span, format!("`{}` is defined twice", c.name)));
+            return Err(s.d(c.span, format!("`{}` is defined twice", c.name)));
         }
     }
     let mut values: HashMap<String, Val> = HashMap::new();
     for (cname, text) in consts {
-        let Some(&i) = decls.get(cname) else {
-            return Err(d(
-                Span::point(0),
-                format!("--const {cname}={text}: the model has no constant `{cname}`"),
-            ));
-        };
-        let c = &ast.constants[i];
-        if c.value.is_some() {
-            return Err(d(
-                c.span,
-                format!(
-                    "--const {cname}={text}: constant `{cname}` is already defined in the model"
-                ),
-            ));
-        }
-        let e = parse_expression("<--const>", text)
-            .map_err(|e| d(c.span, format!("--const {cname}={text}: {}", e.message)))?;
-        let empty = HashMap::new();
-        let ce = compile(
-            &e,
-            &ConstScope {
-                values: &empty,
-                vars: None,
-            },
-            "<--const>",
-            text,
-        )
-        .map_err(|e| d(c.span, format!("--const {cname}={text}: {}", e.message)))?;
-        let v = ce
-            .eval(&[])
-            .map_err(|e| d(c.span, format!("--const {cname}={text}: {}", e.message)))?;
-        values.insert(cname.clone(), coerce(v, c.ty).ok_or_else(|| {
-            d(c.span, format!("--const {cname}={text}: constant `{cname}` has type {}, the value is of type {}", ty_name(c.ty), v.ty().name()))
-        })?);
+        let v = given_constant(ast, &decls, cname, text, s)?;
+        values.insert(cname.clone(), v);
     }
+    check_all_defined(ast, &values, s)?;
+    let mut cv = ConstValues {
+        ast,
+        decls: &decls,
+        formulas,
+        values,
+        s,
+    };
+    for i in 0..ast.constants.len() {
+        cv.value_of(i, &mut Vec::new())?;
+    }
+    Ok(cv.values)
+}
+
+/// The value of `--const cname=text`.
+fn given_constant(
+    ast: &Ast,
+    decls: &HashMap<String, usize>,
+    cname: &str,
+    text: &str,
+    s: Src<'_>,
+) -> Result<Val, Diagnostic> {
+    let Some(&i) = decls.get(cname) else {
+        return Err(s.d(
+            Span::point(0),
+            format!("--const {cname}={text}: the model has no constant `{cname}`"),
+        ));
+    };
+    let c = &ast.constants[i];
+    if c.value.is_some() {
+        return Err(s.d(
+            c.span,
+            format!("--const {cname}={text}: constant `{cname}` is already defined in the model"),
+        ));
+    }
+    let e = parse_expression("<--const>", text)
+        .map_err(|e| s.d(c.span, format!("--const {cname}={text}: {}", e.message)))?;
+    let empty = HashMap::new();
+    let ce = compile(
+        &e,
+        &ConstScope {
+            values: &empty,
+            vars: None,
+        },
+        "<--const>",
+        text,
+    )
+    .map_err(|e| s.d(c.span, format!("--const {cname}={text}: {}", e.message)))?;
+    let v = ce
+        .eval(&[])
+        .map_err(|e| s.d(c.span, format!("--const {cname}={text}: {}", e.message)))?;
+    coerce(v, c.ty).ok_or_else(|| {
+        s.d(
+            c.span,
+            format!(
+                "--const {cname}={text}: constant `{cname}` has type {}, the value is of type {}",
+                ty_name(c.ty),
+                v.ty().name()
+            ),
+        )
+    })
+}
+
+/// Refuses constants that are neither defined in the model nor given with `--const`.
+fn check_all_defined(
+    ast: &Ast,
+    values: &HashMap<String, Val>,
+    s: Src<'_>,
+) -> Result<(), Diagnostic> {
     let undefined: Vec<&str> = ast
         .constants
         .iter()
         .filter(|c| c.value.is_none() && !values.contains_key(&c.name))
         .map(|c| c.name.as_str())
         .collect();
-    if !undefined.is_empty() {
-        let first = ast
-            .constants
-            .iter()
-            .find(|c| c.name == undefined[0])
-            .map(|c| c.span)
-            .unwrap_or(Span::point(0));
-        return Err(d(
+    if undefined.is_empty() {
+        return Ok(());
+    }
+    let first = ast
+        .constants
+        .iter()
+        .find(|c| c.name == undefined[0])
+        .map(|c| c.span)
+        .unwrap_or(Span::point(0));
+    Err(s
+        .d(
             first,
             format!(
                 "undefined constant{} {}",
@@ -326,21 +448,24 @@ pub fn resolve(
                 .map(|u| format!("{u}=…"))
                 .collect::<Vec<_>>()
                 .join(",")
-        )));
-    }
-    #[allow(clippy::too_many_arguments)]
-    fn value_of(
-        i: usize,
-        ast: &Ast,
-        decls: &HashMap<String, usize>,
-        formulas: &HashMap<String, Expr>,
-        values: &mut HashMap<String, Val>,
-        stack: &mut Vec<usize>,
-        name: &str,
-        src: &str,
-    ) -> Result<(), Diagnostic> {
-        let c = &ast.constants[i];
-        if values.contains_key(&c.name) {
+        )))
+}
+
+/// The values of the model's constant definitions, computed in dependency order.
+struct ConstValues<'a> {
+    ast: &'a Ast,
+    decls: &'a HashMap<String, usize>,
+    formulas: &'a HashMap<String, Expr>,
+    values: HashMap<String, Val>,
+    s: Src<'a>,
+}
+
+impl ConstValues<'_> {
+    /// Values constant `i`, the constants it uses first (`stack`: the ones being valued).
+    fn value_of(&mut self, i: usize, stack: &mut Vec<usize>) -> Result<(), Diagnostic> {
+        let (name, src) = (self.s.name, self.s.src);
+        let c = &self.ast.constants[i];
+        if self.values.contains_key(&c.name) {
             return Ok(());
         }
         if stack.contains(&i) {
@@ -354,17 +479,25 @@ pub fn resolve(
         stack.push(i);
         let body = expand(
             c.value.as_ref().expect("undefined constants were rejected"),
-            formulas,
+            self.formulas,
         );
         let mut ids = Vec::new();
         idents(&body, &mut ids);
         for (id, _) in ids {
-            if let Some(&j) = decls.get(&id) {
-                value_of(j, ast, decls, formulas, values, stack, name, src)?;
+            if let Some(&j) = self.decls.get(&id) {
+                self.value_of(j, stack)?;
             }
         }
         stack.pop();
-        let ce = compile(&body, &ConstScope { values, vars: None }, name, src)?;
+        let ce = compile(
+            &body,
+            &ConstScope {
+                values: &self.values,
+                vars: None,
+            },
+            name,
+            src,
+        )?;
         let v = ce
             .eval(&[])
             .map_err(|e| Diagnostic::new(name, src, e.span, e.message))?;
@@ -373,28 +506,17 @@ pub fn resolve(
                 .expected([format!("a value of type {}", ty_name(c.ty))])
                 .found(format!("an expression of type {}", v.ty().name()))
         })?;
-        values.insert(c.name.clone(), v);
+        self.values.insert(c.name.clone(), v);
         Ok(())
     }
-    for i in 0..ast.constants.len() {
-        value_of(
-            i,
-            &ast,
-            &decls,
-            &formulas,
-            &mut values,
-            &mut Vec::new(),
-            name,
-            src,
-        )?;
-    }
-    let constants: Vec<(String, Val)> = ast
-        .constants
-        .iter()
-        .map(|c| (c.name.clone(), values[&c.name]))
-        .collect();
+}
 
-    // Modules: copies of renamed modules.
+/// Modules: the plain ones, and copies of renamed ones.
+fn instantiate_modules(
+    ast: &Ast,
+    formulas: &HashMap<String, Expr>,
+    s: Src<'_>,
+) -> Result<Vec<Module>, Diagnostic> {
     let plain: HashMap<String, Module> = ast
         .modules
         .iter()
@@ -407,175 +529,128 @@ pub fn resolve(
     for m in &ast.modules {
         let m = match m {
             ModuleDef::Plain(m) => m.clone(),
-            ModuleDef::Renamed(r) => {
-                let Some(base) = plain.get(&r.base) else {
-                    return Err(d(r.base_span, format!("no module `{}` to copy", r.base)));
-                };
-                let mut map: HashMap<String, String> = HashMap::new();
-                for (old, new, sp) in &r.pairs {
-                    if map.insert(old.clone(), new.clone()).is_some() {
-                        return Err(d(*sp, format!("`{old}` is renamed twice")));
-                    }
-                }
-                for v in &base.vars {
-                    if !map.contains_key(&v.name) {
-                        return Err(d(
-                            r.span,
-                            format!(
-                                "module `{}` copies `{}` but does not rename its variable `{}`",
-                                r.name, r.base, v.name
-                            ),
-                        ));
-                    }
-                }
-                // Formulas are expanded before renaming, as PRISM does.
-                let ex = |e: &Expr| rename_expr(&expand(e, &formulas), &map);
-                Module {
-                    name: r.name.clone(),
-                    vars: base
-                        .vars
-                        .iter()
-                        .map(|v| VarDecl {
-                            name: map[&v.name].clone(),
-                            ty: match &v.ty {
-                                VarType::Bool => VarType::Bool,
-                                VarType::Int(lo, hi) => VarType::Int(ex(lo), ex(hi)),
-                            },
-                            init: v.init.as_ref().map(ex),
-                            span: r.span,
-                        })
-                        .collect(),
-                    commands: base
-                        .commands
-                        .iter()
-                        .map(|c| Command {
-                            action: c
-                                .action
-                                .as_ref()
-                                .map(|a| map.get(a).cloned().unwrap_or_else(|| a.clone())),
-                            markovian: c.markovian,
-                            guard: ex(&c.guard),
-                            updates: c
-                                .updates
-                                .iter()
-                                .map(|u| super::parse::Update {
-                                    prob: u.prob.as_ref().map(ex),
-                                    assigns: u
-                                        .assigns
-                                        .iter()
-                                        .map(|a| super::parse::Assign {
-                                            var: map
-                                                .get(&a.var)
-                                                .cloned()
-                                                .unwrap_or_else(|| a.var.clone()),
-                                            value: ex(&a.value),
-                                            span: a.span,
-                                        })
-                                        .collect(),
-                                })
-                                .collect(),
-                            span: c.span,
-                        })
-                        .collect(),
-                    span: r.span,
-                }
-            }
+            ModuleDef::Renamed(r) => renamed_module(r, &plain, formulas, s)?,
         };
         if modules.iter().any(|x| x.name == m.name) {
-            return Err(d(m.span, format!("module `{}` is defined twice", m.name)));
+            return Err(s.d(m.span, format!("module `{}` is defined twice", m.name)));
         }
         modules.push(m);
     }
+    Ok(modules)
+}
 
-    // Variables.
+/// The copy of a module under a renaming.
+fn renamed_module(
+    r: &super::parse::Renamed,
+    plain: &HashMap<String, Module>,
+    formulas: &HashMap<String, Expr>,
+    s: Src<'_>,
+) -> Result<Module, Diagnostic> {
+    let Some(base) = plain.get(&r.base) else {
+        return Err(s.d(r.base_span, format!("no module `{}` to copy", r.base)));
+    };
+    let mut map: HashMap<String, String> = HashMap::new();
+    for (old, new, sp) in &r.pairs {
+        if map.insert(old.clone(), new.clone()).is_some() {
+            return Err(s.d(*sp, format!("`{old}` is renamed twice")));
+        }
+    }
+    for v in &base.vars {
+        if !map.contains_key(&v.name) {
+            return Err(s.d(
+                r.span,
+                format!(
+                    "module `{}` copies `{}` but does not rename its variable `{}`",
+                    r.name, r.base, v.name
+                ),
+            ));
+        }
+    }
+    // Formulas are expanded before renaming, as PRISM does.
+    let ex = |e: &Expr| rename_expr(&expand(e, formulas), &map);
+    let renamed = |n: &String| map.get(n).cloned().unwrap_or_else(|| n.clone());
+    Ok(Module {
+        name: r.name.clone(),
+        vars: base
+            .vars
+            .iter()
+            .map(|v| VarDecl {
+                name: map[&v.name].clone(),
+                ty: match &v.ty {
+                    VarType::Bool => VarType::Bool,
+                    VarType::Int(lo, hi) => VarType::Int(ex(lo), ex(hi)),
+                },
+                init: v.init.as_ref().map(ex),
+                span: r.span,
+            })
+            .collect(),
+        commands: base
+            .commands
+            .iter()
+            .map(|c| Command {
+                action: c.action.as_ref().map(renamed),
+                markovian: c.markovian,
+                guard: ex(&c.guard),
+                updates: c
+                    .updates
+                    .iter()
+                    .map(|u| super::parse::Update {
+                        prob: u.prob.as_ref().map(ex),
+                        assigns: u
+                            .assigns
+                            .iter()
+                            .map(|a| super::parse::Assign {
+                                var: renamed(&a.var),
+                                value: ex(&a.value),
+                                span: a.span,
+                            })
+                            .collect(),
+                    })
+                    .collect(),
+                span: c.span,
+            })
+            .collect(),
+        span: r.span,
+    })
+}
+
+/// Variables: globals, then each module's, with their ranges and initial values; the
+/// index of each by name.
+#[allow(clippy::type_complexity)]
+fn declare_vars(
+    ast: &Ast,
+    modules: &[Module],
+    values: &HashMap<String, Val>,
+    formulas: &HashMap<String, Expr>,
+    s: Src<'_>,
+) -> Result<(Vec<Var>, HashMap<String, (u32, Ty)>), Diagnostic> {
     let mut vars: Vec<Var> = Vec::new();
     let mut var_index: HashMap<String, (u32, Ty)> = HashMap::new();
-    let cscope = ConstScope {
-        values: &values,
-        vars: None,
+    let cscope = ConstScope { values, vars: None };
+    let mut declare = |v: &VarDecl, module: Option<usize>| -> Result<(), Diagnostic> {
+        if var_index.contains_key(&v.name)
+            || values.contains_key(&v.name)
+            || formulas.contains_key(&v.name)
+        {
+            return Err(s.d(v.span, format!("`{}` is declared twice", v.name)));
+        }
+        let var = declare_var(v, module, &cscope, formulas, s)?;
+        var_index.insert(
+            v.name.clone(),
+            (
+                vars.len() as u32,
+                if var.is_bool { Ty::Bool } else { Ty::Int },
+            ),
+        );
+        vars.push(var);
+        Ok(())
     };
-    let mut declare =
-        |v: &VarDecl, module: Option<usize>, vars: &mut Vec<Var>| -> Result<(), Diagnostic> {
-            if var_index.contains_key(&v.name)
-                || values.contains_key(&v.name)
-                || formulas.contains_key(&v.name)
-            {
-                return Err(d(v.span, format!("`{}` is declared twice", v.name)));
-            }
-            let cint = |e: &Expr| -> Result<i64, Diagnostic> {
-                let ce = compile(&expand(e, &formulas), &cscope, name, src)?;
-                match ce.eval(&[]).map_err(|x| d(x.span, x.message))? {
-                    Val::Int(i) => Ok(i),
-                    other => Err(d(e.span, "type error".into())
-                        .expected(["an int"])
-                        .found(format!("a value of type {}", other.ty().name()))),
-                }
-            };
-            let (lo, hi, is_bool) = match &v.ty {
-                VarType::Bool => (0, 1, true),
-                VarType::Int(lo, hi) => {
-                    let (l, h) = (cint(lo)?, cint(hi)?);
-                    if l > h {
-                        return Err(d(
-                            lo.span,
-                            format!("empty range [{l}..{h}] of `{}`", v.name),
-                        ));
-                    }
-                    if h.checked_sub(l).is_none_or(|d| d > (1i64 << 40)) {
-                        return Err(d(
-                            lo.span,
-                            format!("range [{l}..{h}] of `{}` is too large", v.name),
-                        ));
-                    }
-                    (l, h, false)
-                }
-            };
-            let init = match &v.init {
-                None => lo,
-                Some(e) => {
-                    let ce = compile(&expand(e, &formulas), &cscope, name, src)?;
-                    let x = ce.eval(&[]).map_err(|x| d(x.span, x.message))?;
-                    let i = match (x, is_bool) {
-                        (Val::Bool(b), true) => b as i64,
-                        (Val::Int(i), false) => i,
-                        _ => {
-                            return Err(d(e.span, "type error".into())
-                                .expected([if is_bool { "a Boolean" } else { "an int" }])
-                                .found(format!("a value of type {}", x.ty().name())));
-                        }
-                    };
-                    if i < lo || i > hi {
-                        return Err(d(
-                            e.span,
-                            format!(
-                                "initial value {i} of `{}` is outside its range [{lo}..{hi}]",
-                                v.name
-                            ),
-                        ));
-                    }
-                    i
-                }
-            };
-            var_index.insert(
-                v.name.clone(),
-                (vars.len() as u32, if is_bool { Ty::Bool } else { Ty::Int }),
-            );
-            vars.push(Var {
-                name: v.name.clone(),
-                lo,
-                hi,
-                is_bool,
-                init,
-                module,
-            });
-            Ok(())
-        };
     for g in &ast.globals {
-        declare(g, None, &mut vars)?;
+        declare(g, None)?;
     }
     for (mi, m) in modules.iter().enumerate() {
         for v in &m.vars {
-            declare(v, Some(mi), &mut vars)?;
+            declare(v, Some(mi))?;
         }
     }
     if ast.init.is_some()
@@ -585,7 +660,7 @@ pub fn resolve(
             .chain(modules.iter().flat_map(|m| m.vars.iter()))
             .find(|v| v.init.is_some())
     {
-        return Err(d(
+        return Err(s.d(
             v.span,
             format!(
                 "variable `{}` has an initial value and the model has an `init … endinit` block",
@@ -593,12 +668,100 @@ pub fn resolve(
             ),
         ));
     }
-    let scope = ConstScope {
-        values: &values,
-        vars: Some(&var_index),
+    Ok((vars, var_index))
+}
+
+/// One variable: its range and initial value from constant expressions.
+fn declare_var(
+    v: &VarDecl,
+    module: Option<usize>,
+    cscope: &ConstScope<'_>,
+    formulas: &HashMap<String, Expr>,
+    s: Src<'_>,
+) -> Result<Var, Diagnostic> {
+    let (name, src) = (s.name, s.src);
+    let cint = |e: &Expr| -> Result<i64, Diagnostic> {
+        let ce = compile(&expand(e, formulas), cscope, name, src)?;
+        match ce.eval(&[]).map_err(|x| s.d(x.span, x.message))? {
+            Val::Int(i) => Ok(i),
+            other => Err(s
+                .d(e.span, "type error".into())
+                .expected(["an int"])
+                .found(format!("a value of type {}", other.ty().name()))),
+        }
     };
-    let cexpr = |e: &Expr| compile(&expand(e, &formulas), &scope, name, src);
-    let want = |e: CExpr, ty: &str| -> Result<CExpr, Diagnostic> {
+    let (lo, hi, is_bool) = match &v.ty {
+        VarType::Bool => (0, 1, true),
+        VarType::Int(lo, hi) => {
+            let (l, h) = (cint(lo)?, cint(hi)?);
+            if l > h {
+                return Err(s.d(lo.span, format!("empty range [{l}..{h}] of `{}`", v.name)));
+            }
+            if h.checked_sub(l).is_none_or(|d| d > (1i64 << 40)) {
+                return Err(s.d(
+                    lo.span,
+                    format!("range [{l}..{h}] of `{}` is too large", v.name),
+                ));
+            }
+            (l, h, false)
+        }
+    };
+    let init = match &v.init {
+        None => lo,
+        Some(e) => {
+            let ce = compile(&expand(e, formulas), cscope, name, src)?;
+            let x = ce.eval(&[]).map_err(|x| s.d(x.span, x.message))?;
+            let i = match (x, is_bool) {
+                (Val::Bool(b), true) => b as i64,
+                (Val::Int(i), false) => i,
+                _ => {
+                    return Err(s
+                        .d(e.span, "type error".into())
+                        .expected([if is_bool { "a Boolean" } else { "an int" }])
+                        .found(format!("a value of type {}", x.ty().name())));
+                }
+            };
+            if i < lo || i > hi {
+                return Err(s.d(
+                    e.span,
+                    format!(
+                        "initial value {i} of `{}` is outside its range [{lo}..{hi}]",
+                        v.name
+                    ),
+                ));
+            }
+            i
+        }
+    };
+    Ok(Var {
+        name: v.name.clone(),
+        lo,
+        hi,
+        is_bool,
+        init,
+        module,
+    })
+}
+
+/// Compiles expressions over the constants and variables, with formulas expanded.
+struct Typer<'a> {
+    s: Src<'a>,
+    formulas: &'a HashMap<String, Expr>,
+    scope: ConstScope<'a>,
+}
+
+impl Typer<'_> {
+    fn cexpr(&self, e: &Expr) -> Result<CExpr, Diagnostic> {
+        compile(
+            &expand(e, self.formulas),
+            &self.scope,
+            self.s.name,
+            self.s.src,
+        )
+    }
+
+    /// `e` if it has type `ty` (`"bool"` or a number).
+    fn want(&self, e: CExpr, ty: &str) -> Result<CExpr, Diagnostic> {
         let ok = match ty {
             "bool" => e.ty == Ty::Bool,
             _ => e.ty != Ty::Bool,
@@ -606,7 +769,9 @@ pub fn resolve(
         if ok {
             Ok(e)
         } else {
-            Err(d(e.span, "type error".into())
+            Err(self
+                .s
+                .d(e.span, "type error".into())
                 .expected([if ty == "bool" {
                     "a Boolean"
                 } else {
@@ -614,11 +779,29 @@ pub fn resolve(
                 }])
                 .found(format!("an expression of type {}", e.ty.name())))
         }
-    };
+    }
 
-    // Actions in order of first appearance.
-    let mut actions: Vec<String> = Vec::new();
-    let action_of = |a: &str, actions: &mut Vec<String>| -> u32 {
+    /// `e` compiled, of type `ty`.
+    fn typed(&self, e: &Expr, ty: &str) -> Result<CExpr, Diagnostic> {
+        self.want(self.cexpr(e)?, ty)
+    }
+}
+
+/// Compiles the modules' commands; collects the actions in order of first appearance.
+struct ModuleCompiler<'a> {
+    t: &'a Typer<'a>,
+    model_type: ModelType,
+    modules: &'a [Module],
+    vars: &'a [Var],
+    var_index: &'a HashMap<String, (u32, Ty)>,
+    actions: Vec<String>,
+    /// For Storm's rule: a global written by synchronised commands of two modules.
+    global_writes: HashMap<(u32, u32), (usize, usize)>,
+}
+
+impl ModuleCompiler<'_> {
+    fn action_of(&mut self, a: &str) -> u32 {
+        let actions = &mut self.actions;
         match actions.iter().position(|x| x == a) {
             Some(i) => i as u32,
             None => {
@@ -626,16 +809,16 @@ pub fn resolve(
                 (actions.len() - 1) as u32
             }
         }
-    };
-    let mut cmodules = Vec::new();
-    // For Storm's rule: a global written by synchronised commands of two modules.
-    let mut global_writes: HashMap<(u32, u32), (usize, usize)> = HashMap::new();
-    for (mi, m) in modules.iter().enumerate() {
+    }
+
+    /// Module `mi`, compiled.
+    fn module(&mut self, mi: usize, m: &Module) -> Result<CModule, Diagnostic> {
+        let (s, model_type) = (self.t.s, self.model_type);
         let mut commands = Vec::new();
         let mut alphabet = Vec::new();
         for c in &m.commands {
             if c.markovian && model_type != ModelType::Ma {
-                return Err(d(
+                return Err(s.d(
                     c.span,
                     format!(
                         "a Markovian command `<>` in this `{}` model (only Markov automata, `ma`, have them)",
@@ -643,17 +826,17 @@ pub fn resolve(
                     ),
                 ));
             }
-            let action = c.action.as_ref().map(|a| action_of(a, &mut actions));
+            let action = c.action.as_ref().map(|a| self.action_of(a));
             if let Some(a) = action
                 && !alphabet.contains(&a)
             {
                 alphabet.push(a);
             }
-            let guard = want(cexpr(&c.guard)?, "bool")?;
+            let guard = self.t.typed(&c.guard, "bool")?;
             let mut updates = Vec::new();
             for u in &c.updates {
                 let prob = match &u.prob {
-                    Some(p) => want(cexpr(p)?, "number")?,
+                    Some(p) => self.t.typed(p, "number")?,
                     None => CExpr {
                         node: super::expr::Node::Const(Val::Real(1.0)),
                         ty: Ty::Real,
@@ -662,61 +845,8 @@ pub fn resolve(
                 };
                 let mut assigns: Vec<(u32, CExpr)> = Vec::new();
                 for a in &u.assigns {
-                    let Some(&(vi, vty)) = var_index.get(&a.var) else {
-                        return Err(d(
-                            a.span,
-                            format!("assignment to undefined variable `{}`", a.var),
-                        ));
-                    };
-                    let var = &vars[vi as usize];
-                    if let Some(owner) = var.module
-                        && owner != mi
-                    {
-                        return Err(d(
-                            a.span,
-                            format!(
-                                "module `{}` assigns `{}`, a variable of module `{}`",
-                                m.name, a.var, modules[owner].name
-                            ),
-                        ));
-                    }
-                    if assigns.iter().any(|(x, _)| *x == vi) {
-                        return Err(d(
-                            a.span,
-                            format!("`{}` is assigned twice in one update", a.var),
-                        ));
-                    }
-                    if var.module.is_none()
-                        && let Some(ai) = action
-                    {
-                        let line = line_of(src, a.span.start);
-                        if let Some(&(other, oline)) = global_writes.get(&(ai, vi))
-                            && other != mi
-                        {
-                            return Err(d(
-                                a.span,
-                                format!(
-                                    "synchronising command [{}] assigns global variable `{}`, which module `{}` also assigns in a command [{}] (line {oline})",
-                                    actions[ai as usize],
-                                    a.var,
-                                    modules[other].name,
-                                    actions[ai as usize]
-                                ),
-                            ));
-                        }
-                        global_writes.insert((ai, vi), (mi, line));
-                    }
-                    let value = cexpr(&a.value)?;
-                    let value = if vty == Ty::Bool {
-                        want(value, "bool")?
-                    } else if value.ty == Ty::Int {
-                        value
-                    } else {
-                        return Err(d(value.span, "type error".into())
-                            .expected([format!("an int for `{}`", a.var)])
-                            .found(format!("an expression of type {}", value.ty.name())));
-                    };
-                    assigns.push((vi, value));
+                    let value = self.assign(mi, m, action, a, &assigns)?;
+                    assigns.push(value);
                 }
                 updates.push(CUpdate { prob, assigns });
             }
@@ -725,23 +855,93 @@ pub fn resolve(
                 markovian: c.markovian,
                 guard,
                 updates,
-                line: line_of(src, c.span.start),
+                line: line_of(s.src, c.span.start),
             });
         }
-        cmodules.push(CModule {
+        Ok(CModule {
             name: m.name.clone(),
             commands,
             alphabet,
-        });
+        })
     }
 
-    let mut labels = Vec::new();
-    for (n, e, s) in &ast.labels {
-        if labels.iter().any(|(x, _): &(String, CExpr)| x == n) {
-            return Err(d(*s, format!("label \"{n}\" is defined twice")));
+    /// The assignment `a` of a command with `action` in module `mi`, after `assigns`
+    /// of the same update.
+    fn assign(
+        &mut self,
+        mi: usize,
+        m: &Module,
+        action: Option<u32>,
+        a: &super::parse::Assign,
+        assigns: &[(u32, CExpr)],
+    ) -> Result<(u32, CExpr), Diagnostic> {
+        let s = self.t.s;
+        let Some(&(vi, vty)) = self.var_index.get(&a.var) else {
+            return Err(s.d(
+                a.span,
+                format!("assignment to undefined variable `{}`", a.var),
+            ));
+        };
+        let var = &self.vars[vi as usize];
+        if let Some(owner) = var.module
+            && owner != mi
+        {
+            return Err(s.d(
+                a.span,
+                format!(
+                    "module `{}` assigns `{}`, a variable of module `{}`",
+                    m.name, a.var, self.modules[owner].name
+                ),
+            ));
         }
-        labels.push((n.clone(), want(cexpr(e)?, "bool")?));
+        if assigns.iter().any(|(x, _)| *x == vi) {
+            return Err(s.d(
+                a.span,
+                format!("`{}` is assigned twice in one update", a.var),
+            ));
+        }
+        if var.module.is_none()
+            && let Some(ai) = action
+        {
+            let line = line_of(s.src, a.span.start);
+            if let Some(&(other, oline)) = self.global_writes.get(&(ai, vi))
+                && other != mi
+            {
+                let actions = &self.actions;
+                return Err(s.d(
+                    a.span,
+                    format!(
+                        "synchronising command [{}] assigns global variable `{}`, which module `{}` also assigns in a command [{}] (line {oline})",
+                        actions[ai as usize],
+                        a.var,
+                        self.modules[other].name,
+                        actions[ai as usize]
+                    ),
+                ));
+            }
+            self.global_writes.insert((ai, vi), (mi, line));
+        }
+        let value = self.t.cexpr(&a.value)?;
+        let value = if vty == Ty::Bool {
+            self.t.want(value, "bool")?
+        } else if value.ty == Ty::Int {
+            value
+        } else {
+            return Err(s
+                .d(value.span, "type error".into())
+                .expected([format!("an int for `{}`", a.var)])
+                .found(format!("an expression of type {}", value.ty.name())));
+        };
+        Ok((vi, value))
     }
+}
+
+/// The reward structures, compiled (an action reward names an action some command has).
+fn compile_rewards(
+    ast: &Ast,
+    actions: &[String],
+    t: &Typer<'_>,
+) -> Result<Vec<CReward>, Diagnostic> {
     let mut rewards = Vec::new();
     for r in &ast.rewards {
         let mut items = Vec::new();
@@ -752,7 +952,7 @@ pub fn resolve(
                 Some(Some(a)) => match actions.iter().position(|x| x == a) {
                     Some(i) => Some(Some(i as u32)),
                     None => {
-                        return Err(d(
+                        return Err(t.s.d(
                             it.span,
                             format!("reward for action `{a}`, which no command has"),
                         ));
@@ -761,8 +961,8 @@ pub fn resolve(
             };
             items.push(CRewardItem {
                 action,
-                guard: want(cexpr(&it.guard)?, "bool")?,
-                value: want(cexpr(&it.value)?, "number")?,
+                guard: t.typed(&it.guard, "bool")?,
+                value: t.typed(&it.value, "number")?,
             });
         }
         rewards.push(CReward {
@@ -770,23 +970,7 @@ pub fn resolve(
             items,
         });
     }
-    let init = match &ast.init {
-        Some(e) => Some(want(cexpr(e)?, "bool")?),
-        None => None,
-    };
-    Ok(Program {
-        source_name: name.to_string(),
-        source: src.to_string(),
-        model_type,
-        constants,
-        vars,
-        modules: cmodules,
-        actions,
-        labels,
-        rewards,
-        init,
-        formulas,
-    })
+    Ok(rewards)
 }
 
 fn ty_name(t: ConstType) -> &'static str {
