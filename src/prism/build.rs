@@ -225,9 +225,222 @@ pub fn build(
     };
     let nv = p.vars.len();
     let mt = p.model_type;
-    let src_err = |span: Span, msg: String| Diagnostic::new(&p.source_name, &p.source, span, msg);
+    let initial = initial_states(&mut ctx)?;
 
-    // Initial states.
+    let nrew = p.rewards.len();
+    let mut out = Built {
+        choice_start: vec![0],
+        choice_label: Vec::new(),
+        entry_start: vec![0],
+        entry_target: Vec::new(),
+        entry_value: Vec::new(),
+        markovian: Vec::new(),
+        state_rew: vec![Vec::new(); nrew],
+        action_rew: vec![Vec::new(); nrew],
+        deadlocks: Vec::new(),
+        warnings: Vec::new(),
+        values_out: Vec::new(),
+    };
+    let mut vals = vec![0i64; nv];
+    let mut next = vec![0i64; nv];
+    let mut packed = vec![0u64; words];
+    let mut pending: Vec<Pending> = Vec::new();
+
+    let by_action = commands_by_action(p);
+    // As Storm's generator: commands whose action no other module has are taken in
+    // the first pass with the unlabelled ones (module and command order); only the
+    // actions of two or more modules go through the synchronised product.
+    let synchronised: Vec<bool> = by_action.iter().map(|per| per.len() > 1).collect();
+    let mut enabled_buf: Vec<Vec<&CCommand>> = vec![Vec::new(); p.modules.len()];
+    let mut s: u32 = 0;
+    while s < ctx.table.len {
+        packed.copy_from_slice(ctx.table.get(s));
+        ctx.layout.unpack(&packed, &mut vals);
+        if opts.valuations {
+            out.values_out.push(
+                p.vars
+                    .iter()
+                    .zip(&vals)
+                    .map(|(v, x)| {
+                        if v.is_bool {
+                            Value::Bool(*x != 0)
+                        } else {
+                            Value::Int(*x)
+                        }
+                    })
+                    .collect(),
+            );
+        }
+        pending.clear();
+        let rates = mt == ModelType::Ctmc;
+        unlabelled_choices(
+            &mut ctx,
+            &synchronised,
+            &vals,
+            &mut next,
+            rates,
+            &mut pending,
+        )?;
+        for (a, per) in by_action.iter().enumerate() {
+            if synchronised[a] {
+                synchronised_choices(
+                    &mut ctx,
+                    a,
+                    per,
+                    &mut enabled_buf,
+                    (&vals, &mut next),
+                    rates,
+                    &mut pending,
+                )?;
+            }
+        }
+        action_rewards(&ctx, &vals, &mut pending)?;
+        for (ri, t) in state_rewards(&ctx, &vals)?.into_iter().enumerate() {
+            out.state_rew[ri].push(t);
+        }
+        let mut is_markov = model_type_rules(mt, rates, nrew, &mut pending);
+        if pending.is_empty() {
+            out.deadlocks.push(s);
+            if out.deadlocks.len() <= 3 {
+                out.warnings.push(format!(
+                    "deadlock in state {}: a self-loop is added",
+                    name_of(p, &vals)
+                ));
+            }
+            is_markov = matches!(mt, ModelType::Ctmc | ModelType::Ma);
+            pending.push(Pending {
+                label: None,
+                markovian: is_markov,
+                entries: vec![(s, 1.0)],
+                rewards: vec![0.0; nrew],
+            });
+        }
+        out.markovian.push(is_markov);
+        out.push_choices(p, &mut pending);
+        s += 1;
+    }
+    if out.deadlocks.len() > 3 {
+        out.warnings.push(format!(
+            "{} deadlock states in all: each got a self-loop and the label \"deadlock\"",
+            out.deadlocks.len()
+        ));
+    }
+
+    let n = ctx.table.len;
+    let mut labels: Vec<(String, Vec<u32>)> = vec![
+        ("init".into(), {
+            let mut i = initial.clone();
+            i.sort_unstable();
+            i.dedup();
+            i
+        }),
+        ("deadlock".into(), std::mem::take(&mut out.deadlocks)),
+    ];
+    for (name, e) in &p.labels {
+        let mut states = Vec::new();
+        for st in 0..n {
+            packed.copy_from_slice(ctx.table.get(st));
+            ctx.layout.unpack(&packed, &mut vals);
+            if e.eval_bool(&vals).map_err(|x| ctx.eval_err(x, &vals))? {
+                states.push(st);
+            }
+        }
+        labels.push((name.clone(), states));
+    }
+    let rewards = p
+        .rewards
+        .iter()
+        .enumerate()
+        .map(|(k, r)| RewardModel {
+            name: r.name.clone(),
+            state: r
+                .items
+                .iter()
+                .any(|it| it.action.is_none())
+                .then(|| std::mem::take(&mut out.state_rew[k])),
+            action: r
+                .items
+                .iter()
+                .any(|it| it.action.is_some())
+                .then(|| std::mem::take(&mut out.action_rew[k])),
+        })
+        .collect();
+    let mut init_sorted = initial;
+    init_sorted.sort_unstable();
+    init_sorted.dedup();
+    let model = ExplicitModel {
+        model_type: mt,
+        name: model_name.to_string(),
+        num_states: n,
+        initial: init_sorted,
+        choice_start: out.choice_start,
+        choice_label: out.choice_label,
+        entry_start: out.entry_start,
+        entry_target: out.entry_target,
+        entry_value: out.entry_value,
+        markovian: if matches!(mt, ModelType::Ctmc | ModelType::Ma) {
+            out.markovian
+        } else {
+            Vec::new()
+        },
+        labels,
+        rewards,
+        valuations: opts.valuations.then(|| Valuations {
+            variables: p.vars.iter().map(|v| v.name.clone()).collect(),
+            values: out.values_out,
+        }),
+    };
+    Ok((model, out.warnings))
+}
+
+/// The model built so far, state by state.
+struct Built {
+    choice_start: Vec<u32>,
+    choice_label: Vec<Option<String>>,
+    entry_start: Vec<u32>,
+    entry_target: Vec<u32>,
+    entry_value: Vec<f64>,
+    markovian: Vec<bool>,
+    state_rew: Vec<Vec<f64>>,
+    action_rew: Vec<Vec<f64>>,
+    deadlocks: Vec<u32>,
+    warnings: Vec<String>,
+    values_out: Vec<Vec<Value>>,
+}
+
+impl Built {
+    /// Appends the choices of the current state (entries sorted by target, equal
+    /// targets summed) and closes the state.
+    fn push_choices(&mut self, p: &Program, pending: &mut [Pending]) {
+        for ch in pending.iter_mut() {
+            ch.entries.sort_by_key(|e| e.0);
+            let mut last: Option<u32> = None;
+            for &(t, v) in &ch.entries {
+                if last == Some(t) {
+                    *self.entry_value.last_mut().expect("an entry") += v;
+                } else {
+                    self.entry_target.push(t);
+                    self.entry_value.push(v);
+                    last = Some(t);
+                }
+            }
+            self.entry_start.push(self.entry_target.len() as u32);
+            self.choice_label
+                .push(ch.label.map(|a| p.actions[a as usize].clone()));
+            for (k, r) in ch.rewards.iter().enumerate() {
+                self.action_rew[k].push(*r);
+            }
+        }
+        self.choice_start.push(self.choice_label.len() as u32);
+    }
+}
+
+/// The initial states: the variables' initial values, or every valuation that
+/// satisfies the `init` block.
+fn initial_states(ctx: &mut Ctx<'_>) -> Result<Vec<u32>, Diagnostic> {
+    let p = ctx.p;
+    let nv = p.vars.len();
+    let src_err = |span: Span, msg: String| Diagnostic::new(&p.source_name, &p.source, span, msg);
     let mut initial: Vec<u32> = Vec::new();
     match &p.init {
         None => {
@@ -273,25 +486,11 @@ pub fn build(
             }
         }
     }
+    Ok(initial)
+}
 
-    let nrew = p.rewards.len();
-    let mut choice_start: Vec<u32> = vec![0];
-    let mut choice_label: Vec<Option<String>> = Vec::new();
-    let mut entry_start: Vec<u32> = vec![0];
-    let mut entry_target: Vec<u32> = Vec::new();
-    let mut entry_value: Vec<f64> = Vec::new();
-    let mut markovian: Vec<bool> = Vec::new();
-    let mut state_rew: Vec<Vec<f64>> = vec![Vec::new(); nrew];
-    let mut action_rew: Vec<Vec<f64>> = vec![Vec::new(); nrew];
-    let mut deadlocks: Vec<u32> = Vec::new();
-    let mut warnings = Vec::new();
-    let mut vals = vec![0i64; nv];
-    let mut next = vec![0i64; nv];
-    let mut packed = vec![0u64; words];
-    let mut pending: Vec<Pending> = Vec::new();
-    let mut values_out: Vec<Vec<Value>> = Vec::new();
-
-    // Commands by module and action.
+/// `[action][module with the action in its alphabet]`: that module's commands with it.
+fn commands_by_action(p: &Program) -> Vec<Vec<Vec<&CCommand>>> {
     let na = p.actions.len();
     let mut by_action: Vec<Vec<Vec<&CCommand>>> = vec![Vec::new(); na];
     for (a, per) in by_action.iter_mut().enumerate() {
@@ -306,356 +505,242 @@ pub fn build(
             }
         }
     }
+    by_action
+}
 
-    // As Storm's generator: commands whose action no other module has are taken in
-    // the first pass with the unlabelled ones (module and command order); only the
-    // actions of two or more modules go through the synchronised product.
-    let synchronised: Vec<bool> = by_action.iter().map(|per| per.len() > 1).collect();
-    let mut enabled_buf: Vec<Vec<&CCommand>> = vec![Vec::new(); p.modules.len()];
-    let mut s: u32 = 0;
-    while s < ctx.table.len {
-        packed.copy_from_slice(ctx.table.get(s));
-        ctx.layout.unpack(&packed, &mut vals);
-        if opts.valuations {
-            values_out.push(
-                p.vars
-                    .iter()
-                    .zip(&vals)
-                    .map(|(v, x)| {
-                        if v.is_bool {
-                            Value::Bool(*x != 0)
-                        } else {
-                            Value::Int(*x)
-                        }
-                    })
-                    .collect(),
-            );
-        }
-        pending.clear();
-        let rates = mt == ModelType::Ctmc;
-        // Unlabelled commands, module by module.
-        for m in &p.modules {
-            for c in m
-                .commands
-                .iter()
-                .filter(|c| c.action.is_none_or(|a| !synchronised[a as usize]))
-            {
-                if !c
-                    .guard
-                    .eval_bool(&vals)
-                    .map_err(|e| ctx.eval_err(e, &vals))?
-                {
+/// The choices of the unlabelled (and unsynchronised) commands enabled in `vals`,
+/// module by module.
+fn unlabelled_choices(
+    ctx: &mut Ctx<'_>,
+    synchronised: &[bool],
+    vals: &[i64],
+    next: &mut [i64],
+    rates: bool,
+    pending: &mut Vec<Pending>,
+) -> Result<(), Diagnostic> {
+    let p = ctx.p;
+    for m in &p.modules {
+        for c in m
+            .commands
+            .iter()
+            .filter(|c| c.action.is_none_or(|a| !synchronised[a as usize]))
+        {
+            if !c.guard.eval_bool(vals).map_err(|e| ctx.eval_err(e, vals))? {
+                continue;
+            }
+            let mut entries = Vec::with_capacity(c.updates.len());
+            let mut sum = 0.0;
+            for u in &c.updates {
+                let pr = u.prob.eval_real(vals).map_err(|e| ctx.eval_err(e, vals))?;
+                check_value(p, c, pr, rates || c.markovian, vals, u.prob.span)?;
+                sum += pr;
+                if pr == 0.0 {
                     continue;
                 }
-                let mut entries = Vec::with_capacity(c.updates.len());
-                let mut sum = 0.0;
-                for u in &c.updates {
-                    let pr = u
-                        .prob
-                        .eval_real(&vals)
-                        .map_err(|e| ctx.eval_err(e, &vals))?;
-                    check_value(p, c, pr, rates || c.markovian, &vals, u.prob.span)?;
-                    sum += pr;
-                    if pr == 0.0 {
-                        continue;
-                    }
-                    next.copy_from_slice(&vals);
-                    for (vi, e) in &u.assigns {
-                        let x = e.eval(&vals).map_err(|e| ctx.eval_err(e, &vals))?;
+                next.copy_from_slice(vals);
+                for (vi, e) in &u.assigns {
+                    let x = e.eval(vals).map_err(|e| ctx.eval_err(e, vals))?;
+                    next[*vi as usize] = to_int(x);
+                    check_range(p, c, *vi, next[*vi as usize], vals, e.span)?;
+                }
+                entries.push((ctx.target(next)?, pr));
+            }
+            if !(rates || c.markovian) {
+                check_sum(p, c, sum, vals)?;
+            }
+            pending.push(Pending {
+                label: c.action,
+                markovian: c.markovian,
+                entries,
+                rewards: Vec::new(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The choices of synchronised action `a` in `vals`: every module with the action in
+/// its alphabet takes part; the combinations of enabled commands in lexicographic order.
+fn synchronised_choices<'p>(
+    ctx: &mut Ctx<'p>,
+    a: usize,
+    per: &[Vec<&'p CCommand>],
+    enabled_buf: &mut [Vec<&'p CCommand>],
+    (vals, next): (&[i64], &mut [i64]),
+    rates: bool,
+    pending: &mut Vec<Pending>,
+) -> Result<(), Diagnostic> {
+    let p = ctx.p;
+    let mut blocked = false;
+    for (k, cmds) in per.iter().enumerate() {
+        let en = &mut enabled_buf[k];
+        en.clear();
+        for c in cmds {
+            if c.guard.eval_bool(vals).map_err(|e| ctx.eval_err(e, vals))? {
+                en.push(*c);
+            }
+        }
+        if en.is_empty() {
+            blocked = true;
+            break;
+        }
+    }
+    if blocked || per.is_empty() {
+        return Ok(());
+    }
+    let enabled = &enabled_buf[..per.len()];
+    let mut pick = vec![0usize; enabled.len()];
+    loop {
+        let combo: Vec<&CCommand> = pick.iter().zip(enabled).map(|(i, e)| e[*i]).collect();
+        // Probabilities of each command's updates, checked.
+        let mut probs: Vec<Vec<f64>> = Vec::with_capacity(combo.len());
+        for c in &combo {
+            let mut ps = Vec::with_capacity(c.updates.len());
+            let mut sum = 0.0;
+            for u in &c.updates {
+                let pr = u.prob.eval_real(vals).map_err(|e| ctx.eval_err(e, vals))?;
+                check_value(p, c, pr, rates, vals, u.prob.span)?;
+                sum += pr;
+                ps.push(pr);
+            }
+            if !rates {
+                check_sum(p, c, sum, vals)?;
+            }
+            probs.push(ps);
+        }
+        let mut entries = Vec::new();
+        let mut upick = vec![0usize; combo.len()];
+        loop {
+            let pr: f64 = upick.iter().zip(&probs).map(|(i, ps)| ps[*i]).product();
+            if pr != 0.0 {
+                next.copy_from_slice(vals);
+                for (k, c) in combo.iter().enumerate() {
+                    for (vi, e) in &c.updates[upick[k]].assigns {
+                        let x = e.eval(vals).map_err(|e| ctx.eval_err(e, vals))?;
                         next[*vi as usize] = to_int(x);
-                        check_range(p, c, *vi, next[*vi as usize], &vals, e.span)?;
+                        check_range(p, c, *vi, next[*vi as usize], vals, e.span)?;
                     }
-                    entries.push((ctx.target(&next)?, pr));
                 }
-                if !(rates || c.markovian) {
-                    check_sum(p, c, sum, &vals)?;
-                }
-                pending.push(Pending {
-                    label: c.action,
-                    markovian: c.markovian,
-                    entries,
-                    rewards: Vec::new(),
-                });
+                entries.push((ctx.target(next)?, pr));
+            }
+            if !advance(&mut upick, |k| combo[k].updates.len()) {
+                break;
             }
         }
-        // Labelled commands, action by action: every module with the action in its
-        // alphabet takes part; the combinations in lexicographic order.
-        for (a, per) in by_action.iter().enumerate() {
-            if !synchronised[a] {
-                continue;
-            }
-            let mut blocked = false;
-            for (k, cmds) in per.iter().enumerate() {
-                let en = &mut enabled_buf[k];
-                en.clear();
-                for c in cmds {
-                    if c.guard
-                        .eval_bool(&vals)
-                        .map_err(|e| ctx.eval_err(e, &vals))?
+        pending.push(Pending {
+            label: Some(a as u32),
+            markovian: false,
+            entries,
+            rewards: Vec::new(),
+        });
+        if !advance(&mut pick, |k| enabled[k].len()) {
+            break;
+        }
+    }
+    Ok(())
+}
+
+/// Action rewards per pending choice (before merging).
+fn action_rewards(ctx: &Ctx<'_>, vals: &[i64], pending: &mut [Pending]) -> Result<(), Diagnostic> {
+    let p = ctx.p;
+    for ch in pending.iter_mut() {
+        ch.rewards = p
+            .rewards
+            .iter()
+            .map(|r| {
+                let mut t = 0.0;
+                for it in &r.items {
+                    if let Some(act) = it.action
+                        && act == ch.label
+                        && it
+                            .guard
+                            .eval_bool(vals)
+                            .map_err(|e| ctx.eval_err(e, vals))?
                     {
-                        en.push(*c);
+                        t += it
+                            .value
+                            .eval_real(vals)
+                            .map_err(|e| ctx.eval_err(e, vals))?;
                     }
                 }
-                if en.is_empty() {
-                    blocked = true;
-                    break;
-                }
-            }
-            if blocked || per.is_empty() {
-                continue;
-            }
-            let enabled = &enabled_buf[..per.len()];
-            let mut pick = vec![0usize; enabled.len()];
-            loop {
-                let combo: Vec<&CCommand> = pick.iter().zip(enabled).map(|(i, e)| e[*i]).collect();
-                // Probabilities of each command's updates, checked.
-                let mut probs: Vec<Vec<f64>> = Vec::with_capacity(combo.len());
-                for c in &combo {
-                    let mut ps = Vec::with_capacity(c.updates.len());
-                    let mut sum = 0.0;
-                    for u in &c.updates {
-                        let pr = u
-                            .prob
-                            .eval_real(&vals)
-                            .map_err(|e| ctx.eval_err(e, &vals))?;
-                        check_value(p, c, pr, rates, &vals, u.prob.span)?;
-                        sum += pr;
-                        ps.push(pr);
-                    }
-                    if !rates {
-                        check_sum(p, c, sum, &vals)?;
-                    }
-                    probs.push(ps);
-                }
-                let mut entries = Vec::new();
-                let mut upick = vec![0usize; combo.len()];
-                loop {
-                    let pr: f64 = upick.iter().zip(&probs).map(|(i, ps)| ps[*i]).product();
-                    if pr != 0.0 {
-                        next.copy_from_slice(&vals);
-                        for (k, c) in combo.iter().enumerate() {
-                            for (vi, e) in &c.updates[upick[k]].assigns {
-                                let x = e.eval(&vals).map_err(|e| ctx.eval_err(e, &vals))?;
-                                next[*vi as usize] = to_int(x);
-                                check_range(p, c, *vi, next[*vi as usize], &vals, e.span)?;
-                            }
-                        }
-                        entries.push((ctx.target(&next)?, pr));
-                    }
-                    if !advance(&mut upick, |k| combo[k].updates.len()) {
-                        break;
-                    }
-                }
-                pending.push(Pending {
-                    label: Some(a as u32),
-                    markovian: false,
-                    entries,
-                    rewards: Vec::new(),
-                });
-                if !advance(&mut pick, |k| enabled[k].len()) {
-                    break;
-                }
-            }
-        }
+                Ok(t)
+            })
+            .collect::<Result<Vec<f64>, Diagnostic>>()?;
+    }
+    Ok(())
+}
 
-        // Action rewards per pending choice (before merging).
-        for ch in pending.iter_mut() {
-            ch.rewards = p
-                .rewards
-                .iter()
-                .map(|r| {
-                    let mut t = 0.0;
-                    for it in &r.items {
-                        if let Some(act) = it.action
-                            && act == ch.label
-                            && it
-                                .guard
-                                .eval_bool(&vals)
-                                .map_err(|e| ctx.eval_err(e, &vals))?
-                        {
-                            t += it
-                                .value
-                                .eval_real(&vals)
-                                .map_err(|e| ctx.eval_err(e, &vals))?;
-                        }
-                    }
-                    Ok(t)
-                })
-                .collect::<Result<Vec<f64>, Diagnostic>>()?;
+/// The state reward of each reward structure in `vals`.
+fn state_rewards(ctx: &Ctx<'_>, vals: &[i64]) -> Result<Vec<f64>, Diagnostic> {
+    let mut out = Vec::with_capacity(ctx.p.rewards.len());
+    for r in &ctx.p.rewards {
+        let mut t = 0.0;
+        for it in r.items.iter().filter(|it| it.action.is_none()) {
+            if it
+                .guard
+                .eval_bool(vals)
+                .map_err(|e| ctx.eval_err(e, vals))?
+            {
+                t += it
+                    .value
+                    .eval_real(vals)
+                    .map_err(|e| ctx.eval_err(e, vals))?;
+            }
         }
-        for (ri, r) in p.rewards.iter().enumerate() {
-            let mut t = 0.0;
-            for it in r.items.iter().filter(|it| it.action.is_none()) {
-                if it
-                    .guard
-                    .eval_bool(&vals)
-                    .map_err(|e| ctx.eval_err(e, &vals))?
-                {
-                    t += it
-                        .value
-                        .eval_real(&vals)
-                        .map_err(|e| ctx.eval_err(e, &vals))?;
+        out.push(t);
+    }
+    Ok(out)
+}
+
+/// Model-type rules: DTMC mixes all choices uniformly, CTMC adds rates, an MA
+/// merges its Markovian commands into one rate choice and drops it when the
+/// state has a probabilistic choice (maximal progress). Returns whether the state is
+/// Markovian.
+fn model_type_rules(mt: ModelType, rates: bool, nrew: usize, pending: &mut Vec<Pending>) -> bool {
+    let mut is_markov = rates;
+    match mt {
+        ModelType::Dtmc | ModelType::Ctmc if pending.len() > 1 => {
+            let n = pending.len() as f64;
+            let w = if mt == ModelType::Dtmc { 1.0 / n } else { 1.0 };
+            let mut merged = Pending {
+                label: None,
+                markovian: rates,
+                entries: Vec::new(),
+                rewards: vec![0.0; nrew],
+            };
+            for ch in pending.drain(..) {
+                merged
+                    .entries
+                    .extend(ch.entries.into_iter().map(|(t, v)| (t, v * w)));
+                for (k, r) in ch.rewards.into_iter().enumerate() {
+                    merged.rewards[k] += r * w;
                 }
             }
-            state_rew[ri].push(t);
+            pending.push(merged);
         }
-
-        // Model-type rules: DTMC mixes all choices uniformly, CTMC adds rates, an MA
-        // merges its Markovian commands into one rate choice and drops it when the
-        // state has a probabilistic choice (maximal progress).
-        let mut is_markov = rates;
-        match mt {
-            ModelType::Dtmc | ModelType::Ctmc if pending.len() > 1 => {
-                let n = pending.len() as f64;
-                let w = if mt == ModelType::Dtmc { 1.0 / n } else { 1.0 };
+        ModelType::Ma => {
+            if pending.iter().any(|c| !c.markovian) {
+                pending.retain(|c| !c.markovian);
+            } else if !pending.is_empty() {
+                is_markov = true;
                 let mut merged = Pending {
                     label: None,
-                    markovian: rates,
+                    markovian: true,
                     entries: Vec::new(),
                     rewards: vec![0.0; nrew],
                 };
                 for ch in pending.drain(..) {
-                    merged
-                        .entries
-                        .extend(ch.entries.into_iter().map(|(t, v)| (t, v * w)));
+                    merged.entries.extend(ch.entries);
                     for (k, r) in ch.rewards.into_iter().enumerate() {
-                        merged.rewards[k] += r * w;
+                        merged.rewards[k] += r;
                     }
                 }
                 pending.push(merged);
             }
-            ModelType::Ma => {
-                if pending.iter().any(|c| !c.markovian) {
-                    pending.retain(|c| !c.markovian);
-                } else if !pending.is_empty() {
-                    is_markov = true;
-                    let mut merged = Pending {
-                        label: None,
-                        markovian: true,
-                        entries: Vec::new(),
-                        rewards: vec![0.0; nrew],
-                    };
-                    for ch in pending.drain(..) {
-                        merged.entries.extend(ch.entries);
-                        for (k, r) in ch.rewards.into_iter().enumerate() {
-                            merged.rewards[k] += r;
-                        }
-                    }
-                    pending.push(merged);
-                }
-            }
-            _ => {}
         }
-        if pending.is_empty() {
-            deadlocks.push(s);
-            if deadlocks.len() <= 3 {
-                warnings.push(format!(
-                    "deadlock in state {}: a self-loop is added",
-                    name_of(p, &vals)
-                ));
-            }
-            is_markov = matches!(mt, ModelType::Ctmc | ModelType::Ma);
-            pending.push(Pending {
-                label: None,
-                markovian: is_markov,
-                entries: vec![(s, 1.0)],
-                rewards: vec![0.0; nrew],
-            });
-        }
-        markovian.push(is_markov);
-        for ch in pending.iter_mut() {
-            ch.entries.sort_by_key(|e| e.0);
-            let mut last: Option<u32> = None;
-            for &(t, v) in &ch.entries {
-                if last == Some(t) {
-                    *entry_value.last_mut().expect("an entry") += v;
-                } else {
-                    entry_target.push(t);
-                    entry_value.push(v);
-                    last = Some(t);
-                }
-            }
-            entry_start.push(entry_target.len() as u32);
-            choice_label.push(ch.label.map(|a| p.actions[a as usize].clone()));
-            for (k, r) in ch.rewards.iter().enumerate() {
-                action_rew[k].push(*r);
-            }
-        }
-        choice_start.push(choice_label.len() as u32);
-        s += 1;
+        _ => {}
     }
-    if deadlocks.len() > 3 {
-        warnings.push(format!(
-            "{} deadlock states in all: each got a self-loop and the label \"deadlock\"",
-            deadlocks.len()
-        ));
-    }
-
-    let n = ctx.table.len;
-    let mut labels: Vec<(String, Vec<u32>)> = vec![
-        ("init".into(), {
-            let mut i = initial.clone();
-            i.sort_unstable();
-            i.dedup();
-            i
-        }),
-        ("deadlock".into(), deadlocks),
-    ];
-    for (name, e) in &p.labels {
-        let mut states = Vec::new();
-        for st in 0..n {
-            packed.copy_from_slice(ctx.table.get(st));
-            ctx.layout.unpack(&packed, &mut vals);
-            if e.eval_bool(&vals).map_err(|x| ctx.eval_err(x, &vals))? {
-                states.push(st);
-            }
-        }
-        labels.push((name.clone(), states));
-    }
-    let rewards = p
-        .rewards
-        .iter()
-        .enumerate()
-        .map(|(k, r)| RewardModel {
-            name: r.name.clone(),
-            state: r
-                .items
-                .iter()
-                .any(|it| it.action.is_none())
-                .then(|| std::mem::take(&mut state_rew[k])),
-            action: r
-                .items
-                .iter()
-                .any(|it| it.action.is_some())
-                .then(|| std::mem::take(&mut action_rew[k])),
-        })
-        .collect();
-    let mut init_sorted = initial;
-    init_sorted.sort_unstable();
-    init_sorted.dedup();
-    let model = ExplicitModel {
-        model_type: mt,
-        name: model_name.to_string(),
-        num_states: n,
-        initial: init_sorted,
-        choice_start,
-        choice_label,
-        entry_start,
-        entry_target,
-        entry_value,
-        markovian: if matches!(mt, ModelType::Ctmc | ModelType::Ma) {
-            markovian
-        } else {
-            Vec::new()
-        },
-        labels,
-        rewards,
-        valuations: opts.valuations.then(|| Valuations {
-            variables: p.vars.iter().map(|v| v.name.clone()).collect(),
-            values: values_out,
-        }),
-    };
-    Ok((model, warnings))
+    is_markov
 }
 
 /// Odometer step over `pick` (last position fastest); `false` after the last.
