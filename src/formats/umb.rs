@@ -235,6 +235,75 @@ pub fn read_umb(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
 
 fn read_tar(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
     let ar = Archive::open(file, bytes)?;
+    let index = read_index(&ar)?;
+    let ts = index
+        .get("transition-system")
+        .ok_or_else(|| ar.err("index.json", "no transition-system"))?;
+    let sz = read_sizes(&ar, ts)?;
+    let (model_type, n, k, bn) = (sz.model_type, sz.n, sz.k, sz.bn);
+    let (choice_start, entry_start, targets, mut values) = read_structure(&ar, &sz)?;
+    let initial_bits = ar
+        .bits("state-is-initial.bin", n)?
+        .unwrap_or_else(|| vec![false; n]);
+    let initial: Vec<u32> = (0..n as u32)
+        .filter(|s| initial_bits[*s as usize])
+        .collect();
+    if initial.len() as u64 != sz.n_init {
+        return Err(ar.err(
+            "state-is-initial.bin",
+            format!(
+                "{} initial states, index.json says {}",
+                initial.len(),
+                sz.n_init
+            ),
+        ));
+    }
+    let markovian = match model_type {
+        ModelType::Ctmc => vec![true; n],
+        ModelType::Ma => ar
+            .bits("state-is-markovian.bin", n)?
+            .unwrap_or_else(|| vec![false; n]),
+        _ => Vec::new(),
+    };
+    if let Some(rt) = sz.rate_type {
+        scale_by_exit_rates(
+            &ar,
+            rt,
+            &markovian,
+            &choice_start,
+            &entry_start,
+            &mut values,
+        )?;
+    }
+    let choice_label = read_choice_labels(&ar, ts, k)?;
+    let mut m = ExplicitModel {
+        model_type,
+        name: index
+            .pointer("/model-data/name")
+            .and_then(Json::as_str)
+            .unwrap_or("")
+            .to_string(),
+        num_states: n as u32,
+        initial,
+        choice_start,
+        choice_label,
+        entry_start,
+        entry_target: targets,
+        entry_value: values,
+        markovian,
+        labels: Vec::new(),
+        rewards: Vec::new(),
+        valuations: None,
+    };
+    read_annotations(&ar, &index, &mut m, (n, k, bn))?;
+    if let Some(desc) = index.pointer("/valuations/states") {
+        m.valuations = Some(read_valuations(&ar, desc, n)?);
+    }
+    Ok(m)
+}
+
+/// `index.json`, of format version 1.
+fn read_index(ar: &Archive<'_>) -> crate::Result<Json> {
     let index = ar
         .get("index.json")
         .ok_or_else(|| ar.err("index.json", "the archive has no index.json"))?;
@@ -250,9 +319,23 @@ fn read_tar(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
             ),
         ));
     }
-    let ts = index
-        .get("transition-system")
-        .ok_or_else(|| ar.err("index.json", "no transition-system"))?;
+    Ok(index)
+}
+
+/// What `index.json`'s transition system declares.
+struct Sizes {
+    model_type: ModelType,
+    n: usize,
+    k: usize,
+    bn: usize,
+    n_init: u64,
+    prob_type: NumType,
+    rate_type: Option<NumType>,
+}
+
+/// The model type, sizes and number types of the transition system `ts`.
+fn read_sizes(ar: &Archive<'_>, ts: &Json) -> crate::Result<Sizes> {
+    let file = ar.file;
     let time = ts.get("time").and_then(Json::as_str).unwrap_or("");
     let players = count(file, ts, "#players")?;
     let model_type = match (time, players) {
@@ -280,7 +363,6 @@ fn read_tar(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
             format!("unsupported sizes: {n} states, {k} choices, {b} branches"),
         ));
     }
-    let (n, k, bn) = (n as usize, k as usize, b as usize);
     let prob_type = match ts.get("branch-probability-type") {
         Some(t) => num_type(file, "branch-probability-type", t)?,
         None => {
@@ -300,6 +382,24 @@ fn read_tar(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
         }
         None => None,
     };
+    Ok(Sizes {
+        model_type,
+        n: n as usize,
+        k: k as usize,
+        bn: b as usize,
+        n_init,
+        prob_type,
+        rate_type,
+    })
+}
+
+/// The CSR structure: choice starts, branch starts, branch targets and values.
+#[allow(clippy::type_complexity)]
+fn read_structure(
+    ar: &Archive<'_>,
+    sz: &Sizes,
+) -> crate::Result<(Vec<u32>, Vec<u32>, Vec<u32>, Vec<f64>)> {
+    let (n, k, bn) = (sz.n, sz.k, sz.bn);
     let choice_start = match ar.csr("state-to-choices.bin", n, k as u64)? {
         Some(v) => v,
         None if k == n => (0..=n as u32).collect(),
@@ -310,7 +410,7 @@ fn read_tar(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
             ));
         }
     };
-    if matches!(model_type, ModelType::Dtmc | ModelType::Ctmc)
+    if matches!(sz.model_type, ModelType::Dtmc | ModelType::Ctmc)
         && let Some(s) = choice_start.windows(2).position(|w| w[1] - w[0] != 1)
     {
         return Err(ar.err(
@@ -347,141 +447,132 @@ fn read_tar(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
         }
         None => return Err(ar.err("branch-to-target.bin", "missing")),
     };
-    let mut values = ar
-        .numbers("branch-to-probability.bin", bn, prob_type)?
+    let values = ar
+        .numbers("branch-to-probability.bin", bn, sz.prob_type)?
         .ok_or_else(|| ar.err("branch-to-probability.bin", "missing"))?;
-    let initial_bits = ar
-        .bits("state-is-initial.bin", n)?
-        .unwrap_or_else(|| vec![false; n]);
-    let initial: Vec<u32> = (0..n as u32)
-        .filter(|s| initial_bits[*s as usize])
-        .collect();
-    if initial.len() as u64 != n_init {
-        return Err(ar.err(
-            "state-is-initial.bin",
-            format!("{} initial states, index.json says {n_init}", initial.len()),
-        ));
-    }
-    let markovian = match model_type {
-        ModelType::Ctmc => vec![true; n],
-        ModelType::Ma => ar
-            .bits("state-is-markovian.bin", n)?
-            .unwrap_or_else(|| vec![false; n]),
-        _ => Vec::new(),
-    };
-    if let Some(rt) = rate_type {
-        let rates = ar
-            .numbers("state-to-exit-rate.bin", n, rt)?
-            .ok_or_else(|| {
-                ar.err(
-                    "state-to-exit-rate.bin",
-                    "missing for a continuous-time model",
-                )
-            })?;
-        for s in 0..n {
-            if markovian[s] {
-                let c = choice_start[s] as usize;
-                if c == choice_start[s + 1] as usize {
-                    return Err(ar.err(
-                        "state-to-choices.bin",
-                        format!("Markovian state {s} has no choice"),
-                    ));
-                }
-                if !(rates[s].is_finite() && rates[s] > 0.0) {
-                    return Err(ar.err(
-                        "state-to-exit-rate.bin",
-                        format!(
-                            "state {s}: expected a positive exit rate, found {}",
-                            rates[s]
-                        ),
-                    ));
-                }
-                let range = entry_start[c] as usize..entry_start[c + 1] as usize;
-                values[range].iter_mut().for_each(|v| *v *= rates[s]);
+    Ok((choice_start, entry_start, targets, values))
+}
+
+/// Turns the probabilities of each Markovian state's (first) choice into rates.
+fn scale_by_exit_rates(
+    ar: &Archive<'_>,
+    rt: NumType,
+    markovian: &[bool],
+    choice_start: &[u32],
+    entry_start: &[u32],
+    values: &mut [f64],
+) -> crate::Result<()> {
+    let n = markovian.len();
+    let rates = ar
+        .numbers("state-to-exit-rate.bin", n, rt)?
+        .ok_or_else(|| {
+            ar.err(
+                "state-to-exit-rate.bin",
+                "missing for a continuous-time model",
+            )
+        })?;
+    for s in 0..n {
+        if markovian[s] {
+            let c = choice_start[s] as usize;
+            if c == choice_start[s + 1] as usize {
+                return Err(ar.err(
+                    "state-to-choices.bin",
+                    format!("Markovian state {s} has no choice"),
+                ));
             }
+            if !(rates[s].is_finite() && rates[s] > 0.0) {
+                return Err(ar.err(
+                    "state-to-exit-rate.bin",
+                    format!(
+                        "state {s}: expected a positive exit rate, found {}",
+                        rates[s]
+                    ),
+                ));
+            }
+            let range = entry_start[c] as usize..entry_start[c + 1] as usize;
+            values[range].iter_mut().for_each(|v| *v *= rates[s]);
         }
     }
-    // Choice actions.
+    Ok(())
+}
+
+/// The action name of each of the `k` choices (`None`: no name, or an empty one).
+fn read_choice_labels(ar: &Archive<'_>, ts: &Json, k: usize) -> crate::Result<Vec<Option<String>>> {
     let n_actions = ts
         .get("#choice-actions")
         .and_then(Json::as_u64)
         .unwrap_or(0) as usize;
     let mut choice_label = vec![None; k];
-    if n_actions > 0 {
-        let names: Option<Vec<String>> = match (
-            ar.get("actions/choices/string-mapping.bin"),
-            ar.get("actions/choices/strings.bin"),
-        ) {
-            (Some(_), Some(strings)) => {
-                let map = ar
-                    .csr(
-                        "actions/choices/string-mapping.bin",
-                        n_actions,
-                        strings.len() as u64,
-                    )?
-                    .expect("present");
-                let mut names = Vec::with_capacity(n_actions);
-                for a in 0..n_actions {
-                    let bytes = &strings[map[a] as usize..map[a + 1] as usize];
-                    names.push(
-                        std::str::from_utf8(bytes)
-                            .map_err(|_| {
-                                ar.err(
-                                    "actions/choices/strings.bin",
-                                    format!("action {a} is not UTF-8"),
-                                )
-                            })?
-                            .to_string(),
-                    );
-                }
-                Some(names)
-            }
-            (None, None) => None,
-            _ => {
-                return Err(ar.err(
-                    "actions/choices/strings.bin",
-                    "string-mapping.bin and strings.bin must come together",
-                ));
-            }
-        };
-        let ids: Vec<u32> = match ar.u32s("actions/choices/values.bin", k)? {
-            Some(it) => it.collect(),
-            None => vec![0; k],
-        };
-        for (c, &a) in ids.iter().enumerate() {
-            if a as usize >= n_actions {
-                return Err(ar.err(
-                    "actions/choices/values.bin",
-                    format!(
-                        "choice {c} has action {a}, expected one below #choice-actions {n_actions}"
-                    ),
-                ));
-            }
-            choice_label[c] = names
-                .as_ref()
-                .map(|v| v[a as usize].clone())
-                .filter(|s| !s.is_empty());
-        }
+    if n_actions == 0 {
+        return Ok(choice_label);
     }
-    let mut m = ExplicitModel {
-        model_type,
-        name: index
-            .pointer("/model-data/name")
-            .and_then(Json::as_str)
-            .unwrap_or("")
-            .to_string(),
-        num_states: n as u32,
-        initial,
-        choice_start,
-        choice_label,
-        entry_start,
-        entry_target: targets,
-        entry_value: values,
-        markovian,
-        labels: Vec::new(),
-        rewards: Vec::new(),
-        valuations: None,
+    let names = read_action_names(ar, n_actions)?;
+    let ids: Vec<u32> = match ar.u32s("actions/choices/values.bin", k)? {
+        Some(it) => it.collect(),
+        None => vec![0; k],
     };
+    for (c, &a) in ids.iter().enumerate() {
+        if a as usize >= n_actions {
+            return Err(ar.err(
+                "actions/choices/values.bin",
+                format!(
+                    "choice {c} has action {a}, expected one below #choice-actions {n_actions}"
+                ),
+            ));
+        }
+        choice_label[c] = names
+            .as_ref()
+            .map(|v| v[a as usize].clone())
+            .filter(|s| !s.is_empty());
+    }
+    Ok(choice_label)
+}
+
+/// The names of the `n_actions` actions, if the archive has them.
+fn read_action_names(ar: &Archive<'_>, n_actions: usize) -> crate::Result<Option<Vec<String>>> {
+    match (
+        ar.get("actions/choices/string-mapping.bin"),
+        ar.get("actions/choices/strings.bin"),
+    ) {
+        (Some(_), Some(strings)) => {
+            let map = ar
+                .csr(
+                    "actions/choices/string-mapping.bin",
+                    n_actions,
+                    strings.len() as u64,
+                )?
+                .expect("present");
+            let mut names = Vec::with_capacity(n_actions);
+            for a in 0..n_actions {
+                let bytes = &strings[map[a] as usize..map[a + 1] as usize];
+                names.push(
+                    std::str::from_utf8(bytes)
+                        .map_err(|_| {
+                            ar.err(
+                                "actions/choices/strings.bin",
+                                format!("action {a} is not UTF-8"),
+                            )
+                        })?
+                        .to_string(),
+                );
+            }
+            Ok(Some(names))
+        }
+        (None, None) => Ok(None),
+        _ => Err(ar.err(
+            "actions/choices/strings.bin",
+            "string-mapping.bin and strings.bin must come together",
+        )),
+    }
+}
+
+/// The annotations: atomic propositions become labels, rewards reward models.
+fn read_annotations(
+    ar: &Archive<'_>,
+    index: &Json,
+    m: &mut ExplicitModel,
+    (n, k, bn): (usize, usize, usize),
+) -> crate::Result<()> {
     let empty = serde_json::Map::new();
     let annotations = index
         .get("annotations")
@@ -524,58 +615,69 @@ fn read_tar(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
                     m.labels.push((name, states));
                 }
                 "rewards" => {
-                    let nt = num_type(file, &format!("annotations.rewards.{id}.type"), &ty)?;
-                    let mut r = RewardModel {
-                        name,
-                        state: None,
-                        action: None,
-                    };
-                    for what in applies {
-                        let member = format!("annotations/rewards/{id}/{what}/values.bin");
-                        match what {
-                            "states" => {
-                                r.state = Some(
-                                    ar.numbers(&member, n, nt)?
-                                        .ok_or_else(|| ar.err(&member, "missing"))?,
-                                )
-                            }
-                            "choices" => {
-                                let v = ar
-                                    .numbers(&member, k, nt)?
-                                    .ok_or_else(|| ar.err(&member, "missing"))?;
-                                let a = r.action.get_or_insert_with(|| vec![0.0; k]);
-                                a.iter_mut().zip(v).for_each(|(x, y)| *x += y);
-                            }
-                            "branches" => {
-                                // The expected branch reward becomes the choice's reward.
-                                let v = ar
-                                    .numbers(&member, bn, nt)?
-                                    .ok_or_else(|| ar.err(&member, "missing"))?;
-                                let a = r.action.get_or_insert_with(|| vec![0.0; k]);
-                                for (c, x) in a.iter_mut().enumerate() {
-                                    let es = m.entries(c);
-                                    let total: f64 = es.clone().map(|e| m.entry_value[e]).sum();
-                                    *x += es.map(|e| m.entry_value[e] / total * v[e]).sum::<f64>();
-                                }
-                            }
-                            _ => return Err(ar.err(
-                                "index.json",
-                                format!(
-                                    "annotations.rewards.{id}: rewards on {what} are not supported"
-                                ),
-                            )),
-                        }
-                    }
+                    let r = read_reward_annotation(ar, m, id, name, &applies, &ty, (n, k, bn))?;
                     m.rewards.push(r);
                 }
                 _ => {} // Other annotation groups carry nothing kobuchi reads.
             }
         }
     }
-    if let Some(desc) = index.pointer("/valuations/states") {
-        m.valuations = Some(read_valuations(&ar, desc, n)?);
+    Ok(())
+}
+
+/// Reward annotation `id` (on states, choices and/or branches) as a reward model.
+fn read_reward_annotation(
+    ar: &Archive<'_>,
+    m: &ExplicitModel,
+    id: &str,
+    name: String,
+    applies: &[&str],
+    ty: &Json,
+    (n, k, bn): (usize, usize, usize),
+) -> crate::Result<RewardModel> {
+    let nt = num_type(ar.file, &format!("annotations.rewards.{id}.type"), ty)?;
+    let mut r = RewardModel {
+        name,
+        state: None,
+        action: None,
+    };
+    for &what in applies {
+        let member = format!("annotations/rewards/{id}/{what}/values.bin");
+        match what {
+            "states" => {
+                r.state = Some(
+                    ar.numbers(&member, n, nt)?
+                        .ok_or_else(|| ar.err(&member, "missing"))?,
+                )
+            }
+            "choices" => {
+                let v = ar
+                    .numbers(&member, k, nt)?
+                    .ok_or_else(|| ar.err(&member, "missing"))?;
+                let a = r.action.get_or_insert_with(|| vec![0.0; k]);
+                a.iter_mut().zip(v).for_each(|(x, y)| *x += y);
+            }
+            "branches" => {
+                // The expected branch reward becomes the choice's reward.
+                let v = ar
+                    .numbers(&member, bn, nt)?
+                    .ok_or_else(|| ar.err(&member, "missing"))?;
+                let a = r.action.get_or_insert_with(|| vec![0.0; k]);
+                for (c, x) in a.iter_mut().enumerate() {
+                    let es = m.entries(c);
+                    let total: f64 = es.clone().map(|e| m.entry_value[e]).sum();
+                    *x += es.map(|e| m.entry_value[e] / total * v[e]).sum::<f64>();
+                }
+            }
+            _ => {
+                return Err(ar.err(
+                    "index.json",
+                    format!("annotations.rewards.{id}: rewards on {what} are not supported"),
+                ));
+            }
+        }
     }
-    Ok(m)
+    Ok(r)
 }
 
 /// A variable of a valuation class: its name, bit width, kind and offset.
