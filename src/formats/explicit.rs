@@ -125,7 +125,66 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
         ));
     };
     let mut it = lines(tra.text);
-    let head = header(tra, &mut it)?;
+    let head = read_tra_header(tra, &mut it)?;
+    let (mdp, n) = (head.mdp, head.n);
+    let model_type = match (mdp, ctmc) {
+        (true, _) => ModelType::Mdp,
+        (false, true) => ModelType::Ctmc,
+        (false, false) => ModelType::Dtmc,
+    };
+    let mut rows = TraRows {
+        tra,
+        m: ExplicitModel {
+            model_type,
+            name: String::new(),
+            num_states: n as u32,
+            initial: vec![0],
+            choice_start: vec![0],
+            choice_label: Vec::new(),
+            entry_start: Vec::new(),
+            entry_target: Vec::new(),
+            entry_value: Vec::new(),
+            markovian: if ctmc && !mdp {
+                vec![true; n as usize]
+            } else {
+                Vec::new()
+            },
+            labels: Vec::new(),
+            rewards: Vec::new(),
+            valuations: None,
+        },
+        mdp,
+        n,
+        cur: None,
+        rows: 0,
+    };
+    for (at, l) in it {
+        rows.row(at, l)?;
+    }
+    let mut m = rows.finish(&head)?;
+    if let Some(lab) = inputs.lab {
+        read_lab(lab, &mut m)?;
+    }
+    if let Some(sta) = inputs.sta {
+        m.valuations = Some(read_sta(sta, n as usize)?);
+    }
+    m.rewards = read_rewards(inputs, &m)?;
+    Ok(m)
+}
+
+/// The `.tra` header: `states transitions` or `states choices transitions`.
+struct TraHeader {
+    mdp: bool,
+    n: u64,
+    choices_decl: Option<(u64, Span)>,
+    trans_decl: (u64, Span),
+}
+
+fn read_tra_header<'a>(
+    tra: Source<'a>,
+    it: &mut impl Iterator<Item = (usize, &'a str)>,
+) -> Result<TraHeader, Diagnostic> {
+    let head = header(tra, it)?;
     if let [(w, sp)] = head.as_slice()
         && w.parse::<u64>().is_err()
     {
@@ -157,44 +216,37 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
         ));
     }
     let choices_decl = if mdp {
-        Some(uint(tra, head[1], "the number of choices")?)
+        Some((uint(tra, head[1], "the number of choices")?, head[1].1))
     } else {
         None
     };
-    let trans_decl = uint(
-        tra,
-        *head.last().expect("2 or 3 words"),
-        "the number of transitions",
-    )?;
-    let model_type = match (mdp, ctmc) {
-        (true, _) => ModelType::Mdp,
-        (false, true) => ModelType::Ctmc,
-        (false, false) => ModelType::Dtmc,
-    };
-    let mut m = ExplicitModel {
-        model_type,
-        name: String::new(),
-        num_states: n as u32,
-        initial: vec![0],
-        choice_start: vec![0],
-        choice_label: Vec::new(),
-        entry_start: Vec::new(),
-        entry_target: Vec::new(),
-        entry_value: Vec::new(),
-        markovian: if ctmc && !mdp {
-            vec![true; n as usize]
-        } else {
-            Vec::new()
-        },
-        labels: Vec::new(),
-        rewards: Vec::new(),
-        valuations: None,
-    };
-    // (state, local choice) of the current choice, and where it started.
-    let mut cur: Option<(u64, u64, Span)> = None;
-    let close = |m: &ExplicitModel, cur: &Option<(u64, u64, Span)>| -> Result<(), Diagnostic> {
-        if let Some((_, _, sp)) = cur
-            && model_type != ModelType::Ctmc
+    let last = *head.last().expect("2 or 3 words");
+    let trans_decl = (uint(tra, last, "the number of transitions")?, last.1);
+    Ok(TraHeader {
+        mdp,
+        n,
+        choices_decl,
+        trans_decl,
+    })
+}
+
+/// The transition rows read so far.
+struct TraRows<'a> {
+    tra: Source<'a>,
+    m: ExplicitModel,
+    mdp: bool,
+    n: u64,
+    /// (state, local choice) of the current choice, and where it started.
+    cur: Option<(u64, u64, Span)>,
+    rows: u64,
+}
+
+impl TraRows<'_> {
+    /// Closes the current choice: its probabilities sum to one (not for a CTMC).
+    fn close(&self) -> Result<(), Diagnostic> {
+        let (m, tra, mdp) = (&self.m, self.tra, self.mdp);
+        if let Some((_, _, sp)) = &self.cur
+            && m.model_type != ModelType::Ctmc
         {
             let c = m.choice_label.len() - 1;
             let sum: f64 = m.entry_value[m.entry_start[c] as usize..].iter().sum();
@@ -212,9 +264,11 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
             }
         }
         Ok(())
-    };
-    let mut rows = 0u64;
-    for (at, l) in it {
+    }
+
+    /// One row `source [choice] target value [action]`.
+    fn row(&mut self, at: usize, l: &str) -> Result<(), Diagnostic> {
+        let (tra, mdp, n, model_type) = (self.tra, self.mdp, self.n, self.m.model_type);
         let w = words(at, l);
         let need = if mdp { 4 } else { 3 };
         if w.len() < need || w.len() > need + 1 {
@@ -271,43 +325,11 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
                 ),
             ));
         }
-        let same = cur.is_some_and(|(cs, cc, _)| cs == s && cc == c);
+        let same = self.cur.is_some_and(|(cs, cc, _)| cs == s && cc == c);
         if !same {
-            // A new choice: the next of this state, or the first of the next state.
-            let (ps, pc) = cur.map_or((0, None), |(a, b, _)| (a, Some(b)));
-            let ok = match pc {
-                None => s == 0 && c == 0,
-                Some(pc) => (s == ps && c == pc + 1) || (s == ps + 1 && c == 0),
-            };
-            if !ok {
-                let expected = match pc {
-                    None => "state 0, choice 0".to_string(),
-                    Some(pc) if mdp => {
-                        format!("state {ps} choice {} or state {} choice 0", pc + 1, ps + 1)
-                    }
-                    Some(_) => format!("state {ps} or state {}", ps + 1),
-                };
-                let sp = Span::new(w[0].1.start, w[if mdp { 1 } else { 0 }].1.end);
-                return Err(
-                    err(tra, sp, "rows out of order, or a state without transitions")
-                        .expected([expected])
-                        .hint(
-                            "rows are sorted by source state (and choice); every state needs a row",
-                        ),
-                );
-            }
-            close(&m, &cur)?;
-            if pc.is_some() && s != ps {
-                m.choice_start.push(m.choice_label.len() as u32);
-            }
-            m.choice_label.push(action.clone());
-            m.entry_start.push(m.entry_target.len() as u32);
-            cur = Some((
-                s,
-                c,
-                Span::new(w[0].1.start, w.last().map_or(0, |x| x.1.end)),
-            ));
+            self.open_choice(&w, (s, c), action)?;
         } else {
+            let m = &self.m;
             let cl = m.choice_label.len() - 1;
             if m.choice_label[cl] != action {
                 let sp = w.get(need).map_or(Span::point(vw.1.end), |x| x.1);
@@ -319,51 +341,103 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
                 .found(action.unwrap_or_else(|| "no action".into())));
             }
         }
-        m.entry_target.push(t as u32);
-        m.entry_value.push(v);
-        rows += 1;
+        self.m.entry_target.push(t as u32);
+        self.m.entry_value.push(v);
+        self.rows += 1;
+        Ok(())
     }
-    close(&m, &cur)?;
-    let last = cur.map_or(0, |c| c.0);
-    if cur.is_none() || last + 1 != n {
-        return Err(err(
-            tra,
-            eof(tra),
-            format!(
-                "transitions for {} of {n} states",
-                if cur.is_none() { 0 } else { last + 1 }
-            ),
-        )
-        .hint("the file is truncated, or the header is wrong"));
-    }
-    m.choice_start.push(m.choice_label.len() as u32);
-    m.entry_start.push(m.entry_target.len() as u32);
-    let k = m.choice_label.len();
-    if rows != trans_decl {
-        return Err(err(
-            tra,
-            head.last().expect("header").1,
-            format!("the header says {trans_decl} transitions, the file has {rows}"),
+
+    /// A new choice `(s, c)` at row `w`: the next of this state, or the first of the
+    /// next state.
+    fn open_choice(
+        &mut self,
+        w: &[(&str, Span)],
+        (s, c): (u64, u64),
+        action: Option<String>,
+    ) -> Result<(), Diagnostic> {
+        let (tra, mdp) = (self.tra, self.mdp);
+        let (ps, pc) = self.cur.map_or((0, None), |(a, b, _)| (a, Some(b)));
+        let ok = match pc {
+            None => s == 0 && c == 0,
+            Some(pc) => (s == ps && c == pc + 1) || (s == ps + 1 && c == 0),
+        };
+        if !ok {
+            let expected = match pc {
+                None => "state 0, choice 0".to_string(),
+                Some(pc) if mdp => {
+                    format!("state {ps} choice {} or state {} choice 0", pc + 1, ps + 1)
+                }
+                Some(_) => format!("state {ps} or state {}", ps + 1),
+            };
+            let sp = Span::new(w[0].1.start, w[if mdp { 1 } else { 0 }].1.end);
+            return Err(
+                err(tra, sp, "rows out of order, or a state without transitions")
+                    .expected([expected])
+                    .hint("rows are sorted by source state (and choice); every state needs a row"),
+            );
+        }
+        self.close()?;
+        let m = &mut self.m;
+        if pc.is_some() && s != ps {
+            m.choice_start.push(m.choice_label.len() as u32);
+        }
+        m.choice_label.push(action);
+        m.entry_start.push(m.entry_target.len() as u32);
+        self.cur = Some((
+            s,
+            c,
+            Span::new(w[0].1.start, w.last().map_or(0, |x| x.1.end)),
         ));
+        Ok(())
     }
-    if let Some(c) = choices_decl
-        && c != k as u64
-    {
-        return Err(err(
-            tra,
-            head[1].1,
-            format!("the header says {c} choices, the file has {k}"),
-        ));
+
+    /// Closes the last choice and checks the counts against the header.
+    fn finish(self, head: &TraHeader) -> Result<ExplicitModel, Diagnostic> {
+        self.close()?;
+        let (tra, n, cur, rows) = (self.tra, self.n, self.cur, self.rows);
+        let mut m = self.m;
+        let last = cur.map_or(0, |c| c.0);
+        if cur.is_none() || last + 1 != n {
+            return Err(err(
+                tra,
+                eof(tra),
+                format!(
+                    "transitions for {} of {n} states",
+                    if cur.is_none() { 0 } else { last + 1 }
+                ),
+            )
+            .hint("the file is truncated, or the header is wrong"));
+        }
+        m.choice_start.push(m.choice_label.len() as u32);
+        m.entry_start.push(m.entry_target.len() as u32);
+        let k = m.choice_label.len();
+        let (trans_decl, trans_span) = head.trans_decl;
+        if rows != trans_decl {
+            return Err(err(
+                tra,
+                trans_span,
+                format!("the header says {trans_decl} transitions, the file has {rows}"),
+            ));
+        }
+        if let Some((c, sp)) = head.choices_decl
+            && c != k as u64
+        {
+            return Err(err(
+                tra,
+                sp,
+                format!("the header says {c} choices, the file has {k}"),
+            ));
+        }
+        Ok(m)
     }
-    if let Some(lab) = inputs.lab {
-        read_lab(lab, &mut m)?;
-    }
-    if let Some(sta) = inputs.sta {
-        m.valuations = Some(read_sta(sta, n as usize)?);
-    }
+}
+
+/// The reward models of the `.srew` and `.trew` files, merged by name.
+fn read_rewards(inputs: &Inputs<'_>, m: &ExplicitModel) -> Result<Vec<RewardModel>, Diagnostic> {
+    let n = m.num_states as usize;
     let mut rewards: Vec<RewardModel> = Vec::new();
     for r in &inputs.srew {
-        let (name, v) = read_srew(*r, n as usize)?;
+        let (name, v) = read_srew(*r, n)?;
         match rewards.iter_mut().find(|x| x.name == name) {
             Some(x) => x.state = Some(v),
             None => rewards.push(RewardModel {
@@ -374,7 +448,7 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
         }
     }
     for r in &inputs.trew {
-        let (name, v) = read_trew(*r, &m)?;
+        let (name, v) = read_trew(*r, m)?;
         match rewards.iter_mut().find(|x| x.name == name) {
             Some(x) => x.action = Some(v),
             None => rewards.push(RewardModel {
@@ -384,8 +458,7 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
             }),
         }
     }
-    m.rewards = rewards;
-    Ok(m)
+    Ok(rewards)
 }
 
 fn read_lab(lab: Source<'_>, m: &mut ExplicitModel) -> Result<(), Diagnostic> {
