@@ -518,6 +518,14 @@ mod tests {
     /// One instance of each rule's pattern, built from arbitrary subformulas `x`, `y`,
     /// so that the rule's side condition holds by construction.
     fn instances(x: &Ltl, y: &Ltl) -> Vec<(&'static str, Ltl)> {
+        let mut out = boolean_instances(x, y);
+        out.extend(unary_temporal_instances(x, y));
+        out.extend(binary_temporal_instances(x, y));
+        out
+    }
+
+    /// The instances of the rules of the Boolean connectives.
+    fn boolean_instances(x: &Ltl, y: &Ltl) -> Vec<(&'static str, Ltl)> {
         let (x, y) = (x.clone(), y.clone());
         let nx = || Ltl::lnot(x.clone());
         vec![
@@ -579,6 +587,13 @@ mod tests {
             ("xor-const", Ltl::xor(True, x.clone())),
             ("xor-self", Ltl::xor(x.clone(), x.clone())),
             ("xor-self", Ltl::xor(nx(), x.clone())),
+        ]
+    }
+
+    /// The instances of the rules of X, F and G (and their mixtures).
+    fn unary_temporal_instances(x: &Ltl, y: &Ltl) -> Vec<(&'static str, Ltl)> {
+        let (x, y) = (x.clone(), y.clone());
+        vec![
             ("next-const", Ltl::next(True)),
             ("next-const", Ltl::next(False)),
             ("finally-const", Ltl::finally(True)),
@@ -679,6 +694,13 @@ mod tests {
                 "or-finally-absorb",
                 Ltl::or(Ltl::finally(x.clone()), x.clone()),
             ),
+        ]
+    }
+
+    /// The instances of the rules of U, R, W and M.
+    fn binary_temporal_instances(x: &Ltl, y: &Ltl) -> Vec<(&'static str, Ltl)> {
+        let (x, y) = (x.clone(), y.clone());
+        vec![
             (
                 "until-eventual",
                 Ltl::until(x.clone(), Ltl::finally(y.clone())),

@@ -326,6 +326,21 @@ pub fn build(
         ));
     }
 
+    finish(&ctx, opts, model_name, initial, out)
+}
+
+/// The labels (`init`, `deadlock`, the program's), the reward models and the model.
+fn finish(
+    ctx: &Ctx<'_>,
+    opts: &BuildOptions,
+    model_name: &str,
+    initial: Vec<u32>,
+    mut out: Built,
+) -> Result<(ExplicitModel, Vec<String>), Diagnostic> {
+    let p = ctx.p;
+    let mt = p.model_type;
+    let mut vals = vec![0i64; p.vars.len()];
+    let mut packed = vec![0u64; ctx.layout.words];
     let n = ctx.table.len;
     let mut labels: Vec<(String, Vec<u32>)> = vec![
         ("init".into(), {
