@@ -3,6 +3,26 @@
 
 use super::*;
 
+/// (from, action) → outcomes with the span of their `prob` and `to`.
+type Group = Vec<(Outcome, Range<usize>)>;
+
+/// The declared states: names, sorted labels, the index by name, the name spans.
+struct States {
+    names: Vec<String>,
+    labels: Vec<Vec<String>>,
+    index: HashMap<String, StateId>,
+    spans: Vec<Range<usize>>,
+}
+
+/// The actions so far: names, the span that introduced each, whether a transition uses it.
+struct Actions {
+    names: Vec<String>,
+    spans: Vec<Range<usize>>,
+    used: Vec<bool>,
+    /// Whether the model declares `actions` (then no other action may appear).
+    declared: bool,
+}
+
 impl Checker<'_> {
     pub(super) fn explicit(
         &self,
@@ -19,12 +39,50 @@ impl Checker<'_> {
                 .diag(end, "the model declares no states")
                 .expected(["a `[[states]]` table with `name` (or a `[grid]` table)"]));
         };
-        // States and labels.
-        let mut names = Vec::new();
-        let mut labels = Vec::new();
-        let mut index: HashMap<String, StateId> = HashMap::new();
-        let mut state_spans = Vec::new();
-        for st in states.get_ref() {
+        let st = self.explicit_states(states.get_ref())?;
+        let mut acts = self.declared_actions(actions)?;
+        // Initial state.
+        let Some(initial) = initial else {
+            return Err(self
+                .diag(end, "the model has no initial state")
+                .expected(["a top-level key `initial = \"<state name>\"`"]));
+        };
+        let initial_id = self.state_ref(&initial, &st.index, "initial")?;
+        // Transitions.
+        let trans = transitions.map(|t| t.into_inner()).unwrap_or_default();
+        let default = match &default_dwell {
+            Some(d) => Some(self.fixed_dwell(d)?),
+            None => None,
+        };
+        let groups = self.transition_groups(&trans, &st, &mut acts, default.as_ref())?;
+        if let Some(i) = acts.used.iter().position(|u| !u) {
+            return Err(self
+                .diag(acts.spans[i].clone(), "action with no transitions")
+                .found(quote(&acts.names[i]))
+                .hint("remove it from `actions` or give it transitions"));
+        }
+        let choices = self.explicit_choices(groups, &st, &acts.names)?;
+        Ok(Smdp {
+            name: name.to_string(),
+            states: st.names,
+            actions: acts.names,
+            labels: st.labels,
+            choices,
+            initial: initial_id,
+            spec: None,
+            grid: None,
+        })
+    }
+
+    /// States and labels.
+    fn explicit_states(&self, states: &[Spanned<RawState>]) -> Result<States, Diagnostic> {
+        let mut out = States {
+            names: Vec::new(),
+            labels: Vec::new(),
+            index: HashMap::new(),
+            spans: Vec::new(),
+        };
+        for st in states {
             let st = st.get_ref();
             let n = st.name.get_ref();
             if n.trim().is_empty() {
@@ -32,17 +90,17 @@ impl Checker<'_> {
                     .diag(st.name.span(), "empty state name")
                     .expected(["a non-empty string"]));
             }
-            if let Some(&prev) = index.get(n) {
-                let prev_line = self.line(&state_spans[prev.0 as usize]);
+            if let Some(&prev) = out.index.get(n) {
+                let prev_line = self.line(&out.spans[prev.0 as usize]);
                 return Err(self
                     .diag(st.name.span(), "duplicate state name")
                     .found(quote(n))
                     .hint(format!("first declared on line {prev_line}")));
             }
-            let id = StateId(names.len() as u32);
-            index.insert(n.clone(), id);
-            names.push(n.clone());
-            state_spans.push(st.name.span());
+            let id = StateId(out.names.len() as u32);
+            out.index.insert(n.clone(), id);
+            out.names.push(n.clone());
+            out.spans.push(st.name.span());
             let mut ls: Vec<String> = Vec::new();
             for l in &st.labels {
                 let p = self.proposition(l)?;
@@ -54,12 +112,22 @@ impl Checker<'_> {
                 ls.push(p);
             }
             ls.sort();
-            labels.push(ls);
+            out.labels.push(ls);
         }
-        // Actions: declared (in that order) or implied by the transitions.
-        let mut action_names: Vec<String> = Vec::new();
-        let mut action_spans: Vec<Range<usize>> = Vec::new();
-        let declared = actions.is_some();
+        Ok(out)
+    }
+
+    /// Actions: declared (in that order) or implied by the transitions.
+    fn declared_actions(
+        &self,
+        actions: Option<Vec<Spanned<String>>>,
+    ) -> Result<Actions, Diagnostic> {
+        let mut out = Actions {
+            names: Vec::new(),
+            spans: Vec::new(),
+            used: Vec::new(),
+            declared: actions.is_some(),
+        };
         for a in actions.iter().flatten() {
             let n = a.get_ref();
             if n.trim().is_empty() {
@@ -67,68 +135,38 @@ impl Checker<'_> {
                     .diag(a.span(), "empty action name")
                     .expected(["a non-empty string"]));
             }
-            if let Some(i) = action_names.iter().position(|x| x == n) {
+            if let Some(i) = out.names.iter().position(|x| x == n) {
                 return Err(self
                     .diag(a.span(), "duplicate action name")
                     .found(quote(n))
                     .hint(format!(
                         "first declared on line {}",
-                        self.line(&action_spans[i])
+                        self.line(&out.spans[i])
                     )));
             }
-            action_names.push(n.clone());
-            action_spans.push(a.span());
+            out.names.push(n.clone());
+            out.spans.push(a.span());
         }
-        // Initial state.
-        let Some(initial) = initial else {
-            return Err(self
-                .diag(end, "the model has no initial state")
-                .expected(["a top-level key `initial = \"<state name>\"`"]));
-        };
-        let initial_id = self.state_ref(&initial, &index, "initial")?;
-        // Transitions.
-        let trans = transitions.map(|t| t.into_inner()).unwrap_or_default();
-        let default = match &default_dwell {
-            Some(d) => Some(self.fixed_dwell(d)?),
-            None => None,
-        };
-        // (from, action) → outcomes with the span of their `prob` and `to`.
-        type Group = Vec<(Outcome, Range<usize>)>;
+        out.used = vec![false; out.names.len()];
+        Ok(out)
+    }
+
+    /// The transitions grouped by (source, action), each checked.
+    fn transition_groups(
+        &self,
+        trans: &[Spanned<RawTransition>],
+        st: &States,
+        acts: &mut Actions,
+        default: Option<&Dwell>,
+    ) -> Result<BTreeMap<(StateId, ActionId), Group>, Diagnostic> {
         let mut groups: BTreeMap<(StateId, ActionId), Group> = BTreeMap::new();
-        let mut used = vec![false; action_names.len()];
-        for t in &trans {
+        for t in trans {
             let tr = t.get_ref();
-            let from = self.state_ref(&tr.from, &index, "source")?;
-            let to = self.state_ref(&tr.to, &index, "target")?;
+            let from = self.state_ref(&tr.from, &st.index, "source")?;
+            let to = self.state_ref(&tr.to, &st.index, "target")?;
             let an = tr.action.get_ref();
-            let action = match action_names.iter().position(|x| x == an) {
-                Some(i) => i,
-                None if declared => {
-                    return Err(self
-                        .diag(tr.action.span(), "unknown action")
-                        .expected([format!(
-                            "a declared action ({})",
-                            action_names
-                                .iter()
-                                .map(|a| quote(a))
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        )])
-                        .found(quote(an)));
-                }
-                None => {
-                    if an.trim().is_empty() {
-                        return Err(self
-                            .diag(tr.action.span(), "empty action name")
-                            .expected(["a non-empty string"]));
-                    }
-                    action_names.push(an.clone());
-                    action_spans.push(tr.action.span());
-                    used.push(false);
-                    action_names.len() - 1
-                }
-            };
-            used[action] = true;
+            let action = self.transition_action(tr, acts)?;
+            acts.used[action] = true;
             let p = *tr.prob.get_ref();
             if !(p.is_finite() && p > 0.0 && p <= 1.0) {
                 return Err(self
@@ -136,7 +174,7 @@ impl Checker<'_> {
                     .expected(["a number in (0, 1]"])
                     .found(format!("{p}")));
             }
-            let dwell = match (&tr.dwell, &default) {
+            let dwell = match (&tr.dwell, default) {
                 (Some(d), _) => self.fixed_dwell(d)?,
                 (None, Some(d)) => d.clone(),
                 _ => {
@@ -169,12 +207,54 @@ impl Checker<'_> {
                 tr.prob.span(),
             ));
         }
-        if let Some(i) = used.iter().position(|u| !u) {
-            return Err(self
-                .diag(action_spans[i].clone(), "action with no transitions")
-                .found(quote(&action_names[i]))
-                .hint("remove it from `actions` or give it transitions"));
-        }
+        Ok(groups)
+    }
+
+    /// The index of a transition's action; a new one when actions are not declared.
+    fn transition_action(
+        &self,
+        tr: &RawTransition,
+        acts: &mut Actions,
+    ) -> Result<usize, Diagnostic> {
+        let an = tr.action.get_ref();
+        Ok(match acts.names.iter().position(|x| x == an) {
+            Some(i) => i,
+            None if acts.declared => {
+                return Err(self
+                    .diag(tr.action.span(), "unknown action")
+                    .expected([format!(
+                        "a declared action ({})",
+                        acts.names
+                            .iter()
+                            .map(|a| quote(a))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )])
+                    .found(quote(an)));
+            }
+            None => {
+                if an.trim().is_empty() {
+                    return Err(self
+                        .diag(tr.action.span(), "empty action name")
+                        .expected(["a non-empty string"]));
+                }
+                acts.names.push(an.clone());
+                acts.spans.push(tr.action.span());
+                acts.used.push(false);
+                acts.names.len() - 1
+            }
+        })
+    }
+
+    /// The choices of each state from the groups: distributions checked, outcomes and
+    /// choices sorted, every state with a choice.
+    fn explicit_choices(
+        &self,
+        groups: BTreeMap<(StateId, ActionId), Group>,
+        st: &States,
+        action_names: &[String],
+    ) -> Result<Vec<Vec<Choice>>, Diagnostic> {
+        let names = &st.names;
         let mut choices: Vec<Vec<Choice>> = vec![Vec::new(); names.len()];
         for ((s, a), group) in groups {
             let sum: f64 = group.iter().map(|(o, _)| o.prob).sum();
@@ -207,21 +287,12 @@ impl Checker<'_> {
         for (s, cs) in choices.iter_mut().enumerate() {
             if cs.is_empty() {
                 return Err(self
-                    .diag(state_spans[s].clone(), "state with no enabled action")
+                    .diag(st.spans[s].clone(), "state with no enabled action")
                     .found(quote(&names[s]))
                     .hint("every state needs at least one outgoing transition (add a self-loop to make it absorbing)"));
             }
             cs.sort_by_key(|c| c.action);
         }
-        Ok(Smdp {
-            name: name.to_string(),
-            states: names,
-            actions: action_names,
-            labels,
-            choices,
-            initial: initial_id,
-            spec: None,
-            grid: None,
-        })
+        Ok(choices)
     }
 }
