@@ -3,7 +3,7 @@
 //! transition must be exported. The exports are read back by small readers written
 //! here, independent of the writers, for the PRISM language and the explicit files.
 
-use kobuchi::export::explicit::to_explicit;
+use kobuchi::export::exchange::to_explicit;
 use kobuchi::export::mdp::{ExportModel, expected_choice_rewards};
 use kobuchi::export::model_dot::to_dot;
 use kobuchi::export::prism::to_prism;
@@ -479,7 +479,7 @@ fn check_base_export(m: &Smdp) {
     let e = ExportModel::from_smdp(m, std::slice::from_ref(&dwell));
     let want = model_transitions(m);
     // Action names may be made PRISM-safe: map them back by position.
-    let safe = kobuchi::export::mdp::action_names(&m.actions);
+    let safe = kobuchi::smdp::names::action_names(&m.actions);
     let unsafe_name = |a: &str| m.actions[safe.iter().position(|x| x == a).unwrap()].clone();
 
     // PRISM language.
@@ -509,7 +509,7 @@ fn check_base_export(m: &Smdp) {
     assert_eq!(got, want, "every model transition is exported");
     // Labels: each proposition's label holds exactly where the model has it.
     for prop in m.propositions() {
-        let name = kobuchi::export::mdp::label_name(&prop);
+        let name = kobuchi::smdp::names::label_name(&prop);
         let expr = &p.labels[&name];
         for s in 0..m.num_states() {
             assert_eq!(
@@ -538,8 +538,9 @@ fn check_base_export(m: &Smdp) {
     }
 
     // Explicit files.
-    let files = to_explicit(&e);
-    let x = read_explicit(&files.tra, &files.lab, &files.sta, true);
+    let files = to_explicit(&e).unwrap();
+    let file = |ext: &str| files.iter().find(|(x, _)| x == ext).unwrap().1.as_str();
+    let x = read_explicit(file("tra"), file("lab"), file("sta"), true);
     let nchoices: usize = m.choices.iter().map(Vec::len).sum();
     assert_eq!(x.header, vec![m.num_states(), nchoices, want.len()]);
     assert_eq!(x.sta_vars, nm.vars);
@@ -563,7 +564,7 @@ fn check_base_export(m: &Smdp) {
     for s in 0..m.num_states() {
         let mut expect: BTreeSet<String> = m.labels[s]
             .iter()
-            .map(|l| kobuchi::export::mdp::label_name(l))
+            .map(|l| kobuchi::smdp::names::label_name(l))
             .collect();
         if s == m.initial.0 as usize {
             expect.insert("init".into());
@@ -650,9 +651,9 @@ fn toy_golden() {
     settings.set_prepend_module_to_snapshot(false);
     settings.bind(|| {
         insta::assert_snapshot!("toy_prism", to_prism(&e));
-        let files = to_explicit(&e);
+        let files = to_explicit(&e).unwrap();
         let mut all = String::new();
-        for (ext, text) in files.files() {
+        for (ext, text) in &files {
             all.push_str(&format!("==> toy.{ext} <==\n{text}"));
         }
         insta::assert_snapshot!("toy_explicit", all);
@@ -780,7 +781,7 @@ fn check_product_export(
     text: &str,
 ) -> usize {
     let want = model_transitions(m);
-    let safe = kobuchi::export::mdp::action_names(&m.actions);
+    let safe = kobuchi::smdp::names::action_names(&m.actions);
     let unsafe_name = |a: &str| m.actions[safe.iter().position(|x| x == a).unwrap()].clone();
     let r = read_prism(text);
     assert_eq!(r.kind, if policy.is_some() { "dtmc" } else { "mdp" });
@@ -845,7 +846,7 @@ fn check_product_export(
         assert_eq!(r.labels["acc"].eval(&vars, &val), q as u32 == d.sink);
         assert_eq!(r.labels["win"].eval(&vars, &val), win.contains(i));
         for prop in m.propositions() {
-            let name = kobuchi::export::mdp::label_name(&prop);
+            let name = kobuchi::smdp::names::label_name(&prop);
             assert_eq!(
                 r.labels[&name].eval(&vars, &val),
                 m.labels[s as usize].contains(&prop)
