@@ -77,13 +77,56 @@ impl Checker<'_> {
             d.base.as_ref().map(Spanned::span),
             d.slope.as_ref().map(Spanned::span),
         ];
-        let span_of = |key: &str| -> Option<Range<usize>> {
-            DWELL_KEYS
-                .iter()
-                .position(|k| *k == key)
-                .and_then(|i| given[i].clone())
+        let span_of = |key: &str| span_of(&given, key);
+        self.check_dwell_keys(raw, family, allowed, &given)?;
+        let f = |v: &Option<Spanned<f64>>| v.as_ref().map_or(f64::NAN, |s| *s.get_ref());
+        if grid_linear {
+            return self.grid_linear_dwell(raw, family, site, &given);
+        }
+        let law = match family {
+            "exponential" => Dwell::Exponential { mean: f(&d.mean) },
+            "gamma" => Dwell::Gamma {
+                shape: f(&d.shape),
+                scale: f(&d.scale),
+            },
+            "weibull" => Dwell::Weibull {
+                shape: f(&d.shape),
+                scale: f(&d.scale),
+            },
+            "erlang" => Dwell::Erlang {
+                k: d.k.as_ref().map_or(0, |k| *k.get_ref()),
+                rate: f(&d.rate),
+            },
+            "deterministic" => Dwell::Deterministic { value: f(&d.value) },
+            "uniform" => Dwell::Uniform {
+                low: f(&d.low),
+                high: f(&d.high),
+            },
+            _ => Dwell::LogNormal {
+                mu: f(&d.mu),
+                sigma: f(&d.sigma),
+            },
         };
-        for (key, span) in DWELL_KEYS.iter().zip(&given) {
+        if let Err((key, msg)) = law.check_params() {
+            return Err(self.diag(
+                span_of(key).unwrap_or(raw.span()),
+                format!("invalid parameter of dist = \"{family}\": {msg}"),
+            ));
+        }
+        self.check_risk(raw, &law)?;
+        Ok(GridDwell::Fixed(law))
+    }
+
+    /// Refuses a parameter the family does not take, and a missing one it needs.
+    fn check_dwell_keys(
+        &self,
+        raw: &Spanned<RawDwell>,
+        family: &str,
+        allowed: &[&str],
+        given: &[Option<Range<usize>>; 12],
+    ) -> Result<(), Diagnostic> {
+        let span_of = |key: &str| span_of(given, key);
+        for (key, span) in DWELL_KEYS.iter().zip(given) {
             if let Some(span) = span
                 && !allowed.contains(key)
             {
@@ -121,101 +164,81 @@ impl Checker<'_> {
                     .expected(allowed.iter().map(|k| quote(k))));
             }
         }
+        Ok(())
+    }
+
+    /// An exponential or deterministic law in a `[grid]` whose mean grows linearly
+    /// with the distance from the centre: `base`, `slope` checked on the whole grid.
+    fn grid_linear_dwell(
+        &self,
+        raw: &Spanned<RawDwell>,
+        family: &str,
+        site: DwellSite,
+        given: &[Option<Range<usize>>; 12],
+    ) -> Result<GridDwell, Diagnostic> {
+        let d = raw.get_ref();
+        let span_of = |key: &str| span_of(given, key);
         let f = |v: &Option<Spanned<f64>>| v.as_ref().map_or(f64::NAN, |s| *s.get_ref());
-        if grid_linear {
-            let (base, slope) = (f(&d.base), f(&d.slope));
-            let DwellSite::Grid { max_distance } = site else {
-                unreachable!("grid_linear implies a grid site")
-            };
-            let far = base + slope * f64::from(max_distance);
-            let lin = if family == "exponential" {
-                GridDwell::Exponential { base, slope }
-            } else {
-                GridDwell::Deterministic { base, slope }
-            };
-            let (key, what) = if family == "exponential" {
-                ("mean", "> 0")
-            } else {
-                ("value", ">= 0")
-            };
-            let ok = |v: f64| {
-                v.is_finite()
-                    && if family == "exponential" {
-                        v > 0.0
-                    } else {
-                        v >= 0.0
-                    }
-            };
-            if !ok(base) {
-                return Err(self
-                    .diag(
-                        span_of("base").unwrap_or(raw.span()),
-                        format!("the {key} at the centre (`base`) must be a finite number {what}"),
-                    )
-                    .found(format!("{base}")));
-            }
-            if !slope.is_finite() || !ok(far) {
-                return Err(self
-                    .diag(
-                        span_of("slope").unwrap_or(raw.span()),
-                        format!("the {key} base + slope·d must stay {what} on the whole grid"),
-                    )
-                    .found(format!("{far} at distance {max_distance} from the centre")));
-            }
-            // Both ends of the linear range must be valid laws with a finite risk (the
-            // risk value grows monotonically with the mean of these families).
-            for (end, v) in [("base", base), ("slope", far)] {
-                let law = if family == "exponential" {
-                    Dwell::Exponential { mean: v }
-                } else {
-                    Dwell::Deterministic { value: v }
-                };
-                if let Err((_, msg)) = law.check_params() {
-                    return Err(self
-                        .diag(
-                            span_of(end).unwrap_or(raw.span()),
-                            format!("invalid {key} of dist = \"{family}\" on the grid: {msg}"),
-                        )
-                        .hint(format!(
-                            "the {key} is base + slope·d, d = 0..={max_distance} (distance from the centre)"
-                        )));
-                }
-                self.check_risk(raw, &law)?;
-            }
-            return Ok(lin);
-        }
-        let law = match family {
-            "exponential" => Dwell::Exponential { mean: f(&d.mean) },
-            "gamma" => Dwell::Gamma {
-                shape: f(&d.shape),
-                scale: f(&d.scale),
-            },
-            "weibull" => Dwell::Weibull {
-                shape: f(&d.shape),
-                scale: f(&d.scale),
-            },
-            "erlang" => Dwell::Erlang {
-                k: d.k.as_ref().map_or(0, |k| *k.get_ref()),
-                rate: f(&d.rate),
-            },
-            "deterministic" => Dwell::Deterministic { value: f(&d.value) },
-            "uniform" => Dwell::Uniform {
-                low: f(&d.low),
-                high: f(&d.high),
-            },
-            _ => Dwell::LogNormal {
-                mu: f(&d.mu),
-                sigma: f(&d.sigma),
-            },
+        let (base, slope) = (f(&d.base), f(&d.slope));
+        let DwellSite::Grid { max_distance } = site else {
+            unreachable!("grid_linear implies a grid site")
         };
-        if let Err((key, msg)) = law.check_params() {
-            return Err(self.diag(
-                span_of(key).unwrap_or(raw.span()),
-                format!("invalid parameter of dist = \"{family}\": {msg}"),
-            ));
+        let far = base + slope * f64::from(max_distance);
+        let lin = if family == "exponential" {
+            GridDwell::Exponential { base, slope }
+        } else {
+            GridDwell::Deterministic { base, slope }
+        };
+        let (key, what) = if family == "exponential" {
+            ("mean", "> 0")
+        } else {
+            ("value", ">= 0")
+        };
+        let ok = |v: f64| {
+            v.is_finite()
+                && if family == "exponential" {
+                    v > 0.0
+                } else {
+                    v >= 0.0
+                }
+        };
+        if !ok(base) {
+            return Err(self
+                .diag(
+                    span_of("base").unwrap_or(raw.span()),
+                    format!("the {key} at the centre (`base`) must be a finite number {what}"),
+                )
+                .found(format!("{base}")));
         }
-        self.check_risk(raw, &law)?;
-        Ok(GridDwell::Fixed(law))
+        if !slope.is_finite() || !ok(far) {
+            return Err(self
+                .diag(
+                    span_of("slope").unwrap_or(raw.span()),
+                    format!("the {key} base + slope·d must stay {what} on the whole grid"),
+                )
+                .found(format!("{far} at distance {max_distance} from the centre")));
+        }
+        // Both ends of the linear range must be valid laws with a finite risk (the
+        // risk value grows monotonically with the mean of these families).
+        for (end, v) in [("base", base), ("slope", far)] {
+            let law = if family == "exponential" {
+                Dwell::Exponential { mean: v }
+            } else {
+                Dwell::Deterministic { value: v }
+            };
+            if let Err((_, msg)) = law.check_params() {
+                return Err(self
+                    .diag(
+                        span_of(end).unwrap_or(raw.span()),
+                        format!("invalid {key} of dist = \"{family}\" on the grid: {msg}"),
+                    )
+                    .hint(format!(
+                        "the {key} is base + slope·d, d = 0..={max_distance} (distance from the centre)"
+                    )));
+            }
+            self.check_risk(raw, &law)?;
+        }
+        Ok(lin)
     }
 
     /// The `[spec]` risk measure must give `law` a finite value.
@@ -246,4 +269,12 @@ impl Checker<'_> {
                 "use smaller dwell parameters or a smaller `{param}` in [spec] risk = {risk}"
             )))
     }
+}
+
+/// The span of dwell parameter `key` if given (`given` in the order of `DWELL_KEYS`).
+fn span_of(given: &[Option<Range<usize>>; 12], key: &str) -> Option<Range<usize>> {
+    DWELL_KEYS
+        .iter()
+        .position(|k| *k == key)
+        .and_then(|i| given[i].clone())
 }
