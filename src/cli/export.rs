@@ -148,7 +148,7 @@ pub fn run(args: Args) -> crate::Result<()> {
     if format == ExportFormat::Prism && (m.num_states() as f64) * (m.num_choices() as f64) > 1e8 {
         eprintln!(
             "note: {} states and {} commands: model checkers build a PRISM-language file in \
-             time states × commands; --compact (with --product) or --format explicit is faster",
+             time states × commands; --compact (with --what product) or --format explicit is faster",
             m.num_states(),
             m.num_choices()
         );
