@@ -6,8 +6,8 @@
 
 use criterion::Criterion;
 use kobuchi::exact::analysis::{Params, ProductKind, analyse};
-use kobuchi::exact::evaluate::{evaluate, witness};
-use kobuchi::policy::ProductPolicy;
+use kobuchi::exact::evaluate::{evaluate_policy, witness};
+use kobuchi::policy::{ProductPolicy, Rejecting, UndefinedPolicy};
 use kobuchi::smdp::RiskMeasure;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -23,6 +23,7 @@ fn main() {
         gamma_r: 0.9,
         eps_prob: 1e-10,
         eps_risk: 1e-9,
+        eps_eval_risk: 1e-9,
         kind: ProductKind::Full,
     };
     let a = analyse(&smdp, &d, &params);
@@ -46,7 +47,7 @@ fn main() {
     );
     for (name, pol) in [("π*", &det), ("randomised on W_p", &mixed)] {
         let t0 = Instant::now();
-        let ev = evaluate(&a, pol, 0.9, 1e-12, 1e-9);
+        let ev = evaluate_policy(&a, pol, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
         println!(
             "  evaluate {name:<18} {:>9.1} ms  Pr(init) = {}  ±{:.1e}  ({} sweeps)",
             t0.elapsed().as_secs_f64() * 1e3,
@@ -67,10 +68,18 @@ fn main() {
         .measurement_time(Duration::from_secs(5))
         .configure_from_args();
     c.bench_function("evaluate π* robot20 K=40", |b| {
-        b.iter(|| black_box(evaluate(&a, &det, 0.9, 1e-12, 1e-9)))
+        b.iter(|| {
+            black_box(
+                evaluate_policy(&a, &det, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap(),
+            )
+        })
     });
     c.bench_function("evaluate randomised robot20 K=40", |b| {
-        b.iter(|| black_box(evaluate(&a, &mixed, 0.9, 1e-12, 1e-9)))
+        b.iter(|| {
+            black_box(
+                evaluate_policy(&a, &mixed, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap(),
+            )
+        })
     });
     c.bench_function("witness π* robot20 K=40", |b| {
         b.iter(|| black_box(witness(p, &det)))

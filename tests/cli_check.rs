@@ -51,6 +51,7 @@ fn truth(n: u32, k: u32, initial: Option<&str>) -> Truth {
         gamma_r: 0.9,
         eps_prob: 1e-12,
         eps_risk: 1e-11,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let a = analyse(&m, &d, &params);

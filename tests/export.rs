@@ -963,6 +963,7 @@ fn models_round_trip() {
                 gamma_r: spec.gamma_r,
                 eps_prob: 1e-9,
                 eps_risk: 1e-9,
+                eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
                 kind,
             };
             let a = analyse(&m, &d, &params);

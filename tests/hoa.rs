@@ -206,6 +206,7 @@ fn robot5_numbers(d: &Dkcba) -> Numbers {
         gamma_r: spec.gamma_r,
         eps_prob: 1e-10,
         eps_risk: 1e-10,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let a = analyse(&m, d, &params);

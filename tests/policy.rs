@@ -7,7 +7,7 @@
 use kobuchi::automata::dkcba::Dkcba;
 use kobuchi::exact::analysis::{Analysis, Params, ProductKind, analyse};
 use kobuchi::exact::evaluate::{self, ReportInputs, evaluate};
-use kobuchi::policy::{ProductPolicy, UndefinedPolicy, read, write};
+use kobuchi::policy::{ProductPolicy, Rejecting, UndefinedPolicy, chain, read, write};
 use kobuchi::smdp::Smdp;
 use std::path::{Path, PathBuf};
 
@@ -35,6 +35,7 @@ fn problem(model: &str, kind: ProductKind) -> Problem {
         gamma_r: spec.gamma_r,
         eps_prob: 1e-12,
         eps_risk: 1e-12,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind,
     };
     let a = analyse(&smdp, &dkcba, &params);
@@ -328,7 +329,16 @@ fn undefined_states_can_be_filled_uniformly_and_are_counted() {
             .filter(|&s| pr.smdp.states[pr.a.product.model_state[s] as usize] == "(5,5)")
             .count()
     );
-    let ev = evaluate(&pr.a, &pol, pr.gamma_r, 1e-12, 1e-10);
+    let ev = evaluate(
+        &pr.a,
+        &chain(
+            &pr.a.product,
+            &pol,
+            UndefinedPolicy::Absorbing,
+            Rejecting::Stop,
+        )
+        .unwrap(),
+    );
     let init = pr.a.product.initial as usize;
     assert!(ev.sat[init] < pr.a.reach.values[init]);
 }
@@ -416,7 +426,16 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     let (pol, cov) = scheduler::read_storm("storm.json", text, &e, p, UndefinedPolicy::Error)
         .expect("Storm's scheduler reads");
     assert_eq!(cov.defined, p.num_states(), "{cov:?}");
-    let ev = evaluate(&pr.a, &pol, pr.gamma_r, 1e-12, 1e-10);
+    let ev = evaluate(
+        &pr.a,
+        &chain(
+            &pr.a.product,
+            &pol,
+            UndefinedPolicy::Absorbing,
+            Rejecting::Stop,
+        )
+        .unwrap(),
+    );
     let init = p.initial as usize;
     assert!((ev.sat[init] - 249.0 / 256.0).abs() <= 1e-9);
     let applied = res["applied"].as_object().unwrap();
@@ -528,6 +547,7 @@ fn analysed(smdp: Smdp, formula: &str, k: u32, gamma_r: f64) -> Problem {
         gamma_r,
         eps_prob: 1e-12,
         eps_risk: 1e-12,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let a = analyse(&smdp, &dkcba, &params);
@@ -683,7 +703,16 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
     let (mut sat_values, mut risk_values, mut with_loss) = (0, 0, 0);
     for job in &jobs {
         let (pr, p) = (&job.pr, &job.pr.a.product);
-        let ev = evaluate(&pr.a, &job.pol, pr.gamma_r, 1e-12, 1e-12);
+        let ev = evaluate(
+            &pr.a,
+            &chain(
+                &pr.a.product,
+                &job.pol,
+                UndefinedPolicy::Absorbing,
+                Rejecting::Stop,
+            )
+            .unwrap(),
+        );
         let r = &res["results"][&job.id];
         assert!(r.get("error").is_none(), "{}: {}", job.id, r["error"]);
         let sat = r["queries"]["sat"]["values"]
@@ -771,7 +800,16 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
         scheduler::read_prism_strategy("s.txt", &text, &e, p, UndefinedPolicy::Error).unwrap();
     assert_eq!(pol.to_deterministic(), pr.a.policy);
     assert_eq!(cov.rules, p.num_states());
-    let ev = evaluate(&pr.a, &pol, pr.gamma_r, 1e-12, 1e-10);
+    let ev = evaluate(
+        &pr.a,
+        &chain(
+            &pr.a.product,
+            &pol,
+            UndefinedPolicy::Absorbing,
+            Rejecting::Stop,
+        )
+        .unwrap(),
+    );
     assert!((ev.sat[p.initial as usize] - 249.0 / 256.0).abs() <= 1e-12);
 }
 

@@ -266,6 +266,7 @@ fn robot5_in_prism_equals_robot5_toml() {
         gamma_r: spec.gamma_r,
         eps_prob: 1e-12,
         eps_risk: 1e-11,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let a = analyse(&toml, &d, &params);

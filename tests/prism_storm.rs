@@ -229,6 +229,7 @@ fn kobuchi_prob(m: &ExplicitModel, spec: &str, k: u32) -> f64 {
         gamma_r: 0.9,
         eps_prob: 1e-11,
         eps_risk: 1e-6,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Reachable,
     };
     let a = analyse(&smdp, &d, &params);

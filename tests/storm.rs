@@ -346,6 +346,7 @@ fn case(id: String, smdp: Smdp, formula: &str, k: u32, risk: RiskMeasure, gamma_
         gamma_r,
         eps_prob: 1e-12,
         eps_risk: 1e-12,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let a = analyse(&smdp, &dkcba, &params);

@@ -18,6 +18,7 @@ fn robot5_sweep_from_1_to_20() {
         gamma_r: spec.gamma_r,
         eps_prob: 1e-12,
         eps_risk: 1e-9,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let ks: Vec<u32> = (1..=20).collect();

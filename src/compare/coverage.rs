@@ -3,11 +3,10 @@
 //! learned policy and on Pr_max contain the exact values; mean widths and the episodes
 //! and steps spent. Runs are independent and seeded from (seed, run) as in `validate`.
 
-use super::metrics::{compare, product_policy};
+use super::metrics::{compare, evaluate_learned, product_policy};
 use super::{RunMetrics, derive_seed};
 use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::Analysis;
-use crate::exact::eval::evaluate_risk;
 use crate::learn::pac::{self, Certificate, StopReason};
 use crate::learn::{self, LearnConfig, LearnResult, ProductKind};
 use crate::smdp::Smdp;
@@ -165,13 +164,7 @@ pub fn coverage_runs(
                     .expect("a confidence is set");
                 let metrics = compare(smdp, truth, &res, cfg);
                 let risk_covered = cert.risk.as_ref().map(|rc| {
-                    let p = &truth.product;
-                    let v = evaluate_risk(
-                        p,
-                        &product_policy(truth, &res),
-                        &truth.succ_risk,
-                        truth.params.gamma_r,
-                    );
+                    let v = evaluate_learned(truth, &product_policy(truth, &res)).risk;
                     rc.states.iter().all(|&(s, q, lo, hi)| {
                         truth.state_of(s, q).is_some_and(|i| {
                             let x = v[i as usize];

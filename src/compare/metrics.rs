@@ -3,9 +3,9 @@
 //! product, the share of W states with an optimal action, and posterior errors on W_p.
 
 use crate::exact::analysis::Analysis;
-use crate::exact::eval::evaluate_safety;
-use crate::exact::risk::policy_risk;
+use crate::exact::evaluate::{Evaluation, evaluate_policy};
 use crate::learn::{LearnConfig, LearnResult};
+use crate::policy::{ProductPolicy, Rejecting, UndefinedPolicy};
 use crate::smdp::Smdp;
 
 /// The comparison of one run.
@@ -39,10 +39,10 @@ pub struct RunMetrics {
     pub dwell_error_max: f64,
 }
 
-/// π̃* as a product policy (choice index per product state).
-pub fn product_policy(truth: &Analysis, res: &LearnResult) -> Vec<Option<u32>> {
+/// π̃* as a (deterministic) product policy on the true product.
+pub fn product_policy(truth: &Analysis, res: &LearnResult) -> ProductPolicy {
     let p = &truth.product;
-    (0..p.num_states())
+    let choice: Vec<Option<u32>> = (0..p.num_states())
         .map(|i| {
             let (s, q) = (p.model_state[i], p.aut_state[i]);
             let a = res.action(s, q)?;
@@ -50,7 +50,17 @@ pub fn product_policy(truth: &Analysis, res: &LearnResult) -> Vec<Option<u32>> {
                 .find(|&c| p.choice_action[c] == a)
                 .map(|c| c as u32)
         })
-        .collect()
+        .collect();
+    ProductPolicy::from_deterministic(&choice)
+}
+
+/// The exact evaluation of π̃* ([`product_policy`]) on the true product: states where it is undefined stop
+/// the run (`UndefinedPolicy::Absorbing`: a violation, and no risk value wherever the run
+/// can get there); rejecting states are followed, so that the risk is that of the
+/// policy's whole run.
+pub fn evaluate_learned(truth: &Analysis, policy: &ProductPolicy) -> Evaluation {
+    evaluate_policy(truth, policy, UndefinedPolicy::Absorbing, Rejecting::Follow)
+        .expect("the absorbing rule never fails")
 }
 
 /// Compares `res` with `truth`.
@@ -86,15 +96,9 @@ pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConf
     };
     let transitions_to_exact = first_exact.map(|k| res.phase1.steps_at[k as usize]);
     let policy = product_policy(truth, res);
-    let safety = evaluate_safety(p, &policy);
-    let sat_prob = safety[p.initial as usize];
-    let v = policy_risk(
-        p,
-        &policy,
-        &truth.succ_risk,
-        truth.params.gamma_r,
-        truth.params.eps_risk,
-    );
+    let ev = evaluate_learned(truth, &policy);
+    let sat_prob = ev.sat[p.initial as usize];
+    let v = &ev.risk;
     let (mut gap, mut ng, mut opt, mut nw) = (0.0, 0u32, 0u32, 0u32);
     for i in truth.winning.states.ones() {
         if !truth.reachable.contains(i) {
@@ -106,7 +110,7 @@ pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConf
             gap += (v[i] - vstar) / vstar;
             ng += 1;
         }
-        if let Some(c) = policy[i] {
+        if let Some(c) = policy.choice(i) {
             let qc = truth.risk.q[c as usize];
             if qc.is_finite() && qc <= vstar + 1e-9 * vstar.abs().max(1.0) {
                 opt += 1;

@@ -26,6 +26,8 @@ pub struct Params {
     pub eps_prob: f64,
     /// Precision of the risk values (γ_r/(1−γ_r)·residual).
     pub eps_risk: f64,
+    /// Precision of a given policy's risk values (`exact::evaluate`).
+    pub eps_eval_risk: f64,
     /// Full or reachable product.
     pub kind: ProductKind,
 }
@@ -38,6 +40,7 @@ impl Params {
             gamma_r: settings.gamma_r,
             eps_prob: settings.eps_prob,
             eps_risk: settings.eps_risk,
+            eps_eval_risk: settings.eps_eval_risk,
             kind,
         }
     }

@@ -6,7 +6,7 @@
 
 use super::analysis::{Analysis, ProductKind};
 use crate::automata::dkcba::Dkcba;
-use crate::policy::{Coverage, ProductPolicy};
+use crate::policy::{Coverage, InducedChain, ProductPolicy, Rejecting, UndefinedPolicy};
 use crate::product::Product;
 use crate::smdp::Smdp;
 use fixedbitset::FixedBitSet;
@@ -18,42 +18,35 @@ pub const MAX_SWEEPS: usize = 1_000_000;
 /// Local losses below this are rounding noise, not a suboptimal action.
 pub const LOSS_TOLERANCE: f64 = 1e-9;
 
-/// The chain induced by a policy: per state, merged (successor, probability) entries
-/// (Σ_c π(c|s)·T(t|c)); failing states (rejecting, or policy undefined) have none.
-struct Chain {
+/// The reverse adjacency of a chain: predecessor lists with the entry's probability.
+struct Reverse {
     start: Vec<u32>,
     target: Vec<u32>,
     prob: Vec<f64>,
 }
 
-impl Chain {
-    fn new(p: &Product, pol: &ProductPolicy, bad: &FixedBitSet) -> Chain {
-        let n = p.num_states();
-        let mut start = Vec::with_capacity(n + 1);
-        let (mut target, mut prob) = (Vec::new(), Vec::new());
-        let mut acc: Vec<(u32, f64)> = Vec::new();
-        start.push(0);
-        for s in 0..n {
-            if !bad.contains(s) {
-                acc.clear();
-                for &(c, pc) in pol.dist[s].as_deref().unwrap_or(&[]) {
-                    for e in p.succs(c as usize) {
-                        acc.push((p.succ_target[e], pc * p.succ_prob[e]));
-                    }
-                }
-                acc.sort_by_key(|x| x.0);
-                for &(t, x) in &acc {
-                    if target.len() > start[s] as usize && *target.last().expect("nonempty") == t {
-                        *prob.last_mut().expect("nonempty") += x;
-                    } else {
-                        target.push(t);
-                        prob.push(x);
-                    }
-                }
-            }
-            start.push(target.len() as u32);
+impl Reverse {
+    fn of(chain: &InducedChain) -> Reverse {
+        let n = chain.num_states();
+        let mut start = vec![0u32; n + 1];
+        for &t in &chain.target {
+            start[t as usize + 1] += 1;
         }
-        Chain {
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut target = vec![0u32; chain.target.len()];
+        let mut prob = vec![0.0; chain.target.len()];
+        for s in 0..n {
+            for e in chain.succ(s) {
+                let t = chain.target[e] as usize;
+                target[fill[t] as usize] = s as u32;
+                prob[fill[t] as usize] = chain.prob[e];
+                fill[t] += 1;
+            }
+        }
+        Reverse {
             start,
             target,
             prob,
@@ -62,37 +55,10 @@ impl Chain {
     fn succ(&self, s: usize) -> std::ops::Range<usize> {
         self.start[s] as usize..self.start[s + 1] as usize
     }
-    /// The reverse adjacency (predecessor lists with the entry's probability).
-    fn reverse(&self) -> Chain {
-        let n = self.start.len() - 1;
-        let mut start = vec![0u32; n + 1];
-        for &t in &self.target {
-            start[t as usize + 1] += 1;
-        }
-        for i in 0..n {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut target = vec![0u32; self.target.len()];
-        let mut prob = vec![0.0; self.target.len()];
-        for s in 0..n {
-            for e in self.succ(s) {
-                let t = self.target[e] as usize;
-                target[fill[t] as usize] = s as u32;
-                prob[fill[t] as usize] = self.prob[e];
-                fill[t] += 1;
-            }
-        }
-        Chain {
-            start,
-            target,
-            prob,
-        }
-    }
 }
 
 /// States that can reach `from` in `rev` (reverse chain), `from` included.
-fn backward(rev: &Chain, from: &FixedBitSet) -> (FixedBitSet, Vec<u32>) {
+fn backward(rev: &Reverse, from: &FixedBitSet) -> (FixedBitSet, Vec<u32>) {
     let mut seen = from.clone();
     let mut order: Vec<u32> = from.ones().map(|s| s as u32).collect();
     let mut head = 0;
@@ -123,7 +89,8 @@ pub struct Evaluation {
     /// States from which the policy never leaves W (all reachable states in W, every
     /// chosen action a W_p pair).
     pub stays_in_w: FixedBitSet,
-    /// Discounted risk on `stays_in_w`; NaN elsewhere.
+    /// Discounted risk where the run never stops (a superset of `stays_in_w`, which is
+    /// where reports show it); NaN elsewhere.
     pub risk: Vec<f64>,
     /// |risk − exact| ≤ this bound (γ_r/(1−γ_r)·residual).
     pub risk_error: f64,
@@ -133,6 +100,8 @@ pub struct Evaluation {
     /// Local probability loss against Pr_max: v*(s) − Σ_c π(c|s) Σ T·v*; 0 where the
     /// policy is undefined and the state is rejecting.
     pub loss: Vec<f64>,
+    /// The rule the chain used for states the policy leaves undefined.
+    pub undefined: UndefinedPolicy,
 }
 
 impl Evaluation {
@@ -146,33 +115,46 @@ impl Evaluation {
     }
 }
 
-/// Evaluates `pol` on the analysed product: Pr(G ¬Acc⊗) by graph precomputation
-/// (can avoid failing states: value 1; cannot reach those: value 0) and Gauss–Seidel
-/// interval iteration on the rest to a half-width of `eps`; the risk by value
-/// iteration to `eps_risk`. A state where `pol` is undefined counts as failing.
-pub fn evaluate(
+/// Evaluates `pol` on the analysed product, on the chain [`crate::policy::chain`] builds
+/// with the caller's rules for undefined and rejecting states (see there); precisions
+/// from the analysis' parameters (`eps_prob`, `eps_eval_risk`, from `problem::Settings`).
+/// Errors (only under [`UndefinedPolicy::Error`]) with the first undefined state the
+/// run can reach.
+pub fn evaluate_policy(
     a: &Analysis,
     pol: &ProductPolicy,
-    gamma_r: f64,
-    eps: f64,
-    eps_risk: f64,
-) -> Evaluation {
+    undefined: UndefinedPolicy,
+    rejecting: Rejecting,
+) -> Result<Evaluation, u32> {
+    let chain = crate::policy::chain(&a.product, pol, undefined, rejecting)?;
+    Ok(evaluate(a, &chain))
+}
+
+/// Evaluates the induced chain `chain` of a policy on the analysed product.
+///
+/// Pr(G ¬Acc⊗): a rejecting or stopped state fails (value 0); graph precomputation
+/// (states that cannot reach a failing one: value 1; states that cannot reach those:
+/// value 0), then Gauss–Seidel interval iteration on the rest to a half-width of
+/// `eps_prob`. The discounted risk on every state whose run never stops (NaN
+/// elsewhere), by Gauss–Seidel to γ_r/(1−γ_r)·residual ≤ `eps_eval_risk`.
+pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
     let p = &a.product;
+    let pol = &chain.policy;
+    let (gamma_r, eps) = (a.params.gamma_r, a.params.eps_prob);
     let n = p.num_states();
-    let mut bad = FixedBitSet::with_capacity(n);
+    let mut bad = chain.stopped.clone();
     for s in 0..n {
-        if p.is_rejecting(s as u32) || pol.dist[s].is_none() {
+        if p.is_rejecting(s as u32) {
             bad.insert(s);
         }
     }
-    let chain = Chain::new(p, pol, &bad);
-    let rev = chain.reverse();
+    let rev = Reverse::of(chain);
     let (reach_bad, _) = backward(&rev, &bad);
     let mut safe = FixedBitSet::with_capacity(n);
     safe.insert_range(..);
     safe.difference_with(&reach_bad);
-    // States that reach a safe state (avoiding failing ones: they have no edges).
-    let (reach_safe, order) = backward(&rev, &safe);
+    // States that reach a safe state, failing ones left out (they stay at 0).
+    let (_, order) = backward(&rev, &safe);
     let mut lower = vec![0.0; n];
     let mut upper = vec![0.0; n];
     for s in safe.ones() {
@@ -181,7 +163,7 @@ pub fn evaluate(
     }
     let rest: Vec<u32> = order
         .into_iter()
-        .filter(|&s| !safe.contains(s as usize))
+        .filter(|&s| !safe.contains(s as usize) && !bad.contains(s as usize))
         .collect();
     for &s in &rest {
         upper[s as usize] = 1.0;
@@ -213,9 +195,8 @@ pub fn evaluate(
         .zip(&upper)
         .map(|(l, u)| 0.5 * (l + u))
         .collect();
-    let _ = reach_safe;
 
-    // Risk where the run stays in W: the largest X ⊆ W with every support successor in X.
+    // Where the run stays in W: the largest X ⊆ W with every support successor in X.
     let w = &a.winning;
     let mut stays = FixedBitSet::with_capacity(n);
     for s in w.states.ones() {
@@ -225,20 +206,80 @@ pub fn evaluate(
             stays.insert(s);
         }
     }
+    shrink_closed(&mut stays, &rev);
+    // The risk is defined where the run never stops.
+    let mut defined = FixedBitSet::with_capacity(n);
+    defined.insert_range(..);
+    defined.difference_with(&chain.stopped);
+    shrink_closed(&mut defined, &rev);
+    let (risk, risk_error) = policy_risk(a, pol, &defined, gamma_r, a.params.eps_eval_risk);
+
+    // Local loss against Pr_max, and expected visits from the initial state.
+    let vstar = &a.reach.values;
+    let loss: Vec<f64> = (0..n)
+        .map(|s| {
+            if p.is_rejecting(s as u32) {
+                return 0.0;
+            }
+            let next: f64 = pol.dist[s]
+                .as_deref()
+                .unwrap_or(&[])
+                .iter()
+                .map(|&(c, pc)| {
+                    pc * p
+                        .succs(c as usize)
+                        .map(|e| p.succ_prob[e] * vstar[p.succ_target[e] as usize])
+                        .sum::<f64>()
+                })
+                .sum();
+            (vstar[s] - next).max(0.0)
+        })
+        .collect();
+    let visits = expected_visits(p, chain, &rev, &safe, &bad);
+    Evaluation {
+        sat,
+        sat_lower: lower,
+        sat_upper: upper,
+        sat_iterations: iterations,
+        stays_in_w: stays,
+        risk,
+        risk_error,
+        visits,
+        loss,
+        undefined: chain.undefined,
+    }
+}
+
+/// Removes from `set` every state with a chain successor outside it, to the fixpoint.
+fn shrink_closed(set: &mut FixedBitSet, rev: &Reverse) {
+    let n = set.len();
     let mut dropped: Vec<u32> = (0..n as u32)
-        .filter(|&s| !stays.contains(s as usize))
+        .filter(|&s| !set.contains(s as usize))
         .collect();
     while let Some(t) = dropped.pop() {
         for e in rev.succ(t as usize) {
             let s = rev.target[e] as usize;
-            if stays.contains(s) {
-                stays.set(s, false);
+            if set.contains(s) {
+                set.set(s, false);
                 dropped.push(s as u32);
             }
         }
     }
-    let members: Vec<usize> = stays.ones().collect();
-    let mut risk = vec![f64::NAN; n];
+}
+
+/// The discounted risk of `pol` on `members` (closed under the chain), NaN elsewhere,
+/// by in-place Gauss–Seidel (the sweep operator is a γ_r-contraction in the sup norm,
+/// so γ_r/(1−γ_r)·residual bounds the error); with that bound.
+fn policy_risk(
+    a: &Analysis,
+    pol: &ProductPolicy,
+    members: &FixedBitSet,
+    gamma_r: f64,
+    eps_risk: f64,
+) -> (Vec<f64>, f64) {
+    let p = &a.product;
+    let members: Vec<usize> = members.ones().collect();
+    let mut risk = vec![f64::NAN; p.num_states()];
     for &s in &members {
         risk[s] = 0.0;
     }
@@ -253,8 +294,6 @@ pub fn evaluate(
         sweeps += 1;
         residual = 0.0;
         let mut scale: f64 = 1.0;
-        // Gauss–Seidel in place: the sweep operator is a γ_r-contraction in the sup
-        // norm as well, so γ_r/(1−γ_r)·residual still bounds the error.
         for &s in &members {
             let x: f64 = pol.dist[s]
                 .as_deref()
@@ -278,46 +317,19 @@ pub fn evaluate(
             break;
         }
     }
-
-    // Local loss against Pr_max, and expected visits from the initial state.
-    let vstar = &a.reach.values;
-    let loss: Vec<f64> = (0..n)
-        .map(|s| {
-            if p.is_rejecting(s as u32) {
-                return 0.0;
-            }
-            let next: f64 = pol.dist[s]
-                .as_deref()
-                .unwrap_or(&[])
-                .iter()
-                .map(|&(c, pc)| {
-                    pc * p
-                        .succs(c as usize)
-                        .map(|e| p.succ_prob[e] * vstar[p.succ_target[e] as usize])
-                        .sum::<f64>()
-                })
-                .sum();
-            (vstar[s] - next).max(0.0)
-        })
-        .collect();
-    let visits = expected_visits(p, &chain, &rev, &safe);
-    Evaluation {
-        sat,
-        sat_lower: lower,
-        sat_upper: upper,
-        sat_iterations: iterations,
-        stays_in_w: stays,
-        risk,
-        risk_error: factor * residual,
-        visits,
-        loss,
-    }
+    (risk, factor * residual)
 }
 
 /// Expected visits y = e_init + Pᵀy on the states outside `safe` (transient or
-/// failing), by Gauss–Seidel in BFS order from the initial state until the relative
+/// failing; a failing state, in `bad`, passes nothing on), by Gauss–Seidel in BFS order from the initial state until the relative
 /// change is below 1e-14 (a ranking quantity, not a certified one).
-fn expected_visits(p: &Product, chain: &Chain, rev: &Chain, safe: &FixedBitSet) -> Vec<f64> {
+fn expected_visits(
+    p: &Product,
+    chain: &InducedChain,
+    rev: &Reverse,
+    safe: &FixedBitSet,
+    bad: &FixedBitSet,
+) -> Vec<f64> {
     let n = p.num_states();
     let mut y = vec![0.0; n];
     let init = p.initial as usize;
@@ -331,6 +343,9 @@ fn expected_visits(p: &Product, chain: &Chain, rev: &Chain, safe: &FixedBitSet) 
     while head < order.len() {
         let s = order[head];
         head += 1;
+        if bad.contains(s) {
+            continue;
+        }
         for e in chain.succ(s) {
             let t = chain.target[e] as usize;
             if !safe.contains(t) && !seen.put(t) {
@@ -345,7 +360,7 @@ fn expected_visits(p: &Product, chain: &Chain, rev: &Chain, safe: &FixedBitSet) 
             let mut x = if s == init { 1.0 } else { 0.0 };
             for e in rev.succ(s) {
                 let u = rev.target[e] as usize;
-                if !safe.contains(u) {
+                if !safe.contains(u) && !bad.contains(u) {
                     x += y[u] * rev.prob[e];
                 }
             }
@@ -622,7 +637,8 @@ pub fn report(
     pol: &ProductPolicy,
     coverage: Coverage,
 ) -> (EvaluationReport, Evaluation) {
-    let ev = evaluate(a, pol, inp.gamma_r, 1e-12, 1e-10);
+    let ev = evaluate_policy(a, pol, UndefinedPolicy::Absorbing, Rejecting::Stop)
+        .expect("the absorbing rule never fails");
     let r = build_report(inp, a, pol, coverage, &ev);
     (r, ev)
 }

@@ -6,7 +6,6 @@
 use crate::product::Product;
 use crate::smdp::{Outcome, Smdp};
 use fixedbitset::FixedBitSet;
-use std::collections::VecDeque;
 
 /// Whether the exported model has choices (MDP) or one distribution per state (DTMC).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -511,8 +510,9 @@ impl ExportModel {
 
     /// The Markov chain `policy` induces on the product (`policy[s]` = a product choice
     /// of `s`): the states reachable from the initial product state (`Start::Initial`)
-    /// or from every product state (`Start::All`). A state without a policy choice
-    /// takes its first choice (documented: the policy leaves such states free).
+    /// or from every product state (`Start::All`), built by [`crate::policy::chain`] with
+    /// the rule [`crate::policy::UndefinedPolicy::FirstChoice`] (a state without a policy
+    /// choice, rejecting ones included, takes its first choice).
     pub fn induced(
         smdp: &Smdp,
         p: &Product,
@@ -522,33 +522,21 @@ impl ExportModel {
         rewards: &[Reward],
         start: Start,
     ) -> ExportModel {
-        let pick = |s: u32| -> usize {
-            match policy.get(s as usize).copied().flatten() {
-                Some(c) if p.choices(s).contains(&(c as usize)) => c as usize,
-                _ => p.choices(s).start,
-            }
-        };
         let n = p.num_states();
-        let mut seen = FixedBitSet::with_capacity(n);
-        let mut queue = VecDeque::new();
+        let chain = crate::policy::chain(
+            p,
+            &crate::policy::ProductPolicy::from_deterministic(policy),
+            crate::policy::UndefinedPolicy::FirstChoice,
+            crate::policy::Rejecting::Follow,
+        )
+        .expect("the first-choice rule never fails");
         let roots: Vec<u32> = match start {
             Start::Initial => vec![p.initial],
             Start::All => (0..n as u32).collect(),
         };
-        for &r in &roots {
-            if !seen.put(r as usize) {
-                queue.push_back(r);
-            }
-        }
-        while let Some(s) = queue.pop_front() {
-            for e in p.succs(pick(s)) {
-                let t = p.succ_target[e];
-                if !seen.put(t as usize) {
-                    queue.push_back(t);
-                }
-            }
-        }
-        let keep: Vec<u32> = seen.ones().map(|i| i as u32).collect();
+        let keep = chain.reachable_from(&roots);
+        let pick =
+            |s: u32| chain.policy.dist[s as usize].as_deref().expect("defined")[0].0 as usize;
         let mut m = lift(
             smdp,
             p,

@@ -9,11 +9,11 @@ use super::mdp::{ExportModel, Kind, Reward, Start};
 use crate::diag::{Diagnostic, Span};
 use crate::policy::json::{self, Json, Value};
 use crate::policy::read::PolicyFormat;
-use crate::policy::{Coverage, ProductPolicy, UndefinedPolicy, complete};
+use crate::policy::{Coverage, ProductPolicy, Rejecting, UndefinedPolicy, complete};
 use crate::product::Product;
 use crate::smdp::Smdp;
 use fixedbitset::FixedBitSet;
-use std::collections::{HashMap, VecDeque};
+use std::collections::HashMap;
 
 /// Product state of each valuation of a product export whose states are the product's
 /// states in order (`from_product`).
@@ -409,9 +409,9 @@ pub fn write_storm(pol: &ProductPolicy, e: &ExportModel, p: &Product) -> String 
 
 /// The Markov chain the randomised `pol` induces on the product: the states reachable
 /// from the initial one (or from all), one merged distribution Σ_c π(c|s)·T(·|c) per
-/// state; rewards are per state (Σ_c π(c|s)·reward(c)). A state where `pol` is
-/// undefined (or rejecting) becomes absorbing (self-loop, reward 0), which keeps
-/// Pr(G ¬acc) and, inside W, the risk unchanged.
+/// state; rewards are per state (Σ_c π(c|s)·reward(c)). Built by [`crate::policy::chain`]
+/// with the rules `UndefinedPolicy::Absorbing` and `Rejecting::Stop`: a state where
+/// `pol` is undefined (or rejecting) is stopped, written as a self-loop with reward 0.
 pub fn induced_randomised(
     smdp: &Smdp,
     p: &Product,
@@ -422,32 +422,13 @@ pub fn induced_randomised(
     start: Start,
 ) -> ExportModel {
     let n = p.num_states();
-    let absorbing = |s: u32| p.is_rejecting(s) || pol.dist[s as usize].is_none();
-    let mut seen = FixedBitSet::with_capacity(n);
+    let chain = crate::policy::chain(p, pol, UndefinedPolicy::Absorbing, Rejecting::Stop)
+        .expect("the absorbing rule never fails");
     let roots: Vec<u32> = match start {
         Start::Initial => vec![p.initial],
         Start::All => (0..n as u32).collect(),
     };
-    let mut queue: VecDeque<u32> = VecDeque::new();
-    for &r in &roots {
-        if !seen.put(r as usize) {
-            queue.push_back(r);
-        }
-    }
-    while let Some(s) = queue.pop_front() {
-        if absorbing(s) {
-            continue;
-        }
-        for &(c, _) in pol.dist[s as usize].as_deref().unwrap_or(&[]) {
-            for e in p.succs(c as usize) {
-                let t = p.succ_target[e];
-                if !seen.put(t as usize) {
-                    queue.push_back(t);
-                }
-            }
-        }
-    }
-    let keep: Vec<u32> = seen.ones().map(|i| i as u32).collect();
+    let keep = chain.reachable_from(&roots);
     // The full product export restricted to `keep` gives variables, labels and names;
     // the choices are rebuilt below.
     let base = ExportModel::from_product(smdp, p, aut_names, win, &[], Start::Initial);
@@ -486,23 +467,21 @@ pub fn induced_randomised(
             .collect(),
         value_notes: base.value_notes.clone(),
     };
-    let mut acc: Vec<(u32, f64)> = Vec::new();
     for &s in &keep {
         m.values.extend_from_slice(base.valuation(s as usize));
         m.names.push(base.names[s as usize].clone());
-        acc.clear();
         let first_action = p.choice_action[p.choices(s).start].0;
-        if absorbing(s) {
-            acc.push((index_of(s), 1.0));
+        if chain.stopped.contains(s as usize) {
+            m.succ_target.push(index_of(s));
+            m.succ_prob.push(1.0);
             for r in &mut m.rewards {
                 r.per_choice.push(0.0);
             }
         } else {
-            let d = pol.dist[s as usize].as_deref().expect("defined");
-            for &(c, pc) in d {
-                for e in p.succs(c as usize) {
-                    acc.push((index_of(p.succ_target[e]), pc * p.succ_prob[e]));
-                }
+            let d = chain.policy.dist[s as usize].as_deref().expect("defined");
+            for e in chain.succ(s as usize) {
+                m.succ_target.push(index_of(chain.target[e]));
+                m.succ_prob.push(chain.prob[e]);
             }
             for (r, src) in m.rewards.iter_mut().zip(rewards) {
                 r.per_choice.push(
@@ -510,16 +489,6 @@ pub fn induced_randomised(
                         .map(|&(c, pc)| pc * src.per_choice[c as usize])
                         .sum(),
                 );
-            }
-        }
-        acc.sort_by_key(|x| x.0);
-        let from = m.succ_target.len();
-        for &(t, x) in &acc {
-            if m.succ_target.len() > from && *m.succ_target.last().expect("nonempty") == t {
-                *m.succ_prob.last_mut().expect("nonempty") += x;
-            } else {
-                m.succ_target.push(t);
-                m.succ_prob.push(x);
             }
         }
         m.choice_action.push(first_action);

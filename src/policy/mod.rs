@@ -3,9 +3,12 @@
 //! and a product, with located errors. Comes after `product`; `exact` evaluates them,
 //! `export` maps Storm's and PRISM's schedulers onto them (docs/policies.md).
 
+pub mod chain;
 pub mod json;
 pub mod read;
 pub mod write;
+
+pub use chain::{InducedChain, Rejecting, UndefinedPolicy, chain};
 
 use crate::automata::dkcba::Dkcba;
 use crate::diag::{Diagnostic, Span};
@@ -33,13 +36,14 @@ impl ProductPolicy {
     }
     /// The choice of each state if the policy is deterministic there.
     pub fn to_deterministic(&self) -> Vec<Option<u32>> {
-        self.dist
-            .iter()
-            .map(|d| match d.as_deref() {
-                Some([(c, _)]) => Some(*c),
-                _ => None,
-            })
-            .collect()
+        (0..self.dist.len()).map(|s| self.choice(s)).collect()
+    }
+    /// The choice at `s` if the policy is deterministic there.
+    pub fn choice(&self, s: usize) -> Option<u32> {
+        match self.dist[s].as_deref() {
+            Some([(c, _)]) => Some(*c),
+            _ => None,
+        }
     }
     /// Number of states with a distribution.
     pub fn defined(&self) -> usize {
@@ -73,16 +77,6 @@ impl ProductPolicy {
         }
         Ok(())
     }
-}
-
-/// What to do at reachable product states a policy file does not cover.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum UndefinedPolicy {
-    /// A located error naming the first such state (the default).
-    #[default]
-    Error,
-    /// The uniform distribution over the state's choices.
-    Uniform,
 }
 
 /// A named position in a policy file.
@@ -283,8 +277,9 @@ impl NamedPolicy {
 }
 
 /// Walks the chain from the initial state; at an undefined, non-rejecting state it
-/// either fails with that state (`Error`) or fills in the uniform distribution. Returns
-/// the number of states filled.
+/// fails with that state (`Error`), fills in the uniform distribution or the first
+/// choice, or leaves it undefined and stops there (`Absorbing`). Returns the number of
+/// states filled.
 pub fn complete(
     policy: &mut ProductPolicy,
     p: &Product,
@@ -307,6 +302,11 @@ pub fn complete(
                     policy.dist[s as usize] = Some(r.map(|c| (c as u32, w)).collect());
                     filled += 1;
                 }
+                UndefinedPolicy::FirstChoice => {
+                    policy.dist[s as usize] = Some(vec![(p.choices(s).start as u32, 1.0)]);
+                    filled += 1;
+                }
+                UndefinedPolicy::Absorbing => continue,
             }
         }
         for &(c, _) in policy.dist[s as usize].as_ref().expect("defined above") {

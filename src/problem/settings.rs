@@ -12,6 +12,8 @@ pub const DEFAULT_GAMMA_R: f64 = crate::smdp::risk::PAPER_GAMMA_R;
 pub const EPS_PROB: f64 = 1e-12;
 /// Bound on the error of the risk values.
 pub const EPS_RISK: f64 = 1e-12;
+/// Bound on the error of a given policy's risk values (`exact::evaluate`).
+pub const EPS_EVAL_RISK: f64 = 1e-10;
 
 /// Risk measure, discount and tolerances.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,6 +26,8 @@ pub struct Settings {
     pub eps_prob: f64,
     /// Precision of the risk values.
     pub eps_risk: f64,
+    /// Precision of a given policy's risk values (its Pr(G ¬Acc⊗) uses `eps_prob`).
+    pub eps_eval_risk: f64,
 }
 
 impl Default for Settings {
@@ -33,6 +37,7 @@ impl Default for Settings {
             gamma_r: DEFAULT_GAMMA_R,
             eps_prob: EPS_PROB,
             eps_risk: EPS_RISK,
+            eps_eval_risk: EPS_EVAL_RISK,
         }
     }
 }

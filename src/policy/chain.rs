@@ -1,0 +1,176 @@
+//! The Markov chain a [`ProductPolicy`] induces on a [`Product`]: the one builder behind
+//! the exact evaluation (`exact::evaluate`), `export --policy` and the scheduler export.
+//!
+//! Per product state one merged distribution Σ_c π(c|s)·T(·|c) over product states (CSR,
+//! `u32` targets, entries sorted by target). Two rules, both chosen by the caller, say
+//! what happens where the policy gives no distribution:
+//!
+//! - [`UndefinedPolicy`] for a state the policy leaves undefined: a located error
+//!   (`Error`, only for states reachable from the initial state: others are
+//!   [stopped](InducedChain::stopped)), the uniform distribution over its choices
+//!   (`Uniform`), no successors (`Absorbing`: the run stops there), or its first
+//!   choice (`FirstChoice`, what the π* chain export has always written);
+//! - [`Rejecting`] for a rejecting state (in Acc⊗): the run stops there (`Stop`), or
+//!   its distribution (the policy's, or per the undefined rule) is followed (`Follow`).
+//!
+//! A stopped state has no successor entries. The evaluator counts a run that stops as
+//! a violation (Pr(G ¬Acc⊗) = 0 there, a sound lower bound); an exchange format, which
+//! needs a distribution per state, writes a stopped state as a self-loop.
+
+use super::ProductPolicy;
+use crate::product::Product;
+use fixedbitset::FixedBitSet;
+
+/// What to do at a state the policy leaves undefined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum UndefinedPolicy {
+    /// A (located) error naming the first such state reachable from the initial state
+    /// under the policy (the default of policy files).
+    #[default]
+    Error,
+    /// The uniform distribution over the state's choices.
+    Uniform,
+    /// No successors: the run stops there (counted as a violation by the evaluator,
+    /// a self-loop in exports).
+    Absorbing,
+    /// The state's first product choice.
+    FirstChoice,
+}
+
+impl UndefinedPolicy {
+    /// The rule's name as reports print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            UndefinedPolicy::Error => "error",
+            UndefinedPolicy::Uniform => "uniform",
+            UndefinedPolicy::Absorbing => "absorbing",
+            UndefinedPolicy::FirstChoice => "first-choice",
+        }
+    }
+}
+
+/// What to do at a rejecting product state (in Acc⊗).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rejecting {
+    /// The run has failed: the chain stops there.
+    Stop,
+    /// Follow the state's distribution like any other state's.
+    Follow,
+}
+
+/// The chain a policy induces on a product, over all product states.
+#[derive(Clone, Debug)]
+pub struct InducedChain {
+    /// Entry range of state `s`: `start[s]..start[s + 1]`.
+    pub start: Vec<u32>,
+    /// Successor of each entry.
+    pub target: Vec<u32>,
+    /// Probability of each entry.
+    pub prob: Vec<f64>,
+    /// States without successor entries (rejecting under [`Rejecting::Stop`], or
+    /// undefined under [`UndefinedPolicy::Absorbing`] or, unreachable, `Error`).
+    pub stopped: FixedBitSet,
+    /// The distribution followed at each state not stopped (the policy's, or the one the
+    /// undefined rule gave it); `None` at stopped states.
+    pub policy: ProductPolicy,
+    /// The rule used for undefined states.
+    pub undefined: UndefinedPolicy,
+}
+
+impl InducedChain {
+    /// Number of states (those of the product).
+    pub fn num_states(&self) -> usize {
+        self.start.len() - 1
+    }
+    /// The entries of state `s`.
+    pub fn succ(&self, s: usize) -> std::ops::Range<usize> {
+        self.start[s] as usize..self.start[s + 1] as usize
+    }
+    /// The states reachable from `roots` (included), in sorted order.
+    pub fn reachable_from(&self, roots: &[u32]) -> Vec<u32> {
+        let mut seen = FixedBitSet::with_capacity(self.num_states());
+        let mut stack: Vec<u32> = Vec::new();
+        for &r in roots {
+            if !seen.put(r as usize) {
+                stack.push(r);
+            }
+        }
+        while let Some(s) = stack.pop() {
+            for e in self.succ(s as usize) {
+                let t = self.target[e];
+                if !seen.put(t as usize) {
+                    stack.push(t);
+                }
+            }
+        }
+        seen.ones().map(|s| s as u32).collect()
+    }
+}
+
+/// The chain `pol` induces on `p`, with `undefined` for states `pol` leaves undefined
+/// and `rejecting` for rejecting states. Errors (only under [`UndefinedPolicy::Error`])
+/// with the first undefined, non-rejecting state reachable from the initial state.
+pub fn chain(
+    p: &Product,
+    pol: &ProductPolicy,
+    undefined: UndefinedPolicy,
+    rejecting: Rejecting,
+) -> Result<InducedChain, u32> {
+    let n = p.num_states();
+    let mut policy = pol.clone();
+    if undefined == UndefinedPolicy::Error {
+        super::complete(&mut policy, p, UndefinedPolicy::Error)?;
+    }
+    let mut stopped = FixedBitSet::with_capacity(n);
+    for s in 0..n {
+        if rejecting == Rejecting::Stop && p.is_rejecting(s as u32) {
+            policy.dist[s] = None;
+            stopped.insert(s);
+            continue;
+        }
+        if policy.dist[s].is_some() {
+            continue;
+        }
+        let r = p.choices(s as u32);
+        match undefined {
+            UndefinedPolicy::Error | UndefinedPolicy::Absorbing => {
+                stopped.insert(s);
+            }
+            UndefinedPolicy::Uniform => {
+                let w = 1.0 / r.len() as f64;
+                policy.dist[s] = Some(r.map(|c| (c as u32, w)).collect());
+            }
+            UndefinedPolicy::FirstChoice => policy.dist[s] = Some(vec![(r.start as u32, 1.0)]),
+        }
+    }
+    let mut start = Vec::with_capacity(n + 1);
+    let (mut target, mut prob) = (Vec::new(), Vec::new());
+    let mut acc: Vec<(u32, f64)> = Vec::new();
+    start.push(0);
+    for s in 0..n {
+        acc.clear();
+        for &(c, pc) in policy.dist[s].as_deref().unwrap_or(&[]) {
+            for e in p.succs(c as usize) {
+                acc.push((p.succ_target[e], pc * p.succ_prob[e]));
+            }
+        }
+        acc.sort_by_key(|x| x.0);
+        for &(t, x) in &acc {
+            if target.len() > start[s] as usize && *target.last().expect("nonempty") == t {
+                *prob.last_mut().expect("nonempty") += x;
+            } else {
+                target.push(t);
+                prob.push(x);
+            }
+        }
+        start.push(target.len() as u32);
+    }
+    Ok(InducedChain {
+        start,
+        target,
+        prob,
+        stopped,
+        policy,
+        undefined,
+    })
+}
