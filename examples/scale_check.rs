@@ -4,7 +4,10 @@
 //! the initial state and its risk; `old` also times the Jacobi risk iteration and the
 //! Jacobi policy evaluation it replaces, and checks both agree.
 
-use kobuchi::exact::eval::evaluate_risk;
+#[path = "../tests/common/eval.rs"]
+#[allow(dead_code)]
+mod eval;
+use eval::evaluate_risk;
 use kobuchi::exact::reach::max_reach;
 use kobuchi::exact::risk::{min_risk, min_risk_scc, policy_risk, succ_risk};
 use kobuchi::exact::winning::winning;

@@ -3,6 +3,9 @@
 //! through the library), overrides, bad input (exit 2 with a located diagnostic), and
 //! golden snapshots of `check --format json` for every model in models/.
 
+#[path = "common/eval.rs"]
+#[allow(dead_code)]
+mod eval;
 use kobuchi::exact::analysis::{Params, ProductKind, analyse};
 use kobuchi::smdp::RiskMeasure;
 use serde_json::Value;
@@ -338,7 +341,7 @@ fn optimal_policy_attains_the_optimum() {
     // π* evaluated exactly on its induced chain (a second algorithm: linear evaluation,
     // not the optimiser) attains Pr_max everywhere and the min risk on W.
     use kobuchi::exact::analysis::Analysis;
-    use kobuchi::exact::eval::{evaluate_risk, evaluate_safety};
+    use eval::{evaluate_risk, evaluate_safety};
     use kobuchi::problem::{Problem, Request};
     for path in models() {
         if path.ends_with("robot100.toml") {

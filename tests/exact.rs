@@ -3,10 +3,13 @@
 //! against the LP, extracted policies against exact evaluation of their chains,
 //! hand-solved cases, and risk value iteration against its LP.
 
+#[path = "common/eval.rs"]
+#[allow(dead_code)]
+mod eval;
 use fixedbitset::FixedBitSet;
 use kobuchi::automata::dkcba::Dkcba;
 use kobuchi::automata::{Cube, Guard};
-use kobuchi::exact::eval::{evaluate_reach, evaluate_risk, evaluate_safety};
+use eval::{evaluate_reach, evaluate_risk, evaluate_safety};
 use kobuchi::exact::reach::{max_reach, max_reach_lp, max_reach_lp_target, max_reach_target};
 use kobuchi::exact::risk::{min_risk, min_risk_lp, succ_risk_with};
 use kobuchi::exact::winning::{Winning, winning};

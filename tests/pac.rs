@@ -5,9 +5,12 @@
 //! halved about their estimates, must fail on some model. The interval value iteration
 //! with point intervals is compared with the exact analysis.
 
+#[path = "common/eval.rs"]
+#[allow(dead_code)]
+mod eval;
 use kobuchi::compare::coverage::{CoverageReport, coverage_runs};
 use kobuchi::exact::analysis::Analysis;
-use kobuchi::exact::eval::evaluate_safety;
+use eval::evaluate_safety;
 use kobuchi::learn::interval::{IEdge, IntervalMdp, reach_bounds};
 use kobuchi::learn::{LearnConfig, LearnerKind};
 use kobuchi::problem::{Problem, Request};
@@ -189,7 +192,7 @@ fn interval_iteration_with_point_intervals_is_the_exact_analysis() {
             );
         }
         // A fixed policy (the first choice everywhere, W's first winning choice inside
-        // W): against exact::eval's evaluation of the chain.
+        // W): against the oracle's evaluation of the chain.
         let policy: Vec<Option<u32>> = (0..p.num_states())
             .map(|s| {
                 let mut cs = p.choices(s as u32);

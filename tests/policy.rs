@@ -1,9 +1,12 @@
 //! Policy files and exact policy evaluation: check's π* written as kobuchi JSON, read
 //! back and evaluated (Pr = 249/256 on robot5, zero gap), a hand-edited policy that
 //! moves into `c`, memoryless CSV policies, the `policies/bad/` corpus with pinned
-//! diagnostics, and the evaluation checked against `exact::eval` (a second algorithm)
+//! diagnostics, and the evaluation checked against the oracle `tests/common/eval.rs` (a second algorithm)
 //! and against the identity gap = Σ visits × local loss.
 
+#[path = "common/eval.rs"]
+#[allow(dead_code)]
+mod eval;
 use kobuchi::automata::dkcba::Dkcba;
 use kobuchi::exact::analysis::{Analysis, Params, ProductKind, analyse};
 use kobuchi::exact::evaluate::{self, ReportInputs, evaluate};
@@ -114,8 +117,8 @@ fn optimal_policy_round_trips_and_attains_249_over_256_on_robot5() {
                 "state {s}: risk {x} vs {y}"
             );
         }
-        // A second algorithm: exact::eval on the deterministic policy.
-        let other = kobuchi::exact::eval::evaluate_safety(p, &expected);
+        // A second algorithm: the oracle tests/common/eval.rs on the deterministic policy.
+        let other = eval::evaluate_safety(p, &expected);
         for (s, (x, y)) in ev.sat.iter().zip(&other).enumerate() {
             assert!((x - y).abs() <= 1e-9, "state {s}: {x} vs {y}");
         }
@@ -195,7 +198,7 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
     assert_eq!((&top.state, &top.memory, &top.action), (st, mem, new));
     assert_eq!(r.states_not_optimal, 1);
     // gap at the initial state = Σ visits × loss (performance difference identity), and
-    // the evaluation equals exact::eval's on the deterministic edited policy.
+    // the evaluation equals the oracle's on the deterministic edited policy.
     let init = p.initial as usize;
     let gap = v[init] - ev.sat[init];
     let sum: f64 = (0..p.num_states()).map(|x| ev.visits[x] * ev.loss[x]).sum();
@@ -203,7 +206,7 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
         gap > 0.0 && (gap - sum).abs() <= 1e-9,
         "gap {gap}, Σ visits × loss {sum}"
     );
-    let other = kobuchi::exact::eval::evaluate_safety(p, &pol.to_deterministic());
+    let other = eval::evaluate_safety(p, &pol.to_deterministic());
     assert!((other[init] - ev.sat[init]).abs() <= 1e-12);
     // The witness runs through s with the new action, and ends in the sink from c.
     let w = r.witness.as_ref().expect("the sink is reachable");

@@ -4,7 +4,6 @@
 //! inside W. Depends on `product` and `smdp`. Owner: exact analysis.
 
 pub mod analysis;
-pub mod eval;
 pub mod evaluate;
 pub mod graph;
 pub mod mec;

@@ -1,9 +1,9 @@
-//! Exact evaluation of a given memoryless product policy on the Markov chain it
-//! induces: the probability of never entering Acc⊗, and the discounted risk. Used to
-//! check that extracted (or learned) policies attain the optimal values.
+//! Test oracle: the former `exact::eval`, an independent evaluation of a given memoryless
+//! product policy on the Markov chain it induces (its own chain, Tarjan bottom SCCs and
+//! Gauss–Seidel), kept to check `exact::evaluate` against.
 
-use crate::graph::{Csr, tarjan};
-use crate::product::Product;
+use kobuchi::graph::{Csr, tarjan};
+use kobuchi::product::Product;
 use fixedbitset::FixedBitSet;
 
 /// Half-width to which [`evaluate_safety`] iterates.
