@@ -340,8 +340,8 @@ fn robot_worlds_need_k_of_2n_minus_3() {
 fn optimal_policy_attains_the_optimum() {
     // π* evaluated exactly on its induced chain (a second algorithm: linear evaluation,
     // not the optimiser) attains Pr_max everywhere and the min risk on W.
-    use kobuchi::exact::analysis::Analysis;
     use eval::{evaluate_risk, evaluate_safety};
+    use kobuchi::exact::analysis::Analysis;
     use kobuchi::problem::{Problem, Request};
     for path in models() {
         if path.ends_with("robot100.toml") {

@@ -53,10 +53,21 @@ fn only_state_0(choice: u32) -> ProductPolicy {
 fn error_rule_fails_at_a_reachable_undefined_state_only() {
     let p = handmade();
     // Choice 0 leads to state 1, which is undefined.
-    let e = chain(&p, &only_state_0(0), UndefinedPolicy::Error, Rejecting::Stop);
+    let e = chain(
+        &p,
+        &only_state_0(0),
+        UndefinedPolicy::Error,
+        Rejecting::Stop,
+    );
     assert_eq!(e.err(), Some(1));
     // Choice 1 never reaches state 1: it is stopped, not an error.
-    let c = chain(&p, &only_state_0(1), UndefinedPolicy::Error, Rejecting::Stop).unwrap();
+    let c = chain(
+        &p,
+        &only_state_0(1),
+        UndefinedPolicy::Error,
+        Rejecting::Stop,
+    )
+    .unwrap();
     assert_eq!(entries(&c), vec![vec![(0, 0.5), (2, 0.5)], vec![], vec![]]);
     assert_eq!(c.stopped.ones().collect::<Vec<_>>(), vec![1, 2]);
 }
@@ -64,12 +75,24 @@ fn error_rule_fails_at_a_reachable_undefined_state_only() {
 #[test]
 fn absorbing_rule_stops_the_run() {
     let p = handmade();
-    let c = chain(&p, &only_state_0(0), UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
+    let c = chain(
+        &p,
+        &only_state_0(0),
+        UndefinedPolicy::Absorbing,
+        Rejecting::Stop,
+    )
+    .unwrap();
     assert_eq!(entries(&c), vec![vec![(1, 1.0)], vec![], vec![]]);
     assert_eq!(c.stopped.ones().collect::<Vec<_>>(), vec![1, 2]);
     assert_eq!(c.policy.dist[1], None);
     // Followed, the rejecting state is still undefined, so stopped.
-    let f = chain(&p, &only_state_0(0), UndefinedPolicy::Absorbing, Rejecting::Follow).unwrap();
+    let f = chain(
+        &p,
+        &only_state_0(0),
+        UndefinedPolicy::Absorbing,
+        Rejecting::Follow,
+    )
+    .unwrap();
     assert_eq!(f.stopped.ones().collect::<Vec<_>>(), vec![1, 2]);
 }
 
@@ -81,7 +104,11 @@ fn uniform_rule_takes_every_choice_with_equal_probability() {
     // State 0: ½·(→1) + ½·(½ →0, ½ →2), merged and sorted by target.
     assert_eq!(
         entries(&c),
-        vec![vec![(0, 0.25), (1, 0.5), (2, 0.25)], vec![(0, 0.5), (1, 0.5)], vec![]]
+        vec![
+            vec![(0, 0.25), (1, 0.5), (2, 0.25)],
+            vec![(0, 0.5), (1, 0.5)],
+            vec![]
+        ]
     );
     assert_eq!(c.stopped.ones().collect::<Vec<_>>(), vec![2]);
     let f = chain(&p, &none, UndefinedPolicy::Uniform, Rejecting::Follow).unwrap();
@@ -121,13 +148,23 @@ fn against_oracle(a: &Analysis, pol: &[Option<u32>], what: &str) {
     let ev = evaluate_policy(a, &det, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
     let sat = eval::evaluate_safety(p, pol);
     for s in 0..p.num_states() {
-        assert!(close(ev.sat[s], sat[s], 1e-9), "{what}: Pr at {s}: {} vs {}", ev.sat[s], sat[s]);
+        assert!(
+            close(ev.sat[s], sat[s], 1e-9),
+            "{what}: Pr at {s}: {} vs {}",
+            ev.sat[s],
+            sat[s]
+        );
         assert!(ev.sat_lower[s] <= sat[s] + 1e-9 && sat[s] <= ev.sat_upper[s] + 1e-9);
     }
     let ev = evaluate_policy(a, &det, UndefinedPolicy::Absorbing, Rejecting::Follow).unwrap();
     let risk = eval::evaluate_risk(p, pol, &a.succ_risk, a.params.gamma_r);
     for s in 0..p.num_states() {
-        assert!(close(ev.risk[s], risk[s], 1e-7), "{what}: risk at {s}: {} vs {}", ev.risk[s], risk[s]);
+        assert!(
+            close(ev.risk[s], risk[s], 1e-7),
+            "{what}: risk at {s}: {} vs {}",
+            ev.risk[s],
+            risk[s]
+        );
     }
 }
 
@@ -191,7 +228,12 @@ fn random_policy(p: &Product, seed: u64) -> ProductPolicy {
 fn models() -> Vec<Problem> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
     let mut out = Vec::new();
-    for f in ["robot5.toml", "queue.toml", "maintenance.toml", "robot20.toml"] {
+    for f in [
+        "robot5.toml",
+        "queue.toml",
+        "maintenance.toml",
+        "robot20.toml",
+    ] {
         out.push(Problem::load(&dir.join(f), &Request::default()).expect("loads"));
     }
     let rover = Request {
@@ -218,7 +260,10 @@ fn evaluator_agrees_with_the_oracle_on_every_model() {
             Rejecting::Stop,
         )
         .unwrap();
-        assert!(close(ev.sat[init], a.sat_opt(), 1e-9), "{name}: π* attains Pr_max");
+        assert!(
+            close(ev.sat[init], a.sat_opt(), 1e-9),
+            "{name}: π* attains Pr_max"
+        );
         // A learned policy.
         let cfg = kobuchi::compare::config(&problem, LearnerKind::Shared, Some(30));
         let res = kobuchi::compare::learn_run(
@@ -238,7 +283,10 @@ fn evaluator_agrees_with_the_oracle_on_every_model() {
         let (q, det) = flattened(&a.product, &pol);
         let sat = eval::evaluate_safety(&q, &det);
         for s in 0..q.num_states() {
-            assert!(close(ev.sat[s], sat[s], 1e-9), "{name}: randomised Pr at {s}");
+            assert!(
+                close(ev.sat[s], sat[s], 1e-9),
+                "{name}: randomised Pr at {s}"
+            );
         }
     }
 }

@@ -6,10 +6,10 @@
 #[path = "common/eval.rs"]
 #[allow(dead_code)]
 mod eval;
+use eval::{evaluate_reach, evaluate_risk, evaluate_safety};
 use fixedbitset::FixedBitSet;
 use kobuchi::automata::dkcba::Dkcba;
 use kobuchi::automata::{Cube, Guard};
-use eval::{evaluate_reach, evaluate_risk, evaluate_safety};
 use kobuchi::exact::reach::{max_reach, max_reach_lp, max_reach_lp_target, max_reach_target};
 use kobuchi::exact::risk::{min_risk, min_risk_lp, succ_risk_with};
 use kobuchi::exact::winning::{Winning, winning};

@@ -8,9 +8,9 @@
 #[path = "common/eval.rs"]
 #[allow(dead_code)]
 mod eval;
+use eval::evaluate_safety;
 use kobuchi::compare::coverage::{CoverageReport, coverage_runs};
 use kobuchi::exact::analysis::Analysis;
-use eval::evaluate_safety;
 use kobuchi::learn::interval::{IEdge, IntervalMdp, reach_bounds};
 use kobuchi::learn::{LearnConfig, LearnerKind};
 use kobuchi::problem::{Problem, Request};

@@ -531,6 +531,9 @@ pub struct EvalPrecision {
     pub pr_max_error: f64,
     /// Bound on |risk − exact|.
     pub risk_error: f64,
+    /// The induced chain's rule for states the policy leaves undefined
+    /// (`policy::UndefinedPolicy`, e.g. `absorbing`).
+    pub undefined_states: &'static str,
 }
 
 /// A state where the policy loses probability or leaves W.
@@ -788,6 +791,7 @@ fn build_report(
             sat_prob_iterations: ev.sat_iterations,
             pr_max_error: round2(a.reach.error_bound()),
             risk_error: round2(ev.risk_error),
+            undefined_states: ev.undefined.name(),
         },
         states_leaving_w,
         states_not_optimal,
@@ -845,11 +849,12 @@ pub fn to_text(r: &EvaluationReport) -> String {
     );
     let _ = writeln!(
         s,
-        "precision  Pr ± {:e} ({} sweeps), Pr_max ± {:e}, risk ± {:e}",
+        "precision  Pr ± {:e} ({} sweeps), Pr_max ± {:e}, risk ± {:e}; undefined states {}",
         r.precision.sat_prob_error,
         r.precision.sat_prob_iterations,
         r.precision.pr_max_error,
-        r.precision.risk_error
+        r.precision.risk_error,
+        r.precision.undefined_states
     );
     let _ = writeln!(
         s,

@@ -2,9 +2,9 @@
 //! product policy on the Markov chain it induces (its own chain, Tarjan bottom SCCs and
 //! Gauss–Seidel), kept to check `exact::evaluate` against.
 
+use fixedbitset::FixedBitSet;
 use kobuchi::graph::{Csr, tarjan};
 use kobuchi::product::Product;
-use fixedbitset::FixedBitSet;
 
 /// Half-width to which [`evaluate_safety`] iterates.
 pub const SAFETY_PRECISION: f64 = 1e-13;
