@@ -37,7 +37,7 @@ fn main() {
             .map(|c| c as u32)
             .collect();
         let x = 1.0 / allowed.len() as f64;
-        mixed.dist[s] = Some(allowed.into_iter().map(|c| (c, x)).collect());
+        mixed.set(s, Some(allowed.into_iter().map(|c| (c, x)).collect()));
     }
     println!(
         "robot20, K = 40: {} product states, {} transitions, |W| = {}",

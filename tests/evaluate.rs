@@ -84,7 +84,7 @@ fn absorbing_rule_stops_the_run() {
     .unwrap();
     assert_eq!(entries(&c), vec![vec![(1, 1.0)], vec![], vec![]]);
     assert_eq!(c.stopped.ones().collect::<Vec<_>>(), vec![1, 2]);
-    assert_eq!(c.policy.dist[1], None);
+    assert_eq!(c.policy.get(1), None);
     // Followed, the rejecting state is still undefined, so stopped.
     let f = chain(
         &p,
@@ -182,7 +182,7 @@ fn flattened(p: &Product, pol: &ProductPolicy) -> (Product, Vec<Option<u32>>) {
     q.succ_outcome.clear();
     let mut det = Vec::new();
     for s in 0..p.num_states() {
-        let d = pol.dist[s].as_deref();
+        let d = pol.get(s);
         det.push(d.map(|_| s as u32));
         for &(c, pc) in d.unwrap_or(&[(p.choices(s as u32).start as u32, 1.0)]) {
             for e in p.succs(c as usize) {
@@ -203,7 +203,7 @@ fn flattened(p: &Product, pol: &ProductPolicy) -> (Product, Vec<Option<u32>>) {
 /// choices with random weights; some states left undefined.
 fn random_policy(p: &Product, seed: u64) -> ProductPolicy {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let dist = (0..p.num_states() as u32)
+    let dist: Vec<Option<Vec<(u32, f64)>>> = (0..p.num_states() as u32)
         .map(|s| {
             if p.is_rejecting(s) || rng.random_range(0..20) == 0 {
                 return None;
@@ -222,7 +222,7 @@ fn random_policy(p: &Product, seed: u64) -> ProductPolicy {
             Some(d)
         })
         .collect();
-    ProductPolicy { dist }
+    ProductPolicy::from_dists(dist)
 }
 
 fn models() -> Vec<Problem> {

@@ -237,7 +237,7 @@ fn golden_evaluation_reports() {
     let optimal = evaluate::to_text(&r);
     let (s, c) = into_c(&pr);
     let mut edited = pol.clone();
-    edited.dist[s as usize] = Some(vec![(c as u32, 1.0)]);
+    edited.set_choice(s as usize, c as u32);
     let cov = kobuchi::policy::Coverage {
         rules: text.matches("\"state\"").count(),
         defined: edited.defined(),
@@ -367,7 +367,7 @@ fn memoryless_csv_policy_is_lifted_to_every_memory() {
     assert_eq!(cov.defined, pr.a.product.num_states());
     let p = &pr.a.product;
     for s in 0..p.num_states() {
-        let d = pol.dist[s].as_ref().unwrap();
+        let d = pol.get(s).unwrap();
         let name = &m.states[p.model_state[s] as usize];
         let acts: Vec<(&str, f64)> = d
             .iter()
@@ -472,7 +472,7 @@ use rand_chacha::ChaCha8Rng;
 /// A random randomised policy: per state a random non-empty subset of its choices with
 /// weights in multiples of 1/8 (exact sums); about a third of the states deterministic.
 fn random_policy(rng: &mut ChaCha8Rng, p: &kobuchi::product::Product) -> ProductPolicy {
-    let dist = (0..p.num_states() as u32)
+    let dist: Vec<Option<Vec<(u32, f64)>>> = (0..p.num_states() as u32)
         .map(|s| {
             let r: Vec<u32> = p.choices(s).map(|c| c as u32).collect();
             if r.len() == 1 || rng.random_bool(0.33) {
@@ -491,7 +491,7 @@ fn random_policy(rng: &mut ChaCha8Rng, p: &kobuchi::product::Product) -> Product
             )
         })
         .collect();
-    ProductPolicy { dist }
+    ProductPolicy::from_dists(dist)
 }
 
 /// A second algorithm: Pr(G ¬Acc⊗) as the limit of value iteration from 1 (the
@@ -507,9 +507,7 @@ fn safety_from_above(p: &kobuchi::product::Product, pol: &ProductPolicy) -> Vec<
             if p.is_rejecting(s as u32) {
                 continue;
             }
-            let v: f64 = pol.dist[s]
-                .as_deref()
-                .unwrap_or(&[])
+            let v: f64 = pol.entries(s)
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
@@ -639,7 +637,7 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
                         .map(|c| c as u32)
                         .collect();
                 let x = 1.0 / allowed.len() as f64;
-                pol.dist[s] = Some(allowed.into_iter().map(|c| (c, x)).collect());
+                pol.set(s, Some(allowed.into_iter().map(|c| (c, x)).collect()));
             }
         }
         jobs.push(Job {

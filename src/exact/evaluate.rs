@@ -200,7 +200,7 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
     let w = &a.winning;
     let mut stays = FixedBitSet::with_capacity(n);
     for s in w.states.ones() {
-        if let Some(d) = &pol.dist[s]
+        if let Some(d) = pol.get(s)
             && d.iter().all(|&(c, _)| w.allows(c as usize))
         {
             stays.insert(s);
@@ -221,9 +221,7 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
             if p.is_rejecting(s as u32) {
                 return 0.0;
             }
-            let next: f64 = pol.dist[s]
-                .as_deref()
-                .unwrap_or(&[])
+            let next: f64 = pol.entries(s)
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
@@ -295,9 +293,7 @@ fn policy_risk(
         residual = 0.0;
         let mut scale: f64 = 1.0;
         for &s in &members {
-            let x: f64 = pol.dist[s]
-                .as_deref()
-                .unwrap_or(&[])
+            let x: f64 = pol.entries(s)
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
@@ -409,7 +405,7 @@ pub fn witness(p: &Product, pol: &ProductPolicy) -> Option<(Vec<u32>, Vec<u32>, 
             goal = Some(s);
             break;
         }
-        for &(c, pc) in pol.dist[s as usize].as_deref().unwrap_or(&[]) {
+        for &(c, pc) in pol.entries(s as usize) {
             for e in p.succs(c as usize) {
                 let step = pc * p.succ_prob[e];
                 let t = p.succ_target[e] as usize;
@@ -616,7 +612,7 @@ pub struct ReportInputs<'a> {
 
 /// The action(s) of `pol` at `s` as text.
 pub fn action_text(p: &Product, smdp: &Smdp, pol: &ProductPolicy, s: usize) -> String {
-    match pol.dist[s].as_deref() {
+    match pol.get(s) {
         None => "-".into(),
         Some([(c, _)]) => smdp.actions[p.choice_action[*c as usize].0 as usize].clone(),
         Some(d) => d
@@ -672,7 +668,7 @@ fn build_report(
         if p.is_rejecting(s as u32) {
             continue;
         }
-        for &(c, _) in pol.dist[s].as_deref().unwrap_or(&[]) {
+        for &(c, _) in pol.entries(s) {
             for e in p.succs(c as usize) {
                 let t = p.succ_target[e] as usize;
                 if !seen.put(t) {
@@ -683,9 +679,7 @@ fn build_report(
     }
     let leaves = |s: usize| {
         a.winning.states.contains(s)
-            && pol.dist[s]
-                .as_deref()
-                .is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(c as usize)))
+            && pol.get(s).is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(c as usize)))
     };
     let states_leaving_w = order.iter().filter(|&&s| leaves(s)).count();
     let states_not_optimal = order

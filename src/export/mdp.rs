@@ -536,7 +536,7 @@ impl ExportModel {
         };
         let keep = chain.reachable_from(&roots);
         let pick =
-            |s: u32| chain.policy.dist[s as usize].as_deref().expect("defined")[0].0 as usize;
+            |s: u32| chain.policy.entries(s as usize)[0].0 as usize;
         let mut m = lift(
             smdp,
             p,

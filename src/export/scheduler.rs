@@ -61,9 +61,7 @@ pub fn read_storm(
         .found(doc.kind()));
     };
     let by_val = valuation_index(e);
-    let mut pol = ProductPolicy {
-        dist: vec![None; p.num_states()],
-    };
+    let mut pol = ProductPolicy::undefined(p.num_states());
     let mut seen = FixedBitSet::with_capacity(p.num_states());
     for entry in entries {
         let Value::Object(fields) = &entry.value else {
@@ -176,7 +174,7 @@ pub fn read_storm(
                 format!("the choice probabilities sum to {sum}, not 1"),
             ));
         }
-        pol.dist[s as usize] = Some(dist);
+        pol.set(s as usize, Some(dist));
     }
     finish(pol, p, undefined, entries.len(), |s| {
         d(Span::point(0), format!(
@@ -200,7 +198,7 @@ fn finish(
         rules,
         defined,
         filled_uniform: filled,
-        undefined: pol.dist.len() - pol.defined(),
+        undefined: pol.num_states() - pol.defined(),
     };
     Ok((pol, cov))
 }
@@ -288,9 +286,7 @@ pub fn read_prism_strategy(
 ) -> Result<(ProductPolicy, Coverage), Diagnostic> {
     let d = |span: Span, msg: String| Diagnostic::new(source_name, text, span, msg);
     let by_val = valuation_index(e);
-    let mut pol = ProductPolicy {
-        dist: vec![None; p.num_states()],
-    };
+    let mut pol = ProductPolicy::undefined(p.num_states());
     let mut rules = 0;
     let mut offset = 0;
     for line in text.split_inclusive('\n') {
@@ -346,7 +342,7 @@ pub fn read_prism_strategy(
                 }
             }
         };
-        if pol.dist[s as usize].is_some() {
+        if pol.is_defined(s as usize) {
             return Err(d(sspan, "this state has a second strategy line".into()));
         }
         if act.is_empty() || act == "-" {
@@ -364,7 +360,7 @@ pub fn read_prism_strategy(
             .expected(enabled(e, p, s))
             .found(format!("`{act}`"))
         })?;
-        pol.dist[s as usize] = Some(vec![(c, 1.0)]);
+        pol.set_choice(s as usize, c);
     }
     finish(pol, p, undefined, rules, |s| {
         d(Span::point(0), format!(
@@ -387,7 +383,7 @@ pub fn write_storm(pol: &ProductPolicy, e: &ExportModel, p: &Product) -> String 
                 .zip(e.valuation(s))
                 .map(|(v, &x)| (v.name.clone(), serde_json::Value::from(x)))
                 .collect();
-            let c = match &pol.dist[s] {
+            let c = match pol.get(s) {
                 None => serde_json::Value::from("undefined"),
                 Some(d) => d
                     .iter()
@@ -478,7 +474,7 @@ pub fn induced_randomised(
                 r.per_choice.push(0.0);
             }
         } else {
-            let d = chain.policy.dist[s as usize].as_deref().expect("defined");
+            let d = chain.policy.entries(s as usize);
             for e in chain.succ(s as usize) {
                 m.succ_target.push(index_of(chain.target[e]));
                 m.succ_prob.push(chain.prob[e]);

@@ -124,11 +124,11 @@ pub fn chain(
     let mut stopped = FixedBitSet::with_capacity(n);
     for s in 0..n {
         if rejecting == Rejecting::Stop && p.is_rejecting(s as u32) {
-            policy.dist[s] = None;
+            policy.set(s, None);
             stopped.insert(s);
             continue;
         }
-        if policy.dist[s].is_some() {
+        if policy.is_defined(s) {
             continue;
         }
         let r = p.choices(s as u32);
@@ -138,9 +138,9 @@ pub fn chain(
             }
             UndefinedPolicy::Uniform => {
                 let w = 1.0 / r.len() as f64;
-                policy.dist[s] = Some(r.map(|c| (c as u32, w)).collect());
+                policy.set(s, Some(r.map(|c| (c as u32, w)).collect()));
             }
-            UndefinedPolicy::FirstChoice => policy.dist[s] = Some(vec![(r.start as u32, 1.0)]),
+            UndefinedPolicy::FirstChoice => policy.set_choice(s, r.start as u32),
         }
     }
     let mut start = Vec::with_capacity(n + 1);
@@ -149,7 +149,7 @@ pub fn chain(
     start.push(0);
     for s in 0..n {
         acc.clear();
-        for &(c, pc) in policy.dist[s].as_deref().unwrap_or(&[]) {
+        for &(c, pc) in policy.entries(s) {
             for e in p.succs(c as usize) {
                 acc.push((p.succ_target[e], pc * p.succ_prob[e]));
             }

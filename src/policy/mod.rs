@@ -18,21 +18,84 @@ use crate::smdp::Smdp;
 /// Tolerance on Σ probabilities = 1 of one state's distribution.
 pub const SUM_TOLERANCE: f64 = 1e-9;
 
-/// A (possibly randomised) memoryful policy on a product: per product state `None`
-/// (undefined) or a distribution over the state's product choices, as (global choice
-/// index, probability) with positive probabilities summing to 1 within [`SUM_TOLERANCE`].
-#[derive(Clone, Debug, PartialEq)]
+/// A (possibly randomised) memoryful policy on a product: per product state undefined
+/// or a distribution over the state's product choices, as (global choice index,
+/// probability) with positive probabilities summing to 1 within [`SUM_TOLERANCE`].
+/// The one policy type of kobuchi: optimal (π* from `exact`), learned
+/// (`compare::metrics::product_policy`) and read from files. A deterministic state is
+/// stored inline (no allocation), so deterministic policies cost one word pair a state.
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct ProductPolicy {
-    /// Per product state.
-    pub dist: Vec<Option<Vec<(u32, f64)>>>,
+    dist: Vec<Dist>,
+}
+
+/// One state's entry.
+#[derive(Clone, Debug, PartialEq)]
+enum Dist {
+    Undefined,
+    One([(u32, f64); 1]),
+    Many(Box<[(u32, f64)]>),
+}
+
+impl Dist {
+    fn of(d: Option<Vec<(u32, f64)>>) -> Dist {
+        match d {
+            None => Dist::Undefined,
+            Some(d) if d.len() == 1 => Dist::One([d[0]]),
+            Some(d) => Dist::Many(d.into_boxed_slice()),
+        }
+    }
 }
 
 impl ProductPolicy {
+    /// The policy undefined on all `n` states.
+    pub fn undefined(n: usize) -> Self {
+        ProductPolicy {
+            dist: vec![Dist::Undefined; n],
+        }
+    }
+    /// The policy with the given distribution per state (`None`: undefined).
+    pub fn from_dists(dists: impl IntoIterator<Item = Option<Vec<(u32, f64)>>>) -> Self {
+        ProductPolicy {
+            dist: dists.into_iter().map(Dist::of).collect(),
+        }
+    }
     /// The deterministic policy taking choice `policy[s]` (`None` stays undefined).
     pub fn from_deterministic(policy: &[Option<u32>]) -> Self {
         ProductPolicy {
-            dist: policy.iter().map(|c| c.map(|c| vec![(c, 1.0)])).collect(),
+            dist: policy
+                .iter()
+                .map(|c| c.map_or(Dist::Undefined, |c| Dist::One([(c, 1.0)])))
+                .collect(),
         }
+    }
+    /// Number of product states.
+    pub fn num_states(&self) -> usize {
+        self.dist.len()
+    }
+    /// The distribution at `s` (`None`: undefined).
+    pub fn get(&self, s: usize) -> Option<&[(u32, f64)]> {
+        match &self.dist[s] {
+            Dist::Undefined => None,
+            Dist::One(d) => Some(d),
+            Dist::Many(d) => Some(d),
+        }
+    }
+    /// The distribution at `s`, empty where undefined.
+    pub fn entries(&self, s: usize) -> &[(u32, f64)] {
+        self.get(s).unwrap_or(&[])
+    }
+    /// Whether the policy defines `s`.
+    pub fn is_defined(&self, s: usize) -> bool {
+        !matches!(self.dist[s], Dist::Undefined)
+    }
+    /// Sets the distribution at `s` (`None`: undefined).
+    pub fn set(&mut self, s: usize, d: Option<Vec<(u32, f64)>>) {
+        self.dist[s] = Dist::of(d);
+    }
+    /// Takes choice `c` at `s`.
+    pub fn set_choice(&mut self, s: usize, c: u32) {
+        self.dist[s] = Dist::One([(c, 1.0)]);
     }
     /// The choice of each state if the policy is deterministic there.
     pub fn to_deterministic(&self) -> Vec<Option<u32>> {
@@ -40,14 +103,14 @@ impl ProductPolicy {
     }
     /// The choice at `s` if the policy is deterministic there.
     pub fn choice(&self, s: usize) -> Option<u32> {
-        match self.dist[s].as_deref() {
-            Some([(c, _)]) => Some(*c),
+        match &self.dist[s] {
+            Dist::One([(c, _)]) => Some(*c),
             _ => None,
         }
     }
     /// Number of states with a distribution.
     pub fn defined(&self) -> usize {
-        self.dist.iter().filter(|d| d.is_some()).count()
+        (0..self.dist.len()).filter(|&s| self.is_defined(s)).count()
     }
     /// Checks the invariants against `p`: one entry per state, choices of their own
     /// state, positive probabilities summing to 1 (±[`SUM_TOLERANCE`]).
@@ -59,8 +122,8 @@ impl ProductPolicy {
                 p.num_states()
             ));
         }
-        for (s, d) in self.dist.iter().enumerate() {
-            let Some(d) = d else { continue };
+        for s in 0..self.dist.len() {
+            let Some(d) = self.get(s) else { continue };
             let range = p.choices(s as u32);
             let mut sum = 0.0;
             for &(c, pr) in d {
@@ -244,7 +307,7 @@ impl NamedPolicy {
             }));
         }
         let defined = pol.iter().filter(|x| x.is_some()).count();
-        let mut policy = ProductPolicy { dist: pol };
+        let mut policy = ProductPolicy::from_dists(pol);
         let filled = complete(&mut policy, p, undefined).map_err(|s| {
             let ms = p.model_state[s as usize] as usize;
             let q = p.aut_state[s as usize] as usize;
@@ -258,7 +321,7 @@ impl NamedPolicy {
             rules: self.rules.len(),
             defined,
             filled_uniform: filled,
-            undefined: policy.dist.iter().filter(|x| x.is_none()).count(),
+            undefined: policy.num_states() - policy.defined(),
         };
         Ok((policy, coverage))
     }
@@ -293,23 +356,23 @@ pub fn complete(
         if p.is_rejecting(s) {
             continue;
         }
-        if policy.dist[s as usize].is_none() {
+        if !policy.is_defined(s as usize) {
             match undefined {
                 UndefinedPolicy::Error => return Err(s),
                 UndefinedPolicy::Uniform => {
                     let r = p.choices(s);
                     let w = 1.0 / r.len() as f64;
-                    policy.dist[s as usize] = Some(r.map(|c| (c as u32, w)).collect());
+                    policy.set(s as usize, Some(r.map(|c| (c as u32, w)).collect()));
                     filled += 1;
                 }
                 UndefinedPolicy::FirstChoice => {
-                    policy.dist[s as usize] = Some(vec![(p.choices(s).start as u32, 1.0)]);
+                    policy.set_choice(s as usize, p.choices(s).start as u32);
                     filled += 1;
                 }
                 UndefinedPolicy::Absorbing => continue,
             }
         }
-        for &(c, _) in policy.dist[s as usize].as_ref().expect("defined above") {
+        for &(c, _) in policy.entries(s as usize) {
             for e in p.succs(c as usize) {
                 let t = p.succ_target[e];
                 if !seen.put(t as usize) {

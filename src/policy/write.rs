@@ -85,7 +85,7 @@ pub fn kobuchi_json(
     let rules: Vec<NamedRule> = states
         .iter()
         .filter_map(|&st| {
-            let dist = policy.dist[st as usize].as_ref()?;
+            let dist = policy.get(st as usize)?;
             Some((
                 smdp.states[p.model_state[st as usize] as usize].clone(),
                 d.names[p.aut_state[st as usize] as usize].clone(),
