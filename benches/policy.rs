@@ -7,7 +7,7 @@
 use criterion::Criterion;
 use kobuchi::exact::analysis::{Params, ProductKind, analyse};
 use kobuchi::exact::evaluate::{evaluate_policy, witness};
-use kobuchi::policy::{ProductPolicy, Rejecting, UndefinedPolicy};
+use kobuchi::policy::{Rejecting, UndefinedPolicy};
 use kobuchi::smdp::RiskMeasure;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -28,7 +28,7 @@ fn main() {
     };
     let a = analyse(&smdp, &d, &params);
     let p = &a.product;
-    let det = ProductPolicy::from_deterministic(&a.policy);
+    let det = a.policy.clone();
     let mut mixed = det.clone();
     for s in a.winning.states.ones() {
         let allowed: Vec<u32> = p

@@ -354,8 +354,13 @@ fn optimal_policy_attains_the_optimum() {
             };
             let p = Problem::load(&path, &req).unwrap();
             let a = Analysis::of(&p);
-            let sat = evaluate_safety(&a.product, &a.policy);
-            let risk = evaluate_risk(&a.product, &a.policy, &a.succ_risk, a.params.gamma_r);
+            let sat = evaluate_safety(&a.product, &a.policy.to_deterministic());
+            let risk = evaluate_risk(
+                &a.product,
+                &a.policy.to_deterministic(),
+                &a.succ_risk,
+                a.params.gamma_r,
+            );
             for s in a.reachable.ones() {
                 let opt = a.reach.values[s];
                 assert!(

@@ -250,16 +250,11 @@ fn evaluator_agrees_with_the_oracle_on_every_model() {
     for problem in models() {
         let a = Analysis::of(&problem);
         let name = problem.smdp.name.clone();
-        against_oracle(&a, &a.policy, &format!("{name}: π*"));
+        against_oracle(&a, &a.policy.to_deterministic(), &format!("{name}: π*"));
         // π* attains the optimum.
         let init = a.product.initial as usize;
-        let ev = evaluate_policy(
-            &a,
-            &ProductPolicy::from_deterministic(&a.policy),
-            UndefinedPolicy::Absorbing,
-            Rejecting::Stop,
-        )
-        .unwrap();
+        let ev =
+            evaluate_policy(&a, &a.policy, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
         assert!(
             close(ev.sat[init], a.sat_opt(), 1e-9),
             "{name}: π* attains Pr_max"

@@ -982,11 +982,18 @@ fn models_round_trip() {
                 &a.product,
                 &d.names,
                 Some(w),
-                &a.policy,
+                &a.policy.to_deterministic(),
                 &[],
                 Start::Initial,
             );
-            check_product_export(&m, &d, &a.product, w, Some(&a.policy), &to_prism(&e));
+            check_product_export(
+                &m,
+                &d,
+                &a.product,
+                w,
+                Some(&a.policy.to_deterministic()),
+                &to_prism(&e),
+            );
         }
     }
 }

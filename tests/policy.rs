@@ -74,7 +74,7 @@ fn inputs(pr: &Problem) -> ReportInputs<'_> {
 /// π* written as kobuchi JSON for every product state, read back and resolved.
 fn round_trip(pr: &Problem) -> (ProductPolicy, kobuchi::policy::Coverage, String) {
     let p = &pr.a.product;
-    let pol = ProductPolicy::from_deterministic(&pr.a.policy);
+    let pol = pr.a.policy.clone();
     let all: Vec<u32> = (0..p.num_states() as u32).collect();
     let text = write::kobuchi_json(&pol, p, &pr.smdp, &pr.dkcba, &all, &header(pr));
     let named = read::kobuchi_json("p.json", &text).expect("reads back");
@@ -91,7 +91,7 @@ fn optimal_policy_round_trips_and_attains_249_over_256_on_robot5() {
         let p = &pr.a.product;
         let (back, cov, _) = round_trip(&pr);
         // Every state with a π* choice is defined, and the choices are the same.
-        let expected: Vec<Option<u32>> = pr.a.policy.clone();
+        let expected: Vec<Option<u32>> = pr.a.policy.to_deterministic();
         assert_eq!(back.to_deterministic(), expected);
         assert_eq!(cov.filled_uniform, 0);
         back.check(p).unwrap();
@@ -132,7 +132,7 @@ fn into_c(pr: &Problem) -> (u32, usize) {
     for s in pr.a.bfs_order() {
         if p.is_rejecting(s)
             || pr.a.reach.values[s as usize] <= 0.0
-            || pr.a.policy[s as usize].is_none()
+            || pr.a.policy.choice(s as usize).is_none()
         {
             continue;
         }
@@ -159,7 +159,8 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
         &m.states[p.model_state[s as usize] as usize],
         &d.names[p.aut_state[s as usize] as usize],
     );
-    let old = &m.actions[p.choice_action[pr.a.policy[s as usize].unwrap() as usize].0 as usize];
+    let old =
+        &m.actions[p.choice_action[pr.a.policy.choice(s as usize).unwrap() as usize].0 as usize];
     let new = &m.actions[p.choice_action[c].0 as usize];
     let q = |x: &str| serde_json::to_string(x).unwrap();
     let line = format!(
@@ -507,7 +508,8 @@ fn safety_from_above(p: &kobuchi::product::Product, pol: &ProductPolicy) -> Vec<
             if p.is_rejecting(s as u32) {
                 continue;
             }
-            let v: f64 = pol.entries(s)
+            let v: f64 = pol
+                .entries(s)
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
@@ -780,7 +782,7 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
     // π* written as `(x,y,q)=action` lines (and by index for every other state).
     let mut text = String::from("// strategy\n");
     for s in 0..p.num_states() {
-        let act = pr.a.policy[s].map_or("-".to_string(), |c| {
+        let act = pr.a.policy.choice(s).map_or("-".to_string(), |c| {
             e.actions[p.choice_action[c as usize].0 as usize].clone()
         });
         let st = if s % 2 == 0 {
@@ -799,7 +801,7 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
     }
     let (pol, cov) =
         scheduler::read_prism_strategy("s.txt", &text, &e, p, UndefinedPolicy::Error).unwrap();
-    assert_eq!(pol.to_deterministic(), pr.a.policy);
+    assert_eq!(pol.to_deterministic(), pr.a.policy.to_deterministic());
     assert_eq!(cov.rules, p.num_states());
     let ev = evaluate(
         &pr.a,
@@ -846,7 +848,7 @@ fn mangled_policy_files_never_panic() {
     let pr = problem("models/robot5.toml", ProductKind::Reachable);
     let p = &pr.a.product;
     let e = ExportModel::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
-    let pol = ProductPolicy::from_deterministic(&pr.a.policy);
+    let pol = pr.a.policy.clone();
     let few: Vec<u32> = (0..p.num_states() as u32).take(40).collect();
     let json = write::kobuchi_json(&pol, p, &pr.smdp, &pr.dkcba, &few, &header(&pr));
     let storm: String = scheduler::write_storm(&pol, &e, p)

@@ -386,10 +386,10 @@ fn exports(c: &Case) -> (ExportModel, ExportModel) {
         ExportModel::from_product(&c.smdp, &c.a.product, &c.dkcba.names, w, &r, Start::All);
     prod.ensure_props(&c.phi.aps);
     // π* needs π_win, which needs the risk; without it, π_tr alone must attain sat_prob.
-    let policy = if has_risk(c) {
-        &c.a.policy
+    let policy = &if has_risk(c) {
+        c.a.policy.to_deterministic()
     } else {
-        &c.a.reach.policy
+        c.a.reach.policy.clone()
     };
     let chain = ExportModel::induced(
         &c.smdp,

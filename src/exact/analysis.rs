@@ -7,6 +7,7 @@ use super::reach::{ReachResult, max_reach_with};
 use super::risk::{RiskResult, combined, min_risk_scc, succ_risk};
 use super::winning::{Winning, winning_with};
 use crate::automata::dkcba::Dkcba;
+use crate::policy::ProductPolicy;
 use crate::problem::{Problem, Settings};
 use crate::product::build::build;
 use crate::product::{Predecessors, Product};
@@ -64,8 +65,8 @@ pub struct Analysis {
     pub succ_risk: Vec<f64>,
     /// Min risk on W and π_win.
     pub risk: RiskResult,
-    /// π* = π_win on W, π_tr outside.
-    pub policy: Vec<Option<u32>>,
+    /// π* = π_win on W, π_tr outside (deterministic).
+    pub policy: ProductPolicy,
     /// Index of (s, q) in the product, at s·|F| + q (u32::MAX if absent).
     index: Vec<u32>,
     nq: u32,
@@ -87,7 +88,8 @@ pub fn analyse(smdp: &Smdp, d: &Dkcba, params: &Params) -> Analysis {
         params.gamma_r,
         params.eps_risk,
     );
-    let policy = combined(&winning, &reach.policy, &risk.policy);
+    let policy =
+        ProductPolicy::from_deterministic(&combined(&winning, &reach.policy, &risk.policy));
     let nq = d.num_states() as u32;
     let mut index = vec![u32::MAX; smdp.num_states() * nq as usize];
     for i in 0..product.num_states() {

@@ -221,7 +221,8 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
             if p.is_rejecting(s as u32) {
                 return 0.0;
             }
-            let next: f64 = pol.entries(s)
+            let next: f64 = pol
+                .entries(s)
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
@@ -293,7 +294,8 @@ fn policy_risk(
         residual = 0.0;
         let mut scale: f64 = 1.0;
         for &s in &members {
-            let x: f64 = pol.entries(s)
+            let x: f64 = pol
+                .entries(s)
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
@@ -679,7 +681,9 @@ fn build_report(
     }
     let leaves = |s: usize| {
         a.winning.states.contains(s)
-            && pol.get(s).is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(c as usize)))
+            && pol
+                .get(s)
+                .is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(c as usize)))
     };
     let states_leaving_w = order.iter().filter(|&&s| leaves(s)).count();
     let states_not_optimal = order
@@ -942,11 +946,10 @@ pub fn optimal_policy_json(
     d: &Dkcba,
     header: &crate::policy::write::Header,
 ) -> String {
-    let pol = ProductPolicy::from_deterministic(&a.policy);
     let states: Vec<u32> = a
         .bfs_order()
         .into_iter()
         .filter(|&s| !a.product.is_rejecting(s))
         .collect();
-    crate::policy::write::kobuchi_json(&pol, &a.product, smdp, d, &states, header)
+    crate::policy::write::kobuchi_json(&a.policy, &a.product, smdp, d, &states, header)
 }

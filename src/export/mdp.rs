@@ -535,8 +535,7 @@ impl ExportModel {
             Start::All => (0..n as u32).collect(),
         };
         let keep = chain.reachable_from(&roots);
-        let pick =
-            |s: u32| chain.policy.entries(s as usize)[0].0 as usize;
+        let pick = |s: u32| chain.policy.entries(s as usize)[0].0 as usize;
         let mut m = lift(
             smdp,
             p,

@@ -176,7 +176,9 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
         .filter(|&s| !p.is_rejecting(s as u32) && a.reach.values[s] > 0.0)
         .map(|s| {
             let (state, memory) = name_of(s);
-            let action = a.policy[s]
+            let action = a
+                .policy
+                .choice(s)
                 .map(|c| m.actions[p.choice_action[c as usize].0 as usize].clone())
                 .unwrap_or_else(|| "-".into());
             PolicyEntry {
