@@ -134,17 +134,11 @@ pub fn run(args: Args) -> crate::Result<()> {
     }
     let out = match args.format {
         ReportFormat::Json if external.is_empty() => report.to_json(),
-        ReportFormat::Json => {
-            let mut j = format!(
-                "{{\n\"validation\": {},\n\"policies\": [\n",
-                report.to_json()
-            );
-            for (i, (_, r)) in external.iter().enumerate() {
-                let sep = if i + 1 < external.len() { "," } else { "" };
-                j += &format!("{}{sep}\n", crate::report::policy::to_json(r).trim_end());
-            }
-            j + "]\n}\n"
+        ReportFormat::Json => crate::report::policy::ValidationWithPolicies {
+            validation: &report,
+            policies: external.iter().map(|(_, r)| r).collect(),
         }
+        .to_json(),
         ReportFormat::Text => {
             let mut t = report.to_text();
             for (file, r) in &external {

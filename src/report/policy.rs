@@ -11,6 +11,25 @@ pub use crate::exact::sweep::{SweepReport, to_text as sweep_text};
 pub use crate::policy::read::PolicyFormat;
 pub use crate::policy::{Coverage, ProductPolicy, UndefinedPolicy};
 
+/// `validate --policy FILE… --format json`: the validation report and the evaluation of
+/// each external policy, in the order given.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ValidationWithPolicies<'a> {
+    /// The learned runs against the truth.
+    pub validation: &'a crate::compare::report::Report,
+    /// The external policies' evaluations.
+    pub policies: Vec<&'a EvaluationReport>,
+}
+
+impl ValidationWithPolicies<'_> {
+    /// As pretty JSON (final newline).
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("report serialises");
+        s.push('\n');
+        s
+    }
+}
+
 /// Options of an evaluation report.
 #[derive(Clone, Copy, Debug)]
 pub struct EvaluateOptions {
