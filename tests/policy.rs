@@ -305,11 +305,23 @@ fn bad_policies_get_located_errors() {
                 let text = std::fs::read_to_string(&f).unwrap();
                 let name = format!("policies/bad/{}", f.file_name().unwrap().to_str().unwrap());
                 if stem.starts_with("prism-") {
-                    scheduler::read_prism_strategy(&name, &text, &e, p, UndefinedPolicy::Uniform)
-                        .expect_err(&stem)
+                    kobuchi::policy::prism::read_prism_strategy(
+                        &name,
+                        &text,
+                        &scheduler::naming(&e),
+                        p,
+                        UndefinedPolicy::Uniform,
+                    )
+                    .expect_err(&stem)
                 } else {
-                    scheduler::read_storm(&name, &text, &e, p, UndefinedPolicy::Uniform)
-                        .expect_err(&stem)
+                    kobuchi::policy::storm::read_storm(
+                        &name,
+                        &text,
+                        &scheduler::naming(&e),
+                        p,
+                        UndefinedPolicy::Uniform,
+                    )
+                    .expect_err(&stem)
                 }
             } else {
                 load_policy(pr, &f, UndefinedPolicy::Error).expect_err(&stem)
@@ -427,8 +439,14 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     let res: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let text = res["scheduler"].as_str().unwrap();
-    let (pol, cov) = scheduler::read_storm("storm.json", text, &e, p, UndefinedPolicy::Error)
-        .expect("Storm's scheduler reads");
+    let (pol, cov) = kobuchi::policy::storm::read_storm(
+        "storm.json",
+        text,
+        &scheduler::naming(&e),
+        p,
+        UndefinedPolicy::Error,
+    )
+    .expect("Storm's scheduler reads");
     assert_eq!(cov.defined, p.num_states(), "{cov:?}");
     let ev = evaluate(
         &pr.a,
@@ -462,8 +480,14 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     assert!(compared > 100, "{compared} states compared");
     // Written back as Storm JSON and read again: the same policy.
     let again = scheduler::write_storm(&pol, &e, p);
-    let (pol2, _) =
-        scheduler::read_storm("again.json", &again, &e, p, UndefinedPolicy::Error).unwrap();
+    let (pol2, _) = kobuchi::policy::storm::read_storm(
+        "again.json",
+        &again,
+        &scheduler::naming(&e),
+        p,
+        UndefinedPolicy::Error,
+    )
+    .unwrap();
     assert_eq!(pol, pol2);
 }
 
@@ -799,8 +823,14 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
         };
         text.push_str(&format!("{st}={act}\n"));
     }
-    let (pol, cov) =
-        scheduler::read_prism_strategy("s.txt", &text, &e, p, UndefinedPolicy::Error).unwrap();
+    let (pol, cov) = kobuchi::policy::prism::read_prism_strategy(
+        "s.txt",
+        &text,
+        &scheduler::naming(&e),
+        p,
+        UndefinedPolicy::Error,
+    )
+    .unwrap();
     assert_eq!(pol.to_deterministic(), pr.a.policy.to_deterministic());
     assert_eq!(cov.rules, p.num_states());
     let ev = evaluate(
@@ -884,10 +914,20 @@ fn mangled_policy_files_never_panic() {
                     .and_then(|n| n.resolve(&pr.smdp, &pr.dkcba, p, UndefinedPolicy::Uniform)),
                 1 => read::csv("m.csv", &text)
                     .and_then(|n| n.resolve(&pr.smdp, &pr.dkcba, p, UndefinedPolicy::Uniform)),
-                2 => scheduler::read_storm("m.json", &text, &e, p, UndefinedPolicy::Uniform),
-                _ => {
-                    scheduler::read_prism_strategy("m.txt", &text, &e, p, UndefinedPolicy::Uniform)
-                }
+                2 => kobuchi::policy::storm::read_storm(
+                    "m.json",
+                    &text,
+                    &scheduler::naming(&e),
+                    p,
+                    UndefinedPolicy::Uniform,
+                ),
+                _ => kobuchi::policy::prism::read_prism_strategy(
+                    "m.txt",
+                    &text,
+                    &scheduler::naming(&e),
+                    p,
+                    UndefinedPolicy::Uniform,
+                ),
             };
             if let Err(d) = r {
                 let _ = d.to_string();

@@ -5,10 +5,14 @@
 
 pub mod chain;
 pub mod json;
+pub mod naming;
+pub mod prism;
 pub mod read;
+pub mod storm;
 pub mod write;
 
 pub use chain::{InducedChain, Rejecting, UndefinedPolicy, chain};
+pub use naming::Naming;
 
 use crate::automata::dkcba::Dkcba;
 use crate::diag::{Diagnostic, Span};
@@ -337,6 +341,32 @@ impl NamedPolicy {
             .expected([format!("one of {}{more}", shown.join(", "))])
             .found(format!("`{}`", n.name))
     }
+}
+
+/// Reads a policy file in any supported format (`None`: by its extension) and resolves
+/// it on the product `p` of `smdp` with `d`, handling undefined reachable states per
+/// `undefined`; Storm schedulers and PRISM strategies are read against `naming()` (the
+/// product export's names). I/O errors exit 1, bad content 2 (located).
+pub fn load(
+    path: &std::path::Path,
+    format: Option<read::PolicyFormat>,
+    smdp: &Smdp,
+    d: &Dkcba,
+    p: &Product,
+    undefined: UndefinedPolicy,
+    naming: impl FnOnce() -> Naming,
+) -> crate::Result<(ProductPolicy, Coverage)> {
+    use read::PolicyFormat;
+    let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
+    let name = path.display().to_string();
+    let text = crate::smdp::parse::utf8_text(&name, &bytes)?;
+    let out = match format.unwrap_or_else(|| PolicyFormat::from_path(path)) {
+        PolicyFormat::Kobuchi => read::kobuchi_json(&name, text)?.resolve(smdp, d, p, undefined)?,
+        PolicyFormat::Csv => read::csv(&name, text)?.resolve(smdp, d, p, undefined)?,
+        PolicyFormat::Storm => storm::read_storm(&name, text, &naming(), p, undefined)?,
+        PolicyFormat::Prism => prism::read_prism_strategy(&name, text, &naming(), p, undefined)?,
+    };
+    Ok(out)
 }
 
 /// Walks the chain from the initial state; at an undefined, non-rejecting state it
