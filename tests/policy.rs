@@ -9,8 +9,9 @@
 mod eval;
 use kobuchi::automata::dkcba::Dkcba;
 use kobuchi::exact::analysis::{Analysis, Params, ProductKind, analyse};
-use kobuchi::exact::evaluate::{self, ReportInputs, evaluate};
+use kobuchi::exact::evaluate::evaluate;
 use kobuchi::policy::{ProductPolicy, Rejecting, UndefinedPolicy, chain, read, write};
+use kobuchi::report::evaluate::{self, ReportInputs};
 use kobuchi::smdp::Smdp;
 use std::path::{Path, PathBuf};
 

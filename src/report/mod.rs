@@ -6,5 +6,6 @@
 pub mod check;
 pub mod crosscheck;
 pub mod demo;
+pub mod evaluate;
 pub mod learn;
 pub mod policy;

@@ -1,12 +1,12 @@
 //! Policy reports for the CLI: the exact evaluation of a policy against the optimum
 //! (`kobuchi evaluate`), π* as a policy file (`--save-policy`), and K sweeps
-//! (`kobuchi sweep`). Thin wrappers over `exact::evaluate` and `exact::sweep` taking a
+//! (`kobuchi sweep`). Thin wrappers over `report::evaluate` and `exact::sweep` taking a
 //! [`Problem`] (docs/policies.md).
 
 use crate::exact::analysis::{Analysis, Params};
 use crate::problem::Problem;
 
-pub use crate::exact::evaluate::{EvaluationReport, to_json, to_text};
+pub use super::evaluate::{EvaluationReport, to_json, to_text};
 pub use crate::exact::sweep::{SweepReport, to_text as sweep_text};
 pub use crate::policy::read::PolicyFormat;
 pub use crate::policy::{Coverage, ProductPolicy, UndefinedPolicy};
@@ -48,7 +48,7 @@ pub fn evaluate(
     coverage: Coverage,
     opts: EvaluateOptions,
 ) -> EvaluationReport {
-    let inp = crate::exact::evaluate::ReportInputs {
+    let inp = super::evaluate::ReportInputs {
         smdp: &problem.smdp,
         dkcba: problem.dkcba(),
         formula: &problem.formula_text,
@@ -56,7 +56,7 @@ pub fn evaluate(
         top: opts.top,
         all_states: opts.all_states,
     };
-    crate::exact::evaluate::report(&inp, a, pol, coverage).0
+    super::evaluate::report(&inp, a, pol, coverage).0
 }
 
 /// π* of `a` as kobuchi policy JSON (reachable states in BFS order).
@@ -67,7 +67,7 @@ pub fn save_optimal(problem: &Problem, a: &Analysis) -> String {
         k: problem.k,
         comment: "π* of kobuchi check (memory = automaton state)".into(),
     };
-    crate::exact::evaluate::optimal_policy_json(a, &problem.smdp, problem.dkcba(), &header)
+    super::evaluate::optimal_policy_json(a, &problem.smdp, problem.dkcba(), &header)
 }
 
 /// The sweep of `problem`'s model and formula over `ks` (its own K is ignored), on

@@ -1,0 +1,509 @@
+//! The report of a policy's exact evaluation (`kobuchi evaluate`, `validate --policy`):
+//! the numbers of `exact::evaluate` against the optimum, rendered as text and JSON.
+
+use crate::automata::dkcba::Dkcba;
+use crate::exact::analysis::{Analysis, ProductKind};
+use crate::exact::evaluate::{
+    Evaluation, LOSS_TOLERANCE, evaluate_policy, round_sig, round2, witness,
+};
+use crate::policy::{Coverage, ProductPolicy, Rejecting, UndefinedPolicy};
+use crate::product::Product;
+use crate::smdp::Smdp;
+use fixedbitset::FixedBitSet;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// The evaluation report; field names are the stable JSON interface.
+#[derive(Clone, Debug, Serialize)]
+pub struct EvaluationReport {
+    /// Model name.
+    pub model: String,
+    /// φ.
+    pub formula: String,
+    /// K.
+    pub k: u32,
+    /// `full` or `reachable`.
+    pub product: &'static str,
+    /// Product states.
+    pub product_states: usize,
+    /// How the policy file covered the product.
+    pub coverage: Coverage,
+    /// Product states reachable from the initial state under the policy.
+    pub reachable_under_policy: usize,
+    /// The initial state's figures.
+    pub initial: InitialFigures,
+    /// Method and error bounds.
+    pub precision: EvalPrecision,
+    /// Reachable states where the policy takes an action outside W_p from a W state.
+    pub states_leaving_w: usize,
+    /// Reachable states where the policy loses probability against Pr_max.
+    pub states_not_optimal: usize,
+    /// The losing states, by expected visits × local loss (largest first; at most
+    /// `top` of them).
+    pub losing: Vec<LosingState>,
+    /// The most probable path into the rejecting sink, if there is one.
+    pub witness: Option<Witness>,
+    /// Per reachable state (JSON only; empty unless asked for).
+    pub states: Vec<StateFigures>,
+}
+
+/// The initial state under the policy and at the optimum.
+#[derive(Clone, Debug, Serialize)]
+pub struct InitialFigures {
+    /// Model state.
+    pub state: String,
+    /// Automaton state.
+    pub memory: String,
+    /// Pr(G ¬Acc⊗) under the policy.
+    pub sat_prob: f64,
+    /// Pr_max.
+    pub pr_max: f64,
+    /// Pr_max − sat_prob.
+    pub gap: f64,
+    /// Whether the policy never leaves W from here.
+    pub stays_in_winning: bool,
+    /// The policy's discounted risk (when it stays in W).
+    pub risk: Option<f64>,
+    /// The minimal risk (when in W).
+    pub min_risk: Option<f64>,
+    /// risk − min_risk.
+    pub risk_gap: Option<f64>,
+}
+
+/// How the numbers were computed, and their bounds.
+#[derive(Clone, Debug, Serialize)]
+pub struct EvalPrecision {
+    /// The method, in words.
+    pub method: &'static str,
+    /// Bound on |sat_prob − exact| over all states.
+    pub sat_prob_error: f64,
+    /// Sweeps.
+    pub sat_prob_iterations: usize,
+    /// Bound on |Pr_max − exact|.
+    pub pr_max_error: f64,
+    /// Bound on |risk − exact|.
+    pub risk_error: f64,
+    /// The induced chain's rule for states the policy leaves undefined
+    /// (`policy::UndefinedPolicy`, e.g. `absorbing`).
+    pub undefined_states: &'static str,
+}
+
+/// A state where the policy loses probability or leaves W.
+#[derive(Clone, Debug, Serialize)]
+pub struct LosingState {
+    /// Model state.
+    pub state: String,
+    /// Automaton state.
+    pub memory: String,
+    /// The policy's action(s), e.g. `UL` or `UL:0.5 DR:0.5`.
+    pub action: String,
+    /// Expected visits from the initial state.
+    pub visits: f64,
+    /// Local loss v*(s) − Σ π T v*.
+    pub loss: f64,
+    /// visits × loss (these sum to the gap at the initial state).
+    pub contribution: f64,
+    /// In W but some chosen action is outside W_p.
+    pub leaves_winning: bool,
+    /// Pr under the policy from here.
+    pub sat_prob: f64,
+    /// Pr_max from here.
+    pub pr_max: f64,
+}
+
+/// A path into the rejecting sink.
+#[derive(Clone, Debug, Serialize)]
+pub struct Witness {
+    /// Probability of the path under the policy.
+    pub probability: f64,
+    /// The steps, the last one in the sink.
+    pub steps: Vec<WitnessStep>,
+}
+
+/// One state of a witness path.
+#[derive(Clone, Debug, Serialize)]
+pub struct WitnessStep {
+    /// Model state.
+    pub state: String,
+    /// Automaton state.
+    pub memory: String,
+    /// Labels of the model state.
+    pub labels: Vec<String>,
+    /// The action taken next (none at the last step).
+    pub action: Option<String>,
+    /// Probability of the step to the next state.
+    pub prob: Option<f64>,
+}
+
+/// Figures of one product state.
+#[derive(Clone, Debug, Serialize)]
+pub struct StateFigures {
+    /// Model state.
+    pub state: String,
+    /// Automaton state.
+    pub memory: String,
+    /// Pr under the policy.
+    pub sat_prob: f64,
+    /// Pr_max.
+    pub pr_max: f64,
+    /// The policy's risk, where it stays in W.
+    pub risk: Option<f64>,
+}
+
+/// What the report needs besides the analysis and the evaluation.
+pub struct ReportInputs<'a> {
+    /// The model.
+    pub smdp: &'a Smdp,
+    /// det(B,K).
+    pub dkcba: &'a Dkcba,
+    /// φ as written.
+    pub formula: &'a str,
+    /// γ_r.
+    pub gamma_r: f64,
+    /// Losing states to list.
+    pub top: usize,
+    /// Whether to list every reachable state's figures.
+    pub all_states: bool,
+}
+
+/// The action(s) of `pol` at `s` as text.
+pub fn action_text(p: &Product, smdp: &Smdp, pol: &ProductPolicy, s: usize) -> String {
+    match pol.get(s) {
+        None => "-".into(),
+        Some([(c, _)]) => smdp.actions[p.choice_action[*c as usize].0 as usize].clone(),
+        Some(d) => d
+            .iter()
+            .map(|&(c, pr)| {
+                format!(
+                    "{}:{}",
+                    smdp.actions[p.choice_action[c as usize].0 as usize],
+                    round_sig(pr)
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(" "),
+    }
+}
+
+/// Evaluates `pol` against the analysis `a` and builds the report.
+pub fn report(
+    inp: &ReportInputs,
+    a: &Analysis,
+    pol: &ProductPolicy,
+    coverage: Coverage,
+) -> (EvaluationReport, Evaluation) {
+    let ev = evaluate_policy(a, pol, UndefinedPolicy::Absorbing, Rejecting::Stop)
+        .expect("the absorbing rule never fails");
+    let r = build_report(inp, a, pol, coverage, &ev);
+    (r, ev)
+}
+
+fn build_report(
+    inp: &ReportInputs,
+    a: &Analysis,
+    pol: &ProductPolicy,
+    coverage: Coverage,
+    ev: &Evaluation,
+) -> EvaluationReport {
+    let (p, m, d) = (&a.product, inp.smdp, inp.dkcba);
+    let name = |s: usize| {
+        (
+            m.states[p.model_state[s] as usize].clone(),
+            d.names[p.aut_state[s] as usize].clone(),
+        )
+    };
+    // States reachable under the policy, BFS order.
+    let n = p.num_states();
+    let mut seen = FixedBitSet::with_capacity(n);
+    let mut order = vec![p.initial as usize];
+    seen.insert(p.initial as usize);
+    let mut head = 0;
+    while head < order.len() {
+        let s = order[head];
+        head += 1;
+        if p.is_rejecting(s as u32) {
+            continue;
+        }
+        for &(c, _) in pol.entries(s) {
+            for e in p.succs(c as usize) {
+                let t = p.succ_target[e] as usize;
+                if !seen.put(t) {
+                    order.push(t);
+                }
+            }
+        }
+    }
+    let leaves = |s: usize| {
+        a.winning.states.contains(s)
+            && pol
+                .get(s)
+                .is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(c as usize)))
+    };
+    let states_leaving_w = order.iter().filter(|&&s| leaves(s)).count();
+    let states_not_optimal = order
+        .iter()
+        .filter(|&&s| ev.loss[s] > LOSS_TOLERANCE)
+        .count();
+    let mut losing: Vec<usize> = order
+        .iter()
+        .copied()
+        .filter(|&s| ev.loss[s] > LOSS_TOLERANCE || leaves(s))
+        .collect();
+    let contribution = |s: usize| ev.visits[s] * ev.loss[s];
+    // Largest contribution first; ties by BFS position (stable sort).
+    losing.sort_by(|&x, &y| contribution(y).total_cmp(&contribution(x)));
+    let losing = losing
+        .into_iter()
+        .take(inp.top)
+        .map(|s| {
+            let (state, memory) = name(s);
+            LosingState {
+                state,
+                memory,
+                action: action_text(p, m, pol, s),
+                visits: round_sig(ev.visits[s]),
+                loss: round_sig(ev.loss[s]),
+                contribution: round_sig(contribution(s)),
+                leaves_winning: leaves(s),
+                sat_prob: round_sig(ev.sat[s]),
+                pr_max: round_sig(a.reach.values[s]),
+            }
+        })
+        .collect();
+    let witness = witness(p, pol).map(|(states, choices, probs)| Witness {
+        probability: round_sig(probs.iter().product()),
+        steps: states
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| {
+                let (state, memory) = name(s as usize);
+                WitnessStep {
+                    state,
+                    memory,
+                    labels: m.labels[p.model_state[s as usize] as usize].clone(),
+                    action: choices
+                        .get(i)
+                        .map(|&c| m.actions[p.choice_action[c as usize].0 as usize].clone()),
+                    prob: probs.get(i).map(|&x| round_sig(x)),
+                }
+            })
+            .collect(),
+    });
+    let init = p.initial as usize;
+    let (state, memory) = name(init);
+    let in_w = a.winning.states.contains(init);
+    let stays = ev.stays_in_w.contains(init);
+    let risk = stays.then(|| round_sig(ev.risk[init]));
+    let min_risk = in_w.then(|| round_sig(a.risk.values[init]));
+    let states = if inp.all_states {
+        order
+            .iter()
+            .map(|&s| {
+                let (state, memory) = name(s);
+                StateFigures {
+                    state,
+                    memory,
+                    sat_prob: round_sig(ev.sat[s]),
+                    pr_max: round_sig(a.reach.values[s]),
+                    risk: ev.stays_in_w.contains(s).then(|| round_sig(ev.risk[s])),
+                }
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    EvaluationReport {
+        model: m.name.clone(),
+        formula: inp.formula.to_string(),
+        k: d.k,
+        product: match a.kind {
+            ProductKind::Full => "full",
+            ProductKind::Reachable => "reachable",
+        },
+        product_states: n,
+        coverage,
+        reachable_under_policy: order.len(),
+        initial: InitialFigures {
+            state,
+            memory,
+            sat_prob: round_sig(ev.sat[init]),
+            pr_max: round_sig(a.reach.values[init]),
+            gap: round_sig(a.reach.values[init] - ev.sat[init]),
+            stays_in_winning: stays,
+            risk,
+            min_risk,
+            risk_gap: match (stays, in_w) {
+                (true, true) => Some(round_sig(ev.risk[init] - a.risk.values[init])),
+                _ => None,
+            },
+        },
+        precision: EvalPrecision {
+            method: "induced chain; graph precomputation, then Gauss–Seidel interval iteration (sound bounds)",
+            sat_prob_error: round2(ev.sat_error()),
+            sat_prob_iterations: ev.sat_iterations,
+            pr_max_error: round2(a.reach.error_bound()),
+            risk_error: round2(ev.risk_error),
+            undefined_states: ev.undefined.name(),
+        },
+        states_leaving_w,
+        states_not_optimal,
+        losing,
+        witness,
+        states,
+    }
+}
+
+/// The report as pretty JSON (final newline).
+pub fn to_json(r: &EvaluationReport) -> String {
+    let mut s = serde_json::to_string_pretty(r).expect("report serialises");
+    s.push('\n');
+    s
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or_else(|| "-".into(), |v| format!("{v}"))
+}
+
+/// The report as text: summary, the top losing states, the witness.
+pub fn to_text(r: &EvaluationReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "model      {}", r.model);
+    let _ = writeln!(s, "formula    {}   K = {}", r.formula, r.k);
+    let _ = writeln!(
+        s,
+        "policy     {} rules, {} of {} product states defined ({}), {} filled uniformly, {} reachable under the policy",
+        r.coverage.rules,
+        r.coverage.defined,
+        r.product_states,
+        r.product,
+        r.coverage.filled_uniform,
+        r.reachable_under_policy
+    );
+    let i = &r.initial;
+    let _ = writeln!(
+        s,
+        "initial    {} [{}]: Pr = {} (Pr_max = {}, gap = {})",
+        i.state, i.memory, i.sat_prob, i.pr_max, i.gap
+    );
+    let _ = writeln!(
+        s,
+        "risk       {} (min = {}, gap = {}){}",
+        opt(i.risk),
+        opt(i.min_risk),
+        opt(i.risk_gap),
+        if i.stays_in_winning {
+            ""
+        } else if i.min_risk.is_none() {
+            "; the initial state is not in W: no risk value"
+        } else {
+            "; the policy can leave W: no risk value"
+        }
+    );
+    let _ = writeln!(
+        s,
+        "precision  Pr ± {:e} ({} sweeps), Pr_max ± {:e}, risk ± {:e}; undefined states {}",
+        r.precision.sat_prob_error,
+        r.precision.sat_prob_iterations,
+        r.precision.pr_max_error,
+        r.precision.risk_error,
+        r.precision.undefined_states
+    );
+    let _ = writeln!(
+        s,
+        "losing     {} reachable states not optimal, {} leave W",
+        r.states_not_optimal, r.states_leaving_w
+    );
+    if !r.losing.is_empty() {
+        let _ = writeln!(s, "\ntop losing states (expected visits × local loss)");
+        let w0 = r
+            .losing
+            .iter()
+            .map(|e| e.state.chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(5);
+        let w1 = r
+            .losing
+            .iter()
+            .map(|e| e.memory.chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(6);
+        let w2 = r
+            .losing
+            .iter()
+            .map(|e| e.action.chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(6);
+        let _ = writeln!(
+            s,
+            "  {:<w0$}  {:<w1$}  {:<w2$}  {:<12}  {:<12}  {:<12}  {:<12}  leaves W",
+            "state", "memory", "action", "visits", "loss", "contribution", "Pr_max"
+        );
+        for e in &r.losing {
+            let _ = writeln!(
+                s,
+                "  {:<w0$}  {:<w1$}  {:<w2$}  {:<12}  {:<12}  {:<12}  {:<12}  {}",
+                e.state,
+                e.memory,
+                e.action,
+                e.visits,
+                e.loss,
+                e.contribution,
+                e.pr_max,
+                if e.leaves_winning { "yes" } else { "no" }
+            );
+        }
+    }
+    match &r.witness {
+        None => {
+            let _ = writeln!(
+                s,
+                "\nwitness    none: the policy never reaches the rejecting sink"
+            );
+        }
+        Some(w) => {
+            let _ = writeln!(
+                s,
+                "\nwitness    most probable path into the rejecting sink ({} steps, probability {})",
+                w.steps.len() - 1,
+                w.probability
+            );
+            for st in &w.steps {
+                let labels = if st.labels.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {{{}}}", st.labels.join(", "))
+                };
+                match (&st.action, st.prob) {
+                    (Some(a), Some(pr)) => {
+                        let _ =
+                            writeln!(s, "  {} [{}]{labels} --{a} ({pr})-->", st.state, st.memory);
+                    }
+                    _ => {
+                        let _ = writeln!(s, "  {} [{}]{labels}", st.state, st.memory);
+                    }
+                }
+            }
+        }
+    }
+    s
+}
+
+/// π* of an analysis as kobuchi policy JSON (what `--save-policy` writes): the
+/// reachable product states in BFS order from the initial state, rejecting states left
+/// out (they need no action).
+pub fn optimal_policy_json(
+    a: &Analysis,
+    smdp: &Smdp,
+    d: &Dkcba,
+    header: &crate::policy::write::Header,
+) -> String {
+    let states: Vec<u32> = a
+        .bfs_order()
+        .into_iter()
+        .filter(|&s| !a.product.is_rejecting(s))
+        .collect();
+    crate::policy::write::kobuchi_json(&a.policy, &a.product, smdp, d, &states, header)
+}
