@@ -197,7 +197,8 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
     );
     assert!((ev.loss[s as usize] - expected_loss).abs() <= 1e-12);
     let top = &r.losing[0];
-    assert_eq!((&top.state, &top.memory, &top.action), (st, mem, new));
+    let acts: Vec<&String> = top.action.iter().map(|a| &a.action).collect();
+    assert_eq!((&top.state, &top.memory, acts), (st, mem, vec![new]));
     assert_eq!(r.states_not_optimal, 1);
     // gap at the initial state = Σ visits × loss (performance difference identity), and
     // the evaluation equals the oracle's on the deterministic edited policy.

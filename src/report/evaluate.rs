@@ -95,8 +95,8 @@ pub struct LosingState {
     pub state: String,
     /// Automaton state.
     pub memory: String,
-    /// The policy's action(s), e.g. `UL` or `UL:0.5 DR:0.5`.
-    pub action: String,
+    /// The policy's action(s) with their probabilities (empty where undefined).
+    pub action: Vec<ActionProb>,
     /// Expected visits from the initial state.
     pub visits: f64,
     /// Local loss v*(s) − Σ π T v*.
@@ -109,6 +109,15 @@ pub struct LosingState {
     pub sat_prob: f64,
     /// Pr_max from here.
     pub pr_max: f64,
+}
+
+/// One action of a policy's distribution.
+#[derive(Clone, Debug, Serialize)]
+pub struct ActionProb {
+    /// The action's name.
+    pub action: String,
+    /// Its probability.
+    pub probability: f64,
 }
 
 /// A path into the rejecting sink.
@@ -166,20 +175,26 @@ pub struct ReportInputs<'a> {
     pub all_states: bool,
 }
 
-/// The action(s) of `pol` at `s` as text.
-pub fn action_text(p: &Product, smdp: &Smdp, pol: &ProductPolicy, s: usize) -> String {
-    match pol.get(s) {
-        None => "-".into(),
-        Some([(c, _)]) => smdp.actions[p.choice_action[*c as usize].0 as usize].clone(),
-        Some(d) => d
+/// The action(s) of `pol` at `s` with their probabilities.
+pub fn action_probs(p: &Product, smdp: &Smdp, pol: &ProductPolicy, s: usize) -> Vec<ActionProb> {
+    pol.entries(s)
+        .iter()
+        .map(|&(c, pr)| ActionProb {
+            action: smdp.actions[p.choice_action[c as usize].0 as usize].clone(),
+            probability: pr,
+        })
+        .collect()
+}
+
+/// Actions as text: `-` (none), `UL` (one), `UL:0.5 DR:0.5` (probabilities to
+/// [`crate::exact::evaluate::DIGITS`] significant digits).
+fn actions_text(acts: &[ActionProb]) -> String {
+    match acts {
+        [] => "-".into(),
+        [one] => one.action.clone(),
+        _ => acts
             .iter()
-            .map(|&(c, pr)| {
-                format!(
-                    "{}:{}",
-                    smdp.actions[p.choice_action[c as usize].0 as usize],
-                    round_sig(pr)
-                )
-            })
+            .map(|a| format!("{}:{}", a.action, round_sig(a.probability)))
             .collect::<Vec<_>>()
             .join(" "),
     }
@@ -260,18 +275,18 @@ fn build_report(
             LosingState {
                 state,
                 memory,
-                action: action_text(p, m, pol, s),
-                visits: round_sig(ev.visits[s]),
-                loss: round_sig(ev.loss[s]),
-                contribution: round_sig(contribution(s)),
+                action: action_probs(p, m, pol, s),
+                visits: ev.visits[s],
+                loss: ev.loss[s],
+                contribution: contribution(s),
                 leaves_winning: leaves(s),
-                sat_prob: round_sig(ev.sat[s]),
-                pr_max: round_sig(a.reach.values[s]),
+                sat_prob: ev.sat[s],
+                pr_max: a.reach.values[s],
             }
         })
         .collect();
     let witness = witness(p, pol).map(|(states, choices, probs)| Witness {
-        probability: round_sig(probs.iter().product()),
+        probability: probs.iter().product(),
         steps: states
             .iter()
             .enumerate()
@@ -284,7 +299,7 @@ fn build_report(
                     action: choices
                         .get(i)
                         .map(|&c| m.actions[p.choice_action[c as usize].0 as usize].clone()),
-                    prob: probs.get(i).map(|&x| round_sig(x)),
+                    prob: probs.get(i).copied(),
                 }
             })
             .collect(),
@@ -293,8 +308,8 @@ fn build_report(
     let (state, memory) = name(init);
     let in_w = a.winning.states.contains(init);
     let stays = ev.stays_in_w.contains(init);
-    let risk = stays.then(|| round_sig(ev.risk[init]));
-    let min_risk = in_w.then(|| round_sig(a.risk.values[init]));
+    let risk = stays.then(|| ev.risk[init]);
+    let min_risk = in_w.then(|| a.risk.values[init]);
     let states = if inp.all_states {
         order
             .iter()
@@ -303,9 +318,9 @@ fn build_report(
                 StateFigures {
                     state,
                     memory,
-                    sat_prob: round_sig(ev.sat[s]),
-                    pr_max: round_sig(a.reach.values[s]),
-                    risk: ev.stays_in_w.contains(s).then(|| round_sig(ev.risk[s])),
+                    sat_prob: ev.sat[s],
+                    pr_max: a.reach.values[s],
+                    risk: ev.stays_in_w.contains(s).then(|| ev.risk[s]),
                 }
             })
             .collect()
@@ -326,23 +341,23 @@ fn build_report(
         initial: InitialFigures {
             state,
             memory,
-            sat_prob: round_sig(ev.sat[init]),
-            pr_max: round_sig(a.reach.values[init]),
-            gap: round_sig(a.reach.values[init] - ev.sat[init]),
+            sat_prob: ev.sat[init],
+            pr_max: a.reach.values[init],
+            gap: a.reach.values[init] - ev.sat[init],
             stays_in_winning: stays,
             risk,
             min_risk,
             risk_gap: match (stays, in_w) {
-                (true, true) => Some(round_sig(ev.risk[init] - a.risk.values[init])),
+                (true, true) => Some(ev.risk[init] - a.risk.values[init]),
                 _ => None,
             },
         },
         precision: EvalPrecision {
             method: "induced chain; graph precomputation, then Gauss–Seidel interval iteration (sound bounds)",
-            sat_prob_error: round2(ev.sat_error()),
+            sat_prob_error: ev.sat_error(),
             sat_prob_iterations: ev.sat_iterations,
-            pr_max_error: round2(a.reach.error_bound()),
-            risk_error: round2(ev.risk_error),
+            pr_max_error: a.reach.error_bound(),
+            risk_error: ev.risk_error,
             undefined_states: ev.undefined.name(),
         },
         states_leaving_w,
@@ -353,7 +368,7 @@ fn build_report(
     }
 }
 
-/// The report as pretty JSON (final newline).
+/// The report as pretty JSON at full precision (shortest round trip; final newline).
 pub fn to_json(r: &EvaluationReport) -> String {
     let mut s = serde_json::to_string_pretty(r).expect("report serialises");
     s.push('\n');
@@ -361,10 +376,11 @@ pub fn to_json(r: &EvaluationReport) -> String {
 }
 
 fn opt(x: Option<f64>) -> String {
-    x.map_or_else(|| "-".into(), |v| format!("{v}"))
+    x.map_or_else(|| "-".into(), |v| format!("{}", round_sig(v)))
 }
 
-/// The report as text: summary, the top losing states, the witness.
+/// The report as text (numbers rounded to [`crate::exact::evaluate::DIGITS`]
+/// significant digits, error bounds to 2): summary, the top losing states, the witness.
 pub fn to_text(r: &EvaluationReport) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "model      {}", r.model);
@@ -383,7 +399,11 @@ pub fn to_text(r: &EvaluationReport) -> String {
     let _ = writeln!(
         s,
         "initial    {} [{}]: Pr = {} (Pr_max = {}, gap = {})",
-        i.state, i.memory, i.sat_prob, i.pr_max, i.gap
+        i.state,
+        i.memory,
+        round_sig(i.sat_prob),
+        round_sig(i.pr_max),
+        round_sig(i.gap)
     );
     let _ = writeln!(
         s,
@@ -402,10 +422,10 @@ pub fn to_text(r: &EvaluationReport) -> String {
     let _ = writeln!(
         s,
         "precision  Pr ± {:e} ({} sweeps), Pr_max ± {:e}, risk ± {:e}; undefined states {}",
-        r.precision.sat_prob_error,
+        round2(r.precision.sat_prob_error),
         r.precision.sat_prob_iterations,
-        r.precision.pr_max_error,
-        r.precision.risk_error,
+        round2(r.precision.pr_max_error),
+        round2(r.precision.risk_error),
         r.precision.undefined_states
     );
     let _ = writeln!(
@@ -432,7 +452,7 @@ pub fn to_text(r: &EvaluationReport) -> String {
         let w2 = r
             .losing
             .iter()
-            .map(|e| e.action.chars().count())
+            .map(|e| actions_text(&e.action).chars().count())
             .max()
             .unwrap_or(0)
             .max(6);
@@ -447,11 +467,11 @@ pub fn to_text(r: &EvaluationReport) -> String {
                 "  {:<w0$}  {:<w1$}  {:<w2$}  {:<12}  {:<12}  {:<12}  {:<12}  {}",
                 e.state,
                 e.memory,
-                e.action,
-                e.visits,
-                e.loss,
-                e.contribution,
-                e.pr_max,
+                actions_text(&e.action),
+                round_sig(e.visits),
+                round_sig(e.loss),
+                round_sig(e.contribution),
+                round_sig(e.pr_max),
                 if e.leaves_winning { "yes" } else { "no" }
             );
         }
@@ -468,7 +488,7 @@ pub fn to_text(r: &EvaluationReport) -> String {
                 s,
                 "\nwitness    most probable path into the rejecting sink ({} steps, probability {})",
                 w.steps.len() - 1,
-                w.probability
+                round_sig(w.probability)
             );
             for st in &w.steps {
                 let labels = if st.labels.is_empty() {
@@ -478,6 +498,7 @@ pub fn to_text(r: &EvaluationReport) -> String {
                 };
                 match (&st.action, st.prob) {
                     (Some(a), Some(pr)) => {
+                        let pr = round_sig(pr);
                         let _ =
                             writeln!(s, "  {} [{}]{labels} --{a} ({pr})-->", st.state, st.memory);
                     }
