@@ -5,8 +5,8 @@
 //! The data flow is one way; in its order:
 //! formula (`ltl`) → automaton (`automata`) → product (`product`, joined by the model
 //! `smdp`, which the PRISM-language front end `prism` and the exchange `formats` read
-//! and write) → `policy` (policies on the product, their files) → `problem` (model, φ,
-//! K, settings: one loader) → `exact` | `learn` → `compare` → `report` → `export`, with
+//! and write) → `problem` (model, φ, K, settings: one loader) → `policy` (policies on
+//! the product, their files, the chains they induce) → `exact` | `learn` → `compare` → `report` → `export`, with
 //! `graph` (CSR graphs, the one SCC routine) below them all. A module uses only modules
 //! before it in this list; `cli` parses, calls and renders.
 

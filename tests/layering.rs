@@ -9,10 +9,10 @@ use std::path::Path;
 /// Stages in data-flow order: each may use the stages before it, except that `exact`
 /// and `learn` are siblings that never see each other (the learner never gets the
 /// exact answer). Model readers (`prism`, `formats`) feed the model stage's exchange
-/// type; `policy` reads policies against a product; `problem` bundles what a
-/// subcommand loads.
+/// type; `problem` bundles what a subcommand loads; `policy` reads policies against a
+/// problem's product and builds the chains they induce.
 const ORDER: &[&str] = &[
-    "graph", "diag", "ltl", "automata", "smdp", "prism", "formats", "product", "policy", "problem",
+    "graph", "diag", "ltl", "automata", "smdp", "prism", "formats", "product", "problem", "policy",
     "exact", "learn", "compare", "report", "export",
 ];
 
@@ -41,6 +41,8 @@ const CLI_MAY_USE: &[&str] = &[
     "automata::pipeline",
     "automata::counting::MAX_K",
     "problem",
+    // The one policy reader (every format, located errors).
+    "policy::load",
     "product::ProductKind",
     "exact::analysis",
     "learn::LearnerKind",
@@ -55,7 +57,7 @@ const CLI_MAY_USE: &[&str] = &[
 ];
 
 const STAGES: &[&str] = &[
-    "graph", "diag", "ltl", "automata", "smdp", "prism", "formats", "product", "policy", "problem",
+    "graph", "diag", "ltl", "automata", "smdp", "prism", "formats", "product", "problem", "policy",
     "exact", "learn", "compare", "report", "export", "cli",
 ];
 

@@ -310,7 +310,7 @@ fn bad_policies_get_located_errors() {
                     kobuchi::policy::prism::read_prism_strategy(
                         &name,
                         &text,
-                        &scheduler::naming(&e),
+                        &naming(&e),
                         p,
                         UndefinedPolicy::Uniform,
                     )
@@ -319,7 +319,7 @@ fn bad_policies_get_located_errors() {
                     kobuchi::policy::storm::read_storm(
                         &name,
                         &text,
-                        &scheduler::naming(&e),
+                        &naming(&e),
                         p,
                         UndefinedPolicy::Uniform,
                     )
@@ -410,6 +410,34 @@ mod oracle;
 use kobuchi::export::mdp::{ExportModel, Start};
 use kobuchi::export::scheduler;
 
+/// The scheduler naming taken from the export itself (what the readers used before
+/// `policy::Naming::of`); `naming_of_the_product_is_the_exports` checks they agree.
+fn naming(e: &ExportModel) -> kobuchi::policy::Naming {
+    kobuchi::policy::Naming {
+        names: e.names.clone(),
+        variables: e.variables.iter().map(|v| v.name.clone()).collect(),
+        values: e.values.clone(),
+        actions: e.actions.clone(),
+    }
+}
+
+#[test]
+fn naming_of_the_product_is_the_exports() {
+    for (file, kind) in [
+        ("models/robot5.toml", ProductKind::Reachable),
+        ("models/maintenance.toml", ProductKind::Full),
+    ] {
+        let pr = problem(file, kind);
+        let p = &pr.a.product;
+        let e = ExportModel::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
+        assert_eq!(
+            kobuchi::policy::Naming::of(&pr.smdp, p),
+            naming(&e),
+            "{file}"
+        );
+    }
+}
+
 #[test]
 fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     let Some(py) = oracle::python("stormpy") else {
@@ -444,7 +472,7 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     let (pol, cov) = kobuchi::policy::storm::read_storm(
         "storm.json",
         text,
-        &scheduler::naming(&e),
+        &naming(&e),
         p,
         UndefinedPolicy::Error,
     )
@@ -485,7 +513,7 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     let (pol2, _) = kobuchi::policy::storm::read_storm(
         "again.json",
         &again,
-        &scheduler::naming(&e),
+        &naming(&e),
         p,
         UndefinedPolicy::Error,
     )
@@ -827,7 +855,7 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
     let (pol, cov) = kobuchi::policy::prism::read_prism_strategy(
         "s.txt",
         &text,
-        &scheduler::naming(&e),
+        &naming(&e),
         p,
         UndefinedPolicy::Error,
     )
@@ -918,14 +946,14 @@ fn mangled_policy_files_never_panic() {
                 2 => kobuchi::policy::storm::read_storm(
                     "m.json",
                     &text,
-                    &scheduler::naming(&e),
+                    &naming(&e),
                     p,
                     UndefinedPolicy::Uniform,
                 ),
                 _ => kobuchi::policy::prism::read_prism_strategy(
                     "m.txt",
                     &text,
-                    &scheduler::naming(&e),
+                    &naming(&e),
                     p,
                     UndefinedPolicy::Uniform,
                 ),

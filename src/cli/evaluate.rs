@@ -73,14 +73,7 @@ pub fn run(args: Args) -> crate::Result<()> {
         UndefinedArg::Error => UndefinedPolicy::Error,
         UndefinedArg::Uniform => UndefinedPolicy::Uniform,
     };
-    let (pol, cov) = crate::export::scheduler::load(
-        &args.policy,
-        format,
-        &problem.smdp,
-        problem.dkcba(),
-        &a.product,
-        undefined,
-    )?;
+    let (pol, cov) = crate::policy::load(&args.policy, format, &problem, &a.product, undefined)?;
     let json = args.format == ReportFormat::Json;
     let r = evaluate(
         &problem,

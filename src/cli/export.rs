@@ -85,11 +85,10 @@ pub fn run(args: Args) -> crate::Result<()> {
         let (m, a) = match &args.policy {
             Some(Some(file)) => {
                 let a = crate::exact::analysis::Analysis::of(&problem);
-                let (pol, _) = crate::export::scheduler::load(
+                let (pol, _) = crate::policy::load(
                     file,
                     None,
-                    &problem.smdp,
-                    problem.dkcba(),
+                    &problem,
                     &a.product,
                     crate::report::policy::UndefinedPolicy::Error,
                 )?;

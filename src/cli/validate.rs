@@ -117,11 +117,10 @@ pub fn run(args: Args) -> crate::Result<()> {
     }
     let mut external = Vec::new();
     for file in &args.policy {
-        let (pol, cov) = crate::export::scheduler::load(
+        let (pol, cov) = crate::policy::load(
             file,
             None,
-            smdp,
-            aut,
+            &problem,
             &v.truth.product,
             crate::report::policy::UndefinedPolicy::Error,
         )?;

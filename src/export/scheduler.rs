@@ -1,11 +1,9 @@
-//! Policies against a kobuchi export of a product ([`ExportModel::from_product`]): the
-//! export's naming for the scheduler readers of `policy::storm` and `policy::prism`,
-//! Storm's scheduler JSON written, and the Markov chain a randomised policy induces, for
-//! Storm to confirm an evaluation.
+//! Policies against a kobuchi export of a product ([`ExportModel::from_product`]): Storm's
+//! scheduler JSON written (the readers are `policy::storm` and `policy::prism`), and the
+//! Markov chain a randomised policy induces, for Storm to confirm an evaluation.
 
 use super::mdp::{ExportModel, Kind, Reward, Start};
-use crate::policy::read::PolicyFormat;
-use crate::policy::{Coverage, Naming, ProductPolicy, Rejecting, UndefinedPolicy};
+use crate::policy::{ProductPolicy, Rejecting, UndefinedPolicy};
 use crate::product::Product;
 use crate::smdp::Smdp;
 use fixedbitset::FixedBitSet;
@@ -143,41 +141,4 @@ pub fn induced_randomised(
         });
     }
     m
-}
-
-/// The names Storm's and PRISM's schedulers use for the states and actions of `e`
-/// (valuations, state names, PRISM-safe action names), for `policy::storm` and
-/// `policy::prism`.
-pub fn naming(e: &ExportModel) -> Naming {
-    Naming {
-        names: e.names.clone(),
-        variables: e.variables.iter().map(|v| v.name.clone()).collect(),
-        values: e.values.clone(),
-        actions: e.actions.clone(),
-    }
-}
-
-/// Reads a policy file in any supported format and resolves it on the product `p` of
-/// `smdp` with `d` ([`crate::policy::load`]; Storm and PRISM schedulers are read against
-/// the product's PRISM export, as `kobuchi export --product` writes it). I/O errors exit
-/// 1, bad content 2.
-pub fn load(
-    path: &std::path::Path,
-    format: Option<PolicyFormat>,
-    smdp: &Smdp,
-    d: &crate::automata::dkcba::Dkcba,
-    p: &Product,
-    undefined: UndefinedPolicy,
-) -> crate::Result<(ProductPolicy, Coverage)> {
-    let naming = || {
-        naming(&ExportModel::from_product(
-            smdp,
-            p,
-            &d.names,
-            None,
-            &[],
-            Start::Initial,
-        ))
-    };
-    crate::policy::load(path, format, smdp, d, p, undefined, naming)
 }

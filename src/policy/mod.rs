@@ -344,22 +344,22 @@ impl NamedPolicy {
 }
 
 /// Reads a policy file in any supported format (`None`: by its extension) and resolves
-/// it on the product `p` of `smdp` with `d`, handling undefined reachable states per
-/// `undefined`; Storm schedulers and PRISM strategies are read against `naming()` (the
-/// product export's names). I/O errors exit 1, bad content 2 (located).
+/// it on the product `p` of `problem` (full or reachable), handling undefined reachable
+/// states per `undefined`; Storm schedulers and PRISM strategies are read against the
+/// product's export naming ([`Naming::of`]). I/O errors exit 1, bad content 2 (located).
 pub fn load(
     path: &std::path::Path,
     format: Option<read::PolicyFormat>,
-    smdp: &Smdp,
-    d: &Dkcba,
+    problem: &crate::problem::Problem,
     p: &Product,
     undefined: UndefinedPolicy,
-    naming: impl FnOnce() -> Naming,
 ) -> crate::Result<(ProductPolicy, Coverage)> {
     use read::PolicyFormat;
+    let (smdp, d) = (&problem.smdp, problem.dkcba());
     let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
     let name = path.display().to_string();
     let text = crate::smdp::parse::utf8_text(&name, &bytes)?;
+    let naming = || Naming::of(smdp, p);
     let out = match format.unwrap_or_else(|| PolicyFormat::from_path(path)) {
         PolicyFormat::Kobuchi => read::kobuchi_json(&name, text)?.resolve(smdp, d, p, undefined)?,
         PolicyFormat::Csv => read::csv(&name, text)?.resolve(smdp, d, p, undefined)?,

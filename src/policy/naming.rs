@@ -1,11 +1,12 @@
 //! The names by which other tools' schedulers refer to product states and actions: a
 //! product export's state valuations (model variables and `q`), its state names and its
-//! PRISM-safe action names (built by `export::scheduler::naming` from the product's
-//! export, as `kobuchi export --product` writes it).
+//! PRISM-safe action names, as `kobuchi export --product` writes them (the naming of
+//! `smdp::names`).
 
 use super::{Coverage, ProductPolicy, UndefinedPolicy, complete};
 use crate::diag::Diagnostic;
 use crate::product::Product;
+use crate::smdp::Smdp;
 use std::collections::HashMap;
 
 /// State and action names of a product export whose states are the product's states in
@@ -23,6 +24,31 @@ pub struct Naming {
 }
 
 impl Naming {
+    /// The naming of the product `p` of `smdp`: its states in order, each valued by the
+    /// model variables (`smdp::names::model_variables`) and `q` (the automaton state),
+    /// named `STATE q=Q`; the PRISM-safe action names of `smdp`.
+    pub fn of(smdp: &Smdp, p: &Product) -> Naming {
+        let (vars, mvalues) = crate::smdp::names::model_variables(smdp);
+        let nv = vars.len();
+        let mut variables: Vec<String> = vars.into_iter().map(|v| v.name).collect();
+        variables.push("q".into());
+        let n = p.num_states();
+        let mut values = Vec::with_capacity(n * (nv + 1));
+        let mut names = Vec::with_capacity(n);
+        for s in 0..n {
+            let ms = p.model_state[s] as usize;
+            let q = p.aut_state[s];
+            values.extend_from_slice(&mvalues[ms * nv..(ms + 1) * nv]);
+            values.push(q as i64);
+            names.push(format!("{} q={}", smdp.states[ms], q));
+        }
+        Naming {
+            names,
+            variables,
+            values,
+            actions: crate::smdp::names::action_names(&smdp.actions),
+        }
+    }
     /// Number of states.
     pub fn num_states(&self) -> usize {
         self.names.len()
