@@ -147,23 +147,21 @@ fn against_oracle(a: &Analysis, pol: &[Option<u32>], what: &str) {
     let det = ProductPolicy::from_deterministic(pol);
     let ev = evaluate_policy(a, &det, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
     let sat = eval::evaluate_safety(p, pol);
-    for s in 0..p.num_states() {
+    for (s, &x) in sat.iter().enumerate() {
         assert!(
-            close(ev.sat[s], sat[s], 1e-9),
-            "{what}: Pr at {s}: {} vs {}",
-            ev.sat[s],
-            sat[s]
+            close(ev.sat[s], x, 1e-9),
+            "{what}: Pr at {s}: {} vs {x}",
+            ev.sat[s]
         );
-        assert!(ev.sat_lower[s] <= sat[s] + 1e-9 && sat[s] <= ev.sat_upper[s] + 1e-9);
+        assert!(ev.sat_lower[s] <= x + 1e-9 && x <= ev.sat_upper[s] + 1e-9);
     }
     let ev = evaluate_policy(a, &det, UndefinedPolicy::Absorbing, Rejecting::Follow).unwrap();
     let risk = eval::evaluate_risk(p, pol, &a.succ_risk, a.params.gamma_r);
-    for s in 0..p.num_states() {
+    for (s, &x) in risk.iter().enumerate() {
         assert!(
-            close(ev.risk[s], risk[s], 1e-7),
-            "{what}: risk at {s}: {} vs {}",
-            ev.risk[s],
-            risk[s]
+            close(ev.risk[s], x, 1e-7),
+            "{what}: risk at {s}: {} vs {x}",
+            ev.risk[s]
         );
     }
 }
@@ -277,11 +275,8 @@ fn evaluator_agrees_with_the_oracle_on_every_model() {
         let ev = evaluate_policy(&a, &pol, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
         let (q, det) = flattened(&a.product, &pol);
         let sat = eval::evaluate_safety(&q, &det);
-        for s in 0..q.num_states() {
-            assert!(
-                close(ev.sat[s], sat[s], 1e-9),
-                "{name}: randomised Pr at {s}"
-            );
+        for (s, &x) in sat.iter().enumerate() {
+            assert!(close(ev.sat[s], x, 1e-9), "{name}: randomised Pr at {s}");
         }
     }
 }

@@ -195,12 +195,7 @@ fn storm_state(
                             sv.span,
                             format!("the state valuation has no integer `{v}`"),
                         )
-                        .expected([e
-                            .variables
-                            .iter()
-                            .cloned()
-                            .collect::<Vec<_>>()
-                            .join(", ")]));
+                        .expected([e.variables.join(", ")]));
                     }
                 }
             }
