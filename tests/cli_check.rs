@@ -3,6 +3,9 @@
 //! through the library), overrides, bad input (exit 2 with a located diagnostic), and
 //! golden snapshots of `check --format json` for every model in models/.
 
+#[path = "common/eval.rs"]
+#[allow(dead_code)]
+mod eval;
 use kobuchi::exact::analysis::{Params, ProductKind, analyse};
 use kobuchi::smdp::RiskMeasure;
 use serde_json::Value;
@@ -51,6 +54,7 @@ fn truth(n: u32, k: u32, initial: Option<&str>) -> Truth {
         gamma_r: 0.9,
         eps_prob: 1e-12,
         eps_risk: 1e-11,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let a = analyse(&m, &d, &params);
@@ -352,8 +356,8 @@ fn robot_worlds_need_k_of_2n_minus_3() {
 fn optimal_policy_attains_the_optimum() {
     // π* evaluated exactly on its induced chain (a second algorithm: linear evaluation,
     // not the optimiser) attains Pr_max everywhere and the min risk on W.
+    use eval::{evaluate_risk, evaluate_safety};
     use kobuchi::exact::analysis::Analysis;
-    use kobuchi::exact::eval::{evaluate_risk, evaluate_safety};
     use kobuchi::problem::{Problem, Request};
     for path in models() {
         if path.ends_with("robot100.toml") {
@@ -366,8 +370,13 @@ fn optimal_policy_attains_the_optimum() {
             };
             let p = Problem::load(&path, &req).unwrap();
             let a = Analysis::of(&p);
-            let sat = evaluate_safety(&a.product, &a.policy);
-            let risk = evaluate_risk(&a.product, &a.policy, &a.succ_risk, a.params.gamma_r);
+            let sat = evaluate_safety(&a.product, &a.policy.to_deterministic());
+            let risk = evaluate_risk(
+                &a.product,
+                &a.policy.to_deterministic(),
+                &a.succ_risk,
+                a.params.gamma_r,
+            );
             for s in a.reachable.ones() {
                 let opt = a.reach.values[s];
                 assert!(

@@ -964,6 +964,7 @@ fn models_round_trip() {
                 gamma_r: spec.gamma_r,
                 eps_prob: 1e-9,
                 eps_risk: 1e-9,
+                eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
                 kind,
             };
             let a = analyse(&m, &d, &params);
@@ -982,11 +983,18 @@ fn models_round_trip() {
                 &a.product,
                 &d.names,
                 Some(w),
-                &a.policy,
+                &a.policy.to_deterministic(),
                 &[],
                 Start::Initial,
             );
-            check_product_export(&m, &d, &a.product, w, Some(&a.policy), &to_prism(&e));
+            check_product_export(
+                &m,
+                &d,
+                &a.product,
+                w,
+                Some(&a.policy.to_deterministic()),
+                &to_prism(&e),
+            );
         }
     }
 }

@@ -9,8 +9,8 @@ use std::path::Path;
 /// Stages in data-flow order: each may use the stages before it, except that `exact`
 /// and `learn` are siblings that never see each other (the learner never gets the
 /// exact answer). Model readers (`prism`, `formats`) feed the model stage's exchange
-/// type; `policy` reads policies against a product; `problem` bundles what a
-/// subcommand loads.
+/// type; `problem` bundles what a subcommand loads; `policy` reads policies against a
+/// problem's product and builds the chains they induce.
 const ORDER: &[&str] = &[
     "graph",
     "diag",
@@ -20,8 +20,8 @@ const ORDER: &[&str] = &[
     "prism",
     "formats",
     "product",
-    "policy",
     "problem",
+    "policy",
     "exact",
     "learn",
     "compare",
@@ -55,6 +55,8 @@ const CLI_MAY_USE: &[&str] = &[
     "automata::pipeline",
     "automata::counting::MAX_K",
     "problem",
+    // The one policy reader (every format, located errors).
+    "policy::load",
     "product::ProductKind",
     "exact::analysis",
     "learn::LearnerKind",
@@ -77,8 +79,8 @@ const STAGES: &[&str] = &[
     "prism",
     "formats",
     "product",
-    "policy",
     "problem",
+    "policy",
     "exact",
     "learn",
     "compare",

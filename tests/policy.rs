@@ -1,13 +1,17 @@
 //! Policy files and exact policy evaluation: check's π* written as kobuchi JSON, read
 //! back and evaluated (Pr = 249/256 on robot5, zero gap), a hand-edited policy that
 //! moves into `c`, memoryless CSV policies, the `policies/bad/` corpus with pinned
-//! diagnostics, and the evaluation checked against `exact::eval` (a second algorithm)
+//! diagnostics, and the evaluation checked against the oracle `tests/common/eval.rs` (a second algorithm)
 //! and against the identity gap = Σ visits × local loss.
 
+#[path = "common/eval.rs"]
+#[allow(dead_code)]
+mod eval;
 use kobuchi::automata::dkcba::Dkcba;
 use kobuchi::exact::analysis::{Analysis, Params, ProductKind, analyse};
-use kobuchi::exact::evaluate::{self, ReportInputs, evaluate};
-use kobuchi::policy::{ProductPolicy, UndefinedPolicy, read, write};
+use kobuchi::exact::evaluate::evaluate;
+use kobuchi::policy::{ProductPolicy, Rejecting, UndefinedPolicy, chain, read, write};
+use kobuchi::report::evaluate::{self, ReportInputs};
 use kobuchi::smdp::Smdp;
 use std::path::{Path, PathBuf};
 
@@ -35,6 +39,7 @@ fn problem(model: &str, kind: ProductKind) -> Problem {
         gamma_r: spec.gamma_r,
         eps_prob: 1e-12,
         eps_risk: 1e-12,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind,
     };
     let a = analyse(&smdp, &dkcba, &params);
@@ -70,7 +75,7 @@ fn inputs(pr: &Problem) -> ReportInputs<'_> {
 /// π* written as kobuchi JSON for every product state, read back and resolved.
 fn round_trip(pr: &Problem) -> (ProductPolicy, kobuchi::policy::Coverage, String) {
     let p = &pr.a.product;
-    let pol = ProductPolicy::from_deterministic(&pr.a.policy);
+    let pol = pr.a.policy.clone();
     let all: Vec<u32> = (0..p.num_states() as u32).collect();
     let text = write::kobuchi_json(&pol, p, &pr.smdp, &pr.dkcba, &all, &header(pr));
     let named = read::kobuchi_json("p.json", &text).expect("reads back");
@@ -87,7 +92,7 @@ fn optimal_policy_round_trips_and_attains_249_over_256_on_robot5() {
         let p = &pr.a.product;
         let (back, cov, _) = round_trip(&pr);
         // Every state with a π* choice is defined, and the choices are the same.
-        let expected: Vec<Option<u32>> = pr.a.policy.clone();
+        let expected: Vec<Option<u32>> = pr.a.policy.to_deterministic();
         assert_eq!(back.to_deterministic(), expected);
         assert_eq!(cov.filled_uniform, 0);
         back.check(p).unwrap();
@@ -113,8 +118,8 @@ fn optimal_policy_round_trips_and_attains_249_over_256_on_robot5() {
                 "state {s}: risk {x} vs {y}"
             );
         }
-        // A second algorithm: exact::eval on the deterministic policy.
-        let other = kobuchi::exact::eval::evaluate_safety(p, &expected);
+        // A second algorithm: the oracle tests/common/eval.rs on the deterministic policy.
+        let other = eval::evaluate_safety(p, &expected);
         for (s, (x, y)) in ev.sat.iter().zip(&other).enumerate() {
             assert!((x - y).abs() <= 1e-9, "state {s}: {x} vs {y}");
         }
@@ -128,7 +133,7 @@ fn into_c(pr: &Problem) -> (u32, usize) {
     for s in pr.a.bfs_order() {
         if p.is_rejecting(s)
             || pr.a.reach.values[s as usize] <= 0.0
-            || pr.a.policy[s as usize].is_none()
+            || pr.a.policy.choice(s as usize).is_none()
         {
             continue;
         }
@@ -155,7 +160,8 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
         &m.states[p.model_state[s as usize] as usize],
         &d.names[p.aut_state[s as usize] as usize],
     );
-    let old = &m.actions[p.choice_action[pr.a.policy[s as usize].unwrap() as usize].0 as usize];
+    let old =
+        &m.actions[p.choice_action[pr.a.policy.choice(s as usize).unwrap() as usize].0 as usize];
     let new = &m.actions[p.choice_action[c].0 as usize];
     let q = |x: &str| serde_json::to_string(x).unwrap();
     let line = format!(
@@ -191,10 +197,11 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
     );
     assert!((ev.loss[s as usize] - expected_loss).abs() <= 1e-12);
     let top = &r.losing[0];
-    assert_eq!((&top.state, &top.memory, &top.action), (st, mem, new));
+    let acts: Vec<&String> = top.action.iter().map(|a| &a.action).collect();
+    assert_eq!((&top.state, &top.memory, acts), (st, mem, vec![new]));
     assert_eq!(r.states_not_optimal, 1);
     // gap at the initial state = Σ visits × loss (performance difference identity), and
-    // the evaluation equals exact::eval's on the deterministic edited policy.
+    // the evaluation equals the oracle's on the deterministic edited policy.
     let init = p.initial as usize;
     let gap = v[init] - ev.sat[init];
     let sum: f64 = (0..p.num_states()).map(|x| ev.visits[x] * ev.loss[x]).sum();
@@ -202,7 +209,7 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
         gap > 0.0 && (gap - sum).abs() <= 1e-9,
         "gap {gap}, Σ visits × loss {sum}"
     );
-    let other = kobuchi::exact::eval::evaluate_safety(p, &pol.to_deterministic());
+    let other = eval::evaluate_safety(p, &pol.to_deterministic());
     assert!((other[init] - ev.sat[init]).abs() <= 1e-12);
     // The witness runs through s with the new action, and ends in the sink from c.
     let w = r.witness.as_ref().expect("the sink is reachable");
@@ -233,7 +240,7 @@ fn golden_evaluation_reports() {
     let optimal = evaluate::to_text(&r);
     let (s, c) = into_c(&pr);
     let mut edited = pol.clone();
-    edited.dist[s as usize] = Some(vec![(c as u32, 1.0)]);
+    edited.set_choice(s as usize, c as u32);
     let cov = kobuchi::policy::Coverage {
         rules: text.matches("\"state\"").count(),
         defined: edited.defined(),
@@ -300,11 +307,23 @@ fn bad_policies_get_located_errors() {
                 let text = std::fs::read_to_string(&f).unwrap();
                 let name = format!("policies/bad/{}", f.file_name().unwrap().to_str().unwrap());
                 if stem.starts_with("prism-") {
-                    scheduler::read_prism_strategy(&name, &text, &e, p, UndefinedPolicy::Uniform)
-                        .expect_err(&stem)
+                    kobuchi::policy::prism::read_prism_strategy(
+                        &name,
+                        &text,
+                        &naming(&e),
+                        p,
+                        UndefinedPolicy::Uniform,
+                    )
+                    .expect_err(&stem)
                 } else {
-                    scheduler::read_storm(&name, &text, &e, p, UndefinedPolicy::Uniform)
-                        .expect_err(&stem)
+                    kobuchi::policy::storm::read_storm(
+                        &name,
+                        &text,
+                        &naming(&e),
+                        p,
+                        UndefinedPolicy::Uniform,
+                    )
+                    .expect_err(&stem)
                 }
             } else {
                 load_policy(pr, &f, UndefinedPolicy::Error).expect_err(&stem)
@@ -328,7 +347,16 @@ fn undefined_states_can_be_filled_uniformly_and_are_counted() {
             .filter(|&s| pr.smdp.states[pr.a.product.model_state[s] as usize] == "(5,5)")
             .count()
     );
-    let ev = evaluate(&pr.a, &pol, pr.gamma_r, 1e-12, 1e-10);
+    let ev = evaluate(
+        &pr.a,
+        &chain(
+            &pr.a.product,
+            &pol,
+            UndefinedPolicy::Absorbing,
+            Rejecting::Stop,
+        )
+        .unwrap(),
+    );
     let init = pr.a.product.initial as usize;
     assert!(ev.sat[init] < pr.a.reach.values[init]);
 }
@@ -354,7 +382,7 @@ fn memoryless_csv_policy_is_lifted_to_every_memory() {
     assert_eq!(cov.defined, pr.a.product.num_states());
     let p = &pr.a.product;
     for s in 0..p.num_states() {
-        let d = pol.dist[s].as_ref().unwrap();
+        let d = pol.get(s).unwrap();
         let name = &m.states[p.model_state[s] as usize];
         let acts: Vec<(&str, f64)> = d
             .iter()
@@ -381,6 +409,34 @@ mod oracle;
 
 use kobuchi::export::mdp::{ExportModel, Start};
 use kobuchi::export::scheduler;
+
+/// The scheduler naming taken from the export itself (what the readers used before
+/// `policy::Naming::of`); `naming_of_the_product_is_the_exports` checks they agree.
+fn naming(e: &ExportModel) -> kobuchi::policy::Naming {
+    kobuchi::policy::Naming {
+        names: e.names.clone(),
+        variables: e.variables.iter().map(|v| v.name.clone()).collect(),
+        values: e.values.clone(),
+        actions: e.actions.clone(),
+    }
+}
+
+#[test]
+fn naming_of_the_product_is_the_exports() {
+    for (file, kind) in [
+        ("models/robot5.toml", ProductKind::Reachable),
+        ("models/maintenance.toml", ProductKind::Full),
+    ] {
+        let pr = problem(file, kind);
+        let p = &pr.a.product;
+        let e = ExportModel::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
+        assert_eq!(
+            kobuchi::policy::Naming::of(&pr.smdp, p),
+            naming(&e),
+            "{file}"
+        );
+    }
+}
 
 #[test]
 fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
@@ -413,10 +469,25 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     let res: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let text = res["scheduler"].as_str().unwrap();
-    let (pol, cov) = scheduler::read_storm("storm.json", text, &e, p, UndefinedPolicy::Error)
-        .expect("Storm's scheduler reads");
+    let (pol, cov) = kobuchi::policy::storm::read_storm(
+        "storm.json",
+        text,
+        &naming(&e),
+        p,
+        UndefinedPolicy::Error,
+    )
+    .expect("Storm's scheduler reads");
     assert_eq!(cov.defined, p.num_states(), "{cov:?}");
-    let ev = evaluate(&pr.a, &pol, pr.gamma_r, 1e-12, 1e-10);
+    let ev = evaluate(
+        &pr.a,
+        &chain(
+            &pr.a.product,
+            &pol,
+            UndefinedPolicy::Absorbing,
+            Rejecting::Stop,
+        )
+        .unwrap(),
+    );
     let init = p.initial as usize;
     assert!((ev.sat[init] - 249.0 / 256.0).abs() <= 1e-9);
     let applied = res["applied"].as_object().unwrap();
@@ -439,8 +510,14 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     assert!(compared > 100, "{compared} states compared");
     // Written back as Storm JSON and read again: the same policy.
     let again = scheduler::write_storm(&pol, &e, p);
-    let (pol2, _) =
-        scheduler::read_storm("again.json", &again, &e, p, UndefinedPolicy::Error).unwrap();
+    let (pol2, _) = kobuchi::policy::storm::read_storm(
+        "again.json",
+        &again,
+        &naming(&e),
+        p,
+        UndefinedPolicy::Error,
+    )
+    .unwrap();
     assert_eq!(pol, pol2);
 }
 
@@ -450,7 +527,7 @@ use rand_chacha::ChaCha8Rng;
 /// A random randomised policy: per state a random non-empty subset of its choices with
 /// weights in multiples of 1/8 (exact sums); about a third of the states deterministic.
 fn random_policy(rng: &mut ChaCha8Rng, p: &kobuchi::product::Product) -> ProductPolicy {
-    let dist = (0..p.num_states() as u32)
+    let dist: Vec<Option<Vec<(u32, f64)>>> = (0..p.num_states() as u32)
         .map(|s| {
             let r: Vec<u32> = p.choices(s).map(|c| c as u32).collect();
             if r.len() == 1 || rng.random_bool(0.33) {
@@ -469,7 +546,7 @@ fn random_policy(rng: &mut ChaCha8Rng, p: &kobuchi::product::Product) -> Product
             )
         })
         .collect();
-    ProductPolicy { dist }
+    ProductPolicy::from_dists(dist)
 }
 
 /// A second algorithm: Pr(G ¬Acc⊗) as the limit of value iteration from 1 (the
@@ -485,9 +562,8 @@ fn safety_from_above(p: &kobuchi::product::Product, pol: &ProductPolicy) -> Vec<
             if p.is_rejecting(s as u32) {
                 continue;
             }
-            let v: f64 = pol.dist[s]
-                .as_deref()
-                .unwrap_or(&[])
+            let v: f64 = pol
+                .entries(s)
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
@@ -528,6 +604,7 @@ fn analysed(smdp: Smdp, formula: &str, k: u32, gamma_r: f64) -> Problem {
         gamma_r,
         eps_prob: 1e-12,
         eps_risk: 1e-12,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let a = analyse(&smdp, &dkcba, &params);
@@ -616,7 +693,7 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
                         .map(|c| c as u32)
                         .collect();
                 let x = 1.0 / allowed.len() as f64;
-                pol.dist[s] = Some(allowed.into_iter().map(|c| (c, x)).collect());
+                pol.set(s, Some(allowed.into_iter().map(|c| (c, x)).collect()));
             }
         }
         jobs.push(Job {
@@ -682,7 +759,16 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
     let (mut sat_values, mut risk_values, mut with_loss) = (0, 0, 0);
     for job in &jobs {
         let (pr, p) = (&job.pr, &job.pr.a.product);
-        let ev = evaluate(&pr.a, &job.pol, pr.gamma_r, 1e-12, 1e-12);
+        let ev = evaluate(
+            &pr.a,
+            &chain(
+                &pr.a.product,
+                &job.pol,
+                UndefinedPolicy::Absorbing,
+                Rejecting::Stop,
+            )
+            .unwrap(),
+        );
         let r = &res["results"][&job.id];
         assert!(r.get("error").is_none(), "{}: {}", job.id, r["error"]);
         let sat = r["queries"]["sat"]["values"]
@@ -749,7 +835,7 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
     // π* written as `(x,y,q)=action` lines (and by index for every other state).
     let mut text = String::from("// strategy\n");
     for s in 0..p.num_states() {
-        let act = pr.a.policy[s].map_or("-".to_string(), |c| {
+        let act = pr.a.policy.choice(s).map_or("-".to_string(), |c| {
             e.actions[p.choice_action[c as usize].0 as usize].clone()
         });
         let st = if s % 2 == 0 {
@@ -766,11 +852,26 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
         };
         text.push_str(&format!("{st}={act}\n"));
     }
-    let (pol, cov) =
-        scheduler::read_prism_strategy("s.txt", &text, &e, p, UndefinedPolicy::Error).unwrap();
-    assert_eq!(pol.to_deterministic(), pr.a.policy);
+    let (pol, cov) = kobuchi::policy::prism::read_prism_strategy(
+        "s.txt",
+        &text,
+        &naming(&e),
+        p,
+        UndefinedPolicy::Error,
+    )
+    .unwrap();
+    assert_eq!(pol.to_deterministic(), pr.a.policy.to_deterministic());
     assert_eq!(cov.rules, p.num_states());
-    let ev = evaluate(&pr.a, &pol, pr.gamma_r, 1e-12, 1e-10);
+    let ev = evaluate(
+        &pr.a,
+        &chain(
+            &pr.a.product,
+            &pol,
+            UndefinedPolicy::Absorbing,
+            Rejecting::Stop,
+        )
+        .unwrap(),
+    );
     assert!((ev.sat[p.initial as usize] - 249.0 / 256.0).abs() <= 1e-12);
 }
 
@@ -806,7 +907,7 @@ fn mangled_policy_files_never_panic() {
     let pr = problem("models/robot5.toml", ProductKind::Reachable);
     let p = &pr.a.product;
     let e = ExportModel::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
-    let pol = ProductPolicy::from_deterministic(&pr.a.policy);
+    let pol = pr.a.policy.clone();
     let few: Vec<u32> = (0..p.num_states() as u32).take(40).collect();
     let json = write::kobuchi_json(&pol, p, &pr.smdp, &pr.dkcba, &few, &header(&pr));
     let storm: String = scheduler::write_storm(&pol, &e, p)
@@ -842,10 +943,20 @@ fn mangled_policy_files_never_panic() {
                     .and_then(|n| n.resolve(&pr.smdp, &pr.dkcba, p, UndefinedPolicy::Uniform)),
                 1 => read::csv("m.csv", &text)
                     .and_then(|n| n.resolve(&pr.smdp, &pr.dkcba, p, UndefinedPolicy::Uniform)),
-                2 => scheduler::read_storm("m.json", &text, &e, p, UndefinedPolicy::Uniform),
-                _ => {
-                    scheduler::read_prism_strategy("m.txt", &text, &e, p, UndefinedPolicy::Uniform)
-                }
+                2 => kobuchi::policy::storm::read_storm(
+                    "m.json",
+                    &text,
+                    &naming(&e),
+                    p,
+                    UndefinedPolicy::Uniform,
+                ),
+                _ => kobuchi::policy::prism::read_prism_strategy(
+                    "m.txt",
+                    &text,
+                    &naming(&e),
+                    p,
+                    UndefinedPolicy::Uniform,
+                ),
             };
             if let Err(d) = r {
                 let _ = d.to_string();

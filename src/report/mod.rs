@@ -7,6 +7,7 @@
 pub mod check;
 pub mod crosscheck;
 pub mod demo;
+pub mod evaluate;
 pub mod learn;
 pub mod policy;
 pub mod sweep;

@@ -1,12 +1,12 @@
 //! Policy reports for the CLI: the exact evaluation of a policy against the optimum
 //! (`kobuchi evaluate`) and π* as a policy file (`--save-policy`). Thin wrappers over
-//! `exact::evaluate` taking a
+//! `exact::evaluate` and `report::evaluate` taking a
 //! [`Problem`] (docs/policies.md).
 
 use crate::exact::analysis::Analysis;
 use crate::problem::Problem;
 
-pub use crate::exact::evaluate::{EvaluationReport, to_text};
+pub use super::evaluate::{EvaluationReport, to_text};
 pub use crate::policy::read::PolicyFormat;
 pub use crate::policy::{Coverage, ProductPolicy, UndefinedPolicy};
 
@@ -28,7 +28,7 @@ pub struct EvaluateOptions {
     pub all_states: bool,
 }
 
-/// Evaluates `pol` (resolved on `a.product`, e.g. by `export::scheduler::load`)
+/// Evaluates `pol` (resolved on `a.product`, e.g. by `policy::load`)
 /// exactly and compares it with the optimum of `a`.
 pub fn evaluate(
     problem: &Problem,
@@ -37,7 +37,7 @@ pub fn evaluate(
     coverage: Coverage,
     opts: EvaluateOptions,
 ) -> EvaluationReport {
-    let inp = crate::exact::evaluate::ReportInputs {
+    let inp = super::evaluate::ReportInputs {
         smdp: &problem.smdp,
         dkcba: problem.dkcba(),
         formula: &problem.formula_text,
@@ -45,7 +45,7 @@ pub fn evaluate(
         top: opts.top,
         all_states: opts.all_states,
     };
-    crate::exact::evaluate::report(&inp, a, pol, coverage).0
+    super::evaluate::report(&inp, a, pol, coverage).0
 }
 
 /// π* of `a` as kobuchi policy JSON (reachable states in BFS order).
@@ -56,7 +56,7 @@ pub fn save_optimal(problem: &Problem, a: &Analysis) -> String {
         k: problem.k,
         comment: "π* of kobuchi check (memory = automaton state)".into(),
     };
-    crate::exact::evaluate::optimal_policy_json(a, &problem.smdp, problem.dkcba(), &header)
+    super::evaluate::optimal_policy_json(a, &problem.smdp, problem.dkcba(), &header)
 }
 
 /// The learned policy π̃* of `r` as kobuchi policy JSON: every (model state, automaton

@@ -4,9 +4,9 @@
 //! beside the learned runs ([`Validation`]).
 
 use super::Render;
+use super::evaluate::EvaluationReport;
 use crate::compare::Report;
 use crate::compare::coverage::CoverageReport;
-use crate::exact::evaluate::EvaluationReport;
 use serde::Serialize;
 
 impl Render for Report {
