@@ -9,7 +9,8 @@ use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::Analysis;
 use crate::learn::pac::{self, Certificate, StopReason};
 use crate::learn::{self, LearnConfig, LearnResult, ProductKind};
-use crate::smdp::Smdp;
+use crate::automata::AutState;
+use crate::smdp::{Smdp, StateId};
 use crate::smdp::sim::ModelSimulator;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -134,7 +135,7 @@ pub fn certified_run(
     let mut sim = ModelSimulator::new(smdp.clone(), derive_seed(seed, run, 0));
     let mut cfg = cfg.clone();
     cfg.seed = derive_seed(seed, run, 1);
-    let usable = |s: u32, q: u32| truth.contains(s, q);
+    let usable = |s: u32, q: u32| truth.contains(StateId(s), AutState(q));
     let usable: Option<&dyn Fn(u32, u32) -> bool> = match truth.kind {
         ProductKind::Full => None,
         ProductKind::Reachable => Some(&usable),
@@ -166,10 +167,10 @@ pub fn coverage_runs(
                 let risk_covered = cert.risk.as_ref().map(|rc| {
                     let v = evaluate_learned(truth, &product_policy(truth, &res)).risk;
                     rc.states.iter().all(|&(s, q, lo, hi)| {
-                        truth.state_of(s, q).is_some_and(|i| {
-                            let x = v[i as usize];
+                        truth.state_of(StateId(s), AutState(q)).is_some_and(|i| {
+                            let x = v[i.index()];
                             let tol = TOLERANCE * x.abs().max(1.0);
-                            truth.winning.states.contains(i as usize)
+                            truth.winning.states.contains(i.index())
                                 && lo - tol <= x
                                 && x <= hi + tol
                         })

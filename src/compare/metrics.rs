@@ -6,6 +6,7 @@ use crate::exact::analysis::Analysis;
 use crate::exact::evaluate::{Evaluation, evaluate_policy};
 use crate::learn::{LearnConfig, LearnResult};
 use crate::policy::{ProductPolicy, Rejecting, UndefinedPolicy};
+use crate::product::{ProdChoice, ProdState};
 use crate::smdp::Smdp;
 
 /// The comparison of one run.
@@ -42,13 +43,12 @@ pub struct RunMetrics {
 /// π̃* as a (deterministic) product policy on the true product.
 pub fn product_policy(truth: &Analysis, res: &LearnResult) -> ProductPolicy {
     let p = &truth.product;
-    let choice: Vec<Option<u32>> = (0..p.num_states())
+    let choice: Vec<Option<ProdChoice>> = p
+        .states()
         .map(|i| {
             let (s, q) = (p.model_state[i], p.aut_state[i]);
             let a = res.action(s, q)?;
-            p.choices(i as u32)
-                .find(|&c| p.choice_action[c] == a)
-                .map(|c| c as u32)
+            p.choices(i).find(|&c| p.choice_action[c] == a)
         })
         .collect();
     ProductPolicy::from_deterministic(&choice)
@@ -77,10 +77,10 @@ pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConf
     // Exact equality of the sets at the end; the curve is monotone and W_p ⊆ W_p^k,
     // so the first k with |W_p^k| = |W_p| is the first with equal sets.
     let mut equal = true;
-    for i in 0..p.num_states() {
+    for i in p.states() {
         let (s, q) = (p.model_state[i], p.aut_state[i]);
-        for c in p.choices(i as u32) {
-            if truth.winning.pairs.contains(c) != res.in_wp(s, q, p.choice_action[c]) {
+        for c in p.choices(i) {
+            if truth.winning.pairs.contains(c.index()) != res.in_wp(s, q, p.choice_action[c]) {
                 equal = false;
             }
         }
@@ -97,21 +97,21 @@ pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConf
     let transitions_to_exact = first_exact.map(|k| res.phase1.steps_at[k as usize]);
     let policy = product_policy(truth, res);
     let ev = evaluate_learned(truth, &policy);
-    let sat_prob = ev.sat[p.initial as usize];
+    let sat_prob = ev.sat[p.initial.index()];
     let v = &ev.risk;
     let (mut gap, mut ng, mut opt, mut nw) = (0.0, 0u32, 0u32, 0u32);
-    for i in truth.winning.states.ones() {
-        if !truth.reachable.contains(i) {
+    for i in truth.winning.states.ones().map(ProdState::new) {
+        if !truth.reachable.contains(i.index()) {
             continue;
         }
         nw += 1;
         let vstar = truth.risk.values[i];
-        if vstar > 0.0 && v[i].is_finite() {
-            gap += (v[i] - vstar) / vstar;
+        if vstar > 0.0 && v[i.index()].is_finite() {
+            gap += (v[i.index()] - vstar) / vstar;
             ng += 1;
         }
-        if let Some(c) = policy.choice(i) {
-            let qc = truth.risk.q[c as usize];
+        if let Some(c) = policy.choice(i.index()) {
+            let qc = truth.risk.q[ProdChoice(c)];
             if qc.is_finite() && qc <= vstar + 1e-9 * vstar.abs().max(1.0) {
                 opt += 1;
             }
@@ -119,10 +119,10 @@ pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConf
     }
     let (mut te_sum, mut te_max, mut nt) = (0.0, 0.0f64, 0u32);
     let (mut de_sum, mut de_max, mut nd) = (0.0, 0.0f64, 0u32);
-    for i in 0..p.num_states() {
+    for i in p.states() {
         let (s, q) = (p.model_state[i], p.aut_state[i]);
-        for c in p.choices(i as u32) {
-            if !truth.winning.pairs.contains(c) {
+        for c in p.choices(i) {
+            if !truth.winning.pairs.contains(c.index()) {
                 continue;
             }
             let a = p.choice_action[c];

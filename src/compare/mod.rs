@@ -43,7 +43,9 @@ pub fn learn_run(
     run: u64,
     progress: &mut dyn FnMut(learn::Progress),
 ) -> LearnResult {
-    let usable = |s: u32, q: u32| truth.contains(s, q);
+    let usable = |s: u32, q: u32| {
+        truth.contains(crate::smdp::StateId(s), crate::automata::AutState(q))
+    };
     let usable: Option<&dyn Fn(u32, u32) -> bool> = match truth.kind {
         ProductKind::Full => None,
         ProductKind::Reachable => Some(&usable),
@@ -115,7 +117,7 @@ fn problem_run(
             let p = crate::product::build::reachable(smdp, aut);
             let nq = aut.num_states() as u32;
             let mut allowed = FixedBitSet::with_capacity(smdp.num_states() * nq as usize);
-            for i in 0..p.num_states() {
+            for i in p.states() {
                 allowed.insert((p.model_state[i] * nq + p.aut_state[i]) as usize);
             }
             let keep = |s: u32, q: u32| allowed.contains((s * nq + q) as usize);

@@ -10,8 +10,9 @@ use crate::automata::dkcba::Dkcba;
 use crate::policy::ProductPolicy;
 use crate::problem::{Problem, Settings};
 use crate::product::build::build;
-use crate::product::{Predecessors, Product};
-use crate::smdp::{RiskMeasure, Smdp};
+use crate::automata::AutState;
+use crate::product::{Predecessors, ProdState, Product};
+use crate::smdp::{RiskMeasure, Smdp, StateId};
 use fixedbitset::FixedBitSet;
 
 pub use crate::product::ProductKind;
@@ -75,7 +76,7 @@ pub struct Analysis {
 /// Runs the exact analysis.
 pub fn analyse(smdp: &Smdp, d: &Dkcba, params: &Params) -> Analysis {
     let product = build(smdp, d, params.kind);
-    let reachable = product.reachable();
+    let reachable = product.reachable().into_bits();
     let pred = Predecessors::new(&product);
     let winning = winning_with(&product, &pred);
     let reach = max_reach_with(&product, &pred, &winning, params.eps_prob);
@@ -92,9 +93,9 @@ pub fn analyse(smdp: &Smdp, d: &Dkcba, params: &Params) -> Analysis {
         ProductPolicy::from_deterministic(&combined(&winning, &reach.policy, &risk.policy));
     let nq = d.num_states() as u32;
     let mut index = vec![u32::MAX; smdp.num_states() * nq as usize];
-    for i in 0..product.num_states() {
-        let k = product.model_state[i] * nq + product.aut_state[i];
-        index[k as usize] = i as u32;
+    for i in product.states() {
+        let k = product.model_state[i] as usize * nq as usize + product.aut_state[i] as usize;
+        index[k] = i.0;
     }
     Analysis {
         params: *params,
@@ -129,17 +130,20 @@ impl Analysis {
         )
     }
     /// Product states reachable from the initial state in BFS order.
-    pub fn bfs_order(&self) -> Vec<u32> {
+    pub fn bfs_order(&self) -> Vec<ProdState> {
         self.product.bfs_order()
     }
     /// Whether (s, q) is a state of the product.
-    pub fn contains(&self, s: u32, q: u32) -> bool {
+    pub fn contains(&self, s: StateId, q: AutState) -> bool {
         self.state_of(s, q).is_some()
     }
     /// The product index of (s, q).
-    pub fn state_of(&self, s: u32, q: u32) -> Option<u32> {
-        let i = *self.index.get((s * self.nq + q) as usize)?;
-        (i != u32::MAX).then_some(i)
+    pub fn state_of(&self, s: StateId, q: AutState) -> Option<ProdState> {
+        if q.0 >= self.nq {
+            return None;
+        }
+        let i = *self.index.get(s.0 as usize * self.nq as usize + q.index())?;
+        (i != u32::MAX).then_some(ProdState(i))
     }
     /// |W_p|.
     pub fn wp_size(&self) -> u32 {
@@ -151,6 +155,6 @@ impl Analysis {
     }
     /// Pr_max(φ_B) at the initial product state.
     pub fn sat_opt(&self) -> f64 {
-        self.reach.values[self.product.initial as usize]
+        self.reach.values[self.product.initial]
     }
 }

@@ -6,7 +6,7 @@
 
 use super::analysis::Analysis;
 use crate::policy::{InducedChain, ProductPolicy, Rejecting, UndefinedPolicy};
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product};
 use fixedbitset::FixedBitSet;
 
 /// Sweep cap of the iterations (the result still carries its bound).
@@ -121,7 +121,7 @@ pub fn evaluate_policy(
     pol: &ProductPolicy,
     undefined: UndefinedPolicy,
     rejecting: Rejecting,
-) -> Result<Evaluation, u32> {
+) -> Result<Evaluation, ProdState> {
     let chain = crate::policy::chain(&a.product, pol, undefined, rejecting)?;
     Ok(evaluate(a, &chain))
 }
@@ -139,9 +139,9 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
     let (gamma_r, eps) = (a.params.gamma_r, a.params.eps_prob);
     let n = p.num_states();
     let mut bad = chain.stopped.clone();
-    for s in 0..n {
-        if p.is_rejecting(s as u32) {
-            bad.insert(s);
+    for s in p.states() {
+        if p.is_rejecting(s) {
+            bad.insert(s.index());
         }
     }
     let rev = Reverse::of(chain);
@@ -197,7 +197,7 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
     let mut stays = FixedBitSet::with_capacity(n);
     for s in w.states.ones() {
         if let Some(d) = pol.get(s)
-            && d.iter().all(|&(c, _)| w.allows(c as usize))
+            && d.iter().all(|&(c, _)| w.allows(ProdChoice(c)))
         {
             stays.insert(s);
         }
@@ -212,18 +212,19 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
 
     // Local loss against Pr_max, and expected visits from the initial state.
     let vstar = &a.reach.values;
-    let loss: Vec<f64> = (0..n)
+    let loss: Vec<f64> = p
+        .states()
         .map(|s| {
-            if p.is_rejecting(s as u32) {
+            if p.is_rejecting(s) {
                 return 0.0;
             }
             let next: f64 = pol
-                .entries(s)
+                .entries(s.index())
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
-                        .succs(c as usize)
-                        .map(|e| p.succ_prob[e] * vstar[p.succ_target[e] as usize])
+                        .succ_pairs(ProdChoice(c))
+                        .map(|(t, pr)| pr * vstar[t])
                         .sum::<f64>()
                 })
                 .sum();
@@ -295,10 +296,10 @@ fn policy_risk(
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
-                        .succs(c as usize)
+                        .succs(ProdChoice(c))
                         .map(|e| {
                             p.succ_prob[e]
-                                * (a.succ_risk[e] + gamma_r * risk[p.succ_target[e] as usize])
+                                * (a.succ_risk[e] + gamma_r * risk[p.succ_target[e].index()])
                         })
                         .sum::<f64>()
                 })
@@ -326,7 +327,7 @@ fn expected_visits(
 ) -> Vec<f64> {
     let n = p.num_states();
     let mut y = vec![0.0; n];
-    let init = p.initial as usize;
+    let init = p.initial.index();
     if safe.contains(init) {
         return y;
     }
@@ -372,7 +373,10 @@ fn expected_visits(
 /// The most probable finite path under `pol` from the initial state into Acc⊗
 /// (Dijkstra on −ln p over the chosen choices' successor entries): the product
 /// states, the choice taken out of each but the last, and the step probabilities.
-pub fn witness(p: &Product, pol: &ProductPolicy) -> Option<(Vec<u32>, Vec<u32>, Vec<f64>)> {
+pub fn witness(
+    p: &Product,
+    pol: &ProductPolicy,
+) -> Option<(Vec<ProdState>, Vec<ProdChoice>, Vec<f64>)> {
     use std::cmp::Ordering;
     use std::collections::BinaryHeap;
     #[derive(PartialEq)]
@@ -392,21 +396,21 @@ pub fn witness(p: &Product, pol: &ProductPolicy) -> Option<(Vec<u32>, Vec<u32>, 
     let mut dist = vec![f64::INFINITY; n];
     let mut from: Vec<Option<(u32, u32, f64)>> = vec![None; n];
     let mut heap = BinaryHeap::new();
-    dist[p.initial as usize] = 0.0;
-    heap.push(Item(0.0, p.initial));
+    dist[p.initial.index()] = 0.0;
+    heap.push(Item(0.0, p.initial.0));
     let mut goal = None;
     while let Some(Item(d, s)) = heap.pop() {
         if d > dist[s as usize] {
             continue;
         }
-        if p.is_rejecting(s) {
+        if p.is_rejecting(ProdState(s)) {
             goal = Some(s);
             break;
         }
         for &(c, pc) in pol.entries(s as usize) {
-            for e in p.succs(c as usize) {
-                let step = pc * p.succ_prob[e];
-                let t = p.succ_target[e] as usize;
+            for (t, pr) in p.succ_pairs(ProdChoice(c)) {
+                let step = pc * pr;
+                let t = t.index();
                 let nd = d - step.ln();
                 if nd < dist[t] {
                     dist[t] = nd;
@@ -428,7 +432,11 @@ pub fn witness(p: &Product, pol: &ProductPolicy) -> Option<(Vec<u32>, Vec<u32>, 
     states.reverse();
     choices.reverse();
     probs.reverse();
-    Some((states, choices, probs))
+    Some((
+        states.into_iter().map(ProdState).collect(),
+        choices.into_iter().map(ProdChoice).collect(),
+        probs,
+    ))
 }
 
 // ---------------------------------------------------------------------------------

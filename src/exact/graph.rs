@@ -3,7 +3,7 @@
 //! policy (Prob1E, the standard nested fixpoint), with an almost-surely-reaching
 //! choice per Prob1E state.
 
-use crate::product::{Predecessors, Product};
+use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
 use fixedbitset::FixedBitSet;
 
 /// States from which `target` is reachable with positive probability under some
@@ -12,11 +12,11 @@ pub fn can_reach(pred: &Predecessors, target: &FixedBitSet) -> FixedBitSet {
     let owner = &pred.owner;
     let mut seen = target.clone();
     seen.grow(pred.start.len() - 1);
-    let mut stack: Vec<u32> = target.ones().map(|s| s as u32).collect();
+    let mut stack: Vec<ProdState> = target.ones().map(ProdState::new).collect();
     while let Some(t) = stack.pop() {
         for &c in pred.of(t) {
-            let s = owner[c as usize];
-            if !seen.put(s as usize) {
+            let s = owner[c];
+            if !seen.put(s.index()) {
                 stack.push(s);
             }
         }
@@ -32,7 +32,7 @@ pub struct Prob1 {
     /// States reaching `target` almost surely under some policy (includes `target`).
     pub states: FixedBitSet,
     /// The ranked choice of each state in `states \ target`; `None` elsewhere.
-    pub choice: Vec<Option<u32>>,
+    pub choice: StateVec<Option<ProdChoice>>,
 }
 
 /// Prob1E by the nested fixpoint νU. μR. target ∪ {s ∈ U | ∃c: succ(c) ⊆ U, succ(c) ∩ R ≠ ∅};
@@ -44,24 +44,24 @@ pub fn prob1e(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Prob1 {
     loop {
         let mut r = target.clone();
         r.grow(n);
-        let mut choice: Vec<Option<u32>> = vec![None; n];
-        let mut stack: Vec<u32> = target.ones().map(|s| s as u32).collect();
+        let mut choice: StateVec<Option<ProdChoice>> = StateVec::filled(None, n);
+        let mut stack: Vec<ProdState> = target.ones().map(ProdState::new).collect();
         // BFS order (queue) gives shortest attractor ranks; a stack would also be sound.
         let mut head = 0;
         while head < stack.len() {
             let t = stack[head];
             head += 1;
             for &c in pred.of(t) {
-                let s = owner[c as usize];
-                if r.contains(s as usize) || !u.contains(s as usize) {
+                let s = owner[c];
+                if r.contains(s.index()) || !u.contains(s.index()) {
                     continue;
                 }
-                let stays = p
-                    .succs(c as usize)
-                    .all(|e| u.contains(p.succ_target[e] as usize));
+                let stays = p.succ_target[p.succs(c)]
+                    .iter()
+                    .all(|t| u.contains(t.index()));
                 if stays {
-                    r.insert(s as usize);
-                    choice[s as usize] = Some(c);
+                    r.insert(s.index());
+                    choice[s] = Some(c);
                     stack.push(s);
                 }
             }

@@ -4,7 +4,7 @@
 //! maximal reachability collapses them, so that its upper bound converges.
 
 use crate::graph::{Csr, tarjan};
-use crate::product::Product;
+use crate::product::{ChoiceSet, ProdState, Product, StateVec};
 use fixedbitset::FixedBitSet;
 
 /// Maximal end components inside a state set.
@@ -12,9 +12,9 @@ use fixedbitset::FixedBitSet;
 pub struct Mecs {
     /// MEC number of each product state (`u32::MAX` if in none), numbered by their
     /// smallest state.
-    pub id: Vec<u32>,
+    pub id: StateVec<u32>,
     /// Choices internal to their state's MEC (all successors inside it).
-    pub internal: FixedBitSet,
+    pub internal: ChoiceSet,
     /// Number of MECs.
     pub count: u32,
 }
@@ -23,19 +23,17 @@ pub struct Mecs {
 /// its successors are in `within`).
 pub fn mecs(p: &Product, within: &FixedBitSet) -> Mecs {
     let n = p.num_states();
-    let nodes: Vec<u32> = within.ones().map(|s| s as u32).collect();
-    let mut local = vec![u32::MAX; n];
+    let nodes: Vec<ProdState> = within.ones().map(ProdState::new).collect();
+    let mut local = StateVec::filled(u32::MAX, n);
     for (i, &s) in nodes.iter().enumerate() {
-        local[s as usize] = i as u32;
+        local[s] = i as u32;
     }
     let mut cand = within.clone();
     cand.grow(n);
-    let mut allowed = FixedBitSet::with_capacity(p.num_choices());
+    let mut allowed = ChoiceSet::with_capacity(p.num_choices());
     for &s in &nodes {
         for c in p.choices(s) {
-            if p.succs(c)
-                .all(|e| within.contains(p.succ_target[e] as usize))
-            {
+            if p.succ_target[p.succs(c)].iter().all(|t| within.contains(t.index())) {
                 allowed.insert(c);
             }
         }
@@ -47,11 +45,10 @@ pub fn mecs(p: &Product, within: &FixedBitSet) -> Mecs {
         };
         g.start.push(0);
         for &s in &nodes {
-            if cand.contains(s as usize) {
+            if cand.contains(s.index()) {
                 for c in p.choices(s) {
                     if allowed.contains(c) {
-                        g.adj
-                            .extend(p.succs(c).map(|e| local[p.succ_target[e] as usize]));
+                        g.adj.extend(p.succ_target[p.succs(c)].iter().map(|&t| local[t]));
                     }
                 }
             }
@@ -60,19 +57,18 @@ pub fn mecs(p: &Product, within: &FixedBitSet) -> Mecs {
         let (comp, _) = tarjan(&g);
         let mut changed = false;
         for &s in &nodes {
-            if !cand.contains(s as usize) {
+            if !cand.contains(s.index()) {
                 continue;
             }
-            let cs = comp[local[s as usize] as usize];
+            let cs = comp[local[s] as usize];
             let mut any = false;
             for c in p.choices(s) {
                 if !allowed.contains(c) {
                     continue;
                 }
-                let inside = p.succs(c).all(|e| {
-                    let t = p.succ_target[e] as usize;
-                    cand.contains(t) && comp[local[t] as usize] == cs
-                });
+                let inside = p.succ_target[p.succs(c)]
+                    .iter()
+                    .all(|&t| cand.contains(t.index()) && comp[local[t] as usize] == cs);
                 if inside {
                     any = true;
                 } else {
@@ -81,7 +77,7 @@ pub fn mecs(p: &Product, within: &FixedBitSet) -> Mecs {
                 }
             }
             if !any {
-                cand.set(s as usize, false);
+                cand.set(s.index(), false);
                 changed = true;
             }
         }
@@ -89,18 +85,18 @@ pub fn mecs(p: &Product, within: &FixedBitSet) -> Mecs {
             break comp;
         }
     };
-    let mut id = vec![u32::MAX; n];
+    let mut id = StateVec::filled(u32::MAX, n);
     let mut map = std::collections::HashMap::new();
     for &s in &nodes {
-        if cand.contains(s as usize) {
-            let c = comp[local[s as usize] as usize];
+        if cand.contains(s.index()) {
+            let c = comp[local[s] as usize];
             let next = map.len() as u32;
-            id[s as usize] = *map.entry(c).or_insert(next);
+            id[s] = *map.entry(c).or_insert(next);
         }
     }
-    let mut internal = FixedBitSet::with_capacity(p.num_choices());
+    let mut internal = ChoiceSet::with_capacity(p.num_choices());
     for &s in &nodes {
-        if id[s as usize] != u32::MAX {
+        if id[s] != u32::MAX {
             for c in p.choices(s) {
                 if allowed.contains(c) {
                     internal.insert(c);

@@ -11,7 +11,8 @@
 use super::graph::{can_reach, prob1e};
 use super::mec::mecs;
 use super::winning::Winning;
-use crate::product::{Predecessors, Product};
+use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
+use crate::product::StateSet;
 use fixedbitset::FixedBitSet;
 
 /// Iteration cap of the interval iteration; the result still carries sound bounds.
@@ -21,14 +22,14 @@ pub const MAX_ITERATIONS: usize = 1_000_000;
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReachResult {
     /// The value per product state: the midpoint of `lower` and `upper`.
-    pub values: Vec<f64>,
+    pub values: StateVec<f64>,
     /// Sound lower bound per state.
-    pub lower: Vec<f64>,
+    pub lower: StateVec<f64>,
     /// Sound upper bound per state.
-    pub upper: Vec<f64>,
+    pub upper: StateVec<f64>,
     /// π_tr: a product choice per state (a W_p choice on W; `None` only for a state
     /// without choices).
-    pub policy: Vec<Option<u32>>,
+    pub policy: StateVec<Option<ProdChoice>>,
     /// Sweeps of the interval iteration.
     pub iterations: usize,
 }
@@ -51,7 +52,7 @@ pub(crate) struct Split {
     /// Value strictly between 0 and 1 possible (can reach W, not almost surely).
     pub maybe: FixedBitSet,
     /// A ranked choice for states of `one` outside W.
-    pub one_choice: Vec<Option<u32>>,
+    pub one_choice: StateVec<Option<ProdChoice>>,
 }
 
 pub(crate) fn split(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Split {
@@ -70,11 +71,11 @@ pub(crate) fn split(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> S
 /// from the value-1 states (good for Gauss–Seidel), each with its exit choices.
 struct Blocks {
     member_start: Vec<u32>,
-    members: Vec<u32>,
+    members: Vec<ProdState>,
     exit_start: Vec<u32>,
-    exits: Vec<u32>,
+    exits: Vec<ProdChoice>,
     /// MEC id of each product state (or `u32::MAX`).
-    mec_id: Vec<u32>,
+    mec_id: StateVec<u32>,
 }
 
 impl Blocks {
@@ -84,24 +85,24 @@ impl Blocks {
         let owner = &pred.owner;
         // Backward BFS from `one` over maybe states; unreached maybe states cannot exist
         // (every maybe state reaches W), but append any for safety.
-        let mut order: Vec<u32> = Vec::with_capacity(s.maybe.count_ones(..));
-        let mut seen = FixedBitSet::with_capacity(n);
-        let mut queue: Vec<u32> = s.one.ones().map(|x| x as u32).collect();
+        let mut order: Vec<ProdState> = Vec::with_capacity(s.maybe.count_ones(..));
+        let mut seen = StateSet::with_capacity(n);
+        let mut queue: Vec<ProdState> = s.one.ones().map(ProdState::new).collect();
         let mut head = 0;
         while head < queue.len() {
             let t = queue[head];
             head += 1;
             for &c in pred.of(t) {
-                let o = owner[c as usize];
-                if s.maybe.contains(o as usize) && !seen.put(o as usize) {
+                let o = owner[c];
+                if s.maybe.contains(o.index()) && !seen.put(o) {
                     order.push(o);
                     queue.push(o);
                 }
             }
         }
-        for x in s.maybe.ones() {
+        for x in s.maybe.ones().map(ProdState::new) {
             if !seen.contains(x) {
-                order.push(x as u32);
+                order.push(x);
             }
         }
         let mut b = Blocks {
@@ -111,16 +112,16 @@ impl Blocks {
             exits: Vec::new(),
             mec_id: m.id.clone(),
         };
-        let mut mec_members: Vec<Vec<u32>> = vec![Vec::new(); m.count as usize];
-        for x in s.maybe.ones() {
+        let mut mec_members: Vec<Vec<ProdState>> = vec![Vec::new(); m.count as usize];
+        for x in s.maybe.ones().map(ProdState::new) {
             if m.id[x] != u32::MAX {
-                mec_members[m.id[x] as usize].push(x as u32);
+                mec_members[m.id[x] as usize].push(x);
             }
         }
         let mut mec_done = FixedBitSet::with_capacity(m.count as usize);
         for &x in &order {
-            let id = m.id[x as usize];
-            let group: Vec<u32> = if id == u32::MAX {
+            let id = m.id[x];
+            let group: Vec<ProdState> = if id == u32::MAX {
                 vec![x]
             } else if mec_done.put(id as usize) {
                 continue;
@@ -131,7 +132,7 @@ impl Blocks {
                 b.members.push(y);
                 for c in p.choices(y) {
                     if !m.internal.contains(c) {
-                        b.exits.push(c as u32);
+                        b.exits.push(c);
                     }
                 }
             }
@@ -143,19 +144,17 @@ impl Blocks {
     fn len(&self) -> usize {
         self.member_start.len() - 1
     }
-    fn members(&self, b: usize) -> &[u32] {
+    fn members(&self, b: usize) -> &[ProdState] {
         &self.members[self.member_start[b] as usize..self.member_start[b + 1] as usize]
     }
-    fn exits(&self, b: usize) -> &[u32] {
+    fn exits(&self, b: usize) -> &[ProdChoice] {
         &self.exits[self.exit_start[b] as usize..self.exit_start[b + 1] as usize]
     }
 }
 
 #[inline]
-fn expect(p: &Product, c: usize, x: &[f64]) -> f64 {
-    p.succs(c)
-        .map(|e| p.succ_prob[e] * x[p.succ_target[e] as usize])
-        .sum()
+fn expect(p: &Product, c: ProdChoice, x: &StateVec<f64>) -> f64 {
+    p.succ_pairs(c).map(|(t, pr)| pr * x[t]).sum()
 }
 
 /// Max probability of reaching W (= of G ¬Acc⊗) by interval iteration after MEC
@@ -168,8 +167,8 @@ pub fn max_reach(p: &Product, w: &Winning, eps: f64) -> ReachResult {
 /// [`max_reach`] with a precomputed predecessor relation.
 pub fn max_reach_with(p: &Product, pred: &Predecessors, w: &Winning, eps: f64) -> ReachResult {
     let mut r = max_reach_target_with(p, pred, &w.states, eps);
-    for x in w.states.ones() {
-        r.policy[x] = p.choices(x as u32).find(|&c| w.allows(c)).map(|c| c as u32);
+    for x in w.states.ones().map(ProdState::new) {
+        r.policy[x] = p.choices(x).find(|&c| w.allows(c));
     }
     r
 }
@@ -191,13 +190,13 @@ pub fn max_reach_target_with(
 ) -> ReachResult {
     let s = split(p, pred, target);
     let n = p.num_states();
-    let mut lower = vec![0.0; n];
-    let mut upper = vec![0.0; n];
-    for x in s.one.ones() {
+    let mut lower = StateVec::filled(0.0, n);
+    let mut upper = StateVec::filled(0.0, n);
+    for x in s.one.ones().map(ProdState::new) {
         lower[x] = 1.0;
         upper[x] = 1.0;
     }
-    for x in s.maybe.ones() {
+    for x in s.maybe.ones().map(ProdState::new) {
         upper[x] = 1.0;
     }
     let blocks = Blocks::new(p, pred, &s);
@@ -209,13 +208,13 @@ pub fn max_reach_target_with(
         for b in 0..blocks.len() {
             let (mut lo, mut up) = (0.0f64, 0.0f64);
             for &c in blocks.exits(b) {
-                lo = lo.max(expect(p, c as usize, &lower));
-                up = up.max(expect(p, c as usize, &upper));
+                lo = lo.max(expect(p, c, &lower));
+                up = up.max(expect(p, c, &upper));
             }
             for &x in blocks.members(b) {
-                changed |= lower[x as usize] != lo || upper[x as usize] != up;
-                lower[x as usize] = lo;
-                upper[x as usize] = up;
+                changed |= lower[x] != lo || upper[x] != up;
+                lower[x] = lo;
+                upper[x] = up;
             }
             width = width.max(up - lo);
         }
@@ -224,7 +223,7 @@ pub fn max_reach_target_with(
             break;
         }
     }
-    let values: Vec<f64> = lower
+    let values: StateVec<f64> = lower
         .iter()
         .zip(&upper)
         .map(|(l, u)| 0.5 * (l + u))
@@ -248,55 +247,52 @@ fn extract(
     target: &FixedBitSet,
     s: &Split,
     blocks: &Blocks,
-    values: &[f64],
-) -> Vec<Option<u32>> {
+    values: &StateVec<f64>,
+) -> StateVec<Option<ProdChoice>> {
     let n = p.num_states();
     let owner = &pred.owner;
-    let mut policy: Vec<Option<u32>> = (0..n as u32)
-        .map(|x| {
-            let r = p.choices(x);
-            (!r.is_empty()).then_some(r.start as u32)
-        })
-        .collect();
-    for x in s.one.ones() {
-        if !target.contains(x)
+    let mut policy: StateVec<Option<ProdChoice>> =
+        p.states().map(|x| p.choices(x).next()).collect();
+    for x in s.one.ones().map(ProdState::new) {
+        if !target.contains(x.index())
             && let Some(c) = s.one_choice[x]
         {
             policy[x] = Some(c);
         }
     }
     for b in 0..blocks.len() {
-        let mut best: Option<(f64, u32)> = None;
+        let mut best: Option<(f64, ProdChoice)> = None;
         for &c in blocks.exits(b) {
-            let v = expect(p, c as usize, values);
+            let v = expect(p, c, values);
             if best.is_none_or(|(bv, _)| v > bv) {
                 best = Some((v, c));
             }
         }
         let Some((_, c)) = best else { continue };
-        let exit_state = owner[c as usize];
-        policy[exit_state as usize] = Some(c);
+        let exit_state = owner[c];
+        policy[exit_state] = Some(c);
         let members = blocks.members(b);
         if members.len() == 1 {
             continue;
         }
-        let id = blocks.mec_id[exit_state as usize];
-        let mut done = FixedBitSet::with_capacity(n);
-        done.insert(exit_state as usize);
+        let id = blocks.mec_id[exit_state];
+        let mut done = StateSet::with_capacity(n);
+        done.insert(exit_state);
         let mut queue = vec![exit_state];
         let mut head = 0;
         while head < queue.len() {
             let t = queue[head];
             head += 1;
             for &pc in pred.of(t) {
-                let o = owner[pc as usize];
-                if blocks.mec_id[o as usize] == id
-                    && !done.contains(o as usize)
-                    && p.succs(pc as usize)
-                        .all(|e| blocks.mec_id[p.succ_target[e] as usize] == id)
+                let o = owner[pc];
+                if blocks.mec_id[o] == id
+                    && !done.contains(o)
+                    && p.succ_target[p.succs(pc)]
+                        .iter()
+                        .all(|&t| blocks.mec_id[t] == id)
                 {
-                    done.insert(o as usize);
-                    policy[o as usize] = Some(pc);
+                    done.insert(o);
+                    policy[o] = Some(pc);
                     queue.push(o);
                 }
             }
@@ -308,32 +304,32 @@ fn extract(
 /// Max reachability probabilities of W by linear programming (good_lp + clarabel):
 /// minimise Σ x over the maybe states subject to x(s) ≥ Σ T·x for every choice,
 /// 0 ≤ x ≤ 1, with the qualitative 0/1 states fixed. The cross-check of [`max_reach`].
-pub fn max_reach_lp(p: &Product, w: &Winning) -> crate::Result<Vec<f64>> {
+pub fn max_reach_lp(p: &Product, w: &Winning) -> crate::Result<StateVec<f64>> {
     max_reach_lp_target(p, &w.states)
 }
 
 /// [`max_reach_lp`] for any target set.
-pub fn max_reach_lp_target(p: &Product, target: &FixedBitSet) -> crate::Result<Vec<f64>> {
+pub fn max_reach_lp_target(p: &Product, target: &FixedBitSet) -> crate::Result<StateVec<f64>> {
     use good_lp::{Expression, ProblemVariables, Solution, SolverModel, clarabel, variable};
     let pred = Predecessors::new(p);
     let s = split(p, &pred, target);
     let n = p.num_states();
-    let mut result = vec![0.0; n];
-    for x in s.one.ones() {
+    let mut result = StateVec::filled(0.0, n);
+    for x in s.one.ones().map(ProdState::new) {
         result[x] = 1.0;
     }
-    let maybe: Vec<u32> = s.maybe.ones().map(|x| x as u32).collect();
+    let maybe: Vec<ProdState> = s.maybe.ones().map(ProdState::new).collect();
     if maybe.is_empty() {
         return Ok(result);
     }
     let mut vars = ProblemVariables::new();
-    let mut var_of = vec![None; n];
+    let mut var_of = StateVec::filled(None, n);
     for &x in &maybe {
-        var_of[x as usize] = Some(vars.add(variable().min(0.0).max(1.0)));
+        var_of[x] = Some(vars.add(variable().min(0.0).max(1.0)));
     }
     let objective: Expression = maybe
         .iter()
-        .map(|&x| var_of[x as usize].expect("maybe state has a variable"))
+        .map(|&x| var_of[x].expect("maybe state has a variable"))
         .sum();
     let mut model = vars.minimise(objective).using(clarabel);
     model
@@ -343,14 +339,13 @@ pub fn max_reach_lp_target(p: &Product, target: &FixedBitSet) -> crate::Result<V
         .tol_feas(1e-11)
         .max_iter(500);
     for &x in &maybe {
-        let vx = var_of[x as usize].expect("maybe state has a variable");
+        let vx = var_of[x].expect("maybe state has a variable");
         for c in p.choices(x) {
             let mut rhs = Expression::with_capacity(p.succs(c).len());
-            for e in p.succs(c) {
-                let t = p.succ_target[e] as usize;
+            for (t, pr) in p.succ_pairs(c) {
                 match var_of[t] {
-                    Some(vt) => rhs.add_mul(p.succ_prob[e], vt),
-                    None => rhs += p.succ_prob[e] * result[t],
+                    Some(vt) => rhs.add_mul(pr, vt),
+                    None => rhs += pr * result[t],
                 }
             }
             model.add_constraint(Expression::from(vx).geq(rhs));
@@ -360,8 +355,8 @@ pub fn max_reach_lp_target(p: &Product, target: &FixedBitSet) -> crate::Result<V
         .solve()
         .map_err(|e| crate::Error::Failed(format!("LP for max reachability: {e}")))?;
     for &x in &maybe {
-        let v = sol.value(var_of[x as usize].expect("maybe state has a variable"));
-        result[x as usize] = v.clamp(0.0, 1.0);
+        let v = sol.value(var_of[x].expect("maybe state has a variable"));
+        result[x] = v.clamp(0.0, 1.0);
     }
     Ok(result)
 }

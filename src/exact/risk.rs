@@ -4,7 +4,7 @@
 //! cross-check; π_win = argmin Q.
 
 use super::winning::Winning;
-use crate::product::Product;
+use crate::product::{ChoiceVec, ProdChoice, ProdState, Product, StateVec};
 use crate::smdp::{Dwell, RiskMeasure, Smdp};
 
 /// Iteration cap of the value iteration (γ_r close to 1 converges slowly).
@@ -30,8 +30,8 @@ pub fn succ_risk_with(p: &Product, smdp: &Smdp, f: impl Fn(&Dwell) -> f64) -> Ve
         start.push(st);
     }
     let mut out = Vec::with_capacity(p.num_transitions());
-    for s in 0..p.num_states() as u32 {
-        let ms = p.model_state[s as usize] as usize;
+    for s in p.states() {
+        let ms = p.model_state[s] as usize;
         for c in p.choices(s) {
             let base = start[ms][p.choice_model[c] as usize];
             for e in p.succs(c) {
@@ -46,11 +46,11 @@ pub fn succ_risk_with(p: &Product, smdp: &Smdp, f: impl Fn(&Dwell) -> f64) -> Ve
 #[derive(Clone, Debug, PartialEq)]
 pub struct RiskResult {
     /// V*(s) = min over A_φ(s) of Q on W; NaN outside W.
-    pub values: Vec<f64>,
+    pub values: StateVec<f64>,
     /// Q(s,a) per product choice; NaN outside W_p.
-    pub q: Vec<f64>,
+    pub q: ChoiceVec<f64>,
     /// π_win: an argmin choice of Q on W (the first one on ties); `None` outside W.
-    pub policy: Vec<Option<u32>>,
+    pub policy: StateVec<Option<ProdChoice>>,
     /// Last sup-norm change of the value iteration; |values − V*| ≤ γ_r/(1−γ_r)·residual.
     pub residual: f64,
     /// Sweeps of the value iteration.
@@ -65,9 +65,13 @@ impl RiskResult {
 }
 
 #[inline]
-fn q_value(p: &Product, c: usize, risk: &[f64], gamma_r: f64, v: &[f64]) -> f64 {
-    p.succs(c)
-        .map(|e| p.succ_prob[e] * (risk[e] + gamma_r * v[p.succ_target[e] as usize]))
+fn q_value(p: &Product, c: ProdChoice, risk: &[f64], gamma_r: f64, v: &StateVec<f64>) -> f64 {
+    let r = p.succs(c);
+    p.succ_target[r.clone()]
+        .iter()
+        .zip(&p.succ_prob[r.clone()])
+        .zip(&risk[r])
+        .map(|((&t, &pr), &rk)| pr * (rk + gamma_r * v[t]))
         .sum()
 }
 
@@ -77,18 +81,18 @@ fn q_value(p: &Product, c: usize, risk: &[f64], gamma_r: f64, v: &[f64]) -> f64 
 pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) -> RiskResult {
     use rayon::prelude::*;
     let n = p.num_states();
-    let states: Vec<u32> = w.states.ones().map(|x| x as u32).collect();
-    let mut v = vec![f64::NAN; n];
+    let states: Vec<ProdState> = w.states.ones().map(ProdState::new).collect();
+    let mut v = StateVec::filled(f64::NAN, n);
     for &s in &states {
-        v[s as usize] = 0.0;
+        v[s] = 0.0;
     }
     let factor = if gamma_r < 1.0 {
         gamma_r / (1.0 - gamma_r)
     } else {
         f64::INFINITY
     };
-    let sweep = |v: &[f64]| -> Vec<f64> {
-        let body = |&s: &u32| {
+    let sweep = |v: &StateVec<f64>| -> Vec<f64> {
+        let body = |&s: &ProdState| {
             p.choices(s)
                 .filter(|&c| w.allows(c))
                 .map(|c| q_value(p, c, risk, gamma_r, v))
@@ -108,9 +112,9 @@ pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) 
         residual = 0.0;
         let mut scale: f64 = 1.0;
         for (&s, &x) in states.iter().zip(&next) {
-            residual = residual.max((x - v[s as usize]).abs());
+            residual = residual.max((x - v[s]).abs());
             scale = scale.max(x.abs());
-            v[s as usize] = x;
+            v[s] = x;
         }
         // Below a few ulps of the values the residual is rounding noise: stop there
         // (the reported bound then says what was reached) rather than spin.
@@ -121,20 +125,7 @@ pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) 
     if states.is_empty() {
         residual = 0.0;
     }
-    let mut q = vec![f64::NAN; p.num_choices()];
-    let mut policy = vec![None; n];
-    for &s in &states {
-        let mut best = f64::INFINITY;
-        for c in p.choices(s) {
-            if w.allows(c) {
-                q[c] = q_value(p, c, risk, gamma_r, &v);
-                if q[c] < best {
-                    best = q[c];
-                    policy[s as usize] = Some(c as u32);
-                }
-            }
-        }
-    }
+    let (q, policy) = argmin(p, w, &states, risk, gamma_r, &v);
     RiskResult {
         values: v,
         q,
@@ -142,6 +133,32 @@ pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) 
         residual,
         iterations,
     }
+}
+
+/// Q per allowed choice of `states` under values `v`, and π_win = the first argmin.
+fn argmin(
+    p: &Product,
+    w: &Winning,
+    states: &[ProdState],
+    risk: &[f64],
+    gamma_r: f64,
+    v: &StateVec<f64>,
+) -> (ChoiceVec<f64>, StateVec<Option<ProdChoice>>) {
+    let mut q = ChoiceVec::filled(f64::NAN, p.num_choices());
+    let mut policy = StateVec::filled(None, p.num_states());
+    for &s in states {
+        let mut best = f64::INFINITY;
+        for c in p.choices(s) {
+            if w.allows(c) {
+                q[c] = q_value(p, c, risk, gamma_r, v);
+                if q[c] < best {
+                    best = q[c];
+                    policy[s] = Some(c);
+                }
+            }
+        }
+    }
+    (q, policy)
 }
 
 /// Min discounted risk on W over W_p choices like [`min_risk`], by Gauss–Seidel sweeps
@@ -154,24 +171,10 @@ pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) 
 /// stops once that is ≤ `eps` (or Δ is rounding noise; [`RiskResult::error_bound`]
 /// reports the largest bound reached). `iterations` is the most sweeps any component needed.
 pub fn min_risk_scc(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) -> RiskResult {
-    let states: Vec<u32> = w.states.ones().map(|x| x as u32).collect();
-    let allowed = |s: u32| p.choices(s).filter(|&c| w.allows(c));
+    let states: Vec<ProdState> = w.states.ones().map(ProdState::new).collect();
+    let allowed = |s: ProdState| p.choices(s).filter(|&c| w.allows(c));
     let (v, bound, sweeps) = scc_gauss_seidel(p, &states, allowed, true, risk, gamma_r, eps);
-    let n = p.num_states();
-    let mut q = vec![f64::NAN; p.num_choices()];
-    let mut policy = vec![None; n];
-    for &s in &states {
-        let mut best = f64::INFINITY;
-        for c in p.choices(s) {
-            if w.allows(c) {
-                q[c] = q_value(p, c, risk, gamma_r, &v);
-                if q[c] < best {
-                    best = q[c];
-                    policy[s as usize] = Some(c as u32);
-                }
-            }
-        }
-    }
+    let (q, policy) = argmin(p, w, &states, risk, gamma_r, &v);
     let residual = if gamma_r > 0.0 && gamma_r < 1.0 {
         bound * (1.0 - gamma_r) / gamma_r
     } else {
@@ -186,58 +189,28 @@ pub fn min_risk_scc(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f
     }
 }
 
-/// The discounted risk of a memoryless policy (`policy[s]` a choice of `s`; states
-/// without a valid one get NaN, and so does every state whose value depends on one),
-/// by the SCC-ordered Gauss–Seidel of [`min_risk_scc`] to |error| ≤ `eps`.
-pub fn policy_risk(
-    p: &Product,
-    policy: &[Option<u32>],
-    risk: &[f64],
-    gamma_r: f64,
-    eps: f64,
-) -> Vec<f64> {
-    let chosen = |s: u32| {
-        policy[s as usize]
-            .map(|c| c as usize)
-            .filter(|c| p.choices(s).contains(c))
-    };
-    let states: Vec<u32> = (0..p.num_states() as u32)
-        .filter(|&s| chosen(s).is_some())
-        .collect();
-    scc_gauss_seidel(
-        p,
-        &states,
-        |s| chosen(s).into_iter(),
-        false,
-        risk,
-        gamma_r,
-        eps,
-    )
-    .0
-}
-
 /// Solves V(s) = opt_{c ∈ choices(s)} Σ T·(Risk + γ·V) on `states` (min over the
 /// choices if `minimise`, else the single choice), bottom SCC first, Gauss–Seidel
 /// inside each. Successors outside `states` read NaN. Returns (values, error bound,
 /// most sweeps of a component).
-fn scc_gauss_seidel<I: Iterator<Item = usize>>(
+fn scc_gauss_seidel<I: Iterator<Item = ProdChoice>>(
     p: &Product,
-    states: &[u32],
-    choices: impl Fn(u32) -> I,
+    states: &[ProdState],
+    choices: impl Fn(ProdState) -> I,
     minimise: bool,
     risk: &[f64],
     gamma: f64,
     eps: f64,
-) -> (Vec<f64>, f64, usize) {
+) -> (StateVec<f64>, f64, usize) {
     let n = p.num_states();
-    let mut v = vec![f64::NAN; n];
+    let mut v = StateVec::filled(f64::NAN, n);
     if states.is_empty() {
         return (v, 0.0, 0);
     }
-    let mut local = vec![u32::MAX; n];
+    let mut local = StateVec::filled(u32::MAX, n);
     for (i, &s) in states.iter().enumerate() {
-        local[s as usize] = i as u32;
-        v[s as usize] = 0.0;
+        local[s] = i as u32;
+        v[s] = 0.0;
     }
     let mut g = crate::graph::Csr {
         start: Vec::with_capacity(states.len() + 1),
@@ -246,8 +219,8 @@ fn scc_gauss_seidel<I: Iterator<Item = usize>>(
     g.start.push(0);
     for &s in states {
         for c in choices(s) {
-            for e in p.succs(c) {
-                let t = local[p.succ_target[e] as usize];
+            for &t in &p.succ_target[p.succs(c)] {
+                let t = local[t];
                 if t != u32::MAX {
                     g.adj.push(t);
                 }
@@ -265,7 +238,7 @@ fn scc_gauss_seidel<I: Iterator<Item = usize>>(
         cstart[i + 1] += cstart[i];
     }
     let mut fill = cstart.clone();
-    let mut members = vec![0u32; states.len()];
+    let mut members = vec![ProdState(0); states.len()];
     for i in (0..states.len()).rev() {
         let c = comp[i] as usize;
         members[fill[c] as usize] = states[i];
@@ -276,7 +249,7 @@ fn scc_gauss_seidel<I: Iterator<Item = usize>>(
     } else {
         f64::INFINITY
     };
-    let update = |v: &[f64], s: u32| -> f64 {
+    let update = |v: &StateVec<f64>, s: ProdState| -> f64 {
         let mut best = if minimise { f64::INFINITY } else { f64::NAN };
         for c in choices(s) {
             let x = q_value(p, c, risk, gamma, v);
@@ -292,7 +265,7 @@ fn scc_gauss_seidel<I: Iterator<Item = usize>>(
         let mut below: f64 = 0.0;
         let mut self_loop = false;
         for &s in ms {
-            let i = local[s as usize];
+            let i = local[s];
             for &t in g.succ(i) {
                 let ct = comp[t as usize] as usize;
                 if ct != c {
@@ -304,7 +277,7 @@ fn scc_gauss_seidel<I: Iterator<Item = usize>>(
         }
         if ms.len() == 1 && !self_loop {
             // Exact given the components below: its error is at most γ times theirs.
-            v[ms[0] as usize] = update(&v, ms[0]);
+            v[ms[0]] = update(&v, ms[0]);
             cbound[c] = gamma * below;
             most = most.max(1);
             continue;
@@ -317,9 +290,9 @@ fn scc_gauss_seidel<I: Iterator<Item = usize>>(
             let mut scale: f64 = 1.0;
             for &s in ms {
                 let x = update(&v, s);
-                delta = delta.max((x - v[s as usize]).abs());
+                delta = delta.max((x - v[s]).abs());
                 scale = scale.max(x.abs());
-                v[s as usize] = x;
+                v[s] = x;
             }
             // Either rule keeps the bound ≤ eps given the components below are within
             // it; the second leaves room for a chain of components after this one.
@@ -339,7 +312,7 @@ fn scc_gauss_seidel<I: Iterator<Item = usize>>(
     // components.
     let mut bellman: f64 = 0.0;
     for &s in states {
-        bellman = bellman.max((update(&v, s) - v[s as usize]).abs());
+        bellman = bellman.max((update(&v, s) - v[s]).abs());
     }
     let bound = cbound
         .iter()
@@ -356,21 +329,21 @@ pub fn min_risk_lp(
     w: &Winning,
     risk: &[f64],
     gamma_r: f64,
-) -> crate::Result<Vec<f64>> {
+) -> crate::Result<StateVec<f64>> {
     use good_lp::{Expression, ProblemVariables, Solution, SolverModel, clarabel, variable};
     let n = p.num_states();
-    let mut out = vec![f64::NAN; n];
-    let states: Vec<u32> = w.states.ones().map(|x| x as u32).collect();
+    let mut out = StateVec::filled(f64::NAN, n);
+    let states: Vec<ProdState> = w.states.ones().map(ProdState::new).collect();
     if states.is_empty() {
         return Ok(out);
     }
     let mut vars = ProblemVariables::new();
-    let mut var_of = vec![None; n];
+    let mut var_of = StateVec::filled(None, n);
     for &s in &states {
-        var_of[s as usize] = Some(vars.add(variable().min(0.0)));
+        var_of[s] = Some(vars.add(variable().min(0.0)));
     }
-    let var = |s: usize| var_of[s].expect("W state has a variable");
-    let objective: Expression = states.iter().map(|&s| var(s as usize)).sum();
+    let var = |s: ProdState| var_of[s].expect("W state has a variable");
+    let objective: Expression = states.iter().map(|&s| var(s)).sum();
     let mut model = vars.maximise(objective).using(clarabel);
     model
         .settings()
@@ -387,24 +360,28 @@ pub fn min_risk_lp(
             let mut constant = 0.0;
             for e in p.succs(c) {
                 constant += p.succ_prob[e] * risk[e];
-                rhs.add_mul(p.succ_prob[e] * gamma_r, var(p.succ_target[e] as usize));
+                rhs.add_mul(p.succ_prob[e] * gamma_r, var(p.succ_target[e]));
             }
             rhs += constant;
-            model.add_constraint(Expression::from(var(s as usize)).leq(rhs));
+            model.add_constraint(Expression::from(var(s)).leq(rhs));
         }
     }
     let sol = model
         .solve()
         .map_err(|e| crate::Error::Failed(format!("LP for min risk: {e}")))?;
     for &s in &states {
-        out[s as usize] = sol.value(var(s as usize));
+        out[s] = sol.value(var(s));
     }
     Ok(out)
 }
 
 /// The combined policy π*: π_win on W, π_tr outside.
-pub fn combined(w: &Winning, tr: &[Option<u32>], win: &[Option<u32>]) -> Vec<Option<u32>> {
-    (0..tr.len())
-        .map(|s| if w.states.contains(s) { win[s] } else { tr[s] })
+pub fn combined(
+    w: &Winning,
+    tr: &StateVec<Option<ProdChoice>>,
+    win: &StateVec<Option<ProdChoice>>,
+) -> StateVec<Option<ProdChoice>> {
+    tr.indices()
+        .map(|s| if w.states.contains(s.index()) { win[s] } else { tr[s] })
         .collect()
 }

@@ -80,7 +80,7 @@ pub fn sweep_nba(
         let d = minimise(&try_determinise(nba, k)?);
         crate::product::build::check_size(smdp, &d)?;
         let a = analyse(smdp, &d, params);
-        let init = a.product.initial as usize;
+        let init = a.product.initial;
         points.push(SweepPoint {
             k,
             automaton_states: d.num_states(),

@@ -2,7 +2,7 @@
 //! (docs/semantics.md): the greatest fixpoint W = {s ∉ Acc⊗ | ∃ choice with every successor
 //! in W}, computed by predecessor counting in time linear in the product's size.
 
-use crate::product::{Predecessors, Product};
+use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
 use fixedbitset::FixedBitSet;
 
 /// The winning region and pairs of a product.
@@ -17,8 +17,8 @@ pub struct Winning {
 impl Winning {
     /// Whether choice `c` is in W_p (a member of A_φ of its state).
     #[inline]
-    pub fn allows(&self, c: usize) -> bool {
-        self.pairs.contains(c)
+    pub fn allows(&self, c: ProdChoice) -> bool {
+        self.pairs.contains(c.index())
     }
 }
 
@@ -33,33 +33,33 @@ pub fn winning(p: &Product) -> Winning {
 pub fn winning_with(p: &Product, pred: &Predecessors) -> Winning {
     let n = p.num_states();
     let owner = &pred.owner;
-    let mut live: Vec<u32> = (0..n as u32).map(|s| p.choices(s).len() as u32).collect();
+    let mut live: StateVec<u32> = p.states().map(|s| p.choices(s).len() as u32).collect();
     let mut in_w = FixedBitSet::with_capacity(n);
     in_w.insert_range(..);
     let mut dead = FixedBitSet::with_capacity(p.num_choices());
-    let mut queue: Vec<u32> = Vec::new();
-    for s in 0..n as u32 {
-        if p.is_rejecting(s) || live[s as usize] == 0 {
-            in_w.set(s as usize, false);
+    let mut queue: Vec<ProdState> = Vec::new();
+    for s in p.states() {
+        if p.is_rejecting(s) || live[s] == 0 {
+            in_w.set(s.index(), false);
             queue.push(s);
         }
     }
     while let Some(t) = queue.pop() {
         for &c in pred.of(t) {
-            if dead.put(c as usize) {
+            if dead.put(c.index()) {
                 continue;
             }
-            let s = owner[c as usize] as usize;
+            let s = owner[c];
             live[s] -= 1;
-            if live[s] == 0 && in_w.contains(s) {
-                in_w.set(s, false);
-                queue.push(s as u32);
+            if live[s] == 0 && in_w.contains(s.index()) {
+                in_w.set(s.index(), false);
+                queue.push(s);
             }
         }
     }
     let mut pairs = FixedBitSet::with_capacity(p.num_choices());
     for (c, &s) in owner.iter().enumerate() {
-        if !dead.contains(c) && in_w.contains(s as usize) {
+        if !dead.contains(c) && in_w.contains(s.index()) {
             pairs.insert(c);
         }
     }

@@ -57,7 +57,7 @@ pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExportMode
             p,
             &d.names,
             Some(&a.winning.states),
-            &a.policy.to_deterministic(),
+            &a.policy,
             &rewards,
             start,
         )

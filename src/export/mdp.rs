@@ -3,7 +3,7 @@
 //! built from a model, a product, or the Markov chain a policy induces on a product.
 //! Names that are not PRISM identifiers are mapped to safe ones by `smdp::names`.
 
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product};
 use crate::smdp::names::{Variable, action_names, label_name, model_variables, valuation_key};
 use crate::smdp::{Outcome, Smdp};
 use fixedbitset::FixedBitSet;
@@ -171,8 +171,8 @@ pub fn expected_choice_rewards(
 pub fn lift_rewards(smdp: &Smdp, p: &Product, r: &ChoiceRewards) -> Reward {
     let offsets = model_choice_offsets(smdp);
     let mut per_choice = Vec::with_capacity(p.num_choices());
-    for s in 0..p.num_states() as u32 {
-        let ms = p.model_state[s as usize] as usize;
+    for s in p.states() {
+        let ms = p.model_state[s] as usize;
         for c in p.choices(s) {
             per_choice.push(r.per_choice[(offsets[ms] + p.choice_model[c]) as usize]);
         }
@@ -188,10 +188,10 @@ pub fn lift_rewards(smdp: &Smdp, p: &Product, r: &ChoiceRewards) -> Reward {
 pub fn unlift_rewards(smdp: &Smdp, p: &Product, r: &Reward) -> ChoiceRewards {
     let offsets = model_choice_offsets(smdp);
     let mut per_choice = vec![0.0; offsets[smdp.num_states()] as usize];
-    for s in 0..p.num_states() as u32 {
-        let ms = p.model_state[s as usize] as usize;
+    for s in p.states() {
+        let ms = p.model_state[s] as usize;
         for c in p.choices(s) {
-            per_choice[(offsets[ms] + p.choice_model[c]) as usize] = r.per_choice[c];
+            per_choice[(offsets[ms] + p.choice_model[c]) as usize] = r.per_choice[c.index()];
         }
     }
     ChoiceRewards {
@@ -205,8 +205,12 @@ pub fn unlift_rewards(smdp: &Smdp, p: &Product, r: &Reward) -> ChoiceRewards {
 pub fn expected_product_rewards(p: &Product, name: &str, per_succ: &[f64]) -> Reward {
     Reward {
         name: name.to_string(),
-        per_choice: (0..p.num_choices())
-            .map(|c| p.succs(c).map(|e| p.succ_prob[e] * per_succ[e]).sum())
+        per_choice: (0..p.num_choices() as u32)
+            .map(|c| {
+                p.succs(ProdChoice(c))
+                    .map(|e| p.succ_prob[e] * per_succ[e])
+                    .sum()
+            })
             .collect(),
     }
 }
@@ -312,12 +316,12 @@ impl ExportModel {
         rewards: &[Reward],
         start: Start,
     ) -> ExportModel {
-        let keep: Vec<u32> = (0..p.num_states() as u32).collect();
-        let choose = |s: u32| p.choices(s).collect::<Vec<_>>();
+        let keep: Vec<ProdState> = p.states().collect();
+        let choose = |s: ProdState| p.choices(s).collect::<Vec<_>>();
         let mut m = lift(smdp, p, aut_names, win, rewards, &keep, choose, Kind::Mdp);
         m.initial = match start {
-            Start::Initial => vec![p.initial],
-            Start::All => keep,
+            Start::Initial => vec![p.initial.0],
+            Start::All => keep.iter().map(|s| s.0).collect(),
         };
         m.header = vec![
             format!("product MDP of the SMDP '{}' with det(B,K)", smdp.name),
@@ -341,24 +345,28 @@ impl ExportModel {
         p: &Product,
         aut_names: &[String],
         win: Option<&FixedBitSet>,
-        policy: &[Option<u32>],
+        policy: &crate::policy::ProductPolicy,
         rewards: &[Reward],
         start: Start,
     ) -> ExportModel {
         let n = p.num_states();
         let chain = crate::policy::chain(
             p,
-            &crate::policy::ProductPolicy::from_deterministic(policy),
+            policy,
             crate::policy::UndefinedPolicy::FirstChoice,
             crate::policy::Rejecting::Follow,
         )
         .expect("the first-choice rule never fails");
         let roots: Vec<u32> = match start {
-            Start::Initial => vec![p.initial],
+            Start::Initial => vec![p.initial.0],
             Start::All => (0..n as u32).collect(),
         };
-        let keep = chain.reachable_from(&roots);
-        let pick = |s: u32| chain.policy.entries(s as usize)[0].0 as usize;
+        let keep: Vec<ProdState> = chain
+            .reachable_from(&roots)
+            .into_iter()
+            .map(ProdState)
+            .collect();
+        let pick = |s: ProdState| ProdChoice(chain.policy.entries(s.index())[0].0);
         let mut m = lift(
             smdp,
             p,
@@ -369,7 +377,7 @@ impl ExportModel {
             |s| vec![pick(s)],
             Kind::Dtmc,
         );
-        let index_of = |s: u32| keep.binary_search(&s).expect("kept") as u32;
+        let index_of = |s: u32| keep.binary_search(&ProdState(s)).expect("kept") as u32;
         m.initial = roots.iter().map(|&r| index_of(r)).collect();
         m.header = vec![
             format!(
@@ -399,8 +407,8 @@ fn lift(
     aut_names: &[String],
     win: Option<&FixedBitSet>,
     rewards: &[Reward],
-    keep: &[u32],
-    choose: impl Fn(u32) -> Vec<usize>,
+    keep: &[ProdState],
+    choose: impl Fn(ProdState) -> Vec<ProdChoice>,
     kind: Kind,
 ) -> ExportModel {
     let (mvars, mvalues) = model_variables(smdp);
@@ -411,9 +419,9 @@ fn lift(
         low: 0,
         high: p.num_aut_states.saturating_sub(1) as i64,
     });
-    let index_of = |s: u32| -> u32 {
+    let index_of = |s: ProdState| -> u32 {
         if keep.len() == p.num_states() {
-            s
+            s.0
         } else {
             keep.binary_search(&s).expect("successor kept") as u32
         }
@@ -434,8 +442,8 @@ fn lift(
         })
         .collect();
     for &s in keep {
-        let ms = p.model_state[s as usize] as usize;
-        let q = p.aut_state[s as usize];
+        let ms = p.model_state[s] as usize;
+        let q = p.aut_state[s];
         values.extend_from_slice(&mvalues[ms * nv..(ms + 1) * nv]);
         values.push(q as i64);
         names.push(format!("{} q={}", smdp.states[ms], q));
@@ -447,12 +455,12 @@ fn lift(
             }
             succ_start.push(succ_target.len() as u32);
             for (r, src) in rew.iter_mut().zip(rewards) {
-                r.per_choice.push(src.per_choice[c]);
+                r.per_choice.push(src.per_choice[c.index()]);
             }
         }
         choice_start.push(choice_action.len() as u32);
     }
-    let mut labels = prop_labels(smdp, |i| p.model_state[keep[i] as usize] as usize, n);
+    let mut labels = prop_labels(smdp, |i| p.model_state[keep[i]] as usize, n);
     let mut acc = FixedBitSet::with_capacity(n);
     for (i, &s) in keep.iter().enumerate() {
         if p.is_rejecting(s) {
@@ -466,7 +474,7 @@ fn lift(
     if let Some(w) = win {
         let mut ws = FixedBitSet::with_capacity(n);
         for (i, &s) in keep.iter().enumerate() {
-            if w.contains(s as usize) {
+            if w.contains(s.index()) {
                 ws.insert(i);
             }
         }

@@ -4,7 +4,7 @@
 
 use super::mdp::{ExportModel, Kind, Reward, Start};
 use crate::policy::{ProductPolicy, Rejecting, UndefinedPolicy};
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product};
 use crate::smdp::Smdp;
 use fixedbitset::FixedBitSet;
 
@@ -26,7 +26,7 @@ pub fn write_storm(pol: &ProductPolicy, e: &ExportModel, p: &Product) -> String 
                     .iter()
                     .map(|&(c, pr)| {
                         serde_json::json!({
-                            "labels": [e.actions[p.choice_action[c as usize].0 as usize]],
+                            "labels": [e.actions[p.choice_action[ProdChoice(c)].0 as usize]],
                             "prob": pr,
                         })
                     })
@@ -58,7 +58,7 @@ pub fn induced_randomised(
     let chain = crate::policy::chain(p, pol, UndefinedPolicy::Absorbing, Rejecting::Stop)
         .expect("the absorbing rule never fails");
     let roots: Vec<u32> = match start {
-        Start::Initial => vec![p.initial],
+        Start::Initial => vec![p.initial.0],
         Start::All => (0..n as u32).collect(),
     };
     let keep = chain.reachable_from(&roots);
@@ -103,7 +103,7 @@ pub fn induced_randomised(
     for &s in &keep {
         m.values.extend_from_slice(base.valuation(s as usize));
         m.names.push(base.names[s as usize].clone());
-        let first_action = p.choice_action[p.choices(s).start].0;
+        let first_action = p.choice_action[p.choices(ProdState(s)).first()].0;
         if chain.stopped.contains(s as usize) {
             m.succ_target.push(index_of(s));
             m.succ_prob.push(1.0);

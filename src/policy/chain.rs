@@ -18,7 +18,7 @@
 //! needs a distribution per state, writes a stopped state as a self-loop.
 
 use super::ProductPolicy;
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product};
 use fixedbitset::FixedBitSet;
 
 /// What to do at a state the policy leaves undefined.
@@ -115,15 +115,16 @@ pub fn chain(
     pol: &ProductPolicy,
     undefined: UndefinedPolicy,
     rejecting: Rejecting,
-) -> Result<InducedChain, u32> {
+) -> Result<InducedChain, ProdState> {
     let n = p.num_states();
     let mut policy = pol.clone();
     if undefined == UndefinedPolicy::Error {
         super::complete(&mut policy, p, UndefinedPolicy::Error)?;
     }
     let mut stopped = FixedBitSet::with_capacity(n);
-    for s in 0..n {
-        if rejecting == Rejecting::Stop && p.is_rejecting(s as u32) {
+    for ps in p.states() {
+        let s = ps.index();
+        if rejecting == Rejecting::Stop && p.is_rejecting(ps) {
             policy.set(s, None);
             stopped.insert(s);
             continue;
@@ -131,16 +132,16 @@ pub fn chain(
         if policy.is_defined(s) {
             continue;
         }
-        let r = p.choices(s as u32);
+        let r = p.choices(ps);
         match undefined {
             UndefinedPolicy::Error | UndefinedPolicy::Absorbing => {
                 stopped.insert(s);
             }
             UndefinedPolicy::Uniform => {
                 let w = 1.0 / r.len() as f64;
-                policy.set(s, Some(r.map(|c| (c as u32, w)).collect()));
+                policy.set(s, Some(r.map(|c| (c.0, w)).collect()));
             }
-            UndefinedPolicy::FirstChoice => policy.set_choice(s, r.start as u32),
+            UndefinedPolicy::FirstChoice => policy.set_choice(s, r.first().0),
         }
     }
     let mut start = Vec::with_capacity(n + 1);
@@ -150,8 +151,8 @@ pub fn chain(
     for s in 0..n {
         acc.clear();
         for &(c, pc) in policy.entries(s) {
-            for e in p.succs(c as usize) {
-                acc.push((p.succ_target[e], pc * p.succ_prob[e]));
+            for (t, pr) in p.succ_pairs(ProdChoice(c)) {
+                acc.push((t.0, pc * pr));
             }
         }
         acc.sort_by_key(|x| x.0);

@@ -16,7 +16,7 @@ pub use naming::Naming;
 
 use crate::automata::dkcba::Dkcba;
 use crate::diag::{Diagnostic, Span};
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product, StateVec};
 use crate::smdp::Smdp;
 
 /// Tolerance on Σ probabilities = 1 of one state's distribution.
@@ -65,11 +65,11 @@ impl ProductPolicy {
         }
     }
     /// The deterministic policy taking choice `policy[s]` (`None` stays undefined).
-    pub fn from_deterministic(policy: &[Option<u32>]) -> Self {
+    pub fn from_deterministic(policy: &[Option<ProdChoice>]) -> Self {
         ProductPolicy {
             dist: policy
                 .iter()
-                .map(|c| c.map_or(Dist::Undefined, |c| Dist::One([(c, 1.0)])))
+                .map(|c| c.map_or(Dist::Undefined, |c| Dist::One([(c.0, 1.0)])))
                 .collect(),
         }
     }
@@ -102,8 +102,10 @@ impl ProductPolicy {
         self.dist[s] = Dist::One([(c, 1.0)]);
     }
     /// The choice of each state if the policy is deterministic there.
-    pub fn to_deterministic(&self) -> Vec<Option<u32>> {
-        (0..self.dist.len()).map(|s| self.choice(s)).collect()
+    pub fn to_deterministic(&self) -> StateVec<Option<ProdChoice>> {
+        (0..self.dist.len())
+            .map(|s| self.choice(s).map(ProdChoice))
+            .collect()
     }
     /// The choice at `s` if the policy is deterministic there.
     pub fn choice(&self, s: usize) -> Option<u32> {
@@ -126,12 +128,14 @@ impl ProductPolicy {
                 p.num_states()
             ));
         }
-        for s in 0..self.dist.len() {
-            let Some(d) = self.get(s) else { continue };
-            let range = p.choices(s as u32);
+        for s in p.states() {
+            let Some(d) = self.get(s.index()) else {
+                continue;
+            };
+            let range = p.choices(s);
             let mut sum = 0.0;
             for &(c, pr) in d {
-                if !(range.contains(&(c as usize)) && pr > 0.0 && pr <= 1.0 + SUM_TOLERANCE) {
+                if !(range.contains(ProdChoice(c)) && pr > 0.0 && pr <= 1.0 + SUM_TOLERANCE) {
                     return Err(format!(
                         "state {s}: bad entry (choice {c}, probability {pr})"
                     ));
@@ -293,9 +297,9 @@ impl NamedPolicy {
             resolved.push(dist);
         }
         let mut pol: Vec<Option<Vec<(u32, f64)>>> = Vec::with_capacity(p.num_states());
-        for s in 0..p.num_states() as u32 {
-            let ms = p.model_state[s as usize] as usize;
-            let q = p.aut_state[s as usize] as usize;
+        for s in p.states() {
+            let ms = p.model_state[s] as usize;
+            let q = p.aut_state[s] as usize;
             let rule = specific[ms * nq + q].or(general[ms]);
             pol.push(rule.map(|ri| {
                 resolved[ri]
@@ -305,7 +309,7 @@ impl NamedPolicy {
                             .choices(s)
                             .find(|&c| p.choice_action[c].0 == a)
                             .expect("an action enabled in the model state is a product choice");
-                        (c as u32, pr)
+                        (c.0, pr)
                     })
                     .collect()
             }));
@@ -313,8 +317,8 @@ impl NamedPolicy {
         let defined = pol.iter().filter(|x| x.is_some()).count();
         let mut policy = ProductPolicy::from_dists(pol);
         let filled = complete(&mut policy, p, undefined).map_err(|s| {
-            let ms = p.model_state[s as usize] as usize;
-            let q = p.aut_state[s as usize] as usize;
+            let ms = p.model_state[s] as usize;
+            let q = p.aut_state[s] as usize;
             self.diag(Span::point(0), format!(
                 "the policy does not define state `{}` with memory `{}`, which the run can reach from the initial state",
                 smdp.states[ms], d.names[q]
@@ -377,35 +381,34 @@ pub fn complete(
     policy: &mut ProductPolicy,
     p: &Product,
     undefined: UndefinedPolicy,
-) -> Result<usize, u32> {
-    let mut seen = fixedbitset::FixedBitSet::with_capacity(p.num_states());
+) -> Result<usize, ProdState> {
+    let mut seen = crate::product::StateSet::with_capacity(p.num_states());
     let mut queue = std::collections::VecDeque::from([p.initial]);
-    seen.insert(p.initial as usize);
+    seen.insert(p.initial);
     let mut filled = 0;
     while let Some(s) = queue.pop_front() {
         if p.is_rejecting(s) {
             continue;
         }
-        if !policy.is_defined(s as usize) {
+        if !policy.is_defined(s.index()) {
             match undefined {
                 UndefinedPolicy::Error => return Err(s),
                 UndefinedPolicy::Uniform => {
                     let r = p.choices(s);
                     let w = 1.0 / r.len() as f64;
-                    policy.set(s as usize, Some(r.map(|c| (c as u32, w)).collect()));
+                    policy.set(s.index(), Some(r.map(|c| (c.0, w)).collect()));
                     filled += 1;
                 }
                 UndefinedPolicy::FirstChoice => {
-                    policy.set_choice(s as usize, p.choices(s).start as u32);
+                    policy.set_choice(s.index(), p.choices(s).first().0);
                     filled += 1;
                 }
                 UndefinedPolicy::Absorbing => continue,
             }
         }
-        for &(c, _) in policy.entries(s as usize) {
-            for e in p.succs(c as usize) {
-                let t = p.succ_target[e];
-                if !seen.put(t as usize) {
+        for &(c, _) in policy.entries(s.index()) {
+            for &t in &p.succ_target[p.succs(ProdChoice(c))] {
+                if !seen.put(t) {
                     queue.push_back(t);
                 }
             }

@@ -5,7 +5,7 @@
 
 use super::{Coverage, ProductPolicy, UndefinedPolicy, complete};
 use crate::diag::Diagnostic;
-use crate::product::Product;
+use crate::product::{ProdState, Product};
 use crate::smdp::Smdp;
 use std::collections::HashMap;
 
@@ -35,7 +35,7 @@ impl Naming {
         let n = p.num_states();
         let mut values = Vec::with_capacity(n * (nv + 1));
         let mut names = Vec::with_capacity(n);
-        for s in 0..n {
+        for s in p.states() {
             let ms = p.model_state[s] as usize;
             let q = p.aut_state[s];
             values.extend_from_slice(&mvalues[ms * nv..(ms + 1) * nv]);
@@ -70,13 +70,13 @@ pub(super) fn valuation_index(e: &Naming) -> HashMap<Vec<i64>, u32> {
 
 /// The product choice of `s` whose action has the export name `name`.
 pub(super) fn choice_by_label(e: &Naming, p: &Product, s: u32, name: &str) -> Option<u32> {
-    p.choices(s)
+    p.choices(ProdState(s))
         .find(|&c| e.actions[p.choice_action[c].0 as usize] == name)
-        .map(|c| c as u32)
+        .map(|c| c.0)
 }
 
 pub(super) fn enabled(e: &Naming, p: &Product, s: u32) -> Vec<String> {
-    p.choices(s)
+    p.choices(ProdState(s))
         .map(|c| format!("`{}`", e.actions[p.choice_action[c].0 as usize]))
         .collect()
 }
@@ -89,7 +89,7 @@ pub(super) fn finish(
     err: impl Fn(u32) -> Diagnostic,
 ) -> Result<(ProductPolicy, Coverage), Diagnostic> {
     let defined = pol.defined();
-    let filled = complete(&mut pol, p, undefined).map_err(err)?;
+    let filled = complete(&mut pol, p, undefined).map_err(|s| err(s.0))?;
     let cov = Coverage {
         rules,
         defined,

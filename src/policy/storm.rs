@@ -5,7 +5,7 @@ use super::json::{self, Json, Value};
 use super::naming::{Naming, choice_by_label, enabled, finish, valuation_index};
 use super::{Coverage, ProductPolicy, UndefinedPolicy};
 use crate::diag::{Diagnostic, Span};
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product};
 use fixedbitset::FixedBitSet;
 use std::collections::HashMap;
 
@@ -122,11 +122,11 @@ pub fn read_storm(
                     let Value::Number(i) = iv.value else {
                         return Err(d(iv.span, "`index` must be a number".into()));
                     };
-                    let ok = i >= 0.0 && i.fract() == 0.0 && p.choices(s).contains(&(i as usize));
+                    let ok = i >= 0.0 && i.fract() == 0.0 && p.choices(ProdState(s)).contains(ProdChoice(i as u32));
                     if !ok {
-                        let r = p.choices(s);
+                        let r = p.choices(ProdState(s));
                         return Err(d(iv.span, format!("choice index {i} is not a choice of state {}", e.names[s as usize]))
-                            .expected([format!("{}..{}", r.start, r.end.saturating_sub(1))])
+                            .expected([format!("{}..{}", r.first().0, (r.first().0 + r.len() as u32).saturating_sub(1))])
                             .hint("without choice labels, indices are only meaningful for an explicit export; build the model with choice labels"));
                     }
                     i as u32

@@ -4,7 +4,7 @@
 use super::ProductPolicy;
 use super::read::FORMAT_TAG;
 use crate::automata::dkcba::Dkcba;
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product};
 use crate::smdp::Smdp;
 use std::fmt::Write as _;
 
@@ -78,17 +78,17 @@ pub fn kobuchi_json(
     p: &Product,
     smdp: &Smdp,
     d: &Dkcba,
-    states: &[u32],
+    states: &[ProdState],
     header: &Header,
 ) -> String {
-    let action = |c: u32| smdp.actions[p.choice_action[c as usize].0 as usize].clone();
+    let action = |c: u32| smdp.actions[p.choice_action[ProdChoice(c)].0 as usize].clone();
     let rules: Vec<NamedRule> = states
         .iter()
         .filter_map(|&st| {
-            let dist = policy.get(st as usize)?;
+            let dist = policy.get(st.index())?;
             Some((
-                smdp.states[p.model_state[st as usize] as usize].clone(),
-                d.names[p.aut_state[st as usize] as usize].clone(),
+                smdp.states[p.model_state[st] as usize].clone(),
+                d.names[p.aut_state[st] as usize].clone(),
                 dist.iter().map(|&(c, pr)| (action(c), pr)).collect(),
             ))
         })

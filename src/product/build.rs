@@ -5,7 +5,7 @@
 //! first tabulate that function over the distinct letters of the model (a few), then
 //! fill the flat CSR arrays in one pass without touching guards again.
 
-use super::Product;
+use super::{ProdState, Product};
 use crate::automata::Letter;
 use crate::automata::dkcba::Dkcba;
 use crate::smdp::{Smdp, StateId};
@@ -179,7 +179,7 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
     let mut choice_action = vec![crate::smdp::ActionId(0); total_choices];
     let mut choice_model = vec![0u32; total_choices];
     let mut succ_start = vec![0u32; total_choices + 1];
-    let mut succ_target = vec![0u32; total_succ];
+    let mut succ_target = vec![ProdState(0); total_succ];
     let mut succ_prob = vec![0f64; total_succ];
     let mut succ_outcome = vec![0u32; total_succ];
     // One chunk of every array per model state.
@@ -248,7 +248,7 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
                     for (oi, o) in m.outcomes(c).enumerate() {
                         let le = q * no + off + oi;
                         let t = m.target[o];
-                        st[le] = t * nf32 + step.step(q as u32, t);
+                        st[le] = ProdState(t * nf32 + step.step(q as u32, t));
                         sp[le] = m.prob[o];
                         so[le] = oi as u32;
                     }
@@ -261,12 +261,12 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
     Product {
         num_aut_states: nf32,
         aut_sink: d.sink,
-        model_state,
-        aut_state,
-        initial: s0 * nf32 + step.step(d.initial, s0),
+        model_state: model_state.into(),
+        aut_state: aut_state.into(),
+        initial: ProdState(s0 * nf32 + step.step(d.initial, s0)),
         choice_start,
-        choice_action,
-        choice_model,
+        choice_action: choice_action.into(),
+        choice_model: choice_model.into(),
         succ_start,
         succ_target,
         succ_prob,
@@ -376,12 +376,12 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
     let mut p = Product {
         num_aut_states: nf as u32,
         aut_sink: d.sink,
-        model_state: Vec::new(),
-        aut_state: Vec::new(),
-        initial: 0,
+        model_state: Default::default(),
+        aut_state: Default::default(),
+        initial: ProdState(0),
         choice_start: vec![0],
-        choice_action: Vec::new(),
-        choice_model: Vec::new(),
+        choice_action: Default::default(),
+        choice_model: Default::default(),
         succ_start: vec![0],
         succ_target: Vec::new(),
         succ_prob: Vec::new(),
@@ -392,10 +392,10 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
     index.get_or_insert(s0 as u64 * nf64 + q0 as u64, 0);
     p.model_state.push(s0);
     p.aut_state.push(q0);
-    let mut head = 0usize;
-    while head < p.model_state.len() {
+    let mut head = ProdState(0);
+    while head.index() < p.model_state.len() {
         let (s, q) = (p.model_state[head], p.aut_state[head]);
-        head += 1;
+        head.0 += 1;
         let cr = m.choices(s);
         let adding = (m.out_start[cr.end] - m.out_start[cr.start]) as u64;
         if p.succ_target.len() as u64 + adding > limit {
@@ -417,7 +417,7 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
                     p.model_state.push(t);
                     p.aut_state.push(q2);
                 }
-                p.succ_target.push(i);
+                p.succ_target.push(ProdState(i));
                 p.succ_prob.push(m.prob[o]);
                 p.succ_outcome.push(oi as u32);
             }

@@ -4,12 +4,13 @@
 //! Every product state projects back to (model state, automaton state).
 
 pub mod build;
+pub mod ids;
 pub mod pred;
 
+pub use ids::{ChoiceRange, ChoiceSet, ChoiceVec, Idx, IdSet, IdVec, ProdChoice, ProdState, StateSet, StateVec};
 pub use pred::Predecessors;
 
 use crate::smdp::ActionId;
-use fixedbitset::FixedBitSet;
 
 /// Which product a stage works on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -46,21 +47,21 @@ pub struct Product {
     /// The automaton's rejecting sink Acc_d; product states on it form Acc⊗.
     pub aut_sink: u32,
     /// Model-state projection of each product state.
-    pub model_state: Vec<u32>,
+    pub model_state: StateVec<u32>,
     /// Automaton-state projection of each product state.
-    pub aut_state: Vec<u32>,
+    pub aut_state: StateVec<u32>,
     /// The initial product state.
-    pub initial: u32,
+    pub initial: ProdState,
     /// Per state, start of its choices (length = states + 1).
     pub choice_start: Vec<u32>,
     /// Action of each choice.
-    pub choice_action: Vec<ActionId>,
+    pub choice_action: ChoiceVec<ActionId>,
     /// Index of each choice in the model state's choice list.
-    pub choice_model: Vec<u32>,
+    pub choice_model: ChoiceVec<u32>,
     /// Per choice, start of its successors (length = choices + 1).
     pub succ_start: Vec<u32>,
     /// Successor product state of each successor entry.
-    pub succ_target: Vec<u32>,
+    pub succ_target: Vec<ProdState>,
     /// Probability of each successor entry.
     pub succ_prob: Vec<f64>,
     /// Index of the model outcome behind each successor entry.
@@ -80,35 +81,50 @@ impl Product {
     pub fn num_transitions(&self) -> usize {
         self.succ_target.len()
     }
+    /// The product states in order.
+    pub fn states(&self) -> impl DoubleEndedIterator<Item = ProdState> + ExactSizeIterator + use<> {
+        (0..self.num_states() as u32).map(ProdState)
+    }
     /// The choices of state `s`.
     #[inline]
-    pub fn choices(&self, s: u32) -> std::ops::Range<usize> {
-        self.choice_start[s as usize] as usize..self.choice_start[s as usize + 1] as usize
+    pub fn choices(&self, s: ProdState) -> ChoiceRange {
+        ChoiceRange::new(
+            self.choice_start[s.index()],
+            self.choice_start[s.index() + 1],
+        )
     }
     /// The successor entries of choice `c`.
     #[inline]
-    pub fn succs(&self, c: usize) -> std::ops::Range<usize> {
-        self.succ_start[c] as usize..self.succ_start[c + 1] as usize
+    pub fn succs(&self, c: ProdChoice) -> std::ops::Range<usize> {
+        self.succ_start[c.index()] as usize..self.succ_start[c.index() + 1] as usize
+    }
+    /// The (target, probability) pairs of choice `c`.
+    #[inline]
+    pub fn succ_pairs(&self, c: ProdChoice) -> impl Iterator<Item = (ProdState, f64)> + '_ {
+        let r = self.succs(c);
+        self.succ_target[r.clone()]
+            .iter()
+            .copied()
+            .zip(self.succ_prob[r].iter().copied())
     }
     /// Whether state `s` is in Acc⊗ (its automaton state is the sink).
     #[inline]
-    pub fn is_rejecting(&self, s: u32) -> bool {
-        self.aut_state[s as usize] == self.aut_sink
+    pub fn is_rejecting(&self, s: ProdState) -> bool {
+        self.aut_state[s] == self.aut_sink
     }
     /// States reachable from the initial one in BFS order (successors in choice
     /// order): the one reachability routine, and a stable order for listings.
-    pub fn bfs_order(&self) -> Vec<u32> {
-        let mut seen = FixedBitSet::with_capacity(self.num_states());
+    pub fn bfs_order(&self) -> Vec<ProdState> {
+        let mut seen = StateSet::with_capacity(self.num_states());
         let mut order = vec![self.initial];
-        seen.insert(self.initial as usize);
+        seen.insert(self.initial);
         let mut head = 0;
         while head < order.len() {
             let s = order[head];
             head += 1;
             for c in self.choices(s) {
-                for e in self.succs(c) {
-                    let t = self.succ_target[e];
-                    if !seen.put(t as usize) {
+                for &t in &self.succ_target[self.succs(c)] {
+                    if !seen.put(t) {
                         order.push(t);
                     }
                 }
@@ -117,19 +133,20 @@ impl Product {
         order
     }
     /// The set of states reachable from the initial one.
-    pub fn reachable(&self) -> FixedBitSet {
-        let mut seen = FixedBitSet::with_capacity(self.num_states());
+    pub fn reachable(&self) -> StateSet {
+        let mut seen = StateSet::with_capacity(self.num_states());
         for s in self.bfs_order() {
-            seen.insert(s as usize);
+            seen.insert(s);
         }
         seen
     }
     /// The state owning each choice (the inverse of `choice_start`).
-    pub fn choice_owner(&self) -> Vec<u32> {
-        let mut owner = Vec::with_capacity(self.num_choices());
-        for s in 0..self.num_states() as u32 {
-            let r = self.choices(s);
-            owner.extend(std::iter::repeat_n(s, r.len()));
+    pub fn choice_owner(&self) -> ChoiceVec<ProdState> {
+        let mut owner = ChoiceVec::with_capacity(self.num_choices());
+        for s in self.states() {
+            for _ in self.choices(s) {
+                owner.push(s);
+            }
         }
         owner
     }

@@ -4,6 +4,7 @@
 
 use crate::exact::analysis::{Analysis, ProductKind};
 use crate::problem::Problem;
+use crate::product::{ProdChoice, ProdState};
 use crate::smdp::RiskMeasure;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -186,23 +187,23 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
     let reach_tr: usize = a
         .reachable
         .ones()
-        .flat_map(|s| p.choices(s as u32))
+        .flat_map(|s| p.choices(ProdState::new(s)))
         .map(|c| p.succs(c).len())
         .sum();
     let reach_pairs = w
         .pairs
         .ones()
-        .filter(|&c| a.reachable.contains(owner[c] as usize))
+        .filter(|&c| a.reachable.contains(owner[ProdChoice::new(c)].index()))
         .count();
     let full = a.kind == ProductKind::Full;
-    let init = p.initial as usize;
-    let name_of = |s: usize| {
+    let init = p.initial;
+    let name_of = |s: ProdState| {
         (
             m.states[p.model_state[s] as usize].clone(),
             d.names[p.aut_state[s] as usize].clone(),
         )
     };
-    let risk_at = |s: usize| w.states.contains(s).then(|| a.risk.values[s]);
+    let risk_at = |s: ProdState| w.states.contains(s.index()).then(|| a.risk.values[s]);
     let (state, memory) = name_of(init);
     let mut warnings = Vec::new();
     for ap in crate::product::build::missing_aps(m, d) {
@@ -213,20 +214,19 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
     let policy = a
         .bfs_order()
         .into_iter()
-        .map(|s| s as usize)
-        .filter(|&s| !p.is_rejecting(s as u32) && a.reach.values[s] > 0.0)
+        .filter(|&s| !p.is_rejecting(s) && a.reach.values[s] > 0.0)
         .map(|s| {
             let (state, memory) = name_of(s);
             let action = a
                 .policy
-                .choice(s)
-                .map(|c| m.actions[p.choice_action[c as usize].0 as usize].clone())
+                .choice(s.index())
+                .map(|c| m.actions[p.choice_action[ProdChoice(c)].0 as usize].clone())
                 .unwrap_or_else(|| "-".into());
             PolicyEntry {
                 state,
                 memory,
                 action,
-                in_winning: w.states.contains(s),
+                in_winning: w.states.contains(s.index()),
                 sat_prob: a.reach.values[s],
                 risk: risk_at(s),
             }
@@ -259,7 +259,7 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
         initial: Initial {
             state,
             memory,
-            in_winning: w.states.contains(init),
+            in_winning: w.states.contains(init.index()),
             sat_prob: a.reach.values[init],
             risk: risk_at(init),
         },

@@ -27,14 +27,14 @@ pub fn running_example(say: &mut dyn FnMut(&str)) -> crate::Result<Vec<(String, 
     ));
     // 1. Exact check.
     let truth = Analysis::of_kind(&p, ProductKind::Full);
-    let init = truth.product.initial as usize;
+    let init = truth.product.initial;
     say(&format!(
         "1. exact: product {} states, |W| = {}, |W_p| = {}; Pr_max(phi) at (5,5) = {:.6}; {}",
         truth.product.num_states(),
         truth.w_size(),
         truth.wp_size(),
         truth.sat_opt(),
-        if truth.winning.states.contains(init) {
+        if truth.winning.states.contains(init.index()) {
             format!("V*(initial) = {:.4}", truth.risk.values[init])
         } else {
             "the initial state is outside W (pi_tr must reach W)".to_string()

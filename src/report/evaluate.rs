@@ -7,7 +7,7 @@ use crate::exact::evaluate::{
     Evaluation, LOSS_TOLERANCE, evaluate_policy, round_sig, round2, witness,
 };
 use crate::policy::{Coverage, ProductPolicy, Rejecting, UndefinedPolicy};
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product};
 use crate::smdp::Smdp;
 use fixedbitset::FixedBitSet;
 use serde::Serialize;
@@ -180,7 +180,7 @@ pub fn action_probs(p: &Product, smdp: &Smdp, pol: &ProductPolicy, s: usize) -> 
     pol.entries(s)
         .iter()
         .map(|&(c, pr)| ActionProb {
-            action: smdp.actions[p.choice_action[c as usize].0 as usize].clone(),
+            action: smdp.actions[p.choice_action[ProdChoice(c)].0 as usize].clone(),
             probability: pr,
         })
         .collect()
@@ -222,6 +222,7 @@ fn build_report(
 ) -> EvaluationReport {
     let (p, m, d) = (&a.product, inp.smdp, inp.dkcba);
     let name = |s: usize| {
+        let s = ProdState::new(s);
         (
             m.states[p.model_state[s] as usize].clone(),
             d.names[p.aut_state[s] as usize].clone(),
@@ -230,18 +231,18 @@ fn build_report(
     // States reachable under the policy, BFS order.
     let n = p.num_states();
     let mut seen = FixedBitSet::with_capacity(n);
-    let mut order = vec![p.initial as usize];
-    seen.insert(p.initial as usize);
+    let mut order = vec![p.initial.index()];
+    seen.insert(p.initial.index());
     let mut head = 0;
     while head < order.len() {
         let s = order[head];
         head += 1;
-        if p.is_rejecting(s as u32) {
+        if p.is_rejecting(ProdState::new(s)) {
             continue;
         }
         for &(c, _) in pol.entries(s) {
-            for e in p.succs(c as usize) {
-                let t = p.succ_target[e] as usize;
+            for t in &p.succ_target[p.succs(ProdChoice(c))] {
+                let t = t.index();
                 if !seen.put(t) {
                     order.push(t);
                 }
@@ -252,7 +253,7 @@ fn build_report(
         a.winning.states.contains(s)
             && pol
                 .get(s)
-                .is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(c as usize)))
+                .is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(ProdChoice(c))))
     };
     let states_leaving_w = order.iter().filter(|&&s| leaves(s)).count();
     let states_not_optimal = order
@@ -281,7 +282,7 @@ fn build_report(
                 contribution: contribution(s),
                 leaves_winning: leaves(s),
                 sat_prob: ev.sat[s],
-                pr_max: a.reach.values[s],
+                pr_max: a.reach.values[ProdState::new(s)],
             }
         })
         .collect();
@@ -291,25 +292,26 @@ fn build_report(
             .iter()
             .enumerate()
             .map(|(i, &s)| {
-                let (state, memory) = name(s as usize);
+                let (state, memory) = name(s.index());
                 WitnessStep {
                     state,
                     memory,
-                    labels: m.labels[p.model_state[s as usize] as usize].clone(),
+                    labels: m.labels[p.model_state[s] as usize].clone(),
                     action: choices
                         .get(i)
-                        .map(|&c| m.actions[p.choice_action[c as usize].0 as usize].clone()),
+                        .map(|&c| m.actions[p.choice_action[c].0 as usize].clone()),
                     prob: probs.get(i).copied(),
                 }
             })
             .collect(),
     });
-    let init = p.initial as usize;
+    let pinit = p.initial;
+    let init = pinit.index();
     let (state, memory) = name(init);
     let in_w = a.winning.states.contains(init);
     let stays = ev.stays_in_w.contains(init);
     let risk = stays.then(|| ev.risk[init]);
-    let min_risk = in_w.then(|| a.risk.values[init]);
+    let min_risk = in_w.then(|| a.risk.values[pinit]);
     let states = if inp.all_states {
         order
             .iter()
@@ -319,7 +321,7 @@ fn build_report(
                     state,
                     memory,
                     sat_prob: ev.sat[s],
-                    pr_max: a.reach.values[s],
+                    pr_max: a.reach.values[ProdState::new(s)],
                     risk: ev.stays_in_w.contains(s).then(|| ev.risk[s]),
                 }
             })
@@ -342,13 +344,13 @@ fn build_report(
             state,
             memory,
             sat_prob: ev.sat[init],
-            pr_max: a.reach.values[init],
-            gap: a.reach.values[init] - ev.sat[init],
+            pr_max: a.reach.values[pinit],
+            gap: a.reach.values[pinit] - ev.sat[init],
             stays_in_winning: stays,
             risk,
             min_risk,
             risk_gap: match (stays, in_w) {
-                (true, true) => Some(ev.risk[init] - a.risk.values[init]),
+                (true, true) => Some(ev.risk[init] - a.risk.values[pinit]),
                 _ => None,
             },
         },
@@ -514,7 +516,7 @@ pub fn optimal_policy_json(
     d: &Dkcba,
     header: &crate::policy::write::Header,
 ) -> String {
-    let states: Vec<u32> = a
+    let states: Vec<ProdState> = a
         .bfs_order()
         .into_iter()
         .filter(|&s| !a.product.is_rejecting(s))
