@@ -13,6 +13,8 @@ use kobuchi::exact::risk::{min_risk, succ_risk};
 use kobuchi::exact::winning::winning;
 use kobuchi::ltl::parse::parse;
 use kobuchi::product::build::{full, reachable};
+#[allow(unused_imports)]
+use kobuchi::product::{ProdChoice, ProdState};
 use kobuchi::smdp::RiskMeasure;
 use kobuchi::smdp::grid::robot;
 use std::hint::black_box;
@@ -85,7 +87,7 @@ fn figures(n: u32, k: u32) {
         "  max-prob iterations {}, error bound {:.1e}, Pr_max(initial) = {:.9}",
         r.iterations,
         r.error_bound(),
-        r.values[p.initial as usize]
+        r.values[p.initial.index()]
     );
     let risk = phase("risk per transition", || succ_risk(&p, &m, RISK), |_| tr);
     let v = phase(
@@ -93,7 +95,11 @@ fn figures(n: u32, k: u32) {
         || min_risk(&p, &w, &risk, GAMMA_R, 1e-9),
         |v| {
             // Entries touched: W_p successors, once per sweep.
-            let per_sweep: usize = w.pairs.ones().map(|c| p.succs(c).len()).sum();
+            let per_sweep: usize = w
+                .pairs
+                .ones()
+                .map(|c| p.succs(ProdChoice::new(c)).len())
+                .sum();
             per_sweep * v.iterations
         },
     );

@@ -8,6 +8,8 @@ use criterion::Criterion;
 use kobuchi::exact::analysis::{Params, ProductKind, analyse};
 use kobuchi::exact::evaluate::{evaluate_policy, witness};
 use kobuchi::policy::{Rejecting, UndefinedPolicy};
+#[allow(unused_imports)]
+use kobuchi::product::{ProdChoice, ProdState};
 use kobuchi::smdp::RiskMeasure;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -32,9 +34,9 @@ fn main() {
     let mut mixed = det.clone();
     for s in a.winning.states.ones() {
         let allowed: Vec<u32> = p
-            .choices(s as u32)
+            .choices(ProdState(s as u32))
             .filter(|&c| a.winning.allows(c))
-            .map(|c| c as u32)
+            .map(|c| c.0)
             .collect();
         let x = 1.0 / allowed.len() as f64;
         mixed.set(s, Some(allowed.into_iter().map(|c| (c, x)).collect()));
@@ -51,7 +53,7 @@ fn main() {
         println!(
             "  evaluate {name:<18} {:>9.1} ms  Pr(init) = {}  ±{:.1e}  ({} sweeps)",
             t0.elapsed().as_secs_f64() * 1e3,
-            ev.sat[p.initial as usize],
+            ev.sat[p.initial.index()],
             ev.sat_error(),
             ev.sat_iterations
         );

@@ -9,7 +9,7 @@
 mod eval;
 use eval::evaluate_risk;
 use kobuchi::exact::reach::max_reach;
-use kobuchi::exact::risk::{min_risk, min_risk_scc, policy_risk, succ_risk};
+use kobuchi::exact::risk::{min_risk, min_risk_scc, succ_risk};
 use kobuchi::exact::winning::winning;
 use kobuchi::product::build::{reachable_within, transition_limit};
 use std::time::Instant;
@@ -65,10 +65,10 @@ fn main() {
         p.num_transitions(),
         d.num_states(),
         w.states.count_ones(..),
-        r.values[p.initial as usize],
+        r.values[p.initial.index()],
         r.error_bound(),
         r.iterations,
-        mr.values[p.initial as usize],
+        mr.values[p.initial.index()],
         mr.error_bound(spec.gamma_r),
         mr.iterations,
         pol.iter().filter(|x| x.is_some()).count()
@@ -92,8 +92,8 @@ fn main() {
             j.iterations,
             j.policy == mr.policy
         );
-        let e1 = timed("policy risk (SCC)", || {
-            policy_risk(&p, &mr.policy, &risk, spec.gamma_r, 1e-10)
+        let e1 = timed("min risk (SCC) again", || {
+            min_risk_scc(&p, &w, &risk, spec.gamma_r, 1e-10).values
         });
         let e2 = timed("evaluate_risk (Jacobi)", || {
             evaluate_risk(&p, &mr.policy, &risk, spec.gamma_r)

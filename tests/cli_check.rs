@@ -58,7 +58,7 @@ fn truth(n: u32, k: u32, initial: Option<&str>) -> Truth {
         kind: ProductKind::Full,
     };
     let a = analyse(&m, &d, &params);
-    let init = a.product.initial as usize;
+    let init = a.product.initial.index();
     let in_w = a.winning.states.contains(init);
     Truth {
         states: a.product.num_states(),

@@ -14,6 +14,8 @@ use kobuchi::learn::LearnerKind;
 use kobuchi::policy::{ProductPolicy, Rejecting, UndefinedPolicy, chain};
 use kobuchi::problem::{Problem, Request};
 use kobuchi::product::Product;
+#[allow(unused_imports)]
+use kobuchi::product::{ProdChoice, ProdState};
 use kobuchi::smdp::ActionId;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -25,14 +27,14 @@ fn handmade() -> Product {
     Product {
         num_aut_states: 2,
         aut_sink: 1,
-        model_state: vec![0, 1, 2],
-        aut_state: vec![0, 0, 1],
-        initial: 0,
+        model_state: vec![0, 1, 2].into(),
+        aut_state: vec![0, 0, 1].into(),
+        initial: ProdState(0),
         choice_start: vec![0, 2, 4, 5],
         choice_action: [0, 1, 0, 1, 0].into_iter().map(ActionId).collect(),
-        choice_model: vec![0, 1, 0, 1, 0],
+        choice_model: vec![0, 1, 0, 1, 0].into(),
         succ_start: vec![0, 1, 3, 4, 5, 6],
-        succ_target: vec![1, 0, 2, 0, 1, 2],
+        succ_target: [1, 0, 2, 0, 1, 2].map(ProdState).to_vec(),
         succ_prob: vec![1.0, 0.5, 0.5, 1.0, 1.0, 1.0],
         succ_outcome: vec![0; 6],
     }
@@ -46,7 +48,7 @@ fn entries(c: &kobuchi::policy::InducedChain) -> Vec<Vec<(u32, f64)>> {
 }
 
 fn only_state_0(choice: u32) -> ProductPolicy {
-    ProductPolicy::from_deterministic(&[Some(choice), None, None])
+    ProductPolicy::from_deterministic(&[Some(ProdChoice(choice)), None, None])
 }
 
 #[test]
@@ -59,7 +61,7 @@ fn error_rule_fails_at_a_reachable_undefined_state_only() {
         UndefinedPolicy::Error,
         Rejecting::Stop,
     );
-    assert_eq!(e.err(), Some(1));
+    assert_eq!(e.err(), Some(ProdState(1)));
     // Choice 1 never reaches state 1: it is stopped, not an error.
     let c = chain(
         &p,
@@ -142,7 +144,7 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 /// The evaluator against the oracle on a deterministic policy: Pr(G ¬Acc⊗) everywhere
 /// (undefined states fail in both), the risk where both define it (rejecting states
 /// followed, as the oracle's Jacobi iteration does).
-fn against_oracle(a: &Analysis, pol: &[Option<u32>], what: &str) {
+fn against_oracle(a: &Analysis, pol: &[Option<ProdChoice>], what: &str) {
     let p = &a.product;
     let det = ProductPolicy::from_deterministic(pol);
     let ev = evaluate_policy(a, &det, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
@@ -169,11 +171,11 @@ fn against_oracle(a: &Analysis, pol: &[Option<u32>], what: &str) {
 /// A copy of `p` in which every state has one choice: the merge of `pol`'s choices
 /// weighted by their probabilities (entries not merged), so that the oracle, which takes
 /// deterministic policies, evaluates the randomised one.
-fn flattened(p: &Product, pol: &ProductPolicy) -> (Product, Vec<Option<u32>>) {
+fn flattened(p: &Product, pol: &ProductPolicy) -> (Product, Vec<Option<ProdChoice>>) {
     let mut q = p.clone();
     q.choice_start = vec![0];
-    q.choice_action.clear();
-    q.choice_model.clear();
+    q.choice_action = Default::default();
+    q.choice_model = Default::default();
     q.succ_start = vec![0];
     q.succ_target.clear();
     q.succ_prob.clear();
@@ -181,9 +183,9 @@ fn flattened(p: &Product, pol: &ProductPolicy) -> (Product, Vec<Option<u32>>) {
     let mut det = Vec::new();
     for s in 0..p.num_states() {
         let d = pol.get(s);
-        det.push(d.map(|_| s as u32));
-        for &(c, pc) in d.unwrap_or(&[(p.choices(s as u32).start as u32, 1.0)]) {
-            for e in p.succs(c as usize) {
+        det.push(d.map(|_| ProdChoice(s as u32)));
+        for &(c, pc) in d.unwrap_or(&[(p.choices(ProdState(s as u32)).first().0, 1.0)]) {
+            for e in p.succs(ProdChoice::new(c as usize)) {
                 q.succ_target.push(p.succ_target[e]);
                 q.succ_prob.push(pc * p.succ_prob[e]);
                 q.succ_outcome.push(0);
@@ -203,17 +205,17 @@ fn random_policy(p: &Product, seed: u64) -> ProductPolicy {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let dist: Vec<Option<Vec<(u32, f64)>>> = (0..p.num_states() as u32)
         .map(|s| {
-            if p.is_rejecting(s) || rng.random_range(0..20) == 0 {
+            if p.is_rejecting(ProdState(s)) || rng.random_range(0..20) == 0 {
                 return None;
             }
             let mut d: Vec<(u32, f64)> = Vec::new();
-            for c in p.choices(s) {
+            for c in p.choices(ProdState(s)) {
                 if rng.random_range(0..2) == 0 {
-                    d.push((c as u32, rng.random_range(0.1..1.0)));
+                    d.push((c.0, rng.random_range(0.1..1.0)));
                 }
             }
             if d.is_empty() {
-                d.push((p.choices(s).start as u32, 1.0));
+                d.push((p.choices(ProdState(s)).first().0, 1.0));
             }
             let sum: f64 = d.iter().map(|x| x.1).sum();
             d.iter_mut().for_each(|x| x.1 /= sum);
@@ -250,7 +252,7 @@ fn evaluator_agrees_with_the_oracle_on_every_model() {
         let name = problem.smdp.name.clone();
         against_oracle(&a, &a.policy.to_deterministic(), &format!("{name}: π*"));
         // π* attains the optimum.
-        let init = a.product.initial as usize;
+        let init = a.product.initial.index();
         let ev =
             evaluate_policy(&a, &a.policy, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
         assert!(

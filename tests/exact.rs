@@ -15,6 +15,8 @@ use kobuchi::exact::risk::{min_risk, min_risk_lp, succ_risk_with};
 use kobuchi::exact::winning::{Winning, winning};
 use kobuchi::product::Product;
 use kobuchi::product::build::{full, letter_of, reachable};
+#[allow(unused_imports)]
+use kobuchi::product::{ProdChoice, ProdState};
 use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
 use proptest::prelude::*;
 
@@ -183,11 +185,16 @@ fn random_product(seed: u64) -> (Smdp, Dkcba, Product) {
 /// W by the definition, iterated naively: W_{k+1} = {s ∈ W_k | ∃ choice ⊆ W_k}.
 fn naive_winning(p: &Product) -> (Vec<bool>, Vec<bool>) {
     let n = p.num_states();
-    let mut w: Vec<bool> = (0..n as u32).map(|s| !p.is_rejecting(s)).collect();
-    let ok = |w: &[bool], c: usize| p.succs(c).all(|e| w[p.succ_target[e] as usize]);
+    let mut w: Vec<bool> = (0..n as u32)
+        .map(|s| !p.is_rejecting(ProdState(s)))
+        .collect();
+    let ok = |w: &[bool], c: usize| {
+        p.succs(ProdChoice::new(c))
+            .all(|e| w[p.succ_target[e].index()])
+    };
     loop {
         let next: Vec<bool> = (0..n as u32)
-            .map(|s| w[s as usize] && p.choices(s).any(|c| ok(&w, c)))
+            .map(|s| w[s as usize] && p.choices(ProdState(s)).any(|c| ok(&w, c.index())))
             .collect();
         if next == w {
             break;
@@ -196,8 +203,8 @@ fn naive_winning(p: &Product) -> (Vec<bool>, Vec<bool>) {
     }
     let mut pairs = vec![false; p.num_choices()];
     for s in 0..n as u32 {
-        for c in p.choices(s) {
-            pairs[c] = w[s as usize] && ok(&w, c);
+        for c in p.choices(ProdState(s)) {
+            pairs[c.index()] = w[s as usize] && ok(&w, c.index());
         }
     }
     (w, pairs)
@@ -232,7 +239,7 @@ fn product_follows_counter_semantics_on_robot5() {
             let (s, q) = (i / nf, i % nf);
             assert_eq!(p.model_state[i] as usize, s);
             assert_eq!(p.aut_state[i] as usize, q);
-            let choices = p.choices(i as u32);
+            let choices = p.choices(ProdState(i as u32));
             assert_eq!(choices.len(), m.choices[s].len());
             for (ci, c) in choices.enumerate() {
                 let mc = &m.choices[s][ci];
@@ -258,12 +265,12 @@ fn product_follows_counter_semantics_on_robot5() {
                             None => d.sink as usize,
                         }
                     };
-                    assert_eq!(p.succ_target[e] as usize, t * nf + expect_q);
+                    assert_eq!(p.succ_target[e].index(), t * nf + expect_q);
                 }
             }
         }
         // Initial: (5,5) read once: no a, no b → counters (1,1).
-        assert_eq!(p.initial as usize, 24 * nf + (1 + radix));
+        assert_eq!(p.initial.index(), 24 * nf + (1 + radix));
     }
 }
 
@@ -286,23 +293,23 @@ fn check_reachable_is_part_of_full(m: &Smdp, d: &Dkcba) {
     let r = reachable(m, d);
     let nf = d.num_states() as u32;
     let to_full = |i: u32| r.model_state[i as usize] * nf + r.aut_state[i as usize];
-    assert_eq!(to_full(r.initial), f.initial);
+    assert_eq!(to_full(r.initial.0), f.initial.0);
     let reach = f.reachable();
-    assert_eq!(reach.count_ones(..), r.num_states());
+    assert_eq!(reach.count(), r.num_states());
     for i in 0..r.num_states() as u32 {
         let fi = to_full(i);
-        assert!(reach.contains(fi as usize));
-        let (rc, fc) = (r.choices(i), f.choices(fi));
+        assert!(reach.contains(ProdState(fi)));
+        let (rc, fc) = (r.choices(ProdState(i)), f.choices(ProdState(fi)));
         assert_eq!(rc.len(), fc.len());
         for (a, b) in rc.zip(fc) {
             assert_eq!(r.choice_action[a], f.choice_action[b]);
             let ra: Vec<(u32, f64)> = r
                 .succs(a)
-                .map(|e| (to_full(r.succ_target[e]), r.succ_prob[e]))
+                .map(|e| (to_full(r.succ_target[e].0), r.succ_prob[e]))
                 .collect();
             let fb: Vec<(u32, f64)> = f
                 .succs(b)
-                .map(|e| (f.succ_target[e], f.succ_prob[e]))
+                .map(|e| (f.succ_target[e].0, f.succ_prob[e]))
                 .collect();
             assert_eq!(ra, fb);
         }
@@ -346,8 +353,8 @@ fn check_reach(p: &Product) {
         assert!(r.lower[s] <= r.values[s] && r.values[s] <= r.upper[s]);
         if w.states.contains(s) {
             assert_eq!(r.values[s], 1.0);
-            let c = r.policy[s].expect("W state has a policy") as usize;
-            assert!(w.allows(c), "policy on W stays in W_p");
+            let c = r.policy[s].expect("W state has a policy").index();
+            assert!(w.allows(ProdChoice::new(c)), "policy on W stays in W_p");
         }
     }
     let lp = max_reach_lp(p, &w).expect("LP solves");
@@ -432,7 +439,7 @@ fn hand_solved_retry_or_risk() {
         assert!(w.states.contains(nf)); // (g, 0)
         assert_eq!(r.values[2 * nf], 0.0); // (d, 0) is doomed
         let ev = evaluate_safety(&p, &r.policy);
-        assert!((ev[p.initial as usize] - r.values[p.initial as usize]).abs() < 1e-10);
+        assert!((ev[p.initial.index()] - r.values[p.initial.index()]).abs() < 1e-10);
     }
 }
 
@@ -455,13 +462,13 @@ fn self_loop_tie_does_not_trap_the_policy() {
     let d = counter_dkcba(&[], &[], &[], 0);
     let p = full(&m, &d);
     let mut target = FixedBitSet::with_capacity(p.num_states());
-    target.insert(p.initial as usize + 2); // (g, q0): state 1*|F| + 0 with |F| = 2
-    assert_eq!(p.model_state[p.initial as usize + 2], 1);
+    target.insert(p.initial.index() + 2); // (g, q0): state 1*|F| + 0 with |F| = 2
+    assert_eq!(p.model_state[p.initial.index() + 2], 1);
     let r = max_reach_target(&p, &target, 1e-12);
     assert!((r.values[0] - 0.5).abs() < 1e-12);
     let ev = evaluate_reach(&p, &r.policy, &target);
     assert!((ev[0] - 0.5).abs() < 1e-12, "policy value {}", ev[0]);
-    assert_eq!(p.choice_action[r.policy[0].unwrap() as usize], ActionId(1));
+    assert_eq!(p.choice_action[r.policy[0].unwrap().index()], ActionId(1));
 }
 
 /// A cycle of two states (an end component) where looping ties with leaving: the
@@ -526,7 +533,7 @@ fn check_risk(m: &Smdp, p: &Product, gamma: f64) {
     for s in 0..p.num_states() {
         assert_eq!(w.states.contains(s), r.policy[s].is_some());
         if let Some(c) = r.policy[s] {
-            assert!(w.allows(c as usize));
+            assert!(w.allows(c));
         }
     }
     let ev = evaluate_risk(p, &r.policy, &risk, gamma);
@@ -569,7 +576,7 @@ fn hand_solved_risk() {
     let r = min_risk(&p, &w, &risk, 0.9, 1e-12);
     assert!((r.values[0] - 10.0).abs() < 1e-11);
     assert!((r.q[1] - (3.0 + 9.0)).abs() < 1e-11);
-    assert_eq!(r.policy[0], Some(0));
+    assert_eq!(r.policy[0], Some(ProdChoice(0)));
 }
 
 /// Asking for more precision than doubles hold stops at the floating-point fixpoint
@@ -608,10 +615,10 @@ proptest! {
                 continue;
             }
             prop_assert!(within.contains(s));
-            let internal: Vec<usize> = p.choices(s as u32).filter(|&c| m.internal.contains(c)).collect();
+            let internal: Vec<ProdChoice> = p.choices(ProdState(s as u32)).filter(|&c| m.internal.contains(c)).collect();
             prop_assert!(!internal.is_empty());
-            for c in p.choices(s as u32) {
-                let inside = p.succs(c).all(|e| m.id[p.succ_target[e] as usize] == id);
+            for c in p.choices(ProdState(s as u32)) {
+                let inside = p.succs(c).all(|e| m.id[p.succ_target[e].index()] == id);
                 prop_assert_eq!(inside, m.internal.contains(c));
             }
             // Mutual reachability through internal choices.
@@ -619,9 +626,9 @@ proptest! {
             let mut stack = vec![s];
             seen[s] = true;
             while let Some(x) = stack.pop() {
-                for c in p.choices(x as u32).filter(|&c| m.internal.contains(c)) {
+                for c in p.choices(ProdState(x as u32)).filter(|&c| m.internal.contains(c)) {
                     for e in p.succs(c) {
-                        let t = p.succ_target[e] as usize;
+                        let t = p.succ_target[e].index();
                         if !seen[t] {
                             seen[t] = true;
                             stack.push(t);
@@ -638,7 +645,7 @@ proptest! {
         let mut c: Vec<bool> = (0..p.num_states()).map(|s| within.contains(s)).collect();
         loop {
             let next: Vec<bool> = (0..p.num_states())
-                .map(|s| c[s] && p.choices(s as u32).any(|ch| p.succs(ch).all(|e| c[p.succ_target[e] as usize])))
+                .map(|s| c[s] && p.choices(ProdState(s as u32)).any(|ch| p.succs(ch).all(|e| c[p.succ_target[e].index()])))
                 .collect();
             if next == c { break; }
             c = next;
@@ -700,11 +707,11 @@ fn full_product_is_thread_count_independent() {
 }
 
 /// The product with only `policy`'s choice kept per state (its induced chain as an MDP).
-fn restrict(p: &Product, policy: &[Option<u32>]) -> Product {
+fn restrict(p: &Product, policy: &[Option<ProdChoice>]) -> Product {
     let mut q = Product {
         choice_start: vec![0],
-        choice_action: Vec::new(),
-        choice_model: Vec::new(),
+        choice_action: Default::default(),
+        choice_model: Default::default(),
         succ_start: vec![0],
         succ_target: Vec::new(),
         succ_prob: Vec::new(),
@@ -712,7 +719,7 @@ fn restrict(p: &Product, policy: &[Option<u32>]) -> Product {
         ..p.clone()
     };
     for c in policy {
-        let c = c.expect("total policy") as usize;
+        let c = c.expect("total policy");
         q.choice_action.push(p.choice_action[c]);
         q.choice_model.push(p.choice_model[c]);
         for e in p.succs(c) {
@@ -728,14 +735,19 @@ fn restrict(p: &Product, policy: &[Option<u32>]) -> Product {
 
 /// (I − γP) V = r by Gaussian elimination with partial pivoting (dense, small n).
 #[allow(clippy::needless_range_loop)] // index arithmetic reads clearer here
-fn solve_discounted(p: &Product, policy: &[Option<u32>], risk: &[f64], gamma: f64) -> Vec<f64> {
+fn solve_discounted(
+    p: &Product,
+    policy: &[Option<ProdChoice>],
+    risk: &[f64],
+    gamma: f64,
+) -> Vec<f64> {
     let n = p.num_states();
     let mut a = vec![vec![0.0; n + 1]; n];
     for s in 0..n {
         a[s][s] += 1.0;
-        let c = policy[s].unwrap() as usize;
+        let c = policy[s].unwrap();
         for e in p.succs(c) {
-            a[s][p.succ_target[e] as usize] -= gamma * p.succ_prob[e];
+            a[s][p.succ_target[e].index()] -= gamma * p.succ_prob[e];
             a[s][n] += p.succ_prob[e] * risk[e];
         }
     }
@@ -766,11 +778,9 @@ proptest! {
     fn evaluation_of_arbitrary_policies(seed in any::<u64>()) {
         let (m, _, p) = random_product(seed);
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9011c7);
-        let policy: Vec<Option<u32>> = (0..p.num_states() as u32)
-            .map(|s| {
-                let r = p.choices(s);
-                Some(rng.random_range(r.start as u32..r.end as u32))
-            })
+        let policy: Vec<Option<ProdChoice>> = p
+            .states()
+            .map(|s| Some(ProdChoice(rng.random_range(p.choices(s).raw()))))
             .collect();
         let q = restrict(&p, &policy);
         let wq = winning(&q);
@@ -789,7 +799,7 @@ proptest! {
 /// The SCC-ordered Gauss–Seidel risk against the Jacobi value iteration and the LP,
 /// with its own bound, and its policy evaluation against the Jacobi evaluation.
 fn check_risk_scc(m: &Smdp, p: &Product, gamma: f64, eps: f64) {
-    use kobuchi::exact::risk::{min_risk_scc, policy_risk};
+    use kobuchi::exact::risk::min_risk_scc;
     let w = winning(p);
     let risk = succ_risk_with(p, m, mean_plus_std);
     let r = min_risk_scc(p, &w, &risk, gamma, eps);
@@ -821,9 +831,7 @@ fn check_risk_scc(m: &Smdp, p: &Product, gamma: f64, eps: f64) {
     for s in 0..p.num_states() {
         assert_eq!(w.states.contains(s), r.policy[s].is_some());
     }
-    let ev = policy_risk(p, &r.policy, &risk, gamma, 1e-11);
-    let ev_jacobi = evaluate_risk(p, &r.policy, &risk, gamma);
-    assert_all_close(&ev, &ev_jacobi, 1e-9, "policy_risk vs evaluate_risk");
+    let ev = evaluate_risk(p, &r.policy, &risk, gamma);
     for s in w.states.ones() {
         assert!(close(ev[s], r.values[s], 1e-9), "π_win attains V* at {s}");
     }
@@ -846,20 +854,18 @@ proptest! {
         check_risk_scc(&m, &p, gamma, 1e-10);
     }
 
-    /// Arbitrary policies: `policy_risk` against a direct linear solve.
+    /// Arbitrary policies: the oracle's `evaluate_risk` against a direct linear solve.
     #[test]
     fn policy_risk_of_arbitrary_policies(seed in any::<u64>()) {
         let (m, _, p) = random_product(seed);
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5cc);
-        let policy: Vec<Option<u32>> = (0..p.num_states() as u32)
-            .map(|s| {
-                let r = p.choices(s);
-                Some(rng.random_range(r.start as u32..r.end as u32))
-            })
+        let policy: Vec<Option<ProdChoice>> = p
+            .states()
+            .map(|s| Some(ProdChoice(rng.random_range(p.choices(s).raw()))))
             .collect();
         let risk = succ_risk_with(&p, &m, mean_plus_std);
-        let v = kobuchi::exact::risk::policy_risk(&p, &policy, &risk, 0.8, 1e-12);
+        let v = evaluate_risk(&p, &policy, &risk, 0.8);
         let direct = solve_discounted(&p, &policy, &risk, 0.8);
-        assert_all_close(&v, &direct, 1e-9, "policy_risk vs direct solve");
+        assert_all_close(&v, &direct, 1e-9, "evaluate_risk vs direct solve");
     }
 }

@@ -7,6 +7,9 @@ use kobuchi::export::exchange::to_explicit;
 use kobuchi::export::mdp::{ExportModel, expected_choice_rewards};
 use kobuchi::export::model_dot::to_dot;
 use kobuchi::export::prism::to_prism;
+use kobuchi::policy::ProductPolicy;
+#[allow(unused_imports)]
+use kobuchi::product::{ProdChoice, ProdState};
 use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -730,12 +733,12 @@ fn local_product(m: &Smdp, d: &Dkcba) -> Product {
     let mut p = Product {
         num_aut_states: nq,
         aut_sink: d.sink,
-        model_state: vec![],
-        aut_state: vec![],
-        initial: 0,
+        model_state: vec![].into(),
+        aut_state: vec![].into(),
+        initial: ProdState(0),
         choice_start: vec![0],
-        choice_action: vec![],
-        choice_model: vec![],
+        choice_action: vec![].into(),
+        choice_model: vec![].into(),
         succ_start: vec![0],
         succ_target: vec![],
         succ_prob: vec![],
@@ -757,7 +760,7 @@ fn local_product(m: &Smdp, d: &Dkcba) -> Product {
                     states.push(key);
                     next
                 });
-                p.succ_target.push(id);
+                p.succ_target.push(ProdState(id));
                 p.succ_prob.push(o.prob);
                 p.succ_outcome.push(oi as u32);
             }
@@ -777,7 +780,7 @@ fn check_product_export(
     d: &Dkcba,
     p: &Product,
     win: &FixedBitSet,
-    policy: Option<&[Option<u32>]>,
+    policy: Option<&[Option<ProdChoice>]>,
     text: &str,
 ) -> usize {
     let want = model_transitions(m);
@@ -821,7 +824,7 @@ fn check_product_export(
             None => {
                 // All the product state's choices, once each.
                 let mut all: Vec<String> = p
-                    .choices(i as u32)
+                    .choices(ProdState(i as u32))
                     .map(|c| m.actions[p.choice_action[c].0 as usize].clone())
                     .collect();
                 all.sort();
@@ -832,8 +835,8 @@ fn check_product_export(
             Some(pi) => {
                 assert_eq!(acts.len(), 1, "one choice per state in the induced chain");
                 let c = pi[i]
-                    .map(|c| c as usize)
-                    .unwrap_or(p.choices(i as u32).start);
+                    .map(|c| c.index())
+                    .unwrap_or(p.choices(ProdState(i as u32)).first().index());
                 assert_eq!(acts[0], m.actions[p.choice_action[c].0 as usize]);
             }
         }
@@ -858,8 +861,8 @@ fn check_product_export(
     assert_eq!(
         split(&init),
         (
-            p.model_state[p.initial as usize] as i64,
-            p.aut_state[p.initial as usize] as i64
+            p.model_state[p.initial.index()] as i64,
+            p.aut_state[p.initial.index()] as i64
         )
     );
     seen.len()
@@ -876,7 +879,7 @@ fn product_and_induced_round_trip_random() {
         let p = local_product(&m, &d);
         let mut win = FixedBitSet::with_capacity(p.num_states());
         for s in 0..p.num_states() {
-            if !p.is_rejecting(s as u32) && rng.random_bool(0.5) {
+            if !p.is_rejecting(ProdState(s as u32)) && rng.random_bool(0.5) {
                 win.insert(s);
             }
         }
@@ -895,10 +898,11 @@ fn product_and_induced_round_trip_random() {
         );
         let n = check_product_export(&m, &d, &p, &win, None, &to_prism(&e));
         assert_eq!(n, p.num_states());
-        let policy: Vec<Option<u32>> = (0..p.num_states() as u32)
+        let policy: Vec<Option<ProdChoice>> = p
+            .states()
             .map(|s| {
                 let cs = p.choices(s);
-                (rng.random_bool(0.9)).then(|| rng.random_range(cs.start..cs.end) as u32)
+                (rng.random_bool(0.9)).then(|| ProdChoice(rng.random_range(cs.raw())))
             })
             .collect();
         let e = ExportModel::induced(
@@ -906,7 +910,7 @@ fn product_and_induced_round_trip_random() {
             &p,
             &d.names,
             Some(&win),
-            &policy,
+            &ProductPolicy::from_deterministic(&policy),
             std::slice::from_ref(&risk),
             Start::Initial,
         );
@@ -921,8 +925,8 @@ fn product_and_induced_round_trip_random() {
                 .find(|&i| p.model_state[i] == s && p.aut_state[i] == q)
                 .unwrap();
             let c = policy[i]
-                .map(|c| c as usize)
-                .unwrap_or(p.choices(i as u32).start);
+                .map(|c| c.index())
+                .unwrap_or(p.choices(ProdState(i as u32)).first().index());
             let ch = &m.choices[s as usize][p.choice_model[c] as usize];
             let want: f64 = ch
                 .outcomes
@@ -983,7 +987,7 @@ fn models_round_trip() {
                 &a.product,
                 &d.names,
                 Some(w),
-                &a.policy.to_deterministic(),
+                &a.policy,
                 &[],
                 Start::Initial,
             );

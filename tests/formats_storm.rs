@@ -101,7 +101,7 @@ fn exports() -> Vec<(String, ExportModel)> {
         prod.ensure_props(&phi.aps);
         out.push((format!("{}/product", m.name), prod));
         // The chain of "always the first choice" (a policy that leaves every state free).
-        let free = vec![None; p.num_states()];
+        let free = kobuchi::policy::ProductPolicy::undefined(p.num_states());
         let chain = ExportModel::induced(&m, &p, &d.names, None, &free, &[], Start::Initial);
         out.push((format!("{}/chain", m.name), chain));
     }

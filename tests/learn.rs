@@ -6,6 +6,8 @@ use kobuchi::compare::{self, Report};
 use kobuchi::exact::analysis::Analysis;
 use kobuchi::learn::{LearnConfig, LearnerKind, ProductKind};
 use kobuchi::problem::Problem;
+#[allow(unused_imports)]
+use kobuchi::product::{ProdChoice, ProdState};
 
 fn robot5() -> Problem {
     Problem::running_example().expect("robot5 translates")
@@ -56,8 +58,8 @@ fn learned_wp_is_always_a_superset_of_the_exact_one() {
         );
         let prod = &truth.product;
         for i in 0..prod.num_states() {
-            for c in prod.choices(i as u32) {
-                if truth.winning.pairs.contains(c) {
+            for c in prod.choices(ProdState(i as u32)) {
+                if truth.winning.pairs.contains(c.index()) {
                     assert!(r.in_wp(
                         prod.model_state[i],
                         prod.aut_state[i],

@@ -3,6 +3,8 @@
 //! `models/bad/` is rejected with a located diagnostic (snapshots in
 //! `golden/errors/models/`), never a panic.
 
+#[allow(unused_imports)]
+use kobuchi::product::{ProdChoice, ProdState};
 use std::path::{Path, PathBuf};
 
 use kobuchi::smdp::grid::{self, cell_name};
@@ -408,7 +410,7 @@ fn explicit_models_have_nontrivial_winning_regions() {
         let w = winning(&p);
         let mut got = BTreeSet::new();
         for s in 0..p.num_states() as u32 {
-            for c in p.choices(s) {
+            for c in p.choices(ProdState(s)) {
                 if w.allows(c) {
                     let ms = &m.states[p.model_state[s as usize] as usize];
                     got.insert(format!("{ms}:{}", m.actions[p.choice_action[c].0 as usize]));
@@ -418,7 +420,7 @@ fn explicit_models_have_nontrivial_winning_regions() {
         let want: BTreeSet<String> = want.iter().map(|s| s.to_string()).collect();
         assert_eq!(got, want, "{file} K={k}");
         assert_eq!(
-            w.states.contains(p.initial as usize),
+            w.states.contains(p.initial.index()),
             initial_wins,
             "{file} K={k}"
         );

@@ -15,6 +15,8 @@ use kobuchi::learn::interval::{IEdge, IntervalMdp, reach_bounds};
 use kobuchi::learn::{LearnConfig, LearnerKind};
 use kobuchi::problem::{Problem, Request};
 use kobuchi::product::Product;
+#[allow(unused_imports)]
+use kobuchi::product::{ProdChoice, ProdState};
 use kobuchi::smdp::Smdp;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -49,7 +51,7 @@ fn random_case(seed: u64) -> Case {
         let smdp = kobuchi::smdp::random::random_smdp(&mut rng, 6, 2, 2);
         let problem = Problem::from_smdp(smdp, "random", &req).expect("translates");
         let t = Analysis::of(&problem);
-        let init_in_w = t.winning.states.contains(t.product.initial as usize);
+        let init_in_w = t.winning.states.contains(t.product.initial.index());
         if t.w_size() > 0 && !init_in_w && t.sat_opt() > 0.0 {
             return Case {
                 name: format!("random{s}"),
@@ -147,21 +149,21 @@ fn coverage_is_at_least_the_confidence_and_halved_intervals_are_caught() {
 }
 
 /// The product as an interval MDP with point intervals: W states value 1, Acc⊗ 0.
-fn point_imdp(p: &Product, truth: &Analysis, policy: Option<&[Option<u32>]>) -> IntervalMdp {
+fn point_imdp(p: &Product, truth: &Analysis, policy: Option<&[Option<ProdChoice>]>) -> IntervalMdp {
     let mut m = IntervalMdp::default();
     for s in 0..p.num_states() {
         if truth.winning.states.contains(s) {
             m.push_state(Some(1.0), &[]);
-        } else if p.is_rejecting(s as u32) {
+        } else if p.is_rejecting(ProdState(s as u32)) {
             m.push_state(Some(0.0), &[]);
         } else {
             let pairs: Vec<Vec<IEdge>> = p
-                .choices(s as u32)
-                .filter(|&c| policy.is_none_or(|pol| pol[s] == Some(c as u32)))
+                .choices(ProdState(s as u32))
+                .filter(|&c| policy.is_none_or(|pol| pol[s] == Some(c)))
                 .map(|c| {
                     p.succs(c)
                         .map(|e| IEdge {
-                            target: p.succ_target[e],
+                            target: p.succ_target[e].0,
                             lo: p.succ_prob[e],
                             hi: p.succ_prob[e],
                         })
@@ -193,13 +195,13 @@ fn interval_iteration_with_point_intervals_is_the_exact_analysis() {
         }
         // A fixed policy (the first choice everywhere, W's first winning choice inside
         // W): against the oracle's evaluation of the chain.
-        let policy: Vec<Option<u32>> = (0..p.num_states())
+        let policy: Vec<Option<ProdChoice>> = p
+            .states()
             .map(|s| {
-                let mut cs = p.choices(s as u32);
-                let first = cs.clone().next().map(|c| c as u32);
-                if truth.winning.states.contains(s) {
-                    cs.find(|&c| truth.winning.pairs.contains(c))
-                        .map(|c| c as u32)
+                let mut cs = p.choices(s);
+                let first = cs.clone().next();
+                if truth.winning.states.contains(s.index()) {
+                    cs.find(|&c| truth.winning.pairs.contains(c.index()))
                 } else {
                     first
                 }

@@ -11,6 +11,8 @@ use kobuchi::automata::dkcba::Dkcba;
 use kobuchi::exact::analysis::{Analysis, Params, ProductKind, analyse};
 use kobuchi::exact::evaluate::evaluate;
 use kobuchi::policy::{ProductPolicy, Rejecting, UndefinedPolicy, chain, read, write};
+#[allow(unused_imports)]
+use kobuchi::product::{ProdChoice, ProdState};
 use kobuchi::report::evaluate::{self, ReportInputs};
 use kobuchi::smdp::Smdp;
 use std::path::{Path, PathBuf};
@@ -76,7 +78,7 @@ fn inputs(pr: &Problem) -> ReportInputs<'_> {
 fn round_trip(pr: &Problem) -> (ProductPolicy, kobuchi::policy::Coverage, String) {
     let p = &pr.a.product;
     let pol = pr.a.policy.clone();
-    let all: Vec<u32> = (0..p.num_states() as u32).collect();
+    let all: Vec<ProdState> = p.states().collect();
     let text = write::kobuchi_json(&pol, p, &pr.smdp, &pr.dkcba, &all, &header(pr));
     let named = read::kobuchi_json("p.json", &text).expect("reads back");
     let (back, cov) = named
@@ -92,12 +94,12 @@ fn optimal_policy_round_trips_and_attains_249_over_256_on_robot5() {
         let p = &pr.a.product;
         let (back, cov, _) = round_trip(&pr);
         // Every state with a π* choice is defined, and the choices are the same.
-        let expected: Vec<Option<u32>> = pr.a.policy.to_deterministic();
+        let expected = pr.a.policy.to_deterministic();
         assert_eq!(back.to_deterministic(), expected);
         assert_eq!(cov.filled_uniform, 0);
         back.check(p).unwrap();
         let (r, ev) = evaluate::report(&inputs(&pr), &pr.a, &back, cov);
-        let init = p.initial as usize;
+        let init = p.initial.index();
         assert!(
             (ev.sat[init] - 249.0 / 256.0).abs() <= 1e-12,
             "{}",
@@ -132,18 +134,18 @@ fn into_c(pr: &Problem) -> (u32, usize) {
     let (p, m) = (&pr.a.product, &pr.smdp);
     for s in pr.a.bfs_order() {
         if p.is_rejecting(s)
-            || pr.a.reach.values[s as usize] <= 0.0
-            || pr.a.policy.choice(s as usize).is_none()
+            || pr.a.reach.values[s.index()] <= 0.0
+            || pr.a.policy.choice(s.index()).is_none()
         {
             continue;
         }
         for c in p.choices(s) {
-            let hits = m.choices[p.model_state[s as usize] as usize][p.choice_model[c] as usize]
+            let hits = m.choices[p.model_state[s.index()] as usize][p.choice_model[c] as usize]
                 .outcomes
                 .iter()
                 .any(|o| m.labels[o.target.0 as usize].iter().any(|l| l == "c"));
             if hits {
-                return (s, c);
+                return (s.0, c.index());
             }
         }
     }
@@ -188,8 +190,8 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
     // The loss at s, computed from the definition with Pr_max.
     let v = &pr.a.reach.values;
     let expected_loss = v[s as usize]
-        - p.succs(c)
-            .map(|e| p.succ_prob[e] * v[p.succ_target[e] as usize])
+        - p.succs(ProdChoice::new(c))
+            .map(|e| p.succ_prob[e] * v[p.succ_target[e].index()])
             .sum::<f64>();
     assert!(
         expected_loss > 1e-3,
@@ -202,7 +204,7 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
     assert_eq!(r.states_not_optimal, 1);
     // gap at the initial state = Σ visits × loss (performance difference identity), and
     // the evaluation equals the oracle's on the deterministic edited policy.
-    let init = p.initial as usize;
+    let init = p.initial.index();
     let gap = v[init] - ev.sat[init];
     let sum: f64 = (0..p.num_states()).map(|x| ev.visits[x] * ev.loss[x]).sum();
     assert!(
@@ -357,7 +359,7 @@ fn undefined_states_can_be_filled_uniformly_and_are_counted() {
         )
         .unwrap(),
     );
-    let init = pr.a.product.initial as usize;
+    let init = pr.a.product.initial.index();
     assert!(ev.sat[init] < pr.a.reach.values[init]);
 }
 
@@ -488,7 +490,7 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
         )
         .unwrap(),
     );
-    let init = p.initial as usize;
+    let init = p.initial.index();
     assert!((ev.sat[init] - 249.0 / 256.0).abs() <= 1e-9);
     let applied = res["applied"].as_object().unwrap();
     let pmax = res["pmax"].as_object().unwrap();
@@ -529,7 +531,7 @@ use rand_chacha::ChaCha8Rng;
 fn random_policy(rng: &mut ChaCha8Rng, p: &kobuchi::product::Product) -> ProductPolicy {
     let dist: Vec<Option<Vec<(u32, f64)>>> = (0..p.num_states() as u32)
         .map(|s| {
-            let r: Vec<u32> = p.choices(s).map(|c| c as u32).collect();
+            let r: Vec<u32> = p.choices(ProdState(s)).map(|c| c.0).collect();
             if r.len() == 1 || rng.random_bool(0.33) {
                 return Some(vec![(r[rng.random_range(0..r.len())], 1.0)]);
             }
@@ -554,12 +556,18 @@ fn random_policy(rng: &mut ChaCha8Rng, p: &kobuchi::product::Product) -> Product
 fn safety_from_above(p: &kobuchi::product::Product, pol: &ProductPolicy) -> Vec<f64> {
     let n = p.num_states();
     let mut x: Vec<f64> = (0..n)
-        .map(|s| if p.is_rejecting(s as u32) { 0.0 } else { 1.0 })
+        .map(|s| {
+            if p.is_rejecting(ProdState(s as u32)) {
+                0.0
+            } else {
+                1.0
+            }
+        })
         .collect();
     for _ in 0..2_000_000 {
         let mut delta: f64 = 0.0;
         for s in 0..n {
-            if p.is_rejecting(s as u32) {
+            if p.is_rejecting(ProdState(s as u32)) {
                 continue;
             }
             let v: f64 = pol
@@ -567,8 +575,8 @@ fn safety_from_above(p: &kobuchi::product::Product, pol: &ProductPolicy) -> Vec<
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
-                        .succs(c as usize)
-                        .map(|e| p.succ_prob[e] * x[p.succ_target[e] as usize])
+                        .succs(ProdChoice::new(c as usize))
+                        .map(|e| p.succ_prob[e] * x[p.succ_target[e].index()])
                         .sum::<f64>()
                 })
                 .sum();
@@ -688,9 +696,9 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
             for s in w.states.ones() {
                 let allowed: Vec<u32> =
                     pr.a.product
-                        .choices(s as u32)
+                        .choices(ProdState(s as u32))
                         .filter(|&c| w.allows(c))
-                        .map(|c| c as u32)
+                        .map(|c| c.0)
                         .collect();
                 let x = 1.0 / allowed.len() as f64;
                 pol.set(s, Some(allowed.into_iter().map(|c| (c, x)).collect()));
@@ -807,7 +815,7 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
             }
         }
         // gap = Σ visits × local loss at the initial state.
-        let init = p.initial as usize;
+        let init = p.initial.index();
         let gap = pr.a.reach.values[init] - ev.sat[init];
         let sum: f64 = (0..p.num_states()).map(|x| ev.visits[x] * ev.loss[x]).sum();
         assert!(
@@ -872,7 +880,7 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
         )
         .unwrap(),
     );
-    assert!((ev.sat[p.initial as usize] - 249.0 / 256.0).abs() <= 1e-12);
+    assert!((ev.sat[p.initial.index()] - 249.0 / 256.0).abs() <= 1e-12);
 }
 
 #[test]
@@ -908,7 +916,7 @@ fn mangled_policy_files_never_panic() {
     let p = &pr.a.product;
     let e = ExportModel::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
     let pol = pr.a.policy.clone();
-    let few: Vec<u32> = (0..p.num_states() as u32).take(40).collect();
+    let few: Vec<ProdState> = p.states().take(40).collect();
     let json = write::kobuchi_json(&pol, p, &pr.smdp, &pr.dkcba, &few, &header(&pr));
     let storm: String = scheduler::write_storm(&pol, &e, p)
         .chars()

@@ -281,7 +281,7 @@ fn robot5_in_prism_equals_robot5_toml() {
         a.winning.pairs.count_ones(..),
         c.winning.pairs.count_ones(..)
     );
-    let (ia, ic) = (a.product.initial as usize, c.product.initial as usize);
+    let (ia, ic) = (a.product.initial.index(), c.product.initial.index());
     assert!((a.reach.values[ia] - c.reach.values[ic]).abs() <= 1e-9);
     assert_eq!(a.winning.states.contains(ia), c.winning.states.contains(ic));
     if a.winning.states.contains(ia) {

@@ -233,7 +233,7 @@ fn kobuchi_prob(m: &ExplicitModel, spec: &str, k: u32) -> f64 {
         kind: ProductKind::Reachable,
     };
     let a = analyse(&smdp, &d, &params);
-    a.reach.values[a.product.initial as usize]
+    a.reach.values[a.product.initial.index()]
 }
 
 /// Max probability of eventually reaching `label`, on the product with a trivial
@@ -253,7 +253,7 @@ fn kobuchi_pmax_reach(m: &ExplicitModel, label: &str) -> f64 {
         }
     }
     let r = kobuchi::exact::reach::max_reach_target(&p, &target, 1e-11);
-    r.values[p.initial as usize]
+    r.values[p.initial.index()]
 }
 
 /// K' of docs/models.md: det(B,K) for `F "L"` rejects once K letters without L have

@@ -388,9 +388,9 @@ fn exports(c: &Case) -> (ExportModel, ExportModel) {
     prod.ensure_props(&c.phi.aps);
     // π* needs π_win, which needs the risk; without it, π_tr alone must attain sat_prob.
     let policy = &if has_risk(c) {
-        c.a.policy.to_deterministic()
+        c.a.policy.clone()
     } else {
-        c.a.reach.policy.clone()
+        kobuchi::policy::ProductPolicy::from_deterministic(&c.a.reach.policy)
     };
     let chain = ExportModel::induced(
         &c.smdp,

@@ -5,13 +5,13 @@
 
 use super::metrics::{compare, evaluate_learned, product_policy};
 use super::{RunMetrics, derive_seed};
+use crate::automata::AutState;
 use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::Analysis;
 use crate::learn::pac::{self, Certificate, StopReason};
 use crate::learn::{self, LearnConfig, LearnResult, ProductKind};
-use crate::automata::AutState;
-use crate::smdp::{Smdp, StateId};
 use crate::smdp::sim::ModelSimulator;
+use crate::smdp::{Smdp, StateId};
 use rayon::prelude::*;
 use serde::Serialize;
 

@@ -43,9 +43,8 @@ pub fn learn_run(
     run: u64,
     progress: &mut dyn FnMut(learn::Progress),
 ) -> LearnResult {
-    let usable = |s: u32, q: u32| {
-        truth.contains(crate::smdp::StateId(s), crate::automata::AutState(q))
-    };
+    let usable =
+        |s: u32, q: u32| truth.contains(crate::smdp::StateId(s), crate::automata::AutState(q));
     let usable: Option<&dyn Fn(u32, u32) -> bool> = match truth.kind {
         ProductKind::Full => None,
         ProductKind::Reachable => Some(&usable),

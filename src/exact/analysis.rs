@@ -6,11 +6,11 @@
 use super::reach::{ReachResult, max_reach_with};
 use super::risk::{RiskResult, combined, min_risk_scc, succ_risk};
 use super::winning::{Winning, winning_with};
+use crate::automata::AutState;
 use crate::automata::dkcba::Dkcba;
 use crate::policy::ProductPolicy;
 use crate::problem::{Problem, Settings};
 use crate::product::build::build;
-use crate::automata::AutState;
 use crate::product::{Predecessors, ProdState, Product};
 use crate::smdp::{RiskMeasure, Smdp, StateId};
 use fixedbitset::FixedBitSet;
@@ -142,7 +142,9 @@ impl Analysis {
         if q.0 >= self.nq {
             return None;
         }
-        let i = *self.index.get(s.0 as usize * self.nq as usize + q.index())?;
+        let i = *self
+            .index
+            .get(s.0 as usize * self.nq as usize + q.index())?;
         (i != u32::MAX).then_some(ProdState(i))
     }
     /// |W_p|.

@@ -33,7 +33,10 @@ pub fn mecs(p: &Product, within: &FixedBitSet) -> Mecs {
     let mut allowed = ChoiceSet::with_capacity(p.num_choices());
     for &s in &nodes {
         for c in p.choices(s) {
-            if p.succ_target[p.succs(c)].iter().all(|t| within.contains(t.index())) {
+            if p.succ_target[p.succs(c)]
+                .iter()
+                .all(|t| within.contains(t.index()))
+            {
                 allowed.insert(c);
             }
         }
@@ -48,7 +51,8 @@ pub fn mecs(p: &Product, within: &FixedBitSet) -> Mecs {
             if cand.contains(s.index()) {
                 for c in p.choices(s) {
                     if allowed.contains(c) {
-                        g.adj.extend(p.succ_target[p.succs(c)].iter().map(|&t| local[t]));
+                        g.adj
+                            .extend(p.succ_target[p.succs(c)].iter().map(|&t| local[t]));
                     }
                 }
             }

@@ -11,8 +11,8 @@
 use super::graph::{can_reach, prob1e};
 use super::mec::mecs;
 use super::winning::Winning;
-use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
 use crate::product::StateSet;
+use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
 use fixedbitset::FixedBitSet;
 
 /// Iteration cap of the interval iteration; the result still carries sound bounds.

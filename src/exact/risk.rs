@@ -382,6 +382,12 @@ pub fn combined(
     win: &StateVec<Option<ProdChoice>>,
 ) -> StateVec<Option<ProdChoice>> {
     tr.indices()
-        .map(|s| if w.states.contains(s.index()) { win[s] } else { tr[s] })
+        .map(|s| {
+            if w.states.contains(s.index()) {
+                win[s]
+            } else {
+                tr[s]
+            }
+        })
         .collect()
 }

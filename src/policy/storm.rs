@@ -122,7 +122,9 @@ pub fn read_storm(
                     let Value::Number(i) = iv.value else {
                         return Err(d(iv.span, "`index` must be a number".into()));
                     };
-                    let ok = i >= 0.0 && i.fract() == 0.0 && p.choices(ProdState(s)).contains(ProdChoice(i as u32));
+                    let ok = i >= 0.0
+                        && i.fract() == 0.0
+                        && p.choices(ProdState(s)).contains(ProdChoice(i as u32));
                     if !ok {
                         let r = p.choices(ProdState(s));
                         return Err(d(iv.span, format!("choice index {i} is not a choice of state {}", e.names[s as usize]))

@@ -174,6 +174,22 @@ impl<I: Idx, T> IndexMut<I> for IdVec<I, T> {
     }
 }
 
+/// Positions stay usable where a loop runs over raw positions (tests, oracles).
+impl<I, T> Index<usize> for IdVec<I, T> {
+    type Output = T;
+    #[inline]
+    fn index(&self, i: usize) -> &T {
+        &self.raw[i]
+    }
+}
+
+impl<I, T> IndexMut<usize> for IdVec<I, T> {
+    #[inline]
+    fn index_mut(&mut self, i: usize) -> &mut T {
+        &mut self.raw[i]
+    }
+}
+
 impl<'a, I, T> IntoIterator for &'a IdVec<I, T> {
     type Item = &'a T;
     type IntoIter = std::slice::Iter<'a, T>;
@@ -218,6 +234,11 @@ impl ChoiceRange {
     pub fn nth_choice(&self, i: u32) -> ProdChoice {
         debug_assert!(self.start + i < self.end);
         ProdChoice(self.start + i)
+    }
+    /// The choice numbers `start..end` as integers.
+    #[inline]
+    pub fn raw(&self) -> std::ops::Range<u32> {
+        self.start..self.end
     }
     /// The position of `c` among these choices (the model's choice order).
     #[inline]

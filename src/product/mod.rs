@@ -7,7 +7,9 @@ pub mod build;
 pub mod ids;
 pub mod pred;
 
-pub use ids::{ChoiceRange, ChoiceSet, ChoiceVec, Idx, IdSet, IdVec, ProdChoice, ProdState, StateSet, StateVec};
+pub use ids::{
+    ChoiceRange, ChoiceSet, ChoiceVec, IdSet, IdVec, Idx, ProdChoice, ProdState, StateSet, StateVec,
+};
 pub use pred::Predecessors;
 
 use crate::smdp::ActionId;

@@ -4,7 +4,22 @@
 
 use fixedbitset::FixedBitSet;
 use kobuchi::graph::{Csr, tarjan};
-use kobuchi::product::Product;
+use kobuchi::product::{ProdChoice, ProdState, Product};
+
+/// The successor entries of choice `c`, read off the raw CSR arrays.
+fn succs(p: &Product, c: usize) -> std::ops::Range<usize> {
+    p.succ_start[c] as usize..p.succ_start[c + 1] as usize
+}
+
+/// Whether `c` is a choice of state `s`, read off the raw CSR arrays.
+fn owns(p: &Product, s: usize, c: usize) -> bool {
+    (p.choice_start[s] as usize..p.choice_start[s + 1] as usize).contains(&c)
+}
+
+/// The target state of successor entry `e`.
+fn succ_state(p: &Product, e: usize) -> usize {
+    p.succ_target[e].index()
+}
 
 /// Half-width to which [`evaluate_safety`] iterates.
 pub const SAFETY_PRECISION: f64 = 1e-13;
@@ -18,16 +33,13 @@ const MAX_SWEEPS: usize = 10_000_000;
 /// Graph analysis first: bottom SCCs free of Acc⊗ have value 1, states that cannot
 /// reach them 0, states that cannot reach a 0-state 1; the rest (no end components
 /// left) by interval iteration to a half-width of [`SAFETY_PRECISION`].
-pub fn evaluate_safety(p: &Product, policy: &[Option<u32>]) -> Vec<f64> {
+pub fn evaluate_safety(p: &Product, policy: &[Option<ProdChoice>]) -> Vec<f64> {
     let n = p.num_states();
-    let chosen = |s: usize| -> Option<usize> {
-        policy[s]
-            .map(|c| c as usize)
-            .filter(|c| p.choices(s as u32).contains(c))
-    };
+    let chosen =
+        |s: usize| -> Option<usize> { policy[s].map(|c| c.index()).filter(|&c| owns(p, s, c)) };
     let mut bad = FixedBitSet::with_capacity(n);
     for s in 0..n {
-        if p.is_rejecting(s as u32) || chosen(s).is_none() {
+        if p.is_rejecting(ProdState::new(s)) || chosen(s).is_none() {
             bad.insert(s);
         }
     }
@@ -40,7 +52,7 @@ pub fn evaluate_safety(p: &Product, policy: &[Option<u32>]) -> Vec<f64> {
         if !bad.contains(s)
             && let Some(c) = chosen(s)
         {
-            g.adj.extend(p.succs(c).map(|e| p.succ_target[e]));
+            g.adj.extend(succs(p, c).map(|e| succ_state(p, e) as u32));
         }
         g.start.push(g.adj.len() as u32);
     }
@@ -64,13 +76,14 @@ pub fn evaluate_safety(p: &Product, policy: &[Option<u32>]) -> Vec<f64> {
 
 /// Pr(F `target`) from every state of the chain induced by `policy` (a state without a
 /// valid choice is absorbing). Same method and precision as [`evaluate_safety`].
-pub fn evaluate_reach(p: &Product, policy: &[Option<u32>], target: &FixedBitSet) -> Vec<f64> {
+pub fn evaluate_reach(
+    p: &Product,
+    policy: &[Option<ProdChoice>],
+    target: &FixedBitSet,
+) -> Vec<f64> {
     let n = p.num_states();
-    let chosen = |s: usize| -> Option<usize> {
-        policy[s]
-            .map(|c| c as usize)
-            .filter(|c| p.choices(s as u32).contains(c))
-    };
+    let chosen =
+        |s: usize| -> Option<usize> { policy[s].map(|c| c.index()).filter(|&c| owns(p, s, c)) };
     let mut g = Csr {
         start: Vec::with_capacity(n + 1),
         adj: Vec::new(),
@@ -80,7 +93,7 @@ pub fn evaluate_reach(p: &Product, policy: &[Option<u32>], target: &FixedBitSet)
         if !target.contains(s)
             && let Some(c) = chosen(s)
         {
-            g.adj.extend(p.succs(c).map(|e| p.succ_target[e]));
+            g.adj.extend(succs(p, c).map(|e| succ_state(p, e) as u32));
         }
         g.start.push(g.adj.len() as u32);
     }
@@ -125,8 +138,8 @@ fn reach_in_chain(
         for &s in &order {
             let c = chosen(s as usize).expect("a state with edges has a choice");
             let (mut lo, mut up) = (0.0, 0.0);
-            for e in p.succs(c) {
-                let t = p.succ_target[e] as usize;
+            for e in succs(p, c) {
+                let t = succ_state(p, e);
                 lo += p.succ_prob[e] * lower[t];
                 up += p.succ_prob[e] * upper[t];
             }
@@ -150,14 +163,15 @@ fn reach_in_chain(
 /// successor entry), by value iteration until γ_r/(1−γ_r)·residual is at most
 /// [`RISK_PRECISION`] relative to the largest value. NaN where the policy is undefined
 /// somewhere the chain can go.
-pub fn evaluate_risk(p: &Product, policy: &[Option<u32>], risk: &[f64], gamma_r: f64) -> Vec<f64> {
+pub fn evaluate_risk(
+    p: &Product,
+    policy: &[Option<ProdChoice>],
+    risk: &[f64],
+    gamma_r: f64,
+) -> Vec<f64> {
     let n = p.num_states();
     let chosen: Vec<Option<usize>> = (0..n)
-        .map(|s| {
-            policy[s]
-                .map(|c| c as usize)
-                .filter(|c| p.choices(s as u32).contains(c))
-        })
+        .map(|s| policy[s].map(|c| c.index()).filter(|&c| owns(p, s, c)))
         .collect();
     let mut v: Vec<f64> = chosen
         .iter()
@@ -170,9 +184,8 @@ pub fn evaluate_risk(p: &Product, policy: &[Option<u32>], risk: &[f64], gamma_r:
         let mut scale: f64 = 1.0;
         for s in 0..n {
             if let Some(c) = chosen[s] {
-                let x: f64 = p
-                    .succs(c)
-                    .map(|e| p.succ_prob[e] * (risk[e] + gamma_r * v[p.succ_target[e] as usize]))
+                let x: f64 = succs(p, c)
+                    .map(|e| p.succ_prob[e] * (risk[e] + gamma_r * v[succ_state(p, e)]))
                     .sum();
                 residual = residual.max((x - v[s]).abs());
                 scale = scale.max(x.abs());
