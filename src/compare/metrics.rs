@@ -54,12 +54,17 @@ pub fn product_policy(truth: &Analysis, res: &LearnResult) -> ProductPolicy {
     ProductPolicy::from_deterministic(&choice)
 }
 
+/// The induced chain's rule for states a learned policy leaves undefined.
+pub const LEARNED_UNDEFINED: UndefinedPolicy = UndefinedPolicy::Absorbing;
+/// The induced chain's rule for rejecting states under a learned policy.
+pub const LEARNED_REJECTING: Rejecting = Rejecting::Follow;
+
 /// The exact evaluation of π̃* ([`product_policy`]) on the true product: states where it is undefined stop
 /// the run (`UndefinedPolicy::Absorbing`: a violation, and no risk value wherever the run
 /// can get there); rejecting states are followed, so that the risk is that of the
 /// policy's whole run.
 pub fn evaluate_learned(truth: &Analysis, policy: &ProductPolicy) -> Evaluation {
-    evaluate_policy(truth, policy, UndefinedPolicy::Absorbing, Rejecting::Follow)
+    evaluate_policy(truth, policy, LEARNED_UNDEFINED, LEARNED_REJECTING)
         .expect("the absorbing rule never fails")
 }
 

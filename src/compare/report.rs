@@ -104,6 +104,10 @@ pub struct Report {
     pub w_size: u32,
     /// |W_p|.
     pub wp_size: u32,
+    /// The induced chain's rule for states a learned policy leaves undefined.
+    pub undefined_states: &'static str,
+    /// The induced chain's rule for rejecting states.
+    pub rejecting_states: &'static str,
 }
 
 fn median(v: &mut [f64]) -> Option<f64> {
@@ -213,6 +217,8 @@ impl Report {
             product_states: truth.product.num_states(),
             w_size: truth.w_size(),
             wp_size: truth.wp_size(),
+            undefined_states: super::metrics::LEARNED_UNDEFINED.name(),
+            rejecting_states: super::metrics::LEARNED_REJECTING.name(),
         }
     }
 }

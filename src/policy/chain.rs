@@ -58,6 +58,16 @@ pub enum Rejecting {
     Follow,
 }
 
+impl Rejecting {
+    /// The rule's name as reports print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Rejecting::Stop => "stopped",
+            Rejecting::Follow => "followed",
+        }
+    }
+}
+
 /// The chain a policy induces on a product, over all product states.
 #[derive(Clone, Debug)]
 pub struct InducedChain {

@@ -9,7 +9,7 @@ use crate::smdp::RiskMeasure;
 use serde::Serialize;
 use std::fmt::Write as _;
 
-pub use crate::exact::evaluate::{DIGITS, round_sig, round2};
+pub use super::round::{DIGITS, round_sig, round2};
 
 /// The `check` report; field names and order are the stable JSON interface.
 #[derive(Clone, Debug, Serialize)]

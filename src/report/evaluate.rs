@@ -1,11 +1,10 @@
 //! The report of a policy's exact evaluation (`kobuchi evaluate`, `validate --policy`):
 //! the numbers of `exact::evaluate` against the optimum, rendered as text and JSON.
 
+use super::round::{round_sig, round2};
 use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::{Analysis, ProductKind};
-use crate::exact::evaluate::{
-    Evaluation, LOSS_TOLERANCE, evaluate_policy, round_sig, round2, witness,
-};
+use crate::exact::evaluate::{Evaluation, LOSS_TOLERANCE, evaluate_policy, witness};
 use crate::policy::{Coverage, ProductPolicy, Rejecting, UndefinedPolicy};
 use crate::product::{ProdChoice, ProdState, Product};
 use crate::smdp::Smdp;
@@ -187,7 +186,7 @@ pub fn action_probs(p: &Product, smdp: &Smdp, pol: &ProductPolicy, s: usize) -> 
 }
 
 /// Actions as text: `-` (none), `UL` (one), `UL:0.5 DR:0.5` (probabilities to
-/// [`crate::exact::evaluate::DIGITS`] significant digits).
+/// [`super::round::DIGITS`] significant digits).
 fn actions_text(acts: &[ActionProb]) -> String {
     match acts {
         [] => "-".into(),
@@ -374,7 +373,7 @@ fn opt(x: Option<f64>) -> String {
     x.map_or_else(|| "-".into(), |v| format!("{}", round_sig(v)))
 }
 
-/// The report as text (numbers rounded to [`crate::exact::evaluate::DIGITS`]
+/// The report as text (numbers rounded to [`super::round::DIGITS`]
 /// significant digits, error bounds to 2): summary, the top losing states, the witness.
 pub fn to_text(r: &EvaluationReport) -> String {
     let mut s = String::new();

@@ -10,6 +10,7 @@ pub mod demo;
 pub mod evaluate;
 pub mod learn;
 pub mod policy;
+pub mod round;
 pub mod sweep;
 pub mod validate;
 

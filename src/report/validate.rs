@@ -68,6 +68,10 @@ impl Render for Report {
             o(self.transitions.median),
             o(self.transitions.max)
         );
+        s += &format!(
+            "  induced chain of the learned policies: undefined states {}, rejecting states {}\n",
+            self.undefined_states, self.rejecting_states
+        );
         s
     }
 }
