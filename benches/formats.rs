@@ -5,8 +5,7 @@
 
 use criterion::Criterion;
 use kobuchi::automata::pipeline::translate;
-use kobuchi::export::exchange::to_explicit_model;
-use kobuchi::export::mdp::{ExportModel, Start};
+use kobuchi::export::mdp::Start;
 use kobuchi::formats::{drn, umb};
 use kobuchi::ltl::parse::parse;
 use kobuchi::product::build::reachable;
@@ -20,14 +19,7 @@ fn product_model() -> ExplicitModel {
     let phi = parse("G F a & G F b & G !c").expect("φ_ex parses");
     let d = translate(&phi, 20).expect("translates").dkcba;
     let p = reachable(&smdp, &d);
-    to_explicit_model(&ExportModel::from_product(
-        &smdp,
-        &p,
-        &d.names,
-        None,
-        &[],
-        Start::Initial,
-    ))
+    kobuchi::export::mdp::from_product(&smdp, &p, &d.names, None, &[], Start::Initial)
 }
 
 fn main() {

@@ -4,7 +4,7 @@
 //! here, independent of the writers, for the PRISM language and the explicit files.
 
 use kobuchi::export::exchange::to_explicit;
-use kobuchi::export::mdp::{ExportModel, expected_choice_rewards};
+use kobuchi::export::mdp::expected_choice_rewards;
 use kobuchi::export::model_dot::to_dot;
 use kobuchi::export::prism::to_prism;
 use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
@@ -476,7 +476,7 @@ fn check_base_export(m: &Smdp) {
         nm.index[val]
     };
     let dwell = expected_choice_rewards(m, "dwell", |o| o.dwell.mean());
-    let e = ExportModel::from_smdp(m, std::slice::from_ref(&dwell));
+    let e = kobuchi::export::mdp::from_smdp(m, std::slice::from_ref(&dwell));
     let want = model_transitions(m);
     // Action names may be made PRISM-safe: map them back by position.
     let safe = kobuchi::smdp::names::action_names(&m.actions);
@@ -645,7 +645,7 @@ fn toy_golden() {
     let m = toy();
     check_base_export(&m);
     let dwell = expected_choice_rewards(&m, "dwell", |o| exp_mean(&o.dwell));
-    let e = ExportModel::from_smdp(&m, &[dwell]);
+    let e = kobuchi::export::mdp::from_smdp(&m, &[dwell]);
     let mut settings = insta::Settings::clone_current();
     settings.set_snapshot_path(concat!(env!("CARGO_MANIFEST_DIR"), "/golden/export"));
     settings.set_prepend_module_to_snapshot(false);
@@ -885,7 +885,7 @@ fn product_and_induced_round_trip_random() {
             &p,
             &expected_choice_rewards(&m, "risk", |o| exp_mean(&o.dwell) * 2.0),
         );
-        let e = ExportModel::from_product(
+        let e = kobuchi::export::mdp::from_product(
             &m,
             &p,
             &d.names,
@@ -901,7 +901,7 @@ fn product_and_induced_round_trip_random() {
                 (rng.random_bool(0.9)).then(|| rng.random_range(cs.start..cs.end) as u32)
             })
             .collect();
-        let e = ExportModel::induced(
+        let e = kobuchi::export::mdp::induced(
             &m,
             &p,
             &d.names,
@@ -912,7 +912,7 @@ fn product_and_induced_round_trip_random() {
         );
         let text = to_prism(&e);
         let n = check_product_export(&m, &d, &p, &win, Some(&policy), &text);
-        assert_eq!(n, e.num_states());
+        assert_eq!(n, e.num_states as usize);
         // Rewards of the chain: the chosen choice's expected risk.
         let r = read_prism(&text);
         for (_, val, v) in &r.rewards["risk"] {
@@ -969,8 +969,14 @@ fn models_round_trip() {
             };
             let a = analyse(&m, &d, &params);
             let w = &a.winning.states;
-            let e =
-                ExportModel::from_product(&m, &a.product, &d.names, Some(w), &[], Start::Initial);
+            let e = kobuchi::export::mdp::from_product(
+                &m,
+                &a.product,
+                &d.names,
+                Some(w),
+                &[],
+                Start::Initial,
+            );
             let n = check_product_export(&m, &d, &a.product, w, None, &to_prism(&e));
             assert_eq!(
                 n,
@@ -978,7 +984,7 @@ fn models_round_trip() {
                 "{}: every product state exported",
                 m.name
             );
-            let e = ExportModel::induced(
+            let e = kobuchi::export::mdp::induced(
                 &m,
                 &a.product,
                 &d.names,

@@ -32,6 +32,9 @@ fn random_model(ty: ModelType, seed: u64) -> ExplicitModel {
         labels: Vec::new(),
         rewards: Vec::new(),
         valuations: None,
+        state_names: Vec::new(),
+        header: Vec::new(),
+        value_notes: Vec::new(),
     };
     for s in 0..n {
         let markovian = match ty {
@@ -126,6 +129,7 @@ fn random_model(ty: ModelType, seed: u64) -> ExplicitModel {
                     ]
                 })
                 .collect(),
+            ranges: Vec::new(),
         });
     }
     m
@@ -344,7 +348,7 @@ fn bad_format_files_are_refused_with_pinned_errors() {
 /// its mean dwell Σ T·E[D], computed here from the model directly.
 #[test]
 fn smdp_through_an_exchange_format_keeps_probabilities_and_mean_dwells() {
-    use kobuchi::export::exchange::smdp_to_explicit;
+    use kobuchi::export::mdp::smdp_to_explicit;
     use kobuchi::smdp::Dwell;
     use kobuchi::smdp::explicit::SmdpReading;
     for f in ["robot5.toml", "queue.toml", "maintenance.toml"] {

@@ -10,8 +10,7 @@
 #[path = "common/oracle.rs"]
 mod oracle;
 
-use kobuchi::export::exchange::to_explicit_model;
-use kobuchi::export::mdp::{ExportModel, Start, model_rewards};
+use kobuchi::export::mdp::{Start, model_rewards};
 use kobuchi::export::prism::to_prism;
 use kobuchi::formats::{drn, exit_rate, umb};
 use kobuchi::smdp::explicit::{ExplicitModel, ModelType};
@@ -78,7 +77,7 @@ fn kobuchi_labels(m: &ExplicitModel) -> BTreeMap<String, Vec<u32>> {
 
 /// Exports of models, products and a chain: (id, export) with Storm's PRISM builder
 /// used as the independent reference when the model is small.
-fn exports() -> Vec<(String, ExportModel)> {
+fn exports() -> Vec<(String, kobuchi::smdp::explicit::ExplicitModel)> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("models"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -89,7 +88,7 @@ fn exports() -> Vec<(String, ExportModel)> {
     let mut out = Vec::new();
     for f in files {
         let m = kobuchi::smdp::parse::load(&f).expect("model loads");
-        let e = ExportModel::from_smdp(&m, &model_rewards(&m, None));
+        let e = kobuchi::export::mdp::from_smdp(&m, &model_rewards(&m, None));
         out.push((format!("{}/model", m.name), e));
         let Some(spec) = m.spec.clone() else { continue };
         let phi = kobuchi::ltl::parse::parse(&spec.formula).expect("formula");
@@ -97,12 +96,14 @@ fn exports() -> Vec<(String, ExportModel)> {
             .expect("translates")
             .dkcba;
         let p = kobuchi::product::build::reachable(&m, &d);
-        let mut prod = ExportModel::from_product(&m, &p, &d.names, None, &[], Start::Initial);
-        prod.ensure_props(&phi.aps);
+        let mut prod =
+            kobuchi::export::mdp::from_product(&m, &p, &d.names, None, &[], Start::Initial);
+        kobuchi::export::mdp::ensure_props(&mut prod, &phi.aps);
         out.push((format!("{}/product", m.name), prod));
         // The chain of "always the first choice" (a policy that leaves every state free).
         let free = vec![None; p.num_states()];
-        let chain = ExportModel::induced(&m, &p, &d.names, None, &free, &[], Start::Initial);
+        let chain =
+            kobuchi::export::mdp::induced(&m, &p, &d.names, None, &free, &[], Start::Initial);
         out.push((format!("{}/chain", m.name), chain));
     }
     out
@@ -117,8 +118,8 @@ fn storm_builds_kobuchi_drn_and_umb() {
     let mut jobs = Vec::new();
     let cases = exports();
     for (i, (id, e)) in cases.iter().enumerate() {
-        let x = to_explicit_model(e);
-        let labels: Vec<&str> = e.labels.iter().map(|l| l.name.as_str()).collect();
+        let x = e.clone();
+        let labels: Vec<&str> = e.labels.iter().map(|l| l.0.as_str()).collect();
         let base = dir.path().join(format!("m{i}"));
         let drn_path = base.with_extension("drn");
         let umb_path = base.with_extension("umb");
@@ -135,7 +136,7 @@ fn storm_builds_kobuchi_drn_and_umb() {
     let res = run(&py, dir.path(), jobs);
     let mut compared = 0;
     for (id, e) in &cases {
-        let x = to_explicit_model(e);
+        let x = e.clone();
         let want = kobuchi_labels(&x);
         let d = result(&res, &format!("{id}/drn"));
         let u = result(&res, &format!("{id}/umb"));
@@ -153,19 +154,19 @@ fn storm_builds_kobuchi_drn_and_umb() {
             .get(format!("{id}/prism"))
             .map(|_| result(&res, &format!("{id}/prism")));
         for l in &e.labels {
-            let pd = d["pmax"][&l.name].as_f64().unwrap();
-            let pu = u["pmax"][&l.name].as_f64().unwrap();
+            let pd = d["pmax"][&l.0].as_f64().unwrap();
+            let pu = u["pmax"][&l.0].as_f64().unwrap();
             assert!(
                 (pd - pu).abs() <= 1e-9,
                 "{id}: Pmax[F {}]: drn {pd} vs umb {pu}",
-                l.name
+                l.0
             );
             if let Some(p) = reference {
-                let pp = p["pmax"][&l.name].as_f64().unwrap();
+                let pp = p["pmax"][&l.0].as_f64().unwrap();
                 assert!(
                     (pd - pp).abs() <= 1e-9,
                     "{id}: Pmax[F {}]: drn {pd} vs prism {pp}",
-                    l.name
+                    l.0
                 );
                 compared += 1;
             }

@@ -296,7 +296,7 @@ fn bad_policies_get_located_errors() {
             let err = if stem.starts_with("prism-") || stem.starts_with("storm-") {
                 // Read against the reachable product's PRISM export.
                 let p = &pr.a.product;
-                let e = ExportModel::from_product(
+                let e = kobuchi::export::mdp::from_product(
                     &pr.smdp,
                     p,
                     &pr.dkcba.names,
@@ -310,7 +310,7 @@ fn bad_policies_get_located_errors() {
                     kobuchi::policy::prism::read_prism_strategy(
                         &name,
                         &text,
-                        &naming(&e),
+                        &naming(&e, p),
                         p,
                         UndefinedPolicy::Uniform,
                     )
@@ -319,7 +319,7 @@ fn bad_policies_get_located_errors() {
                     kobuchi::policy::storm::read_storm(
                         &name,
                         &text,
-                        &naming(&e),
+                        &naming(&e, p),
                         p,
                         UndefinedPolicy::Uniform,
                     )
@@ -407,17 +407,28 @@ fn memoryless_csv_policy_is_lifted_to_every_memory() {
 #[path = "common/oracle.rs"]
 mod oracle;
 
-use kobuchi::export::mdp::{ExportModel, Start};
+use kobuchi::export::mdp::Start;
 use kobuchi::export::scheduler;
 
 /// The scheduler naming taken from the export itself (what the readers used before
 /// `policy::Naming::of`); `naming_of_the_product_is_the_exports` checks they agree.
-fn naming(e: &ExportModel) -> kobuchi::policy::Naming {
+fn naming(
+    e: &kobuchi::smdp::explicit::ExplicitModel,
+    p: &kobuchi::product::Product,
+) -> kobuchi::policy::Naming {
+    // The export's choices are the product's, in order: choice c has p's action of c.
+    let num_actions = p.choice_action.iter().map(|a| a.0 + 1).max().unwrap_or(0);
+    let mut actions = vec![String::new(); num_actions as usize];
+    for (c, a) in p.choice_action.iter().enumerate() {
+        actions[a.0 as usize] = e.choice_label[c].clone().unwrap();
+    }
     kobuchi::policy::Naming {
-        names: e.names.clone(),
-        variables: e.variables.iter().map(|v| v.name.clone()).collect(),
-        values: e.values.clone(),
-        actions: e.actions.clone(),
+        names: (0..e.num_states).map(|s| e.display_name(s)).collect(),
+        variables: e.valuations.as_ref().unwrap().variables.clone(),
+        values: (0..e.num_states)
+            .flat_map(|s| e.valuation(s).iter().map(|x| x.as_int()))
+            .collect(),
+        actions,
     }
 }
 
@@ -429,10 +440,17 @@ fn naming_of_the_product_is_the_exports() {
     ] {
         let pr = problem(file, kind);
         let p = &pr.a.product;
-        let e = ExportModel::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
+        let e = kobuchi::export::mdp::from_product(
+            &pr.smdp,
+            p,
+            &pr.dkcba.names,
+            None,
+            &[],
+            Start::Initial,
+        );
         assert_eq!(
             kobuchi::policy::Naming::of(&pr.smdp, p),
-            naming(&e),
+            naming(&e, p),
             "{file}"
         );
     }
@@ -445,7 +463,7 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     };
     let pr = problem("models/robot5.toml", ProductKind::Reachable);
     let p = &pr.a.product;
-    let e = ExportModel::from_product(
+    let e = kobuchi::export::mdp::from_product(
         &pr.smdp,
         p,
         &pr.dkcba.names,
@@ -457,7 +475,14 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     let model = dir.path().join("robot5.prism");
     std::fs::write(&model, kobuchi::export::prism::to_prism(&e)).unwrap();
     let out = dir.path().join("out.json");
-    let vars: Vec<&str> = e.variables.iter().map(|v| v.name.as_str()).collect();
+    let vars: Vec<&str> = e
+        .valuations
+        .as_ref()
+        .unwrap()
+        .variables
+        .iter()
+        .map(String::as_str)
+        .collect();
     let o = std::process::Command::new(&py)
         .arg(crate_dir().join("tests/oracle/storm_scheduler.py"))
         .arg(&model)
@@ -472,7 +497,7 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     let (pol, cov) = kobuchi::policy::storm::read_storm(
         "storm.json",
         text,
-        &naming(&e),
+        &naming(&e, p),
         p,
         UndefinedPolicy::Error,
     )
@@ -495,7 +520,7 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     assert_eq!(pmax.len(), p.num_states());
     let mut compared = 0;
     for s in 0..p.num_states() {
-        let key = e.valuation_key(s);
+        let key = e.state_name((s) as u32);
         let storm = pmax[&key].as_f64().unwrap();
         assert!((storm - pr.a.reach.values[s]).abs() <= 1e-9, "{key}: Pmax");
         if let Some(v) = applied.get(&key) {
@@ -513,7 +538,7 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     let (pol2, _) = kobuchi::policy::storm::read_storm(
         "again.json",
         &again,
-        &naming(&e),
+        &naming(&e, p),
         p,
         UndefinedPolicy::Error,
     )
@@ -720,7 +745,7 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
             &risk,
             Start::All,
         );
-        assert_eq!(m.num_states(), p.num_states());
+        assert_eq!(m.num_states as usize, p.num_states());
         let f = kobuchi::export::exchange::to_explicit(&m).unwrap();
         let file = |ext: &str| &f.iter().find(|(e, _)| e == ext).unwrap().1;
         let base = dir.path().join(job.id.replace(['/', '.'], "_"));
@@ -831,17 +856,18 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
 fn prism_strategy_lines_round_trip_on_the_product_export() {
     let pr = problem("models/robot5.toml", ProductKind::Reachable);
     let p = &pr.a.product;
-    let e = ExportModel::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
+    let e =
+        kobuchi::export::mdp::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
     // π* written as `(x,y,q)=action` lines (and by index for every other state).
     let mut text = String::from("// strategy\n");
     for s in 0..p.num_states() {
         let act = pr.a.policy.choice(s).map_or("-".to_string(), |c| {
-            e.actions[p.choice_action[c as usize].0 as usize].clone()
+            e.choice_label[c as usize].clone().unwrap()
         });
         let st = if s % 2 == 0 {
             format!(
                 "({})",
-                e.valuation(s)
+                e.valuation(s as u32)
                     .iter()
                     .map(|x| x.to_string())
                     .collect::<Vec<_>>()
@@ -855,7 +881,7 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
     let (pol, cov) = kobuchi::policy::prism::read_prism_strategy(
         "s.txt",
         &text,
-        &naming(&e),
+        &naming(&e, p),
         p,
         UndefinedPolicy::Error,
     )
@@ -906,7 +932,8 @@ fn mangled_policy_files_never_panic() {
     // strategy): every reader returns Ok or a located error, never panics.
     let pr = problem("models/robot5.toml", ProductKind::Reachable);
     let p = &pr.a.product;
-    let e = ExportModel::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
+    let e =
+        kobuchi::export::mdp::from_product(&pr.smdp, p, &pr.dkcba.names, None, &[], Start::Initial);
     let pol = pr.a.policy.clone();
     let few: Vec<u32> = (0..p.num_states() as u32).take(40).collect();
     let json = write::kobuchi_json(&pol, p, &pr.smdp, &pr.dkcba, &few, &header(&pr));
@@ -946,14 +973,14 @@ fn mangled_policy_files_never_panic() {
                 2 => kobuchi::policy::storm::read_storm(
                     "m.json",
                     &text,
-                    &naming(&e),
+                    &naming(&e, p),
                     p,
                     UndefinedPolicy::Uniform,
                 ),
                 _ => kobuchi::policy::prism::read_prism_strategy(
                     "m.txt",
                     &text,
-                    &naming(&e),
+                    &naming(&e, p),
                     p,
                     UndefinedPolicy::Uniform,
                 ),

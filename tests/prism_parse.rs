@@ -298,7 +298,6 @@ fn robot5_in_prism_equals_robot5_toml() {
 /// transition structure on the reachable states (matched by valuation).
 #[test]
 fn exported_prism_reads_back_to_the_same_model() {
-    use kobuchi::export::mdp::ExportModel;
     use kobuchi::export::prism::to_prism;
     let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("models"))
         .unwrap()
@@ -312,24 +311,24 @@ fn exported_prism_reads_back_to_the_same_model() {
         if m.num_states() > 1000 {
             continue; // robot100: one command per choice makes 40 000 guards per state
         }
-        let e = ExportModel::from_smdp(&m, &[]);
+        let e = kobuchi::export::mdp::from_smdp(&m, &[]);
         let text = to_prism(&e);
         let b = build_str("export.prism", &text, &[], &BuildOptions::default())
             .unwrap_or_else(|d| panic!("{}: {d}", f.display()));
         let back = &b.model;
         let vals = back.valuations.as_ref().unwrap();
         let key = |row: &[Value]| -> Vec<i64> { row.iter().map(val_int).collect() };
-        let orig_of: std::collections::HashMap<Vec<i64>, usize> = (0..e.num_states())
-            .map(|s| (e.valuation(s).to_vec(), s))
+        let orig_of: std::collections::HashMap<Vec<i64>, usize> = (0..e.num_states as usize)
+            .map(|s| (e.valuation(s as u32).iter().map(val_int).collect(), s))
             .collect();
         // Reachable part of the original, from its initial state.
-        let mut seen = vec![false; e.num_states()];
+        let mut seen = vec![false; e.num_states as usize];
         let mut stack = vec![e.initial[0] as usize];
         seen[stack[0]] = true;
         while let Some(s) = stack.pop() {
-            for c in e.choices(s) {
-                for k in e.succs(c) {
-                    let t = e.succ_target[k] as usize;
+            for c in e.choices(s as u32) {
+                for k in e.entries(c) {
+                    let t = e.entry_target[k] as usize;
                     if !seen[t] {
                         seen[t] = true;
                         stack.push(t);
@@ -366,23 +365,29 @@ fn exported_prism_reads_back_to_the_same_model() {
                 })
                 .collect();
             let mut theirs: Vec<Choice> = e
-                .choices(o)
+                .choices(o as u32)
                 .map(|c| {
                     let t = e
-                        .succs(c)
+                        .entries(c)
                         .map(|k| {
                             (
-                                e.valuation(e.succ_target[k] as usize).to_vec(),
-                                e.succ_prob[k].to_bits(),
+                                e.valuation(e.entry_target[k]).iter().map(val_int).collect(),
+                                e.entry_value[k].to_bits(),
                             )
                         })
                         .collect();
-                    (e.actions[e.choice_action[c] as usize].clone(), sorted(t))
+                    (e.choice_label[c].clone().unwrap(), sorted(t))
                 })
                 .collect();
             ours.sort();
             theirs.sort();
-            assert_eq!(ours, theirs, "{}: state {}", f.display(), e.names[o]);
+            assert_eq!(
+                ours,
+                theirs,
+                "{}: state {}",
+                f.display(),
+                e.display_name(o as u32)
+            );
         }
     }
 }
@@ -391,13 +396,12 @@ fn exported_prism_reads_back_to_the_same_model() {
 /// reading: jump chains for rates) reads back to the same SMDP transition structure.
 #[test]
 fn imported_models_export_and_read_back() {
-    use kobuchi::export::mdp::ExportModel;
     use kobuchi::export::prism::to_prism;
     use kobuchi::smdp::explicit::SmdpReading;
     for f in ["rover.nm", "robot5.prism", "queue.sm", "repair.ma"] {
         let b = kobuchi::prism::load(&root().join("models/prism").join(f), &[]).expect("loads");
         let smdp = b.model.to_smdp(&SmdpReading::default()).expect("SMDP");
-        let e = ExportModel::from_smdp(&smdp, &[]);
+        let e = kobuchi::export::mdp::from_smdp(&smdp, &[]);
         let text = to_prism(&e);
         let back = build_str("export.prism", &text, &[], &BuildOptions::default())
             .unwrap_or_else(|d| panic!("{f}: {d}"));
@@ -405,8 +409,8 @@ fn imported_models_export_and_read_back() {
         assert_eq!(m.num_states as usize, smdp.num_states(), "{f}");
         let vals = m.valuations.as_ref().unwrap();
         // The exported state of SMDP state i has the valuation of e's state i.
-        let index_of: std::collections::HashMap<Vec<i64>, usize> = (0..e.num_states())
-            .map(|i| (e.valuation(i).to_vec(), i))
+        let index_of: std::collections::HashMap<Vec<i64>, usize> = (0..e.num_states as usize)
+            .map(|i| (e.valuation(i as u32).iter().map(val_int).collect(), i))
             .collect();
         let orig = |s: u32| {
             index_of[&vals.values[s as usize]
@@ -436,10 +440,14 @@ fn imported_models_export_and_read_back() {
                         .map(|x| (x.target.0 as usize, x.prob.to_bits()))
                         .collect();
                     t.sort();
-                    (e.actions[c.action.0 as usize].clone(), t)
+                    (
+                        kobuchi::smdp::names::action_names(&smdp.actions)[c.action.0 as usize]
+                            .clone(),
+                        t,
+                    )
                 })
                 .collect();
-            if e.kind == kobuchi::export::mdp::Kind::Dtmc {
+            if e.model_type == kobuchi::smdp::explicit::ModelType::Dtmc {
                 // A DTMC export has unlabelled commands.
                 theirs.iter_mut().for_each(|c| c.0.clear());
             }

@@ -8,7 +8,7 @@
 mod oracle;
 
 use kobuchi::export::exchange::to_explicit;
-use kobuchi::export::mdp::{ExportModel, expected_choice_rewards};
+use kobuchi::export::mdp::expected_choice_rewards;
 use kobuchi::export::prism::to_prism;
 use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
 use rand::{RngExt, SeedableRng};
@@ -39,9 +39,21 @@ impl Batch {
         p.display().to_string()
     }
     /// A PRISM-language job; `queries` = [(name, property, restrict_avoid)].
-    fn prism(&mut self, id: &str, m: &ExportModel, queries: &[(&str, String, Option<&str>)]) {
+    fn prism(
+        &mut self,
+        id: &str,
+        m: &kobuchi::smdp::explicit::ExplicitModel,
+        queries: &[(&str, String, Option<&str>)],
+    ) {
         let path = self.write(&format!("{}.prism", sanitize(id)), &to_prism(m));
-        let vars: Vec<&str> = m.variables.iter().map(|v| v.name.as_str()).collect();
+        let vars: Vec<&str> = m
+            .valuations
+            .as_ref()
+            .unwrap()
+            .variables
+            .iter()
+            .map(String::as_str)
+            .collect();
         self.jobs.push(json!({
             "id": id, "format": "prism", "model": path, "vars": vars,
             "queries": queries_json(queries),
@@ -62,7 +74,12 @@ impl Batch {
         }));
     }
     /// An explicit-files job (first reward structure, if any, as transition/state rewards).
-    fn explicit(&mut self, id: &str, m: &ExportModel, queries: &[(&str, String, Option<&str>)]) {
+    fn explicit(
+        &mut self,
+        id: &str,
+        m: &kobuchi::smdp::explicit::ExplicitModel,
+        queries: &[(&str, String, Option<&str>)],
+    ) {
         let f = to_explicit(m).unwrap();
         let file = |ext: &str| &f.iter().find(|(e, _)| e == ext).unwrap().1;
         let base = sanitize(id);
@@ -254,9 +271,9 @@ fn storm_reads_base_exports() {
             Dwell::Exponential { mean } => mean,
             _ => unreachable!(),
         });
-        let e = ExportModel::from_smdp(&m, std::slice::from_ref(&dwell));
+        let e = kobuchi::export::mdp::from_smdp(&m, std::slice::from_ref(&dwell));
         let mut e_all = e.clone();
-        e_all.ensure_props(&["p0"]);
+        kobuchi::export::mdp::ensure_props(&mut e_all, &["p0"]);
         e_all.initial = (0..m.num_states() as u32).collect();
         let q = [
             (
@@ -380,19 +397,30 @@ fn risk_reward(c: &Case) -> Vec<Reward> {
 }
 
 /// The product export (every state initial) and the chain π* induces (every state).
-fn exports(c: &Case) -> (ExportModel, ExportModel) {
+fn exports(
+    c: &Case,
+) -> (
+    kobuchi::smdp::explicit::ExplicitModel,
+    kobuchi::smdp::explicit::ExplicitModel,
+) {
     let r = risk_reward(c);
     let w = Some(&c.a.winning.states);
-    let mut prod =
-        ExportModel::from_product(&c.smdp, &c.a.product, &c.dkcba.names, w, &r, Start::All);
-    prod.ensure_props(&c.phi.aps);
+    let mut prod = kobuchi::export::mdp::from_product(
+        &c.smdp,
+        &c.a.product,
+        &c.dkcba.names,
+        w,
+        &r,
+        Start::All,
+    );
+    kobuchi::export::mdp::ensure_props(&mut prod, &c.phi.aps);
     // π* needs π_win, which needs the risk; without it, π_tr alone must attain sat_prob.
     let policy = &if has_risk(c) {
         c.a.policy.to_deterministic()
     } else {
         c.a.reach.policy.clone()
     };
-    let chain = ExportModel::induced(
+    let chain = kobuchi::export::mdp::induced(
         &c.smdp,
         &c.a.product,
         &c.dkcba.names,
@@ -449,7 +477,7 @@ fn queries(c: &Case, prism: bool) -> (Queries, Queries) {
 /// Storm's value at each exported state, keyed by our valuation key (explicit jobs
 /// report state indices, which are the export's own: map them through the `.sta`).
 fn by_valuation(
-    e: &ExportModel,
+    e: &kobuchi::smdp::explicit::ExplicitModel,
     vals: &serde_json::Map<String, Value>,
     prism: bool,
 ) -> std::collections::HashMap<String, f64> {
@@ -457,7 +485,7 @@ fn by_valuation(
         vals.iter().map(|(k, v)| (k.clone(), num(v))).collect()
     } else {
         vals.iter()
-            .map(|(k, v)| (e.valuation_key(k.parse().unwrap()), num(v)))
+            .map(|(k, v)| (e.state_name(k.parse().unwrap()), num(v)))
             .collect()
     }
 }
@@ -471,7 +499,7 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 fn compare(res: &Value, c: &Case, prism: bool) -> usize {
     let (prod, chain) = exports(c);
     let p = &c.a.product;
-    let key_of = |i: usize| prod.valuation_key(i);
+    let key_of = |i: usize| prod.state_name((i) as u32);
     let mut compared = 0;
 
     // Pmax[G !acc] = sat_prob at every product state.
@@ -510,7 +538,7 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
             if prism {
                 k.to_string()
             } else {
-                prod.valuation_key(k.parse().unwrap())
+                prod.state_name(k.parse().unwrap())
             }
         })
         .collect();
@@ -737,8 +765,8 @@ fn storm_ltl_bounds_bounded_synthesis() {
     let mut all_cases = Vec::new();
     for (id, m, f, ks) in &groups {
         let phi = kobuchi::ltl::parse::parse(f).unwrap();
-        let mut e = ExportModel::from_smdp(m, &[]);
-        e.ensure_props(&phi.aps);
+        let mut e = kobuchi::export::mdp::from_smdp(m, &[]);
+        kobuchi::export::mdp::ensure_props(&mut e, &phi.aps);
         e.initial = (0..m.num_states() as u32).collect();
         let prop = format!("Pmax=? [ {} ]", kobuchi::export::prism::ltl_to_prism(&phi));
         batch.prism(&format!("{id}/ltl"), &e, &[("ltl", prop, None)]);
@@ -801,10 +829,23 @@ fn add_compact_job(batch: &mut Batch, c: &Case) {
     let rewards: Vec<_> = prod
         .rewards
         .iter()
-        .map(|r| kobuchi::export::mdp::unlift_rewards(&c.smdp, &c.a.product, r))
+        .map(|r| {
+            let r = kobuchi::export::mdp::Reward {
+                name: r.name.clone(),
+                per_choice: r.action.clone().unwrap(),
+            };
+            kobuchi::export::mdp::unlift_rewards(&c.smdp, &c.a.product, &r)
+        })
         .collect();
     let text = kobuchi::export::prism::product_compact(&c.smdp, &c.dkcba, &prod, &rewards);
-    let vars: Vec<&str> = prod.variables.iter().map(|v| v.name.as_str()).collect();
+    let vars: Vec<&str> = prod
+        .valuations
+        .as_ref()
+        .unwrap()
+        .variables
+        .iter()
+        .map(String::as_str)
+        .collect();
     let (qp, _) = queries(c, true);
     batch.prism_text(&format!("{}/compact", c.id), &text, &vars, &qp);
 }
@@ -821,11 +862,11 @@ fn compare_compact(res: &Value, c: &Case) -> usize {
     );
     let mut n = 0;
     for i in 0..c.a.product.num_states() {
-        let (s, o) = (num(&sat[&prod.valuation_key(i)]), c.a.reach.values[i]);
+        let (s, o) = (num(&sat[&prod.state_name((i) as u32)]), c.a.reach.values[i]);
         assert!(
             (s - o).abs() <= 1e-8,
             "{id} {}: Storm {s}, ours {o}",
-            prod.valuation_key(i)
+            prod.state_name((i) as u32)
         );
         n += 1;
     }
@@ -837,11 +878,11 @@ fn compare_compact(res: &Value, c: &Case) -> usize {
             "{id}: region = W"
         );
         for i in c.a.winning.states.ones() {
-            let (s, o) = (num(&risk[&prod.valuation_key(i)]), c.a.risk.values[i]);
+            let (s, o) = (num(&risk[&prod.state_name((i) as u32)]), c.a.risk.values[i]);
             assert!(
                 close(s, o, 1e-8),
                 "{id} {}: Storm risk {s}, ours {o}",
-                prod.valuation_key(i)
+                prod.state_name((i) as u32)
             );
             n += 1;
         }

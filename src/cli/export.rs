@@ -144,20 +144,20 @@ pub fn run(args: Args) -> crate::Result<()> {
             "reward \"{name}\" of choice {c} is {v} (the risk measure is undefined for its dwell law)"
         )));
     }
-    if format == ExportFormat::Prism && (m.num_states() as f64) * (m.num_choices() as f64) > 1e8 {
+    if format == ExportFormat::Prism && f64::from(m.num_states) * (m.num_choices() as f64) > 1e8 {
         eprintln!(
             "note: {} states and {} commands: model checkers build a PRISM-language file in \
              time states × commands; --compact (with --what product) or --format explicit is faster",
-            m.num_states(),
+            m.num_states,
             m.num_choices()
         );
     }
     match format {
         ExportFormat::Prism => write_out(output, &to_prism(&m)),
         ExportFormat::Dot => write_out(output, &to_dot(&m, &title)),
-        ExportFormat::Drn => write_out(output, &exchange::to_drn(&m)?),
+        ExportFormat::Drn => write_out(output, &crate::formats::drn::to_drn(&m)?),
         ExportFormat::Umb => {
-            crate::export::write::write_output_bytes(output, &exchange::to_umb(&m)?)
+            crate::export::write::write_output_bytes(output, &crate::formats::umb::to_umb(&m)?)
                 .map_err(|e| crate::Error::io(output.unwrap_or(Path::new("-")), e))
         }
         ExportFormat::Explicit => {

@@ -1,14 +1,15 @@
 //! What `kobuchi export` writes, built from a problem: the time-abstract model, its
 //! product with det(B,K), or the Markov chain π* induces on that product, each as an
-//! [`ExportModel`] with its reward structures (the CLI only picks the format).
+//! [`ExplicitModel`] with its reward structures (the CLI only picks the format).
 
 use crate::exact::analysis::{Analysis, ProductKind};
 use crate::export::mdp::{
-    ChoiceRewards, ExportModel, Reward, Start, expected_choice_rewards, expected_product_rewards,
-    lift_rewards, model_rewards, unlift_rewards,
+    ChoiceRewards, Reward, Start, ensure_props, expected_choice_rewards, expected_product_rewards,
+    from_product, from_smdp, induced, lift_rewards, model_rewards, unlift_rewards,
 };
 use crate::problem::Problem;
 use crate::smdp::Smdp;
+use crate::smdp::explicit::ExplicitModel;
 
 /// Which object to export.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -23,9 +24,9 @@ pub enum Target {
 
 /// The base model with its reward structures (`dwell`, and `risk` when the model's
 /// spec names a risk measure); with `all_initial`, every state is initial.
-pub fn model(smdp: &Smdp, all_initial: bool) -> ExportModel {
+pub fn model(smdp: &Smdp, all_initial: bool) -> ExplicitModel {
     let rewards = model_rewards(smdp, smdp.spec.as_ref().map(|s| s.risk));
-    let mut m = ExportModel::from_smdp(smdp, &rewards);
+    let mut m = from_smdp(smdp, &rewards);
     if all_initial {
         m.initial = (0..smdp.num_states() as u32).collect();
     }
@@ -35,7 +36,7 @@ pub fn model(smdp: &Smdp, all_initial: bool) -> ExportModel {
 /// The product (or induced chain, with `chain`) of `problem`, with the analysis behind
 /// it; labels `acc` and `win`, rewards `risk` and `dwell`, and the header line naming
 /// φ, K, the risk measure and γ_r.
-pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExportModel, Analysis) {
+pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExplicitModel, Analysis) {
     let smdp = &problem.smdp;
     let d = problem.dkcba();
     let kind = if chain {
@@ -52,7 +53,7 @@ pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExportMode
     };
     let p = &a.product;
     let mut m = if chain {
-        ExportModel::induced(
+        induced(
             smdp,
             p,
             &d.names,
@@ -62,9 +63,9 @@ pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExportMode
             start,
         )
     } else {
-        ExportModel::from_product(smdp, p, &d.names, Some(&a.winning.states), &rewards, start)
+        from_product(smdp, p, &d.names, Some(&a.winning.states), &rewards, start)
     };
-    m.ensure_props(&problem.formula().aps);
+    ensure_props(&mut m, &problem.formula().aps);
     m.header.push(format!(
         "phi = {}, K = {}, risk = {}, gamma_r = {}",
         problem.formula_text,
@@ -77,21 +78,28 @@ pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExportMode
 
 /// The reward structures of `m` per model choice, for the compact PRISM product
 /// (`export::prism::product_compact`), which lets the model checker build the product.
-pub fn compact_rewards(smdp: &Smdp, m: &ExportModel, a: &Analysis) -> Vec<ChoiceRewards> {
+pub fn compact_rewards(smdp: &Smdp, m: &ExplicitModel, a: &Analysis) -> Vec<ChoiceRewards> {
     m.rewards
         .iter()
-        .map(|r| unlift_rewards(smdp, &a.product, r))
+        .map(|r| {
+            let r = Reward {
+                name: r.name.clone(),
+                per_choice: r.action.clone().unwrap_or_default(),
+            };
+            unlift_rewards(smdp, &a.product, &r)
+        })
         .collect()
 }
 
 /// The first reward of `m` that is not finite, as (reward name, choice, value): the risk
 /// measure is undefined for some dwell law.
-pub fn non_finite_reward(m: &ExportModel) -> Option<(String, usize, f64)> {
+pub fn non_finite_reward(m: &ExplicitModel) -> Option<(String, usize, f64)> {
     m.rewards.iter().find_map(|r| {
-        r.per_choice
+        let per_choice = r.action.as_deref().unwrap_or_default();
+        per_choice
             .iter()
             .position(|v| !v.is_finite())
-            .map(|c| (r.name.clone(), c, r.per_choice[c]))
+            .map(|c| (r.name.clone(), c, per_choice[c]))
     })
 }
 
@@ -114,7 +122,7 @@ pub fn policy_chain(
     a: &Analysis,
     pol: &crate::policy::ProductPolicy,
     all_initial: bool,
-) -> ExportModel {
+) -> ExplicitModel {
     let rewards = product_rewards(&problem.smdp, a);
     let start = if all_initial {
         Start::All
@@ -130,7 +138,7 @@ pub fn policy_chain(
         &rewards,
         start,
     );
-    m.ensure_props(&problem.formula().aps);
+    ensure_props(&mut m, &problem.formula().aps);
     m.header.push(format!(
         "phi = {}, K = {}, risk = {}, gamma_r = {}",
         problem.formula_text,

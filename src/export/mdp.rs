@@ -1,32 +1,16 @@
-//! The one intermediate form every model writer reads ([`ExportModel`]): a finite MDP or
-//! DTMC with integer state variables, named actions, labels and per-choice rewards,
-//! built from a model, a product, or the Markov chain a policy induces on a product.
-//! Names that are not PRISM identifiers are mapped to safe ones by `smdp::names`.
+//! The exports of a model, a product, or the Markov chain a policy induces on a product,
+//! built as the one MDP exchange type [`ExplicitModel`] (an MDP or DTMC with integer
+//! state variables, PRISM-safe action names as choice labels, labels and per-choice
+//! rewards as action rewards) that every writer consumes. Names that are not PRISM
+//! identifiers are mapped to safe ones by `smdp::names`.
 
 use crate::product::Product;
-use crate::smdp::names::{Variable, action_names, label_name, model_variables, valuation_key};
+use crate::smdp::explicit::{ExplicitModel, ModelType, RewardModel, Valuations, Value};
+use crate::smdp::names::{Variable, action_names, label_name, model_variables};
 use crate::smdp::{Outcome, Smdp};
 use fixedbitset::FixedBitSet;
 
-/// Whether the exported model has choices (MDP) or one distribution per state (DTMC).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
-    /// A Markov decision process (the time-abstract SMDP or its product).
-    Mdp,
-    /// A discrete-time Markov chain (the chain a policy induces).
-    Dtmc,
-}
-
-/// A set of states under a name (a proposition, `acc`, `win`).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Label {
-    /// PRISM-safe label name (see [`crate::smdp::names::label_name`]).
-    pub name: String,
-    /// The states carrying the label.
-    pub states: FixedBitSet,
-}
-
-/// A reward structure: one value per choice (for a DTMC: per state).
+/// A reward structure: one value per choice.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reward {
     /// Reward structure name (`dwell`, `risk`).
@@ -45,84 +29,41 @@ pub struct ChoiceRewards {
     pub per_choice: Vec<f64>,
 }
 
-/// A finite MDP/DTMC ready to be written in any format, states and choices in CSR form.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ExportModel {
-    /// MDP or DTMC.
-    pub kind: Kind,
-    /// Free-text lines describing the model (written as comments).
-    pub header: Vec<String>,
-    /// The state variables; a state is a tuple of their values.
-    pub variables: Vec<Variable>,
-    /// Valuations, `variables.len()` values per state.
-    pub values: Vec<i64>,
-    /// A readable name per state (model state name, automaton state).
-    pub names: Vec<String>,
-    /// Initial states, sorted.
-    pub initial: Vec<u32>,
-    /// PRISM-safe action names (see [`crate::smdp::names::action_names`]).
-    pub actions: Vec<String>,
-    /// Labels, in output order.
-    pub labels: Vec<Label>,
-    /// Per state, start of its choices (length = states + 1).
-    pub choice_start: Vec<u32>,
-    /// Action of each choice (index into `actions`).
-    pub choice_action: Vec<u32>,
-    /// Per choice, start of its successors (length = choices + 1).
-    pub succ_start: Vec<u32>,
-    /// Successor state of each entry.
-    pub succ_target: Vec<u32>,
-    /// Probability of each entry.
-    pub succ_prob: Vec<f64>,
-    /// Reward structures.
-    pub rewards: Vec<Reward>,
-    /// Extra comment lines explaining variable values (e.g. what each `q` is).
-    pub value_notes: Vec<String>,
-}
-
-impl ExportModel {
-    /// Number of states.
-    pub fn num_states(&self) -> usize {
-        self.names.len()
-    }
-    /// Number of choices.
-    pub fn num_choices(&self) -> usize {
-        self.choice_action.len()
-    }
-    /// Number of transitions (successor entries).
-    pub fn num_transitions(&self) -> usize {
-        self.succ_target.len()
-    }
-    /// The choices of state `s`.
-    pub fn choices(&self, s: usize) -> std::ops::Range<usize> {
-        self.choice_start[s] as usize..self.choice_start[s + 1] as usize
-    }
-    /// The successor entries of choice `c`.
-    pub fn succs(&self, c: usize) -> std::ops::Range<usize> {
-        self.succ_start[c] as usize..self.succ_start[c + 1] as usize
-    }
-    /// The valuation of state `s`.
-    pub fn valuation(&self, s: usize) -> &[i64] {
-        let n = self.variables.len();
-        &self.values[s * n..(s + 1) * n]
-    }
-    /// Declares an empty label for each proposition of `props` the model has no label
-    /// for (e.g. a formula's proposition that no state carries: it is false everywhere).
-    pub fn ensure_props<S: AsRef<str>>(&mut self, props: &[S]) {
-        for p in props {
-            let name = label_name(p.as_ref());
-            if !self.labels.iter().any(|l| l.name == name) {
-                self.labels.push(Label {
-                    name,
-                    states: FixedBitSet::with_capacity(self.num_states()),
-                });
-            }
+/// Declares an empty label for each proposition of `props` that `m` has no label for
+/// (e.g. a formula's proposition that no state carries: it is false everywhere).
+pub fn ensure_props<S: AsRef<str>>(m: &mut ExplicitModel, props: &[S]) {
+    for p in props {
+        let name = label_name(p.as_ref());
+        if !m.labels.iter().any(|(l, _)| *l == name) {
+            m.labels.push((name, Vec::new()));
         }
     }
-    /// The valuation as `x=5,y=5,q=3` (the key the Storm harness matches states by).
-    pub fn valuation_key(&self, s: usize) -> String {
-        valuation_key(&self.variables, self.valuation(s))
-    }
+}
+
+/// Per-choice rewards as the action rewards of an exchange model.
+fn action_rewards(rewards: Vec<Reward>) -> Vec<RewardModel> {
+    rewards
+        .into_iter()
+        .map(|r| RewardModel {
+            name: r.name,
+            state: None,
+            action: Some(r.per_choice),
+        })
+        .collect()
+}
+
+/// The valuations of an export: the variables with their declared ranges, each state's
+/// values.
+fn valuations(variables: &[Variable], values: &[i64]) -> Option<Valuations> {
+    let nv = variables.len();
+    (nv > 0).then(|| Valuations {
+        variables: variables.iter().map(|v| v.name.clone()).collect(),
+        values: values
+            .chunks(nv)
+            .map(|row| row.iter().map(|x| Value::Int(*x)).collect())
+            .collect(),
+        ranges: variables.iter().map(|v| (v.low, v.high)).collect(),
+    })
 }
 
 /// Which product states are initial in an export of a product or an induced chain.
@@ -221,173 +162,244 @@ pub fn model_rewards(smdp: &Smdp, risk: Option<crate::smdp::RiskMeasure>) -> Vec
     v
 }
 
-fn prop_labels(smdp: &Smdp, model_state_of: impl Fn(usize) -> usize, n: usize) -> Vec<Label> {
+fn prop_labels(
+    smdp: &Smdp,
+    model_state_of: impl Fn(usize) -> usize,
+    n: usize,
+) -> Vec<(String, Vec<u32>)> {
     let props = smdp.propositions();
-    let mut labels: Vec<Label> = props
-        .iter()
-        .map(|p| Label {
-            name: label_name(p),
-            states: FixedBitSet::with_capacity(n),
-        })
-        .collect();
+    let mut labels: Vec<(String, Vec<u32>)> =
+        props.iter().map(|p| (label_name(p), Vec::new())).collect();
     for i in 0..n {
         for l in &smdp.labels[model_state_of(i)] {
             let k = props
                 .binary_search(l)
                 .expect("propositions() lists every label");
-            labels[k].states.insert(i);
+            labels[k].1.push(i as u32);
         }
     }
     labels
 }
 
-// ---------------------------------------------------------------------------------
-// Builders
-
-impl ExportModel {
-    /// The time-abstract MDP of `smdp`: same states, actions and probabilities; dwell
-    /// times survive only through `rewards` (per model choice).
-    pub fn from_smdp(smdp: &Smdp, rewards: &[ChoiceRewards]) -> ExportModel {
-        let (variables, values) = model_variables(smdp);
-        let n = smdp.num_states();
-        let mut choice_start = Vec::with_capacity(n + 1);
-        let mut choice_action = Vec::new();
-        let mut succ_start = vec![0u32];
-        let mut succ_target = Vec::new();
-        let mut succ_prob = Vec::new();
-        choice_start.push(0);
-        for cs in &smdp.choices {
-            for c in cs {
-                choice_action.push(c.action.0);
-                for o in &c.outcomes {
-                    succ_target.push(o.target.0);
-                    succ_prob.push(o.prob);
-                }
-                succ_start.push(succ_target.len() as u32);
+/// The time-abstract MDP of `smdp`: same states, actions and probabilities; dwell
+/// times survive only through `rewards` (per model choice). Its name is the first
+/// header line.
+pub fn from_smdp(smdp: &Smdp, rewards: &[ChoiceRewards]) -> ExplicitModel {
+    let (variables, values) = model_variables(smdp);
+    let actions = action_names(&smdp.actions);
+    let n = smdp.num_states();
+    let mut choice_start = Vec::with_capacity(n + 1);
+    let mut choice_label = Vec::new();
+    let mut entry_start = vec![0u32];
+    let mut entry_target = Vec::new();
+    let mut entry_value = Vec::new();
+    choice_start.push(0);
+    for cs in &smdp.choices {
+        for c in cs {
+            choice_label.push(Some(actions[c.action.0 as usize].clone()));
+            for o in &c.outcomes {
+                entry_target.push(o.target.0);
+                entry_value.push(o.prob);
             }
-            choice_start.push(choice_action.len() as u32);
+            entry_start.push(entry_target.len() as u32);
         }
-        let rewards = rewards
-            .iter()
-            .map(|r| Reward {
-                name: r.name.clone(),
-                per_choice: r.per_choice.clone(),
-            })
-            .collect();
-        ExportModel {
-            kind: Kind::Mdp,
-            header: vec![
-                format!("time-abstract MDP of the SMDP '{}'", smdp.name),
-                format!(
-                    "{} states, {} actions; dwell times are kept only as rewards",
-                    n,
-                    smdp.actions.len()
-                ),
-            ],
-            variables,
-            values,
-            names: smdp.states.clone(),
-            initial: vec![smdp.initial.0],
-            actions: action_names(&smdp.actions),
-            labels: prop_labels(smdp, |i| i, n),
-            choice_start,
-            choice_action,
-            succ_start,
-            succ_target,
-            succ_prob,
-            rewards,
-            value_notes: Vec::new(),
-        }
+        choice_start.push(choice_label.len() as u32);
     }
+    let rewards = rewards
+        .iter()
+        .map(|r| Reward {
+            name: r.name.clone(),
+            per_choice: r.per_choice.clone(),
+        })
+        .collect();
+    let header = vec![
+        format!("time-abstract MDP of the SMDP '{}'", smdp.name),
+        format!(
+            "{} states, {} actions; dwell times are kept only as rewards",
+            n,
+            smdp.actions.len()
+        ),
+    ];
+    ExplicitModel {
+        model_type: ModelType::Mdp,
+        name: header[0].clone(),
+        num_states: n as u32,
+        initial: vec![smdp.initial.0],
+        choice_start,
+        choice_label,
+        entry_start,
+        entry_target,
+        entry_value,
+        markovian: Vec::new(),
+        labels: prop_labels(smdp, |i| i, n),
+        rewards: action_rewards(rewards),
+        valuations: valuations(&variables, &values),
+        state_names: smdp.states.clone(),
+        header,
+        value_notes: Vec::new(),
+    }
+}
 
-    /// The product MDP `p` of `smdp` with an automaton whose states are named
-    /// `aut_names`: variables (model variables, `q`), labels for the propositions,
-    /// `acc` (automaton sink) and, if `win` is given, `win` (W). `rewards` are per
-    /// product choice (see [`lift_rewards`], [`expected_product_rewards`]).
-    pub fn from_product(
-        smdp: &Smdp,
-        p: &Product,
-        aut_names: &[String],
-        win: Option<&FixedBitSet>,
-        rewards: &[Reward],
-        start: Start,
-    ) -> ExportModel {
-        let keep: Vec<u32> = (0..p.num_states() as u32).collect();
-        let choose = |s: u32| p.choices(s).collect::<Vec<_>>();
-        let mut m = lift(smdp, p, aut_names, win, rewards, &keep, choose, Kind::Mdp);
-        m.initial = match start {
-            Start::Initial => vec![p.initial],
-            Start::All => keep,
-        };
-        m.header = vec![
-            format!("product MDP of the SMDP '{}' with det(B,K)", smdp.name),
-            format!(
-                "{} product states (model state, automaton state), {} automaton states, sink q={}",
-                p.num_states(),
-                p.num_aut_states,
-                p.aut_sink
-            ),
-        ];
-        m
-    }
+/// The SMDP as an exchange model under its own name: its time-abstract MDP, with the
+/// reward structure `dwell` = the expected mean dwell time of each choice,
+/// Σ T(s'|s,a)·E[D(s,a,s')]. The dwell *laws* are lost (no exchange format has
+/// semi-Markov dwell times): [`ExplicitModel::to_smdp`] with `dwell_reward = "dwell"`
+/// gives back deterministic (or, with `exponential`, exponential) dwells of those means.
+pub fn smdp_to_explicit(smdp: &Smdp) -> ExplicitModel {
+    let mut m = from_smdp(smdp, &model_rewards(smdp, None));
+    m.name = smdp.name.clone();
+    m
+}
 
-    /// The Markov chain `policy` induces on the product (`policy[s]` = a product choice
-    /// of `s`): the states reachable from the initial product state (`Start::Initial`)
-    /// or from every product state (`Start::All`), built by [`crate::policy::chain`] with
-    /// the rule [`crate::policy::UndefinedPolicy::FirstChoice`] (a state without a policy
-    /// choice, rejecting ones included, takes its first choice).
-    pub fn induced(
-        smdp: &Smdp,
-        p: &Product,
-        aut_names: &[String],
-        win: Option<&FixedBitSet>,
-        policy: &[Option<u32>],
-        rewards: &[Reward],
-        start: Start,
-    ) -> ExportModel {
-        let n = p.num_states();
-        let chain = crate::policy::chain(
-            p,
-            &crate::policy::ProductPolicy::from_deterministic(policy),
-            crate::policy::UndefinedPolicy::FirstChoice,
-            crate::policy::Rejecting::Follow,
-        )
-        .expect("the first-choice rule never fails");
-        let roots: Vec<u32> = match start {
-            Start::Initial => vec![p.initial],
-            Start::All => (0..n as u32).collect(),
-        };
-        let keep = chain.reachable_from(&roots);
-        let pick = |s: u32| chain.policy.entries(s as usize)[0].0 as usize;
-        let mut m = lift(
-            smdp,
-            p,
-            aut_names,
-            win,
-            rewards,
-            &keep,
-            |s| vec![pick(s)],
-            Kind::Dtmc,
-        );
-        let index_of = |s: u32| keep.binary_search(&s).expect("kept") as u32;
-        m.initial = roots.iter().map(|&r| index_of(r)).collect();
-        m.header = vec![
-            format!(
-                "Markov chain induced by the policy on the product of the SMDP '{}' with det(B,K)",
-                smdp.name
-            ),
-            format!(
-                "{} of {} product states ({}); one choice per state",
-                keep.len(),
-                n,
-                match start {
-                    Start::Initial => "reachable from the initial state",
-                    Start::All => "all",
-                }
-            ),
-        ];
-        m
+/// The product MDP `p` of `smdp` with an automaton whose states are named
+/// `aut_names`: variables (model variables, `q`), labels for the propositions,
+/// `acc` (automaton sink) and, if `win` is given, `win` (W). `rewards` are per
+/// product choice (see [`lift_rewards`], [`expected_product_rewards`]).
+pub fn from_product(
+    smdp: &Smdp,
+    p: &Product,
+    aut_names: &[String],
+    win: Option<&FixedBitSet>,
+    rewards: &[Reward],
+    start: Start,
+) -> ExplicitModel {
+    let keep: Vec<u32> = (0..p.num_states() as u32).collect();
+    let choose = |s: u32| p.choices(s).collect::<Vec<_>>();
+    let header = vec![
+        format!("product MDP of the SMDP '{}' with det(B,K)", smdp.name),
+        format!(
+            "{} product states (model state, automaton state), {} automaton states, sink q={}",
+            p.num_states(),
+            p.num_aut_states,
+            p.aut_sink
+        ),
+    ];
+    let initial = match start {
+        Start::Initial => vec![p.initial],
+        Start::All => keep.clone(),
+    };
+    let shape = Lifted {
+        model_type: ModelType::Mdp,
+        header,
+        initial,
+    };
+    lift(smdp, p, aut_names, win, rewards, &keep, choose, shape)
+}
+
+/// The Markov chain `policy` induces on the product (`policy[s]` = a product choice
+/// of `s`): the states reachable from the initial product state (`Start::Initial`)
+/// or from every product state (`Start::All`), built by [`crate::policy::chain`] with
+/// the rule [`crate::policy::UndefinedPolicy::FirstChoice`] (a state without a policy
+/// choice, rejecting ones included, takes its first choice).
+pub fn induced(
+    smdp: &Smdp,
+    p: &Product,
+    aut_names: &[String],
+    win: Option<&FixedBitSet>,
+    policy: &[Option<u32>],
+    rewards: &[Reward],
+    start: Start,
+) -> ExplicitModel {
+    let n = p.num_states();
+    let chain = crate::policy::chain(
+        p,
+        &crate::policy::ProductPolicy::from_deterministic(policy),
+        crate::policy::UndefinedPolicy::FirstChoice,
+        crate::policy::Rejecting::Follow,
+    )
+    .expect("the first-choice rule never fails");
+    let roots: Vec<u32> = match start {
+        Start::Initial => vec![p.initial],
+        Start::All => (0..n as u32).collect(),
+    };
+    let keep = chain.reachable_from(&roots);
+    let pick = |s: u32| chain.policy.entries(s as usize)[0].0 as usize;
+    let index_of = |s: u32| keep.binary_search(&s).expect("kept") as u32;
+    let header = vec![
+        format!(
+            "Markov chain induced by the policy on the product of the SMDP '{}' with det(B,K)",
+            smdp.name
+        ),
+        format!(
+            "{} of {} product states ({}); one choice per state",
+            keep.len(),
+            n,
+            match start {
+                Start::Initial => "reachable from the initial state",
+                Start::All => "all",
+            }
+        ),
+    ];
+    let shape = Lifted {
+        model_type: ModelType::Dtmc,
+        header,
+        initial: roots.iter().map(|&r| index_of(r)).collect(),
+    };
+    lift(
+        smdp,
+        p,
+        aut_names,
+        win,
+        rewards,
+        &keep,
+        |s| vec![pick(s)],
+        shape,
+    )
+}
+
+/// What distinguishes the exports [`lift`] builds: the type, the header, the initial
+/// states (as export indices).
+struct Lifted {
+    model_type: ModelType,
+    header: Vec<String>,
+    initial: Vec<u32>,
+}
+
+/// The variables of a product export: the model variables and `q`, with the model
+/// variables' values per model state.
+pub(crate) fn product_variables(smdp: &Smdp, p: &Product) -> (Vec<Variable>, Vec<i64>) {
+    let (mut variables, mvalues) = model_variables(smdp);
+    variables.push(Variable {
+        name: "q".into(),
+        low: 0,
+        high: p.num_aut_states.saturating_sub(1) as i64,
+    });
+    (variables, mvalues)
+}
+
+/// `q=Q : NAME` for every automaton state, marking the rejecting sink.
+pub(crate) fn automaton_notes(p: &Product, aut_names: &[String]) -> Vec<String> {
+    (0..p.num_aut_states as usize)
+        .map(|q| {
+            let name = aut_names.get(q).map(String::as_str).unwrap_or("?");
+            let sink = if q as u32 == p.aut_sink && name != "sink" {
+                " (rejecting sink)"
+            } else {
+                ""
+            };
+            format!("q={q} : {name}{sink}")
+        })
+        .collect()
+}
+
+/// The labels of the product states `keep` (sorted) as export labels: the
+/// propositions, `acc` (rejecting states) and, if given, `win`.
+pub(crate) fn product_labels(
+    smdp: &Smdp,
+    p: &Product,
+    win: Option<&FixedBitSet>,
+    keep: &[u32],
+) -> Vec<(String, Vec<u32>)> {
+    let n = keep.len();
+    let mut labels = prop_labels(smdp, |i| p.model_state[keep[i] as usize] as usize, n);
+    let positions = |f: &dyn Fn(u32) -> bool| -> Vec<u32> {
+        (0..n as u32).filter(|&i| f(keep[i as usize])).collect()
+    };
+    labels.push(("acc".into(), positions(&|s| p.is_rejecting(s))));
+    if let Some(w) = win {
+        labels.push(("win".into(), positions(&|s| w.contains(s as usize))));
     }
+    labels
 }
 
 /// Builds the export of the product states `keep` (sorted), each with the product
@@ -401,16 +413,11 @@ fn lift(
     rewards: &[Reward],
     keep: &[u32],
     choose: impl Fn(u32) -> Vec<usize>,
-    kind: Kind,
-) -> ExportModel {
-    let (mvars, mvalues) = model_variables(smdp);
-    let nv = mvars.len();
-    let mut variables = mvars;
-    variables.push(Variable {
-        name: "q".into(),
-        low: 0,
-        high: p.num_aut_states.saturating_sub(1) as i64,
-    });
+    shape: Lifted,
+) -> ExplicitModel {
+    let (variables, mvalues) = product_variables(smdp, p);
+    let nv = variables.len() - 1;
+    let actions = action_names(&smdp.actions);
     let index_of = |s: u32| -> u32 {
         if keep.len() == p.num_states() {
             s
@@ -422,10 +429,10 @@ fn lift(
     let mut values = Vec::with_capacity(n * (nv + 1));
     let mut names = Vec::with_capacity(n);
     let mut choice_start = vec![0u32];
-    let mut choice_action = Vec::new();
-    let mut succ_start = vec![0u32];
-    let mut succ_target = Vec::new();
-    let mut succ_prob = Vec::new();
+    let mut choice_label = Vec::new();
+    let mut entry_start = vec![0u32];
+    let mut entry_target = Vec::new();
+    let mut entry_value = Vec::new();
     let mut rew: Vec<Reward> = rewards
         .iter()
         .map(|r| Reward {
@@ -440,67 +447,34 @@ fn lift(
         values.push(q as i64);
         names.push(format!("{} q={}", smdp.states[ms], q));
         for c in choose(s) {
-            choice_action.push(p.choice_action[c].0);
+            choice_label.push(Some(actions[p.choice_action[c].0 as usize].clone()));
             for e in p.succs(c) {
-                succ_target.push(index_of(p.succ_target[e]));
-                succ_prob.push(p.succ_prob[e]);
+                entry_target.push(index_of(p.succ_target[e]));
+                entry_value.push(p.succ_prob[e]);
             }
-            succ_start.push(succ_target.len() as u32);
+            entry_start.push(entry_target.len() as u32);
             for (r, src) in rew.iter_mut().zip(rewards) {
                 r.per_choice.push(src.per_choice[c]);
             }
         }
-        choice_start.push(choice_action.len() as u32);
+        choice_start.push(choice_label.len() as u32);
     }
-    let mut labels = prop_labels(smdp, |i| p.model_state[keep[i] as usize] as usize, n);
-    let mut acc = FixedBitSet::with_capacity(n);
-    for (i, &s) in keep.iter().enumerate() {
-        if p.is_rejecting(s) {
-            acc.insert(i);
-        }
-    }
-    labels.push(Label {
-        name: "acc".into(),
-        states: acc,
-    });
-    if let Some(w) = win {
-        let mut ws = FixedBitSet::with_capacity(n);
-        for (i, &s) in keep.iter().enumerate() {
-            if w.contains(s as usize) {
-                ws.insert(i);
-            }
-        }
-        labels.push(Label {
-            name: "win".into(),
-            states: ws,
-        });
-    }
-    let value_notes = (0..p.num_aut_states as usize)
-        .map(|q| {
-            let name = aut_names.get(q).map(String::as_str).unwrap_or("?");
-            let sink = if q as u32 == p.aut_sink && name != "sink" {
-                " (rejecting sink)"
-            } else {
-                ""
-            };
-            format!("q={q} : {name}{sink}")
-        })
-        .collect();
-    ExportModel {
-        kind,
-        header: Vec::new(),
-        variables,
-        values,
-        names,
-        initial: Vec::new(),
-        actions: action_names(&smdp.actions),
-        labels,
+    ExplicitModel {
+        model_type: shape.model_type,
+        name: shape.header.first().cloned().unwrap_or_default(),
+        num_states: n as u32,
+        initial: shape.initial,
         choice_start,
-        choice_action,
-        succ_start,
-        succ_target,
-        succ_prob,
-        rewards: rew,
-        value_notes,
+        choice_label,
+        entry_start,
+        entry_target,
+        entry_value,
+        markovian: Vec::new(),
+        labels: product_labels(smdp, p, win, keep),
+        rewards: action_rewards(rew),
+        valuations: valuations(&variables, &values),
+        state_names: names,
+        header: shape.header,
+        value_notes: automaton_notes(p, aut_names),
     }
 }

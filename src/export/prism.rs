@@ -1,12 +1,11 @@
-//! PRISM-language writer for an [`ExportModel`] (`mdp` or `dtmc`, one module, one
+//! PRISM-language writer for an [`ExplicitModel`] (`mdp` or `dtmc`, one module, one
 //! command per choice, labels as state-set expressions, rewards per choice), and the
 //! translation of an LTL formula into Storm/PRISM property syntax over those labels.
 //! PRISM has no SMDP type: dwell times appear only as the reward structures.
 
-use super::mdp::{ExportModel, Kind};
 use crate::ltl::{Formula, Ltl};
+use crate::smdp::explicit::{ExplicitModel, ModelType, Value};
 use crate::smdp::names::label_name;
-use fixedbitset::FixedBitSet;
 use std::fmt::Write;
 
 /// A probability or reward as text that parses back to the same `f64`
@@ -19,45 +18,55 @@ pub fn fmt_num(x: f64) -> String {
     }
 }
 
-/// The model in the PRISM language.
-pub fn to_prism(m: &ExportModel) -> String {
+/// The variable names of `m` (none without valuations).
+fn variables(m: &ExplicitModel) -> &[String] {
+    m.valuations.as_ref().map_or(&[], |v| &v.variables)
+}
+
+/// The action of choice `c` as a PRISM command label (`""`: unlabelled).
+fn action(m: &ExplicitModel, c: usize) -> &str {
+    m.choice_label[c].as_deref().unwrap_or("")
+}
+
+/// The model in the PRISM language: `mdp` or `dtmc`, one module, one command per
+/// choice, labels as state-set expressions, rewards per choice (and per state).
+pub fn to_prism(m: &ExplicitModel) -> String {
+    let chain = m.model_type == ModelType::Dtmc;
     let mut out = String::new();
     write_header(&mut out, m);
-    out.push_str(match m.kind {
-        Kind::Mdp => "mdp\n\n",
-        Kind::Dtmc => "dtmc\n\n",
-    });
+    out.push_str(if chain { "dtmc\n\n" } else { "mdp\n\n" });
     out.push_str("module kobuchi\n");
     let single_init = m.initial.len() == 1;
     write_variables(&mut out, m, single_init);
     write_commands(&mut out, m, None);
     out.push_str("endmodule\n\n");
     if !single_init {
-        let mut set = FixedBitSet::with_capacity(m.num_states());
-        for &i in &m.initial {
-            set.insert(i as usize);
-        }
-        let _ = writeln!(out, "init\n  {}\nendinit\n", set_expr(m, &set));
+        let _ = writeln!(out, "init\n  {}\nendinit\n", set_expr(m, &m.initial));
     }
-    for l in &m.labels {
-        let _ = writeln!(out, "label \"{}\" =\n  {};", l.name, set_expr(m, &l.states));
+    for (name, states) in &m.labels {
+        let _ = writeln!(out, "label \"{}\" =\n  {};", name, set_expr(m, states));
     }
     for r in &m.rewards {
         let _ = writeln!(out, "\nrewards \"{}\"", r.name);
-        for s in 0..m.num_states() {
+        for s in 0..m.num_states {
+            if let Some(v) = r.state.as_ref().map(|v| v[s as usize])
+                && v != 0.0
+            {
+                let _ = writeln!(out, "  {} : {};", guard_of(m, s), fmt_num(v));
+            }
+            let Some(per_choice) = &r.action else {
+                continue;
+            };
             for c in m.choices(s) {
-                let v = r.per_choice[c];
+                let v = per_choice[c];
                 if v == 0.0 {
                     continue;
                 }
-                match m.kind {
-                    Kind::Mdp => {
-                        let a = &m.actions[m.choice_action[c] as usize];
-                        let _ = writeln!(out, "  [{a}] {} : {};", guard_of(m, s), fmt_num(v));
-                    }
-                    Kind::Dtmc => {
-                        let _ = writeln!(out, "  {} : {};", guard_of(m, s), fmt_num(v));
-                    }
+                if chain {
+                    let _ = writeln!(out, "  {} : {};", guard_of(m, s), fmt_num(v));
+                } else {
+                    let a = action(m, c);
+                    let _ = writeln!(out, "  [{a}] {} : {};", guard_of(m, s), fmt_num(v));
                 }
             }
         }
@@ -66,7 +75,7 @@ pub fn to_prism(m: &ExportModel) -> String {
     out
 }
 
-fn write_header(out: &mut String, m: &ExportModel) {
+fn write_header(out: &mut String, m: &ExplicitModel) {
     out.push_str("// Exported by kobuchi.\n");
     for h in &m.header {
         let _ = writeln!(out, "// {h}");
@@ -78,9 +87,10 @@ fn write_header(out: &mut String, m: &ExportModel) {
         let _ = writeln!(
             out,
             "// Rewards (expected value per {}): {}",
-            match m.kind {
-                Kind::Mdp => "choice",
-                Kind::Dtmc => "state",
+            if m.model_type == ModelType::Dtmc {
+                "state"
+            } else {
+                "choice"
             },
             names.join(", ")
         );
@@ -89,56 +99,55 @@ fn write_header(out: &mut String, m: &ExportModel) {
         let _ = writeln!(out, "// {n}");
     }
     // The name of each state, unless the valuation already spells it (grid cells `(x,y)`).
-    let spelled = m.variables.first().is_some_and(|v| v.name == "x");
+    let spelled = variables(m).first().is_some_and(|v| v == "x");
     if !spelled {
         out.push_str("// States (valuation : name):\n");
-        for s in 0..m.num_states() {
-            let _ = writeln!(out, "//   {} : {}", m.valuation_key(s), m.names[s]);
+        for s in 0..m.num_states {
+            let _ = writeln!(out, "//   {} : {}", m.state_name(s), m.display_name(s));
         }
     }
     out.push('\n');
 }
 
-/// `x=5 & y=5 & q=3`: the guard selecting state `s`.
 /// The variable declarations of the module, with `init` values when there is a single
 /// initial state, and a blank line.
-fn write_variables(out: &mut String, m: &ExportModel, single_init: bool) {
-    for (k, v) in m.variables.iter().enumerate() {
-        let _ = write!(out, "  {} : [{}..{}]", v.name, v.low, v.high);
-        if single_init {
-            let _ = write!(out, " init {}", m.valuation(m.initial[0] as usize)[k]);
+fn write_variables(out: &mut String, m: &ExplicitModel, single_init: bool) {
+    if let Some(v) = &m.valuations {
+        for (k, name) in v.variables.iter().enumerate() {
+            let (low, high) = v.range(k);
+            let _ = write!(out, "  {name} : [{low}..{high}]");
+            if single_init {
+                let _ = write!(out, " init {}", m.valuation(m.initial[0])[k]);
+            }
+            out.push_str(";\n");
         }
-        out.push_str(";\n");
     }
     out.push('\n');
 }
 
 /// One guarded command per choice: `[a] guard -> p:(x'=..)&(y'=..) + …;`, with `extra`
 /// (given the target state) appended to every update.
-fn write_commands(out: &mut String, m: &ExportModel, extra: Option<&dyn Fn(usize) -> String>) {
-    for s in 0..m.num_states() {
+fn write_commands(out: &mut String, m: &ExplicitModel, extra: Option<&dyn Fn(usize) -> String>) {
+    let vars = variables(m);
+    for s in 0..m.num_states {
         let guard = guard_of(m, s);
         for c in m.choices(s) {
-            let _ = write!(
-                out,
-                "  [{}] {} -> ",
-                m.actions[m.choice_action[c] as usize], guard
-            );
-            for (i, e) in m.succs(c).enumerate() {
+            let _ = write!(out, "  [{}] {} -> ", action(m, c), guard);
+            for (i, e) in m.entries(c).enumerate() {
                 if i > 0 {
                     out.push_str(" + ");
                 }
-                let t = m.succ_target[e] as usize;
-                let _ = write!(out, "{}:", fmt_num(m.succ_prob[e]));
-                for (k, (v, x)) in m.variables.iter().zip(m.valuation(t)).enumerate() {
+                let t = m.entry_target[e];
+                let _ = write!(out, "{}:", fmt_num(m.entry_value[e]));
+                for (k, (v, x)) in vars.iter().zip(m.valuation(t)).enumerate() {
                     if k > 0 {
                         out.push('&');
                     }
-                    let _ = write!(out, "({}'={})", v.name, x);
+                    let _ = write!(out, "({v}'={x})");
                 }
                 if let Some(extra) = extra {
                     out.push('&');
-                    out.push_str(&extra(t));
+                    out.push_str(&extra(t as usize));
                 }
             }
             out.push_str(";\n");
@@ -146,11 +155,12 @@ fn write_commands(out: &mut String, m: &ExportModel, extra: Option<&dyn Fn(usize
     }
 }
 
-fn guard_of(m: &ExportModel, s: usize) -> String {
-    m.variables
+/// `x=5 & y=5 & q=3`: the guard selecting state `s`.
+fn guard_of(m: &ExplicitModel, s: u32) -> String {
+    variables(m)
         .iter()
         .zip(m.valuation(s))
-        .map(|(v, x)| format!("{}={}", v.name, x))
+        .map(|(v, x)| format!("{v}={x}"))
         .collect::<Vec<_>>()
         .join(" & ")
 }
@@ -158,15 +168,16 @@ fn guard_of(m: &ExportModel, s: usize) -> String {
 /// A PRISM expression true exactly on the valuations of `set` (among the exported
 /// states): states grouped by all variables but the last, the last compressed into
 /// ranges. `false` for the empty set.
-pub fn set_expr(m: &ExportModel, set: &FixedBitSet) -> String {
-    let nv = m.variables.len();
-    let mut vals: Vec<&[i64]> = set.ones().map(|s| m.valuation(s)).collect();
+pub fn set_expr(m: &ExplicitModel, set: &[u32]) -> String {
+    let vars = variables(m);
+    let nv = vars.len();
+    let mut vals: Vec<&[Value]> = set.iter().map(|&s| m.valuation(s)).collect();
     if vals.is_empty() {
         return "false".into();
     }
     vals.sort();
     vals.dedup();
-    let last = &m.variables[nv - 1].name;
+    let last = &vars[nv - 1];
     let mut groups: Vec<String> = Vec::new();
     let mut i = 0;
     while i < vals.len() {
@@ -179,9 +190,9 @@ pub fn set_expr(m: &ExportModel, set: &FixedBitSet) -> String {
         let mut ranges: Vec<String> = Vec::new();
         let mut k = i;
         while k < j {
-            let lo = vals[k][nv - 1];
+            let lo = vals[k][nv - 1].as_int();
             let mut hi = lo;
-            while k + 1 < j && vals[k + 1][nv - 1] == hi + 1 {
+            while k + 1 < j && vals[k + 1][nv - 1].as_int() == hi + 1 {
                 k += 1;
                 hi += 1;
             }
@@ -192,10 +203,10 @@ pub fn set_expr(m: &ExportModel, set: &FixedBitSet) -> String {
             });
             k += 1;
         }
-        let mut parts: Vec<String> = m.variables[..nv - 1]
+        let mut parts: Vec<String> = vars[..nv - 1]
             .iter()
             .zip(prefix)
-            .map(|(v, x)| format!("{}={}", v.name, x))
+            .map(|(v, x)| format!("{v}={x}"))
             .collect();
         if ranges.len() == 1 {
             parts.push(ranges.pop().expect("one range"));
@@ -298,25 +309,26 @@ fn write_ltl(out: &mut String, f: &Ltl, aps: &[String]) {
 /// `delta_<letter>` (an if-then-else chain over `q`: δ(q, letter)) applied to the
 /// label of the state entered, so Storm/PRISM build the product themselves. Same
 /// states, labels (`acc`, `win` from `p`/`win`) and rewards (per model choice) as the
-/// listed export of [`ExportModel::from_product`], but the file has |S|·|A| commands
+/// listed export of [`super::mdp::from_product`], but the file has |S|·|A| commands
 /// instead of |S×F|·|A|, which model checkers build far faster. Initial states: those
 /// of `listed` (the listed export of the same product, for its labels and init).
 pub fn product_compact(
     smdp: &crate::smdp::Smdp,
     d: &crate::automata::dkcba::Dkcba,
-    listed: &ExportModel,
+    listed: &ExplicitModel,
     rewards: &[super::mdp::ChoiceRewards],
 ) -> String {
     use crate::product::build::letter_of;
     use crate::smdp::StateId;
-    let base = ExportModel::from_smdp(smdp, &[]);
+    let base = super::mdp::from_smdp(smdp, &[]);
     let mut out = String::new();
     let mut header = listed.clone();
     header.rewards = rewards
         .iter()
-        .map(|r| super::mdp::Reward {
+        .map(|r| crate::smdp::explicit::RewardModel {
             name: r.name.clone(),
-            per_choice: Vec::new(),
+            state: None,
+            action: None,
         })
         .collect();
     write_header(&mut out, &header);
@@ -364,46 +376,38 @@ pub fn product_compact(
     write_commands(&mut out, &base, Some(&q_update));
     out.push_str("endmodule\n\n");
     if !single_init {
-        let mut set = FixedBitSet::with_capacity(listed.num_states());
-        for &i in &listed.initial {
-            set.insert(i as usize);
-        }
-        let all = set.count_ones(..) == listed.num_states()
-            && listed.num_states() == base.num_states() * nq;
+        let all = listed.initial.len() == listed.num_states as usize
+            && listed.num_states as usize == base.num_states as usize * nq;
         let expr = if all {
             "true".into()
         } else {
-            set_expr(listed, &set)
+            set_expr(listed, &listed.initial)
         };
         let _ = writeln!(out, "init\n  {expr}\nendinit\n");
     }
-    for l in &base.labels {
-        let _ = writeln!(
-            out,
-            "label \"{}\" =\n  {};",
-            l.name,
-            set_expr(&base, &l.states)
-        );
+    for (name, states) in &base.labels {
+        let _ = writeln!(out, "label \"{}\" =\n  {};", name, set_expr(&base, states));
     }
-    for l in &listed.labels {
-        if base.labels.iter().any(|b| b.name == l.name) {
+    for (name, states) in &listed.labels {
+        if base.labels.iter().any(|(b, _)| b == name) {
             continue;
         }
-        let expr = if l.name == "acc" {
+        let expr = if name == "acc" {
             format!("q={}", d.sink)
         } else {
-            set_expr(listed, &l.states)
+            set_expr(listed, states)
         };
-        let _ = writeln!(out, "label \"{}\" =\n  {};", l.name, expr);
+        let _ = writeln!(out, "label \"{}\" =\n  {};", name, expr);
     }
     let offsets = super::mdp::model_choice_offsets(smdp);
     for r in rewards {
         let _ = writeln!(out, "\nrewards \"{}\"", r.name);
-        for (s, &off) in offsets[..base.num_states()].iter().enumerate() {
+        for (s, &off) in offsets[..base.num_states as usize].iter().enumerate() {
+            let s = s as u32;
             for (k, c) in base.choices(s).enumerate() {
                 let v = r.per_choice[off as usize + k];
                 if v != 0.0 {
-                    let a = &base.actions[base.choice_action[c] as usize];
+                    let a = action(&base, c);
                     let _ = writeln!(out, "  [{a}] {} : {};", guard_of(&base, s), fmt_num(v));
                 }
             }

@@ -1,24 +1,26 @@
-//! Policies against a kobuchi export of a product ([`ExportModel::from_product`]): Storm's
+//! Policies against a kobuchi export of a product ([`super::mdp::from_product`]): Storm's
 //! scheduler JSON written (the readers are `policy::storm` and `policy::prism`), and the
 //! Markov chain a randomised policy induces, for Storm to confirm an evaluation.
 
-use super::mdp::{ExportModel, Kind, Reward, Start};
+use super::mdp::{Reward, Start, automaton_notes, product_labels, product_variables};
 use crate::policy::{ProductPolicy, Rejecting, UndefinedPolicy};
 use crate::product::Product;
 use crate::smdp::Smdp;
+use crate::smdp::explicit::{ExplicitModel, ModelType, RewardModel, Valuations, Value};
+use crate::smdp::names::action_names;
 use fixedbitset::FixedBitSet;
 
-/// The policy as Storm's scheduler JSON over the export `e` (= `from_product` of `p`):
-/// one entry per state, `s` the valuation, `c` the choices with `labels` and `prob`, or
-/// `"undefined"`.
-pub fn write_storm(pol: &ProductPolicy, e: &ExportModel, p: &Product) -> String {
+/// The policy as Storm's scheduler JSON over the export `e` (= `from_product` of `p`,
+/// whose states and choices are the product's in order): one entry per state, `s` the
+/// valuation, `c` the choices with `labels` and `prob`, or `"undefined"`.
+pub fn write_storm(pol: &ProductPolicy, e: &ExplicitModel, p: &Product) -> String {
+    let variables = e.valuations.as_ref().map_or(&[][..], |v| &v.variables);
     let entries: Vec<serde_json::Value> = (0..p.num_states())
         .map(|s| {
-            let val: serde_json::Map<String, serde_json::Value> = e
-                .variables
+            let val: serde_json::Map<String, serde_json::Value> = variables
                 .iter()
-                .zip(e.valuation(s))
-                .map(|(v, &x)| (v.name.clone(), serde_json::Value::from(x)))
+                .zip(e.valuation(s as u32))
+                .map(|(v, x)| (v.clone(), serde_json::Value::from(x.as_int())))
                 .collect();
             let c = match pol.get(s) {
                 None => serde_json::Value::from("undefined"),
@@ -26,7 +28,7 @@ pub fn write_storm(pol: &ProductPolicy, e: &ExportModel, p: &Product) -> String 
                     .iter()
                     .map(|&(c, pr)| {
                         serde_json::json!({
-                            "labels": [e.actions[p.choice_action[c as usize].0 as usize]],
+                            "labels": [e.choice_label[c as usize].as_deref().unwrap_or("")],
                             "prob": pr,
                         })
                     })
@@ -45,6 +47,7 @@ pub fn write_storm(pol: &ProductPolicy, e: &ExportModel, p: &Product) -> String 
 /// state; rewards are per state (Σ_c π(c|s)·reward(c)). Built by [`crate::policy::chain`]
 /// with the rules `UndefinedPolicy::Absorbing` and `Rejecting::Stop`: a state where
 /// `pol` is undefined (or rejecting) is stopped, written as a self-loop with reward 0.
+/// Each state's one choice carries the action of the state's first product choice.
 pub fn induced_randomised(
     smdp: &Smdp,
     p: &Product,
@@ -53,7 +56,7 @@ pub fn induced_randomised(
     pol: &ProductPolicy,
     rewards: &[Reward],
     start: Start,
-) -> ExportModel {
+) -> ExplicitModel {
     let n = p.num_states();
     let chain = crate::policy::chain(p, pol, UndefinedPolicy::Absorbing, Rejecting::Stop)
         .expect("the absorbing rule never fails");
@@ -62,83 +65,92 @@ pub fn induced_randomised(
         Start::All => (0..n as u32).collect(),
     };
     let keep = chain.reachable_from(&roots);
-    // The full product export restricted to `keep` gives variables, labels and names;
-    // the choices are rebuilt below.
-    let base = ExportModel::from_product(smdp, p, aut_names, win, &[], Start::Initial);
     let index_of = |s: u32| keep.binary_search(&s).expect("kept") as u32;
-    let nv = base.variables.len();
-    let mut m = ExportModel {
-        kind: Kind::Dtmc,
-        header: vec![
-            format!(
-                "Markov chain induced by a randomised policy on the product of the SMDP '{}' with det(B,K)",
-                smdp.name
-            ),
-            format!(
-                "{} of {} product states; states where the policy is undefined are absorbing",
-                keep.len(),
-                n
-            ),
-        ],
-        variables: base.variables.clone(),
-        values: Vec::with_capacity(keep.len() * nv),
-        names: Vec::with_capacity(keep.len()),
+    let (variables, mvalues) = product_variables(smdp, p);
+    let nv = variables.len() - 1;
+    let actions = action_names(&smdp.actions);
+    let header = vec![
+        format!(
+            "Markov chain induced by a randomised policy on the product of the SMDP '{}' with det(B,K)",
+            smdp.name
+        ),
+        format!(
+            "{} of {} product states; states where the policy is undefined are absorbing",
+            keep.len(),
+            n
+        ),
+    ];
+    let mut m = ExplicitModel {
+        model_type: ModelType::Dtmc,
+        name: header[0].clone(),
+        num_states: keep.len() as u32,
         initial: roots.iter().map(|&r| index_of(r)).collect(),
-        actions: base.actions.clone(),
-        labels: Vec::new(),
         choice_start: vec![0],
-        choice_action: Vec::new(),
-        succ_start: vec![0],
-        succ_target: Vec::new(),
-        succ_prob: Vec::new(),
-        rewards: rewards
-            .iter()
-            .map(|r| Reward {
-                name: r.name.clone(),
-                per_choice: Vec::new(),
-            })
-            .collect(),
-        value_notes: base.value_notes.clone(),
+        choice_label: Vec::new(),
+        entry_start: vec![0],
+        entry_target: Vec::new(),
+        entry_value: Vec::new(),
+        markovian: Vec::new(),
+        labels: product_labels(smdp, p, win, &keep),
+        rewards: Vec::new(),
+        valuations: Some(Valuations {
+            variables: variables.iter().map(|v| v.name.clone()).collect(),
+            values: Vec::with_capacity(keep.len()),
+            ranges: variables.iter().map(|v| (v.low, v.high)).collect(),
+        }),
+        state_names: Vec::with_capacity(keep.len()),
+        header,
+        value_notes: automaton_notes(p, aut_names),
     };
+    let mut per_choice: Vec<Vec<f64>> = vec![Vec::with_capacity(keep.len()); rewards.len()];
+    let mut values = Vec::with_capacity(keep.len());
     for &s in &keep {
-        m.values.extend_from_slice(base.valuation(s as usize));
-        m.names.push(base.names[s as usize].clone());
+        let ms = p.model_state[s as usize] as usize;
+        let q = p.aut_state[s as usize];
+        let mut row: Vec<Value> = mvalues[ms * nv..(ms + 1) * nv]
+            .iter()
+            .map(|x| Value::Int(*x))
+            .collect();
+        row.push(Value::Int(q as i64));
+        values.push(row);
+        m.state_names.push(format!("{} q={}", smdp.states[ms], q));
         let first_action = p.choice_action[p.choices(s).start].0;
         if chain.stopped.contains(s as usize) {
-            m.succ_target.push(index_of(s));
-            m.succ_prob.push(1.0);
-            for r in &mut m.rewards {
-                r.per_choice.push(0.0);
+            m.entry_target.push(index_of(s));
+            m.entry_value.push(1.0);
+            for r in &mut per_choice {
+                r.push(0.0);
             }
         } else {
             let d = chain.policy.entries(s as usize);
             for e in chain.succ(s as usize) {
-                m.succ_target.push(index_of(chain.target[e]));
-                m.succ_prob.push(chain.prob[e]);
+                m.entry_target.push(index_of(chain.target[e]));
+                m.entry_value.push(chain.prob[e]);
             }
-            for (r, src) in m.rewards.iter_mut().zip(rewards) {
-                r.per_choice.push(
+            for (r, src) in per_choice.iter_mut().zip(rewards) {
+                r.push(
                     d.iter()
                         .map(|&(c, pc)| pc * src.per_choice[c as usize])
                         .sum(),
                 );
             }
         }
-        m.choice_action.push(first_action);
-        m.succ_start.push(m.succ_target.len() as u32);
-        m.choice_start.push(m.choice_action.len() as u32);
+        m.choice_label
+            .push(Some(actions[first_action as usize].clone()));
+        m.entry_start.push(m.entry_target.len() as u32);
+        m.choice_start.push(m.choice_label.len() as u32);
     }
-    for l in &base.labels {
-        let mut st = FixedBitSet::with_capacity(keep.len());
-        for (i, &s) in keep.iter().enumerate() {
-            if l.states.contains(s as usize) {
-                st.insert(i);
-            }
-        }
-        m.labels.push(super::mdp::Label {
-            name: l.name.clone(),
-            states: st,
-        });
+    if let Some(v) = &mut m.valuations {
+        v.values = values;
     }
+    m.rewards = rewards
+        .iter()
+        .zip(per_choice)
+        .map(|(r, v)| RewardModel {
+            name: r.name.clone(),
+            state: None,
+            action: Some(v),
+        })
+        .collect();
     m
 }

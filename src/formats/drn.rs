@@ -728,6 +728,7 @@ fn common_valuations(vals: Vec<Option<Vec<(String, Value)>>>) -> Option<Valuatio
                     .into_iter()
                     .map(|v| v.unwrap().into_iter().map(|(_, x)| x).collect())
                     .collect(),
+                ranges: Vec::new(),
             });
         }
     }
@@ -754,6 +755,9 @@ pub fn read_drn(name: &str, src: &str) -> Result<ExplicitModel, Diagnostic> {
             labels: Vec::new(),
             rewards: Vec::new(),
             valuations: None,
+            state_names: Vec::new(),
+            header: Vec::new(),
+            value_notes: Vec::new(),
         },
         model_type: header.model_type,
         n: header.n,

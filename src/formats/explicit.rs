@@ -152,6 +152,9 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
             labels: Vec::new(),
             rewards: Vec::new(),
             valuations: None,
+            state_names: Vec::new(),
+            header: Vec::new(),
+            value_notes: Vec::new(),
         },
         mdp,
         n,
@@ -613,7 +616,11 @@ fn read_sta(sta: Source<'_>, n: usize) -> Result<Valuations, Diagnostic> {
             format!("valuations for {} of {n} states", values.len()),
         ));
     }
-    Ok(Valuations { variables, values })
+    Ok(Valuations {
+        variables,
+        values,
+        ranges: Vec::new(),
+    })
 }
 
 /// The name in a `# Reward structure "r"` comment line, if the file has one.

@@ -294,6 +294,9 @@ fn read_tar(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
         labels: Vec::new(),
         rewards: Vec::new(),
         valuations: None,
+        state_names: Vec::new(),
+        header: Vec::new(),
+        value_notes: Vec::new(),
     };
     read_annotations(&ar, &index, &mut m, (n, k, bn))?;
     if let Some(desc) = index.pointer("/valuations/states") {
@@ -779,6 +782,7 @@ fn read_valuations(ar: &Archive<'_>, desc: &Json, n: usize) -> crate::Result<Val
             })
             .collect(),
         values: Vec::with_capacity(n),
+        ranges: Vec::new(),
     };
     for s in 0..n {
         let row = &data[s * bytes..(s + 1) * bytes];

@@ -9,7 +9,7 @@ use crate::product::Product;
 use fixedbitset::FixedBitSet;
 use std::collections::HashMap;
 
-/// Reads Storm's scheduler JSON against `e` = `ExportModel::from_product(smdp, p, …)`
+/// Reads Storm's scheduler JSON against `e` = `export::mdp::from_product(smdp, p, …)`
 /// (the export Storm was given: PRISM language, or explicit files, where Storm numbers
 /// states and choices as the export does). Each entry `{"s": …, "c": [...] |
 /// "undefined"}`: `s` is a valuation object (`{"x": 5, "y": 5, "q": 3}`) or a state

@@ -403,7 +403,11 @@ fn finish(
         valuations: opts.valuations.then(|| Valuations {
             variables: p.vars.iter().map(|v| v.name.clone()).collect(),
             values: out.values_out,
+            ranges: Vec::new(),
         }),
+        state_names: Vec::new(),
+        header: Vec::new(),
+        value_notes: Vec::new(),
     };
     Ok((model, out.warnings))
 }

@@ -1,7 +1,9 @@
-//! The explicit model every reader produces and every writer of an exchange format
-//! consumes (PRISM language, DRN, UMB, PRISM explicit): states, choices and
-//! transitions in CSR form as Storm's sparse models keep them, with labels, reward
-//! structures and state valuations. [`ExplicitModel::to_smdp`] gives the SMDP reading
+//! The one MDP exchange type: the explicit model every reader produces and every
+//! writer consumes (PRISM language, PRISM explicit, DRN, UMB, DOT), and that the
+//! exports of a model, a product and an induced chain are built as (`export::mdp`):
+//! states, choices and transitions in CSR form as Storm's sparse models keep them, with
+//! labels, reward structures, state valuations and, for kobuchi's own exports, readable
+//! state names and comment lines. [`ExplicitModel::to_smdp`] gives the SMDP reading
 //! of it (docs/models.md, "From a PRISM model to an SMDP").
 
 use super::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
@@ -41,6 +43,16 @@ pub enum Value {
     Bool(bool),
 }
 
+impl Value {
+    /// The value as an integer (a Boolean as 0 or 1).
+    pub fn as_int(self) -> i64 {
+        match self {
+            Value::Int(i) => i,
+            Value::Bool(b) => i64::from(b),
+        }
+    }
+}
+
 impl std::fmt::Display for Value {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
@@ -57,9 +69,23 @@ pub struct Valuations {
     pub variables: Vec<String>,
     /// `values[s][i]`: the value of `variables[i]` in state `s`.
     pub values: Vec<Vec<Value>>,
+    /// The declared range `low..=high` of each integer variable, when the source
+    /// declares them (kobuchi's own exports: the PRISM-language writer declares them);
+    /// empty: not declared (see [`Valuations::range`]).
+    pub ranges: Vec<(i64, i64)>,
 }
 
 impl Valuations {
+    /// The range of variable `i`: as declared, else the smallest and largest integer
+    /// value it takes (Booleans as 0 and 1).
+    pub fn range(&self, i: usize) -> (i64, i64) {
+        if let Some(r) = self.ranges.get(i) {
+            return *r;
+        }
+        let ints = self.values.iter().map(|v| v[i].as_int());
+        (ints.clone().min().unwrap_or(0), ints.max().unwrap_or(0))
+    }
+
     /// The PRISM name of state `s`: `x=1,y=2` in variable order.
     pub fn name(&self, s: usize) -> String {
         let mut out = String::new();
@@ -124,6 +150,14 @@ pub struct ExplicitModel {
     pub rewards: Vec<RewardModel>,
     /// State valuations, when the source has them.
     pub valuations: Option<Valuations>,
+    /// A readable name per state (an export's `STATE q=Q`); empty: none (see
+    /// [`ExplicitModel::state_name`]).
+    pub state_names: Vec<String>,
+    /// Comment lines describing the model, written by the formats that have comments
+    /// (PRISM language); empty for a model read from a file.
+    pub header: Vec<String>,
+    /// Comment lines explaining variable values (what each automaton state `q` is).
+    pub value_notes: Vec<String>,
 }
 
 /// How an explicit model is read as an SMDP: where the dwell times come from.
@@ -159,6 +193,26 @@ impl ExplicitModel {
     /// Whether `s` holds rates.
     pub fn is_markovian(&self, s: u32) -> bool {
         self.markovian.get(s as usize).copied().unwrap_or(false)
+    }
+    /// The valuation of state `s` (empty without valuations).
+    pub fn valuation(&self, s: u32) -> &[Value] {
+        match &self.valuations {
+            Some(v) => &v.values[s as usize],
+            None => &[],
+        }
+    }
+    /// The readable name of state `s`: its given name, else [`Self::state_name`].
+    pub fn display_name(&self, s: u32) -> String {
+        match self.state_names.get(s as usize) {
+            Some(n) => n.clone(),
+            None => self.state_name(s),
+        }
+    }
+    /// Whether label `name` holds in state `s`.
+    pub fn has_label(&self, name: &str, s: u32) -> bool {
+        self.labels
+            .iter()
+            .any(|(n, states)| n == name && states.binary_search(&s).is_ok())
     }
     /// The name of state `s`: its valuation when known, else its index.
     pub fn state_name(&self, s: u32) -> String {
