@@ -144,11 +144,8 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
             entry_start: Vec::new(),
             entry_target: Vec::new(),
             entry_value: Vec::new(),
-            markovian: if ctmc && !mdp {
-                vec![true; n as usize]
-            } else {
-                Vec::new()
-            },
+            // Filled once the rows have confirmed the header's state count.
+            markovian: Vec::new(),
             labels: Vec::new(),
             rewards: Vec::new(),
             valuations: None,
@@ -162,6 +159,10 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
         rows.row(at, l)?;
     }
     let mut m = rows.finish(&head)?;
+    // Every state has a row now: `n` is confirmed by the data.
+    if model_type == ModelType::Ctmc {
+        m.markovian = vec![true; n as usize];
+    }
     if let Some(lab) = inputs.lab {
         read_lab(lab, &mut m)?;
     }

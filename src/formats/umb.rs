@@ -90,11 +90,13 @@ impl<'a> Archive<'a> {
             return Ok(None);
         };
         if Some(b.len()) != count.checked_mul(width) {
+            let total = count
+                .checked_mul(width)
+                .map_or_else(|| "more than 2^64".to_string(), |t| t.to_string());
             return Err(self.err(
                 member,
                 format!(
-                    "expected {count} values of {width} bytes ({} bytes), found {} bytes",
-                    count * width,
+                    "expected {count} values of {width} bytes ({total} bytes), found {} bytes",
                     b.len()
                 ),
             ));
@@ -160,7 +162,10 @@ impl<'a> Archive<'a> {
     }
     /// A CSR array mapping `count` sources into `targets` targets.
     fn csr(&self, member: &str, count: usize, targets: u64) -> crate::Result<Option<Vec<u32>>> {
-        let Some(it) = self.u64s(member, count + 1)? else {
+        let offsets = count
+            .checked_add(1)
+            .ok_or_else(|| self.err(member, format!("{count} entries: too many")))?;
+        let Some(it) = self.u64s(member, offsets)? else {
             return Ok(None);
         };
         let v: Vec<u64> = it.collect();
@@ -363,6 +368,7 @@ fn read_sizes(ar: &Archive<'_>, ts: &Json) -> crate::Result<Sizes> {
             format!("unsupported sizes: {n} states, {k} choices, {b} branches"),
         ));
     }
+    confirm_sizes(ar, n as usize, k as usize, b as usize)?;
     let prob_type = match ts.get("branch-probability-type") {
         Some(t) => num_type(file, "branch-probability-type", t)?,
         None => {
@@ -391,6 +397,31 @@ fn read_sizes(ar: &Archive<'_>, ts: &Json) -> crate::Result<Sizes> {
         prob_type,
         rate_type,
     })
+}
+
+/// Confirms the declared sizes by the members that must hold them, before anything is
+/// allocated for them: `#branches` by branch-to-target.bin, `#choices` by
+/// choice-to-branches.bin (or, without it, one branch per choice), `#states` by
+/// state-to-choices.bin (or one choice per state). Every later allocation is then
+/// bounded by a small multiple of the archive's size.
+fn confirm_sizes(ar: &Archive<'_>, n: usize, k: usize, bn: usize) -> crate::Result<()> {
+    if ar.sized("branch-to-target.bin", bn, 8)?.is_none() {
+        return Err(ar.err("branch-to-target.bin", "missing"));
+    }
+    let offsets = |count: usize| count.checked_add(1).unwrap_or(usize::MAX);
+    if ar.sized("choice-to-branches.bin", offsets(k), 8)?.is_none() && bn != k {
+        return Err(ar.err(
+            "choice-to-branches.bin",
+            format!("missing, and {bn} branches for {k} choices"),
+        ));
+    }
+    if ar.sized("state-to-choices.bin", offsets(n), 8)?.is_none() && k != n {
+        return Err(ar.err(
+            "state-to-choices.bin",
+            format!("missing, and {k} choices for {n} states"),
+        ));
+    }
+    Ok(())
 }
 
 /// The CSR structure: choice starts, branch starts, branch targets and values.
@@ -501,7 +532,17 @@ fn read_choice_labels(ar: &Archive<'_>, ts: &Json, k: usize) -> crate::Result<Ve
     let n_actions = ts
         .get("#choice-actions")
         .and_then(Json::as_u64)
-        .unwrap_or(0) as usize;
+        .unwrap_or(0);
+    // Action ids are u32 values: more actions cannot be referred to.
+    let n_actions = usize::try_from(n_actions)
+        .ok()
+        .filter(|&a| a <= u32::MAX as usize)
+        .ok_or_else(|| {
+            ar.err(
+                "index.json",
+                format!("#choice-actions {n_actions}: expected at most 2^32 - 1"),
+            )
+        })?;
     let mut choice_label = vec![None; k];
     if n_actions == 0 {
         return Ok(choice_label);
@@ -693,6 +734,10 @@ enum Slot {
     },
 }
 
+/// The widest valuation row read (bits; padding included): 2^20 bits, far beyond any
+/// real model's variables, small enough that no offset arithmetic can overflow.
+const MAX_VALUATION_BITS: u32 = 1 << 20;
+
 fn read_valuations(ar: &Archive<'_>, desc: &Json, n: usize) -> crate::Result<Valuations> {
     let ctx = "index.json";
     let classes = desc
@@ -713,8 +758,19 @@ fn read_valuations(ar: &Archive<'_>, desc: &Json, n: usize) -> crate::Result<Val
     let mut width = 0u64;
     for v in vars {
         if let Some(p) = v.get("padding").and_then(Json::as_u64) {
-            slots.push(Slot::Pad(p as u32));
-            width += p;
+            let bits = u32::try_from(p).ok().filter(|&b| b <= MAX_VALUATION_BITS);
+            width = bits
+                .and_then(|b| width.checked_add(u64::from(b)))
+                .filter(|&w| w <= u64::from(MAX_VALUATION_BITS))
+                .ok_or_else(|| {
+                    ar.err(
+                        ctx,
+                        format!(
+                            "padding of {p} bits: a valuation is at most {MAX_VALUATION_BITS} bits"
+                        ),
+                    )
+                })?;
+            slots.push(Slot::Pad(bits.expect("checked")));
             continue;
         }
         let name = v
@@ -750,7 +806,13 @@ fn read_valuations(ar: &Archive<'_>, desc: &Json, n: usize) -> crate::Result<Val
                 format!("variable {name}: {bits} bits, expected 1 to 64"),
             ));
         }
-        width += bits;
+        width += bits; // at most MAX_VALUATION_BITS + 64: no overflow
+        if width > u64::from(MAX_VALUATION_BITS) {
+            return Err(ar.err(
+                ctx,
+                format!("variable {name}: a valuation is at most {MAX_VALUATION_BITS} bits"),
+            ));
+        }
         slots.push(Slot::Var {
             name: name.to_string(),
             bits: bits as u32,

@@ -14,6 +14,12 @@ pub struct BuildOptions {
     pub valuations: bool,
     /// Stop with an error beyond this many states.
     pub max_states: u32,
+    /// Stop with an error beyond this many transitions enumerated: one per update
+    /// combination tried (of a command, or of a synchronised combination of
+    /// commands), zero-probability ones included, and one per synchronised
+    /// combination. It bounds the work per state, which `max_states` does not: the
+    /// combinations of synchronised commands multiply.
+    pub max_transitions: u64,
 }
 
 impl Default for BuildOptions {
@@ -21,6 +27,8 @@ impl Default for BuildOptions {
         BuildOptions {
             valuations: true,
             max_states: 50_000_000,
+            // About 3 GB of entries in the built model.
+            max_transitions: 200_000_000,
         }
     }
 }
@@ -159,6 +167,9 @@ struct Ctx<'a> {
     table: StateTable,
     queue_end: u32,
     max_states: u32,
+    /// Transitions the budget `max_transitions` still allows.
+    transitions_left: u64,
+    max_transitions: u64,
     key: Vec<u64>,
 }
 
@@ -170,6 +181,23 @@ impl Ctx<'_> {
             e.span,
             format!("{} in state {}", e.message, name_of(self.p, state)),
         )
+    }
+    /// Takes `n` transitions from the budget, or fails at `span` in state `vals`.
+    fn spend(&mut self, n: u64, span: Span, vals: &[i64]) -> Result<(), Diagnostic> {
+        if n > self.transitions_left {
+            return Err(Diagnostic::new(
+                &self.p.source_name,
+                &self.p.source,
+                span,
+                format!(
+                    "the model has more than {} transitions (reached in state {})",
+                    self.max_transitions,
+                    name_of(self.p, vals)
+                ),
+            ));
+        }
+        self.transitions_left -= n;
+        Ok(())
     }
     fn target(&mut self, vals: &[i64]) -> Result<u32, Diagnostic> {
         self.layout.pack(vals, &mut self.key);
@@ -221,6 +249,8 @@ pub fn build(
         table: StateTable::new(words),
         queue_end: 0,
         max_states: opts.max_states,
+        transitions_left: opts.max_transitions,
+        max_transitions: opts.max_transitions,
         key: vec![0; words],
     };
     let nv = p.vars.len();
@@ -464,11 +494,18 @@ fn initial_states(ctx: &mut Ctx<'_>) -> Result<Vec<u32>, Diagnostic> {
         }
         Some(e) => {
             let total: f64 = p.vars.iter().map(|v| (v.hi - v.lo + 1) as f64).product();
-            if total > 1.0e8 {
+            // At most 10^8, and no more than the transition budget allows.
+            let limit = ctx.max_transitions.min(100_000_000);
+            if total > limit as f64 {
+                let limit = if limit == 100_000_000 {
+                    "10^8".to_string()
+                } else {
+                    limit.to_string()
+                };
                 return Err(src_err(
                     e.span,
                     format!(
-                        "the `init` block ranges over {total:e} valuations; at most 10^8 are enumerated"
+                        "the `init` block ranges over {total:e} valuations; at most {limit} are enumerated"
                     ),
                 ));
             }
@@ -543,6 +580,7 @@ fn unlabelled_choices(
             if !c.guard.eval_bool(vals).map_err(|e| ctx.eval_err(e, vals))? {
                 continue;
             }
+            ctx.spend(c.updates.len() as u64, c.guard.span, vals)?;
             let mut entries = Vec::with_capacity(c.updates.len());
             let mut sum = 0.0;
             for u in &c.updates {
@@ -604,6 +642,11 @@ fn synchronised_choices<'p>(
         return Ok(());
     }
     let enabled = &enabled_buf[..per.len()];
+    // The combinations, at least: fail before enumerating them when they are too many.
+    let combos = enabled
+        .iter()
+        .fold(1u64, |n, e| n.saturating_mul(e.len() as u64));
+    ctx.spend(combos, enabled[0][0].guard.span, vals)?;
     let mut pick = vec![0usize; enabled.len()];
     loop {
         let combo: Vec<&CCommand> = pick.iter().zip(enabled).map(|(i, e)| e[*i]).collect();
@@ -623,6 +666,10 @@ fn synchronised_choices<'p>(
             }
             probs.push(ps);
         }
+        let updates = combo
+            .iter()
+            .fold(1u64, |n, c| n.saturating_mul(c.updates.len() as u64));
+        ctx.spend(updates, combo[0].guard.span, vals)?;
         let mut entries = Vec::new();
         let mut upick = vec![0usize; combo.len()];
         loop {

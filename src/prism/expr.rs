@@ -467,7 +467,8 @@ impl CExpr {
                             return Err(self.fail("mod by zero"));
                         }
                         // PRISM's mod is non-negative for a positive modulus.
-                        Val::Int(is[0].rem_euclid(is[1]))
+                        // Only i64::MIN mod -1 overflows (its remainder, 0, does not).
+                        Val::Int(is[0].checked_rem_euclid(is[1]).unwrap_or(0))
                     }
                     Func::Log => Val::Real(reals[0].ln() / reals[1].ln()),
                 }

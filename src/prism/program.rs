@@ -105,31 +105,115 @@ pub struct Program {
     /// The `init … endinit` predicate.
     pub init: Option<CExpr>,
     /// Formulas (expanded), for expressions given later.
-    pub formulas: HashMap<String, Expr>,
+    pub formulas: Formulas,
 }
 
 fn line_of(src: &str, pos: usize) -> usize {
     crate::diag::line_col(src, pos).0
 }
 
-/// Expands formula references in `e` (bodies are already expanded).
-fn expand(e: &Expr, formulas: &HashMap<String, Expr>) -> Expr {
-    let go = |x: &Expr| Box::new(expand(x, formulas));
-    let kind = match &e.kind {
-        ExprKind::Ident(n) => match formulas.get(n) {
-            Some(body) => return body.clone(),
-            None => ExprKind::Ident(n.clone()),
-        },
-        ExprKind::Neg(a) => ExprKind::Neg(go(a)),
-        ExprKind::Not(a) => ExprKind::Not(go(a)),
-        ExprKind::Bin(op, a, b) => ExprKind::Bin(*op, go(a), go(b)),
-        ExprKind::Ite(c, a, b) => ExprKind::Ite(go(c), go(a), go(b)),
-        ExprKind::Call(f, args) => {
-            ExprKind::Call(*f, args.iter().map(|a| expand(a, formulas)).collect())
+/// The most syntax-tree nodes the expansions of formulas may create in one program,
+/// all expressions together (a formula used twice counts twice): about 100 MB, far
+/// beyond real models, whose formulas are small. Expanding a formula inside another
+/// one doubles its size, so without a budget a few hundred bytes exhaust memory.
+pub const MAX_EXPANDED_NODES: u64 = 1 << 20;
+
+/// The deepest an expression may be once formulas are expanded: the deepest one
+/// expression the parser accepts ([`super::parse::MAX_OPERATORS`] chained operators
+/// inside [`super::parse::MAX_DEPTH`] levels). Nesting adds up across formulas, and
+/// everything after (compile, evaluate) recurses along it.
+pub const MAX_EXPANDED_DEPTH: usize = super::parse::MAX_OPERATORS + super::parse::MAX_DEPTH;
+
+/// The formulas of a program, each body with the formulas it uses expanded, and the
+/// budget ([`MAX_EXPANDED_NODES`], [`MAX_EXPANDED_DEPTH`]) every expansion of the
+/// program draws from, those of formula bodies included.
+#[derive(Clone, Debug)]
+pub struct Formulas {
+    /// Name → (expanded body, its nodes, its depth).
+    bodies: HashMap<String, (Expr, u64, usize)>,
+    /// Nodes the expansions may still create.
+    left: std::cell::Cell<u64>,
+}
+
+impl Default for Formulas {
+    fn default() -> Self {
+        Formulas {
+            bodies: HashMap::new(),
+            left: std::cell::Cell::new(MAX_EXPANDED_NODES),
         }
-        k => k.clone(),
-    };
-    Expr { kind, span: e.span }
+    }
+}
+
+impl Formulas {
+    /// Whether `name` is a formula.
+    pub fn contains_key(&self, name: &str) -> bool {
+        self.bodies.contains_key(name)
+    }
+
+    /// Nodes and depth of `e` with its formula references expanded (saturating).
+    fn measure(&self, e: &Expr) -> (u64, usize) {
+        let sub = |xs: &[&Expr]| {
+            xs.iter().fold((1u64, 0usize), |(n, d), x| {
+                let (m, e) = self.measure(x);
+                (n.saturating_add(m), d.max(e))
+            })
+        };
+        let (n, d) = match &e.kind {
+            ExprKind::Ident(name) => match self.bodies.get(name) {
+                Some(&(_, n, d)) => return (n, d),
+                None => (1, 0),
+            },
+            ExprKind::Neg(a) | ExprKind::Not(a) => sub(&[a]),
+            ExprKind::Bin(_, a, b) => sub(&[a, b]),
+            ExprKind::Ite(c, a, b) => sub(&[c, a, b]),
+            ExprKind::Call(_, args) => sub(&args.iter().collect::<Vec<_>>()),
+            _ => (1, 0),
+        };
+        (n, d + 1)
+    }
+
+    /// `e` with its formula references expanded, within the budget; `name`/`src`
+    /// locate the diagnostic.
+    fn expand(&self, e: &Expr, name: &str, src: &str) -> Result<Expr, Diagnostic> {
+        let (nodes, depth) = self.measure(e);
+        let too_large = |what: String| {
+            Diagnostic::new(name, src, e.span, format!("expression too large: {what}"))
+                .hint("formulas are expanded where they are used")
+        };
+        if depth > MAX_EXPANDED_DEPTH {
+            return Err(too_large(format!(
+                "nested {depth} levels deep with its formulas expanded, more than {MAX_EXPANDED_DEPTH}"
+            )));
+        }
+        let left = self.left.get();
+        if nodes > left {
+            return Err(too_large(format!(
+                "the program's formulas expand to more than {MAX_EXPANDED_NODES} syntax-tree nodes"
+            )));
+        }
+        self.left.set(left - nodes);
+        Ok(self.copy(e))
+    }
+
+    /// The copy of `e` with formula references replaced by their bodies.
+    fn copy(&self, e: &Expr) -> Expr {
+        let go = |x: &Expr| Box::new(self.copy(x));
+        let kind = match &e.kind {
+            ExprKind::Ident(n) => match self.bodies.get(n) {
+                Some((body, _, _)) => return body.clone(),
+                None => ExprKind::Ident(n.clone()),
+            },
+            ExprKind::Neg(a) => ExprKind::Neg(go(a)),
+            ExprKind::Not(a) => ExprKind::Not(go(a)),
+            ExprKind::Bin(op, a, b) => ExprKind::Bin(*op, go(a), go(b)),
+            ExprKind::Ite(c, a, b) => ExprKind::Ite(go(c), go(a), go(b)),
+            ExprKind::Call(f, args) => {
+                ExprKind::Call(*f, args.iter().map(|a| self.copy(a)).collect())
+            }
+            k => k.clone(),
+        };
+        Expr { kind, span: e.span }
+    }
 }
 
 fn idents(e: &Expr, out: &mut Vec<(String, Span)>) {
@@ -275,13 +359,13 @@ pub fn resolve(
 }
 
 /// Formulas, expanded in dependency order (cycles are errors).
-fn expand_formulas(ast: &Ast, s: Src<'_>) -> Result<HashMap<String, Expr>, Diagnostic> {
+fn expand_formulas(ast: &Ast, s: Src<'_>) -> Result<Formulas, Diagnostic> {
     let raw: HashMap<String, (Expr, Span)> = ast
         .formulas
         .iter()
         .map(|(n, e, s)| (n.clone(), (e.clone(), *s)))
         .collect();
-    let mut formulas: HashMap<String, Expr> = HashMap::new();
+    let mut formulas = Formulas::default();
     let mut seen_names: HashSet<String> = HashSet::new();
     for (n, _, sp) in &ast.formulas {
         if !seen_names.insert(n.clone()) {
@@ -297,7 +381,7 @@ fn expand_formulas(ast: &Ast, s: Src<'_>) -> Result<HashMap<String, Expr>, Diagn
 fn expand_formula(
     n: &str,
     raw: &HashMap<String, (Expr, Span)>,
-    done: &mut HashMap<String, Expr>,
+    done: &mut Formulas,
     stack: &mut Vec<String>,
     s: Src<'_>,
 ) -> Result<(), Diagnostic> {
@@ -320,8 +404,9 @@ fn expand_formula(
         }
     }
     stack.pop();
-    let e = expand(body, done);
-    done.insert(n.to_string(), e);
+    let (nodes, depth) = done.measure(body);
+    let e = done.expand(body, s.name, s.src)?;
+    done.bodies.insert(n.to_string(), (e, nodes, depth));
     Ok(())
 }
 
@@ -329,7 +414,7 @@ fn expand_formula(
 fn constant_values(
     ast: &Ast,
     consts: &[(String, String)],
-    formulas: &HashMap<String, Expr>,
+    formulas: &Formulas,
     s: Src<'_>,
 ) -> Result<HashMap<String, Val>, Diagnostic> {
     let mut decls: HashMap<String, usize> = HashMap::new();
@@ -455,7 +540,7 @@ fn check_all_defined(
 struct ConstValues<'a> {
     ast: &'a Ast,
     decls: &'a HashMap<String, usize>,
-    formulas: &'a HashMap<String, Expr>,
+    formulas: &'a Formulas,
     values: HashMap<String, Val>,
     s: Src<'a>,
 }
@@ -477,10 +562,11 @@ impl ConstValues<'_> {
             ));
         }
         stack.push(i);
-        let body = expand(
+        let body = self.formulas.expand(
             c.value.as_ref().expect("undefined constants were rejected"),
-            self.formulas,
-        );
+            name,
+            src,
+        )?;
         let mut ids = Vec::new();
         idents(&body, &mut ids);
         for (id, _) in ids {
@@ -514,7 +600,7 @@ impl ConstValues<'_> {
 /// Modules: the plain ones, and copies of renamed ones.
 fn instantiate_modules(
     ast: &Ast,
-    formulas: &HashMap<String, Expr>,
+    formulas: &Formulas,
     s: Src<'_>,
 ) -> Result<Vec<Module>, Diagnostic> {
     let plain: HashMap<String, Module> = ast
@@ -543,7 +629,7 @@ fn instantiate_modules(
 fn renamed_module(
     r: &super::parse::Renamed,
     plain: &HashMap<String, Module>,
-    formulas: &HashMap<String, Expr>,
+    formulas: &Formulas,
     s: Src<'_>,
 ) -> Result<Module, Diagnostic> {
     let Some(base) = plain.get(&r.base) else {
@@ -567,49 +653,49 @@ fn renamed_module(
         }
     }
     // Formulas are expanded before renaming, as PRISM does.
-    let ex = |e: &Expr| rename_expr(&expand(e, formulas), &map);
+    let ex = |e: &Expr| Ok(rename_expr(&formulas.expand(e, s.name, s.src)?, &map));
     let renamed = |n: &String| map.get(n).cloned().unwrap_or_else(|| n.clone());
+    let mut vars = Vec::new();
+    for v in &base.vars {
+        vars.push(VarDecl {
+            name: map[&v.name].clone(),
+            ty: match &v.ty {
+                VarType::Bool => VarType::Bool,
+                VarType::Int(lo, hi) => VarType::Int(ex(lo)?, ex(hi)?),
+            },
+            init: v.init.as_ref().map(ex).transpose()?,
+            span: r.span,
+        });
+    }
+    let mut commands = Vec::new();
+    for c in &base.commands {
+        let mut updates = Vec::new();
+        for u in &c.updates {
+            let mut assigns = Vec::new();
+            for a in &u.assigns {
+                assigns.push(super::parse::Assign {
+                    var: renamed(&a.var),
+                    value: ex(&a.value)?,
+                    span: a.span,
+                });
+            }
+            updates.push(super::parse::Update {
+                prob: u.prob.as_ref().map(ex).transpose()?,
+                assigns,
+            });
+        }
+        commands.push(Command {
+            action: c.action.as_ref().map(renamed),
+            markovian: c.markovian,
+            guard: ex(&c.guard)?,
+            updates,
+            span: c.span,
+        });
+    }
     Ok(Module {
         name: r.name.clone(),
-        vars: base
-            .vars
-            .iter()
-            .map(|v| VarDecl {
-                name: map[&v.name].clone(),
-                ty: match &v.ty {
-                    VarType::Bool => VarType::Bool,
-                    VarType::Int(lo, hi) => VarType::Int(ex(lo), ex(hi)),
-                },
-                init: v.init.as_ref().map(ex),
-                span: r.span,
-            })
-            .collect(),
-        commands: base
-            .commands
-            .iter()
-            .map(|c| Command {
-                action: c.action.as_ref().map(renamed),
-                markovian: c.markovian,
-                guard: ex(&c.guard),
-                updates: c
-                    .updates
-                    .iter()
-                    .map(|u| super::parse::Update {
-                        prob: u.prob.as_ref().map(ex),
-                        assigns: u
-                            .assigns
-                            .iter()
-                            .map(|a| super::parse::Assign {
-                                var: renamed(&a.var),
-                                value: ex(&a.value),
-                                span: a.span,
-                            })
-                            .collect(),
-                    })
-                    .collect(),
-                span: c.span,
-            })
-            .collect(),
+        vars,
+        commands,
         span: r.span,
     })
 }
@@ -621,7 +707,7 @@ fn declare_vars(
     ast: &Ast,
     modules: &[Module],
     values: &HashMap<String, Val>,
-    formulas: &HashMap<String, Expr>,
+    formulas: &Formulas,
     s: Src<'_>,
 ) -> Result<(Vec<Var>, HashMap<String, (u32, Ty)>), Diagnostic> {
     let mut vars: Vec<Var> = Vec::new();
@@ -676,12 +762,12 @@ fn declare_var(
     v: &VarDecl,
     module: Option<usize>,
     cscope: &ConstScope<'_>,
-    formulas: &HashMap<String, Expr>,
+    formulas: &Formulas,
     s: Src<'_>,
 ) -> Result<Var, Diagnostic> {
     let (name, src) = (s.name, s.src);
     let cint = |e: &Expr| -> Result<i64, Diagnostic> {
-        let ce = compile(&expand(e, formulas), cscope, name, src)?;
+        let ce = compile(&formulas.expand(e, name, src)?, cscope, name, src)?;
         match ce.eval(&[]).map_err(|x| s.d(x.span, x.message))? {
             Val::Int(i) => Ok(i),
             other => Err(s
@@ -709,7 +795,7 @@ fn declare_var(
     let init = match &v.init {
         None => lo,
         Some(e) => {
-            let ce = compile(&expand(e, formulas), cscope, name, src)?;
+            let ce = compile(&formulas.expand(e, name, src)?, cscope, name, src)?;
             let x = ce.eval(&[]).map_err(|x| s.d(x.span, x.message))?;
             let i = match (x, is_bool) {
                 (Val::Bool(b), true) => b as i64,
@@ -746,14 +832,14 @@ fn declare_var(
 /// Compiles expressions over the constants and variables, with formulas expanded.
 struct Typer<'a> {
     s: Src<'a>,
-    formulas: &'a HashMap<String, Expr>,
+    formulas: &'a Formulas,
     scope: ConstScope<'a>,
 }
 
 impl Typer<'_> {
     fn cexpr(&self, e: &Expr) -> Result<CExpr, Diagnostic> {
         compile(
-            &expand(e, self.formulas),
+            &self.formulas.expand(e, self.s.name, self.s.src)?,
             &self.scope,
             self.s.name,
             self.s.src,
@@ -1012,7 +1098,12 @@ impl Program {
             values: &values,
             vars: Some(&var_index),
         };
-        let ce = compile(&expand(&e, &self.formulas), &scope, "<proposition>", text)?;
+        let ce = compile(
+            &self.formulas.expand(&e, "<proposition>", text)?,
+            &scope,
+            "<proposition>",
+            text,
+        )?;
         if ce.ty != Ty::Bool {
             return Err(Diagnostic::new("<proposition>", text, e.span, "type error")
                 .expected(["a Boolean expression"])

@@ -17,6 +17,7 @@ use self::syntax::Parser;
 use super::nba::Nba;
 use crate::diag::Diagnostic;
 
+pub use self::semantics::LABEL_WORK;
 pub use self::syntax::MAX_NESTING;
 
 /// The most cubes a label may expand to in disjunctive normal form.
@@ -66,6 +67,7 @@ pub fn parse_hoa_stream(
         name: source_name,
         text,
         aliases: Default::default(),
+        work: Default::default(),
     };
     let mut p = Parser::new(source_name, text)?;
     let mut out = Vec::new();
@@ -95,6 +97,7 @@ pub fn parse_hoa(
         name: source_name,
         text,
         aliases: Default::default(),
+        work: Default::default(),
     };
     let mut p = Parser::new(source_name, text)?;
     let mut first = None;

@@ -1,7 +1,9 @@
 //! HOA semantics: labels to cubes, the acceptance condition checked against the
 //! supported subset, and the conversion of the raw automaton into a state-based [`Nba`].
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
+
+use fixedbitset::FixedBitSet;
 
 use super::syntax::{Acc, Label, PResult, RawAutomaton, RawState};
 use super::{Conversion, HoaAutomaton, MAX_LABEL_CUBES, MAX_STATES};
@@ -15,15 +17,42 @@ pub(super) struct Ctx<'a> {
     /// DNF of each alias and of its negation, computed once (an alias may use another
     /// one twice, so expanding without a cache can take exponential time).
     pub(super) aliases: std::cell::RefCell<HashMap<(String, bool), Vec<Cube>>>,
+    /// Cube operations left for the labels of the automaton being read (see
+    /// [`LABEL_WORK`]).
+    pub(super) work: std::cell::Cell<u64>,
 }
+
+/// The most cube operations (pairs formed by a conjunction, comparisons made by
+/// [`absorb`]) the labels of one automaton may take to expand, together: about 0.2 s
+/// of work, thousands of times what automata from Spot or kobuchi need. The label that
+/// exhausts it is refused as too large, like one of more than [`MAX_LABEL_CUBES`] cubes.
+pub const LABEL_WORK: u64 = 1 << 27;
 
 impl Ctx<'_> {
     pub(super) fn err(&self, span: Span, msg: impl Into<String>) -> Diagnostic {
         Diagnostic::new(self.name, self.text, span, msg)
     }
 
+    /// The label at `whole` in DNF, under what is left of the work budget.
+    pub(super) fn label(
+        &self,
+        l: &Label,
+        a: &RawAutomaton,
+        n_aps: u64,
+        whole: Span,
+    ) -> PResult<Vec<Cube>> {
+        self.dnf(l, true, a, n_aps, 0, whole)
+    }
+
+    /// Takes `ops` cube operations from the budget; `false` when it is exhausted.
+    fn spend(&self, ops: usize) -> bool {
+        let left = self.work.get();
+        self.work.set(left.saturating_sub(ops as u64));
+        left >= ops as u64
+    }
+
     /// The label in DNF (`positive`) or its negation in DNF.
-    pub(super) fn dnf(
+    fn dnf(
         &self,
         l: &Label,
         positive: bool,
@@ -87,28 +116,39 @@ impl Ctx<'_> {
                 let r = self.dnf(y, positive, a, n_aps, depth, whole)?;
                 // Under negation, De Morgan swaps the two: ¬(x ∧ y) = ¬x ∨ ¬y.
                 let conjunction = matches!(l_node, Label::And(..)) == positive;
+                let absorbed = |cubes: Vec<Cube>| {
+                    let ops = cubes.len().saturating_mul(cubes.len().min(MAX_LABEL_CUBES));
+                    if !self.spend(ops) {
+                        return Err(too_big(whole));
+                    }
+                    absorb(cubes).ok_or_else(|| too_big(whole))
+                };
                 let out = if conjunction {
+                    if !self.spend(l.len().saturating_mul(r.len())) {
+                        return Err(too_big(whole));
+                    }
+                    // Each product once (a repeated one is already covered).
+                    let mut seen = HashSet::new();
                     let mut out = Vec::new();
                     for &c in &l {
                         for &d in &r {
-                            if let Some(e) = c.and(d) {
+                            if let Some(e) = c.and(d)
+                                && seen.insert(e)
+                            {
                                 out.push(e);
                             }
                         }
                         if out.len() > 4 * MAX_LABEL_CUBES {
-                            out = absorb(out);
-                            if out.len() > MAX_LABEL_CUBES {
-                                return Err(too_big(whole));
-                            }
+                            out = absorbed(out)?;
                         }
                     }
-                    absorb(out)
+                    absorbed(out)?
                 } else {
                     let mut out = l;
                     out.extend(r);
                     // Labels written as a DNF (ours, Spot's) keep their cubes as
                     // written; only large unions are reduced.
-                    if out.len() > 64 { absorb(out) } else { out }
+                    if out.len() > 64 { absorbed(out)? } else { out }
                 };
                 if out.len() > MAX_LABEL_CUBES {
                     return Err(too_big(whole));
@@ -120,19 +160,26 @@ impl Ctx<'_> {
 }
 
 /// The cubes without duplicates and without cubes contained in another one (same
-/// union, first occurrences kept in order).
-pub(super) fn absorb(cubes: Vec<Cube>) -> Vec<Cube> {
-    let mut out: Vec<Cube> = Vec::with_capacity(cubes.len());
-    for (i, &c) in cubes.iter().enumerate() {
-        let covered = cubes
-            .iter()
-            .enumerate()
-            .any(|(j, &d)| j != i && c.implies(d) && (c != d || j < i));
-        if !covered {
-            out.push(c);
+/// union, first occurrences kept in order); `None` when more than [`MAX_LABEL_CUBES`]
+/// remain. Cubes are visited by increasing number of literals, so a cube can only be
+/// contained in one visited before it, and those kept are never dropped later: at most
+/// `cubes.len() × MAX_LABEL_CUBES` comparisons.
+pub(super) fn absorb(cubes: Vec<Cube>) -> Option<Vec<Cube>> {
+    let literals = |c: Cube| (c.pos | c.neg).count_ones();
+    let mut order: Vec<usize> = (0..cubes.len()).collect();
+    order.sort_by_key(|&i| (literals(cubes[i]), i));
+    let mut kept: Vec<usize> = Vec::new();
+    for i in order {
+        let c = cubes[i];
+        if !kept.iter().any(|&j| c.implies(cubes[j])) {
+            if kept.len() == MAX_LABEL_CUBES {
+                return None;
+            }
+            kept.push(i);
         }
     }
-    out
+    kept.sort_unstable();
+    Some(kept.into_iter().map(|i| cubes[i]).collect())
 }
 
 /// The acceptance conditions this reader supports.
@@ -224,8 +271,9 @@ pub(super) fn acc_kind(name: &str) -> &str {
 /// A transition-based generalised Büchi automaton: the common intermediate form.
 pub(super) struct Tgba {
     pub(super) starts: Vec<u32>,
-    /// `edges[q]`: (guard, target, marks as a bit set over the condition's sets).
-    pub(super) edges: Vec<Vec<(Guard, u32, u64)>>,
+    /// `edges[q]`: (guard, target, marks as a bit set over the condition's sets, of
+    /// any width).
+    pub(super) edges: Vec<Vec<(Guard, u32, FixedBitSet)>>,
 }
 
 pub(super) fn convert(
@@ -234,6 +282,7 @@ pub(super) fn convert(
     model_aps: Option<&[String]>,
 ) -> PResult<HoaAutomaton> {
     ctx.aliases.borrow_mut().clear();
+    ctx.work.set(LABEL_WORK);
     let header_span = Span::new(a.start, a.start + 4);
     let aps = a
         .aps
@@ -283,7 +332,7 @@ pub(super) fn convert(
         Cond::Nothing => state_based(&tgba, &aps, |_| false),
         Cond::Inf(sets) if !body.transition_based && sets.len() <= 1 => {
             let all = sets.is_empty();
-            state_based(&tgba, &aps, |q| all || state_marks[q] != 0)
+            state_based(&tgba, &aps, |q| all || !state_marks[q].is_clear())
         }
         Cond::Inf(sets) => {
             info.split = true;
@@ -291,7 +340,7 @@ pub(super) fn convert(
             let mut t = tgba;
             for (q, es) in t.edges.iter_mut().enumerate() {
                 for e in es {
-                    e.2 |= state_marks[q];
+                    e.2.union_with(&state_marks[q]);
                 }
             }
             let r = degeneralise(&t, &aps, sets.len());
@@ -388,10 +437,11 @@ struct Marks<'c, 'a> {
 }
 
 impl Marks<'_, '_> {
-    /// The marks as a bit set (bit `k`: the condition's `k`-th `Inf` set).
-    fn mask(&self, marks: &[(u64, Span)]) -> PResult<u64> {
+    /// The marks as a bit set (bit `k`: the condition's `k`-th `Inf` set), as wide as
+    /// the highest bit it holds.
+    fn mask(&self, marks: &[(u64, Span)]) -> PResult<FixedBitSet> {
         let n_sets = self.n_sets;
-        let mut m = 0u64;
+        let mut m = FixedBitSet::new();
         for &(i, span) in marks {
             if i >= n_sets {
                 return Err(self
@@ -402,7 +452,8 @@ impl Marks<'_, '_> {
             if let Cond::Inf(sets) = self.cond
                 && let Some(pos) = sets.iter().position(|&x| x == i)
             {
-                m |= 1 << pos;
+                m.grow(pos + 1);
+                m.insert(pos);
             }
         }
         Ok(m)
@@ -411,8 +462,8 @@ impl Marks<'_, '_> {
 
 /// The body read into edges with guards and mark sets.
 struct Body {
-    edges: Vec<Vec<(Guard, u32, u64)>>,
-    state_marks: Vec<u64>,
+    edges: Vec<Vec<(Guard, u32, FixedBitSet)>>,
+    state_marks: Vec<FixedBitSet>,
     transition_based: bool,
     hoa_edges: usize,
 }
@@ -427,9 +478,10 @@ fn read_body(
     marks: &Marks<'_, '_>,
 ) -> PResult<Body> {
     let mut defined = vec![false; n as usize];
+    let mut labels: HashMap<&str, Vec<Cube>> = HashMap::new();
     let mut body = Body {
         edges: vec![Vec::new(); n as usize],
-        state_marks: vec![0u64; n as usize],
+        state_marks: vec![FixedBitSet::new(); n as usize],
         transition_based: false,
         hoa_edges: 0,
     };
@@ -441,7 +493,7 @@ fn read_body(
         defined[q as usize] = true;
         body.state_marks[q as usize] = marks.mask(&st.marks)?;
         let state_guard = match &st.label {
-            Some((l, s)) => Some(ctx.dnf(l, true, a, n_aps, 0, *s)?),
+            Some((l, s)) => Some(ctx.label(l, a, n_aps, *s)?),
             None => None,
         };
         check_edge_labels(ctx, st, state_guard.is_some(), n_aps)?;
@@ -449,7 +501,16 @@ fn read_body(
             body.hoa_edges += 1;
             let t = in_range(ctx, n, e.target, e.target_span, "target state")?;
             let cubes = if let Some((l, s)) = &e.label {
-                ctx.dnf(l, true, a, n_aps, 0, *s)?
+                // The same label text on many edges is expanded once.
+                let key = &ctx.text[s.start..s.end];
+                match labels.get(key) {
+                    Some(c) => Vec::clone(c),
+                    None => {
+                        let c = ctx.label(l, a, n_aps, *s)?;
+                        labels.insert(key, c.clone());
+                        c
+                    }
+                }
             } else if let Some(g) = &state_guard {
                 g.clone()
             } else {
@@ -589,7 +650,7 @@ pub(super) fn degeneralise(t: &Tgba, aps: &[(String, Span)], m: usize) -> ((Nba,
         let mut out = Vec::new();
         for (g, target, marks) in &t.edges[q as usize] {
             let mut l = level as usize;
-            while l < m && marks >> l & 1 == 1 {
+            while l < m && marks.contains(l) {
                 l += 1;
             }
             let accepting = l == m;
