@@ -1,0 +1,413 @@
+//! The bodies of kobuchi's fuzz targets, as plain functions of the input bytes: the
+//! libFuzzer entry points (fuzz_targets/, `--features libfuzzer`, nightly) call them,
+//! and the stable replay test (tests/replay.rs) runs the committed corpora and the
+//! regression inputs through them. A body returns normally on any input a reader
+//! refuses; it panics only where kobuchi does (a crash) or where an invariant that must
+//! hold fails.
+//!
+//! Budgets keep each input fast enough for fuzzing; they are those of the readers
+//! themselves except where a target says otherwise (the PRISM builder's state and
+//! transition budgets, det(B,K)'s K and formula size).
+
+use arbitrary::{Arbitrary, Unstructured};
+use kobuchi::automata::hoa::{parse_hoa, parse_hoa_stream};
+use kobuchi::exact::analysis::{Params, ProductKind, analyse};
+use kobuchi::formats::explicit::{Inputs, RewardSource, Source};
+use kobuchi::formats::umb::{read_umb, to_umb};
+use kobuchi::ltl::Formula;
+use kobuchi::prism::{BuildOptions, build_str};
+use kobuchi::problem::settings::Settings;
+use rand::SeedableRng;
+use std::sync::OnceLock;
+
+mod umb_archive;
+
+/// Text inputs: the bytes as UTF-8 (a reader of text never sees other bytes: the CLI
+/// refuses them first, `smdp::parse::utf8_text`).
+fn text(data: &[u8]) -> Option<&str> {
+    std::str::from_utf8(data).ok()
+}
+
+/// An LTL formula.
+pub fn ltl(data: &[u8]) {
+    if let Some(t) = text(data) {
+        let _ = kobuchi::ltl::parse::parse(t);
+    }
+}
+
+/// A TOML model, explicit or grid form, with or without `[spec]`.
+pub fn toml_model(data: &[u8]) {
+    let Some(t) = text(data) else { return };
+    if let Ok(m) = kobuchi::smdp::parse::parse_model("fuzz.toml", t) {
+        // What was accepted is a model: its writer's output reads back to it.
+        let again = kobuchi::smdp::write::to_toml(&m);
+        let back = kobuchi::smdp::parse::parse_model("again.toml", &again)
+            .unwrap_or_else(|e| panic!("the written model does not read back: {e}\n{again}"));
+        assert_eq!(
+            kobuchi::smdp::write::to_toml(&back),
+            again,
+            "write ∘ read is not the identity on written models"
+        );
+    }
+}
+
+/// The PRISM builder's budgets in the fuzzer: far above what a fuzzed program reaches
+/// without a blow-up, far below what takes a second.
+pub fn prism_options() -> BuildOptions {
+    BuildOptions {
+        valuations: true,
+        max_states: 20_000,
+        max_transitions: 200_000,
+    }
+}
+
+/// A PRISM program: parse, resolve and build.
+pub fn prism(data: &[u8]) {
+    if let Some(t) = text(data) {
+        let _ = build_str("fuzz.prism", t, &[], &prism_options());
+    }
+}
+
+/// A DRN file; an accepted model's DRN reads back to the same DRN.
+pub fn drn(data: &[u8]) {
+    let Some(t) = text(data) else { return };
+    if let Ok(m) = kobuchi::formats::drn::read_drn("fuzz.drn", t)
+        && let Ok(out) = kobuchi::formats::drn::to_drn(&m)
+    {
+        let back = kobuchi::formats::drn::read_drn("again.drn", &out)
+            .unwrap_or_else(|e| panic!("the written DRN does not read back: {e}\n{out}"));
+        let again = kobuchi::formats::drn::to_drn(&back).expect("writes again");
+        assert_eq!(again, out, "DRN write ∘ read is not the identity");
+    }
+}
+
+/// A UMB archive (tar, gzip or xz) as bytes.
+pub fn umb(data: &[u8]) {
+    if let Ok(m) = read_umb("fuzz.umb", data) {
+        umb_round_trip(&m);
+    }
+}
+
+/// UMB write ∘ read is the identity on written archives.
+fn umb_round_trip(m: &kobuchi::smdp::explicit::ExplicitModel) {
+    let Ok(out) = to_umb(m) else { return };
+    let back = read_umb("again.umb", &out)
+        .unwrap_or_else(|e| panic!("the written archive does not read back: {e}"));
+    let again = to_umb(&back).expect("writes again");
+    assert!(again == out, "UMB write ∘ read is not the identity");
+}
+
+/// A valid tar whose index.json fields and array lengths are fuzzed (see
+/// [`umb_archive`]).
+pub fn umb_structured(data: &[u8]) {
+    let mut u = Unstructured::new(data);
+    let Ok(bytes) = umb_archive::archive(&mut u) else {
+        return;
+    };
+    if let Ok(m) = read_umb("fuzz.umb", &bytes) {
+        umb_round_trip(&m);
+    }
+}
+
+/// PRISM explicit files: `.tra`, `.lab`, `.sta`, `.srew`, `.trew` separated by NUL
+/// bytes; the first byte's low bit reads a two-number `.tra` as a CTMC.
+pub fn explicit(data: &[u8]) {
+    let Some((&flags, rest)) = data.split_first() else {
+        return;
+    };
+    let Some(t) = text(rest) else { return };
+    let parts: Vec<&str> = t.split('\0').collect();
+    let src = |i: usize, name: &'static str| {
+        parts.get(i).map(|text| Source { name, text })
+    };
+    let inputs = Inputs {
+        tra: src(0, "f.tra"),
+        lab: src(1, "f.lab"),
+        sta: src(2, "f.sta"),
+        srew: src(3, "f.srew")
+            .map(|file| RewardSource {
+                file,
+                structure: "r",
+            })
+            .into_iter()
+            .collect(),
+        trew: src(4, "f.trew")
+            .map(|file| RewardSource {
+                file,
+                structure: "r",
+            })
+            .into_iter()
+            .collect(),
+    };
+    let _ = kobuchi::formats::explicit::read(&inputs, flags & 1 == 1);
+}
+
+/// A HOA stream; every automaton read is well formed and reads back from its export.
+pub fn hoa(data: &[u8]) {
+    let Some(t) = text(data) else { return };
+    if let Ok(auts) = parse_hoa_stream("fuzz.hoa", t, None) {
+        for a in auts {
+            hoa_invariants(&a.nba);
+        }
+    }
+}
+
+fn hoa_invariants(nba: &kobuchi::automata::nba::Nba) {
+    let n = nba.edges.len();
+    assert_eq!(nba.accepting.len(), n);
+    assert!((nba.initial as usize) < n, "initial state out of range");
+    for es in &nba.edges {
+        for (_, t) in es {
+            assert!((*t as usize) < n, "edge target out of range");
+        }
+    }
+    let out = kobuchi::export::hoa::nba_to_hoa(nba, "again");
+    let back = parse_hoa("again.hoa", &out, None)
+        .unwrap_or_else(|e| panic!("the exported automaton does not read back: {e}\n{out}"));
+    assert_eq!(back.nba.edges.len(), n, "export → import changes the states");
+    assert_eq!(back.nba.accepting, nba.accepting);
+}
+
+/// A HOA automaton built from the input: a few states and APs, acceptance formulas
+/// over any number of sets (beyond 64), labels, state and transition marks.
+pub fn hoa_structured(data: &[u8]) {
+    let mut u = Unstructured::new(data);
+    let Ok(text) = hoa_text(&mut u) else { return };
+    if let Ok(a) = parse_hoa("fuzz.hoa", &text, None) {
+        hoa_invariants(&a.nba);
+    }
+}
+
+#[derive(Arbitrary, Debug)]
+enum LabelAst {
+    True,
+    False,
+    Ap(u8),
+    Not(Box<LabelAst>),
+    And(Box<LabelAst>, Box<LabelAst>),
+    Or(Box<LabelAst>, Box<LabelAst>),
+}
+
+fn label_text(l: &LabelAst, n_aps: u8, depth: u32) -> String {
+    if depth > 6 {
+        return "t".into();
+    }
+    match l {
+        LabelAst::True => "t".into(),
+        LabelAst::False => "f".into(),
+        LabelAst::Ap(i) => (i % n_aps.max(1)).to_string(),
+        LabelAst::Not(x) => format!("!{}", label_text(x, n_aps, depth + 1)),
+        LabelAst::And(x, y) => format!(
+            "({} & {})",
+            label_text(x, n_aps, depth + 1),
+            label_text(y, n_aps, depth + 1)
+        ),
+        LabelAst::Or(x, y) => format!(
+            "({} | {})",
+            label_text(x, n_aps, depth + 1),
+            label_text(y, n_aps, depth + 1)
+        ),
+    }
+}
+
+fn hoa_text(u: &mut Unstructured<'_>) -> arbitrary::Result<String> {
+    let n_states = u.int_in_range(1..=5u32)?;
+    let n_aps = u.int_in_range(0..=4u8)?;
+    let n_sets = u.int_in_range(0..=200u32)?;
+    let mut acc: Vec<String> = Vec::new();
+    for _ in 0..u.int_in_range(0..=6usize)? {
+        let i = u.int_in_range(0..=n_sets.saturating_sub(1).max(1))?;
+        acc.push(match u.int_in_range(0..=9u8)? {
+            0 => format!("Fin({i})"),
+            1 => "t".into(),
+            _ => format!("Inf({i})"),
+        });
+    }
+    // Often the conjunction of all sets: the generalised Büchi condition of any width.
+    let acc = match u.int_in_range(0..=3u8)? {
+        0 => (0..n_sets)
+            .map(|i| format!("Inf({i})"))
+            .collect::<Vec<_>>()
+            .join("&"),
+        1 if !acc.is_empty() => acc.join("|"),
+        _ if acc.is_empty() => "t".into(),
+        _ => acc.join("&"),
+    };
+    let mark = |u: &mut Unstructured<'_>| -> arbitrary::Result<String> {
+        let k = u.int_in_range(0..=3usize)?;
+        if k == 0 {
+            return Ok(String::new());
+        }
+        let mut v = Vec::new();
+        for _ in 0..k {
+            v.push(u.int_in_range(0..=n_sets)?.to_string());
+        }
+        Ok(format!(" {{{}}}", v.join(" ")))
+    };
+    let aps: Vec<String> = (0..n_aps).map(|i| format!("\"p{i}\"")).collect();
+    let mut s = format!(
+        "HOA: v1\nStates: {n_states}\nStart: 0\nAP: {n_aps} {}\nAcceptance: {n_sets} {acc}\n--BODY--\n",
+        aps.join(" ")
+    );
+    for q in 0..n_states {
+        s += &format!("State: {q}{}\n", mark(u)?);
+        for _ in 0..u.int_in_range(0..=3usize)? {
+            let l = LabelAst::arbitrary(u)?;
+            let t = u.int_in_range(0..=n_states - 1)?;
+            s += &format!("[{}] {t}{}\n", label_text(&l, n_aps, 0), mark(u)?);
+        }
+    }
+    s += "--END--\n";
+    Ok(s)
+}
+
+/// The fixed problem policies are resolved against: robot(5), G F a & G F b & G !c, K = 2.
+struct PolicyProblem {
+    smdp: kobuchi::smdp::Smdp,
+    dkcba: kobuchi::automata::dkcba::Dkcba,
+    product: kobuchi::product::Product,
+}
+
+fn policy_problem() -> &'static PolicyProblem {
+    static P: OnceLock<PolicyProblem> = OnceLock::new();
+    P.get_or_init(|| {
+        let smdp = kobuchi::smdp::grid::robot(5);
+        let phi = kobuchi::ltl::parse::parse("G F a & G F b & G !c").expect("formula");
+        let t = kobuchi::automata::pipeline::translate(&phi, 2).expect("translates");
+        let product = kobuchi::product::build::full(&smdp, &t.dkcba);
+        PolicyProblem {
+            smdp,
+            dkcba: t.dkcba,
+            product,
+        }
+    })
+}
+
+/// A policy file; the first byte picks the format (kobuchi JSON, CSV, Storm's
+/// scheduler JSON, PRISM's strategy), resolved against robot(5) × det(B,2).
+pub fn policy(data: &[u8]) {
+    use kobuchi::policy::UndefinedPolicy;
+    use kobuchi::policy::read::PolicyFormat;
+    let Some((&which, rest)) = data.split_first() else {
+        return;
+    };
+    let p = policy_problem();
+    let undefined = if which & 4 == 0 {
+        UndefinedPolicy::Error
+    } else {
+        UndefinedPolicy::Uniform
+    };
+    let format = [
+        PolicyFormat::Kobuchi,
+        PolicyFormat::Csv,
+        PolicyFormat::Storm,
+        PolicyFormat::Prism,
+    ][(which & 3) as usize];
+    // One file per process: Storm and PRISM schedulers are read from a path.
+    static PATH: OnceLock<std::path::PathBuf> = OnceLock::new();
+    let path = PATH.get_or_init(|| {
+        std::env::temp_dir().join(format!("kobuchi-fuzz-policy-{}", std::process::id()))
+    });
+    if std::fs::write(path, rest).is_err() {
+        return;
+    }
+    let _ = kobuchi::export::scheduler::load(
+        path,
+        Some(format),
+        &p.smdp,
+        &p.dkcba,
+        &p.product,
+        undefined,
+    );
+}
+
+/// Formula → det(B,K): K from the first byte (1..=4), the formula at most 64 bytes.
+pub fn det(data: &[u8]) {
+    let Some((&k, rest)) = data.split_first() else {
+        return;
+    };
+    let Some(t) = text(rest) else { return };
+    if t.len() > 64 {
+        return;
+    }
+    let Ok(phi) = kobuchi::ltl::parse::parse(t) else {
+        return;
+    };
+    let _ = kobuchi::automata::pipeline::translate(&phi, u32::from(k % 4) + 1);
+}
+
+/// Formula × small random model → product → exact check, asserting what must hold:
+/// Pr_max in [0, 1]; W ⊆ {Pr_max = 1}; the exact value of the optimal policy is Pr_max;
+/// the LP and the interval iteration agree. The formula is the first line (over p0, p1,
+/// at most 48 bytes); the model is drawn from the seed the other bytes make.
+pub fn invariant(data: &[u8]) {
+    let Some(t) = text(data) else { return };
+    let (line, rest) = t.split_once('\n').unwrap_or((t, ""));
+    if line.len() > 48 {
+        return;
+    }
+    let Ok(phi) = kobuchi::ltl::parse::parse(line) else {
+        return;
+    };
+    if phi.aps.iter().any(|a| a != "p0" && a != "p1") {
+        return;
+    }
+    check_invariants(&phi, rest.as_bytes());
+}
+
+fn check_invariants(phi: &Formula, seed_bytes: &[u8]) {
+    let mut seed = [0u8; 32];
+    for (i, b) in seed_bytes.iter().enumerate() {
+        seed[i % 32] ^= b.rotate_left((i / 32) as u32);
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::from_seed(seed);
+    let ns = 1 + (seed[0] % 6) as usize;
+    let na = 1 + (seed[1] % 3) as usize;
+    let k = u32::from(seed[2] % 3) + 1;
+    let smdp = kobuchi::smdp::random::random_smdp(&mut rng, ns, na, 2);
+    let Ok(t) = kobuchi::automata::pipeline::translate(phi, k) else {
+        return;
+    };
+    if t.dkcba.num_states() > 200 {
+        return;
+    }
+    let params = Params::new(&Settings::default(), ProductKind::Full);
+    let a = analyse(&smdp, &t.dkcba, &params);
+    let v = &a.reach.values;
+    for (s, &x) in v.iter().enumerate() {
+        assert!((0.0..=1.0).contains(&x), "Pr_max({s}) = {x} outside [0, 1]");
+        if a.winning.states.contains(s) {
+            assert_eq!(x, 1.0, "state {s} in W has Pr_max {x}");
+        }
+    }
+    let exact = kobuchi::exact::eval::evaluate_safety(&a.product, &a.reach.policy);
+    for (s, (&x, &y)) in exact.iter().zip(v).enumerate() {
+        assert!(
+            (x - y).abs() <= 1e-6,
+            "state {s}: the optimal policy's exact value {x} differs from Pr_max {y}"
+        );
+    }
+    let lp = kobuchi::exact::reach::max_reach_lp(&a.product, &a.winning).expect("LP solves");
+    for (s, (&x, &y)) in lp.iter().zip(v).enumerate() {
+        assert!(
+            (x - y).abs() <= 1e-6,
+            "state {s}: LP {x} vs interval iteration {y}"
+        );
+    }
+}
+
+/// Every target by name, for the replay test and `run.sh`.
+pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+    ("ltl", ltl),
+    ("toml_model", toml_model),
+    ("prism", prism),
+    ("drn", drn),
+    ("umb", umb),
+    ("umb_structured", umb_structured),
+    ("explicit", explicit),
+    ("hoa", hoa),
+    ("hoa_structured", hoa_structured),
+    ("policy", policy),
+    ("det", det),
+    ("invariant", invariant),
+];

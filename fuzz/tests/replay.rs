@@ -1,0 +1,80 @@
+//! The stable side of the fuzzing: every committed seed (fuzz/corpus/<target>/) and
+//! every regression input (fuzz/regressions/<target>/, crashes found by the fuzzers
+//! and fixed) run through the same target bodies the libFuzzer entry points call; and
+//! each target gets a few hundred deterministic pseudo-random inputs (seed files with
+//! bytes flipped, and raw bytes), a small fuzzing run without nightly.
+
+use std::path::{Path, PathBuf};
+
+fn inputs(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|rd| rd.flatten().map(|e| e.path()).filter(|p| p.is_file()).collect())
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+fn run(target: &str, f: fn(&[u8]), path: &Path, bytes: &[u8]) {
+    let t0 = std::time::Instant::now();
+    if let Err(e) = std::panic::catch_unwind(|| f(bytes)) {
+        let msg = e
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default();
+        panic!("{target}: {} panics: {msg}", path.display());
+    }
+    let dt = t0.elapsed();
+    assert!(
+        dt.as_secs_f64() < 5.0,
+        "{target}: {} takes {dt:?}",
+        path.display()
+    );
+}
+
+/// xorshift: the same inputs on every run.
+fn next(state: &mut u64) -> u64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    *state
+}
+
+#[test]
+fn corpora_and_regressions_replay() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut total = 0;
+    for &(target, f) in kobuchi_fuzz::TARGETS {
+        let mut seeds = inputs(&root.join("corpus").join(target));
+        seeds.extend(inputs(&root.join("regressions").join(target)));
+        assert!(
+            !seeds.is_empty() || target.ends_with("structured"),
+            "{target}: no seeds (run `cargo run --release --example seeds`)"
+        );
+        for p in &seeds {
+            let bytes = std::fs::read(p).expect("readable");
+            run(target, f, p, &bytes);
+            total += 1;
+        }
+        // Mutated seeds and raw bytes.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64 ^ target.len() as u64;
+        for i in 0..200 {
+            let mut bytes = match seeds.get(i % seeds.len().max(1)) {
+                Some(p) if i % 4 != 3 => std::fs::read(p).expect("readable"),
+                _ => (0..(next(&mut state) % 256))
+                    .map(|_| next(&mut state) as u8)
+                    .collect(),
+            };
+            for _ in 0..1 + next(&mut state) % 4 {
+                if bytes.is_empty() {
+                    break;
+                }
+                let at = (next(&mut state) % bytes.len() as u64) as usize;
+                bytes[at] = next(&mut state) as u8;
+            }
+            run(target, f, Path::new(&format!("<mutation {i}>")), &bytes);
+            total += 1;
+        }
+    }
+    println!("{total} inputs replayed");
+}
