@@ -964,6 +964,7 @@ fn models_round_trip() {
                 gamma_r: spec.gamma_r,
                 eps_prob: 1e-9,
                 eps_risk: 1e-9,
+                eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
                 kind,
             };
             let a = analyse(&m, &d, &params);
@@ -982,11 +983,18 @@ fn models_round_trip() {
                 &a.product,
                 &d.names,
                 Some(w),
-                &a.policy,
+                &a.policy.to_deterministic(),
                 &[],
                 Start::Initial,
             );
-            check_product_export(&m, &d, &a.product, w, Some(&a.policy), &to_prism(&e));
+            check_product_export(
+                &m,
+                &d,
+                &a.product,
+                w,
+                Some(&a.policy.to_deterministic()),
+                &to_prism(&e),
+            );
         }
     }
 }
@@ -1046,9 +1054,9 @@ fn cli_writes_every_format() {
 
     // Product and chain in the PRISM language and DOT; deterministic output.
     for extra in [
-        &["--product"][..],
-        &["--policy"][..],
-        &["--product", "--full"][..],
+        &["--what", "product", "--product", "reachable"][..],
+        &["--what", "chain"][..],
+        &["--what", "product", "--full"][..],
     ] {
         for to in ["prism", "dot"] {
             let mut args = vec!["export", "models/robot5.toml", "--to", to];
@@ -1062,7 +1070,7 @@ fn cli_writes_every_format() {
             assert_eq!(a.stdout, kobuchi(&args).stdout, "{args:?} is deterministic");
             let text = String::from_utf8(a.stdout).unwrap();
             if to == "prism" {
-                let want = if extra.contains(&"--policy") {
+                let want = if extra.contains(&"chain") {
                     "dtmc"
                 } else {
                     "mdp"
@@ -1083,7 +1091,14 @@ fn cli_bad_input_is_exit_2() {
             "(9,9)",
         ),
         (
-            &["export", "models/robot5.toml", "--product", "--spec", "G F"],
+            &[
+                "export",
+                "models/robot5.toml",
+                "--what",
+                "product",
+                "--spec",
+                "G F",
+            ],
             "error",
         ),
         (&["export", "models/robot5.toml", "--to", "svg"], "svg"),

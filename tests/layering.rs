@@ -1,5 +1,5 @@
 //! Sanity check of the one-way data flow (formula → automaton → product → problem →
-//! exact | learn → compare → report → export, with the graph routines below all): a stage's source may refer only to stages before it. `cli`
+//! exact | learn → compare → crosscheck → report → export, with the graph routines below all): a stage's source may refer only to stages before it. `cli`
 //! drives everything; `exact` and `learn` are siblings and must not see each other —
 //! the learner never gets the exact answer.
 
@@ -9,11 +9,25 @@ use std::path::Path;
 /// Stages in data-flow order: each may use the stages before it, except that `exact`
 /// and `learn` are siblings that never see each other (the learner never gets the
 /// exact answer). Model readers (`prism`, `formats`) feed the model stage's exchange
-/// type; `policy` reads policies against a product; `problem` bundles what a
-/// subcommand loads.
+/// type; `problem` bundles what a subcommand loads; `policy` reads policies against a
+/// problem's product and builds the chains they induce.
 const ORDER: &[&str] = &[
-    "graph", "diag", "ltl", "automata", "smdp", "prism", "formats", "product", "policy", "problem",
-    "exact", "learn", "compare", "report", "export",
+    "graph",
+    "diag",
+    "ltl",
+    "automata",
+    "smdp",
+    "prism",
+    "formats",
+    "product",
+    "problem",
+    "policy",
+    "exact",
+    "learn",
+    "compare",
+    "crosscheck",
+    "report",
+    "export",
 ];
 
 /// Pairs (stage, stage it must not use) beyond the order.
@@ -41,6 +55,8 @@ const CLI_MAY_USE: &[&str] = &[
     "automata::pipeline",
     "automata::counting::MAX_K",
     "problem",
+    // The one policy reader (every format, located errors).
+    "policy::load",
     "product::ProductKind",
     "exact::analysis",
     "learn::LearnerKind",
@@ -55,8 +71,23 @@ const CLI_MAY_USE: &[&str] = &[
 ];
 
 const STAGES: &[&str] = &[
-    "graph", "diag", "ltl", "automata", "smdp", "prism", "formats", "product", "policy", "problem",
-    "exact", "learn", "compare", "report", "export", "cli",
+    "graph",
+    "diag",
+    "ltl",
+    "automata",
+    "smdp",
+    "prism",
+    "formats",
+    "product",
+    "problem",
+    "policy",
+    "exact",
+    "learn",
+    "compare",
+    "crosscheck",
+    "report",
+    "export",
+    "cli",
 ];
 
 fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {

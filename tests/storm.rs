@@ -347,6 +347,7 @@ fn case(id: String, smdp: Smdp, formula: &str, k: u32, risk: RiskMeasure, gamma_
         gamma_r,
         eps_prob: 1e-12,
         eps_risk: 1e-12,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let a = analyse(&smdp, &dkcba, &params);
@@ -386,10 +387,10 @@ fn exports(c: &Case) -> (ExportModel, ExportModel) {
         ExportModel::from_product(&c.smdp, &c.a.product, &c.dkcba.names, w, &r, Start::All);
     prod.ensure_props(&c.phi.aps);
     // π* needs π_win, which needs the risk; without it, π_tr alone must attain sat_prob.
-    let policy = if has_risk(c) {
-        &c.a.policy
+    let policy = &if has_risk(c) {
+        c.a.policy.to_deterministic()
     } else {
-        &c.a.reach.policy
+        c.a.reach.policy.clone()
     };
     let chain = ExportModel::induced(
         &c.smdp,

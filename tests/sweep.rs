@@ -4,7 +4,8 @@
 //! K; the text report is pinned and the plot is an SVG.
 
 use kobuchi::exact::analysis::{Params, ProductKind, analyse};
-use kobuchi::exact::sweep::{sweep, to_text};
+use kobuchi::exact::sweep::sweep;
+use kobuchi::report::Render as _;
 use std::path::PathBuf;
 
 #[test]
@@ -18,6 +19,7 @@ fn robot5_sweep_from_1_to_20() {
         gamma_r: spec.gamma_r,
         eps_prob: 1e-12,
         eps_risk: 1e-9,
+        eps_eval_risk: kobuchi::problem::settings::EPS_EVAL_RISK,
         kind: ProductKind::Full,
     };
     let ks: Vec<u32> = (1..=20).collect();
@@ -56,5 +58,5 @@ fn robot5_sweep_from_1_to_20() {
     let mut settings = insta::Settings::clone_current();
     settings.set_snapshot_path(dir.join("golden/policy"));
     settings.set_prepend_module_to_snapshot(false);
-    settings.bind(|| insta::assert_snapshot!("robot5_sweep", to_text(&r)));
+    settings.bind(|| insta::assert_snapshot!("robot5_sweep", r.text()));
 }

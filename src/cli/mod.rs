@@ -1,8 +1,11 @@
 //! Command-line interface: one subcommand per pipeline stage, in data-flow order. The
-//! CLI parses arguments, calls the library and renders; nothing else. One option means
-//! one thing everywhere (Spot's rule): `--spec`, `-k`, `--initial`, `--product`,
-//! `--format`, `-o/--output`, `--seed`. With no subcommand, `kobuchi` runs the
-//! built-in running example end to end.
+//! CLI parses arguments, calls the library and renders (through
+//! [`OutputArgs::write`], the one place a report is rendered); nothing else. One option
+//! means one thing everywhere (Spot's rule): the model options ([`ModelArgs`]), `-k`
+//! ([`KSpec`]), `-f/--formula`, `-F/--formula-file`, `--product`, `--format` and
+//! `-o/--output` ([`OutputArgs`]), `--seed` ([`DEFAULT_SEED`]), `--policy FILE`,
+//! `--plots DIR`. With no subcommand, `kobuchi` runs the built-in running example end
+//! to end.
 
 pub mod check;
 pub mod crosscheck;
@@ -15,6 +18,7 @@ pub mod translate;
 pub mod validate;
 
 use crate::learn::LearnerKind;
+pub use crate::problem::KSpec;
 use crate::problem::{InputFormat, Problem, Request};
 use crate::product::ProductKind;
 use clap::{Parser, Subcommand};
@@ -98,9 +102,10 @@ pub struct ModelArgs {
     /// The LTL formula φ in Spot syntax (overrides the model's [spec]).
     #[arg(long)]
     pub spec: Option<String>,
-    /// Counter bound K of det(B,K) (overrides the model's [spec]).
-    #[arg(short = 'k', long = "k")]
-    pub k: Option<u32>,
+    /// Counter bound K of det(B,K) (overrides the model's [spec]); `sweep` also takes
+    /// a list `1,5,9` or a range `1..30`.
+    #[arg(short = 'k', long = "k", value_name = "K", value_parser = KSpec::parse)]
+    pub k: Option<KSpec>,
     /// Initial state, by name (overrides the model's), e.g. `(3,3)` or `x=1,y=2`.
     #[arg(long)]
     pub initial: Option<String>,
@@ -142,17 +147,26 @@ fn parse_input_format(s: &str) -> Result<InputFormat, String> {
 impl ModelArgs {
     /// The problem these options ask for, on the product of `product`.
     pub fn problem(&self, product: ProductKind) -> crate::Result<Problem> {
-        let problem = Problem::load(&self.model, &self.request(product)?)?;
+        self.load(&self.request(product)?)
+    }
+    /// The problem of `req` (these options, perhaps with another K), its warnings shown.
+    pub fn load(&self, req: &Request) -> crate::Result<Problem> {
+        let problem = Problem::load(&self.model, req)?;
         for w in &problem.warnings {
             eprintln!("warning: {}: {w}", self.model.display());
         }
         Ok(problem)
     }
-    /// The request these options make.
+    /// The request these options make (`-k` must be one K).
     pub fn request(&self, product: ProductKind) -> crate::Result<Request> {
+        let k = self.k.as_ref().map(KSpec::one).transpose()?;
+        self.request_with_k(product, k)
+    }
+    /// The request these options make with the counter bound `k` in place of `-k`.
+    pub fn request_with_k(&self, product: ProductKind, k: Option<u32>) -> crate::Result<Request> {
         Ok(Request {
             spec: self.spec.clone(),
-            k: self.k,
+            k,
             initial: self.initial.clone(),
             product,
             automaton: self.automaton.clone(),
@@ -204,13 +218,69 @@ impl From<LearnerArg> for LearnerKind {
 }
 
 /// `--format` of the reports.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum ReportFormat {
     /// Readable text.
+    #[default]
     Text,
-    /// JSON with stable field names.
+    /// JSON with stable field names, numbers at full precision.
     Json,
 }
+
+impl From<ReportFormat> for crate::report::Format {
+    fn from(f: ReportFormat) -> Self {
+        match f {
+            ReportFormat::Text => crate::report::Format::Text,
+            ReportFormat::Json => crate::report::Format::Json,
+        }
+    }
+}
+
+/// What a subcommand writes and where: the same two options in every subcommand, with
+/// the formats `F` of that subcommand (the reports' `text|json`, `translate`'s
+/// automaton formats, `export`'s model formats).
+#[derive(Debug, Clone, clap::Args)]
+pub struct OutputArgs<F>
+where
+    F: clap::ValueEnum + Default + Clone + Send + Sync + 'static,
+{
+    // No `default_value_t` here: clap's derive caches the default in a static that
+    // every `F` would share.
+    /// Output format (default: the first one listed).
+    #[arg(long, value_enum)]
+    pub format: Option<F>,
+    /// Output file, written atomically (`-` or absent: standard output).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+impl<F> OutputArgs<F>
+where
+    F: clap::ValueEnum + Default + Clone + Send + Sync + 'static,
+{
+    /// The chosen format, or the default.
+    pub fn format(&self) -> F {
+        self.format.clone().unwrap_or_default()
+    }
+}
+
+impl OutputArgs<ReportFormat> {
+    /// Renders `report` in the chosen format and writes it to the chosen output: the
+    /// one place the CLI renders a report.
+    pub fn write(&self, report: &dyn crate::report::Render) -> crate::Result<()> {
+        write_out(
+            self.output.as_deref(),
+            &crate::report::render(report, self.format().into()),
+        )
+    }
+    /// Whether JSON was asked for.
+    pub fn json(&self) -> bool {
+        self.format() == ReportFormat::Json
+    }
+}
+
+/// `--seed`: the one default of every subcommand that samples.
+pub const DEFAULT_SEED: u64 = 0;
 
 /// Writes `text` to `path` atomically (`-` or none: standard output).
 pub fn write_out(path: Option<&Path>, text: &str) -> crate::Result<()> {

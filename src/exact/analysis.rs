@@ -7,6 +7,7 @@ use super::reach::{ReachResult, max_reach_with};
 use super::risk::{RiskResult, combined, min_risk_scc, succ_risk};
 use super::winning::{Winning, winning_with};
 use crate::automata::dkcba::Dkcba;
+use crate::policy::ProductPolicy;
 use crate::problem::{Problem, Settings};
 use crate::product::build::build;
 use crate::product::{Predecessors, Product};
@@ -26,6 +27,8 @@ pub struct Params {
     pub eps_prob: f64,
     /// Precision of the risk values (γ_r/(1−γ_r)·residual).
     pub eps_risk: f64,
+    /// Precision of a given policy's risk values (`exact::evaluate`).
+    pub eps_eval_risk: f64,
     /// Full or reachable product.
     pub kind: ProductKind,
 }
@@ -38,6 +41,7 @@ impl Params {
             gamma_r: settings.gamma_r,
             eps_prob: settings.eps_prob,
             eps_risk: settings.eps_risk,
+            eps_eval_risk: settings.eps_eval_risk,
             kind,
         }
     }
@@ -61,8 +65,8 @@ pub struct Analysis {
     pub succ_risk: Vec<f64>,
     /// Min risk on W and π_win.
     pub risk: RiskResult,
-    /// π* = π_win on W, π_tr outside.
-    pub policy: Vec<Option<u32>>,
+    /// π* = π_win on W, π_tr outside (deterministic).
+    pub policy: ProductPolicy,
     /// Index of (s, q) in the product, at s·|F| + q (u32::MAX if absent).
     index: Vec<u32>,
     nq: u32,
@@ -84,7 +88,8 @@ pub fn analyse(smdp: &Smdp, d: &Dkcba, params: &Params) -> Analysis {
         params.gamma_r,
         params.eps_risk,
     );
-    let policy = combined(&winning, &reach.policy, &risk.policy);
+    let policy =
+        ProductPolicy::from_deterministic(&combined(&winning, &reach.policy, &risk.policy));
     let nq = d.num_states() as u32;
     let mut index = vec![u32::MAX; smdp.num_states() * nq as usize];
     for i in 0..product.num_states() {

@@ -6,11 +6,11 @@
 use super::analysis::{Params, ProductKind, analyse};
 use crate::automata::counting::try_determinise;
 use crate::automata::minimise::minimise;
+use crate::automata::nba::Nba;
 use crate::automata::pipeline::nba_of_negation;
 use crate::ltl::Formula;
 use crate::smdp::Smdp;
 use serde::Serialize;
-use std::fmt::Write as _;
 
 /// One K of a sweep.
 #[derive(Clone, Debug, Serialize)]
@@ -58,13 +58,26 @@ pub fn sweep(
     params: &Params,
     epsilon: f64,
 ) -> crate::Result<SweepReport> {
+    let nba = nba_of_negation(phi)?;
+    sweep_nba(smdp, &nba, &phi.to_string(), ks, params, epsilon)
+}
+
+/// [`sweep`] with the Büchi automaton B for ¬φ given (translated or read from a HOA
+/// file), φ named `formula` in the report.
+pub fn sweep_nba(
+    smdp: &Smdp,
+    nba: &Nba,
+    formula: &str,
+    ks: &[u32],
+    params: &Params,
+    epsilon: f64,
+) -> crate::Result<SweepReport> {
     let mut ks = ks.to_vec();
     ks.sort_unstable();
     ks.dedup();
-    let nba = nba_of_negation(phi)?;
     let mut points = Vec::with_capacity(ks.len());
     for &k in &ks {
-        let d = minimise(&try_determinise(&nba, k)?);
+        let d = minimise(&try_determinise(nba, k)?);
         crate::product::build::check_size(smdp, &d)?;
         let a = analyse(smdp, &d, params);
         let init = a.product.initial as usize;
@@ -86,7 +99,7 @@ pub fn sweep(
     });
     Ok(SweepReport {
         model: smdp.name.clone(),
-        formula: phi.to_string(),
+        formula: formula.to_string(),
         product: match params.kind {
             ProductKind::Full => "full",
             ProductKind::Reachable => "reachable",
@@ -96,37 +109,4 @@ pub fn sweep(
         k_nonempty_winning,
         k_converged,
     })
-}
-
-/// The sweep as text: a summary line, then one row per K.
-pub fn to_text(r: &SweepReport) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "model      {}", r.model);
-    let _ = writeln!(s, "formula    {}   ({} product)", r.formula, r.product);
-    let opt = |k: Option<u32>| k.map_or_else(|| "none".into(), |k| k.to_string());
-    let _ = writeln!(
-        s,
-        "least K    with W ≠ ∅: {}; with Pr_max within {:e} of its value at the largest K: {}",
-        opt(r.k_nonempty_winning),
-        r.epsilon,
-        opt(r.k_converged)
-    );
-    let _ = writeln!(
-        s,
-        "\n  {:>4}  {:>10}  {:>10}  {:>8}  {:<14}  ±",
-        "K", "|det(B,K)|", "product", "|W|", "Pr_max"
-    );
-    for p in &r.points {
-        let _ = writeln!(
-            s,
-            "  {:>4}  {:>10}  {:>10}  {:>8}  {:<14}  {:.1e}",
-            p.k,
-            p.automaton_states,
-            p.product_states,
-            p.winning_states,
-            super::evaluate::round_sig(p.pr_max),
-            p.error
-        );
-    }
-    s
 }
