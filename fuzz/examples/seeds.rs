@@ -25,7 +25,13 @@ impl Seeds {
         fs::create_dir_all(&dir).expect("corpus folder");
         let name: String = name
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '_' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '.' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect();
         fs::write(dir.join(name), bytes).expect("seed written");
         self.written += 1;
@@ -61,9 +67,15 @@ impl Seeds {
             let ctmc = m.model_type == kobuchi::smdp::explicit::ModelType::Ctmc;
             let mut bytes = vec![u8::from(ctmc)];
             bytes.extend(
-                [part("tra"), part("lab"), part("sta"), part("srew"), part("trew")]
-                    .join("\0")
-                    .bytes(),
+                [
+                    part("tra"),
+                    part("lab"),
+                    part("sta"),
+                    part("srew"),
+                    part("trew"),
+                ]
+                .join("\0")
+                .bytes(),
             );
             self.put("explicit", &format!("{name}.explicit"), &bytes);
         }
@@ -78,27 +90,72 @@ fn main() {
         written: 0,
     };
     // LTL: one formula per seed.
-    for f in ["formulas/base.ltl", "formulas/paper.ltl", "formulas/regressions.ltl"] {
+    for f in [
+        "formulas/base.ltl",
+        "formulas/paper.ltl",
+        "formulas/regressions.ltl",
+    ] {
         let text = fs::read_to_string(repo.join(f)).unwrap_or_default();
-        for (i, l) in text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#')).enumerate().take(60) {
-            s.put("ltl", &format!("{}_{i}", Path::new(f).file_stem().unwrap().to_string_lossy()), l.as_bytes());
+        for (i, l) in text
+            .lines()
+            .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+            .enumerate()
+            .take(60)
+        {
+            s.put(
+                "ltl",
+                &format!(
+                    "{}_{i}",
+                    Path::new(f).file_stem().unwrap().to_string_lossy()
+                ),
+                l.as_bytes(),
+            );
             if l.len() <= 64 {
                 let mut d = vec![(i % 4) as u8];
                 d.extend(l.bytes());
-                s.put("det", &format!("{}_{i}", Path::new(f).file_stem().unwrap().to_string_lossy()), &d);
+                s.put(
+                    "det",
+                    &format!(
+                        "{}_{i}",
+                        Path::new(f).file_stem().unwrap().to_string_lossy()
+                    ),
+                    &d,
+                );
             }
         }
     }
     s.files("ltl", &repo.join("formulas/bad"), &["ltl"]);
-    for (i, phi) in ["G F p0", "F G p1", "G (p0 -> F p1)", "p0 U p1", "G !p0 & F p1", "X X p0 | G F p1"].iter().enumerate() {
-        s.put("invariant", &format!("phi_{i}"), format!("{phi}\nseed{i}").as_bytes());
+    for (i, phi) in [
+        "G F p0",
+        "F G p1",
+        "G (p0 -> F p1)",
+        "p0 U p1",
+        "G !p0 & F p1",
+        "X X p0 | G F p1",
+    ]
+    .iter()
+    .enumerate()
+    {
+        s.put(
+            "invariant",
+            &format!("phi_{i}"),
+            format!("{phi}\nseed{i}").as_bytes(),
+        );
     }
     // TOML models.
     s.files("toml_model", &repo.join("models"), &["toml"]);
     s.files("toml_model", &repo.join("models/bad"), &["toml"]);
     // PRISM.
-    s.files("prism", &repo.join("models/prism"), &["prism", "nm", "sm", "ma", "pm"]);
-    s.files("prism", &repo.join("models/prism/bad"), &["prism", "nm", "sm", "ma", "pm"]);
+    s.files(
+        "prism",
+        &repo.join("models/prism"),
+        &["prism", "nm", "sm", "ma", "pm"],
+    );
+    s.files(
+        "prism",
+        &repo.join("models/prism/bad"),
+        &["prism", "nm", "sm", "ma", "pm"],
+    );
     // HOA.
     s.files("hoa", &repo.join("formulas/hoa"), &["hoa"]);
     s.files("hoa", &repo.join("formulas/bad_hoa"), &["hoa"]);
@@ -112,7 +169,11 @@ fn main() {
             if p.extension().and_then(|e| e.to_str()) == Some("tra") {
                 let mut bytes = vec![0u8];
                 bytes.extend(fs::read(&p).unwrap_or_default());
-                s.put("explicit", &p.file_name().unwrap().to_string_lossy(), &bytes);
+                s.put(
+                    "explicit",
+                    &p.file_name().unwrap().to_string_lossy(),
+                    &bytes,
+                );
             }
         }
     }
@@ -140,7 +201,7 @@ fn main() {
     let robot = kobuchi::smdp::grid::robot(5);
     let mut csv = vec![1u8];
     for (i, st) in robot.states.iter().enumerate() {
-        let a = &robot.actions[robot.choices[i][0].action as usize];
+        let a = &robot.actions[robot.choices[i][0].action.0 as usize];
         csv.extend(format!("\"{st}\",{a}\n").bytes());
     }
     s.put("policy", "robot5_first_action.csv", &csv);
@@ -175,9 +236,15 @@ fn main() {
     }
     // umb_structured and hoa_structured start from a few byte strings.
     for i in 0..8u8 {
-        let bytes: Vec<u8> = (0..64u32).map(|j| (j as u8).wrapping_mul(31).wrapping_add(i * 17)).collect();
+        let bytes: Vec<u8> = (0..64u32)
+            .map(|j| (j as u8).wrapping_mul(31).wrapping_add(i * 17))
+            .collect();
         s.put("umb_structured", &format!("start_{i}"), &bytes);
         s.put("hoa_structured", &format!("start_{i}"), &bytes);
     }
-    println!("{} seeds written under {}", s.written, fuzz.join("corpus").display());
+    println!(
+        "{} seeds written under {}",
+        s.written,
+        fuzz.join("corpus").display()
+    );
 }

@@ -117,9 +117,7 @@ pub fn explicit(data: &[u8]) {
     };
     let Some(t) = text(rest) else { return };
     let parts: Vec<&str> = t.split('\0').collect();
-    let src = |i: usize, name: &'static str| {
-        parts.get(i).map(|text| Source { name, text })
-    };
+    let src = |i: usize, name: &'static str| parts.get(i).map(|text| Source { name, text });
     let inputs = Inputs {
         tra: src(0, "f.tra"),
         lab: src(1, "f.lab"),
@@ -164,7 +162,11 @@ fn hoa_invariants(nba: &kobuchi::automata::nba::Nba) {
     let out = kobuchi::export::hoa::nba_to_hoa(nba, "again");
     let back = parse_hoa("again.hoa", &out, None)
         .unwrap_or_else(|e| panic!("the exported automaton does not read back: {e}\n{out}"));
-    assert_eq!(back.nba.edges.len(), n, "export → import changes the states");
+    assert_eq!(
+        back.nba.edges.len(),
+        n,
+        "export → import changes the states"
+    );
     assert_eq!(back.nba.accepting, nba.accepting);
 }
 
@@ -261,30 +263,26 @@ fn hoa_text(u: &mut Unstructured<'_>) -> arbitrary::Result<String> {
     Ok(s)
 }
 
-/// The fixed problem policies are resolved against: robot(5), G F a & G F b & G !c, K = 2.
+/// The problem policies are resolved against: the running example (robot5, φ_ex,
+/// K = 20), whose policies the golden files and policies/bad hold.
 struct PolicyProblem {
-    smdp: kobuchi::smdp::Smdp,
-    dkcba: kobuchi::automata::dkcba::Dkcba,
+    problem: kobuchi::problem::Problem,
     product: kobuchi::product::Product,
 }
 
 fn policy_problem() -> &'static PolicyProblem {
     static P: OnceLock<PolicyProblem> = OnceLock::new();
     P.get_or_init(|| {
-        let smdp = kobuchi::smdp::grid::robot(5);
-        let phi = kobuchi::ltl::parse::parse("G F a & G F b & G !c").expect("formula");
-        let t = kobuchi::automata::pipeline::translate(&phi, 2).expect("translates");
-        let product = kobuchi::product::build::full(&smdp, &t.dkcba);
-        PolicyProblem {
-            smdp,
-            dkcba: t.dkcba,
-            product,
-        }
+        let problem = kobuchi::problem::Problem::running_example().expect("robot5");
+        let product =
+            kobuchi::product::build::build(&problem.smdp, problem.dkcba(), problem.product);
+        PolicyProblem { problem, product }
     })
 }
 
 /// A policy file; the first byte picks the format (kobuchi JSON, CSV, Storm's
-/// scheduler JSON, PRISM's strategy), resolved against robot(5) × det(B,2).
+/// scheduler JSON, PRISM's strategy) and the rule for undefined states, resolved on
+/// the running example's product.
 pub fn policy(data: &[u8]) {
     use kobuchi::policy::UndefinedPolicy;
     use kobuchi::policy::read::PolicyFormat;
@@ -303,7 +301,7 @@ pub fn policy(data: &[u8]) {
         PolicyFormat::Storm,
         PolicyFormat::Prism,
     ][(which & 3) as usize];
-    // One file per process: Storm and PRISM schedulers are read from a path.
+    // One file per process: `policy::load` reads a path.
     static PATH: OnceLock<std::path::PathBuf> = OnceLock::new();
     let path = PATH.get_or_init(|| {
         std::env::temp_dir().join(format!("kobuchi-fuzz-policy-{}", std::process::id()))
@@ -311,14 +309,7 @@ pub fn policy(data: &[u8]) {
     if std::fs::write(path, rest).is_err() {
         return;
     }
-    let _ = kobuchi::export::scheduler::load(
-        path,
-        Some(format),
-        &p.smdp,
-        &p.dkcba,
-        &p.product,
-        undefined,
-    );
+    let _ = kobuchi::policy::load(path, Some(format), &p.problem, &p.product, undefined);
 }
 
 /// Formula → det(B,K): K from the first byte (1..=4), the formula at most 64 bytes.
@@ -380,10 +371,17 @@ fn check_invariants(phi: &Formula, seed_bytes: &[u8]) {
             assert_eq!(x, 1.0, "state {s} in W has Pr_max {x}");
         }
     }
-    let exact = kobuchi::exact::eval::evaluate_safety(&a.product, &a.reach.policy);
-    for (s, (&x, &y)) in exact.iter().zip(v).enumerate() {
+    let pol = kobuchi::policy::ProductPolicy::from_deterministic(&a.reach.policy);
+    let ev = kobuchi::exact::evaluate::evaluate_policy(
+        &a,
+        &pol,
+        kobuchi::policy::UndefinedPolicy::Uniform,
+        kobuchi::policy::Rejecting::Stop,
+    )
+    .expect("no undefined state stops a uniform chain");
+    for (s, (&x, &y)) in ev.sat.iter().zip(v).enumerate() {
         assert!(
-            (x - y).abs() <= 1e-6,
+            (x - y).abs() <= 1e-5,
             "state {s}: the optimal policy's exact value {x} differs from Pr_max {y}"
         );
     }

@@ -120,9 +120,14 @@ fn value(u: &mut Unstructured<'_>) -> arbitrary::Result<Value> {
         0..=3 => json!(*u.choose(BOUNDARY)?),
         4 => json!(u.arbitrary::<u64>()?),
         5 => json!(-(u.int_in_range(1..=i64::MAX)?)),
-        6 => json!(
-            *u.choose(&["discrete", "stochastic", "urgent-stochastic", "double", "rational", ""])?
-        ),
+        6 => json!(*u.choose(&[
+            "discrete",
+            "stochastic",
+            "urgent-stochastic",
+            "double",
+            "rational",
+            ""
+        ])?),
         _ => json!(null),
     })
 }

@@ -8,7 +8,12 @@ use std::path::{Path, PathBuf};
 
 fn inputs(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|rd| rd.flatten().map(|e| e.path()).filter(|p| p.is_file()).collect())
+        .map(|rd| {
+            rd.flatten()
+                .map(|e| e.path())
+                .filter(|p| p.is_file())
+                .collect()
+        })
         .unwrap_or_default();
     v.sort();
     v
@@ -47,6 +52,17 @@ fn corpora_and_regressions_replay() {
     for &(target, f) in kobuchi_fuzz::TARGETS {
         let mut seeds = inputs(&root.join("corpus").join(target));
         seeds.extend(inputs(&root.join("regressions").join(target)));
+        // The reproducers of the main crate's tests/fuzz_regressions.rs too.
+        let ext = match target {
+            "prism" => Some("prism"),
+            "hoa" => Some("hoa"),
+            _ => None,
+        };
+        seeds.extend(
+            inputs(&root.join("../tests/fuzz_regressions"))
+                .into_iter()
+                .filter(|p| ext.is_some() && p.extension().and_then(|e| e.to_str()) == ext),
+        );
         assert!(
             !seeds.is_empty() || target.ends_with("structured"),
             "{target}: no seeds (run `cargo run --release --example seeds`)"

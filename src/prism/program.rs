@@ -113,10 +113,11 @@ fn line_of(src: &str, pos: usize) -> usize {
 }
 
 /// The most syntax-tree nodes the expansions of formulas may create in one program,
-/// all expressions together (a formula used twice counts twice): about 100 MB, far
-/// beyond real models, whose formulas are small. Expanding a formula inside another
-/// one doubles its size, so without a budget a few hundred bytes exhaust memory.
-pub const MAX_EXPANDED_NODES: u64 = 1 << 20;
+/// all expressions together (a formula used twice counts twice): 2^21 nodes of 48
+/// bytes, about 100 MB, far beyond real models, whose formulas are small. Expanding a
+/// formula inside another one doubles its size, so without a budget a few hundred
+/// bytes exhaust memory.
+pub const MAX_EXPANDED_NODES: u64 = 1 << 21;
 
 /// The deepest an expression may be once formulas are expanded: the deepest one
 /// expression the parser accepts ([`super::parse::MAX_OPERATORS`] chained operators
