@@ -4,6 +4,10 @@
 //! the input's construction fixes otherwise; and each runs in well under a second where
 //! the defect took seconds, gigabytes, or the process.
 
+// Diagnostics are returned by value (as in the library); `Built` has no Debug, so its
+// errors are taken with `.err().expect(..)`.
+#![allow(clippy::result_large_err, clippy::err_expect)]
+
 use kobuchi::automata::hoa::parse_hoa;
 use kobuchi::formats::explicit::{Inputs, Source, read};
 use kobuchi::formats::umb::{read_umb, to_umb};

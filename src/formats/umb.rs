@@ -408,7 +408,7 @@ fn confirm_sizes(ar: &Archive<'_>, n: usize, k: usize, bn: usize) -> crate::Resu
     if ar.sized("branch-to-target.bin", bn, 8)?.is_none() {
         return Err(ar.err("branch-to-target.bin", "missing"));
     }
-    let offsets = |count: usize| count.checked_add(1).unwrap_or(usize::MAX);
+    let offsets = |count: usize| count.saturating_add(1);
     if ar.sized("choice-to-branches.bin", offsets(k), 8)?.is_none() && bn != k {
         return Err(ar.err(
             "choice-to-branches.bin",
