@@ -10,6 +10,7 @@ pub mod prism;
 pub mod read;
 pub mod storm;
 pub mod write;
+pub mod batch;
 
 pub use chain::{InducedChain, Rejecting, UndefinedPolicy, chain};
 pub use naming::Naming;

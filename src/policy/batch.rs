@@ -1,0 +1,137 @@
+//! A policy given by a function of many states at once (a learned controller in
+//! Python, a neural network): the states reachable under it are asked for breadth-first,
+//! one call per frontier, so a caller across a language boundary is called once per
+//! BFS level and never once per state (COOL-MC's "build only what the agent reaches").
+
+use super::ProductPolicy;
+use crate::product::Product;
+use fixedbitset::FixedBitSet;
+
+/// One state's answer: a distribution over its product choices (global choice index,
+/// probability), or `None` (undefined there).
+pub type Answer = Option<Vec<(u32, f64)>>;
+
+/// The policy `decide` defines on the states of `p` reachable under it from the initial
+/// state. `decide` gets each BFS frontier (non-rejecting product states, in discovery
+/// order) and returns one answer per state, in the same order; rejecting states are
+/// never asked (the run has failed there) and stay undefined, and so do states the
+/// policy does not reach. Answers are not checked here: callers check the result with
+/// [`ProductPolicy::check`]. An error of `decide`, or an answer count that differs from
+/// the frontier's (reported as `Err(wrong(got, expected))`), stops the walk.
+pub fn explore<E>(
+    p: &Product,
+    mut decide: impl FnMut(&[u32]) -> Result<Vec<Answer>, E>,
+    wrong: impl Fn(usize, usize) -> E,
+) -> Result<ProductPolicy, E> {
+    let n = p.num_states();
+    let mut pol = ProductPolicy::undefined(n);
+    let mut seen = FixedBitSet::with_capacity(n);
+    seen.insert(p.initial as usize);
+    let mut frontier = vec![p.initial];
+    let mut next: Vec<u32> = Vec::new();
+    while !frontier.is_empty() {
+        frontier.retain(|&s| !p.is_rejecting(s));
+        if frontier.is_empty() {
+            break;
+        }
+        let answers = decide(&frontier)?;
+        if answers.len() != frontier.len() {
+            return Err(wrong(answers.len(), frontier.len()));
+        }
+        next.clear();
+        for (&s, d) in frontier.iter().zip(answers) {
+            let range = p.choices(s);
+            if let Some(d) = &d {
+                for &(c, _) in d {
+                    // Entries outside the state's choices are left for `check` to name.
+                    if !range.contains(&(c as usize)) {
+                        continue;
+                    }
+                    for e in p.succs(c as usize) {
+                        let t = p.succ_target[e];
+                        if !seen.put(t as usize) {
+                            next.push(t);
+                        }
+                    }
+                }
+            }
+            pol.set(s as usize, d);
+        }
+        std::mem::swap(&mut frontier, &mut next);
+    }
+    Ok(pol)
+}
+
+/// The product choice of state `s` that takes the model action `action`, if enabled.
+pub fn choice_of_action(p: &Product, s: u32, action: u32) -> Option<u32> {
+    p.choices(s)
+        .find(|&c| p.choice_action[c].0 == action)
+        .map(|c| c as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exact::analysis::Analysis;
+    use crate::exact::evaluate::evaluate_policy;
+    use crate::policy::{Rejecting, UndefinedPolicy};
+    use crate::problem::Problem;
+
+    /// π* asked for frontier by frontier is π* on the states it reaches (checked against
+    /// the plain BFS of `complete`), and evaluates to the same numbers.
+    #[test]
+    fn explore_reproduces_the_optimal_policy_on_its_reach() {
+        let problem = Problem::running_example().unwrap();
+        let a = Analysis::of(&problem);
+        let p = &a.product;
+        let mut calls = 0;
+        let mut asked = 0;
+        let pol = explore(
+            p,
+            |f: &[u32]| -> Result<Vec<Answer>, String> {
+                calls += 1;
+                asked += f.len();
+                Ok(f.iter().map(|&s| a.policy.get(s as usize).map(<[_]>::to_vec)).collect())
+            },
+            |g, e| format!("{g} answers for {e} states"),
+        )
+        .unwrap();
+        pol.check(p).unwrap();
+        // Every defined state is reachable under π* and not rejecting, and agrees with π*.
+        let mut reach = ProductPolicy::undefined(p.num_states());
+        for s in 0..p.num_states() {
+            if pol.is_defined(s) {
+                assert_eq!(pol.get(s), a.policy.get(s));
+                assert!(!p.is_rejecting(s as u32));
+                reach.set(s, a.policy.get(s).map(<[_]>::to_vec));
+            }
+        }
+        // The states reachable under π* (BFS, stopping at rejecting states) are exactly those.
+        let mut full = reach.clone();
+        assert_eq!(
+            crate::policy::complete(&mut full, p, UndefinedPolicy::Error),
+            Ok(0)
+        );
+        assert_eq!(asked, pol.defined());
+        assert!(calls < asked, "one call per frontier, not per state");
+        let x = evaluate_policy(&a, &pol, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
+        let y = evaluate_policy(&a, &a.policy, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
+        let i = p.initial as usize;
+        assert_eq!(x.sat[i], y.sat[i]);
+        assert_eq!(x.sat[i], a.sat_opt());
+    }
+
+    #[test]
+    fn explore_reports_a_wrong_answer_count_and_the_callers_error() {
+        let problem = Problem::running_example().unwrap();
+        let a = Analysis::of(&problem);
+        let r = explore(&a.product, |_| Ok(vec![]), |g, e| format!("{g}/{e}"));
+        assert_eq!(r.unwrap_err(), "0/1");
+        let r = explore(
+            &a.product,
+            |_| Err::<Vec<Answer>, _>("boom".to_string()),
+            |g, e| format!("{g}/{e}"),
+        );
+        assert_eq!(r.unwrap_err(), "boom");
+    }
+}
