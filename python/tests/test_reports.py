@@ -1,0 +1,120 @@
+"""The bindings' reports equal the CLI's JSON (the same library and serialiser)."""
+
+import csv
+
+import numpy as np
+import pytest
+
+import kobuchi
+from conftest import REPO, ROVER, ROVER_ARGS, ROVER_OPTS, TOML_MODELS
+
+MODEL_IDS = [m.name for m in TOML_MODELS]
+
+
+@pytest.mark.parametrize("model", TOML_MODELS, ids=MODEL_IDS)
+def test_check_equals_cli(cli, model):
+    p = kobuchi.Problem.load(model)
+    assert p.check().to_dict() == cli("check", model, "--format", "json")
+
+
+def test_check_rover_equals_cli(cli):
+    p = kobuchi.Problem.load(ROVER, **ROVER_OPTS)
+    assert p.check().to_dict() == cli("check", ROVER, *ROVER_ARGS, "--format", "json")
+
+
+@pytest.mark.parametrize("model", TOML_MODELS, ids=MODEL_IDS)
+def test_evaluate_optimal_policy_file_equals_cli(cli, model, tmp_path):
+    pol = tmp_path / "p.json"
+    out = cli("check", model, "--save-policy", pol, "-o", tmp_path / "c.json", parse=False)
+    assert out.returncode == 0, out.stderr
+    want = cli("evaluate", model, "--policy", pol, "--format", "json")
+    p = kobuchi.Problem.load(model, product="reachable")
+    assert p.evaluate(pol).to_dict() == want
+    assert p.evaluate(str(pol)).initial == want["initial"]
+
+
+def memoryless(problem, seed):
+    """A memoryless random deterministic policy: one enabled action per model state."""
+    c = problem.check()
+    rng = np.random.default_rng(seed)
+    act = np.full(problem.num_model_states, -1, dtype=np.int64)
+    cs, ca, ms = c.choice_start, c.choice_action, c.model_state
+    for s in range(c.num_states):
+        m = ms[s]
+        if act[m] < 0:
+            choices = ca[cs[s] : cs[s + 1]]
+            act[m] = choices[rng.integers(len(choices))]
+    return act
+
+
+def without_coverage(d):
+    # `coverage` counts what was given (CSV rows, array entries, states asked): the
+    # same policy given three ways is covered three ways.
+    return {k: v for k, v in d.items() if k != "coverage"}
+
+
+@pytest.mark.parametrize(
+    "model,opts,args",
+    [(m, {}, []) for m in TOML_MODELS if m.name != "robot100.toml"] + [(ROVER, ROVER_OPTS, ROVER_ARGS)],
+    ids=[m.name for m in TOML_MODELS if m.name != "robot100.toml"] + ["rover.nm"],
+)
+def test_callable_array_and_csv_agree(cli, model, opts, args, tmp_path):
+    p = kobuchi.Problem.load(model, product="reachable", **opts)
+    act = memoryless(p, seed=7)
+    names, actions = p.state_names(), p.action_names()
+    path = tmp_path / "agent.csv"
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, quoting=csv.QUOTE_ALL)
+        w.writerow(["state", "action"])
+        for s, a in enumerate(act):
+            w.writerow([names[s], actions[a]])
+    want = cli("evaluate", model, *args, "--policy", path, "--format", "json")
+    ms = p.check().model_state
+    calls = []
+
+    def agent(ps, m, q):
+        calls.append(len(ps))
+        return act[m]
+
+    by_callable = p.evaluate(agent).to_dict()
+    by_array = p.evaluate(act[ms]).to_dict()
+    by_file = p.evaluate(path).to_dict()
+    matrix = np.zeros((p.num_states, p.num_actions))
+    matrix[np.arange(p.num_states), act[ms]] = 1.0
+    by_matrix = p.evaluate(matrix).to_dict()
+    by_dict = p.evaluate({names[s]: actions[a] for s, a in enumerate(act)}).to_dict()
+    assert by_file == want
+    for d in (by_callable, by_array, by_matrix, by_dict):
+        assert without_coverage(d) == without_coverage(want)
+    assert len(calls) < sum(calls) or sum(calls) <= 1, "the callable is called per frontier"
+
+
+@pytest.mark.parametrize("model", ["robot5.toml", "queue.toml"])
+def test_learn_equals_cli(cli, model):
+    p = kobuchi.Problem.load(REPO / "models" / model)
+    want = cli("learn", REPO / "models" / model, "--seed", 3, "--format", "json")
+    assert p.learn(seed=3).to_dict() == want
+
+
+def test_learn_paper_reachable_equals_cli(cli):
+    m = REPO / "models" / "robot5.toml"
+    p = kobuchi.Problem.load(m, product="reachable")
+    want = cli("learn", m, "--learner", "paper", "--product", "reachable", "--episodes", 300, "--format", "json")
+    assert p.learn(learner="paper", episodes=300).to_dict() == want
+
+
+def test_validate_equals_cli(cli):
+    m = REPO / "models" / "robot5.toml"
+    p = kobuchi.Problem.load(m)
+    want = cli("validate", m, "--runs", 3, "--seed", 1, "--format", "json")
+    got = p.validate(runs=3, seed=1).to_dict()
+    # Wall times differ by nature.
+    for d in (want, got):
+        d.get("validation", {}).pop("timing", None)
+    assert got == want
+
+
+def test_validate_rover_confidence_equals_cli(cli):
+    p = kobuchi.Problem.load(ROVER, **ROVER_OPTS)
+    want = cli("validate", ROVER, *ROVER_ARGS, "--runs", 2, "--confidence", 0.9, "--format", "json")
+    assert p.validate(runs=2, confidence=0.9).to_dict() == want
