@@ -47,3 +47,71 @@ pub fn report_attr<'py>(py: Python<'py>, json: &str, name: &str) -> PyResult<Bou
         ))),
     }
 }
+
+fn as_array<'py>(
+    py: Python<'py>,
+    obj: &Bound<'py, PyAny>,
+    what: &str,
+    kinds: &str,
+    dtype: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let np = py.import("numpy")?;
+    let a = np.call_method1("asarray", (obj,))?;
+    let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
+    let ndim: usize = a.getattr("ndim")?.extract()?;
+    if ndim != 1 || !kinds.contains(kind.as_str()) {
+        return Err(crate::errors::bad_input(
+            py,
+            format!(
+                "{what}: expected a 1-D array of {dtype}; got a {ndim}-D array of dtype kind `{kind}`"
+            ),
+        ));
+    }
+    np.call_method1("ascontiguousarray", (a, dtype))
+}
+
+/// A 1-D integer array as non-negative indices (negative entries are an error naming one).
+pub fn indices(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<u64>> {
+    let a = as_array(py, obj, what, "iu", "int64")?;
+    let a: numpy::PyReadonlyArray1<i64> = a.extract()?;
+    let s = a
+        .as_slice()
+        .map_err(|e| crate::errors::bad_input(py, format!("{what}: {e}")))?;
+    if let Some(i) = s.iter().position(|&x| x < 0) {
+        return Err(crate::errors::bad_input(
+            py,
+            format!("{what}[{i}] = {} is negative", s[i]),
+        ));
+    }
+    Ok(s.iter().map(|&x| x as u64).collect())
+}
+
+/// [`indices`] below 2³².
+pub fn indices32(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<u32>> {
+    let v = indices(py, obj, what)?;
+    if let Some(i) = v.iter().position(|&x| x > u32::MAX as u64) {
+        return Err(crate::errors::bad_input(
+            py,
+            format!("{what}[{i}] = {} is too large", v[i]),
+        ));
+    }
+    Ok(v.into_iter().map(|x| x as u32).collect())
+}
+
+/// A 1-D float array.
+pub fn floats(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    let a = as_array(py, obj, what, "fiu", "float64")?;
+    let a: numpy::PyReadonlyArray1<f64> = a.extract()?;
+    Ok(a.as_slice()
+        .map_err(|e| crate::errors::bad_input(py, format!("{what}: {e}")))?
+        .to_vec())
+}
+
+/// A 1-D bool array.
+pub fn bools(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<bool>> {
+    let a = as_array(py, obj, what, "b", "bool")?;
+    let a: numpy::PyReadonlyArray1<bool> = a.extract()?;
+    Ok(a.as_slice()
+        .map_err(|e| crate::errors::bad_input(py, format!("{what}: {e}")))?
+        .to_vec())
+}

@@ -139,10 +139,7 @@ fn answers_from_array(
     match (ndim, kind.as_str()) {
         (1, "i" | "u") => {
             if shape[0] != n {
-                return Err(err(format!(
-                    "{} action indices for {n} states",
-                    shape[0]
-                )));
+                return Err(err(format!("{} action indices for {n} states", shape[0])));
             }
             let a64 = np.call_method1("ascontiguousarray", (&arr, "int64"))?;
             let a: PyReadonlyArray1<i64> = a64.extract()?;
@@ -185,22 +182,46 @@ fn from_dict(py: Python<'_>, nm: &Namer<'_>, d: &Bound<'_, PyDict>) -> PyResult<
     let mut specific: Vec<Option<Vec<(u32, f64)>>> = vec![None; smdp.num_states() * nq];
     let mut general: Vec<Option<Vec<(u32, f64)>>> = vec![None; smdp.num_states()];
     for (key, value) in d.iter() {
-        let ctx = |m: String| bad_input(py, format!("policy[{}]: {m}", key.repr().map(|r| r.to_string()).unwrap_or_default()));
+        let ctx = |m: String| {
+            bad_input(
+                py,
+                format!(
+                    "policy[{}]: {m}",
+                    key.repr().map(|r| r.to_string()).unwrap_or_default()
+                ),
+            )
+        };
         let (sname, mname): (String, Option<String>) = if let Ok(t) = key.cast::<PyTuple>() {
-            let (s, m): (String, String) = t.extract().map_err(|_| ctx("a key is (state name, memory name) or a state name".into()))?;
+            let (s, m): (String, String) = t
+                .extract()
+                .map_err(|_| ctx("a key is (state name, memory name) or a state name".into()))?;
             (s, Some(m))
         } else {
-            (key.extract().map_err(|_| ctx("a key is (state name, memory name) or a state name".into()))?, None)
+            (
+                key.extract().map_err(|_| {
+                    ctx("a key is (state name, memory name) or a state name".into())
+                })?,
+                None,
+            )
         };
-        let s = smdp.state_by_name(&sname).ok_or_else(|| ctx(format!("unknown state `{sname}`")))?.0 as usize;
+        let s = smdp
+            .state_by_name(&sname)
+            .ok_or_else(|| ctx(format!("unknown state `{sname}`")))?
+            .0 as usize;
         let mut dist: Vec<(u32, f64)> = Vec::new();
         let mut add = |aname: String, pr: f64| -> PyResult<()> {
-            let a = smdp.action_by_name(&aname).ok_or_else(|| ctx(format!("unknown action `{aname}`")))?;
+            let a = smdp
+                .action_by_name(&aname)
+                .ok_or_else(|| ctx(format!("unknown action `{aname}`")))?;
             if smdp.choice(kobuchi::smdp::StateId(s as u32), a).is_none() {
-                return Err(ctx(format!("action `{aname}` is not enabled in state `{sname}`")));
+                return Err(ctx(format!(
+                    "action `{aname}` is not enabled in state `{sname}`"
+                )));
             }
             if !(pr > 0.0 && pr <= 1.0 + SUM_TOLERANCE) {
-                return Err(ctx(format!("probability {pr} of `{aname}` is not in (0, 1]")));
+                return Err(ctx(format!(
+                    "probability {pr} of `{aname}` is not in (0, 1]"
+                )));
             }
             dist.push((a.0, pr));
             Ok(())
@@ -210,7 +231,12 @@ fn from_dict(py: Python<'_>, nm: &Namer<'_>, d: &Bound<'_, PyDict>) -> PyResult<
                 add(a.extract()?, pr.extract()?)?;
             }
         } else {
-            add(value.extract().map_err(|_| ctx("a value is an action name or {action name: probability}".into()))?, 1.0)?;
+            add(
+                value.extract().map_err(|_| {
+                    ctx("a value is an action name or {action name: probability}".into())
+                })?,
+                1.0,
+            )?;
         }
         let sum: f64 = dist.iter().map(|x| x.1).sum();
         if (sum - 1.0).abs() > SUM_TOLERANCE {
@@ -218,7 +244,9 @@ fn from_dict(py: Python<'_>, nm: &Namer<'_>, d: &Bound<'_, PyDict>) -> PyResult<
         }
         let slot = match &mname {
             Some(m) => {
-                let q = names.iter().position(|n| n == m).ok_or_else(|| ctx(format!("unknown memory `{m}` (det(B,K) has {nq} states)")))?;
+                let q = names.iter().position(|n| n == m).ok_or_else(|| {
+                    ctx(format!("unknown memory `{m}` (det(B,K) has {nq} states)"))
+                })?;
                 &mut specific[s * nq + q]
             }
             None => &mut general[s],
@@ -227,11 +255,14 @@ fn from_dict(py: Python<'_>, nm: &Namer<'_>, d: &Bound<'_, PyDict>) -> PyResult<
     }
     let dists = (0..p.num_states()).map(|i| {
         let (ms, q) = (p.model_state[i] as usize, p.aut_state[i] as usize);
-        specific[ms * nq + q].as_ref().or(general[ms].as_ref()).map(|d| {
-            d.iter()
-                .map(|&(a, pr)| (choice_of_action(p, i as u32, a).expect("enabled"), pr))
-                .collect()
-        })
+        specific[ms * nq + q]
+            .as_ref()
+            .or(general[ms].as_ref())
+            .map(|d| {
+                d.iter()
+                    .map(|&(a, pr)| (choice_of_action(p, i as u32, a).expect("enabled"), pr))
+                    .collect()
+            })
     });
     Ok(ProductPolicy::from_dists(dists))
 }
@@ -246,8 +277,14 @@ fn from_callable(py: Python<'_>, nm: &Namer<'_>, f: &Bound<'_, PyAny>) -> PyResu
         |frontier: &[u32]| -> PyResult<Vec<Answer>> {
             depth += 1;
             let ps: Vec<i64> = frontier.iter().map(|&s| s as i64).collect();
-            let ms: Vec<i64> = frontier.iter().map(|&s| p.model_state[s as usize] as i64).collect();
-            let qs: Vec<i64> = frontier.iter().map(|&s| p.aut_state[s as usize] as i64).collect();
+            let ms: Vec<i64> = frontier
+                .iter()
+                .map(|&s| p.model_state[s as usize] as i64)
+                .collect();
+            let qs: Vec<i64> = frontier
+                .iter()
+                .map(|&s| p.aut_state[s as usize] as i64)
+                .collect();
             let args = (owned(py, ps)?, owned(py, ms)?, owned(py, qs)?);
             let out = f.call1(args).map_err(|e| {
                 let note = format!(
@@ -260,12 +297,20 @@ fn from_callable(py: Python<'_>, nm: &Namer<'_>, f: &Bound<'_, PyAny>) -> PyResu
                 }
                 e
             })?;
-            answers_from_array(py, nm, &out, frontier, &format!("the policy callable (BFS frontier {depth})"))
+            answers_from_array(
+                py,
+                nm,
+                &out,
+                frontier,
+                &format!("the policy callable (BFS frontier {depth})"),
+            )
         },
         |got, expected| {
             bad_input(
                 py,
-                format!("the policy callable returned {got} answers for a frontier of {expected} states"),
+                format!(
+                    "the policy callable returned {got} answers for a frontier of {expected} states"
+                ),
             )
         },
     )
@@ -300,14 +345,21 @@ fn to_policy(
                 ));
             }
         };
-        return lift(py, kobuchi::policy::load(&path, format, problem, p, undefined));
+        return lift(
+            py,
+            kobuchi::policy::load(&path, format, problem, p, undefined),
+        );
     }
     let mut pol = if let Ok(given) = obj.cast::<Policy>() {
         let g = given.get();
         if g.policy.num_states() != p.num_states() {
             return Err(bad_input(
                 py,
-                format!("the Policy has {} states; this product has {}", g.policy.num_states(), p.num_states()),
+                format!(
+                    "the Policy has {} states; this product has {}",
+                    g.policy.num_states(),
+                    p.num_states()
+                ),
             ));
         }
         g.policy.clone()
@@ -319,7 +371,8 @@ fn to_policy(
         let all: Vec<u32> = (0..p.num_states() as u32).collect();
         ProductPolicy::from_dists(answers_from_array(py, &nm, obj, &all, "policy")?)
     };
-    pol.check(p).map_err(|m| bad_input(py, format!("policy: {m}")))?;
+    pol.check(p)
+        .map_err(|m| bad_input(py, format!("policy: {m}")))?;
     let defined = pol.defined();
     let filled = kobuchi::policy::complete(&mut pol, p, undefined).map_err(|s| {
         bad_input(
@@ -388,7 +441,14 @@ pub fn evaluate(
         ("loss", owned(py, ev.loss)?.into_any()),
         ("stays_in_w", owned(py, stays)?.into_any()),
     ];
-    Ok(EvaluationResult { problem: problem.clone(), analysis: a, policy: pol, json, text, arrays })
+    Ok(EvaluationResult {
+        problem: problem.clone(),
+        analysis: a,
+        policy: pol,
+        json,
+        text,
+        arrays,
+    })
 }
 
 #[pymethods]
@@ -404,7 +464,11 @@ impl EvaluationResult {
     /// The policy evaluated (after the undefined rule), as a `Policy`.
     #[getter]
     fn policy(&self) -> Policy {
-        Policy::new(self.analysis.clone(), self.problem.smdp.actions.len(), self.policy.clone())
+        Policy::new(
+            self.analysis.clone(),
+            self.problem.smdp.actions.len(),
+            self.policy.clone(),
+        )
     }
     /// Writes the Markov chain the policy induces (states reachable from the initial
     /// one) as `format` = "drn", "umb" or "explicit" (PRISM's .tra/.lab/.sta… beside
@@ -412,7 +476,12 @@ impl EvaluationResult {
     #[pyo3(signature = (path, format="drn"))]
     fn export_chain(&self, py: Python<'_>, path: std::path::PathBuf, format: &str) -> PyResult<()> {
         use kobuchi::export::exchange;
-        let m = kobuchi::export::build::policy_chain(&self.problem, &self.analysis, &self.policy, false);
+        let m = kobuchi::export::build::policy_chain(
+            &self.problem,
+            &self.analysis,
+            &self.policy,
+            false,
+        );
         let write = |p: &std::path::Path, bytes: &[u8]| {
             std::fs::write(p, bytes).map_err(|e| crate::errors::to_py(py, kobuchi::Error::io(p, e)))
         };
@@ -427,11 +496,17 @@ impl EvaluationResult {
                     .unwrap_or(&s)
                     .to_string();
                 for (ext, text) in lift(py, exchange::to_explicit(&m))? {
-                    write(std::path::Path::new(&format!("{stem}.{ext}")), text.as_bytes())?;
+                    write(
+                        std::path::Path::new(&format!("{stem}.{ext}")),
+                        text.as_bytes(),
+                    )?;
                 }
                 Ok(())
             }
-            _ => Err(bad_input(py, format!("format=`{format}`: expected \"drn\", \"umb\" or \"explicit\""))),
+            _ => Err(bad_input(
+                py,
+                format!("format=`{format}`: expected \"drn\", \"umb\" or \"explicit\""),
+            )),
         }
     }
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -444,4 +519,3 @@ impl EvaluationResult {
         self.text.clone()
     }
 }
-

@@ -45,7 +45,9 @@ fn constants(py: Python<'_>, c: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(Stri
         return lift(py, kobuchi::problem::parse_consts(&text));
     }
     let d = c.cast::<PyDict>().map_err(|_| {
-        pyo3::exceptions::PyTypeError::new_err("constants: a dict {name: value} or a string \"N=2,K=4\"")
+        pyo3::exceptions::PyTypeError::new_err(
+            "constants: a dict {name: value} or a string \"N=2,K=4\"",
+        )
     })?;
     let mut out = Vec::new();
     for (k, v) in d.iter() {
@@ -59,7 +61,11 @@ fn constants(py: Python<'_>, c: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(Stri
 }
 
 impl Problem {
-    pub fn new_from(p: kobuchi::problem::Problem, origin_args: Py<PyTuple>, kwargs: Py<PyDict>) -> Self {
+    pub fn new_from(
+        p: kobuchi::problem::Problem,
+        origin_args: Py<PyTuple>,
+        kwargs: Py<PyDict>,
+    ) -> Self {
         Problem {
             inner: Arc::new(p),
             origin: Origin::Arrays(origin_args, kwargs),
@@ -80,15 +86,32 @@ impl Problem {
     fn model_state(&self, py: Python<'_>, name: &str) -> PyResult<u32> {
         let m = &self.inner.smdp;
         m.state_by_name(name).map(|s| s.0).ok_or_else(|| {
-            bad_input(py, format!("unknown state `{name}` ({} has {} states)", self.inner.source, m.num_states()))
+            bad_input(
+                py,
+                format!(
+                    "unknown state `{name}` ({} has {} states)",
+                    self.inner.source,
+                    m.num_states()
+                ),
+            )
         })
     }
 
     fn memory_state(&self, py: Python<'_>, name: &str) -> PyResult<u32> {
         let d = self.inner.dkcba();
-        d.names.iter().position(|n| n == name).map(|q| q as u32).ok_or_else(|| {
-            bad_input(py, format!("unknown memory (automaton state) `{name}`; det(B,K) has {} states", d.names.len()))
-        })
+        d.names
+            .iter()
+            .position(|n| n == name)
+            .map(|q| q as u32)
+            .ok_or_else(|| {
+                bad_input(
+                    py,
+                    format!(
+                        "unknown memory (automaton state) `{name}`; det(B,K) has {} states",
+                        d.names.len()
+                    ),
+                )
+            })
     }
 }
 
@@ -130,7 +153,13 @@ fn load_impl(
         None => None,
         Some(name) => Some(InputFormat::from_name(name).ok_or_else(|| {
             let names: Vec<&str> = InputFormat::ALL.iter().map(|(n, _)| *n).collect();
-            bad_input(py, format!("input_format=`{name}`: expected one of {}", names.join(", ")))
+            bad_input(
+                py,
+                format!(
+                    "input_format=`{name}`: expected one of {}",
+                    names.join(", ")
+                ),
+            )
         })?),
     };
     let req = Request {
@@ -164,7 +193,11 @@ fn load_impl(
 
 /// Rebuilds a loaded problem (what `Problem.__reduce__` names).
 #[pyfunction]
-pub fn _load_problem(py: Python<'_>, path: PathBuf, kwargs: &Bound<'_, PyDict>) -> PyResult<Problem> {
+pub fn _load_problem(
+    py: Python<'_>,
+    path: PathBuf,
+    kwargs: &Bound<'_, PyDict>,
+) -> PyResult<Problem> {
     let get = |k: &str| kwargs.get_item(k).ok().flatten().filter(|v| !v.is_none());
     let s = |k: &str| -> PyResult<Option<String>> { get(k).map(|v| v.extract()).transpose() };
     load_impl(
@@ -217,8 +250,127 @@ impl Problem {
         product: &str,
     ) -> PyResult<Problem> {
         load_impl(
-            py, path, spec, k, initial, automaton, constants, dwell_reward, dwell_dist, input_format, product,
+            py,
+            path,
+            spec,
+            k,
+            initial,
+            automaton,
+            constants,
+            dwell_reward,
+            dwell_dist,
+            input_format,
+            product,
         )
+    }
+
+    /// A model from CSR arrays (validated like a model file; errors name the state and
+    /// choice): `state_start` (choices per state), `choice_start` (outcomes per
+    /// choice), `target`, `prob` (per outcome), `action` (action index per choice),
+    /// `actions` (names), `labels` ({proposition: bool array per state}); `dwell` per
+    /// outcome (default 1; the mean with `dwell_dist="exponential"`).
+    #[staticmethod]
+    #[pyo3(signature = (state_start, choice_start, target, prob, action, actions, labels, *, spec, k,
+        initial=0, dwell=None, dwell_dist="deterministic", state_names=None, name="arrays", product="full"))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_arrays(
+        py: Python<'_>,
+        state_start: &Bound<'_, PyAny>,
+        choice_start: &Bound<'_, PyAny>,
+        target: &Bound<'_, PyAny>,
+        prob: &Bound<'_, PyAny>,
+        action: &Bound<'_, PyAny>,
+        actions: Vec<String>,
+        labels: &Bound<'_, PyDict>,
+        spec: String,
+        k: u32,
+        initial: u32,
+        dwell: Option<&Bound<'_, PyAny>>,
+        dwell_dist: &str,
+        state_names: Option<Vec<String>>,
+        name: &str,
+        product: &str,
+    ) -> PyResult<Problem> {
+        let args = PyTuple::new(
+            py,
+            [
+                state_start,
+                choice_start,
+                target,
+                prob,
+                action,
+                &actions.clone().into_pyobject(py)?.into_any(),
+                labels.as_any(),
+            ],
+        )?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("spec", &spec)?;
+        kwargs.set_item("k", k)?;
+        kwargs.set_item("initial", initial)?;
+        kwargs.set_item("dwell", dwell)?;
+        kwargs.set_item("dwell_dist", dwell_dist)?;
+        kwargs.set_item("state_names", &state_names)?;
+        kwargs.set_item("name", name)?;
+        kwargs.set_item("product", product)?;
+        let exponential = match dwell_dist {
+            "deterministic" => false,
+            "exponential" => true,
+            _ => {
+                return Err(bad_input(
+                    py,
+                    format!(
+                        "dwell_dist=`{dwell_dist}`: expected \"deterministic\" or \"exponential\""
+                    ),
+                ));
+            }
+        };
+        let ss = crate::arrays::indices(py, state_start, "state_start")?;
+        let cs = crate::arrays::indices(py, choice_start, "choice_start")?;
+        let tg: Vec<u32> = crate::arrays::indices32(py, target, "target")?;
+        let ac: Vec<u32> = crate::arrays::indices32(py, action, "action")?;
+        let pr = crate::arrays::floats(py, prob, "prob")?;
+        let dw = dwell
+            .map(|d| crate::arrays::floats(py, d, "dwell"))
+            .transpose()?;
+        let mut labs: Vec<(String, Vec<bool>)> = Vec::new();
+        for (key, v) in labels.iter() {
+            let key: String = key.extract()?;
+            labs.push((
+                key.clone(),
+                crate::arrays::bools(py, &v, &format!("labels[{key:?}]"))?,
+            ));
+        }
+        let req = Request {
+            spec: Some(spec),
+            k: Some(k),
+            product: product_kind(py, product)?,
+            ..Request::default()
+        };
+        let name = name.to_string();
+        let r = py.detach(move || -> kobuchi::Result<kobuchi::problem::Problem> {
+            let csr = kobuchi::smdp::csr::Csr {
+                name: name.clone(),
+                state_start: &ss,
+                choice_start: &cs,
+                choice_action: &ac,
+                target: &tg,
+                prob: &pr,
+                dwell: dw.as_deref(),
+                dwell_exponential: exponential,
+                actions,
+                state_names,
+                labels: labs
+                    .iter()
+                    .map(|(n, v)| (n.clone(), v.as_slice()))
+                    .collect(),
+                initial,
+            };
+            let smdp = kobuchi::smdp::csr::from_csr(&csr)
+                .map_err(|m| kobuchi::Error::Input(format!("from_arrays: {m}")))?;
+            kobuchi::problem::Problem::from_smdp(smdp, &name, &req)
+        });
+        let p = lift(py, r)?;
+        Ok(Problem::new_from(p, args.unbind(), kwargs.unbind()))
     }
 
     /// Where the model came from.
@@ -333,9 +485,8 @@ impl Problem {
     fn check(&self, py: Python<'_>) -> PyResult<CheckResult> {
         let a = self.analysis(py);
         let (p, a2) = (self.inner.clone(), a.clone());
-        let json = py.detach(move || {
-            kobuchi::report::json(&kobuchi::report::check::report(&p, &a2))
-        });
+        let json =
+            py.detach(move || kobuchi::report::json(&kobuchi::report::check::report(&p, &a2)));
         Ok(CheckResult::new(self.inner.clone(), a, json))
     }
 
@@ -352,7 +503,16 @@ impl Problem {
         states: bool,
     ) -> PyResult<crate::evaluate::EvaluationResult> {
         let a = self.analysis(py);
-        crate::evaluate::evaluate(py, &self.inner, a, policy, undefined, top, policy_format, states)
+        crate::evaluate::evaluate(
+            py,
+            &self.inner,
+            a,
+            policy,
+            undefined,
+            top,
+            policy_format,
+            states,
+        )
     }
 
     /// Learns W_p, T, D and π̃* from simulation (`kobuchi learn`).
@@ -433,7 +593,14 @@ impl Problem {
                 py,
                 [
                     m.getattr("_load_problem")?,
-                    PyTuple::new(py, [path.clone().into_pyobject(py)?.into_any(), kwargs.bind(py).clone().into_any()])?.into_any(),
+                    PyTuple::new(
+                        py,
+                        [
+                            path.clone().into_pyobject(py)?.into_any(),
+                            kwargs.bind(py).clone().into_any(),
+                        ],
+                    )?
+                    .into_any(),
                 ],
             ),
             Origin::Arrays(args, kwargs) => {
@@ -460,6 +627,9 @@ fn learner_kind(py: Python<'_>, name: &str) -> PyResult<kobuchi::learn::LearnerK
     match name {
         "shared" => Ok(kobuchi::learn::LearnerKind::Shared),
         "paper" => Ok(kobuchi::learn::LearnerKind::Paper),
-        _ => Err(bad_input(py, format!("learner=`{name}`: expected \"shared\" or \"paper\""))),
+        _ => Err(bad_input(
+            py,
+            format!("learner=`{name}`: expected \"shared\" or \"paper\""),
+        )),
     }
 }

@@ -18,8 +18,16 @@ pub struct CheckResult {
 }
 
 impl CheckResult {
-    pub fn new(problem: Arc<kobuchi::problem::Problem>, analysis: Arc<Analysis>, json: String) -> Self {
-        CheckResult { problem, analysis, json }
+    pub fn new(
+        problem: Arc<kobuchi::problem::Problem>,
+        analysis: Arc<Analysis>,
+        json: String,
+    ) -> Self {
+        CheckResult {
+            problem,
+            analysis,
+            json,
+        }
     }
 }
 
@@ -33,18 +41,31 @@ impl CheckResult {
     /// W: bool per product state.
     #[getter]
     fn winning(&self, py: Python<'_>) -> PyResult<Py<PyArray1<bool>>> {
-        bits(py, &self.analysis.winning.states, self.analysis.product.num_states())
+        bits(
+            py,
+            &self.analysis.winning.states,
+            self.analysis.product.num_states(),
+        )
     }
     /// W_p: bool per product choice (see `choice_start`, `choice_action`).
     #[getter]
     fn winning_pairs(&self, py: Python<'_>) -> PyResult<Py<PyArray1<bool>>> {
-        bits(py, &self.analysis.winning.pairs, self.analysis.product.num_choices())
+        bits(
+            py,
+            &self.analysis.winning.pairs,
+            self.analysis.product.num_choices(),
+        )
     }
     /// Rejecting product states (Acc⊗: the automaton's sink).
     #[getter]
     fn rejecting(&self, py: Python<'_>) -> PyResult<Py<PyArray1<bool>>> {
         let p = &self.analysis.product;
-        owned(py, (0..p.num_states() as u32).map(|s| p.is_rejecting(s)).collect())
+        owned(
+            py,
+            (0..p.num_states() as u32)
+                .map(|s| p.is_rejecting(s))
+                .collect(),
+        )
     }
     /// Pr_max(φ) per product state (midpoint of sound bounds `p_max_lower`, `p_max_upper`).
     #[getter]
@@ -80,7 +101,11 @@ impl CheckResult {
     /// π* as a `Policy` object (pass it to `evaluate`).
     #[getter]
     fn optimal_policy(&self) -> Policy {
-        Policy::new(self.analysis.clone(), self.problem.smdp.actions.len(), self.analysis.policy.clone())
+        Policy::new(
+            self.analysis.clone(),
+            self.problem.smdp.actions.len(),
+            self.analysis.policy.clone(),
+        )
     }
     /// Model state of each product state.
     #[getter]
@@ -106,7 +131,15 @@ impl CheckResult {
     /// CSR: the action index of each choice.
     #[getter]
     fn choice_action(&self, py: Python<'_>) -> PyResult<Py<PyArray1<u32>>> {
-        owned(py, self.analysis.product.choice_action.iter().map(|a| a.0).collect())
+        owned(
+            py,
+            self.analysis
+                .product
+                .choice_action
+                .iter()
+                .map(|a| a.0)
+                .collect(),
+        )
     }
     /// CSR: successors of choice c are `succ_start[c]:succ_start[c+1]`.
     #[getter]
@@ -163,7 +196,10 @@ impl CheckResult {
 /// The action index per product state of `pol` where deterministic, -1 elsewhere.
 pub fn action_array(a: &Analysis, pol: &ProductPolicy) -> Vec<i64> {
     (0..pol.num_states())
-        .map(|s| pol.choice(s).map_or(-1, |c| a.product.choice_action[c as usize].0 as i64))
+        .map(|s| {
+            pol.choice(s)
+                .map_or(-1, |c| a.product.choice_action[c as usize].0 as i64)
+        })
         .collect()
 }
 
@@ -177,7 +213,11 @@ pub struct Policy {
 
 impl Policy {
     pub fn new(analysis: Arc<Analysis>, num_actions: usize, policy: ProductPolicy) -> Self {
-        Policy { analysis, num_actions, policy }
+        Policy {
+            analysis,
+            num_actions,
+            policy,
+        }
     }
 }
 
@@ -217,7 +257,11 @@ impl Policy {
         Ok(arr)
     }
     fn __repr__(&self) -> String {
-        format!("Policy({} states, {} defined)", self.policy.num_states(), self.policy.defined())
+        format!(
+            "Policy({} states, {} defined)",
+            self.policy.num_states(),
+            self.policy.defined()
+        )
     }
 }
 
@@ -251,4 +295,3 @@ impl Report {
         self.text.clone()
     }
 }
-

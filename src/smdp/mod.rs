@@ -3,6 +3,7 @@
 //! loaded from TOML model files (explicit or `grid`). Depends on `diag`, and on `ltl`
 //! to check the formula of a `[spec]`.
 
+pub mod csr;
 pub mod dwell;
 pub mod explicit;
 pub mod grid;
