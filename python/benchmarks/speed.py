@@ -82,19 +82,19 @@ def main():
 
     if hasattr(kobuchi.Problem, "from_arrays"):
         N = 10**6
-        rng = np.random.default_rng(0)
         state_start = np.arange(0, 2 * N + 1, 2, dtype=np.int64)
         choice_start = np.arange(0, 4 * N + 1, 2, dtype=np.int64)
-        target = rng.integers(0, N, size=4 * N)
+        idx = np.arange(N)
+        target = np.stack([(idx + 1) % N, (idx + 2) % N, (idx + 3) % N, (idx + 5) % N], axis=1).ravel()
         prob = np.full(4 * N, 0.5)
         action = np.tile(np.array([0, 1]), N)
         labels = {"goal": np.arange(N) % 97 == 0}
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         kobuchi.Problem.from_arrays(
             state_start, choice_start, target, prob, action, ["left", "right"], labels, spec='F "goal"', k=1
         )
-        t_arr = time.perf_counter() - t0
-        print(f"3. from_arrays 10^6 states, 4·10^6 transitions: {t_arr:.3f} s (target < 1)")
+        t_arr, c_arr = time.perf_counter() - t0, time.process_time() - c0
+        print(f"3. from_arrays 10^6 states, 4·10^6 transitions: {t_arr:.3f} s wall, {c_arr:.3f} s CPU (target < 1)")
     else:
         print("3. from_arrays: not in this build")
     return 0

@@ -91,7 +91,9 @@ mod tests {
             |f: &[u32]| -> Result<Vec<Answer>, String> {
                 calls += 1;
                 asked += f.len();
-                Ok(f.iter().map(|&s| a.policy.get(s as usize).map(<[_]>::to_vec)).collect())
+                Ok(f.iter()
+                    .map(|&s| a.policy.get(s as usize).map(<[_]>::to_vec))
+                    .collect())
             },
             |g, e| format!("{g} answers for {e} states"),
         )
@@ -115,7 +117,8 @@ mod tests {
         assert_eq!(asked, pol.defined());
         assert!(calls < asked, "one call per frontier, not per state");
         let x = evaluate_policy(&a, &pol, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
-        let y = evaluate_policy(&a, &a.policy, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
+        let y =
+            evaluate_policy(&a, &a.policy, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
         let i = p.initial as usize;
         assert_eq!(x.sat[i], y.sat[i]);
         assert_eq!(x.sat[i], a.sat_opt());

@@ -3,6 +3,7 @@
 //! and a product, with located errors. Comes after `product`; `exact` evaluates them,
 //! `export` maps Storm's and PRISM's schedulers onto them (docs/policies.md).
 
+pub mod batch;
 pub mod chain;
 pub mod json;
 pub mod naming;
@@ -10,7 +11,6 @@ pub mod prism;
 pub mod read;
 pub mod storm;
 pub mod write;
-pub mod batch;
 
 pub use chain::{InducedChain, Rejecting, UndefinedPolicy, chain};
 pub use naming::Naming;
