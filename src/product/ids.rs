@@ -36,6 +36,14 @@ macro_rules! id_type {
         }
 
         impl $name {
+            /// A slice of these indices as the raw `u32`s they wrap (no copy), e.g. for a
+            /// zero-copy array handed to another language.
+            #[inline]
+            pub fn raw_slice(ids: &[$name]) -> &[u32] {
+                // SAFETY: the type is `repr(transparent)` over `u32`, so a slice of it has
+                // the layout of a slice of `u32` of the same length.
+                unsafe { std::slice::from_raw_parts(ids.as_ptr().cast::<u32>(), ids.len()) }
+            }
             /// The index of position `i`.
             #[inline]
             pub fn new(i: usize) -> Self {
