@@ -5,6 +5,7 @@
 //! probable path into the rejecting sink (docs/policies.md).
 
 use super::analysis::Analysis;
+use crate::policy::graph::PolicyGraph;
 use crate::policy::{InducedChain, ProductPolicy, Rejecting, UndefinedPolicy};
 use crate::product::Product;
 use fixedbitset::FixedBitSet;
@@ -369,65 +370,32 @@ fn expected_visits(
     y
 }
 
-/// The most probable finite path under `pol` from the initial state into Acc⊗
-/// (Dijkstra on −ln p over the chosen choices' successor entries): the product
-/// states, the choice taken out of each but the last, and the step probabilities.
+/// The most probable finite path under `pol` from the initial state into Acc⊗: the
+/// product states, the choice taken out of each but the last, and the step
+/// probabilities. petgraph's A* with a zero estimate (Dijkstra) on −ln p over
+/// [`PolicyGraph`], the product under `pol` without a copy; each step takes the most
+/// probable edge between its two states. Where several paths are equally probable,
+/// which one is returned is petgraph's choice.
 pub fn witness(p: &Product, pol: &ProductPolicy) -> Option<(Vec<u32>, Vec<u32>, Vec<f64>)> {
-    use std::cmp::Ordering;
-    use std::collections::BinaryHeap;
-    #[derive(PartialEq)]
-    struct Item(f64, u32);
-    impl Eq for Item {}
-    impl PartialOrd for Item {
-        fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-            Some(self.cmp(o))
-        }
+    use petgraph::visit::IntoEdges;
+    let g = PolicyGraph::new(p, pol);
+    let (_, states) = petgraph::algo::astar(
+        g,
+        p.initial,
+        |s| p.is_rejecting(s),
+        |e| -e.prob.ln(),
+        |_| 0.0,
+    )?;
+    let (mut choices, mut probs) = (Vec::new(), Vec::new());
+    for w in states.windows(2) {
+        let best = g
+            .edges(w[0])
+            .filter(|e| e.target == w[1])
+            .reduce(|a, b| if b.prob > a.prob { b } else { a })
+            .expect("A*'s path follows edges");
+        choices.push(best.choice);
+        probs.push(best.prob);
     }
-    impl Ord for Item {
-        fn cmp(&self, o: &Self) -> Ordering {
-            o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-        }
-    }
-    let n = p.num_states();
-    let mut dist = vec![f64::INFINITY; n];
-    let mut from: Vec<Option<(u32, u32, f64)>> = vec![None; n];
-    let mut heap = BinaryHeap::new();
-    dist[p.initial as usize] = 0.0;
-    heap.push(Item(0.0, p.initial));
-    let mut goal = None;
-    while let Some(Item(d, s)) = heap.pop() {
-        if d > dist[s as usize] {
-            continue;
-        }
-        if p.is_rejecting(s) {
-            goal = Some(s);
-            break;
-        }
-        for &(c, pc) in pol.entries(s as usize) {
-            for e in p.succs(c as usize) {
-                let step = pc * p.succ_prob[e];
-                let t = p.succ_target[e] as usize;
-                let nd = d - step.ln();
-                if nd < dist[t] {
-                    dist[t] = nd;
-                    from[t] = Some((s, c, step));
-                    heap.push(Item(nd, t as u32));
-                }
-            }
-        }
-    }
-    let goal = goal?;
-    let (mut states, mut choices, mut probs) = (vec![goal], Vec::new(), Vec::new());
-    let mut cur = goal;
-    while let Some((s, c, pr)) = from[cur as usize] {
-        states.push(s);
-        choices.push(c);
-        probs.push(pr);
-        cur = s;
-    }
-    states.reverse();
-    choices.reverse();
-    probs.reverse();
     Some((states, choices, probs))
 }
 

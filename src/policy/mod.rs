@@ -4,6 +4,7 @@
 //! `export` maps Storm's and PRISM's schedulers onto them (docs/policies.md).
 
 pub mod chain;
+pub mod graph;
 pub mod json;
 pub mod naming;
 pub mod prism;
