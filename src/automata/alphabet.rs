@@ -9,7 +9,7 @@ use std::collections::HashMap;
 /// A class of letters on which every guard of the partitioned set is constant: a union
 /// of pairwise disjoint cubes, and the indices of the guards that contain it.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Class {
+pub(crate) struct Class {
     /// Pairwise disjoint cubes whose union is the class.
     pub cubes: Vec<Cube>,
     /// `guards[j]` iff guard `j` holds on every letter of the class (else on none).
@@ -31,13 +31,13 @@ fn bits(mut m: u64) -> impl Iterator<Item = u64> {
 ///
 /// Classes are returned in a deterministic order (first appearance during refinement);
 /// together they cover every letter, including the letters no guard accepts.
-pub fn partition(guards: &[&Guard]) -> Vec<Class> {
+pub(crate) fn partition(guards: &[&Guard]) -> Vec<Class> {
     partition_limited(guards, usize::MAX).expect("no limit")
 }
 
 /// [`partition`], or `None` as soon as the refinement holds more than `limit` cubes (a
 /// budget: the partition can have 2^|AP| classes).
-pub fn partition_limited(guards: &[&Guard], limit: usize) -> Option<Vec<Class>> {
+pub(crate) fn partition_limited(guards: &[&Guard], limit: usize) -> Option<Vec<Class>> {
     let n = guards.len();
     let mut atoms: Vec<(Cube, FixedBitSet)> = vec![(Cube::TRUE, FixedBitSet::with_capacity(n))];
     for (j, g) in guards.iter().enumerate() {
@@ -137,7 +137,7 @@ pub fn cube_covered(c: Cube, cubes: &[Cube]) -> bool {
 /// A guard equivalent to the disjunction of `cubes`, smaller when possible: each cube
 /// is enlarged by dropping literals while the disjunction still covers it, then cubes
 /// covered by the others are removed; the result is sorted.
-pub fn simplify_cubes(mut cubes: Vec<Cube>) -> Guard {
+pub(crate) fn simplify_cubes(mut cubes: Vec<Cube>) -> Guard {
     cubes.sort_unstable();
     cubes.dedup();
     if cubes.contains(&Cube::TRUE) {
@@ -240,7 +240,7 @@ fn merge_adjacent(cubes: Vec<Cube>) -> Vec<Cube> {
 /// [`simplify_cubes`] with a memo: det(B,K) repeats the same few unions of letter
 /// classes on many edges.
 #[derive(Debug, Default)]
-pub struct Simplifier {
+pub(crate) struct Simplifier {
     memo: HashMap<Vec<Cube>, Guard>,
 }
 

@@ -5,14 +5,14 @@
 //! reductions ([`reduce`]). Guards stay cubes / DNFs throughout; no letter is enumerated.
 //! See docs/translation.md.
 
-pub mod containment;
+pub(crate) mod containment;
 pub mod degen;
 pub mod gba;
 pub mod guards;
 pub mod reduce;
-pub mod rewrite;
+pub(crate) mod rewrite;
 pub mod tgba_reduce;
-pub mod vwaa;
+pub(crate) mod vwaa;
 
 use super::nba::Nba;
 use crate::ltl::Formula;
@@ -22,7 +22,7 @@ pub use crate::ltl::MAX_APS;
 
 /// [`ltl_to_nba`] for input that has not been checked: an input error (exit code 2)
 /// when `f` has more than [`MAX_APS`] propositions.
-pub fn try_ltl_to_nba(f: &Formula) -> crate::Result<Nba> {
+pub(crate) fn try_ltl_to_nba(f: &Formula) -> crate::Result<Nba> {
     check_aps(f)?;
     Ok(ltl_to_nba(f))
 }

@@ -31,7 +31,7 @@ pub struct Cube {
 
 impl Cube {
     /// The cube with no literals (matches every letter).
-    pub const TRUE: Cube = Cube { pos: 0, neg: 0 };
+    pub(crate) const TRUE: Cube = Cube { pos: 0, neg: 0 };
 
     /// Whether `letter` satisfies the cube.
     #[inline]
@@ -81,11 +81,11 @@ impl Guard {
         self.cubes.iter().any(|c| c.matches(letter))
     }
     /// Syntactically false (no cube).
-    pub fn is_false(&self) -> bool {
+    pub(crate) fn is_false(&self) -> bool {
         self.cubes.is_empty()
     }
     /// Contains the empty cube, hence true.
-    pub fn is_true(&self) -> bool {
+    pub(crate) fn is_true(&self) -> bool {
         self.cubes.contains(&Cube::TRUE)
     }
 }

@@ -64,7 +64,7 @@ pub fn translate(phi: &Formula, k: u32) -> crate::Result<Translation> {
 /// φ with a given B for ¬φ (e.g. read from a HOA file) and the minimal det(B,`k`); the
 /// same limits as [`translate`]. B is used as given: nothing checks that L(B) = L(¬φ)
 /// (`crosscheck` does that).
-pub fn translate_with_nba(phi: &Formula, nba: Nba, k: u32) -> crate::Result<Translation> {
+pub(crate) fn translate_with_nba(phi: &Formula, nba: Nba, k: u32) -> crate::Result<Translation> {
     let full = try_determinise(&nba, k)?;
     Ok(Translation {
         formula: phi.clone(),

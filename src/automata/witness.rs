@@ -12,14 +12,14 @@ use super::{Cube, Guard, Letter};
 use crate::ltl::eval::Lasso;
 
 /// The most product states one emptiness check explores before giving up.
-pub const MAX_PRODUCT_STATES: usize = 2_000_000;
+pub(crate) const MAX_PRODUCT_STATES: usize = 2_000_000;
 
 /// A product exceeded [`MAX_PRODUCT_STATES`] states.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct TooLarge;
+pub(crate) struct TooLarge;
 
 /// `nba` over the propositions `to` (every AP of `nba` must be in `to`).
-pub fn align(nba: &Nba, to: &[String]) -> Nba {
+pub(crate) fn align(nba: &Nba, to: &[String]) -> Nba {
     let map: Vec<usize> = nba
         .aps
         .iter()
@@ -154,7 +154,7 @@ fn find_lasso<S: Clone + Eq + Hash>(
 
 /// A word in L(a) ∩ L(b): the product of the two Büchi automata with a flag that
 /// waits for an accepting state of `a` (0) then of `b` (1).
-pub fn intersection_witness(a: &Nba, b: &Nba) -> Result<Option<Lasso>, TooLarge> {
+pub(crate) fn intersection_witness(a: &Nba, b: &Nba) -> Result<Option<Lasso>, TooLarge> {
     find_lasso(
         (a.initial, b.initial, false),
         |&(p, q, f)| {
@@ -184,7 +184,7 @@ pub fn intersection_witness(a: &Nba, b: &Nba) -> Result<Option<Lasso>, TooLarge>
 }
 
 /// A word accepted by `a` and by the safety automaton `d` (a run never in its sink).
-pub fn safety_witness(a: &Nba, d: &Dkcba) -> Result<Option<Lasso>, TooLarge> {
+pub(crate) fn safety_witness(a: &Nba, d: &Dkcba) -> Result<Option<Lasso>, TooLarge> {
     if d.initial == d.sink {
         return Ok(None);
     }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 /// Options of `kobuchi check`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The model, φ, K and the initial state.
     #[command(flatten)]
     pub model: ModelArgs,

@@ -8,7 +8,7 @@ use std::time::Duration;
 
 /// Options of `kobuchi crosscheck`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// A file of formulas, one a line (`#` comments; `--file` is an old spelling).
     #[arg(
         short = 'F',
@@ -50,7 +50,7 @@ pub struct Args {
 }
 
 /// Runs `kobuchi crosscheck`; exit code 1 when a check failed or a pinned row broke.
-pub fn run_cli(args: Args) -> crate::Result<()> {
+pub(crate) fn run_cli(args: Args) -> crate::Result<()> {
     let mut formulas = match &args.file {
         Some(p) => formulas_of_file(p)?,
         None => Vec::new(),

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 /// `--policy-format`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PolicyFormatArg {
+pub(crate) enum PolicyFormatArg {
     /// kobuchi policy JSON (what --save-policy writes; memoryless without "memory").
     Kobuchi,
     /// Memoryless CSV `state,action[,probability]`.
@@ -21,7 +21,7 @@ pub enum PolicyFormatArg {
 
 /// `--undefined`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum UndefinedArg {
+pub(crate) enum UndefinedArg {
     /// A reachable state the policy does not cover is an error.
     Error,
     /// Take every enabled action with equal probability there.
@@ -30,7 +30,7 @@ pub enum UndefinedArg {
 
 /// Options of `kobuchi evaluate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The model, φ, K and the initial state.
     #[command(flatten)]
     pub model: ModelArgs,

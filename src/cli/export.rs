@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 /// Output formats of `kobuchi export`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum ExportFormat {
+pub(crate) enum ExportFormat {
     /// PRISM language (`mdp` / `dtmc`).
     #[default]
     Prism,
@@ -39,7 +39,7 @@ pub enum What {
 
 /// Options of `kobuchi export`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The model, φ, K and the initial state.
     #[command(flatten)]
     pub model: ModelArgs,

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 /// Options of `kobuchi learn`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The model, φ, K and the initial state.
     #[command(flatten)]
     pub model: ModelArgs,

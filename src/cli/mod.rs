@@ -7,18 +7,18 @@
 //! `--plots DIR`. With no subcommand, `kobuchi` runs the built-in running example end
 //! to end.
 
-pub mod check;
-pub mod crosscheck;
-pub mod demo;
-pub mod evaluate;
-pub mod export;
-pub mod learn;
-pub mod sweep;
-pub mod translate;
-pub mod validate;
+mod check;
+mod crosscheck;
+pub(crate) mod demo;
+mod evaluate;
+mod export;
+mod learn;
+mod sweep;
+mod translate;
+mod validate;
 
 use crate::learn::LearnerKind;
-pub use crate::problem::KSpec;
+pub(crate) use crate::problem::KSpec;
 use crate::problem::{InputFormat, Problem, Request};
 use crate::product::ProductKind;
 use clap::{Parser, Subcommand};
@@ -27,7 +27,7 @@ use std::path::{Path, PathBuf};
 /// Learning-based bounded synthesis for SMDPs with LTL specifications.
 #[derive(Debug, Parser)]
 #[command(name = "kobuchi", version, about, long_about = None)]
-pub struct Cli {
+pub(crate) struct Cli {
     /// The stage to run; without one, the running example runs end to end.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -35,7 +35,7 @@ pub struct Cli {
 
 /// The subcommands, in data-flow order.
 #[derive(Debug, Subcommand)]
-pub enum Command {
+pub(crate) enum Command {
     /// Translate ¬φ into a Büchi automaton, or with -k into det(B,K).
     Translate(translate::Args),
     /// Exact analysis of a model: winning region, max probability, min risk, policy.
@@ -81,7 +81,7 @@ pub fn render_error(e: &crate::Error) -> String {
 
 /// The PAC options of `learn` and `validate` (issue 12).
 #[derive(Debug, Clone, Copy, clap::Args)]
-pub struct PacArgs {
+pub(crate) struct PacArgs {
     /// Confidence 1 − δ of the guarantees (e.g. 0.99); learning then certifies itself.
     #[arg(long)]
     pub confidence: Option<f64>,
@@ -95,7 +95,7 @@ pub struct PacArgs {
 
 /// The model and what to analyse in it: the same options in every subcommand.
 #[derive(Debug, clap::Args)]
-pub struct ModelArgs {
+pub(crate) struct ModelArgs {
     /// The model file: TOML (explicit or grid), PRISM language (.prism .pm .nm .sm .ma),
     /// DRN, DRN.gz, UMB or a PRISM explicit .tra.
     pub model: PathBuf,
@@ -130,7 +130,7 @@ pub struct ModelArgs {
 
 /// `--dwell-dist`: how `--dwell-reward` is read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum DwellDistArg {
+pub(crate) enum DwellDistArg {
     /// The reward is the dwell time.
     Deterministic,
     /// The reward is the mean of an exponential dwell.
@@ -158,12 +158,16 @@ impl ModelArgs {
         Ok(problem)
     }
     /// The request these options make (`-k` must be one K).
-    pub fn request(&self, product: ProductKind) -> crate::Result<Request> {
+    pub(crate) fn request(&self, product: ProductKind) -> crate::Result<Request> {
         let k = self.k.as_ref().map(KSpec::one).transpose()?;
         self.request_with_k(product, k)
     }
     /// The request these options make with the counter bound `k` in place of `-k`.
-    pub fn request_with_k(&self, product: ProductKind, k: Option<u32>) -> crate::Result<Request> {
+    pub(crate) fn request_with_k(
+        &self,
+        product: ProductKind,
+        k: Option<u32>,
+    ) -> crate::Result<Request> {
         Ok(Request {
             spec: self.spec.clone(),
             k,
@@ -183,7 +187,7 @@ impl ModelArgs {
 
 /// `--product`: which product to work on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ProductArg {
+pub(crate) enum ProductArg {
     /// S × F.
     Full,
     /// The part reachable from the initial product state.
@@ -201,7 +205,7 @@ impl From<ProductArg> for ProductKind {
 
 /// `--learner`: which phase-1 learner runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum LearnerArg {
+pub(crate) enum LearnerArg {
     /// Per-(s,a) posterior shared by all automaton states, W_p^k as a safety fixpoint.
     Shared,
     /// The paper's Algorithm 1 (Q-learning of W_p on the product).
@@ -219,7 +223,7 @@ impl From<LearnerArg> for LearnerKind {
 
 /// `--format` of the reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum ReportFormat {
+pub(crate) enum ReportFormat {
     /// Readable text.
     #[default]
     Text,
@@ -240,7 +244,7 @@ impl From<ReportFormat> for crate::report::Format {
 /// the formats `F` of that subcommand (the reports' `text|json`, `translate`'s
 /// automaton formats, `export`'s model formats).
 #[derive(Debug, Clone, clap::Args)]
-pub struct OutputArgs<F>
+pub(crate) struct OutputArgs<F>
 where
     F: clap::ValueEnum + Default + Clone + Send + Sync + 'static,
 {
@@ -280,14 +284,14 @@ impl OutputArgs<ReportFormat> {
 }
 
 /// `--seed`: the one default of every subcommand that samples.
-pub const DEFAULT_SEED: u64 = 0;
+pub(crate) const DEFAULT_SEED: u64 = 0;
 
 /// Writes `text` to `path` atomically (`-` or none: standard output).
-pub fn write_out(path: Option<&Path>, text: &str) -> crate::Result<()> {
+pub(crate) fn write_out(path: Option<&Path>, text: &str) -> crate::Result<()> {
     crate::export::write::write_output(path, text)
         .map_err(|e| crate::Error::io(path.unwrap_or(Path::new("-")), e))
 }
 
 /// A progress bar on stderr, or nothing when stderr is not a terminal (the one helper,
 /// [`crate::learn::progress::bar`]).
-pub use crate::learn::progress::bar as progress_bar;
+pub(crate) use crate::learn::progress::bar as progress_bar;

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 /// Options of `kobuchi sweep`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The model and φ; `-k` is a list or a range here (default `1..40`).
     #[command(flatten)]
     pub model: ModelArgs,

@@ -21,7 +21,7 @@ pub enum Format {
 
 /// Options of `kobuchi translate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The LTL formula φ in Spot syntax, e.g. 'G F a & G F b & G !c' (same as -f).
     #[arg(
         required_unless_present_any = ["formula_file", "formulas"],

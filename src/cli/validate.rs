@@ -12,7 +12,7 @@ use std::time::Instant;
 
 /// Options of `kobuchi validate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The model, φ, K and the initial state.
     #[command(flatten)]
     pub model: ModelArgs,
@@ -51,7 +51,7 @@ pub struct Args {
 }
 
 /// Writes `contents` to `dir/name` atomically, creating `dir`.
-pub fn write_plot(dir: &Path, name: &str, contents: &str) -> crate::Result<()> {
+pub(crate) fn write_plot(dir: &Path, name: &str, contents: &str) -> crate::Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
     write_out(Some(&dir.join(name)), contents)
 }

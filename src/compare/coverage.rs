@@ -16,7 +16,7 @@ use serde::Serialize;
 
 /// Slack when comparing an exact value with an interval (the exact values are computed
 /// to ~1e-12).
-pub const TOLERANCE: f64 = 1e-9;
+pub(crate) const TOLERANCE: f64 = 1e-9;
 
 /// One certified run compared with the truth.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,11 +37,11 @@ pub struct CoverageRun {
 
 impl CoverageRun {
     /// W_p^k = W_p.
-    pub fn wp_equal(&self) -> bool {
+    pub(crate) fn wp_equal(&self) -> bool {
         self.metrics.first_exact.is_some()
     }
     /// The exact Pr(φ) of the learned policy lies in the stated interval.
-    pub fn sat_covered(&self) -> bool {
+    pub(crate) fn sat_covered(&self) -> bool {
         self.cert.sat.contains(self.metrics.sat_prob, TOLERANCE)
     }
 }
@@ -104,7 +104,7 @@ fn truth_dwell_is_exponential(runs: &[CoverageRun]) -> bool {
 }
 
 /// Whether the intervals of `cert` contain T of `smdp` and every true successor was seen.
-pub fn t_covered(smdp: &Smdp, cert: &Certificate) -> bool {
+pub(crate) fn t_covered(smdp: &Smdp, cert: &Certificate) -> bool {
     cert.intervals.iter().all(|pi| {
         let Some(choice) = smdp.choices[pi.state as usize]
             .iter()
@@ -122,7 +122,7 @@ pub fn t_covered(smdp: &Smdp, cert: &Certificate) -> bool {
 }
 
 /// One learning + certification run with seeds derived from (`seed`, `run`).
-pub fn certified_run(
+pub(crate) fn certified_run(
     smdp: &Smdp,
     aut: &Dkcba,
     truth: &Analysis,

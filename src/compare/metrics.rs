@@ -58,7 +58,7 @@ pub fn product_policy(truth: &Analysis, res: &LearnResult) -> ProductPolicy {
 /// the run (`UndefinedPolicy::Absorbing`: a violation, and no risk value wherever the run
 /// can get there); rejecting states are followed, so that the risk is that of the
 /// policy's whole run.
-pub fn evaluate_learned(truth: &Analysis, policy: &ProductPolicy) -> Evaluation {
+pub(crate) fn evaluate_learned(truth: &Analysis, policy: &ProductPolicy) -> Evaluation {
     evaluate_policy(truth, policy, UndefinedPolicy::Absorbing, Rejecting::Follow)
         .expect("the absorbing rule never fails")
 }

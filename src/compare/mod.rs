@@ -24,7 +24,7 @@ use fixedbitset::FixedBitSet;
 use rayon::prelude::*;
 
 /// splitmix64: a seed per (seed, run, stream), independent of scheduling.
-pub fn derive_seed(seed: u64, run: u64, stream: u64) -> u64 {
+pub(crate) fn derive_seed(seed: u64, run: u64, stream: u64) -> u64 {
     let mut z =
         seed ^ run.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03);
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -51,19 +51,10 @@ pub fn learn_run(
     seeded_run(smdp, aut, usable, cfg, seed, run, progress)
 }
 
-/// The learning run `kobuchi learn` makes: run 0 of `seed` on `problem`'s product kind
-/// (the reachable product is built only to hand the learner its state set).
-pub fn learn_problem(
-    problem: &Problem,
-    cfg: &LearnConfig,
-    seed: u64,
-    progress: &mut dyn FnMut(learn::Progress),
-) -> LearnResult {
-    problem_run(problem, cfg, seed, progress).0
-}
-
-/// [`learn_problem`] followed by `learn::pac::certify` on the same simulator: the figures
-/// of `kobuchi learn --confidence` (no certificate without `cfg.confidence`).
+/// The learning run `kobuchi learn` makes — run 0 of `seed` on `problem`'s product kind
+/// (the reachable product is built only to hand the learner its state set) — followed by
+/// `learn::pac::certify` on the same simulator: the figures of `kobuchi learn
+/// --confidence` (no certificate without `cfg.confidence`).
 pub fn learn_problem_certified(
     problem: &Problem,
     cfg: &LearnConfig,
@@ -154,7 +145,7 @@ fn seeded_sim_run(
 }
 
 /// |W_p| of `problem`'s product (for a progress display of Ind^k).
-pub fn true_wp_size(problem: &Problem) -> u32 {
+pub(crate) fn true_wp_size(problem: &Problem) -> u32 {
     let p = crate::product::build::build(&problem.smdp, problem.dkcba(), problem.product);
     crate::exact::winning::winning(&p).pairs.count_ones(..) as u32
 }
@@ -181,7 +172,7 @@ pub struct Validation {
 
 impl Validation {
     /// Simulated steps of all runs (phase 1 and π_tr).
-    pub fn simulated_steps(&self) -> u64 {
+    pub(crate) fn simulated_steps(&self) -> u64 {
         self.runs
             .iter()
             .map(|r| r.transitions + r.tr_transitions)

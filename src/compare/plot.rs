@@ -13,7 +13,7 @@ fn failed<E: std::fmt::Display>(e: E) -> crate::Error {
 }
 
 /// The Ind^k curve as SVG.
-pub fn ind_svg(curve: &IndCurve, title: &str) -> crate::Result<String> {
+pub(crate) fn ind_svg(curve: &IndCurve, title: &str) -> crate::Result<String> {
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (720, 420)).into_drawing_area();
@@ -90,7 +90,12 @@ fn direction(name: &str) -> Option<(f64, f64)> {
 
 /// A path of `steps` steps of π̃* on the true model from the initial state:
 /// (model state, action taken) per step.
-pub fn sample_path(smdp: &Smdp, res: &LearnResult, steps: u32, seed: u64) -> Vec<(u32, u32)> {
+pub(crate) fn sample_path(
+    smdp: &Smdp,
+    res: &LearnResult,
+    steps: u32,
+    seed: u64,
+) -> Vec<(u32, u32)> {
     let mut sim = ModelSimulator::new(smdp.clone(), seed);
     let (mut s, mut q) = res.space.split(res.space.initial);
     sim.reset(StateId(s));
@@ -107,7 +112,7 @@ pub fn sample_path(smdp: &Smdp, res: &LearnResult, steps: u32, seed: u64) -> Vec
 
 /// The grid world with labels, the learned actions along a sampled path (black arrows
 /// at each cell's first visit) and the path itself (red); `None` for non-grid models.
-pub fn grid_svg(smdp: &Smdp, res: &LearnResult, seed: u64) -> crate::Result<Option<String>> {
+pub(crate) fn grid_svg(smdp: &Smdp, res: &LearnResult, seed: u64) -> crate::Result<Option<String>> {
     let Some(g) = smdp.grid.as_ref() else {
         return Ok(None);
     };

@@ -56,7 +56,7 @@ pub struct PosteriorError {
 
 /// The Ind^k curve over runs (a finished run keeps its last value).
 #[derive(Clone, Debug, PartialEq)]
-pub struct IndCurve {
+pub(crate) struct IndCurve {
     /// Mean over runs per episode.
     pub mean: Vec<f64>,
     /// Minimum over runs per episode.
@@ -128,7 +128,7 @@ fn median_max(mut v: Vec<f64>) -> MedianMax {
 }
 
 /// The Ind^k curve over `runs`.
-pub fn ind_curve(runs: &[RunMetrics]) -> IndCurve {
+pub(crate) fn ind_curve(runs: &[RunMetrics]) -> IndCurve {
     let len = runs.iter().map(|r| r.ind.len()).max().unwrap_or(0);
     let mut c = IndCurve {
         mean: Vec::with_capacity(len),

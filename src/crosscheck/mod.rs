@@ -105,7 +105,7 @@ impl Tool {
 type Fetched = Result<(String, String), String>;
 
 /// The name of kobuchi's own translation in reports.
-pub const KOBUCHI: &str = "kobuchi";
+pub(crate) const KOBUCHI: &str = "kobuchi";
 
 /// Options of a cross-check run.
 #[derive(Clone, Debug)]

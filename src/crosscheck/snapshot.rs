@@ -52,7 +52,7 @@ impl SizeTable {
         serde_json::to_string_pretty(self).expect("serialisable")
     }
     /// Reads a snapshot written by [`SizeTable::to_json`].
-    pub fn from_json(text: &str) -> Result<SizeTable, String> {
+    pub(crate) fn from_json(text: &str) -> Result<SizeTable, String> {
         serde_json::from_str(text).map_err(|e| e.to_string())
     }
 }

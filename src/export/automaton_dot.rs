@@ -9,7 +9,7 @@ use std::fmt::Write;
 
 /// A proposition name as written in formulas: bare when it is an identifier that is not
 /// an operator letter or constant, else double-quoted.
-pub fn ap_text(name: &str) -> String {
+pub(crate) fn ap_text(name: &str) -> String {
     let mut chars = name.chars();
     let ident = matches!(chars.next(), Some(c) if c.is_ascii_lowercase() || c == '_')
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
@@ -43,7 +43,7 @@ fn cube_text(c: Cube, aps: &[String]) -> String {
 }
 
 /// A guard as a formula over proposition names: `true`, `false`, or cubes joined by `|`.
-pub fn guard_text(g: &Guard, aps: &[String]) -> String {
+pub(crate) fn guard_text(g: &Guard, aps: &[String]) -> String {
     if g.is_true() {
         return "true".to_string();
     }
@@ -68,7 +68,7 @@ fn header(out: &mut String, name: &str) {
 }
 
 /// The NBA `nba` as a DOT digraph named `name`.
-pub fn nba_to_dot(nba: &Nba, name: &str) -> String {
+pub(crate) fn nba_to_dot(nba: &Nba, name: &str) -> String {
     let mut out = String::new();
     header(&mut out, name);
     for q in 0..nba.num_states() {
@@ -95,7 +95,7 @@ pub fn nba_to_dot(nba: &Nba, name: &str) -> String {
 
 /// det(B,K) `d` as a DOT digraph named `name`; states are labelled by their counting
 /// functions.
-pub fn dkcba_to_dot(d: &Dkcba, name: &str) -> String {
+pub(crate) fn dkcba_to_dot(d: &Dkcba, name: &str) -> String {
     let mut out = String::new();
     header(&mut out, name);
     let _ = writeln!(out, "  node [shape=box, style=rounded];");

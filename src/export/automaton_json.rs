@@ -10,7 +10,7 @@ use serde::Serialize;
 
 /// Size of an automaton.
 #[derive(Clone, Debug, Serialize, PartialEq, Eq)]
-pub struct NbaSize {
+pub(crate) struct NbaSize {
     /// Number of states.
     pub states: usize,
     /// Number of guarded edges.
@@ -19,7 +19,7 @@ pub struct NbaSize {
 
 /// Size of det(B,K), minimal and before minimisation.
 #[derive(Clone, Debug, Serialize, PartialEq, Eq)]
-pub struct DkcbaSize {
+pub(crate) struct DkcbaSize {
     /// The bound K.
     pub k: u32,
     /// States of the minimal det(B,K), sink included.
@@ -32,7 +32,7 @@ pub struct DkcbaSize {
 
 /// One line of `translate --format json`.
 #[derive(Clone, Debug, Serialize, PartialEq, Eq)]
-pub struct TranslateSummary {
+pub(crate) struct TranslateSummary {
     /// The formula φ as given.
     pub formula: String,
     /// Its propositions in order of first appearance.
@@ -65,7 +65,7 @@ impl TranslateSummary {
     }
 
     /// The summary as one line of JSON, newline-terminated.
-    pub fn to_json_line(&self) -> String {
+    pub(crate) fn to_json_line(&self) -> String {
         let mut s = serde_json::to_string(self).expect("plain data serialises");
         s.push('\n');
         s

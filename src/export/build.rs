@@ -10,17 +10,6 @@ use crate::export::mdp::{
 use crate::problem::Problem;
 use crate::smdp::Smdp;
 
-/// Which object to export.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Target {
-    /// The model alone.
-    Model,
-    /// Its product with det(B,K), of the given kind.
-    Product(ProductKind),
-    /// The Markov chain the optimal policy π* induces on the reachable product.
-    Chain,
-}
-
 /// The base model with its reward structures (`dwell`, and `risk` when the model's
 /// spec names a risk measure); with `all_initial`, every state is initial.
 pub fn model(smdp: &Smdp, all_initial: bool) -> ExportModel {
@@ -77,7 +66,7 @@ pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExportMode
 
 /// The reward structures of `m` per model choice, for the compact PRISM product
 /// (`export::prism::product_compact`), which lets the model checker build the product.
-pub fn compact_rewards(smdp: &Smdp, m: &ExportModel, a: &Analysis) -> Vec<ChoiceRewards> {
+pub(crate) fn compact_rewards(smdp: &Smdp, m: &ExportModel, a: &Analysis) -> Vec<ChoiceRewards> {
     m.rewards
         .iter()
         .map(|r| unlift_rewards(smdp, &a.product, r))
@@ -86,7 +75,7 @@ pub fn compact_rewards(smdp: &Smdp, m: &ExportModel, a: &Analysis) -> Vec<Choice
 
 /// The first reward of `m` that is not finite, as (reward name, choice, value): the risk
 /// measure is undefined for some dwell law.
-pub fn non_finite_reward(m: &ExportModel) -> Option<(String, usize, f64)> {
+pub(crate) fn non_finite_reward(m: &ExportModel) -> Option<(String, usize, f64)> {
     m.rewards.iter().find_map(|r| {
         r.per_choice
             .iter()
@@ -98,7 +87,7 @@ pub fn non_finite_reward(m: &ExportModel) -> Option<(String, usize, f64)> {
 /// The product's reward structures: `risk` (Σ T·Risk per choice, from the exact
 /// analysis' per-successor risk, so the export and `check` use the same numbers) and
 /// `dwell` (the model choice's expected mean dwell time).
-pub fn product_rewards(smdp: &Smdp, a: &Analysis) -> Vec<Reward> {
+pub(crate) fn product_rewards(smdp: &Smdp, a: &Analysis) -> Vec<Reward> {
     let dwell = expected_choice_rewards(smdp, "dwell", |o| o.dwell.mean());
     vec![
         expected_product_rewards(&a.product, "risk", &a.succ_risk),

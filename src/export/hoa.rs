@@ -42,7 +42,7 @@ fn cube_label(c: Cube) -> String {
 }
 
 /// A guard as a HOA label expression (`0&!1 | 2`, `t`, `f`).
-pub fn guard_label(g: &Guard) -> String {
+pub(crate) fn guard_label(g: &Guard) -> String {
     if g.is_false() {
         return "f".into();
     }
@@ -70,7 +70,7 @@ pub fn is_deterministic(edges: &[Vec<(Guard, u32)>]) -> bool {
 }
 
 /// Every state has an edge for every letter.
-pub fn is_complete(edges: &[Vec<(Guard, u32)>]) -> bool {
+pub(crate) fn is_complete(edges: &[Vec<(Guard, u32)>]) -> bool {
     edges.iter().all(|es| {
         let all: Vec<Cube> = es
             .iter()

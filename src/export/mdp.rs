@@ -135,7 +135,7 @@ pub enum Start {
 }
 
 /// Start of each state's choices in the flat list of model choices (length = states + 1).
-pub fn model_choice_offsets(smdp: &Smdp) -> Vec<u32> {
+pub(crate) fn model_choice_offsets(smdp: &Smdp) -> Vec<u32> {
     let mut off = Vec::with_capacity(smdp.num_states() + 1);
     let mut n = 0u32;
     off.push(0);

@@ -1,8 +1,8 @@
 //! EXPORT stage: every on-disk format (HOA, DOT, PRISM language, PRISM explicit, JSON);
 //! reads any upstream type, is read by none. Files are written atomically.
 
-pub mod automaton_dot;
-pub mod automaton_json;
+pub(crate) mod automaton_dot;
+pub(crate) mod automaton_json;
 pub mod build;
 pub mod exchange;
 pub mod hoa;

@@ -11,7 +11,7 @@ use std::fmt::Write;
 
 /// A probability or reward as text that parses back to the same `f64`
 /// (shortest round-trip digits; exponent notation for very small or large values).
-pub fn fmt_num(x: f64) -> String {
+pub(crate) fn fmt_num(x: f64) -> String {
     if x == 0.0 || (1e-5..1e15).contains(&x.abs()) {
         format!("{x}")
     } else {
@@ -158,7 +158,7 @@ fn guard_of(m: &ExportModel, s: usize) -> String {
 /// A PRISM expression true exactly on the valuations of `set` (among the exported
 /// states): states grouped by all variables but the last, the last compressed into
 /// ranges. `false` for the empty set.
-pub fn set_expr(m: &ExportModel, set: &FixedBitSet) -> String {
+pub(crate) fn set_expr(m: &ExportModel, set: &FixedBitSet) -> String {
     let nv = m.variables.len();
     let mut vals: Vec<&[i64]> = set.ones().map(|s| m.valuation(s)).collect();
     if vals.is_empty() {

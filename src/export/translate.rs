@@ -93,7 +93,7 @@ pub fn lines(
 }
 
 /// `bytes` of the source `name` as UTF-8 text, or a diagnostic at its first bad byte.
-pub fn utf8_source(name: &str, bytes: Vec<u8>) -> crate::Result<String> {
+pub(crate) fn utf8_source(name: &str, bytes: Vec<u8>) -> crate::Result<String> {
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let bad = e.as_bytes()[at];

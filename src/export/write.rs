@@ -12,12 +12,12 @@ use std::sync::atomic::{AtomicU32, Ordering};
 /// old file as it was. A symbolic link is followed (the link stays, its target is
 /// replaced); a special file (a FIFO, a device) is written directly. A new file gets the
 /// mode a plain `File::create` would (0666 less the umask); a replaced one keeps its mode.
-pub fn write_output(path: Option<&Path>, contents: &str) -> std::io::Result<()> {
+pub(crate) fn write_output(path: Option<&Path>, contents: &str) -> std::io::Result<()> {
     write_output_bytes(path, contents.as_bytes())
 }
 
 /// [`write_output`] for binary contents (UMB, gzipped DRN).
-pub fn write_output_bytes(path: Option<&Path>, contents: &[u8]) -> std::io::Result<()> {
+pub(crate) fn write_output_bytes(path: Option<&Path>, contents: &[u8]) -> std::io::Result<()> {
     match path {
         None => write_stdout(contents),
         Some(p) if p.as_os_str() == "-" => write_stdout(contents),

@@ -8,7 +8,7 @@ pub mod drn;
 pub mod explicit;
 pub mod umb;
 
-use crate::smdp::explicit::{ExplicitModel, ModelType, RewardModel};
+use crate::smdp::explicit::{ExplicitModel, ModelType};
 
 /// The form of `m` that every exchange format preserves, for comparing a model with
 /// what a format gives back: labels sorted by name, labels that hold nowhere dropped
@@ -121,18 +121,6 @@ pub fn check_shape(m: &ExplicitModel) -> crate::Result<()> {
         return fail("markovian flags do not cover every state".into());
     }
     Ok(())
-}
-
-/// A reward structure with both parts spelled out (zeros where a part is absent).
-pub fn dense_rewards(m: &ExplicitModel, r: &RewardModel) -> (Vec<f64>, Vec<f64>) {
-    (
-        r.state
-            .clone()
-            .unwrap_or_else(|| vec![0.0; m.num_states as usize]),
-        r.action
-            .clone()
-            .unwrap_or_else(|| vec![0.0; m.num_choices()]),
-    )
 }
 
 /// A number as the text formats write it: shortest decimal that reads back to the same

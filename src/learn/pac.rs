@@ -651,19 +651,6 @@ fn risk_bounds(
     })
 }
 
-/// Learns with the stopping rule of `cfg` and certifies the result: the figures of
-/// `kobuchi learn --confidence` (None in the certificate without a confidence).
-pub fn learn_certified(
-    sim: &mut impl Simulator,
-    aut: &crate::automata::dkcba::Dkcba,
-    usable: Option<&dyn Fn(u32, u32) -> bool>,
-    cfg: &LearnConfig,
-) -> (LearnResult, Option<Certificate>) {
-    let res = super::learn(sim, aut, usable, cfg, &mut |_| {});
-    let cert = certify(sim, &res, cfg, 1.0);
-    (res, cert)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -62,7 +62,7 @@ pub fn eval(f: &Ltl, word: &Lasso) -> bool {
 
 /// The truth value of `f` at every position `0..|u|+|v|` of `word` (position `i` is
 /// the suffix starting at letter `i`).
-pub fn eval_all(f: &Ltl, word: &Lasso) -> Vec<bool> {
+pub(crate) fn eval_all(f: &Ltl, word: &Lasso) -> Vec<bool> {
     let positions = Positions::of(word);
     positions.eval(f)
 }

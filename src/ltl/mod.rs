@@ -14,7 +14,7 @@ pub mod simplify;
 pub const MAX_APS: usize = eval::Letter::BITS as usize;
 
 /// Index of an atomic proposition in a [`Formula`]'s `aps` list.
-pub type ApIndex = u32;
+pub(crate) type ApIndex = u32;
 
 /// An LTL syntax tree over propositions numbered by [`ApIndex`].
 ///
@@ -103,7 +103,7 @@ impl Ltl {
     }
 
     /// The direct subformulas, left to right.
-    pub fn children(&self) -> Vec<&Ltl> {
+    pub(crate) fn children(&self) -> Vec<&Ltl> {
         use Ltl::*;
         match self {
             True | False | Ap(_) => vec![],
@@ -117,19 +117,6 @@ impl Ltl {
             | Release(a, b)
             | WeakUntil(a, b)
             | StrongRelease(a, b) => vec![a, b],
-        }
-    }
-
-    /// True when the formula has no temporal operator.
-    pub fn is_propositional(&self) -> bool {
-        use Ltl::*;
-        match self {
-            True | False | Ap(_) => true,
-            Not(a) => a.is_propositional(),
-            And(a, b) | Or(a, b) | Implies(a, b) | Equiv(a, b) | Xor(a, b) => {
-                a.is_propositional() && b.is_propositional()
-            }
-            _ => false,
         }
     }
 }

@@ -17,7 +17,7 @@ pub fn negate(f: &Ltl) -> Ltl {
 /// The number of nodes of `nnf(f)` (with `negated`, of `negate(f)`), computed in
 /// linear time without building it, saturating at `u64::MAX`. `<->` and `xor` copy both
 /// operands in both polarities, so a chain of n of them has about 2ⁿ nodes.
-pub fn nnf_size(f: &Ltl, negated: bool) -> u64 {
+pub(crate) fn nnf_size(f: &Ltl, negated: bool) -> u64 {
     let (pos, neg) = sizes(f);
     if negated { neg } else { pos }
 }
@@ -59,8 +59,9 @@ fn sizes(f: &Ltl) -> (u64, u64) {
     }
 }
 
-/// True when `f` is in negation normal form.
-pub fn is_nnf(f: &Ltl) -> bool {
+/// True when `f` is in negation normal form (the tests' check).
+#[cfg(test)]
+pub(crate) fn is_nnf(f: &Ltl) -> bool {
     use Ltl::*;
     match f {
         True | False | Ap(_) => true,

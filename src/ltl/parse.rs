@@ -17,12 +17,12 @@ use std::collections::HashMap;
 
 /// The deepest syntactic nesting accepted (parentheses, prefix operators,
 /// right-associative chains), which bounds this parser's recursion.
-pub const MAX_NESTING: u32 = 256;
+pub(crate) const MAX_NESTING: u32 = 256;
 
 /// The deepest syntax tree accepted (a leaf has depth 0; long `&`/`|` chains count
 /// one level per operator), so that adversarial input cannot exhaust the stack of
 /// later recursive passes (NNF, simplification, translation, printing, drop).
-pub const MAX_DEPTH: u32 = 1000;
+pub(crate) const MAX_DEPTH: u32 = 1000;
 
 /// The most distinct atomic propositions a formula may have; the 65th is a located
 /// error.

@@ -21,7 +21,7 @@ impl fmt::Display for Formula {
 }
 
 /// Whether a proposition name needs double quotes in Spot syntax.
-pub fn needs_quotes(name: &str) -> bool {
+pub(crate) fn needs_quotes(name: &str) -> bool {
     let mut chars = name.chars();
     let first_ok = matches!(chars.next(), Some(c) if c.is_ascii_lowercase() || c == '_');
     let rest_ok = chars.all(|c| c.is_ascii_alphanumeric() || c == '_');

@@ -56,7 +56,7 @@ pub fn random_ltl(rng: &mut impl Rng, num_aps: u32, depth: u32) -> Ltl {
 }
 
 /// A random letter over propositions `0..num_aps` (all subsets equally likely).
-pub fn random_letter(rng: &mut impl Rng, num_aps: u32) -> Letter {
+pub(crate) fn random_letter(rng: &mut impl Rng, num_aps: u32) -> Letter {
     let bits: u64 = rng.random();
     if num_aps >= 64 {
         bits

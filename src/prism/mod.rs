@@ -134,13 +134,6 @@ pub fn expression_states(
 /// File extensions read as the PRISM language.
 pub const EXTENSIONS: &[&str] = &["prism", "pm", "nm", "sm", "ma"];
 
-/// Whether `path` names a PRISM-language file (by extension).
-pub fn is_prism_file(path: &Path) -> bool {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| EXTENSIONS.contains(&e))
-}
-
 /// The SMDP of the PRISM file at `path` (docs/models.md, "The SMDP reading"), with a
 /// label added for every proposition of `spec` that is not a label of the model: the
 /// states where it holds read as a PRISM expression (`F "s1=12 & s2=12"`). Returns the

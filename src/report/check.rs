@@ -161,11 +161,6 @@ impl std::fmt::Display for RiskMeasureView {
     }
 }
 
-/// A readable name of a risk measure.
-pub fn risk_name(m: RiskMeasure) -> String {
-    RiskMeasureView::from(m).to_string()
-}
-
 /// Runs the exact analysis of `problem` and builds its report.
 pub fn check(problem: &Problem) -> (Report, Analysis) {
     let a = Analysis::of(problem);

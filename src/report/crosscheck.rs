@@ -11,7 +11,7 @@ pub use crate::crosscheck::{
 };
 
 /// One line describing failure `f` of the formulas `formulas`, with the word.
-pub fn describe(f: &Failure, formulas: &[String]) -> String {
+pub(crate) fn describe(f: &Failure, formulas: &[String]) -> String {
     {
         let name = |i: &usize| formulas.get(*i).map_or("?", String::as_str);
         let blame = |w: &[String]| {

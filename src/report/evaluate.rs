@@ -176,7 +176,12 @@ pub struct ReportInputs<'a> {
 }
 
 /// The action(s) of `pol` at `s` with their probabilities.
-pub fn action_probs(p: &Product, smdp: &Smdp, pol: &ProductPolicy, s: usize) -> Vec<ActionProb> {
+pub(crate) fn action_probs(
+    p: &Product,
+    smdp: &Smdp,
+    pol: &ProductPolicy,
+    s: usize,
+) -> Vec<ActionProb> {
     pol.entries(s)
         .iter()
         .map(|&(c, pr)| ActionProb {

@@ -6,7 +6,7 @@
 
 pub mod check;
 pub mod crosscheck;
-pub mod demo;
+pub(crate) mod demo;
 pub mod evaluate;
 pub mod learn;
 pub mod policy;

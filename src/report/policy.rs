@@ -61,7 +61,7 @@ pub fn save_optimal(problem: &Problem, a: &Analysis) -> String {
 
 /// The learned policy π̃* of `r` as kobuchi policy JSON: every (model state, automaton
 /// state) outside the sink where the learner chose an action.
-pub fn save_learned(problem: &Problem, r: &crate::learn::LearnResult) -> String {
+pub(crate) fn save_learned(problem: &Problem, r: &crate::learn::LearnResult) -> String {
     let (m, d) = (&problem.smdp, problem.dkcba());
     let mut rules = Vec::new();
     for s in 0..m.num_states() as u32 {

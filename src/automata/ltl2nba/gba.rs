@@ -31,7 +31,7 @@ pub struct Tgba {
 }
 
 /// One strongly connected component of a TGBA and the edges that stay inside it.
-pub struct Scc<'a> {
+pub(crate) struct Scc<'a> {
     /// Its states.
     pub states: Vec<usize>,
     /// Its internal edges (source and target in the component).
@@ -41,7 +41,7 @@ pub struct Scc<'a> {
 impl Scc<'_> {
     /// Whether a run can stay here and be accepted: some internal edge, and every
     /// acceptance set hit by one of them.
-    pub fn can_accept(&self, num_sets: u32) -> bool {
+    pub(crate) fn can_accept(&self, num_sets: u32) -> bool {
         !self.internal.is_empty()
             && (0..num_sets).all(|k| {
                 self.internal
@@ -54,7 +54,7 @@ impl Scc<'_> {
 impl Tgba {
     /// The SCC decomposition (the project's one Tarjan, [`crate::graph`]): the component
     /// of each state, and the components in reverse topological order.
-    pub fn sccs(&self) -> (Vec<usize>, Vec<Scc<'_>>) {
+    pub(crate) fn sccs(&self) -> (Vec<usize>, Vec<Scc<'_>>) {
         let n = self.edges.len();
         let g = Csr::from_fn(n, |s| self.edges[s as usize].iter().map(|e| e.to));
         let (comp, comps) = components(&g);

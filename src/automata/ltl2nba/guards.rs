@@ -10,13 +10,8 @@ use crate::automata::{Cube, Guard};
 pub use crate::automata::alphabet::cube_covered as cube_implies_cubes;
 
 /// Whether `a` implies `b` (every letter of `a` is a letter of `b`).
-pub fn guard_implies(a: &Guard, b: &Guard) -> bool {
+pub(crate) fn guard_implies(a: &Guard, b: &Guard) -> bool {
     a.cubes.iter().all(|&c| cube_implies_cubes(c, &b.cubes))
-}
-
-/// Whether `a` and `b` denote the same boolean function.
-pub fn guard_equiv(a: &Guard, b: &Guard) -> bool {
-    guard_implies(a, b) && guard_implies(b, a)
 }
 
 /// An equivalent guard with no cube implied by another and with pairs of cubes that
@@ -92,7 +87,7 @@ pub fn simplify(g: &Guard) -> Guard {
 
 /// The letters of `c` that satisfy no cube of `cubes`, as disjoint cubes (Shannon
 /// splitting on the variables of compatible cubes).
-pub fn cube_minus(c: Cube, cubes: &[Cube]) -> Vec<Cube> {
+pub(crate) fn cube_minus(c: Cube, cubes: &[Cube]) -> Vec<Cube> {
     let mut compat: Vec<Cube> = Vec::new();
     for &d in cubes {
         if c.implies(d) {
@@ -130,7 +125,7 @@ pub fn cube_minus(c: Cube, cubes: &[Cube]) -> Vec<Cube> {
 }
 
 /// `a ∧ ¬b`, simplified.
-pub fn guard_minus(a: &Guard, b: &Guard) -> Guard {
+pub(crate) fn guard_minus(a: &Guard, b: &Guard) -> Guard {
     let cubes = a
         .cubes
         .iter()

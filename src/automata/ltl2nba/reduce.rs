@@ -22,7 +22,7 @@ pub fn empty(aps: &[String]) -> Nba {
 
 /// Keeps only states reachable from the initial state that can reach an accepting
 /// cycle; renumbers them in breadth-first order from the initial state.
-pub fn remove_useless(a: &Nba) -> Nba {
+pub(crate) fn remove_useless(a: &Nba) -> Nba {
     let n = a.num_states();
     let g = Csr::from_fn(n, |q| a.edges[q as usize].iter().map(|&(_, t)| t));
     // Good: in a non-trivial SCC that holds an accepting state.
@@ -90,7 +90,7 @@ pub fn remove_useless(a: &Nba) -> Nba {
 /// The direct simulation preorder: `sim[q]` holds r when r simulates q (r accepting
 /// whenever q is, and every q-edge is matched letter by letter by r-edges into states
 /// simulating the q-successor). Greatest fixpoint by refinement.
-pub fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
+pub(crate) fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
     let n = a.num_states();
     let mut sim: Vec<FixedBitSet> = (0..n)
         .map(|q| {
@@ -130,7 +130,7 @@ pub fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
 }
 
 /// Groups edges by target (OR of guards), simplifies guards, drops false ones.
-pub fn merge_edges(es: Vec<(Guard, u32)>) -> Vec<(Guard, u32)> {
+pub(crate) fn merge_edges(es: Vec<(Guard, u32)>) -> Vec<(Guard, u32)> {
     let mut by: Vec<(u32, Vec<Cube>)> = Vec::new();
     for (g, t) in es {
         match by.iter_mut().find(|(u, _)| *u == t) {

@@ -166,7 +166,7 @@ fn splittable(f: &Ltl, and: bool) -> Option<Vec<Ltl>> {
 }
 
 /// An equivalent NNF formula, usually with fewer temporal subformulas.
-pub fn rewrite(f: &Ltl) -> Ltl {
+pub(crate) fn rewrite(f: &Ltl) -> Ltl {
     use Ltl::*;
     match f {
         True | False | Ap(_) | Not(_) => f.clone(),

@@ -9,7 +9,7 @@ use crate::automata::Cube;
 use crate::ltl::Ltl;
 
 /// A set of VWAA states (a conjunction), sorted and without duplicates.
-pub type Set = Vec<u32>;
+pub(crate) type Set = Vec<u32>;
 
 /// A VWAA transition: on the letters of `cube`, go to all states of `to`.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -52,7 +52,7 @@ pub fn subset(a: &[u32], b: &[u32]) -> bool {
 }
 
 /// Sorted union.
-pub fn union(a: &[u32], b: &[u32]) -> Set {
+pub(crate) fn union(a: &[u32], b: &[u32]) -> Set {
     let mut v: Set = a.iter().chain(b).copied().collect();
     v.sort_unstable();
     v.dedup();
@@ -77,7 +77,7 @@ pub fn product(a: &[Trans], b: &[Trans]) -> Vec<Trans> {
 
 /// The pairwise conjunction `a ⊗ b` without dominance pruning (needed where acceptance
 /// still has to be read off the transitions, as in the GBA).
-pub fn product_raw(a: &[Trans], b: &[Trans]) -> Vec<Trans> {
+pub(crate) fn product_raw(a: &[Trans], b: &[Trans]) -> Vec<Trans> {
     let mut out = Vec::with_capacity(a.len() * b.len());
     for s in a {
         for t in b {

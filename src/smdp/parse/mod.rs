@@ -29,10 +29,10 @@ mod spec;
 use dwell::DwellSite;
 
 /// Tolerance on Σ_s' T(s'|s,a) = 1.
-pub const PROB_TOLERANCE: f64 = 1e-9;
+pub(crate) const PROB_TOLERANCE: f64 = 1e-9;
 
 /// Default γ_r when `[spec]` omits `gamma_r` (the paper's 0.9).
-pub const DEFAULT_GAMMA_R: f64 = super::risk::PAPER_GAMMA_R;
+pub(crate) const DEFAULT_GAMMA_R: f64 = super::risk::PAPER_GAMMA_R;
 
 /// Reads and parses the model file at `path` (errors: I/O → exit 1, bad model → 2).
 /// A file that is not UTF-8 is bad input, located at its first invalid byte.
@@ -45,7 +45,7 @@ pub fn load(path: &Path) -> crate::Result<Smdp> {
 
 /// `bytes` as UTF-8 text, or a diagnostic at the first byte that is not (the source
 /// shown is the valid prefix followed by the rest decoded lossily).
-pub fn utf8_text<'a>(source_name: &str, bytes: &'a [u8]) -> Result<&'a str, Diagnostic> {
+pub(crate) fn utf8_text<'a>(source_name: &str, bytes: &'a [u8]) -> Result<&'a str, Diagnostic> {
     std::str::from_utf8(bytes).map_err(|e| {
         let at = e.valid_up_to();
         let shown = String::from_utf8_lossy(bytes);
