@@ -123,7 +123,7 @@ pub fn detect(path: &Path, format: Option<InputFormat>) -> crate::Result<Detecte
 }
 
 /// The format of a file from its first bytes, if they tell.
-pub fn sniff(head: &[u8]) -> Option<InputFormat> {
+pub(crate) fn sniff(head: &[u8]) -> Option<InputFormat> {
     if head.starts_with(&[0x1f, 0x8b]) {
         // Gzipped: DRN text or a UMB tar; look inside.
         let mut inner = vec![0u8; 512];

@@ -948,7 +948,7 @@ pub fn read_drn_file(path: &Path) -> crate::Result<ExplicitModel> {
 }
 
 /// A model's name from its file name: the stem without `.drn`, `.gz`, `.umb`, `.tra`.
-pub fn model_name(path: &Path) -> String {
+pub(crate) fn model_name(path: &Path) -> String {
     let mut name = path
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())

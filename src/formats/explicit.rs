@@ -949,7 +949,7 @@ pub struct Files {
 
 impl Files {
     /// Finds the siblings of `tra` in its directory.
-    pub fn discover(tra: &Path) -> crate::Result<Files> {
+    pub(crate) fn discover(tra: &Path) -> crate::Result<Files> {
         let dir = tra
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
@@ -991,7 +991,7 @@ impl Files {
 }
 
 /// Reads the explicit model whose `.tra` is `tra` (siblings found by [`Files::discover`]).
-pub fn read_files(tra: &Path, ctmc: bool) -> crate::Result<ExplicitModel> {
+pub(crate) fn read_files(tra: &Path, ctmc: bool) -> crate::Result<ExplicitModel> {
     let files = Files::discover(tra)?;
     let slurp = |p: &Path| std::fs::read_to_string(p).map_err(|e| crate::Error::io(p, e));
     let name_of = |p: &Path| p.display().to_string();

@@ -50,7 +50,7 @@ pub fn canonical(m: &ExplicitModel) -> ExplicitModel {
 /// Whether the choice `c` of state `s` holds rates: every choice of a CTMC; in an MA
 /// the first choice of a Markovian state (Storm lists the Markovian choice first in a
 /// "hybrid" state that also has immediate choices).
-pub fn is_rate_choice(m: &ExplicitModel, s: u32, c: usize) -> bool {
+pub(crate) fn is_rate_choice(m: &ExplicitModel, s: u32, c: usize) -> bool {
     match m.model_type {
         ModelType::Ctmc => true,
         ModelType::Ma => m.is_markovian(s) && c == m.choice_start[s as usize] as usize,
@@ -68,7 +68,7 @@ pub fn exit_rate(m: &ExplicitModel, s: u32) -> f64 {
 }
 
 /// Structural checks every writer relies on (CSR bounds and lengths), as an input error.
-pub fn check_shape(m: &ExplicitModel) -> crate::Result<()> {
+pub(crate) fn check_shape(m: &ExplicitModel) -> crate::Result<()> {
     let n = m.num_states as usize;
     let fail = |what: String| Err(crate::Error::Input(format!("malformed model: {what}")));
     if m.choice_start.len() != n + 1 || m.choice_start.first() != Some(&0) {
@@ -125,7 +125,7 @@ pub fn check_shape(m: &ExplicitModel) -> crate::Result<()> {
 
 /// A number as the text formats write it: shortest decimal that reads back to the same
 /// `f64`, in exponent form outside [1e-5, 1e15).
-pub fn fmt_f64(x: f64) -> String {
+pub(crate) fn fmt_f64(x: f64) -> String {
     if x == 0.0 || (1e-5..1e15).contains(&x.abs()) {
         format!("{x}")
     } else {

@@ -131,9 +131,6 @@ pub fn expression_states(
     Ok(out)
 }
 
-/// File extensions read as the PRISM language.
-pub const EXTENSIONS: &[&str] = &["prism", "pm", "nm", "sm", "ma"];
-
 /// The SMDP of the PRISM file at `path` (docs/models.md, "The SMDP reading"), with a
 /// label added for every proposition of `spec` that is not a label of the model: the
 /// states where it holds read as a PRISM expression (`F "s1=12 & s2=12"`). Returns the
