@@ -7,7 +7,7 @@
 use super::analysis::Analysis;
 use crate::policy::graph::PolicyGraph;
 use crate::policy::{InducedChain, ProductPolicy, Rejecting, UndefinedPolicy};
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product};
 use fixedbitset::FixedBitSet;
 
 /// Sweep cap of the iterations (the result still carries its bound).
@@ -122,7 +122,7 @@ pub fn evaluate_policy(
     pol: &ProductPolicy,
     undefined: UndefinedPolicy,
     rejecting: Rejecting,
-) -> Result<Evaluation, u32> {
+) -> Result<Evaluation, ProdState> {
     let chain = crate::policy::chain(&a.product, pol, undefined, rejecting)?;
     Ok(evaluate(a, &chain))
 }
@@ -140,9 +140,9 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
     let (gamma_r, eps) = (a.params.gamma_r, a.params.eps_prob);
     let n = p.num_states();
     let mut bad = chain.stopped.clone();
-    for s in 0..n {
-        if p.is_rejecting(s as u32) {
-            bad.insert(s);
+    for s in p.states() {
+        if p.is_rejecting(s) {
+            bad.insert(s.index());
         }
     }
     let rev = Reverse::of(chain);
@@ -198,7 +198,7 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
     let mut stays = FixedBitSet::with_capacity(n);
     for s in w.states.ones() {
         if let Some(d) = pol.get(s)
-            && d.iter().all(|&(c, _)| w.allows(c as usize))
+            && d.iter().all(|&(c, _)| w.allows(ProdChoice(c)))
         {
             stays.insert(s);
         }
@@ -213,18 +213,19 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
 
     // Local loss against Pr_max, and expected visits from the initial state.
     let vstar = &a.reach.values;
-    let loss: Vec<f64> = (0..n)
+    let loss: Vec<f64> = p
+        .states()
         .map(|s| {
-            if p.is_rejecting(s as u32) {
+            if p.is_rejecting(s) {
                 return 0.0;
             }
             let next: f64 = pol
-                .entries(s)
+                .entries(s.index())
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
-                        .succs(c as usize)
-                        .map(|e| p.succ_prob[e] * vstar[p.succ_target[e] as usize])
+                        .succ_pairs(ProdChoice(c))
+                        .map(|(t, pr)| pr * vstar[t])
                         .sum::<f64>()
                 })
                 .sum();
@@ -296,10 +297,10 @@ fn policy_risk(
                 .iter()
                 .map(|&(c, pc)| {
                     pc * p
-                        .succs(c as usize)
+                        .succs(ProdChoice(c))
                         .map(|e| {
                             p.succ_prob[e]
-                                * (a.succ_risk[e] + gamma_r * risk[p.succ_target[e] as usize])
+                                * (a.succ_risk[e] + gamma_r * risk[p.succ_target[e].index()])
                         })
                         .sum::<f64>()
                 })
@@ -327,7 +328,7 @@ fn expected_visits(
 ) -> Vec<f64> {
     let n = p.num_states();
     let mut y = vec![0.0; n];
-    let init = p.initial as usize;
+    let init = p.initial.index();
     if safe.contains(init) {
         return y;
     }
@@ -376,13 +377,16 @@ fn expected_visits(
 /// [`PolicyGraph`], the product under `pol` without a copy; each step takes the most
 /// probable edge between its two states. Where several paths are equally probable,
 /// which one is returned is petgraph's choice.
-pub fn witness(p: &Product, pol: &ProductPolicy) -> Option<(Vec<u32>, Vec<u32>, Vec<f64>)> {
+pub fn witness(
+    p: &Product,
+    pol: &ProductPolicy,
+) -> Option<(Vec<ProdState>, Vec<ProdChoice>, Vec<f64>)> {
     use petgraph::visit::IntoEdges;
     let g = PolicyGraph::new(p, pol);
     let (_, states) = petgraph::algo::astar(
         g,
-        p.initial,
-        |s| p.is_rejecting(s),
+        p.initial.0,
+        |s| p.is_rejecting(ProdState(s)),
         |e| -e.prob.ln(),
         |_| 0.0,
     )?;
@@ -393,32 +397,8 @@ pub fn witness(p: &Product, pol: &ProductPolicy) -> Option<(Vec<u32>, Vec<u32>, 
             .filter(|e| e.target == w[1])
             .reduce(|a, b| if b.prob > a.prob { b } else { a })
             .expect("A*'s path follows edges");
-        choices.push(best.choice);
+        choices.push(ProdChoice(best.choice));
         probs.push(best.prob);
     }
-    Some((states, choices, probs))
-}
-
-// ---------------------------------------------------------------------------------
-// Rounding for the reports (`report::check`, `report::evaluate`, `exact::sweep`)
-
-/// Significant digits of every probability and risk value the reports print (`check`'s
-/// and `evaluate`'s), so that numeric noise below them does not churn snapshots.
-pub const DIGITS: usize = 9;
-
-/// `x` rounded to [`DIGITS`] significant digits (so noise below the precision does not
-/// churn snapshots).
-pub fn round_sig(x: f64) -> f64 {
-    if !x.is_finite() || x == 0.0 {
-        return x;
-    }
-    format!("{:.*e}", DIGITS - 1, x).parse().unwrap_or(x)
-}
-
-/// An error bound rounded to 2 significant digits, for printing.
-pub fn round2(x: f64) -> f64 {
-    if !x.is_finite() || x == 0.0 {
-        return x;
-    }
-    format!("{x:.1e}").parse().unwrap_or(x)
+    Some((states.into_iter().map(ProdState).collect(), choices, probs))
 }

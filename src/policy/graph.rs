@@ -9,7 +9,7 @@
 //! node and overflows on product-sized chains; `graph::tarjan` is iterative.
 
 use super::ProductPolicy;
-use crate::product::Product;
+use crate::product::{ProdChoice, Product};
 use fixedbitset::FixedBitSet;
 use petgraph::visit::{
     Data, EdgeRef, GraphBase, GraphRef, IntoEdgeReferences, IntoEdges, IntoNeighbors, NodeCount,
@@ -36,9 +36,9 @@ impl<'a> PolicyGraph<'a> {
             .entries(s as usize)
             .iter()
             .flat_map(move |&(c, pc)| {
-                p.succs(c as usize).map(move |e| Step {
+                p.succs(ProdChoice(c)).map(move |e| Step {
                     source: s,
-                    target: p.succ_target[e],
+                    target: p.succ_target[e].0,
                     choice: c,
                     entry: e,
                     prob: pc * p.succ_prob[e],
@@ -164,9 +164,9 @@ mod tests {
         )
         .unwrap();
         let g = PolicyGraph::new(&p, &uniform.policy);
-        let mut bfs: Vec<u32> = Bfs::new(g, p.initial).iter(g).collect();
+        let mut bfs: Vec<u32> = Bfs::new(g, p.initial.0).iter(g).collect();
         bfs.sort_unstable();
-        assert_eq!(bfs, uniform.reachable_from(&[p.initial]));
+        assert_eq!(bfs, uniform.reachable_from(&[p.initial.0]));
         for s in 0..p.num_states() as u32 {
             let mut t: Vec<u32> = g.neighbors(s).collect();
             t.sort_unstable();

@@ -4,11 +4,12 @@
 
 use crate::exact::analysis::{Analysis, ProductKind};
 use crate::problem::Problem;
+use crate::product::{ProdChoice, ProdState};
 use crate::smdp::RiskMeasure;
 use serde::Serialize;
 use std::fmt::Write as _;
 
-pub use crate::exact::evaluate::{DIGITS, round_sig, round2};
+pub use super::round::{DIGITS, round_sig, round2};
 
 /// The `check` report; field names and order are the stable JSON interface.
 #[derive(Clone, Debug, Serialize)]
@@ -181,23 +182,23 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
     let reach_tr: usize = a
         .reachable
         .ones()
-        .flat_map(|s| p.choices(s as u32))
+        .flat_map(|s| p.choices(ProdState::new(s)))
         .map(|c| p.succs(c).len())
         .sum();
     let reach_pairs = w
         .pairs
         .ones()
-        .filter(|&c| a.reachable.contains(owner[c] as usize))
+        .filter(|&c| a.reachable.contains(owner[ProdChoice::new(c)].index()))
         .count();
     let full = a.kind == ProductKind::Full;
-    let init = p.initial as usize;
-    let name_of = |s: usize| {
+    let init = p.initial;
+    let name_of = |s: ProdState| {
         (
             m.states[p.model_state[s] as usize].clone(),
             d.names[p.aut_state[s] as usize].clone(),
         )
     };
-    let risk_at = |s: usize| w.states.contains(s).then(|| a.risk.values[s]);
+    let risk_at = |s: ProdState| w.states.contains(s.index()).then(|| a.risk.values[s]);
     let (state, memory) = name_of(init);
     let mut warnings = Vec::new();
     for ap in crate::product::build::missing_aps(m, d) {
@@ -208,20 +209,19 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
     let policy = a
         .bfs_order()
         .into_iter()
-        .map(|s| s as usize)
-        .filter(|&s| !p.is_rejecting(s as u32) && a.reach.values[s] > 0.0)
+        .filter(|&s| !p.is_rejecting(s) && a.reach.values[s] > 0.0)
         .map(|s| {
             let (state, memory) = name_of(s);
             let action = a
                 .policy
-                .choice(s)
-                .map(|c| m.actions[p.choice_action[c as usize].0 as usize].clone())
+                .choice(s.index())
+                .map(|c| m.actions[p.choice_action[ProdChoice(c)].0 as usize].clone())
                 .unwrap_or_else(|| "-".into());
             PolicyEntry {
                 state,
                 memory,
                 action,
-                in_winning: w.states.contains(s),
+                in_winning: w.states.contains(s.index()),
                 sat_prob: a.reach.values[s],
                 risk: risk_at(s),
             }
@@ -254,7 +254,7 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
         initial: Initial {
             state,
             memory,
-            in_winning: w.states.contains(init),
+            in_winning: w.states.contains(init.index()),
             sat_prob: a.reach.values[init],
             risk: risk_at(init),
         },

@@ -1,13 +1,12 @@
 //! The report of a policy's exact evaluation (`kobuchi evaluate`, `validate --policy`):
 //! the numbers of `exact::evaluate` against the optimum, rendered as text and JSON.
 
+use super::round::{round_sig, round2};
 use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::{Analysis, ProductKind};
-use crate::exact::evaluate::{
-    Evaluation, LOSS_TOLERANCE, evaluate_policy, round_sig, round2, witness,
-};
+use crate::exact::evaluate::{Evaluation, LOSS_TOLERANCE, evaluate_policy, witness};
 use crate::policy::{Coverage, ProductPolicy, Rejecting, UndefinedPolicy};
-use crate::product::Product;
+use crate::product::{ProdChoice, ProdState, Product};
 use crate::smdp::Smdp;
 use fixedbitset::FixedBitSet;
 use serde::Serialize;
@@ -185,14 +184,14 @@ pub(crate) fn action_probs(
     pol.entries(s)
         .iter()
         .map(|&(c, pr)| ActionProb {
-            action: smdp.actions[p.choice_action[c as usize].0 as usize].clone(),
+            action: smdp.actions[p.choice_action[ProdChoice(c)].0 as usize].clone(),
             probability: pr,
         })
         .collect()
 }
 
 /// Actions as text: `-` (none), `UL` (one), `UL:0.5 DR:0.5` (probabilities to
-/// [`crate::exact::evaluate::DIGITS`] significant digits).
+/// [`super::round::DIGITS`] significant digits).
 fn actions_text(acts: &[ActionProb]) -> String {
     match acts {
         [] => "-".into(),
@@ -227,6 +226,7 @@ fn build_report(
 ) -> EvaluationReport {
     let (p, m, d) = (&a.product, inp.smdp, inp.dkcba);
     let name = |s: usize| {
+        let s = ProdState::new(s);
         (
             m.states[p.model_state[s] as usize].clone(),
             d.names[p.aut_state[s] as usize].clone(),
@@ -235,18 +235,18 @@ fn build_report(
     // States reachable under the policy, BFS order.
     let n = p.num_states();
     let mut seen = FixedBitSet::with_capacity(n);
-    let mut order = vec![p.initial as usize];
-    seen.insert(p.initial as usize);
+    let mut order = vec![p.initial.index()];
+    seen.insert(p.initial.index());
     let mut head = 0;
     while head < order.len() {
         let s = order[head];
         head += 1;
-        if p.is_rejecting(s as u32) {
+        if p.is_rejecting(ProdState::new(s)) {
             continue;
         }
         for &(c, _) in pol.entries(s) {
-            for e in p.succs(c as usize) {
-                let t = p.succ_target[e] as usize;
+            for t in &p.succ_target[p.succs(ProdChoice(c))] {
+                let t = t.index();
                 if !seen.put(t) {
                     order.push(t);
                 }
@@ -257,7 +257,7 @@ fn build_report(
         a.winning.states.contains(s)
             && pol
                 .get(s)
-                .is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(c as usize)))
+                .is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(ProdChoice(c))))
     };
     let states_leaving_w = order.iter().filter(|&&s| leaves(s)).count();
     let states_not_optimal = order
@@ -286,7 +286,7 @@ fn build_report(
                 contribution: contribution(s),
                 leaves_winning: leaves(s),
                 sat_prob: ev.sat[s],
-                pr_max: a.reach.values[s],
+                pr_max: a.reach.values[ProdState::new(s)],
             }
         })
         .collect();
@@ -296,25 +296,26 @@ fn build_report(
             .iter()
             .enumerate()
             .map(|(i, &s)| {
-                let (state, memory) = name(s as usize);
+                let (state, memory) = name(s.index());
                 WitnessStep {
                     state,
                     memory,
-                    labels: m.labels[p.model_state[s as usize] as usize].clone(),
+                    labels: m.labels[p.model_state[s] as usize].clone(),
                     action: choices
                         .get(i)
-                        .map(|&c| m.actions[p.choice_action[c as usize].0 as usize].clone()),
+                        .map(|&c| m.actions[p.choice_action[c].0 as usize].clone()),
                     prob: probs.get(i).copied(),
                 }
             })
             .collect(),
     });
-    let init = p.initial as usize;
+    let pinit = p.initial;
+    let init = pinit.index();
     let (state, memory) = name(init);
     let in_w = a.winning.states.contains(init);
     let stays = ev.stays_in_w.contains(init);
     let risk = stays.then(|| ev.risk[init]);
-    let min_risk = in_w.then(|| a.risk.values[init]);
+    let min_risk = in_w.then(|| a.risk.values[pinit]);
     let states = if inp.all_states {
         order
             .iter()
@@ -324,7 +325,7 @@ fn build_report(
                     state,
                     memory,
                     sat_prob: ev.sat[s],
-                    pr_max: a.reach.values[s],
+                    pr_max: a.reach.values[ProdState::new(s)],
                     risk: ev.stays_in_w.contains(s).then(|| ev.risk[s]),
                 }
             })
@@ -347,13 +348,13 @@ fn build_report(
             state,
             memory,
             sat_prob: ev.sat[init],
-            pr_max: a.reach.values[init],
-            gap: a.reach.values[init] - ev.sat[init],
+            pr_max: a.reach.values[pinit],
+            gap: a.reach.values[pinit] - ev.sat[init],
             stays_in_winning: stays,
             risk,
             min_risk,
             risk_gap: match (stays, in_w) {
-                (true, true) => Some(ev.risk[init] - a.risk.values[init]),
+                (true, true) => Some(ev.risk[init] - a.risk.values[pinit]),
                 _ => None,
             },
         },
@@ -377,7 +378,7 @@ fn opt(x: Option<f64>) -> String {
     x.map_or_else(|| "-".into(), |v| format!("{}", round_sig(v)))
 }
 
-/// The report as text (numbers rounded to [`crate::exact::evaluate::DIGITS`]
+/// The report as text (numbers rounded to [`super::round::DIGITS`]
 /// significant digits, error bounds to 2): summary, the top losing states, the witness.
 pub fn to_text(r: &EvaluationReport) -> String {
     let mut s = String::new();
@@ -519,7 +520,7 @@ pub fn optimal_policy_json(
     d: &Dkcba,
     header: &crate::policy::write::Header,
 ) -> String {
-    let states: Vec<u32> = a
+    let states: Vec<ProdState> = a
         .bfs_order()
         .into_iter()
         .filter(|&s| !a.product.is_rejecting(s))

@@ -10,6 +10,7 @@ pub(crate) mod demo;
 pub mod evaluate;
 pub mod learn;
 pub mod policy;
+pub mod round;
 pub mod sweep;
 pub mod validate;
 
