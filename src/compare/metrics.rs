@@ -63,7 +63,7 @@ pub const LEARNED_REJECTING: Rejecting = Rejecting::Follow;
 /// the run (`UndefinedPolicy::Absorbing`: a violation, and no risk value wherever the run
 /// can get there); rejecting states are followed, so that the risk is that of the
 /// policy's whole run.
-pub fn evaluate_learned(truth: &Analysis, policy: &ProductPolicy) -> Evaluation {
+pub(crate) fn evaluate_learned(truth: &Analysis, policy: &ProductPolicy) -> Evaluation {
     evaluate_policy(truth, policy, LEARNED_UNDEFINED, LEARNED_REJECTING)
         .expect("the absorbing rule never fails")
 }

@@ -10,7 +10,7 @@ use std::fmt::Write;
 
 /// A probability or reward as text that parses back to the same `f64`
 /// (shortest round-trip digits; exponent notation for very small or large values).
-pub fn fmt_num(x: f64) -> String {
+pub(crate) fn fmt_num(x: f64) -> String {
     if x == 0.0 || (1e-5..1e15).contains(&x.abs()) {
         format!("{x}")
     } else {
@@ -168,7 +168,7 @@ fn guard_of(m: &ExplicitModel, s: u32) -> String {
 /// A PRISM expression true exactly on the valuations of `set` (among the exported
 /// states): states grouped by all variables but the last, the last compressed into
 /// ranges. `false` for the empty set.
-pub fn set_expr(m: &ExplicitModel, set: &[u32]) -> String {
+pub(crate) fn set_expr(m: &ExplicitModel, set: &[u32]) -> String {
     let vars = variables(m);
     let nv = vars.len();
     let mut vals: Vec<&[Value]> = set.iter().map(|&s| m.valuation(s)).collect();

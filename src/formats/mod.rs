@@ -8,7 +8,7 @@ pub mod drn;
 pub mod explicit;
 pub mod umb;
 
-use crate::smdp::explicit::{ExplicitModel, ModelType, RewardModel};
+use crate::smdp::explicit::{ExplicitModel, ModelType};
 
 /// The form of `m` that every exchange format preserves, for comparing a model with
 /// what a format gives back: labels sorted by name, labels that hold nowhere dropped
@@ -50,7 +50,7 @@ pub fn canonical(m: &ExplicitModel) -> ExplicitModel {
 /// Whether the choice `c` of state `s` holds rates: every choice of a CTMC; in an MA
 /// the first choice of a Markovian state (Storm lists the Markovian choice first in a
 /// "hybrid" state that also has immediate choices).
-pub fn is_rate_choice(m: &ExplicitModel, s: u32, c: usize) -> bool {
+pub(crate) fn is_rate_choice(m: &ExplicitModel, s: u32, c: usize) -> bool {
     match m.model_type {
         ModelType::Ctmc => true,
         ModelType::Ma => m.is_markovian(s) && c == m.choice_start[s as usize] as usize,
@@ -68,7 +68,7 @@ pub fn exit_rate(m: &ExplicitModel, s: u32) -> f64 {
 }
 
 /// Structural checks every writer relies on (CSR bounds and lengths), as an input error.
-pub fn check_shape(m: &ExplicitModel) -> crate::Result<()> {
+pub(crate) fn check_shape(m: &ExplicitModel) -> crate::Result<()> {
     let n = m.num_states as usize;
     let fail = |what: String| Err(crate::Error::Input(format!("malformed model: {what}")));
     if m.choice_start.len() != n + 1 || m.choice_start.first() != Some(&0) {
@@ -123,21 +123,9 @@ pub fn check_shape(m: &ExplicitModel) -> crate::Result<()> {
     Ok(())
 }
 
-/// A reward structure with both parts spelled out (zeros where a part is absent).
-pub fn dense_rewards(m: &ExplicitModel, r: &RewardModel) -> (Vec<f64>, Vec<f64>) {
-    (
-        r.state
-            .clone()
-            .unwrap_or_else(|| vec![0.0; m.num_states as usize]),
-        r.action
-            .clone()
-            .unwrap_or_else(|| vec![0.0; m.num_choices()]),
-    )
-}
-
 /// A number as the text formats write it: shortest decimal that reads back to the same
 /// `f64`, in exponent form outside [1e-5, 1e15).
-pub fn fmt_f64(x: f64) -> String {
+pub(crate) fn fmt_f64(x: f64) -> String {
     if x == 0.0 || (1e-5..1e15).contains(&x.abs()) {
         format!("{x}")
     } else {

@@ -5,6 +5,7 @@
 
 pub mod batch;
 pub mod chain;
+pub mod graph;
 pub mod json;
 pub mod naming;
 pub mod prism;
