@@ -155,9 +155,9 @@ pub fn run(args: Args) -> crate::Result<()> {
     match format {
         ExportFormat::Prism => write_out(output, &to_prism(&m)),
         ExportFormat::Dot => write_out(output, &to_dot(&m, &title)),
-        ExportFormat::Drn => write_out(output, &crate::formats::drn::to_drn(&m)?),
+        ExportFormat::Drn => write_out(output, &exchange::to_drn(&m)?),
         ExportFormat::Umb => {
-            crate::export::write::write_output_bytes(output, &crate::formats::umb::to_umb(&m)?)
+            crate::export::write::write_output_bytes(output, &exchange::to_umb(&m)?)
                 .map_err(|e| crate::Error::io(output.unwrap_or(Path::new("-")), e))
         }
         ExportFormat::Explicit => {

@@ -1,6 +1,9 @@
-//! PRISM's explicit files of an export: the writer of `formats::explicit`, given the
-//! PRISM form of an induced chain.
+//! The exchange-format writers an export is written with: Storm's DRN and UMB (the
+//! writers of `formats`), and PRISM's explicit files (the writer of
+//! `formats::explicit`, given the PRISM form of an induced chain).
 
+pub use crate::formats::drn::to_drn;
+pub use crate::formats::umb::to_umb;
 use crate::smdp::explicit::{ExplicitModel, ModelType};
 
 /// `m` as PRISM's explicit files (the writer of `formats::explicit`), as (extension,
