@@ -215,7 +215,7 @@ fn main() {
                 && let Ok(m) = kobuchi::smdp::parse::load(&p)
             {
                 let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
-                models.push((stem, kobuchi::export::exchange::smdp_to_explicit(&m)));
+                models.push((stem, kobuchi::export::mdp::smdp_to_explicit(&m)));
             }
         }
     }
