@@ -70,25 +70,10 @@ const CLI_MAY_USE: &[&str] = &[
     "export",
 ];
 
-const STAGES: &[&str] = &[
-    "graph",
-    "diag",
-    "ltl",
-    "automata",
-    "smdp",
-    "prism",
-    "formats",
-    "product",
-    "problem",
-    "policy",
-    "exact",
-    "learn",
-    "compare",
-    "crosscheck",
-    "report",
-    "export",
-    "cli",
-];
+/// The stages and the CLI: every top-level module of the crate.
+fn stages() -> impl Iterator<Item = &'static str> {
+    ORDER.iter().copied().chain(["cli"])
+}
 
 fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for entry in fs::read_dir(dir).unwrap() {
@@ -114,11 +99,7 @@ fn referenced(text: &str) -> Vec<&'static str> {
             heads.push(head(rest));
         }
     }
-    STAGES
-        .iter()
-        .copied()
-        .filter(|s| heads.iter().any(|h| h == s))
-        .collect()
+    stages().filter(|s| heads.iter().any(|h| h == s)).collect()
 }
 
 fn head(path: &str) -> String {

@@ -135,23 +135,10 @@ pub fn read(inputs: &Inputs<'_>, ctmc: bool) -> Result<ExplicitModel, Diagnostic
     let mut rows = TraRows {
         tra,
         m: ExplicitModel {
-            model_type,
-            name: String::new(),
-            num_states: n as u32,
             initial: vec![0],
             choice_start: vec![0],
-            choice_label: Vec::new(),
-            entry_start: Vec::new(),
-            entry_target: Vec::new(),
-            entry_value: Vec::new(),
-            // Filled once the rows have confirmed the header's state count.
-            markovian: Vec::new(),
-            labels: Vec::new(),
-            rewards: Vec::new(),
-            valuations: None,
-            state_names: Vec::new(),
-            header: Vec::new(),
-            value_notes: Vec::new(),
+            // `markovian` is filled once the rows have confirmed the header's state count.
+            ..ExplicitModel::empty(model_type, n as u32)
         },
         mdp,
         n,

@@ -174,6 +174,28 @@ pub struct SmdpReading {
 pub const UNLABELLED: &str = "tau";
 
 impl ExplicitModel {
+    /// A model of `model_type` with `num_states` states and nothing else yet: what a
+    /// reader fills in.
+    pub fn empty(model_type: ModelType, num_states: u32) -> ExplicitModel {
+        ExplicitModel {
+            model_type,
+            name: String::new(),
+            num_states,
+            initial: Vec::new(),
+            choice_start: Vec::new(),
+            choice_label: Vec::new(),
+            entry_start: Vec::new(),
+            entry_target: Vec::new(),
+            entry_value: Vec::new(),
+            markovian: Vec::new(),
+            labels: Vec::new(),
+            rewards: Vec::new(),
+            valuations: None,
+            state_names: Vec::new(),
+            header: Vec::new(),
+            value_notes: Vec::new(),
+        }
+    }
     /// Number of choices.
     pub fn num_choices(&self) -> usize {
         self.choice_label.len()
