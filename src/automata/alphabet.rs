@@ -103,17 +103,37 @@ pub(crate) fn partition_limited(guards: &[&Guard], limit: usize) -> Option<Vec<C
 /// of a compatible but not implied cube until every branch is implied by one cube or
 /// compatible with none (depth bounded by the variables occurring in `cubes`).
 pub fn cube_covered(c: Cube, cubes: &[Cube]) -> bool {
+    match split_cube(c, cubes) {
+        CubeSplit::Implied => true,
+        CubeSplit::Disjoint => false,
+        CubeSplit::Halves(compat, hi, lo) => cube_covered(hi, &compat) && cube_covered(lo, &compat),
+    }
+}
+
+/// How a cube stands against a list of cubes.
+pub(crate) enum CubeSplit {
+    /// One of the cubes implies it.
+    Implied,
+    /// It meets none of them.
+    Disjoint,
+    /// The cubes it meets, and its two halves on a variable one of those fixes and it
+    /// leaves free (that variable true, then false).
+    Halves(Vec<Cube>, Cube, Cube),
+}
+
+/// `c` against `cubes`: the step of a Shannon expansion of `c ∧ ¬⋁cubes`.
+pub(crate) fn split_cube(c: Cube, cubes: &[Cube]) -> CubeSplit {
     let mut compat: Vec<Cube> = Vec::new();
     for &d in cubes {
         if c.implies(d) {
-            return true;
+            return CubeSplit::Implied;
         }
         if c.and(d).is_some() {
             compat.push(d);
         }
     }
     if compat.is_empty() {
-        return false;
+        return CubeSplit::Disjoint;
     }
     // A variable that some compatible cube fixes and `c` leaves free.
     let fixed = c.pos | c.neg;
@@ -131,7 +151,7 @@ pub fn cube_covered(c: Cube, cubes: &[Cube]) -> bool {
         pos: c.pos,
         neg: c.neg | bit,
     };
-    cube_covered(hi, &compat) && cube_covered(lo, &compat)
+    CubeSplit::Halves(compat, hi, lo)
 }
 
 /// A guard equivalent to the disjunction of `cubes`, smaller when possible: each cube

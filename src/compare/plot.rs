@@ -8,36 +8,74 @@ use crate::smdp::sim::{ModelSimulator, Simulator};
 use crate::smdp::{Smdp, StateId};
 use plotters::prelude::*;
 
-fn failed<E: std::fmt::Display>(e: E) -> crate::Error {
+pub(super) fn failed<E: std::fmt::Display>(e: E) -> crate::Error {
     crate::Error::Failed(format!("plot: {e}"))
 }
 
-/// The Ind^k curve as SVG.
-pub(crate) fn ind_svg(curve: &IndCurve, title: &str) -> crate::Result<String> {
+/// The chart a line plot draws its series on.
+pub(super) type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A 720×420 SVG line chart in the house style: `title`, the axes `x` and `y` with their
+/// descriptions `desc`, the series `draw` adds, and their legend in the lower right.
+pub(super) fn line_chart_svg(
+    title: &str,
+    (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
+    desc: (&str, &str),
+    draw: impl FnOnce(&mut Chart<'_, '_>) -> crate::Result<()>,
+) -> crate::Result<String> {
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (720, 420)).into_drawing_area();
         root.fill(&WHITE).map_err(failed)?;
-        let n = curve.mean.len().max(2) as f64;
-        let lo = curve
-            .min
-            .iter()
-            .cloned()
-            .fold(1.0, f64::min)
-            .clamp(0.0, 1.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(48)
-            .build_cartesian_2d(0f64..n - 1.0, (lo - 0.02).max(0.0)..1.02)
+            .build_cartesian_2d(x, y)
             .map_err(failed)?;
         chart
             .configure_mesh()
-            .x_desc("episode k")
-            .y_desc("Ind^k = |W_p| / |W_p^k|")
+            .x_desc(desc.0)
+            .y_desc(desc.1)
             .draw()
             .map_err(failed)?;
+        draw(&mut chart)?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(failed)?;
+        root.present().map_err(failed)?;
+    }
+    Ok(buf)
+}
+
+/// A legend entry: a short line in `color`.
+pub(super) fn legend_line<C: Color + Copy + 'static>(
+    color: C,
+) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color)
+}
+
+/// The Ind^k curve as SVG.
+pub(crate) fn ind_svg(curve: &IndCurve, title: &str) -> crate::Result<String> {
+    let n = curve.mean.len().max(2) as f64;
+    let lo = curve
+        .min
+        .iter()
+        .cloned()
+        .fold(1.0, f64::min)
+        .clamp(0.0, 1.0);
+    let axes = (0f64..n - 1.0, (lo - 0.02).max(0.0)..1.02);
+    let desc = ("episode k", "Ind^k = |W_p| / |W_p^k|");
+    line_chart_svg(title, axes, desc, |chart| {
         let series = |v: &[f64]| -> Vec<(f64, f64)> {
             // At most ~2000 points per line: the curve is monotone between samples.
             let step = (v.len() / 2000).max(1);
@@ -52,7 +90,7 @@ pub(crate) fn ind_svg(curve: &IndCurve, title: &str) -> crate::Result<String> {
             .draw_series(LineSeries::new(series(&curve.min), grey.stroke_width(1)))
             .map_err(failed)?
             .label("min / max over runs")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+            .legend(legend_line(grey));
         chart
             .draw_series(LineSeries::new(series(&curve.max), grey.stroke_width(1)))
             .map_err(failed)?;
@@ -60,17 +98,9 @@ pub(crate) fn ind_svg(curve: &IndCurve, title: &str) -> crate::Result<String> {
             .draw_series(LineSeries::new(series(&curve.mean), BLUE.stroke_width(2)))
             .map_err(failed)?
             .label("mean over runs")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(failed)?;
-        root.present().map_err(failed)?;
-    }
-    Ok(buf)
+            .legend(legend_line(BLUE));
+        Ok(())
+    })
 }
 
 /// The direction (dx, dy) an action name points to on the grid (y grows downwards).

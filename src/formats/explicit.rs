@@ -624,6 +624,36 @@ fn structure_name(text: &str) -> Option<String> {
     })
 }
 
+/// A reward file's state count `w`, which must be the .tra's `n`.
+fn reward_states(src: Source<'_>, w: (&str, Span), n: usize) -> Result<(), Diagnostic> {
+    let hn = uint(src, w, "the number of states")?;
+    if hn != n as u64 {
+        return Err(err(src, w.1, format!("{hn} states, the .tra has {n}")));
+    }
+    Ok(())
+}
+
+/// A reward row's state `w` (`what`), below `n`.
+fn reward_state(src: Source<'_>, w: (&str, Span), what: &str, n: usize) -> Result<u64, Diagnostic> {
+    let s = uint(src, w, what)?;
+    if s >= n as u64 {
+        return Err(err(src, w.1, format!("state {s} beyond the {n} states")));
+    }
+    Ok(s)
+}
+
+/// The header's entry `count` (at `at`) against the `rows` the file has.
+fn entry_count(src: Source<'_>, at: Span, count: u64, rows: u64) -> Result<(), Diagnostic> {
+    if rows != count {
+        return Err(err(
+            src,
+            at,
+            format!("the header says {count} entries, the file has {rows}"),
+        ));
+    }
+    Ok(())
+}
+
 fn read_srew(r: RewardSource<'_>, n: usize) -> Result<(String, Vec<f64>), Diagnostic> {
     let src = r.file;
     let mut it = lines(src.text);
@@ -631,14 +661,7 @@ fn read_srew(r: RewardSource<'_>, n: usize) -> Result<(String, Vec<f64>), Diagno
     if head.len() != 2 {
         return Err(err(src, head[0].1, "expected the header `states entries`"));
     }
-    let hn = uint(src, head[0], "the number of states")?;
-    if hn != n as u64 {
-        return Err(err(
-            src,
-            head[0].1,
-            format!("{hn} states, the .tra has {n}"),
-        ));
-    }
+    reward_states(src, head[0], n)?;
     let count = uint(src, head[1], "the number of entries")?;
     let mut v = vec![0.0; n];
     let mut rows = 0;
@@ -647,20 +670,11 @@ fn read_srew(r: RewardSource<'_>, n: usize) -> Result<(String, Vec<f64>), Diagno
         if w.len() != 2 {
             return Err(err(src, w[0].1, "expected `state reward`"));
         }
-        let s = uint(src, w[0], "a state index")?;
-        if s >= n as u64 {
-            return Err(err(src, w[0].1, format!("state {s} beyond the {n} states")));
-        }
+        let s = reward_state(src, w[0], "a state index", n)?;
         v[s as usize] = real(src, w[1], "a reward")?;
         rows += 1;
     }
-    if rows != count {
-        return Err(err(
-            src,
-            head[1].1,
-            format!("the header says {count} entries, the file has {rows}"),
-        ));
-    }
+    entry_count(src, head[1].1, count, rows)?;
     Ok((
         structure_name(src.text).unwrap_or_else(|| r.structure.to_string()),
         v,
@@ -682,14 +696,7 @@ fn read_trew(r: RewardSource<'_>, m: &ExplicitModel) -> Result<(String, Vec<f64>
             }]),
         );
     }
-    let hn = uint(src, head[0], "the number of states")?;
-    if hn != n as u64 {
-        return Err(err(
-            src,
-            head[0].1,
-            format!("{hn} states, the .tra has {n}"),
-        ));
-    }
+    reward_states(src, head[0], n)?;
     let count = uint(src, *head.last().expect("header"), "the number of entries")?;
     // Per choice: (reward per entry), to combine once all rows are in.
     let mut per_entry: Vec<Option<f64>> = vec![None; m.num_transitions()];
@@ -706,10 +713,7 @@ fn read_trew(r: RewardSource<'_>, m: &ExplicitModel) -> Result<(String, Vec<f64>
                 }]),
             );
         }
-        let s = uint(src, w[0], "a source state")?;
-        if s >= n as u64 {
-            return Err(err(src, w[0].1, format!("state {s} beyond the {n} states")));
-        }
+        let s = reward_state(src, w[0], "a source state", n)?;
         let local = if mdp {
             uint(src, w[1], "a choice index")?
         } else {
@@ -735,13 +739,7 @@ fn read_trew(r: RewardSource<'_>, m: &ExplicitModel) -> Result<(String, Vec<f64>
         per_entry[e] = Some(real(src, w[need - 1], "a reward")?);
         rows += 1;
     }
-    if rows != count {
-        return Err(err(
-            src,
-            head.last().expect("header").1,
-            format!("the header says {count} entries, the file has {rows}"),
-        ));
-    }
+    entry_count(src, head.last().expect("header").1, count, rows)?;
     let mut v = vec![0.0; m.num_choices()];
     for (c, x) in v.iter_mut().enumerate() {
         let es = m.entries(c);

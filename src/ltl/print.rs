@@ -60,45 +60,18 @@ fn write_operand(out: &mut String, f: &Ltl, aps: &[String]) {
 
 fn write_ltl(out: &mut String, f: &Ltl, aps: &[String]) {
     use Ltl::*;
-    match f {
-        True => out.push_str("true"),
-        False => out.push_str("false"),
-        Ap(i) => match aps.get(*i as usize) {
+    match (f, f.children().as_slice()) {
+        (True, _) => out.push_str("true"),
+        (False, _) => out.push_str("false"),
+        (Ap(i), _) => match aps.get(*i as usize) {
             Some(name) => write_ap(out, name),
             None => out.push_str(&format!("\"ap{i}\"")),
         },
-        Not(a) => {
-            out.push('!');
+        (_, [a]) => {
+            out.push_str(operator(f));
             write_operand(out, a, aps);
         }
-        Next(a) | Finally(a) | Globally(a) => {
-            out.push_str(match f {
-                Next(_) => "X ",
-                Finally(_) => "F ",
-                _ => "G ",
-            });
-            write_operand(out, a, aps);
-        }
-        And(a, b)
-        | Or(a, b)
-        | Implies(a, b)
-        | Equiv(a, b)
-        | Xor(a, b)
-        | Until(a, b)
-        | Release(a, b)
-        | WeakUntil(a, b)
-        | StrongRelease(a, b) => {
-            let op = match f {
-                And(..) => " & ",
-                Or(..) => " | ",
-                Implies(..) => " -> ",
-                Equiv(..) => " <-> ",
-                Xor(..) => " xor ",
-                Until(..) => " U ",
-                Release(..) => " R ",
-                WeakUntil(..) => " W ",
-                _ => " M ",
-            };
+        (_, [a, b]) => {
             // Chains of one operator in its own associativity need no parentheses
             // (`a & b & c`, `a U b U c`), which keeps long chains flat and re-parsable.
             let same = |g: &Ltl| std::mem::discriminant(g) == std::mem::discriminant(f);
@@ -108,13 +81,35 @@ fn write_ltl(out: &mut String, f: &Ltl, aps: &[String]) {
             } else {
                 write_operand(out, a, aps);
             }
-            out.push_str(op);
+            out.push_str(operator(f));
             if !left_assoc && same(b) {
                 write_ltl(out, b, aps);
             } else {
                 write_operand(out, b, aps);
             }
         }
+        _ => unreachable!("an LTL node has at most two operands"),
+    }
+}
+
+/// The Spot symbol of `f`'s operator with its spacing (empty for an atom).
+fn operator(f: &Ltl) -> &'static str {
+    use Ltl::*;
+    match f {
+        True | False | Ap(_) => "",
+        Not(_) => "!",
+        Next(_) => "X ",
+        Finally(_) => "F ",
+        Globally(_) => "G ",
+        And(..) => " & ",
+        Or(..) => " | ",
+        Implies(..) => " -> ",
+        Equiv(..) => " <-> ",
+        Xor(..) => " xor ",
+        Until(..) => " U ",
+        Release(..) => " R ",
+        WeakUntil(..) => " W ",
+        StrongRelease(..) => " M ",
     }
 }
 

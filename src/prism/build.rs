@@ -3,7 +3,7 @@
 //! order of Storm's sparse builder.
 
 use super::expr::EvalError;
-use super::program::{CCommand, Program};
+use super::program::{CCommand, CRewardItem, Program};
 use crate::diag::{Diagnostic, Span};
 use crate::smdp::explicit::{ExplicitModel, ModelType, RewardModel, Valuations, Value};
 
@@ -708,28 +708,14 @@ fn synchronised_choices<'p>(
 
 /// Action rewards per pending choice (before merging).
 fn action_rewards(ctx: &Ctx<'_>, vals: &[i64], pending: &mut [Pending]) -> Result<(), Diagnostic> {
-    let p = ctx.p;
     for ch in pending.iter_mut() {
-        ch.rewards = p
+        ch.rewards = ctx
+            .p
             .rewards
             .iter()
             .map(|r| {
-                let mut t = 0.0;
-                for it in &r.items {
-                    if let Some(act) = it.action
-                        && act == ch.label
-                        && it
-                            .guard
-                            .eval_bool(vals)
-                            .map_err(|e| ctx.eval_err(e, vals))?
-                    {
-                        t += it
-                            .value
-                            .eval_real(vals)
-                            .map_err(|e| ctx.eval_err(e, vals))?;
-                    }
-                }
-                Ok(t)
+                let items = r.items.iter().filter(|it| it.action == Some(ch.label));
+                reward_sum(ctx, vals, items)
             })
             .collect::<Result<Vec<f64>, Diagnostic>>()?;
     }
@@ -738,24 +724,27 @@ fn action_rewards(ctx: &Ctx<'_>, vals: &[i64], pending: &mut [Pending]) -> Resul
 
 /// The state reward of each reward structure in `vals`.
 fn state_rewards(ctx: &Ctx<'_>, vals: &[i64]) -> Result<Vec<f64>, Diagnostic> {
-    let mut out = Vec::with_capacity(ctx.p.rewards.len());
-    for r in &ctx.p.rewards {
-        let mut t = 0.0;
-        for it in r.items.iter().filter(|it| it.action.is_none()) {
-            if it
-                .guard
-                .eval_bool(vals)
-                .map_err(|e| ctx.eval_err(e, vals))?
-            {
-                t += it
-                    .value
-                    .eval_real(vals)
-                    .map_err(|e| ctx.eval_err(e, vals))?;
-            }
+    ctx.p
+        .rewards
+        .iter()
+        .map(|r| reward_sum(ctx, vals, r.items.iter().filter(|it| it.action.is_none())))
+        .collect()
+}
+
+/// The sum of the values of the `items` whose guard holds in `vals`.
+fn reward_sum<'a>(
+    ctx: &Ctx<'_>,
+    vals: &[i64],
+    items: impl Iterator<Item = &'a CRewardItem>,
+) -> Result<f64, Diagnostic> {
+    let mut t = 0.0;
+    for it in items {
+        let eval_err = |e| ctx.eval_err(e, vals);
+        if it.guard.eval_bool(vals).map_err(eval_err)? {
+            t += it.value.eval_real(vals).map_err(eval_err)?;
         }
-        out.push(t);
     }
-    Ok(out)
+    Ok(t)
 }
 
 /// Model-type rules: DTMC mixes all choices uniformly, CTMC adds rates, an MA

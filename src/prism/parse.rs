@@ -808,16 +808,7 @@ impl<'a> Parser<'a> {
         if self.depth == 0 {
             self.ops = 0;
         }
-        self.depth += 1;
-        if self.depth > MAX_DEPTH {
-            return Err(self.err(
-                self.span(),
-                format!("expression nested more than {MAX_DEPTH} levels deep"),
-            ));
-        }
-        let r = self.expr_inner();
-        self.depth -= 1;
-        r
+        self.expr_depth(Self::expr_inner)
     }
     fn expr_inner(&mut self) -> Result<Expr, Diagnostic> {
         let c = self.implies()?;
@@ -863,6 +854,39 @@ impl<'a> Parser<'a> {
             span,
         })
     }
+    /// One left-associative precedence level: operands parsed by `next`, joined by the
+    /// first of `ops` whose symbol follows (tried in order).
+    fn left_assoc(
+        &mut self,
+        ops: &[(&str, BinOp)],
+        next: fn(&mut Self) -> Result<Expr, Diagnostic>,
+    ) -> Result<Expr, Diagnostic> {
+        let mut a = next(self)?;
+        while let Some(&(_, op)) = ops.iter().find(|(sym, _)| self.eat_sym(sym)) {
+            let b = next(self)?;
+            a = self.bin(op, a, b)?;
+        }
+        Ok(a)
+    }
+    /// A prefix operator `sym` applied by `kind`, else `otherwise`.
+    fn prefix(
+        &mut self,
+        sym: &str,
+        kind: fn(Box<Expr>) -> ExprKind,
+        this: fn(&mut Self) -> Result<Expr, Diagnostic>,
+        otherwise: fn(&mut Self) -> Result<Expr, Diagnostic>,
+    ) -> Result<Expr, Diagnostic> {
+        if !self.is_sym(sym) {
+            return otherwise(self);
+        }
+        let start = self.bump().span.start;
+        let e = self.expr_depth(this)?;
+        let span = Span::new(start, e.span.end);
+        Ok(Expr {
+            kind: kind(Box::new(e)),
+            span,
+        })
+    }
     fn implies(&mut self) -> Result<Expr, Diagnostic> {
         let a = self.iff()?;
         if self.eat_sym("=>") {
@@ -872,118 +896,41 @@ impl<'a> Parser<'a> {
         Ok(a)
     }
     fn iff(&mut self) -> Result<Expr, Diagnostic> {
-        let mut a = self.or()?;
-        while self.eat_sym("<=>") {
-            let b = self.or()?;
-            a = self.bin(BinOp::Iff, a, b)?;
-        }
-        Ok(a)
+        self.left_assoc(&[("<=>", BinOp::Iff)], Self::or)
     }
     fn or(&mut self) -> Result<Expr, Diagnostic> {
-        let mut a = self.and()?;
-        while self.eat_sym("|") {
-            let b = self.and()?;
-            a = self.bin(BinOp::Or, a, b)?;
-        }
-        Ok(a)
+        self.left_assoc(&[("|", BinOp::Or)], Self::and)
     }
     fn and(&mut self) -> Result<Expr, Diagnostic> {
-        let mut a = self.not()?;
-        while self.eat_sym("&") {
-            let b = self.not()?;
-            a = self.bin(BinOp::And, a, b)?;
-        }
-        Ok(a)
+        self.left_assoc(&[("&", BinOp::And)], Self::not)
     }
     fn not(&mut self) -> Result<Expr, Diagnostic> {
-        if self.is_sym("!") {
-            let start = self.bump().span.start;
-            let e = self.expr_depth(Self::not)?;
-            let span = Span::new(start, e.span.end);
-            return Ok(Expr {
-                kind: ExprKind::Not(Box::new(e)),
-                span,
-            });
-        }
-        self.equality()
+        self.prefix("!", ExprKind::Not, Self::not, Self::equality)
     }
     fn equality(&mut self) -> Result<Expr, Diagnostic> {
-        let mut a = self.relational()?;
-        loop {
-            let op = if self.eat_sym("=") {
-                BinOp::Eq
-            } else if self.eat_sym("!=") {
-                BinOp::Ne
-            } else {
-                break;
-            };
-            let b = self.relational()?;
-            a = self.bin(op, a, b)?;
-        }
-        Ok(a)
+        self.left_assoc(&[("=", BinOp::Eq), ("!=", BinOp::Ne)], Self::relational)
     }
     fn relational(&mut self) -> Result<Expr, Diagnostic> {
-        let mut a = self.additive()?;
-        loop {
-            let op = if self.eat_sym("<") {
-                BinOp::Lt
-            } else if self.eat_sym("<=") {
-                BinOp::Le
-            } else if self.eat_sym(">") {
-                BinOp::Gt
-            } else if self.eat_sym(">=") {
-                BinOp::Ge
-            } else {
-                break;
-            };
-            let b = self.additive()?;
-            a = self.bin(op, a, b)?;
-        }
-        Ok(a)
+        let ops = [
+            ("<", BinOp::Lt),
+            ("<=", BinOp::Le),
+            (">", BinOp::Gt),
+            (">=", BinOp::Ge),
+        ];
+        self.left_assoc(&ops, Self::additive)
     }
     fn additive(&mut self) -> Result<Expr, Diagnostic> {
-        let mut a = self.multiplicative()?;
-        loop {
-            // `+` between updates is not addition: `… & (x'=1) + 0.5 : …` never reaches
-            // here because assignment lists are not parsed as expressions.
-            let op = if self.eat_sym("+") {
-                BinOp::Add
-            } else if self.eat_sym("-") {
-                BinOp::Sub
-            } else {
-                break;
-            };
-            let b = self.multiplicative()?;
-            a = self.bin(op, a, b)?;
-        }
-        Ok(a)
+        // `+` between updates is not addition: `… & (x'=1) + 0.5 : …` never reaches
+        // here because assignment lists are not parsed as expressions.
+        let ops = [("+", BinOp::Add), ("-", BinOp::Sub)];
+        self.left_assoc(&ops, Self::multiplicative)
     }
     fn multiplicative(&mut self) -> Result<Expr, Diagnostic> {
-        let mut a = self.unary()?;
-        loop {
-            let op = if self.eat_sym("*") {
-                BinOp::Mul
-            } else if self.eat_sym("/") {
-                BinOp::Div
-            } else {
-                break;
-            };
-            let b = self.unary()?;
-            a = self.bin(op, a, b)?;
-        }
-        Ok(a)
+        let ops = [("*", BinOp::Mul), ("/", BinOp::Div)];
+        self.left_assoc(&ops, Self::unary)
     }
     fn unary(&mut self) -> Result<Expr, Diagnostic> {
-        if self.is_sym("-") {
-            let start = self.bump().span.start;
-            let e = self.expr_depth(Self::unary)?;
-            let span = Span::new(start, e.span.end);
-            return Ok(Expr {
-                kind: ExprKind::Neg(Box::new(e)),
-                span,
-            });
-        }
-        self.atom()
+        self.prefix("-", ExprKind::Neg, Self::unary, Self::atom)
     }
     fn atom(&mut self) -> Result<Expr, Diagnostic> {
         self.check_unsupported()?;

@@ -94,24 +94,10 @@ fn rejections(v: &Vwaa, finals: &[u32], t: &Trans) -> Vec<u32> {
 }
 
 /// `(α1, e1, r1)` is dominated by `(α2, e2, r2)` when `α1 ⇒ α2`, `e2 ⊆ e1`, `r2 ⊆ r1`.
-fn simplify(mut ts: Vec<(Trans, Vec<u32>)>) -> Vec<(Trans, Vec<u32>)> {
-    ts.sort();
-    ts.dedup();
-    let keep: Vec<bool> = (0..ts.len())
-        .map(|i| {
-            !(0..ts.len()).any(|j| {
-                j != i
-                    && ts[i].0.cube.implies(ts[j].0.cube)
-                    && subset(&ts[j].0.to, &ts[i].0.to)
-                    && subset(&ts[j].1, &ts[i].1)
-            })
-        })
-        .collect();
-    ts.into_iter()
-        .zip(keep)
-        .filter(|(_, k)| *k)
-        .map(|(t, _)| t)
-        .collect()
+fn simplify(ts: Vec<(Trans, Vec<u32>)>) -> Vec<(Trans, Vec<u32>)> {
+    super::vwaa::undominated(ts, |(t1, r1), (t2, r2)| {
+        t1.cube.implies(t2.cube) && subset(&t2.to, &t1.to) && subset(r2, r1)
+    })
 }
 
 /// The reachable TGBA of `v`. State 0 is initial: the single initial conjunction, or a

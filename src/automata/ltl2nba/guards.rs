@@ -1,6 +1,7 @@
 //! Boolean reasoning on guards in DNF: implication checks by Shannon splitting (so no
 //! letter is ever enumerated) and a cheap cube-merging simplifier.
 
+use crate::automata::alphabet::{CubeSplit, split_cube};
 use crate::automata::{Cube, Guard};
 
 /// Whether every letter satisfying `c` satisfies some cube of `cubes`.
@@ -88,40 +89,15 @@ pub fn simplify(g: &Guard) -> Guard {
 /// The letters of `c` that satisfy no cube of `cubes`, as disjoint cubes (Shannon
 /// splitting on the variables of compatible cubes).
 pub(crate) fn cube_minus(c: Cube, cubes: &[Cube]) -> Vec<Cube> {
-    let mut compat: Vec<Cube> = Vec::new();
-    for &d in cubes {
-        if c.implies(d) {
-            return Vec::new();
-        }
-        if c.and(d).is_some() {
-            compat.push(d);
+    match split_cube(c, cubes) {
+        CubeSplit::Implied => Vec::new(),
+        CubeSplit::Disjoint => vec![c],
+        CubeSplit::Halves(compat, hi, lo) => {
+            let mut out = cube_minus(hi, &compat);
+            out.extend(cube_minus(lo, &compat));
+            out
         }
     }
-    if compat.is_empty() {
-        return vec![c];
-    }
-    let fixed = c.pos | c.neg;
-    let free = compat
-        .iter()
-        .map(|d| (d.pos | d.neg) & !fixed)
-        .find(|m| *m != 0)
-        .expect("a compatible cube that is not implied fixes a free variable");
-    let bit = free & free.wrapping_neg();
-    let mut out = cube_minus(
-        Cube {
-            pos: c.pos | bit,
-            neg: c.neg,
-        },
-        &compat,
-    );
-    out.extend(cube_minus(
-        Cube {
-            pos: c.pos,
-            neg: c.neg | bit,
-        },
-        &compat,
-    ));
-    out
 }
 
 /// `a ∧ ¬b`, simplified.

@@ -220,17 +220,36 @@ fn prune_little_brothers(a: &mut Nba, sim: &[FixedBitSet]) -> bool {
 
 /// All reductions to a fixpoint: useless states, simulation quotient, little brothers.
 pub fn reduce(a: &Nba) -> Nba {
-    let mut cur = remove_useless(&Nba {
+    let start = remove_useless(&Nba {
         edges: a.edges.iter().cloned().map(merge_edges).collect(),
         ..a.clone()
     });
+    to_fixpoint(
+        start,
+        direct_simulation,
+        quotient,
+        prune_little_brothers,
+        remove_useless,
+    )
+}
+
+/// The reduction loop the NBA and the TGBA share: quotient by the simulation while that
+/// merges states, else prune little brothers, removing useless states after each step,
+/// until neither changes anything.
+pub(super) fn to_fixpoint<A>(
+    mut cur: A,
+    simulation: impl Fn(&A) -> Vec<FixedBitSet>,
+    quotient: impl Fn(&A, &[FixedBitSet]) -> Option<A>,
+    prune: impl Fn(&mut A, &[FixedBitSet]) -> bool,
+    remove_useless: impl Fn(&A) -> A,
+) -> A {
     loop {
-        let sim = direct_simulation(&cur);
+        let sim = simulation(&cur);
         if let Some(q) = quotient(&cur, &sim) {
             cur = remove_useless(&q);
             continue;
         }
-        if prune_little_brothers(&mut cur, &sim) {
+        if prune(&mut cur, &sim) {
             cur = remove_useless(&cur);
             continue;
         }

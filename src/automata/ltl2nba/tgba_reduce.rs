@@ -314,17 +314,6 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
 
 /// All TGBA reductions to a fixpoint.
 pub fn reduce(g: &Tgba) -> Tgba {
-    let mut cur = remove_useless(&bisimulation_quotient(&remove_useless(g)));
-    loop {
-        let sim = simulation(&cur);
-        if let Some(q) = quotient(&cur, &sim) {
-            cur = remove_useless(&q);
-            continue;
-        }
-        if prune(&mut cur, &sim) {
-            cur = remove_useless(&cur);
-            continue;
-        }
-        return cur;
-    }
+    let start = remove_useless(&bisimulation_quotient(&remove_useless(g)));
+    super::reduce::to_fixpoint(start, simulation, quotient, prune, remove_useless)
 }

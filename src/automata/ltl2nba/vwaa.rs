@@ -96,19 +96,22 @@ pub(crate) fn product_raw(a: &[Trans], b: &[Trans]) -> Vec<Trans> {
 
 /// Removes duplicates and transitions dominated by another one (smaller cube, more
 /// obligations): `(α1, e1)` goes when some `(α2, e2)` has `α1 ⇒ α2` and `e2 ⊆ e1`.
-pub fn simplify(mut ts: Vec<Trans>) -> Vec<Trans> {
-    ts.sort();
-    ts.dedup();
-    let keep: Vec<bool> = (0..ts.len())
-        .map(|i| {
-            !(0..ts.len())
-                .any(|j| j != i && ts[i].cube.implies(ts[j].cube) && subset(&ts[j].to, &ts[i].to))
-        })
+pub fn simplify(ts: Vec<Trans>) -> Vec<Trans> {
+    undominated(ts, |t, u| t.cube.implies(u.cube) && subset(&u.to, &t.to))
+}
+
+/// Sorts and deduplicates `v`, then drops every element `x` for which another element
+/// `y` has `dominated(x, y)`.
+pub(crate) fn undominated<T: Ord>(mut v: Vec<T>, dominated: impl Fn(&T, &T) -> bool) -> Vec<T> {
+    v.sort();
+    v.dedup();
+    let keep: Vec<bool> = (0..v.len())
+        .map(|i| !(0..v.len()).any(|j| j != i && dominated(&v[i], &v[j])))
         .collect();
-    ts.into_iter()
+    v.into_iter()
         .zip(keep)
         .filter(|(_, k)| *k)
-        .map(|(t, _)| t)
+        .map(|(x, _)| x)
         .collect()
 }
 
@@ -257,17 +260,8 @@ impl Builder {
 }
 
 /// Keeps the ⊆-minimal sets (a disjunct implied by a smaller one is redundant).
-fn minimal_sets(mut v: Vec<Set>) -> Vec<Set> {
-    v.sort();
-    v.dedup();
-    let keep: Vec<bool> = (0..v.len())
-        .map(|i| !(0..v.len()).any(|j| j != i && subset(&v[j], &v[i])))
-        .collect();
-    v.into_iter()
-        .zip(keep)
-        .filter(|(_, k)| *k)
-        .map(|(s, _)| s)
-        .collect()
+fn minimal_sets(v: Vec<Set>) -> Vec<Set> {
+    undominated(v, |x, y| subset(y, x))
 }
 
 /// The VWAA of an NNF formula: every reachable state with its simplified δ.
