@@ -51,14 +51,7 @@ pub fn nba_of_negation(phi: &Formula) -> crate::Result<Nba> {
 /// when `k` exceeds [`MAX_K`](super::counting::MAX_K), `phi` has too many propositions
 /// or det(B,K) exceeds [`MAX_DKCBA_STATES`](super::counting::MAX_DKCBA_STATES).
 pub fn translate(phi: &Formula, k: u32) -> crate::Result<Translation> {
-    let nba = nba_of_negation(phi)?;
-    let full = try_determinise(&nba, k)?;
-    Ok(Translation {
-        formula: phi.clone(),
-        unminimised_states: full.num_states(),
-        dkcba: minimise(&full),
-        nba,
-    })
+    translate_with_nba(phi, nba_of_negation(phi)?, k)
 }
 
 /// φ with a given B for ¬φ (e.g. read from a HOA file) and the minimal det(B,`k`); the

@@ -3,14 +3,13 @@
 //! learned policy and on Pr_max contain the exact values; mean widths and the episodes
 //! and steps spent. Runs are independent and seeded from (seed, run) as in `validate`.
 
+use super::RunMetrics;
 use super::metrics::{compare, evaluate_learned, product_policy};
-use super::{RunMetrics, derive_seed};
 use crate::automata::AutState;
 use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::Analysis;
 use crate::learn::pac::{self, Certificate, StopReason};
-use crate::learn::{self, LearnConfig, LearnResult, ProductKind};
-use crate::smdp::sim::ModelSimulator;
+use crate::learn::{LearnConfig, LearnResult};
 use crate::smdp::{Smdp, StateId};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -128,20 +127,11 @@ pub(crate) fn certified_run(
     aut: &Dkcba,
     truth: &Analysis,
     cfg: &LearnConfig,
-    seed: u64,
-    run: u64,
+    (seed, run): (u64, u64),
     shrink: f64,
 ) -> Option<(LearnResult, Certificate)> {
-    let mut sim = ModelSimulator::new(smdp.clone(), derive_seed(seed, run, 0));
-    let mut cfg = cfg.clone();
-    cfg.seed = derive_seed(seed, run, 1);
-    let usable = |s: u32, q: u32| truth.contains(StateId(s), AutState(q));
-    let usable: Option<&dyn Fn(u32, u32) -> bool> = match truth.kind {
-        ProductKind::Full => None,
-        ProductKind::Reachable => Some(&usable),
-    };
-    let res = learn::learn(&mut sim, aut, usable, &cfg, &mut |_| {});
-    let cert = pac::certify(&mut sim, &res, &cfg, shrink)?;
+    let (res, mut sim) = super::truth_run(smdp, aut, truth, cfg, (seed, run), &mut |_| {});
+    let cert = pac::certify(&mut sim, &res, cfg, shrink)?;
     Some((res, cert))
 }
 
@@ -161,7 +151,7 @@ pub fn coverage_runs(
         (0..runs)
             .into_par_iter()
             .map(|r| {
-                let (res, cert) = certified_run(smdp, aut, truth, cfg, seed, r as u64, shrink)
+                let (res, cert) = certified_run(smdp, aut, truth, cfg, (seed, r as u64), shrink)
                     .expect("a confidence is set");
                 let metrics = compare(smdp, truth, &res, cfg);
                 let risk_covered = cert.risk.as_ref().map(|rc| {

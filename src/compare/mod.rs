@@ -43,13 +43,25 @@ pub fn learn_run(
     run: u64,
     progress: &mut dyn FnMut(learn::Progress),
 ) -> LearnResult {
+    truth_run(smdp, aut, truth, cfg, (seed, run), progress).0
+}
+
+/// [`learn_run`], handing back the run's simulator too (for certification).
+pub(crate) fn truth_run(
+    smdp: &Smdp,
+    aut: &Dkcba,
+    truth: &Analysis,
+    cfg: &LearnConfig,
+    (seed, run): (u64, u64),
+    progress: &mut dyn FnMut(learn::Progress),
+) -> (LearnResult, ModelSimulator) {
     let usable =
         |s: u32, q: u32| truth.contains(crate::smdp::StateId(s), crate::automata::AutState(q));
     let usable: Option<&dyn Fn(u32, u32) -> bool> = match truth.kind {
         ProductKind::Full => None,
         ProductKind::Reachable => Some(&usable),
     };
-    seeded_run(smdp, aut, usable, cfg, seed, run, progress)
+    seeded_sim_run(smdp, aut, usable, cfg, seed, run, progress)
 }
 
 /// The learning run `kobuchi learn` makes — run 0 of `seed` on `problem`'s product kind
@@ -114,18 +126,6 @@ fn problem_run(
             seeded_sim_run(smdp, aut, Some(&keep), cfg, seed, 0, progress)
         }
     }
-}
-
-fn seeded_run(
-    smdp: &Smdp,
-    aut: &Dkcba,
-    usable: Option<&dyn Fn(u32, u32) -> bool>,
-    cfg: &LearnConfig,
-    seed: u64,
-    run: u64,
-    progress: &mut dyn FnMut(learn::Progress),
-) -> LearnResult {
-    seeded_sim_run(smdp, aut, usable, cfg, seed, run, progress).0
 }
 
 /// A seeded run that hands back its simulator (for certification).

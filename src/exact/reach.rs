@@ -310,7 +310,7 @@ pub fn max_reach_lp(p: &Product, w: &Winning) -> crate::Result<StateVec<f64>> {
 
 /// [`max_reach_lp`] for any target set.
 pub fn max_reach_lp_target(p: &Product, target: &FixedBitSet) -> crate::Result<StateVec<f64>> {
-    use good_lp::{Expression, ProblemVariables, Solution, SolverModel, clarabel, variable};
+    use good_lp::{Expression, Solution, SolverModel, clarabel, variable};
     let pred = Predecessors::new(p);
     let s = split(p, &pred, target);
     let n = p.num_states();
@@ -322,22 +322,12 @@ pub fn max_reach_lp_target(p: &Product, target: &FixedBitSet) -> crate::Result<S
     if maybe.is_empty() {
         return Ok(result);
     }
-    let mut vars = ProblemVariables::new();
-    let mut var_of = StateVec::filled(None, n);
-    for &x in &maybe {
-        var_of[x] = Some(vars.add(variable().min(0.0).max(1.0)));
-    }
+    let (vars, var_of) = state_vars(n, &maybe, || variable().min(0.0).max(1.0));
     let objective: Expression = maybe
         .iter()
         .map(|&x| var_of[x].expect("maybe state has a variable"))
         .sum();
-    let mut model = vars.minimise(objective).using(clarabel);
-    model
-        .settings()
-        .tol_gap_abs(1e-11)
-        .tol_gap_rel(1e-11)
-        .tol_feas(1e-11)
-        .max_iter(500);
+    let mut model = tight(vars.minimise(objective).using(clarabel));
     for &x in &maybe {
         let vx = var_of[x].expect("maybe state has a variable");
         for c in p.choices(x) {
@@ -359,4 +349,34 @@ pub fn max_reach_lp_target(p: &Product, target: &FixedBitSet) -> crate::Result<S
         result[x] = v.clamp(0.0, 1.0);
     }
     Ok(result)
+}
+
+/// One LP variable per state of `states`, as `def` defines it; `None` elsewhere.
+pub(crate) fn state_vars(
+    n: usize,
+    states: &[ProdState],
+    def: impl Fn() -> good_lp::VariableDefinition,
+) -> (
+    good_lp::ProblemVariables,
+    StateVec<Option<good_lp::Variable>>,
+) {
+    let mut vars = good_lp::ProblemVariables::new();
+    let mut var_of = StateVec::filled(None, n);
+    for &x in states {
+        var_of[x] = Some(vars.add(def()));
+    }
+    (vars, var_of)
+}
+
+/// `model` at the tolerances of the LP cross-checks (1e-11, at most 500 iterations).
+pub(crate) fn tight(
+    mut model: good_lp::solvers::clarabel::ClarabelProblem,
+) -> good_lp::solvers::clarabel::ClarabelProblem {
+    model
+        .settings()
+        .tol_gap_abs(1e-11)
+        .tol_gap_rel(1e-11)
+        .tol_feas(1e-11)
+        .max_iter(500);
+    model
 }

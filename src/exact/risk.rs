@@ -330,27 +330,17 @@ pub fn min_risk_lp(
     risk: &[f64],
     gamma_r: f64,
 ) -> crate::Result<StateVec<f64>> {
-    use good_lp::{Expression, ProblemVariables, Solution, SolverModel, clarabel, variable};
+    use good_lp::{Expression, Solution, SolverModel, clarabel, variable};
     let n = p.num_states();
     let mut out = StateVec::filled(f64::NAN, n);
     let states: Vec<ProdState> = w.states.ones().map(ProdState::new).collect();
     if states.is_empty() {
         return Ok(out);
     }
-    let mut vars = ProblemVariables::new();
-    let mut var_of = StateVec::filled(None, n);
-    for &s in &states {
-        var_of[s] = Some(vars.add(variable().min(0.0)));
-    }
+    let (vars, var_of) = super::reach::state_vars(n, &states, || variable().min(0.0));
     let var = |s: ProdState| var_of[s].expect("W state has a variable");
     let objective: Expression = states.iter().map(|&s| var(s)).sum();
-    let mut model = vars.maximise(objective).using(clarabel);
-    model
-        .settings()
-        .tol_gap_abs(1e-11)
-        .tol_gap_rel(1e-11)
-        .tol_feas(1e-11)
-        .max_iter(500);
+    let mut model = super::reach::tight(vars.maximise(objective).using(clarabel));
     for &s in &states {
         for c in p.choices(s) {
             if !w.allows(c) {

@@ -35,11 +35,7 @@ pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExplicitMo
     };
     let a = Analysis::of_kind(problem, kind);
     let rewards = product_rewards(smdp, &a);
-    let start = if all_initial {
-        Start::All
-    } else {
-        Start::Initial
-    };
+    let start = start(all_initial);
     let p = &a.product;
     let mut m = if chain {
         induced(
@@ -54,7 +50,23 @@ pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExplicitMo
     } else {
         from_product(smdp, p, &d.names, Some(&a.winning.states), &rewards, start)
     };
-    ensure_props(&mut m, &problem.formula().aps);
+    describe(&mut m, problem, &a);
+    (m, a)
+}
+
+/// Where an exported product starts: everywhere with `all_initial`, else at the initial state.
+fn start(all_initial: bool) -> Start {
+    if all_initial {
+        Start::All
+    } else {
+        Start::Initial
+    }
+}
+
+/// Gives `m` every proposition of φ and a header line naming φ, K, the risk measure
+/// and γ_r.
+fn describe(m: &mut ExplicitModel, problem: &Problem, a: &Analysis) {
+    ensure_props(m, &problem.formula().aps);
     m.header.push(format!(
         "phi = {}, K = {}, risk = {}, gamma_r = {}",
         problem.formula_text,
@@ -62,7 +74,6 @@ pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExplicitMo
         a.params.risk.name(),
         a.params.gamma_r
     ));
-    (m, a)
 }
 
 /// The reward structures of `m` per model choice, for the compact PRISM product
@@ -113,11 +124,7 @@ pub fn policy_chain(
     all_initial: bool,
 ) -> ExplicitModel {
     let rewards = product_rewards(&problem.smdp, a);
-    let start = if all_initial {
-        Start::All
-    } else {
-        Start::Initial
-    };
+    let start = start(all_initial);
     let mut m = crate::export::scheduler::induced_randomised(
         &problem.smdp,
         &a.product,
@@ -127,13 +134,6 @@ pub fn policy_chain(
         &rewards,
         start,
     );
-    ensure_props(&mut m, &problem.formula().aps);
-    m.header.push(format!(
-        "phi = {}, K = {}, risk = {}, gamma_r = {}",
-        problem.formula_text,
-        problem.k,
-        a.params.risk.name(),
-        a.params.gamma_r
-    ));
+    describe(&mut m, problem, a);
     m
 }

@@ -11,18 +11,7 @@ use crate::automata::{Cube, Guard};
 
 /// A HOA double-quoted string.
 fn quoted(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push(' '),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
+    crate::smdp::write::escaped(s, |out, c| out.push(if c == '\n' { ' ' } else { c }))
 }
 
 fn cube_label(c: Cube) -> String {

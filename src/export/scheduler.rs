@@ -81,23 +81,16 @@ pub fn induced_randomised(
         ),
     ];
     let mut m = ExplicitModel {
-        model_type: ModelType::Dtmc,
         name: header[0].clone(),
-        num_states: keep.len() as u32,
         initial: roots.iter().map(|&r| index_of(r)).collect(),
         choice_start: vec![0],
-        choice_label: Vec::new(),
         entry_start: vec![0],
-        entry_target: Vec::new(),
-        entry_value: Vec::new(),
-        markovian: Vec::new(),
         labels: product_labels(
             smdp,
             p,
             win,
             &keep.iter().map(|&s| ProdState(s)).collect::<Vec<_>>(),
         ),
-        rewards: Vec::new(),
         valuations: Some(Valuations {
             variables: variables.iter().map(|v| v.name.clone()).collect(),
             values: Vec::with_capacity(keep.len()),
@@ -106,6 +99,7 @@ pub fn induced_randomised(
         state_names: Vec::with_capacity(keep.len()),
         header,
         value_notes: automaton_notes(p, aut_names),
+        ..ExplicitModel::empty(ModelType::Dtmc, keep.len() as u32)
     };
     let mut per_choice: Vec<Vec<f64>> = vec![Vec::with_capacity(keep.len()); rewards.len()];
     let mut values = Vec::with_capacity(keep.len());

@@ -296,12 +296,7 @@ fn read_tar(file: &str, bytes: &[u8]) -> crate::Result<ExplicitModel> {
         entry_target: targets,
         entry_value: values,
         markovian,
-        labels: Vec::new(),
-        rewards: Vec::new(),
-        valuations: None,
-        state_names: Vec::new(),
-        header: Vec::new(),
-        value_notes: Vec::new(),
+        ..ExplicitModel::empty(model_type, n as u32)
     };
     read_annotations(&ar, &index, &mut m, (n, k, bn))?;
     if let Some(desc) = index.pointer("/valuations/states") {

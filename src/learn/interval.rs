@@ -41,8 +41,19 @@ pub fn clopper_pearson(k: u32, n: u32, alpha: f64) -> (f64, f64) {
 /// The x in [0, 1] with f(x) = y for an increasing f, by bisection; the lower end of the
 /// final bracket if `lower`, else its upper end (the conservative side either way).
 fn invert_increasing(f: impl Fn(f64) -> f64, y: f64, lower: bool) -> f64 {
-    let (mut a, mut b) = (0.0f64, 1.0f64);
-    for _ in 0..BISECTION_STEPS {
+    bisect(f, y, (0.0, 1.0), BISECTION_STEPS, lower)
+}
+
+/// `steps` bisections of the bracket `(a, b)` towards f(x) = y for an increasing f; the
+/// lower end of the final bracket if `lower`, else its upper end.
+fn bisect(
+    f: impl Fn(f64) -> f64,
+    y: f64,
+    (mut a, mut b): (f64, f64),
+    steps: u32,
+    lower: bool,
+) -> f64 {
+    for _ in 0..steps {
         let m = 0.5 * (a + b);
         if f(m) < y {
             a = m;
@@ -196,16 +207,7 @@ fn invert_increasing_unbounded(f: impl Fn(f64) -> f64, y: f64, lower: bool) -> f
     while f(b) < y && b < 1e300 {
         b *= 2.0;
     }
-    let mut a = 0.0f64;
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if f(m) < y {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    if lower { a } else { b }
+    bisect(f, y, (0.0, b), 200, lower)
 }
 
 /// The exact two-sided interval at level `alpha` on the mean μ of an exponential

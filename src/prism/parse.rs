@@ -5,6 +5,18 @@ use super::lexer::{Tok, Token, lex};
 use crate::diag::{Diagnostic, Span};
 use crate::smdp::explicit::ModelType;
 
+/// What may start a top-level item of a PRISM file.
+const TOP_LEVEL: &[&str] = &[
+    "a model type",
+    "`const`",
+    "`formula`",
+    "`label`",
+    "`global`",
+    "`module`",
+    "`init`",
+    "`rewards`",
+];
+
 /// Binary operators.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BinOp {
@@ -324,31 +336,29 @@ pub const MAX_DEPTH: usize = 200;
 /// Most binary operators one expression may chain (its syntax tree is that deep).
 pub const MAX_OPERATORS: usize = 1000;
 
+impl<'a> Parser<'a> {
+    /// A parser at the first token of `src` (named `name` in diagnostics).
+    fn new(name: &'a str, src: &'a str) -> Result<Self, Diagnostic> {
+        Ok(Parser {
+            name,
+            src,
+            toks: lex(name, src)?,
+            pos: 0,
+            depth: 0,
+            ops: 0,
+        })
+    }
+}
+
 /// Parses `src` (named `name` in diagnostics).
 pub fn parse(name: &str, src: &str) -> Result<Ast, Diagnostic> {
-    let toks = lex(name, src)?;
-    let mut p = Parser {
-        name,
-        src,
-        toks,
-        pos: 0,
-        depth: 0,
-        ops: 0,
-    };
+    let mut p = Parser::new(name, src)?;
     p.program()
 }
 
 /// Parses a single expression (a quoted proposition), spans relative to `src`.
 pub fn parse_expression(name: &str, src: &str) -> Result<Expr, Diagnostic> {
-    let toks = lex(name, src)?;
-    let mut p = Parser {
-        name,
-        src,
-        toks,
-        pos: 0,
-        depth: 0,
-        ops: 0,
-    };
+    let mut p = Parser::new(name, src)?;
     let e = p.expr()?;
     if p.peek() != &Tok::Eof {
         return Err(p.unexpected(&["an operator", "end of expression"]));
@@ -462,16 +472,7 @@ impl<'a> Parser<'a> {
                 Tok::Eof => break,
                 Tok::Ident(s) => s.as_str(),
                 _ => {
-                    return Err(self.unexpected(&[
-                        "a model type",
-                        "`const`",
-                        "`formula`",
-                        "`label`",
-                        "`global`",
-                        "`module`",
-                        "`init`",
-                        "`rewards`",
-                    ]));
+                    return Err(self.unexpected(TOP_LEVEL));
                 }
             };
             let mt = match kw {
@@ -574,16 +575,7 @@ impl<'a> Parser<'a> {
                     ast.rewards.push(self.rewards(sp)?);
                 }
                 _ => {
-                    return Err(self.unexpected(&[
-                        "a model type",
-                        "`const`",
-                        "`formula`",
-                        "`label`",
-                        "`global`",
-                        "`module`",
-                        "`init`",
-                        "`rewards`",
-                    ]));
+                    return Err(self.unexpected(TOP_LEVEL));
                 }
             }
         }

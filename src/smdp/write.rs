@@ -8,19 +8,27 @@ use super::Smdp;
 
 /// A TOML basic string for `s` (quotes, backslashes and control characters escaped).
 pub fn toml_string(s: &str) -> String {
+    escaped(s, |out, c| match c {
+        '\n' => out.push_str("\\n"),
+        '\t' => out.push_str("\\t"),
+        '\r' => out.push_str("\\r"),
+        c if c.is_control() => {
+            let _ = write!(out, "\\u{:04X}", c as u32);
+        }
+        c => out.push(c),
+    })
+}
+
+/// `s` in double quotes with `"` and `\` backslash-escaped and every other character
+/// written by `other`.
+pub(crate) fn escaped(s: &str, other: impl Fn(&mut String, char)) -> String {
     let mut out = String::with_capacity(s.len() + 2);
     out.push('"');
     for c in s.chars() {
         match c {
             '"' => out.push_str("\\\""),
             '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\t' => out.push_str("\\t"),
-            '\r' => out.push_str("\\r"),
-            c if c.is_control() => {
-                let _ = write!(out, "\\u{:04X}", c as u32);
-            }
-            c => out.push(c),
+            c => other(&mut out, c),
         }
     }
     out.push('"');

@@ -63,21 +63,13 @@ pub fn parse_hoa_stream(
     text: &str,
     model_aps: Option<&[String]>,
 ) -> Result<Vec<HoaAutomaton>, Diagnostic> {
-    let ctx = Ctx {
-        name: source_name,
-        text,
-        aliases: Default::default(),
-        work: Default::default(),
-    };
+    let ctx = Ctx::new(source_name, text);
     let mut p = Parser::new(source_name, text)?;
     let mut out = Vec::new();
     loop {
         if p.tok == Tok::Eof {
             if out.is_empty() {
-                return Err(p
-                    .err(p.span, "no automaton in the file")
-                    .expected(["`HOA: v1`"])
-                    .found("end of file"));
+                return Err(no_automaton(&p));
             }
             return Ok(out);
         }
@@ -87,27 +79,25 @@ pub fn parse_hoa_stream(
     }
 }
 
+/// The error of a text that ends before its first automaton.
+fn no_automaton(p: &Parser<'_>) -> Diagnostic {
+    p.err(p.span, "no automaton in the file")
+        .expected(["`HOA: v1`"])
+        .found("end of file")
+}
+
 /// The one automaton of a HOA text; a second one is an error.
 pub fn parse_hoa(
     source_name: &str,
     text: &str,
     model_aps: Option<&[String]>,
 ) -> Result<HoaAutomaton, Diagnostic> {
-    let ctx = Ctx {
-        name: source_name,
-        text,
-        aliases: Default::default(),
-        work: Default::default(),
-    };
+    let ctx = Ctx::new(source_name, text);
     let mut p = Parser::new(source_name, text)?;
     let mut first = None;
     loop {
         if p.tok == Tok::Eof {
-            return first.ok_or_else(|| {
-                p.err(p.span, "no automaton in the file")
-                    .expected(["`HOA: v1`"])
-                    .found("end of file")
-            });
+            return first.ok_or_else(|| no_automaton(&p));
         }
         let start = p.span;
         if let Some(raw) = p.automaton()? {

@@ -22,6 +22,18 @@ pub(super) struct Ctx<'a> {
     pub(super) work: std::cell::Cell<u64>,
 }
 
+impl<'a> Ctx<'a> {
+    /// The context of reading `text` (named `name`), with empty caches.
+    pub(super) fn new(name: &'a str, text: &'a str) -> Self {
+        Ctx {
+            name,
+            text,
+            aliases: Default::default(),
+            work: Default::default(),
+        }
+    }
+}
+
 /// The most cube operations (pairs formed by a conjunction, comparisons made by
 /// [`absorb`]) the labels of one automaton may take to expand, together: about 0.2 s
 /// of work, thousands of times what automata from Spot or kobuchi need. The label that

@@ -38,7 +38,9 @@ fn flatten(f: &Ltl, and: bool, out: &mut Vec<Ltl>) {
     }
 }
 
-fn join(xs: Vec<Ltl>, and: bool) -> Ltl {
+/// The right-nested conjunction (`and`) or disjunction of `xs`; `true` or `false` when
+/// there is none.
+pub(super) fn join(xs: Vec<Ltl>, and: bool) -> Ltl {
     let mut it = xs.into_iter().rev();
     let Some(mut acc) = it.next() else {
         return if and { Ltl::True } else { Ltl::False };

@@ -92,7 +92,7 @@ pub(crate) fn remove_useless(a: &Nba) -> Nba {
 /// simulating the q-successor). Greatest fixpoint by refinement.
 pub(crate) fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
     let n = a.num_states();
-    let mut sim: Vec<FixedBitSet> = (0..n)
+    let sim: Vec<FixedBitSet> = (0..n)
         .map(|q| {
             let mut s = FixedBitSet::with_capacity(n);
             for r in 0..n {
@@ -103,6 +103,25 @@ pub(crate) fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
             s
         })
         .collect();
+    refine(sim, |sim, q, r| {
+        a.edges[q].iter().all(|(alpha, q2)| {
+            let cover: Vec<Cube> = a.edges[r]
+                .iter()
+                .filter(|(_, r2)| sim[*q2 as usize].contains(*r2 as usize))
+                .flat_map(|(b, _)| b.cubes.iter().copied())
+                .collect();
+            alpha.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
+        })
+    })
+}
+
+/// The greatest simulation below `sim`: removes r from `sim[q]` while `simulates(sim,
+/// q, r)` fails, until nothing changes (q ≠ r).
+pub(super) fn refine(
+    mut sim: Vec<FixedBitSet>,
+    simulates: impl Fn(&[FixedBitSet], usize, usize) -> bool,
+) -> Vec<FixedBitSet> {
+    let n = sim.len();
     let mut changed = true;
     while changed {
         changed = false;
@@ -111,15 +130,7 @@ pub(crate) fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
                 if q == r || !sim[q].contains(r) {
                     continue;
                 }
-                let ok = a.edges[q].iter().all(|(alpha, q2)| {
-                    let cover: Vec<Cube> = a.edges[r]
-                        .iter()
-                        .filter(|(_, r2)| sim[*q2 as usize].contains(*r2 as usize))
-                        .flat_map(|(b, _)| b.cubes.iter().copied())
-                        .collect();
-                    alpha.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
-                });
-                if !ok {
+                if !simulates(&sim, q, r) {
                     sim[q].set(r, false);
                     changed = true;
                 }

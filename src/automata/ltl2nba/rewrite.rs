@@ -134,18 +134,7 @@ fn junction(xs: Vec<Ltl>, and: bool) -> Ltl {
     }
     parts.sort();
     parts.dedup();
-    let mut it = parts.into_iter().rev();
-    let Some(mut acc) = it.next() else {
-        return unit;
-    };
-    for x in it {
-        acc = if and {
-            Ltl::and(x, acc)
-        } else {
-            Ltl::or(x, acc)
-        };
-    }
-    acc
+    super::containment::join(parts, and)
 }
 
 /// The operands of `f` as an `&` (`and`) or `|` (otherwise) when there are several and

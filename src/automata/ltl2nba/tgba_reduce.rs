@@ -98,39 +98,23 @@ fn remove_useless(g: &Tgba) -> Tgba {
 /// letter, by r-edges `(β, r', R)` with `R ⊆ M` (at least the same sets) and q' ≤ r'.
 fn simulation(g: &Tgba) -> Vec<FixedBitSet> {
     let n = g.edges.len();
-    let mut sim: Vec<FixedBitSet> = (0..n)
+    let sim: Vec<FixedBitSet> = (0..n)
         .map(|_| {
             let mut s = FixedBitSet::with_capacity(n);
             s.insert_range(..);
             s
         })
         .collect();
-    let mut changed = true;
-    while changed {
-        changed = false;
-        for q in 0..n {
-            for r in 0..n {
-                if q == r || !sim[q].contains(r) {
-                    continue;
-                }
-                let ok = g.edges[q].iter().all(|e| {
-                    let cover: Vec<Cube> = g.edges[r]
-                        .iter()
-                        .filter(|f| {
-                            subset(&f.rej, &e.rej) && sim[e.to as usize].contains(f.to as usize)
-                        })
-                        .flat_map(|f| f.guard.cubes.iter().copied())
-                        .collect();
-                    e.guard.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
-                });
-                if !ok {
-                    sim[q].set(r, false);
-                    changed = true;
-                }
-            }
-        }
-    }
-    sim
+    super::reduce::refine(sim, |sim, q, r| {
+        g.edges[q].iter().all(|e| {
+            let cover: Vec<Cube> = g.edges[r]
+                .iter()
+                .filter(|f| subset(&f.rej, &e.rej) && sim[e.to as usize].contains(f.to as usize))
+                .flat_map(|f| f.guard.cubes.iter().copied())
+                .collect();
+            e.guard.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
+        })
+    })
 }
 
 fn quotient(g: &Tgba, sim: &[FixedBitSet]) -> Option<Tgba> {
