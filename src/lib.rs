@@ -25,6 +25,7 @@ pub mod exact;
 pub mod export;
 pub mod formats;
 pub mod graph;
+pub mod ids;
 pub mod learn;
 pub mod ltl;
 pub mod policy;

@@ -12,6 +12,7 @@ use std::path::Path;
 /// type; `problem` bundles what a subcommand loads; `policy` reads policies against a
 /// problem's product and builds the chains they induce.
 const ORDER: &[&str] = &[
+    "ids",
     "graph",
     "diag",
     "ltl",

@@ -17,31 +17,10 @@ pub mod pipeline;
 pub mod source;
 pub mod witness;
 
-/// An automaton state (of a [`dkcba::Dkcba`]), typed apart from model and product states.
-#[repr(transparent)]
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    Default,
-    PartialEq,
-    Eq,
-    PartialOrd,
-    Ord,
-    Hash,
-    serde::Serialize,
-    serde::Deserialize,
-)]
-#[serde(transparent)]
-pub struct AutState(pub u32);
-
-impl AutState {
-    /// The position this state names.
-    #[inline]
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
+crate::ids::id_type!(
+    /// An automaton state (of a [`dkcba::Dkcba`]), typed apart from model and product states.
+    AutState
+);
 
 pub use crate::ltl::eval::Letter;
 
