@@ -9,7 +9,7 @@ mod eval;
 use eval::{evaluate_reach, evaluate_risk, evaluate_safety};
 use fixedbitset::FixedBitSet;
 use kobuchi::automata::dkcba::Dkcba;
-use kobuchi::automata::{Cube, Guard};
+use kobuchi::automata::{AutState, Cube, Guard};
 use kobuchi::exact::reach::{max_reach, max_reach_lp, max_reach_lp_target, max_reach_target};
 use kobuchi::exact::risk::{min_risk, min_risk_lp, succ_risk_with};
 use kobuchi::exact::winning::{Winning, winning};
@@ -160,9 +160,12 @@ fn random_dkcba(rng: &mut ChaCha8Rng, aps: &[&str]) -> Dkcba {
     Dkcba {
         aps: aps.iter().map(|s| s.to_string()).collect(),
         k: 0,
-        initial: 0,
-        sink,
-        edges,
+        initial: AutState(0),
+        sink: AutState(sink),
+        edges: edges
+            .into_iter()
+            .map(|es: Vec<(Guard, u32)>| es.into_iter().map(|(g, t)| (g, AutState(t))).collect())
+            .collect(),
         names: (0..=nq).map(|i| format!("q{i}")).collect(),
     }
 }
@@ -256,13 +259,13 @@ fn product_follows_counter_semantics_on_robot5() {
                         .enumerate()
                         .filter(|(_, ap)| l.iter().any(|x| x == *ap))
                         .fold(0u64, |acc, (b, _)| acc | 1 << b);
-                    let expect_q = if q == d.sink as usize {
-                        d.sink as usize
+                    let expect_q = if q == d.sink.index() {
+                        d.sink.index()
                     } else {
                         let c = vec![q % radix, q / radix];
                         match step_counters(&c, &[0, 1], &[2], k, letter) {
                             Some(c2) => c2[0] + c2[1] * radix,
-                            None => d.sink as usize,
+                            None => d.sink.index(),
                         }
                     };
                     assert_eq!(p.succ_target[e].index(), t * nf + expect_q);

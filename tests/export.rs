@@ -670,7 +670,7 @@ fn toy_golden() {
 
 use fixedbitset::FixedBitSet;
 use kobuchi::automata::dkcba::Dkcba;
-use kobuchi::automata::{Cube, Guard};
+use kobuchi::automata::{AutState, Cube, Guard};
 use kobuchi::export::mdp::Start;
 use kobuchi::product::Product;
 
@@ -695,7 +695,7 @@ fn random_automaton(rng: &mut ChaCha8Rng, aps: &[&str]) -> Dkcba {
                             pos: l,
                             neg: all & !l,
                         }),
-                        t,
+                        AutState(t),
                     )
                 })
                 .collect()
@@ -704,8 +704,8 @@ fn random_automaton(rng: &mut ChaCha8Rng, aps: &[&str]) -> Dkcba {
     Dkcba {
         aps: aps.iter().map(|s| s.to_string()).collect(),
         k: 1,
-        initial: 0,
-        sink,
+        initial: AutState(0),
+        sink: AutState(sink),
         edges,
         names: (0..n).map(|q| format!("F{q}")).collect(),
     }
@@ -726,13 +726,13 @@ fn local_product(m: &Smdp, d: &Dkcba) -> Product {
     let mut states: Vec<(u32, u32)> = Vec::new();
     let init = (
         m.initial.0,
-        d.step(d.initial, letter(m, d, m.initial.0 as usize)),
+        d.step(d.initial, letter(m, d, m.initial.0 as usize)).0,
     );
     index.insert(init, 0u32);
     states.push(init);
     let mut p = Product {
         num_aut_states: nq,
-        aut_sink: d.sink,
+        aut_sink: d.sink.0,
         model_state: vec![].into(),
         aut_state: vec![].into(),
         initial: ProdState(0),
@@ -754,7 +754,7 @@ fn local_product(m: &Smdp, d: &Dkcba) -> Product {
             p.choice_model.push(ci as u32);
             for (oi, o) in c.outcomes.iter().enumerate() {
                 let t = o.target.0;
-                let key = (t, d.step(q, letter(m, d, t as usize)));
+                let key = (t, d.step(AutState(q), letter(m, d, t as usize)).0);
                 let next = states.len() as u32;
                 let id = *index.entry(key).or_insert_with(|| {
                     states.push(key);
@@ -811,7 +811,7 @@ fn check_product_export(
             assert_eq!(want.get(&key), Some(prob), "model has {key:?}");
             assert_eq!(
                 q2,
-                d.step(q as u32, letter(m, d, t as usize)) as i64,
+                i64::from(d.step(AutState(q as u32), letter(m, d, t as usize)).0),
                 "q' = δ(q, L(s'))"
             );
             total += prob;
@@ -846,7 +846,7 @@ fn check_product_export(
         let i = by_pair[&(s, q)];
         let mut val = nm.vals[s as usize].clone();
         val.push(q);
-        assert_eq!(r.labels["acc"].eval(&vars, &val), q as u32 == d.sink);
+        assert_eq!(r.labels["acc"].eval(&vars, &val), q as u32 == d.sink.0);
         assert_eq!(r.labels["win"].eval(&vars, &val), win.contains(i));
         for prop in m.propositions() {
             let name = kobuchi::smdp::names::label_name(&prop);

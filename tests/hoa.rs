@@ -14,7 +14,7 @@ use kobuchi::automata::hoa::{parse_hoa, parse_hoa_stream};
 use kobuchi::automata::minimise::minimise;
 use kobuchi::automata::nba::Nba;
 use kobuchi::automata::pipeline::{nba_of_negation, translate};
-use kobuchi::automata::{Cube, Guard};
+use kobuchi::automata::{AutState, Cube, Guard};
 use kobuchi::exact::analysis::{Params, ProductKind, analyse};
 use kobuchi::export::hoa::nba_to_hoa;
 use kobuchi::ltl::eval::{Lasso, eval};
@@ -275,9 +275,12 @@ fn two_window_counter(ka: usize, kb: usize) -> Dkcba {
     Dkcba {
         aps: model_aps(),
         k: 0,
-        initial: 0,
-        sink,
-        edges,
+        initial: AutState(0),
+        sink: AutState(sink),
+        edges: edges
+            .into_iter()
+            .map(|es: Vec<(Guard, u32)>| es.into_iter().map(|(g, t)| (g, AutState(t))).collect())
+            .collect(),
         names,
     }
 }

@@ -222,7 +222,7 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
         .expect("witness passes s");
     assert_eq!(w.steps[at].action.as_deref(), Some(new.as_str()));
     let last = w.steps.last().unwrap();
-    assert_eq!(last.memory, d.names[d.sink as usize]);
+    assert_eq!(last.memory, d.names[d.sink.index()]);
     assert!(last.labels.iter().any(|l| l == "c"));
 }
 

@@ -719,7 +719,7 @@ fn storm_agrees_on_models() {
 fn start_state(c: &Case, s: usize) -> usize {
     let d = &c.dkcba;
     let l = kobuchi::product::build::letter_of(&c.smdp, &d.aps, StateId(s as u32));
-    let q = d.step(d.initial, l) as usize;
+    let q = d.step(d.initial, l).index();
     let i = s * d.num_states() + q;
     assert_eq!(
         (c.a.product.model_state[i], c.a.product.aut_state[i]),

@@ -5,7 +5,8 @@
 use super::alphabet::{Simplifier, partition_limited};
 use super::dkcba::Dkcba;
 use super::nba::Nba;
-use super::{Cube, Guard, Letter};
+use super::{AutState, Cube, Guard, Letter};
+use crate::ids::IdVec;
 use fixedbitset::FixedBitSet;
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
@@ -250,17 +251,16 @@ fn build(
 ) -> Result<Dkcba, Limit> {
     let mut steps = 0usize;
     let c = Counting::new(nba, k);
-    let mut index: HashMap<CountState, u32> = HashMap::new();
-    let mut states: Vec<CountState> = Vec::new();
-    let mut edges: Vec<Vec<(Guard, u32)>> = Vec::new();
+    let mut index: HashMap<CountState, AutState> = HashMap::new();
+    let mut states: IdVec<AutState, CountState> = IdVec::default();
+    let mut edges: IdVec<AutState, Vec<(Guard, AutState)>> = IdVec::default();
     let mut cache: HashMap<FixedBitSet, Classes> = HashMap::new();
     let mut simplifier = Simplifier::default();
-    let mut intern = |s: CountState, states: &mut Vec<CountState>| -> u32 {
+    let mut intern = |s: CountState, states: &mut IdVec<AutState, CountState>| -> AutState {
         match index.entry(s) {
             Entry::Occupied(e) => *e.get(),
             Entry::Vacant(e) => {
-                let id = states.len() as u32;
-                states.push(e.key().clone());
+                let id = states.push(e.key().clone());
                 e.insert(id);
                 id
             }
@@ -269,11 +269,12 @@ fn build(
     intern(c.initial(), &mut states);
     let mut next = 0;
     while next < states.len() {
-        let s = states[next].clone();
+        let at = AutState::new(next);
+        let s = states[at].clone();
         next += 1;
         let f = match &s {
             CountState::Sink => {
-                edges.push(vec![(Guard::tt(), next as u32 - 1)]);
+                edges.push(vec![(Guard::tt(), at)]);
                 continue;
             }
             CountState::Fn(f) => f,
@@ -297,7 +298,7 @@ fn build(
         if steps > max_steps {
             return Err(Limit::Steps);
         }
-        let mut out: Vec<(u32, Vec<Cube>)> = Vec::new();
+        let mut out: Vec<(AutState, Vec<Cube>)> = Vec::new();
         for (cubes, fired) in classes.iter() {
             let t = intern(c.step_with(f, fired.iter().copied()), &mut states);
             match out.iter_mut().find(|(u, _)| *u == t) {
@@ -317,8 +318,7 @@ fn build(
     let sink = match index.get(&CountState::Sink) {
         Some(&s) => s,
         None => {
-            let s = states.len() as u32;
-            states.push(CountState::Sink);
+            let s = states.push(CountState::Sink);
             edges.push(vec![(Guard::tt(), s)]);
             s
         }
@@ -326,7 +326,7 @@ fn build(
     Ok(Dkcba {
         aps: nba.aps.clone(),
         k: c.k(),
-        initial: 0,
+        initial: AutState(0),
         sink,
         edges,
         names: states.iter().map(CountState::name).collect(),
@@ -564,7 +564,7 @@ pub(crate) mod tests {
                 let mut s = lazy.initial();
                 let mut q = d.initial;
                 for &l in w.prefix.iter().chain(w.cycle.iter()) {
-                    assert_eq!(s.name(), d.names[q as usize]);
+                    assert_eq!(s.name(), d.names[q.index()]);
                     s = lazy.successor(&s, l);
                     q = d.step(q, l);
                 }

@@ -2,7 +2,8 @@
 //! complete safety automaton with one rejecting sink `Acc_d`. A word is accepted iff
 //! its run never enters the sink.
 
-use super::{Guard, Letter};
+use super::{AutState, Guard, Letter};
+use crate::ids::IdVec;
 
 /// A materialised det(B,K) (possibly minimised).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -12,11 +13,11 @@ pub struct Dkcba {
     /// The counter bound K.
     pub k: u32,
     /// The initial state F_I.
-    pub initial: u32,
+    pub initial: AutState,
     /// The rejecting sink Acc_d (loops on every letter).
-    pub sink: u32,
+    pub sink: AutState,
     /// `edges[q]`: guards that partition 2^AP (deterministic and complete), with targets.
-    pub edges: Vec<Vec<(Guard, u32)>>,
+    pub edges: IdVec<AutState, Vec<(Guard, AutState)>>,
     /// A readable name per state (the counting function, or `sink`).
     pub names: Vec<String>,
 }
@@ -42,8 +43,8 @@ impl Dkcba {
     }
     /// The unique successor of `q` on `letter`.
     #[inline]
-    pub fn step(&self, q: u32, letter: Letter) -> u32 {
-        self.edges[q as usize]
+    pub fn step(&self, q: AutState, letter: Letter) -> AutState {
+        self.edges[q]
             .iter()
             .find(|(g, _)| g.matches(letter))
             .map(|&(_, t)| t)
@@ -56,15 +57,15 @@ impl Dkcba {
             q = self.step(q, l);
         }
         // The run on cycle^ω is eventually periodic; |Q|+1 rounds reach the period.
-        let mut seen = vec![false; self.num_states()];
+        let mut seen: IdVec<AutState, bool> = IdVec::filled(false, self.num_states());
         loop {
             if q == self.sink {
                 return false;
             }
-            if seen[q as usize] {
+            if seen[q] {
                 return true;
             }
-            seen[q as usize] = true;
+            seen[q] = true;
             for &l in &word.cycle {
                 q = self.step(q, l);
                 if q == self.sink {

@@ -5,7 +5,8 @@
 
 use super::alphabet::{Simplifier, partition};
 use super::dkcba::Dkcba;
-use super::{Cube, Guard};
+use super::{AutState, Cube, Guard};
+use crate::ids::{IdVec, id_type};
 use std::collections::{HashMap, HashSet};
 
 /// The minimal automaton with the same language as `d`.
@@ -16,21 +17,7 @@ use std::collections::{HashMap, HashSet};
 /// the name of their first state. Sizes never grow.
 pub fn minimise(d: &Dkcba) -> Dkcba {
     let n = d.num_states();
-    // 1. Live states: those from which some infinite run avoids the sink.
-    let mut live = vec![true; n];
-    live[d.sink as usize] = false;
-    loop {
-        let mut changed = false;
-        for q in 0..n {
-            if live[q] && !d.edges[q].iter().any(|&(_, t)| live[t as usize]) {
-                live[q] = false;
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
+    let live = live_states(d);
     // 2. The alphabet classes of all guards, and the transition table on them.
     let mut seen: HashSet<&Guard> = HashSet::new();
     let mut distinct: Vec<&Guard> = d
@@ -47,22 +34,26 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
     // order of the smallest letter leading to them, which depends only on the language,
     // not on how B or the guards were written.
     atoms.sort_by_key(|a| a.iter().map(|c| c.pos).min());
-    let table: Vec<Vec<u32>> = (0..n as u32)
+    let table: IdVec<AutState, Vec<AutState>> = d
+        .edges
+        .indices()
         .map(|q| atoms.iter().map(|a| d.step(q, a[0].pos)).collect())
         .collect();
     // 3. Moore refinement, starting from {dead states + sink} and {live states}.
-    let mut block: Vec<u32> = live.iter().map(|&l| u32::from(l)).collect();
-    let mut count = block.iter().copied().max().map_or(0, |m| m as usize + 1);
+    let mut block: IdVec<AutState, Block> = live.iter().map(|&l| Block(u32::from(l))).collect();
+    let mut count = block.iter().map(|b| b.index() + 1).max().unwrap_or(0);
     loop {
-        let mut ids: HashMap<(u32, Vec<u32>), u32> = HashMap::new();
-        let next: Vec<u32> = (0..n)
+        let mut ids: HashMap<(Block, Vec<Block>), Block> = HashMap::new();
+        let next: IdVec<AutState, Block> = d
+            .edges
+            .indices()
             .map(|q| {
                 let sig = if live[q] {
-                    table[q].iter().map(|&t| block[t as usize]).collect()
+                    table[q].iter().map(|&t| block[t]).collect()
                 } else {
                     Vec::new()
                 };
-                let len = ids.len() as u32;
+                let len = Block::new(ids.len());
                 *ids.entry((block[q], sig)).or_insert(len)
             })
             .collect();
@@ -73,35 +64,62 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
         }
         count = new_count;
     }
-    // 4. The quotient, numbered breadth-first from the initial block.
-    let sink_block = block[d.sink as usize];
-    let mut rep: Vec<Option<u32>> = vec![None; count];
-    for q in 0..n as u32 {
-        rep[block[q as usize] as usize].get_or_insert(q);
+    debug_assert_eq!(block.len(), n);
+    quotient(d, &atoms, &table, &block, count)
+}
+
+/// 1. Live states: those from which some infinite run avoids the sink.
+fn live_states(d: &Dkcba) -> IdVec<AutState, bool> {
+    let mut live = IdVec::filled(true, d.num_states());
+    live[d.sink] = false;
+    loop {
+        let mut changed = false;
+        for q in d.edges.indices() {
+            if live[q] && !d.edges[q].iter().any(|&(_, t)| live[t]) {
+                live[q] = false;
+                changed = true;
+            }
+        }
+        if !changed {
+            return live;
+        }
     }
-    let mut order: Vec<u32> = Vec::new(); // new id -> old block
-    let mut new_id: Vec<Option<u32>> = vec![None; count];
-    let mut visit = |b: u32, order: &mut Vec<u32>| -> u32 {
-        *new_id[b as usize].get_or_insert_with(|| {
-            order.push(b);
-            order.len() as u32 - 1
-        })
+}
+
+/// 4. The quotient of `d` by `block` (`count` blocks), numbered breadth-first from the
+/// initial block, its edges on the alphabet classes `atoms` (`table` per state).
+fn quotient(
+    d: &Dkcba,
+    atoms: &[Vec<Cube>],
+    table: &IdVec<AutState, Vec<AutState>>,
+    block: &IdVec<AutState, Block>,
+    count: usize,
+) -> Dkcba {
+    let sink_block = block[d.sink];
+    let mut rep: IdVec<Block, Option<AutState>> = IdVec::filled(None, count);
+    for q in d.edges.indices() {
+        rep[block[q]].get_or_insert(q);
+    }
+    let mut order: IdVec<AutState, Block> = IdVec::default(); // new id -> old block
+    let mut new_id: IdVec<Block, Option<AutState>> = IdVec::filled(None, count);
+    let mut visit = |b: Block, order: &mut IdVec<AutState, Block>| -> AutState {
+        *new_id[b].get_or_insert_with(|| order.push(b))
     };
-    visit(block[d.initial as usize], &mut order);
-    let mut edges: Vec<Vec<(Guard, u32)>> = Vec::new();
+    visit(block[d.initial], &mut order);
+    let mut edges: IdVec<AutState, Vec<(Guard, AutState)>> = IdVec::default();
     let mut simplifier = Simplifier::default();
     let mut i = 0;
     while i < order.len() {
-        let b = order[i];
+        let b = order[AutState::new(i)];
         i += 1;
         if b == sink_block {
-            edges.push(vec![(Guard::tt(), i as u32 - 1)]);
+            edges.push(vec![(Guard::tt(), AutState::new(i - 1))]);
             continue;
         }
-        let r = rep[b as usize].expect("every block has a state") as usize;
-        let mut out: Vec<(u32, Vec<Cube>)> = Vec::new();
+        let r = rep[b].expect("every block has a state");
+        let mut out: Vec<(AutState, Vec<Cube>)> = Vec::new();
         for (a, &t) in atoms.iter().zip(&table[r]) {
-            let t = visit(block[t as usize], &mut order);
+            let t = visit(block[t], &mut order);
             match out.iter_mut().find(|(u, _)| *u == t) {
                 Some((_, cs)) => cs.extend_from_slice(a),
                 None => out.push((t, a.clone())),
@@ -113,11 +131,10 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
                 .collect(),
         );
     }
-    let sink = match new_id[sink_block as usize] {
+    let sink = match new_id[sink_block] {
         Some(s) => s,
         None => {
-            order.push(sink_block);
-            let s = order.len() as u32 - 1;
+            let s = order.push(sink_block);
             edges.push(vec![(Guard::tt(), s)]);
             s
         }
@@ -128,19 +145,24 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
             if b == sink_block {
                 "sink".to_string()
             } else {
-                d.names[rep[b as usize].expect("nonempty block") as usize].clone()
+                d.names[rep[b].expect("nonempty block").index()].clone()
             }
         })
         .collect();
     Dkcba {
         aps: d.aps.clone(),
         k: d.k,
-        initial: 0,
+        initial: AutState(0),
         sink,
         edges,
         names,
     }
 }
+
+id_type!(
+    /// A block of the partition refinement.
+    Block
+);
 
 #[cfg(test)]
 mod tests {
@@ -175,7 +197,7 @@ mod tests {
             assert!(m.is_deterministic_and_complete(), "case {case}");
             assert_eq!(mm.num_states(), m.num_states(), "case {case}");
             assert_eq!(mm.num_edges(), m.num_edges(), "case {case}");
-            assert_eq!(m.edges[m.sink as usize].len(), 1);
+            assert_eq!(m.edges[m.sink].len(), 1);
             for _ in 0..20 {
                 let w = random_lasso(&mut rng, 3, 5);
                 let expect = bounded_cobuchi_accepts(&nba, &w, k);
@@ -194,15 +216,15 @@ mod tests {
         for case in 0..200 {
             let nba = random_nba(&mut rng, 3, 4);
             let d = determinise(&nba, rng.random_range(0..3));
-            let n = d.num_states() as u32;
+            let n = d.num_states();
             // A random permutation of the states.
-            let mut perm: Vec<u32> = (0..n).collect();
+            let mut perm: IdVec<AutState, AutState> = d.edges.indices().collect();
             for i in (1..perm.len()).rev() {
                 perm.swap(i, rng.random_range(0..=i));
             }
-            let mut edges = vec![Vec::new(); n as usize];
-            for (q, es) in d.edges.iter().enumerate() {
-                let mut out: Vec<(Guard, u32)> = es
+            let mut edges = IdVec::filled(Vec::new(), n);
+            for (q, es) in d.edges.iter_enumerated() {
+                let mut out: Vec<(Guard, AutState)> = es
                     .iter()
                     .map(|(g, t)| {
                         let mut cubes = Vec::new();
@@ -221,23 +243,23 @@ mod tests {
                                 None => cubes.push(c),
                             }
                         }
-                        (Guard { cubes }, perm[*t as usize])
+                        (Guard { cubes }, perm[*t])
                     })
                     .collect();
                 out.reverse();
-                edges[perm[q] as usize] = out;
+                edges[perm[q]] = out;
             }
             let e = Dkcba {
-                initial: perm[d.initial as usize],
-                sink: perm[d.sink as usize],
+                initial: perm[d.initial],
+                sink: perm[d.sink],
                 edges,
-                names: vec![String::new(); n as usize],
+                names: vec![String::new(); n],
                 ..d.clone()
             };
             let (m1, m2) = (minimise(&d), minimise(&e));
             assert_eq!(m1.num_states(), m2.num_states(), "case {case}");
             assert_eq!((m1.initial, m1.sink), (m2.initial, m2.sink), "case {case}");
-            for q in 0..m1.num_states() as u32 {
+            for q in m1.edges.indices() {
                 for l in 0..8u64 {
                     assert_eq!(m1.step(q, l), m2.step(q, l), "case {case}");
                 }
@@ -256,11 +278,11 @@ mod tests {
             let m = minimise(&determinise(&nba, rng.random_range(0..3)));
             let n = m.num_states();
             // States with an infinite sink-free run (nonempty language).
-            let mut live = vec![true; n];
-            live[m.sink as usize] = false;
+            let mut live: IdVec<AutState, bool> = IdVec::filled(true, n);
+            live[m.sink] = false;
             for _ in 0..n {
-                for q in 0..n {
-                    if live[q] && (0..4u64).all(|l| !live[m.step(q as u32, l) as usize]) {
+                for q in m.edges.indices() {
+                    if live[q] && (0..4u64).all(|l| !live[m.step(q, l)]) {
                         live[q] = false;
                     }
                 }
@@ -271,18 +293,16 @@ mod tests {
                 "only the sink has an empty language"
             );
             // Pairs reachable backwards from a (live, dead) pair are distinguishable.
-            let mut dist: Vec<Vec<bool>> = (0..n)
-                .map(|p| (0..n).map(|q| live[p] != live[q]).collect())
+            let mut dist: IdVec<AutState, IdVec<AutState, bool>> = m
+                .edges
+                .indices()
+                .map(|p| m.edges.indices().map(|q| live[p] != live[q]).collect())
                 .collect();
             loop {
                 let mut changed = false;
-                for p in 0..n {
-                    for q in 0..n {
-                        if !dist[p][q]
-                            && (0..4u64).any(|l| {
-                                dist[m.step(p as u32, l) as usize][m.step(q as u32, l) as usize]
-                            })
-                        {
+                for p in m.edges.indices() {
+                    for q in m.edges.indices() {
+                        if !dist[p][q] && (0..4u64).any(|l| dist[m.step(p, l)][m.step(q, l)]) {
                             dist[p][q] = true;
                             changed = true;
                         }

@@ -193,7 +193,7 @@ pub(crate) fn safety_witness(a: &Nba, d: &Dkcba) -> Result<Option<Lasso>, TooLar
         |&(p, s)| {
             let mut v = Vec::new();
             for (g, p2) in &a.edges[p as usize] {
-                for (h, s2) in &d.edges[s as usize] {
+                for (h, s2) in &d.edges[s] {
                     if *s2 == d.sink {
                         continue;
                     }

@@ -100,7 +100,7 @@ pub(crate) fn dkcba_to_dot(d: &Dkcba, name: &str) -> String {
     header(&mut out, name);
     let _ = writeln!(out, "  node [shape=box, style=rounded];");
     for q in 0..d.num_states() {
-        let style = if q as u32 == d.sink {
+        let style = if q == d.sink.index() {
             ", style=\"rounded,filled\", fillcolor=lightgrey"
         } else {
             ""

@@ -46,7 +46,7 @@ pub(crate) fn guard_label(g: &Guard) -> String {
 }
 
 /// No two edges of a state share a letter.
-pub fn is_deterministic(edges: &[Vec<(Guard, u32)>]) -> bool {
+pub fn is_deterministic<T>(edges: &[Vec<(Guard, T)>]) -> bool {
     edges.iter().all(|es| {
         es.iter().enumerate().all(|(i, (g, _))| {
             es[i + 1..].iter().all(|(h, _)| {
@@ -59,7 +59,7 @@ pub fn is_deterministic(edges: &[Vec<(Guard, u32)>]) -> bool {
 }
 
 /// Every state has an edge for every letter.
-pub(crate) fn is_complete(edges: &[Vec<(Guard, u32)>]) -> bool {
+pub(crate) fn is_complete<T>(edges: &[Vec<(Guard, T)>]) -> bool {
     edges.iter().all(|es| {
         let all: Vec<Cube> = es
             .iter()
@@ -69,16 +69,20 @@ pub(crate) fn is_complete(edges: &[Vec<(Guard, u32)>]) -> bool {
     })
 }
 
-struct Header<'a> {
+/// What the HOA writer prints of an automaton whose states are `T`s.
+struct Header<'a, T> {
     name: &'a str,
     aps: &'a [String],
-    initial: u32,
+    initial: T,
     acc_name: &'a str,
     acceptance: &'a str,
-    edges: &'a [Vec<(Guard, u32)>],
+    edges: &'a [Vec<(Guard, T)>],
 }
 
-fn write_automaton(h: &Header<'_>, marked: impl Fn(usize) -> bool) -> String {
+fn write_automaton<T: std::fmt::Display>(
+    h: &Header<'_, T>,
+    marked: impl Fn(usize) -> bool,
+) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "HOA: v1");
     let _ = writeln!(s, "tool: \"kobuchi\" {}", quoted(env!("CARGO_PKG_VERSION")));
@@ -142,7 +146,7 @@ pub fn dkcba_to_hoa(d: &Dkcba, name: &str) -> String {
             acceptance: "1 Fin(0)",
             edges: &d.edges,
         },
-        |q| q == d.sink as usize,
+        |q| q == d.sink.index(),
     )
 }
 

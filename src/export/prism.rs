@@ -3,6 +3,7 @@
 //! translation of an LTL formula into Storm/PRISM property syntax over those labels.
 //! PRISM has no SMDP type: dwell times appear only as the reward structures.
 
+use crate::automata::AutState;
 use crate::ltl::{Formula, Ltl};
 use crate::smdp::explicit::{ExplicitModel, ModelType, Value};
 use crate::smdp::names::label_name;
@@ -347,7 +348,7 @@ pub fn product_compact(
     let nq = d.num_states();
     for &l in &used {
         // The most common successor is the default; only the others are tested.
-        let succ: Vec<u32> = (0..nq as u32).map(|q| d.step(q, l)).collect();
+        let succ: Vec<AutState> = d.edges.indices().map(|q| d.step(q, l)).collect();
         let mut counts = std::collections::BTreeMap::new();
         for &t in &succ {
             *counts.entry(t).or_insert(0usize) += 1;
@@ -356,7 +357,7 @@ pub fn product_compact(
             .iter()
             .max_by_key(|&(t, n)| (*n, std::cmp::Reverse(*t)))
             .map(|(&t, _)| t)
-            .unwrap_or(0);
+            .unwrap_or_default();
         let _ = write!(out, "formula delta_{l} = ");
         let mut open = 0;
         for (q, &t) in succ.iter().enumerate() {

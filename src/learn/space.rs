@@ -3,6 +3,7 @@
 //! of the state being entered. Built from the simulator's structure and the automaton,
 //! never from T.
 
+use crate::automata::AutState;
 use crate::automata::dkcba::Dkcba;
 use crate::smdp::sim::Simulator;
 use crate::smdp::{ActionId, StateId};
@@ -56,7 +57,7 @@ impl Space {
         let mut delta = vec![0u32; (nq * ns) as usize];
         for q in 0..nq {
             for s in 0..ns {
-                delta[(q * ns + s) as usize] = aut.step(q, letters[s as usize]);
+                delta[(q * ns + s) as usize] = aut.step(AutState(q), letters[s as usize]).0;
             }
         }
         let mut pre_start = vec![0u32; (ns * nq + 1) as usize];
@@ -90,13 +91,13 @@ impl Space {
             mp_start.push(mp_action.len() as u32);
         }
         let s0 = sim.initial().0;
-        let q0 = delta[(aut.initial * ns + s0) as usize];
+        let q0 = delta[(aut.initial.0 * ns + s0) as usize];
         let mut allowed = FixedBitSet::with_capacity((ns * nq) as usize);
         allowed.insert_range(..);
         Space {
             ns,
             nq,
-            sink: aut.sink,
+            sink: aut.sink.0,
             initial: s0 * nq + q0,
             mp_start,
             mp_action,

@@ -3,7 +3,7 @@
 //! meaning (counters since the last `a` and the last `b`), and W_p by a plain fixpoint.
 
 use crate::automata::dkcba::Dkcba;
-use crate::automata::{Cube, Guard};
+use crate::automata::{AutState, Cube, Guard};
 use crate::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
 
 /// The N×N robot of docs/semantics.md.
@@ -125,9 +125,12 @@ pub fn counting_dkcba(k: u32) -> Dkcba {
     Dkcba {
         aps: ["a", "b", "c"].map(String::from).to_vec(),
         k,
-        initial: id(0, 0),
-        sink,
-        edges,
+        initial: AutState(id(0, 0)),
+        sink: AutState(sink),
+        edges: edges
+            .into_iter()
+            .map(|es: Vec<(Guard, u32)>| es.into_iter().map(|(g, t)| (g, AutState(t))).collect())
+            .collect(),
         names,
     }
 }
@@ -145,12 +148,12 @@ pub fn exact_wp(smdp: &Smdp, aut: &Dkcba) -> Vec<Vec<bool>> {
     let ns = smdp.num_states();
     let mut win = vec![vec![true; nq]; ns];
     for w in win.iter_mut() {
-        w[aut.sink as usize] = false;
+        w[aut.sink.index()] = false;
     }
     let pair_ok = |win: &Vec<Vec<bool>>, c: &Choice, q: usize| {
         c.outcomes.iter().all(|o| {
             let t = o.target.0 as usize;
-            win[t][aut.step(q as u32, letter[t]) as usize]
+            win[t][aut.step(AutState::new(q), letter[t]).index()]
         })
     };
     loop {

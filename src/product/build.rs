@@ -57,9 +57,9 @@ impl AutStep {
             .collect();
         let classes = letters.len();
         let mut next = Vec::with_capacity(d.num_states() * classes);
-        for q in 0..d.num_states() as u32 {
+        for q in d.edges.indices() {
             for &l in &letters {
-                next.push(d.step(q, l));
+                next.push(d.step(q, l).0);
             }
         }
         AutStep {
@@ -260,10 +260,10 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
     let s0 = smdp.initial.0;
     Product {
         num_aut_states: nf32,
-        aut_sink: d.sink,
+        aut_sink: d.sink.0,
         model_state: model_state.into(),
         aut_state: aut_state.into(),
-        initial: ProdState(s0 * nf32 + step.step(d.initial, s0)),
+        initial: ProdState(s0 * nf32 + step.step(d.initial.0, s0)),
         choice_start,
         choice_action: choice_action.into(),
         choice_model: choice_model.into(),
@@ -375,7 +375,7 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
     let mut index = Index::new(smdp.num_states().saturating_mul(nf), dense_max);
     let mut p = Product {
         num_aut_states: nf as u32,
-        aut_sink: d.sink,
+        aut_sink: d.sink.0,
         model_state: Default::default(),
         aut_state: Default::default(),
         initial: ProdState(0),
@@ -388,7 +388,7 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
         succ_outcome: Vec::new(),
     };
     let s0 = smdp.initial.0;
-    let q0 = step.step(d.initial, s0);
+    let q0 = step.step(d.initial.0, s0);
     index.get_or_insert(s0 as u64 * nf64 + q0 as u64, 0);
     p.model_state.push(s0);
     p.aut_state.push(q0);

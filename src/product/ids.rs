@@ -3,8 +3,8 @@
 //! product states ([`StateSet`]). A model state is `smdp::StateId`, an automaton state
 //! `automata::AutState`: the three cannot be swapped without the compiler noticing.
 
-pub use crate::ids::{IdSet, IdVec, Idx};
 use crate::ids::id_type;
+pub use crate::ids::{IdSet, IdVec, Idx};
 
 id_type!(
     /// A product state: the pair (`model_state[i]`, `aut_state[i]`) of a [`super::Product`].
@@ -93,4 +93,3 @@ impl ExactSizeIterator for ChoiceRange {}
 pub type StateSet = IdSet<ProdState>;
 /// A set of product choices.
 pub type ChoiceSet = IdSet<ProdChoice>;
-

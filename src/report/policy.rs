@@ -65,14 +65,11 @@ pub(crate) fn save_learned(problem: &Problem, r: &crate::learn::LearnResult) -> 
     let (m, d) = (&problem.smdp, problem.dkcba());
     let mut rules = Vec::new();
     for s in 0..m.num_states() as u32 {
-        for q in 0..d.num_states() as u32 {
-            if q == d.sink {
-                continue;
-            }
-            if let Some(a) = r.action(s, q) {
+        for q in d.edges.indices().filter(|&q| q != d.sink) {
+            if let Some(a) = r.action(s, q.0) {
                 rules.push((
                     m.states[s as usize].clone(),
-                    d.names[q as usize].clone(),
+                    d.names[q.index()].clone(),
                     vec![(m.actions[a.0 as usize].clone(), 1.0)],
                 ));
             }

@@ -5,7 +5,7 @@
 #![allow(dead_code)]
 
 use kobuchi::automata::dkcba::Dkcba;
-use kobuchi::automata::{Cube, Guard};
+use kobuchi::automata::{AutState, Cube, Guard};
 use kobuchi::smdp::{ActionId, Choice, Dwell, Outcome, Smdp, StateId};
 
 /// A counter automaton written from the meaning of `G F r1 & … & G !f1 & …`
@@ -46,9 +46,12 @@ pub fn counter_dkcba(aps: &[&str], recur: &[usize], forbid: &[usize], k: u32) ->
     Dkcba {
         aps: aps.iter().map(|s| s.to_string()).collect(),
         k,
-        initial: 0,
-        sink,
-        edges,
+        initial: AutState(0),
+        sink: AutState(sink),
+        edges: edges
+            .into_iter()
+            .map(|es: Vec<(Guard, u32)>| es.into_iter().map(|(g, t)| (g, AutState(t))).collect())
+            .collect(),
         names,
     }
 }
