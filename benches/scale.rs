@@ -75,7 +75,10 @@ fn check(c: &mut Criterion) {
             let r = max_reach(&p, &w, 1e-10);
             let risk = succ_risk(&p, &smdp, spec.risk);
             let v = min_risk_scc(&p, &w, &risk, spec.gamma_r, 1e-9);
-            black_box((r.values[p.initial.index()], v.iterations))
+            black_box((
+                r.values[kobuchi::product::ProdState::new(p.initial.index())],
+                v.iterations,
+            ))
         })
     });
     g.finish();

@@ -65,10 +65,10 @@ fn main() {
         p.num_transitions(),
         d.num_states(),
         w.states.count_ones(..),
-        r.values[p.initial.index()],
+        r.values[kobuchi::product::ProdState::new(p.initial.index())],
         r.error_bound(),
         r.iterations,
-        mr.values[p.initial.index()],
+        mr.values[kobuchi::product::ProdState::new(p.initial.index())],
         mr.error_bound(spec.gamma_r),
         mr.iterations,
         pol.iter().filter(|x| x.is_some()).count()
@@ -85,7 +85,11 @@ fn main() {
         let diff = w
             .states
             .ones()
-            .map(|s| (j.values[s] - mr.values[s]).abs())
+            .map(|s| {
+                (j.values[kobuchi::product::ProdState::new(s)]
+                    - mr.values[kobuchi::product::ProdState::new(s)])
+                .abs()
+            })
             .fold(0.0, f64::max);
         println!(
             "  Jacobi: {} sweeps; max |Jacobi − SCC| on W = {diff:.2e}; same π_win: {}",
@@ -101,7 +105,7 @@ fn main() {
         let diff = w
             .states
             .ones()
-            .map(|s| (e1[s] - e2[s]).abs())
+            .map(|s| (e1[kobuchi::product::ProdState::new(s)] - e2[s]).abs())
             .fold(0.0, f64::max);
         println!("  policy evaluation: max difference on W = {diff:.2e}");
     }

@@ -170,22 +170,6 @@ impl<I: Idx, T> IndexMut<I> for IdVec<I, T> {
     }
 }
 
-/// Positions stay usable where a loop runs over raw positions (tests, oracles).
-impl<I, T> Index<usize> for IdVec<I, T> {
-    type Output = T;
-    #[inline]
-    fn index(&self, i: usize) -> &T {
-        &self.raw[i]
-    }
-}
-
-impl<I, T> IndexMut<usize> for IdVec<I, T> {
-    #[inline]
-    fn index_mut(&mut self, i: usize) -> &mut T {
-        &mut self.raw[i]
-    }
-}
-
 impl<'a, I, T> IntoIterator for &'a IdVec<I, T> {
     type Item = &'a T;
     type IntoIter = std::slice::Iter<'a, T>;

@@ -67,8 +67,8 @@ fn truth(n: u32, k: u32, initial: Option<&str>) -> Truth {
         wp: a.winning.pairs.count_ones(..),
         reach_states: a.reachable.count_ones(..),
         reach_w: a.winning.states.intersection(&a.reachable).count(),
-        sat_prob: a.reach.values[init],
-        risk: in_w.then(|| a.risk.values[init]),
+        sat_prob: a.reach.values[kobuchi::product::ProdState::new(init)],
+        risk: in_w.then(|| a.risk.values[kobuchi::product::ProdState::new(init)]),
     }
 }
 
@@ -378,7 +378,7 @@ fn optimal_policy_attains_the_optimum() {
                 a.params.gamma_r,
             );
             for s in a.reachable.ones() {
-                let opt = a.reach.values[s];
+                let opt = a.reach.values[kobuchi::product::ProdState::new(s)];
                 assert!(
                     (sat[s] - opt).abs() <= 1e-9,
                     "{}: state {s}: π* gives {} but Pr_max = {opt}",
@@ -386,7 +386,7 @@ fn optimal_policy_attains_the_optimum() {
                     sat[s]
                 );
                 if a.winning.states.contains(s) {
-                    let v = a.risk.values[s];
+                    let v = a.risk.values[kobuchi::product::ProdState::new(s)];
                     assert!(
                         (risk[s] - v).abs() <= 1e-8 * v.max(1.0),
                         "{}: state {s}: risk {} vs min {v}",

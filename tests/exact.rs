@@ -240,8 +240,8 @@ fn product_follows_counter_semantics_on_robot5() {
         let radix = k as usize + 1;
         for i in 0..p.num_states() {
             let (s, q) = (i / nf, i % nf);
-            assert_eq!(p.model_state[i] as usize, s);
-            assert_eq!(p.aut_state[i] as usize, q);
+            assert_eq!(p.model_state[ProdState::new(i)] as usize, s);
+            assert_eq!(p.aut_state[ProdState::new(i)] as usize, q);
             let choices = p.choices(ProdState(i as u32));
             assert_eq!(choices.len(), m.choices[s].len());
             for (ci, c) in choices.enumerate() {
@@ -295,7 +295,7 @@ fn check_reachable_is_part_of_full(m: &Smdp, d: &Dkcba) {
     let f = full(m, d);
     let r = reachable(m, d);
     let nf = d.num_states() as u32;
-    let to_full = |i: u32| r.model_state[i as usize] * nf + r.aut_state[i as usize];
+    let to_full = |i: u32| r.model_state[ProdState(i)] * nf + r.aut_state[ProdState(i)];
     assert_eq!(to_full(r.initial.0), f.initial.0);
     let reach = f.reachable();
     assert_eq!(reach.count(), r.num_states());
@@ -353,10 +353,15 @@ fn check_reach(p: &Product) {
     let r = max_reach(p, &w, 1e-10);
     assert!(r.error_bound() <= 1e-10, "bound {}", r.error_bound());
     for s in 0..p.num_states() {
-        assert!(r.lower[s] <= r.values[s] && r.values[s] <= r.upper[s]);
+        assert!(
+            r.lower[ProdState::new(s)] <= r.values[ProdState::new(s)]
+                && r.values[ProdState::new(s)] <= r.upper[ProdState::new(s)]
+        );
         if w.states.contains(s) {
-            assert_eq!(r.values[s], 1.0);
-            let c = r.policy[s].expect("W state has a policy").index();
+            assert_eq!(r.values[ProdState::new(s)], 1.0);
+            let c = r.policy[ProdState::new(s)]
+                .expect("W state has a policy")
+                .index();
             assert!(w.allows(ProdChoice::new(c)), "policy on W stays in W_p");
         }
     }
@@ -433,16 +438,18 @@ fn hand_solved_retry_or_risk() {
         for (i, &vi) in v.iter().enumerate() {
             let s = i; // state (s0, counter i)
             assert!(
-                (r.values[s] - vi).abs() < 1e-10,
+                (r.values[ProdState::new(s)] - vi).abs() < 1e-10,
                 "K={k} i={i}: {} vs {vi}",
-                r.values[s]
+                r.values[ProdState::new(s)]
             );
             assert!(!w.states.contains(s));
         }
         assert!(w.states.contains(nf)); // (g, 0)
-        assert_eq!(r.values[2 * nf], 0.0); // (d, 0) is doomed
+        assert_eq!(r.values[ProdState::new(2 * nf)], 0.0); // (d, 0) is doomed
         let ev = evaluate_safety(&p, &r.policy);
-        assert!((ev[p.initial.index()] - r.values[p.initial.index()]).abs() < 1e-10);
+        assert!(
+            (ev[p.initial.index()] - r.values[ProdState::new(p.initial.index())]).abs() < 1e-10
+        );
     }
 }
 
@@ -466,12 +473,15 @@ fn self_loop_tie_does_not_trap_the_policy() {
     let p = full(&m, &d);
     let mut target = FixedBitSet::with_capacity(p.num_states());
     target.insert(p.initial.index() + 2); // (g, q0): state 1*|F| + 0 with |F| = 2
-    assert_eq!(p.model_state[p.initial.index() + 2], 1);
+    assert_eq!(p.model_state[ProdState::new(p.initial.index() + 2)], 1);
     let r = max_reach_target(&p, &target, 1e-12);
-    assert!((r.values[0] - 0.5).abs() < 1e-12);
+    assert!((r.values[ProdState::new(0)] - 0.5).abs() < 1e-12);
     let ev = evaluate_reach(&p, &r.policy, &target);
     assert!((ev[0] - 0.5).abs() < 1e-12, "policy value {}", ev[0]);
-    assert_eq!(p.choice_action[r.policy[0].unwrap().index()], ActionId(1));
+    assert_eq!(
+        p.choice_action[r.policy[ProdState::new(0)].unwrap()],
+        ActionId(1)
+    );
 }
 
 /// A cycle of two states (an end component) where looping ties with leaving: the
@@ -499,7 +509,7 @@ fn end_component_tie_reaches_its_exit() {
     let r = max_reach_target(&p, &target, 1e-12);
     let ev = evaluate_reach(&p, &r.policy, &target);
     for s in [0, nf] {
-        assert!((r.values[s] - 0.25).abs() < 1e-12);
+        assert!((r.values[ProdState::new(s)] - 0.25).abs() < 1e-12);
         assert!((ev[s] - 0.25).abs() < 1e-12, "state {s}: {}", ev[s]);
     }
 }
@@ -523,7 +533,7 @@ fn check_risk(m: &Smdp, p: &Product, gamma: f64) {
     let vmax = w
         .states
         .ones()
-        .map(|s| r.values[s].abs())
+        .map(|s| r.values[ProdState::new(s)].abs())
         .fold(1.0, f64::max);
     let noise = gamma / (1.0 - gamma) * 4.0 * f64::EPSILON * vmax;
     assert!(
@@ -534,14 +544,17 @@ fn check_risk(m: &Smdp, p: &Product, gamma: f64) {
     let lp = min_risk_lp(p, &w, &risk, gamma).expect("LP solves");
     assert_all_close(&r.values, &lp, 1e-7, "risk VI vs LP");
     for s in 0..p.num_states() {
-        assert_eq!(w.states.contains(s), r.policy[s].is_some());
-        if let Some(c) = r.policy[s] {
+        assert_eq!(w.states.contains(s), r.policy[ProdState::new(s)].is_some());
+        if let Some(c) = r.policy[ProdState::new(s)] {
             assert!(w.allows(c));
         }
     }
     let ev = evaluate_risk(p, &r.policy, &risk, gamma);
     for s in w.states.ones() {
-        assert!(close(ev[s], r.values[s], 1e-9), "π_win attains V* at {s}");
+        assert!(
+            close(ev[s], r.values[ProdState::new(s)], 1e-9),
+            "π_win attains V* at {s}"
+        );
     }
 }
 
@@ -577,9 +590,9 @@ fn hand_solved_risk() {
     let w = winning(&p);
     let risk = succ_risk_with(&p, &m, mean_plus_std);
     let r = min_risk(&p, &w, &risk, 0.9, 1e-12);
-    assert!((r.values[0] - 10.0).abs() < 1e-11);
-    assert!((r.q[1] - (3.0 + 9.0)).abs() < 1e-11);
-    assert_eq!(r.policy[0], Some(ProdChoice(0)));
+    assert!((r.values[ProdState::new(0)] - 10.0).abs() < 1e-11);
+    assert!((r.q[ProdChoice::new(1)] - (3.0 + 9.0)).abs() < 1e-11);
+    assert_eq!(r.policy[ProdState::new(0)], Some(ProdChoice(0)));
 }
 
 /// Asking for more precision than doubles hold stops at the floating-point fixpoint
@@ -613,7 +626,7 @@ proptest! {
         within.extend((0..p.num_states()).filter(|_| rng.random_bool(0.8)));
         let m = mecs(&p, &within);
         for s in 0..p.num_states() {
-            let id = m.id[s];
+            let id = m.id[ProdState::new(s)];
             if id == u32::MAX {
                 continue;
             }
@@ -621,7 +634,7 @@ proptest! {
             let internal: Vec<ProdChoice> = p.choices(ProdState(s as u32)).filter(|&c| m.internal.contains(c)).collect();
             prop_assert!(!internal.is_empty());
             for c in p.choices(ProdState(s as u32)) {
-                let inside = p.succs(c).all(|e| m.id[p.succ_target[e].index()] == id);
+                let inside = p.succs(c).all(|e| m.id[ProdState::new(p.succ_target[e].index())] == id);
                 prop_assert_eq!(inside, m.internal.contains(c));
             }
             // Mutual reachability through internal choices.
@@ -640,7 +653,7 @@ proptest! {
                 }
             }
             for (t, &seen_t) in seen.iter().enumerate() {
-                prop_assert_eq!(seen_t, m.id[t] == id, "state {} from {}", t, s);
+                prop_assert_eq!(seen_t, m.id[ProdState::new(t)] == id, "state {} from {}", t, s);
             }
         }
         // The largest subset of `within` where every state has a choice staying in it
@@ -654,7 +667,7 @@ proptest! {
             c = next;
         }
         for (s, &closed) in c.iter().enumerate() {
-            prop_assert!(m.id[s] == u32::MAX || closed);
+            prop_assert!(m.id[ProdState::new(s)] == u32::MAX || closed);
         }
     }
 }
@@ -687,7 +700,7 @@ proptest! {
         assert_all_close(&r.values, &lp, 1e-7, "risk VI vs LP");
         let ev = evaluate_risk(&p, &r.policy, &risk, 0.9);
         for s in w.states.ones() {
-            prop_assert!(close(ev[s], r.values[s], 1e-9));
+            prop_assert!(close(ev[s], r.values[ProdState::new(s)], 1e-9));
         }
     }
 }
@@ -812,7 +825,7 @@ fn check_risk_scc(m: &Smdp, p: &Product, gamma: f64, eps: f64) {
     let vmax = w
         .states
         .ones()
-        .map(|s| r.values[s].abs())
+        .map(|s| r.values[ProdState::new(s)].abs())
         .fold(1.0, f64::max);
     let noise = gamma / ((1.0 - gamma) * (1.0 - gamma)) * 4.0 * f64::EPSILON * vmax;
     assert!(
@@ -832,11 +845,14 @@ fn check_risk_scc(m: &Smdp, p: &Product, gamma: f64, eps: f64) {
         assert_all_close(&r.values, &lp, 1e-7, "SCC Gauss–Seidel vs LP");
     }
     for s in 0..p.num_states() {
-        assert_eq!(w.states.contains(s), r.policy[s].is_some());
+        assert_eq!(w.states.contains(s), r.policy[ProdState::new(s)].is_some());
     }
     let ev = evaluate_risk(p, &r.policy, &risk, gamma);
     for s in w.states.ones() {
-        assert!(close(ev[s], r.values[s], 1e-9), "π_win attains V* at {s}");
+        assert!(
+            close(ev[s], r.values[ProdState::new(s)], 1e-9),
+            "π_win attains V* at {s}"
+        );
     }
 }
 

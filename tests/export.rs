@@ -796,7 +796,15 @@ fn check_product_export(
     let split = |v: &[i64]| (nm.index[&v[..k]] as i64, v[k]);
     // Product states by (s, q).
     let by_pair: std::collections::HashMap<(i64, i64), usize> = (0..p.num_states())
-        .map(|i| ((p.model_state[i] as i64, p.aut_state[i] as i64), i))
+        .map(|i| {
+            (
+                (
+                    p.model_state[ProdState::new(i)] as i64,
+                    p.aut_state[ProdState::new(i)] as i64,
+                ),
+                i,
+            )
+        })
         .collect();
     let mut seen = BTreeSet::new();
     let mut actions_of: BTreeMap<(i64, i64), Vec<String>> = BTreeMap::new();
@@ -837,7 +845,10 @@ fn check_product_export(
                 let c = pi[i]
                     .map(|c| c.index())
                     .unwrap_or(p.choices(ProdState(i as u32)).first().index());
-                assert_eq!(acts[0], m.actions[p.choice_action[c].0 as usize]);
+                assert_eq!(
+                    acts[0],
+                    m.actions[p.choice_action[ProdChoice::new(c)].0 as usize]
+                );
             }
         }
     }
@@ -861,8 +872,8 @@ fn check_product_export(
     assert_eq!(
         split(&init),
         (
-            p.model_state[p.initial.index()] as i64,
-            p.aut_state[p.initial.index()] as i64
+            p.model_state[ProdState::new(p.initial.index())] as i64,
+            p.aut_state[ProdState::new(p.initial.index())] as i64
         )
     );
     seen.len()
@@ -922,12 +933,14 @@ fn product_and_induced_round_trip_random() {
         for (_, val, v) in &r.rewards["risk"] {
             let (s, q) = (val[0] as u32, val[1] as u32);
             let i = (0..p.num_states())
-                .find(|&i| p.model_state[i] == s && p.aut_state[i] == q)
+                .find(|&i| {
+                    p.model_state[ProdState::new(i)] == s && p.aut_state[ProdState::new(i)] == q
+                })
                 .unwrap();
             let c = policy[i]
                 .map(|c| c.index())
                 .unwrap_or(p.choices(ProdState(i as u32)).first().index());
-            let ch = &m.choices[s as usize][p.choice_model[c] as usize];
+            let ch = &m.choices[s as usize][p.choice_model[ProdChoice::new(c)] as usize];
             let want: f64 = ch
                 .outcomes
                 .iter()

@@ -61,8 +61,8 @@ fn learned_wp_is_always_a_superset_of_the_exact_one() {
             for c in prod.choices(ProdState(i as u32)) {
                 if truth.winning.pairs.contains(c.index()) {
                     assert!(r.in_wp(
-                        prod.model_state[i],
-                        prod.aut_state[i],
+                        prod.model_state[ProdState::new(i)],
+                        prod.aut_state[ProdState::new(i)],
                         prod.choice_action[c]
                     ));
                 }

@@ -412,7 +412,7 @@ fn explicit_models_have_nontrivial_winning_regions() {
         for s in 0..p.num_states() as u32 {
             for c in p.choices(ProdState(s)) {
                 if w.allows(c) {
-                    let ms = &m.states[p.model_state[s as usize] as usize];
+                    let ms = &m.states[p.model_state[ProdState::new(s as usize)] as usize];
                     got.insert(format!("{ms}:{}", m.actions[p.choice_action[c].0 as usize]));
                 }
             }

@@ -184,7 +184,7 @@ fn interval_iteration_with_point_intervals_is_the_exact_analysis() {
         // Pr_max: against the exact interval iteration of exact::reach.
         let b = reach_bounds(&point_imdp(p, &truth, None), 1e-14, 10_000_000);
         for s in 0..p.num_states() {
-            let v = truth.reach.values[s];
+            let v = truth.reach.values[ProdState::new(s)];
             assert!(b.lo[s] <= v + 1e-9 && v <= b.hi[s] + 1e-9, "{} {s}", c.name);
             assert!(
                 b.hi[s] - b.lo[s] <= 1e-9,

@@ -114,7 +114,7 @@ fn optimal_policy_round_trips_and_attains_249_over_256_on_robot5() {
         assert!(pr.a.winning.states.count_ones(..) > 0);
         assert_eq!(ev.stays_in_w, pr.a.winning.states);
         for s in pr.a.winning.states.ones() {
-            let (x, y) = (ev.risk[s], pr.a.risk.values[s]);
+            let (x, y) = (ev.risk[s], pr.a.risk.values[ProdState::new(s)]);
             assert!(
                 (x - y).abs() <= 1e-8 * y.abs().max(1.0),
                 "state {s}: risk {x} vs {y}"
@@ -134,13 +134,14 @@ fn into_c(pr: &Problem) -> (u32, usize) {
     let (p, m) = (&pr.a.product, &pr.smdp);
     for s in pr.a.bfs_order() {
         if p.is_rejecting(s)
-            || pr.a.reach.values[s.index()] <= 0.0
+            || pr.a.reach.values[ProdState::new(s.index())] <= 0.0
             || pr.a.policy.choice(s.index()).is_none()
         {
             continue;
         }
         for c in p.choices(s) {
-            let hits = m.choices[p.model_state[s.index()] as usize][p.choice_model[c] as usize]
+            let hits = m.choices[p.model_state[ProdState::new(s.index())] as usize]
+                [p.choice_model[c] as usize]
                 .outcomes
                 .iter()
                 .any(|o| m.labels[o.target.0 as usize].iter().any(|l| l == "c"));
@@ -159,12 +160,13 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
     let (_, _, text) = round_trip(&pr);
     let (s, c) = into_c(&pr);
     let (st, mem) = (
-        &m.states[p.model_state[s as usize] as usize],
-        &d.names[p.aut_state[s as usize] as usize],
+        &m.states[p.model_state[ProdState::new(s as usize)] as usize],
+        &d.names[p.aut_state[ProdState::new(s as usize)] as usize],
     );
-    let old =
-        &m.actions[p.choice_action[pr.a.policy.choice(s as usize).unwrap() as usize].0 as usize];
-    let new = &m.actions[p.choice_action[c].0 as usize];
+    let old = &m.actions[p.choice_action
+        [ProdChoice::new(pr.a.policy.choice(s as usize).unwrap() as usize)]
+    .0 as usize];
+    let new = &m.actions[p.choice_action[ProdChoice::new(c)].0 as usize];
     let q = |x: &str| serde_json::to_string(x).unwrap();
     let line = format!(
         "{{\"state\": {}, \"memory\": {}, \"action\": {}}}",
@@ -189,9 +191,9 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
     let (r, ev) = evaluate::report(&inputs(&pr), &pr.a, &pol, cov);
     // The loss at s, computed from the definition with Pr_max.
     let v = &pr.a.reach.values;
-    let expected_loss = v[s as usize]
+    let expected_loss = v[ProdState::new(s as usize)]
         - p.succs(ProdChoice::new(c))
-            .map(|e| p.succ_prob[e] * v[p.succ_target[e].index()])
+            .map(|e| p.succ_prob[e] * v[ProdState::new(p.succ_target[e].index())])
             .sum::<f64>();
     assert!(
         expected_loss > 1e-3,
@@ -205,7 +207,7 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
     // gap at the initial state = Σ visits × loss (performance difference identity), and
     // the evaluation equals the oracle's on the deterministic edited policy.
     let init = p.initial.index();
-    let gap = v[init] - ev.sat[init];
+    let gap = v[ProdState::new(init)] - ev.sat[init];
     let sum: f64 = (0..p.num_states()).map(|x| ev.visits[x] * ev.loss[x]).sum();
     assert!(
         gap > 0.0 && (gap - sum).abs() <= 1e-9,
@@ -346,7 +348,10 @@ fn undefined_states_can_be_filled_uniformly_and_are_counted() {
     assert_eq!(
         cov.defined,
         (0..pr.a.product.num_states())
-            .filter(|&s| pr.smdp.states[pr.a.product.model_state[s] as usize] == "(5,5)")
+            .filter(
+                |&s| pr.smdp.states[pr.a.product.model_state[ProdState::new(s)] as usize]
+                    == "(5,5)"
+            )
             .count()
     );
     let ev = evaluate(
@@ -360,7 +365,7 @@ fn undefined_states_can_be_filled_uniformly_and_are_counted() {
         .unwrap(),
     );
     let init = pr.a.product.initial.index();
-    assert!(ev.sat[init] < pr.a.reach.values[init]);
+    assert!(ev.sat[init] < pr.a.reach.values[ProdState::new(init)]);
 }
 
 #[test]
@@ -385,12 +390,12 @@ fn memoryless_csv_policy_is_lifted_to_every_memory() {
     let p = &pr.a.product;
     for s in 0..p.num_states() {
         let d = pol.get(s).unwrap();
-        let name = &m.states[p.model_state[s] as usize];
+        let name = &m.states[p.model_state[ProdState::new(s)] as usize];
         let acts: Vec<(&str, f64)> = d
             .iter()
             .map(|&(c, x)| {
                 (
-                    m.actions[p.choice_action[c as usize].0 as usize].as_str(),
+                    m.actions[p.choice_action[ProdChoice::new(c as usize)].0 as usize].as_str(),
                     x,
                 )
             })
@@ -524,7 +529,10 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
     for s in 0..p.num_states() {
         let key = e.state_name((s) as u32);
         let storm = pmax[&key].as_f64().unwrap();
-        assert!((storm - pr.a.reach.values[s]).abs() <= 1e-9, "{key}: Pmax");
+        assert!(
+            (storm - pr.a.reach.values[ProdState::new(s)]).abs() <= 1e-9,
+            "{key}: Pmax"
+        );
         if let Some(v) = applied.get(&key) {
             assert!(
                 (v.as_f64().unwrap() - ev.sat[s]).abs() <= 1e-9,
@@ -841,7 +849,7 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
         }
         // gap = Σ visits × local loss at the initial state.
         let init = p.initial.index();
-        let gap = pr.a.reach.values[init] - ev.sat[init];
+        let gap = pr.a.reach.values[ProdState::new(init)] - ev.sat[init];
         let sum: f64 = (0..p.num_states()).map(|x| ev.visits[x] * ev.loss[x]).sum();
         assert!(
             (gap - sum).abs() <= 1e-8,

@@ -282,14 +282,22 @@ fn robot5_in_prism_equals_robot5_toml() {
         c.winning.pairs.count_ones(..)
     );
     let (ia, ic) = (a.product.initial.index(), c.product.initial.index());
-    assert!((a.reach.values[ia] - c.reach.values[ic]).abs() <= 1e-9);
+    assert!(
+        (a.reach.values[kobuchi::product::ProdState::new(ia)]
+            - c.reach.values[kobuchi::product::ProdState::new(ic)])
+        .abs()
+            <= 1e-9
+    );
     assert_eq!(a.winning.states.contains(ia), c.winning.states.contains(ic));
     if a.winning.states.contains(ia) {
         assert!(
-            (a.risk.values[ia] - c.risk.values[ic]).abs() <= 1e-9,
+            (a.risk.values[kobuchi::product::ProdState::new(ia)]
+                - c.risk.values[kobuchi::product::ProdState::new(ic)])
+            .abs()
+                <= 1e-9,
             "{} vs {}",
-            a.risk.values[ia],
-            c.risk.values[ic]
+            a.risk.values[kobuchi::product::ProdState::new(ia)],
+            c.risk.values[kobuchi::product::ProdState::new(ic)]
         );
     }
 }

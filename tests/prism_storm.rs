@@ -233,7 +233,7 @@ fn kobuchi_prob(m: &ExplicitModel, spec: &str, k: u32) -> f64 {
         kind: ProductKind::Reachable,
     };
     let a = analyse(&smdp, &d, &params);
-    a.reach.values[a.product.initial.index()]
+    a.reach.values[kobuchi::product::ProdState::new(a.product.initial.index())]
 }
 
 /// Max probability of eventually reaching `label`, on the product with a trivial
@@ -248,12 +248,12 @@ fn kobuchi_pmax_reach(m: &ExplicitModel, label: &str) -> f64 {
     li.1.iter().for_each(|&s| in_label.insert(s as usize));
     let mut target = fixedbitset::FixedBitSet::with_capacity(p.num_states());
     for s in 0..p.num_states() {
-        if in_label.contains(p.model_state[s] as usize) {
+        if in_label.contains(p.model_state[kobuchi::product::ProdState::new(s)] as usize) {
             target.insert(s);
         }
     }
     let r = kobuchi::exact::reach::max_reach_target(&p, &target, 1e-11);
-    r.values[p.initial.index()]
+    r.values[kobuchi::product::ProdState::new(p.initial.index())]
 }
 
 /// K' of docs/models.md: det(B,K) for `F "L"` rejects once K letters without L have

@@ -515,7 +515,10 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
         c.id
     );
     for i in 0..p.num_states() {
-        let (s, o) = (sat[&key_of(i)], c.a.reach.values[i]);
+        let (s, o) = (
+            sat[&key_of(i)],
+            c.a.reach.values[kobuchi::product::ProdState::new(i)],
+        );
         assert!(
             (s - o).abs() <= 1e-8,
             "{} {}: Storm Pmax[G !acc] = {s}, ours {o}",
@@ -560,7 +563,10 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
         )
     };
     for i in c.a.winning.states.ones().filter(|_| with_risk) {
-        let (s, o) = (risk[&key_of(i)], c.a.risk.values[i]);
+        let (s, o) = (
+            risk[&key_of(i)],
+            c.a.risk.values[kobuchi::product::ProdState::new(i)],
+        );
         assert!(
             close(s, o, 1e-8),
             "{} {}: Storm min risk {s}, ours {o}",
@@ -586,7 +592,10 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
     };
     for i in 0..p.num_states() {
         let k = key_of(i);
-        let (s, o) = (csat[&k], c.a.reach.values[i]);
+        let (s, o) = (
+            csat[&k],
+            c.a.reach.values[kobuchi::product::ProdState::new(i)],
+        );
         assert!(
             (s - o).abs() <= 1e-8,
             "{} {k}: π* gives {s}, optimum {o}",
@@ -594,7 +603,10 @@ fn compare(res: &Value, c: &Case, prism: bool) -> usize {
         );
         compared += 1;
         if with_risk && c.a.winning.states.contains(i) {
-            let (s, o) = (crisk[&k], c.a.risk.values[i]);
+            let (s, o) = (
+                crisk[&k],
+                c.a.risk.values[kobuchi::product::ProdState::new(i)],
+            );
             assert!(close(s, o, 1e-8), "{} {k}: π* risk {s}, min {o}", c.id);
             compared += 1;
         }
@@ -722,7 +734,10 @@ fn start_state(c: &Case, s: usize) -> usize {
     let q = d.step(d.initial, l).index();
     let i = s * d.num_states() + q;
     assert_eq!(
-        (c.a.product.model_state[i], c.a.product.aut_state[i]),
+        (
+            c.a.product.model_state[kobuchi::product::ProdState::new(i)],
+            c.a.product.aut_state[kobuchi::product::ProdState::new(i)]
+        ),
         (s as u32, q as u32),
         "full product numbering"
     );
@@ -791,7 +806,7 @@ fn storm_ltl_bounds_bounded_synthesis() {
             let lt = num(&storm[&key(s)]);
             let ours: Vec<f64> = cases
                 .iter()
-                .map(|c| c.a.reach.values[start_state(c, s)])
+                .map(|c| c.a.reach.values[kobuchi::product::ProdState::new(start_state(c, s))])
                 .collect();
             for (k, o) in ks.iter().zip(&ours) {
                 assert!(
@@ -862,7 +877,10 @@ fn compare_compact(res: &Value, c: &Case) -> usize {
     );
     let mut n = 0;
     for i in 0..c.a.product.num_states() {
-        let (s, o) = (num(&sat[&prod.state_name((i) as u32)]), c.a.reach.values[i]);
+        let (s, o) = (
+            num(&sat[&prod.state_name((i) as u32)]),
+            c.a.reach.values[kobuchi::product::ProdState::new(i)],
+        );
         assert!(
             (s - o).abs() <= 1e-8,
             "{id} {}: Storm {s}, ours {o}",
@@ -878,7 +896,10 @@ fn compare_compact(res: &Value, c: &Case) -> usize {
             "{id}: region = W"
         );
         for i in c.a.winning.states.ones() {
-            let (s, o) = (num(&risk[&prod.state_name((i) as u32)]), c.a.risk.values[i]);
+            let (s, o) = (
+                num(&risk[&prod.state_name((i) as u32)]),
+                c.a.risk.values[kobuchi::product::ProdState::new(i)],
+            );
             assert!(
                 close(s, o, 1e-8),
                 "{id} {}: Storm risk {s}, ours {o}",

@@ -41,7 +41,10 @@ fn robot5_sweep_from_1_to_20() {
             .dkcba;
         let a = analyse(&smdp, &d, &params);
         let p = r.points.iter().find(|p| p.k == k).unwrap();
-        assert_eq!(p.pr_max, a.reach.values[a.product.initial.index()]);
+        assert_eq!(
+            p.pr_max,
+            a.reach.values[kobuchi::product::ProdState::new(a.product.initial.index())]
+        );
         assert_eq!(p.winning_states, a.winning.states.count_ones(..));
         assert_eq!(p.automaton_states, d.num_states());
     }

@@ -26,8 +26,8 @@ impl Namer<'_> {
         let p = &self.a.product;
         format!(
             "product state {s} (state `{}`, memory `{}`)",
-            self.problem.smdp.states[p.model_state[s] as usize],
-            self.problem.dkcba().names[p.aut_state[s] as usize]
+            self.problem.smdp.states[p.model_state[kobuchi::product::ProdState::new(s)] as usize],
+            self.problem.dkcba().names[p.aut_state[kobuchi::product::ProdState::new(s)] as usize]
         )
     }
     fn enabled(&self, s: usize) -> String {
@@ -254,7 +254,10 @@ fn from_dict(py: Python<'_>, nm: &Namer<'_>, d: &Bound<'_, PyDict>) -> PyResult<
         *slot = Some(dist);
     }
     let dists = (0..p.num_states()).map(|i| {
-        let (ms, q) = (p.model_state[i] as usize, p.aut_state[i] as usize);
+        let (ms, q) = (
+            p.model_state[kobuchi::product::ProdState::new(i)] as usize,
+            p.aut_state[kobuchi::product::ProdState::new(i)] as usize,
+        );
         specific[ms * nq + q]
             .as_ref()
             .or(general[ms].as_ref())
@@ -279,11 +282,11 @@ fn from_callable(py: Python<'_>, nm: &Namer<'_>, f: &Bound<'_, PyAny>) -> PyResu
             let ps: Vec<i64> = frontier.iter().map(|&s| s as i64).collect();
             let ms: Vec<i64> = frontier
                 .iter()
-                .map(|&s| p.model_state[s as usize] as i64)
+                .map(|&s| p.model_state[kobuchi::product::ProdState::new(s as usize)] as i64)
                 .collect();
             let qs: Vec<i64> = frontier
                 .iter()
-                .map(|&s| p.aut_state[s as usize] as i64)
+                .map(|&s| p.aut_state[kobuchi::product::ProdState::new(s as usize)] as i64)
                 .collect();
             let args = (owned(py, ps)?, owned(py, ms)?, owned(py, qs)?);
             let out = f.call1(args).map_err(|e| {
@@ -486,7 +489,10 @@ impl EvaluationResult {
             std::fs::write(p, bytes).map_err(|e| crate::errors::to_py(py, kobuchi::Error::io(p, e)))
         };
         match format {
-            "drn" => write(&path, lift(py, kobuchi::formats::drn::to_drn(&m))?.as_bytes()),
+            "drn" => write(
+                &path,
+                lift(py, kobuchi::formats::drn::to_drn(&m))?.as_bytes(),
+            ),
             "umb" => write(&path, &lift(py, kobuchi::formats::umb::to_umb(&m))?),
             "explicit" => {
                 let s = path.display().to_string();

@@ -479,8 +479,10 @@ impl Problem {
         }
         let i = index as usize;
         Ok((
-            self.inner.smdp.states[p.model_state[i] as usize].clone(),
-            self.inner.dkcba().names[p.aut_state[i] as usize].clone(),
+            self.inner.smdp.states[p.model_state[kobuchi::product::ProdState::new(i)] as usize]
+                .clone(),
+            self.inner.dkcba().names[p.aut_state[kobuchi::product::ProdState::new(i)] as usize]
+                .clone(),
         ))
     }
 

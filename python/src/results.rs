@@ -3,9 +3,9 @@
 //! policy type, `policy::ProductPolicy`, on a product) and `Report` (any other report).
 
 use crate::arrays::{borrowed, json_to_py, owned, report_attr};
-use kobuchi::product::ProdState;
 use kobuchi::exact::analysis::Analysis;
 use kobuchi::policy::ProductPolicy;
+use kobuchi::product::ProdState;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -61,12 +61,7 @@ impl CheckResult {
     #[getter]
     fn rejecting(&self, py: Python<'_>) -> PyResult<Py<PyArray1<bool>>> {
         let p = &self.analysis.product;
-        owned(
-            py,
-            p.states()
-                .map(|s| p.is_rejecting(s))
-                .collect(),
-        )
+        owned(py, p.states().map(|s| p.is_rejecting(s)).collect())
     }
     /// Pr_max(φ) per product state (midpoint of sound bounds `p_max_lower`, `p_max_upper`).
     #[getter]
@@ -198,8 +193,9 @@ impl CheckResult {
 pub fn action_array(a: &Analysis, pol: &ProductPolicy) -> Vec<i64> {
     (0..pol.num_states())
         .map(|s| {
-            pol.choice(s)
-                .map_or(-1, |c| a.product.choice_action[c as usize].0 as i64)
+            pol.choice(s).map_or(-1, |c| {
+                a.product.choice_action[kobuchi::product::ProdChoice::new(c as usize)].0 as i64
+            })
         })
         .collect()
 }
@@ -245,7 +241,9 @@ impl Policy {
         let mut m = vec![0.0; n * self.num_actions];
         for s in 0..n {
             for &(c, pr) in self.policy.entries(s) {
-                let a = self.analysis.product.choice_action[c as usize].0 as usize;
+                let a = self.analysis.product.choice_action
+                    [kobuchi::product::ProdChoice::new(c as usize)]
+                .0 as usize;
                 m[s * self.num_actions + a] += pr;
             }
         }

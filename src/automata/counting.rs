@@ -589,7 +589,7 @@ pub(crate) mod tests {
         };
         let d = determinise(&nba, 5);
         assert_eq!(d.num_states(), 2);
-        assert_eq!(d.edges[0].len(), 2);
+        assert_eq!(d.edges[AutState::new(0)].len(), 2);
         assert!(d.is_deterministic_and_complete());
         let w = |l: u64| Lasso {
             prefix: vec![],

@@ -68,7 +68,7 @@ pub fn minimise(d: &Dkcba) -> Dkcba {
     quotient(d, &atoms, &table, &block, count)
 }
 
-/// 1. Live states: those from which some infinite run avoids the sink.
+/// Step 1: the live states, those from which some infinite run avoids the sink.
 fn live_states(d: &Dkcba) -> IdVec<AutState, bool> {
     let mut live = IdVec::filled(true, d.num_states());
     live[d.sink] = false;
@@ -86,8 +86,8 @@ fn live_states(d: &Dkcba) -> IdVec<AutState, bool> {
     }
 }
 
-/// 4. The quotient of `d` by `block` (`count` blocks), numbered breadth-first from the
-/// initial block, its edges on the alphabet classes `atoms` (`table` per state).
+/// Step 4: the quotient of `d` by `block` (`count` blocks), numbered breadth-first
+/// from the initial block, its edges on the alphabet classes `atoms` (`table` per state).
 fn quotient(
     d: &Dkcba,
     atoms: &[Vec<Cube>],
