@@ -75,7 +75,11 @@ pub struct Analysis {
 
 /// Runs the exact analysis.
 pub fn analyse(smdp: &Smdp, d: &Dkcba, params: &Params) -> Analysis {
-    let product = build(smdp, d, params.kind);
+    analyse_product(smdp, d, params, build(smdp, d, params.kind))
+}
+
+/// The exact analysis on `product`, the product of `smdp` and `d` of kind `params.kind`.
+fn analyse_product(smdp: &Smdp, d: &Dkcba, params: &Params, product: Product) -> Analysis {
     let reachable = product.reachable().into_bits();
     let pred = Predecessors::new(&product);
     let winning = winning_with(&product, &pred);
@@ -115,19 +119,16 @@ pub fn analyse(smdp: &Smdp, d: &Dkcba, params: &Params) -> Analysis {
 impl Analysis {
     /// The exact analysis of `problem` (its product kind and settings).
     pub fn of(problem: &Problem) -> Analysis {
-        analyse(
-            &problem.smdp,
-            problem.dkcba(),
-            &Params::new(&problem.settings, problem.product),
-        )
+        Analysis::of_kind(problem, problem.product)
     }
     /// The same problem on the product of `kind`.
+    /// The product the problem's size check built is used when it is of `kind`.
     pub fn of_kind(problem: &Problem, kind: ProductKind) -> Analysis {
-        analyse(
-            &problem.smdp,
-            problem.dkcba(),
-            &Params::new(&problem.settings, kind),
-        )
+        let params = Params::new(&problem.settings, kind);
+        match problem.prebuilt.take(kind) {
+            Some(p) => analyse_product(&problem.smdp, problem.dkcba(), &params, p),
+            None => analyse(&problem.smdp, problem.dkcba(), &params),
+        }
     }
     /// Product states reachable from the initial state in BFS order.
     pub fn bfs_order(&self) -> Vec<ProdState> {

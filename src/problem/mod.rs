@@ -82,6 +82,27 @@ pub struct Problem {
     /// What the model reader warned about (a PRISM model's deadlocks fixed by
     /// self-loops); the CLI prints them on standard error.
     pub warnings: Vec<String>,
+    /// The reachable product the size check explored at load time, kept for the first
+    /// analysis so that it is built once (see [`Prebuilt`]).
+    pub(crate) prebuilt: Prebuilt,
+}
+
+/// The product the load-time size check built, handed over to the first
+/// [`Analysis`](crate::exact::analysis::Analysis) of the problem so that `check --product
+/// reachable` explores the reachable product once, not once to check its size and again
+/// to analyse it. Taken, not cloned: a second analysis (or a clone of the problem after
+/// the first) builds its own.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Prebuilt(std::sync::Arc<std::sync::Mutex<Option<crate::product::Product>>>);
+
+impl Prebuilt {
+    /// The product, if it is still here and of `kind`.
+    pub(crate) fn take(&self, kind: ProductKind) -> Option<crate::product::Product> {
+        if kind != ProductKind::Reachable {
+            return None;
+        }
+        self.0.lock().ok()?.take()
+    }
 }
 
 impl Problem {
@@ -148,8 +169,9 @@ impl Problem {
                 (t, src)
             }
         };
-        crate::product::build::check_size_for(&smdp, &translation.dkcba, req.product)
-            .map_err(|e| e.context(source))?;
+        let prebuilt =
+            crate::product::build::check_size_for(&smdp, &translation.dkcba, req.product)
+                .map_err(|e| e.context(source))?;
         let settings = spec.as_ref().map_or_else(Settings::default, |s| Settings {
             risk: s.risk,
             gamma_r: s.gamma_r,
@@ -165,6 +187,7 @@ impl Problem {
             settings,
             automaton,
             warnings: Vec::new(),
+            prebuilt: Prebuilt(std::sync::Arc::new(std::sync::Mutex::new(prebuilt))),
         })
     }
 

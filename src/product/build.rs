@@ -146,14 +146,18 @@ pub fn check_size(smdp: &Smdp, d: &Dkcba) -> crate::Result<()> {
     Ok(())
 }
 
-/// The size check for a product of kind `kind`: [`check_size`] for the full product;
-/// for the reachable one an exploration by [`reachable_within`] against
-/// [`transition_limit`] (only the reachable part counts; the product is built once more
-/// by the analysis afterwards, about a fifth of a `check`'s time on robot40 K = 120).
-pub fn check_size_for(smdp: &Smdp, d: &Dkcba, kind: super::ProductKind) -> crate::Result<()> {
+/// The size check for a product of kind `kind`: [`check_size`] for the full product
+/// (nothing built: `None`); for the reachable one an exploration by [`reachable_within`]
+/// against [`transition_limit`] (only the reachable part counts), whose product is
+/// returned so that the analysis need not build it again.
+pub fn check_size_for(
+    smdp: &Smdp,
+    d: &Dkcba,
+    kind: super::ProductKind,
+) -> crate::Result<Option<Product>> {
     match kind {
-        super::ProductKind::Full => check_size(smdp, d),
-        super::ProductKind::Reachable => reachable_within(smdp, d, transition_limit()).map(|_| ()),
+        super::ProductKind::Full => check_size(smdp, d).map(|()| None),
+        super::ProductKind::Reachable => reachable_within(smdp, d, transition_limit()).map(Some),
     }
 }
 
