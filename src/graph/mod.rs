@@ -4,6 +4,8 @@
 //! product-sized chains) over flat `u32` arrays; the automata use it on their small
 //! graphs too, so that there is one implementation to trust.
 
+use crate::ids::{IdSet, IdVec, id_type};
+
 /// A directed graph on nodes `0..n`: node `v`'s successors are
 /// `adj[start[v]..start[v+1]]`.
 #[derive(Clone, Debug, Default)]
@@ -47,9 +49,19 @@ impl Csr {
     /// Successors of `v`.
     #[inline]
     pub fn succ(&self, v: u32) -> &[u32] {
-        &self.adj[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
+        &self.adj[self.first_edge(Node(v))..self.first_edge(Node(v + 1))]
+    }
+    /// The position in `adj` of `v`'s first successor (of the end for `v` = n).
+    #[inline]
+    fn first_edge(&self, v: Node) -> usize {
+        self.start[v.index()] as usize
     }
 }
+
+id_type!(
+    /// A node of a [`Csr`].
+    Node
+);
 
 /// Groups the (key, value) pairs that `pairs()` yields by key in linear time (counting
 /// sort): values of key `k` are `values[start[k]..start[k+1]]`, in the order yielded.
@@ -82,46 +94,47 @@ pub fn group_by_key<I: Iterator<Item = (u32, u32)>>(
 pub fn tarjan(g: &Csr) -> (Vec<u32>, u32) {
     const UNSEEN: u32 = u32::MAX;
     let n = g.len();
-    let mut index = vec![UNSEEN; n];
-    let mut low = vec![0u32; n];
-    let mut comp = vec![UNSEEN; n];
-    let mut on_stack = fixedbitset::FixedBitSet::with_capacity(n);
-    let mut stack: Vec<u32> = Vec::new();
-    let mut call: Vec<(u32, u32)> = Vec::new();
+    let mut index: IdVec<Node, u32> = IdVec::filled(UNSEEN, n);
+    let mut low: IdVec<Node, u32> = IdVec::filled(0, n);
+    let mut comp: IdVec<Node, u32> = IdVec::filled(UNSEEN, n);
+    let mut on_stack: IdSet<Node> = IdSet::with_capacity(n);
+    let mut stack: Vec<Node> = Vec::new();
+    // (node, position of its next successor in `adj`)
+    let mut call: Vec<(Node, usize)> = Vec::new();
     let mut next_index = 0u32;
     let mut count = 0u32;
-    for root in 0..n as u32 {
-        if index[root as usize] != UNSEEN {
+    for root in index.indices() {
+        if index[root] != UNSEEN {
             continue;
         }
-        index[root as usize] = next_index;
-        low[root as usize] = next_index;
+        index[root] = next_index;
+        low[root] = next_index;
         next_index += 1;
         stack.push(root);
-        on_stack.insert(root as usize);
-        call.push((root, g.start[root as usize]));
+        on_stack.insert(root);
+        call.push((root, g.first_edge(root)));
         while let Some(top) = call.last_mut() {
             let v = top.0;
-            if top.1 < g.start[v as usize + 1] {
-                let w = g.adj[top.1 as usize];
+            if top.1 < g.first_edge(Node(v.0 + 1)) {
+                let w = Node(g.adj[top.1]);
                 top.1 += 1;
-                if index[w as usize] == UNSEEN {
-                    index[w as usize] = next_index;
-                    low[w as usize] = next_index;
+                if index[w] == UNSEEN {
+                    index[w] = next_index;
+                    low[w] = next_index;
                     next_index += 1;
                     stack.push(w);
-                    on_stack.insert(w as usize);
-                    call.push((w, g.start[w as usize]));
-                } else if on_stack.contains(w as usize) {
-                    low[v as usize] = low[v as usize].min(index[w as usize]);
+                    on_stack.insert(w);
+                    call.push((w, g.first_edge(w)));
+                } else if on_stack.contains(w) {
+                    low[v] = low[v].min(index[w]);
                 }
             } else {
                 call.pop();
-                if low[v as usize] == index[v as usize] {
+                if low[v] == index[v] {
                     loop {
                         let w = stack.pop().expect("Tarjan stack holds v");
-                        on_stack.set(w as usize, false);
-                        comp[w as usize] = count;
+                        on_stack.set(w, false);
+                        comp[w] = count;
                         if w == v {
                             break;
                         }
@@ -129,12 +142,12 @@ pub fn tarjan(g: &Csr) -> (Vec<u32>, u32) {
                     count += 1;
                 }
                 if let Some(&(u, _)) = call.last() {
-                    low[u as usize] = low[u as usize].min(low[v as usize]);
+                    low[u] = low[u].min(low[v]);
                 }
             }
         }
     }
-    (comp, count)
+    (comp.into_raw(), count)
 }
 
 /// The SCCs as member lists (each in increasing node order), numbered as [`tarjan`]

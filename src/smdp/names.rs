@@ -172,17 +172,6 @@ fn grid_name(i: usize, width: u32) -> String {
     format!("({},{})", i % w + 1, i / w + 1)
 }
 
-/// The valuation `values` of `variables` as `x=5,y=5,q=3` (the key the Storm harness
-/// and the policy readers match states by).
-pub fn valuation_key(variables: &[Variable], values: &[i64]) -> String {
-    variables
-        .iter()
-        .zip(values)
-        .map(|(v, x)| format!("{}={}", v.name, x))
-        .collect::<Vec<_>>()
-        .join(",")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
