@@ -162,10 +162,7 @@ fn random_dkcba(rng: &mut ChaCha8Rng, aps: &[&str]) -> Dkcba {
         k: 0,
         initial: AutState(0),
         sink: AutState(sink),
-        edges: edges
-            .into_iter()
-            .map(|es: Vec<(Guard, u32)>| es.into_iter().map(|(g, t)| (g, AutState(t))).collect())
-            .collect(),
+        edges: Dkcba::typed_edges(edges),
         names: (0..=nq).map(|i| format!("q{i}")).collect(),
     }
 }

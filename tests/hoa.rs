@@ -277,10 +277,7 @@ fn two_window_counter(ka: usize, kb: usize) -> Dkcba {
         k: 0,
         initial: AutState(0),
         sink: AutState(sink),
-        edges: edges
-            .into_iter()
-            .map(|es: Vec<(Guard, u32)>| es.into_iter().map(|(g, t)| (g, AutState(t))).collect())
-            .collect(),
+        edges: Dkcba::typed_edges(edges),
         names,
     }
 }

@@ -23,6 +23,13 @@ pub struct Dkcba {
 }
 
 impl Dkcba {
+    /// Edges written with raw state numbers (hand-made automata), typed.
+    pub fn typed_edges(edges: Vec<Vec<(Guard, u32)>>) -> IdVec<AutState, Vec<(Guard, AutState)>> {
+        edges
+            .into_iter()
+            .map(|es| es.into_iter().map(|(g, t)| (g, AutState(t))).collect())
+            .collect()
+    }
     /// Number of states, sink included.
     pub fn num_states(&self) -> usize {
         self.edges.len()

@@ -127,10 +127,7 @@ pub fn counting_dkcba(k: u32) -> Dkcba {
         k,
         initial: AutState(id(0, 0)),
         sink: AutState(sink),
-        edges: edges
-            .into_iter()
-            .map(|es: Vec<(Guard, u32)>| es.into_iter().map(|(g, t)| (g, AutState(t))).collect())
-            .collect(),
+        edges: Dkcba::typed_edges(edges),
         names,
     }
 }

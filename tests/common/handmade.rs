@@ -48,10 +48,7 @@ pub fn counter_dkcba(aps: &[&str], recur: &[usize], forbid: &[usize], k: u32) ->
         k,
         initial: AutState(0),
         sink: AutState(sink),
-        edges: edges
-            .into_iter()
-            .map(|es: Vec<(Guard, u32)>| es.into_iter().map(|(g, t)| (g, AutState(t))).collect())
-            .collect(),
+        edges: Dkcba::typed_edges(edges),
         names,
     }
 }
