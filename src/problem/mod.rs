@@ -88,7 +88,7 @@ pub struct Problem {
 }
 
 /// The product the load-time size check built, handed over to the first
-/// [`Analysis`](crate::exact::analysis::Analysis) of the problem so that `check --product
+/// exact analysis of the problem so that `check --product
 /// reachable` explores the reachable product once, not once to check its size and again
 /// to analyse it. Taken, not cloned: a second analysis (or a clone of the problem after
 /// the first) builds its own.
