@@ -6,6 +6,7 @@
 //! edge guards are boolean functions in disjunctive normal form ([`Guard`]), never
 //! enumerated letter by letter.
 
+pub mod against;
 pub mod alphabet;
 pub mod counting;
 pub mod dkcba;

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::hoa::{HoaAutomaton, parse_hoa};
+use super::hoa::{HoaAutomaton, PhiAutomaton, parse_hoa, parse_phi_hoa};
 use super::nba::Nba;
 use crate::diag::{Diagnostic, Span};
 
@@ -15,26 +15,39 @@ use crate::diag::{Diagnostic, Span};
 pub enum AutomatonSource {
     /// kobuchi's own LTL → NBA translation of ¬φ.
     Translated,
-    /// A HOA file given by the user.
+    /// A HOA file given by the user (`--automaton`): B itself.
     Hoa {
         /// The path as given.
         path: PathBuf,
         /// Lower-case hex SHA-256 of the file's bytes (what `sha256sum` prints).
         sha256: String,
     },
+    /// A deterministic automaton for φ in a HOA file (`--phi-automaton`): B is its
+    /// complement.
+    PhiHoa {
+        /// The path as given.
+        path: PathBuf,
+        /// Lower-case hex SHA-256 of the file's bytes.
+        sha256: String,
+    },
 }
 
 impl AutomatonSource {
-    /// A one-line name for outputs: `kobuchi translation` or `FILE (sha256 0123abcd…)`.
+    /// A one-line name for outputs: `kobuchi translation`, `FILE (sha256 0123abcd…)`
+    /// or `the complement of FILE (sha256 0123abcd…)`.
     pub fn display_name(&self) -> String {
+        let file = |path: &Path, sha256: &str| {
+            format!(
+                "{} (sha256 {})",
+                path.display(),
+                &sha256[..sha256.len().min(16)]
+            )
+        };
         match self {
             AutomatonSource::Translated => "kobuchi translation".into(),
-            AutomatonSource::Hoa { path, sha256 } => {
-                format!(
-                    "{} (sha256 {})",
-                    path.display(),
-                    &sha256[..sha256.len().min(16)]
-                )
+            AutomatonSource::Hoa { path, sha256 } => file(path, sha256),
+            AutomatonSource::PhiHoa { path, sha256 } => {
+                format!("the complement of {}", file(path, sha256))
             }
         }
     }
@@ -58,6 +71,48 @@ pub fn load_hoa_with_source(
     path: &Path,
     aps_of_model: Option<&[String]>,
 ) -> Result<(HoaAutomaton, AutomatonSource), Diagnostic> {
+    let file = read_hoa_file(path)?;
+    let aut = parse_hoa(&file.name, &file.text, aps_of_model)?;
+    Ok((
+        aut,
+        AutomatonSource::Hoa {
+            path: path.to_path_buf(),
+            sha256: file.sha256,
+        },
+    ))
+}
+
+/// A deterministic automaton for φ (any acceptance) read from a HOA file and
+/// complemented, with its source; the same errors as [`load_hoa`], and a
+/// non-deterministic automaton is one.
+pub fn load_phi_hoa(
+    path: &Path,
+    aps_of_model: Option<&[String]>,
+) -> Result<(PhiAutomaton, AutomatonSource), Diagnostic> {
+    let file = read_hoa_file(path)?;
+    let aut = parse_phi_hoa(&file.name, &file.text, aps_of_model)?;
+    Ok((
+        aut,
+        AutomatonSource::PhiHoa {
+            path: path.to_path_buf(),
+            sha256: file.sha256,
+        },
+    ))
+}
+
+/// The text of a HOA file, for reading and for diagnostics about the automaton.
+#[derive(Clone, Debug)]
+pub struct HoaFile {
+    /// The path as shown in messages.
+    pub name: String,
+    /// The whole text.
+    pub text: String,
+    /// SHA-256 of the bytes, lower-case hex.
+    pub sha256: String,
+}
+
+/// Reads a HOA file as UTF-8 text; I/O errors and bad bytes are located diagnostics.
+pub fn read_hoa_file(path: &Path) -> Result<HoaFile, Diagnostic> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| {
         Diagnostic::new(
@@ -67,27 +122,23 @@ pub fn load_hoa_with_source(
             format!("cannot read the file: {e}"),
         )
     })?;
-    let text = match std::str::from_utf8(&bytes) {
-        Ok(t) => t,
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(HoaFile {
+            name,
+            sha256: sha256_hex(text.as_bytes()),
+            text,
+        }),
         Err(e) => {
-            let good = e.valid_up_to();
-            let shown = String::from_utf8_lossy(&bytes).into_owned();
-            return Err(Diagnostic::new(
+            let good = e.utf8_error().valid_up_to();
+            let shown = String::from_utf8_lossy(e.as_bytes()).into_owned();
+            Err(Diagnostic::new(
                 &name,
                 &shown,
                 Span::new(good, good + 1),
                 "the file is not UTF-8 text",
-            ));
+            ))
         }
-    };
-    let aut = parse_hoa(&name, text, aps_of_model)?;
-    Ok((
-        aut,
-        AutomatonSource::Hoa {
-            path: path.to_path_buf(),
-            sha256: sha256_hex(&bytes),
-        },
-    ))
+    }
 }
 
 /// SHA-256 (FIPS 180-4) of `data` as lower-case hex.

@@ -25,7 +25,6 @@
 pub mod snapshot;
 pub mod tools;
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -273,34 +272,9 @@ pub struct CrosscheckReport {
     pub sizes: SizeTable,
 }
 
-/// A letter in Spot syntax: every proposition, negated or not (`1` without any).
-fn letter_text(l: Letter, aps: &[String]) -> String {
-    if aps.is_empty() {
-        return "1".into();
-    }
-    aps.iter()
-        .enumerate()
-        .map(|(i, a)| {
-            let mut s = String::new();
-            if l >> i & 1 == 0 {
-                s.push('!');
-            }
-            crate::ltl::print::write_ap(&mut s, a);
-            s
-        })
-        .collect::<Vec<_>>()
-        .join(" & ")
-}
-
 fn word(w: &Lasso, aps: &[String]) -> Word {
-    let mut text = String::new();
-    for &l in &w.prefix {
-        let _ = write!(text, "{}; ", letter_text(l, aps));
-    }
-    let cycle: Vec<String> = w.cycle.iter().map(|&l| letter_text(l, aps)).collect();
-    let _ = write!(text, "cycle{{{}}}", cycle.join("; "));
     Word {
-        text,
+        text: crate::ltl::print::lasso_text(w, aps),
         prefix: w.prefix.clone(),
         cycle: w.cycle.clone(),
     }

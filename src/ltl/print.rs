@@ -39,6 +39,40 @@ pub fn write_ap(out: &mut String, name: &str) {
     }
 }
 
+/// A letter in Spot syntax: every proposition of `aps`, negated or not (`1` without
+/// any), e.g. `a & !b`.
+pub fn letter_text(l: super::eval::Letter, aps: &[String]) -> String {
+    if aps.is_empty() {
+        return "1".into();
+    }
+    aps.iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let mut s = String::new();
+            if l >> i & 1 == 0 {
+                s.push('!');
+            }
+            write_ap(&mut s, a);
+            s
+        })
+        .collect::<Vec<_>>()
+        .join(" & ")
+}
+
+/// A lasso in Spot's word syntax over `aps`: `a & !b; cycle{!a & b}`.
+pub fn lasso_text(w: &super::eval::Lasso, aps: &[String]) -> String {
+    let mut text = String::new();
+    for &l in &w.prefix {
+        text.push_str(&letter_text(l, aps));
+        text.push_str("; ");
+    }
+    let cycle: Vec<String> = w.cycle.iter().map(|&l| letter_text(l, aps)).collect();
+    text.push_str("cycle{");
+    text.push_str(&cycle.join("; "));
+    text.push('}');
+    text
+}
+
 fn atomic(f: &Ltl) -> bool {
     matches!(f, Ltl::True | Ltl::False | Ltl::Ap(_))
 }

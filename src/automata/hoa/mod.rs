@@ -7,13 +7,16 @@
 //! never read as a different automaton. docs/translation.md ("HOA in") says what is
 //! accepted and how transition-based and generalised acceptance become state-based.
 
+mod complement;
 mod lexer;
 mod semantics;
 mod syntax;
 
 use self::lexer::Tok;
 use self::semantics::{Ctx, convert};
-use self::syntax::Parser;
+use self::syntax::{PResult, Parser, RawAutomaton};
+
+pub use self::complement::MAX_CLAUSES;
 use super::nba::Nba;
 use crate::diag::Diagnostic;
 
@@ -55,6 +58,40 @@ pub struct Conversion {
     /// Whether a fresh initial state was added for several `Start:` states.
     pub fresh_initial: bool,
 }
+/// A deterministic automaton D for φ with any acceptance condition, read from HOA
+/// (`--phi-automaton`) and complemented: B for ¬φ, and a Büchi automaton for L(D) to
+/// check D against a formula.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PhiAutomaton {
+    /// The `name:` header, if any.
+    pub name: Option<String>,
+    /// The `tool:` header's first string, if any.
+    pub tool: Option<String>,
+    /// B: a state-based Büchi automaton for the complement of L(D), i.e. for ¬φ.
+    pub negation: Nba,
+    /// A state-based Büchi automaton for L(D) itself.
+    pub positive: Nba,
+    /// What was read and built.
+    pub info: PhiConversion,
+}
+
+/// What the reading of a deterministic automaton for φ found.
+#[derive(Clone, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub struct PhiConversion {
+    /// Number of states of the HOA automaton.
+    pub hoa_states: usize,
+    /// Number of edges of the HOA automaton.
+    pub hoa_edges: usize,
+    /// Number of acceptance sets declared (`Acceptance: n …`).
+    pub acceptance_sets: usize,
+    /// Clauses Fin(…) ∧ Inf(…) ∧ … of the negated condition in disjunctive normal form:
+    /// the number of copies of D in B.
+    pub negated_clauses: usize,
+    /// Whether D lacked an edge for some letter (those letters lead B to an accepting
+    /// sink).
+    pub completed: bool,
+}
+
 /// Every automaton of a HOA stream (automata ended by `--ABORT--` are skipped),
 /// converted to state-based Büchi automata. With `model_aps`, every AP must be one of
 /// these names (an AP the model lacks is an error at its name in `AP:`).
@@ -93,6 +130,28 @@ pub fn parse_hoa(
     text: &str,
     model_aps: Option<&[String]>,
 ) -> Result<HoaAutomaton, Diagnostic> {
+    parse_one(source_name, text, |ctx, raw| convert(ctx, raw, model_aps))
+}
+
+/// The one automaton of a HOA text read as a deterministic automaton for φ (any
+/// acceptance condition) and complemented; a non-deterministic one is an error that
+/// says why (complementing by negating the condition needs one run per word).
+pub fn parse_phi_hoa(
+    source_name: &str,
+    text: &str,
+    model_aps: Option<&[String]>,
+) -> Result<PhiAutomaton, Diagnostic> {
+    parse_one(source_name, text, |ctx, raw| {
+        complement::convert_phi(ctx, raw, model_aps)
+    })
+}
+
+/// The one automaton of a HOA text, converted by `convert`.
+fn parse_one<T>(
+    source_name: &str,
+    text: &str,
+    convert: impl Fn(&Ctx<'_>, &RawAutomaton) -> PResult<T>,
+) -> Result<T, Diagnostic> {
     let ctx = Ctx {
         name: source_name,
         text,
@@ -116,7 +175,7 @@ pub fn parse_hoa(
                     .err(start, "a second automaton in the file")
                     .expected(["one automaton (end of file after `--END--`)"]));
             }
-            first = Some(convert(&ctx, &raw, model_aps)?);
+            first = Some(convert(&ctx, &raw)?);
         }
     }
 }

@@ -235,7 +235,7 @@ impl Ctx<'_> {
                     if *neg { "!" } else { "" }
                 ),
             )),
-            Acc::Or(s) => Err(refuse(*s, "a disjunction of acceptance conditions".into())),
+            Acc::Or(_, _, s) => Err(refuse(*s, "a disjunction of acceptance conditions".into())),
             Acc::And(x, y) => {
                 let l = self.condition(a, x, n, whole)?;
                 let r = self.condition(a, y, n, whole)?;
@@ -308,7 +308,7 @@ pub(super) fn convert(
     let marks = Marks {
         ctx,
         n_sets: *n_sets,
-        cond: &cond,
+        cond: Some(&cond),
     };
     let body = read_body(ctx, a, n, n_aps, &marks)?;
     let tgba = Tgba {
@@ -371,7 +371,7 @@ pub(super) fn convert(
 }
 
 /// With `model_aps`, refuses an AP of the automaton that is not a label of the model.
-fn check_model_aps(
+pub(super) fn check_model_aps(
     ctx: &Ctx<'_>,
     aps: &[(String, Span)],
     model_aps: Option<&[String]>,
@@ -396,7 +396,7 @@ fn check_model_aps(
 
 /// The number of states: `States:` if given, else one more than the largest state
 /// mentioned; at most [`MAX_STATES`].
-fn state_count(ctx: &Ctx<'_>, a: &RawAutomaton, header_span: Span) -> PResult<u64> {
+pub(super) fn state_count(ctx: &Ctx<'_>, a: &RawAutomaton, header_span: Span) -> PResult<u64> {
     let declared = a.states.map(|(n, _)| n);
     let mut max_seen: u64 = 0;
     for (s, _) in &a.starts {
@@ -419,7 +419,7 @@ fn state_count(ctx: &Ctx<'_>, a: &RawAutomaton, header_span: Span) -> PResult<u6
 }
 
 /// State `q` (a `what`, at `span`) as an index below `n`.
-fn in_range(ctx: &Ctx<'_>, n: u64, q: u64, span: Span, what: &str) -> PResult<u32> {
+pub(super) fn in_range(ctx: &Ctx<'_>, n: u64, q: u64, span: Span, what: &str) -> PResult<u32> {
     if q < n {
         Ok(q as u32)
     } else {
@@ -429,16 +429,17 @@ fn in_range(ctx: &Ctx<'_>, n: u64, q: u64, span: Span, what: &str) -> PResult<u3
     }
 }
 
-/// Acceptance marks to bit sets over the sets the condition uses.
-struct Marks<'c, 'a> {
-    ctx: &'c Ctx<'a>,
-    n_sets: u64,
-    cond: &'c Cond,
+/// Acceptance marks to bit sets over the sets the condition uses (`cond`), or over
+/// all sets as numbered (`None`).
+pub(super) struct Marks<'c, 'a> {
+    pub(super) ctx: &'c Ctx<'a>,
+    pub(super) n_sets: u64,
+    pub(super) cond: Option<&'c Cond>,
 }
 
 impl Marks<'_, '_> {
-    /// The marks as a bit set (bit `k`: the condition's `k`-th `Inf` set), as wide as
-    /// the highest bit it holds.
+    /// The marks as a bit set (bit `k`: the condition's `k`-th `Inf` set, or set `k`),
+    /// as wide as the highest bit it holds.
     fn mask(&self, marks: &[(u64, Span)]) -> PResult<FixedBitSet> {
         let n_sets = self.n_sets;
         let mut m = FixedBitSet::new();
@@ -449,9 +450,12 @@ impl Marks<'_, '_> {
                     .err(span, format!("acceptance set {i} out of range"))
                     .expected([format!("a set below {n_sets} (`Acceptance: {n_sets} …`)")]));
             }
-            if let Cond::Inf(sets) = self.cond
-                && let Some(pos) = sets.iter().position(|&x| x == i)
-            {
+            let pos = match self.cond {
+                None => Some(i as usize),
+                Some(Cond::Inf(sets)) => sets.iter().position(|&x| x == i),
+                Some(Cond::Nothing) => None,
+            };
+            if let Some(pos) = pos {
                 m.grow(pos + 1);
                 m.insert(pos);
             }
@@ -461,16 +465,16 @@ impl Marks<'_, '_> {
 }
 
 /// The body read into edges with guards and mark sets.
-struct Body {
-    edges: Vec<Vec<(Guard, u32, FixedBitSet)>>,
-    state_marks: Vec<FixedBitSet>,
-    transition_based: bool,
-    hoa_edges: usize,
+pub(super) struct Body {
+    pub(super) edges: Vec<Vec<(Guard, u32, FixedBitSet)>>,
+    pub(super) state_marks: Vec<FixedBitSet>,
+    pub(super) transition_based: bool,
+    pub(super) hoa_edges: usize,
 }
 
 /// Reads every state of the body: its marks, its label or its edges' labels (explicit,
 /// from the state label, or implicit: one edge per letter) and its targets.
-fn read_body(
+pub(super) fn read_body(
     ctx: &Ctx<'_>,
     a: &RawAutomaton,
     n: u64,

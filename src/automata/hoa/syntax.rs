@@ -26,8 +26,8 @@ pub(super) enum Acc {
     Inf(u64, bool, Span),
     Fin(u64, bool, Span),
     And(Box<Acc>, Box<Acc>),
-    /// A disjunction (refused), with its span.
-    Or(Span),
+    /// A disjunction, with the span of the whole `x | y | …` chain it belongs to.
+    Or(Box<Acc>, Box<Acc>, Span),
 }
 
 pub(super) struct RawEdge {
@@ -228,8 +228,8 @@ impl<'a> Parser<'a> {
         let mut l = self.acc_and()?;
         while self.at_punct('|') {
             self.bump()?;
-            self.acc_and()?;
-            l = Acc::Or(Span::new(start, self.prev_end()));
+            let r = self.acc_and()?;
+            l = Acc::Or(Box::new(l), Box::new(r), Span::new(start, self.prev_end()));
         }
         Ok(l)
     }
