@@ -46,7 +46,7 @@ pub fn meets(phi: &Formula, a: &Nba, satisfying: bool) -> crate::Result<Verdict>
     let (side, a) = (align(&side, &aps), align(a, &aps));
     let lasso = match intersection_witness(&a, &side) {
         Ok(None) => return Ok(Verdict::Disjoint),
-        Ok(Some(w)) => w,
+        Ok(Some(w)) => w.shortened(),
         Err(TooLarge) => return Ok(Verdict::TooLarge),
     };
     // φ's propositions come first in `aps`, so the letters read the same for φ.

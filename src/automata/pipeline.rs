@@ -13,8 +13,8 @@ use crate::ltl::simplify::simplify;
 /// The automata of one specification φ.
 #[derive(Clone, Debug)]
 pub struct Translation {
-    /// φ as given.
-    pub formula: Formula,
+    /// φ as given; `None` when B alone (a file) is the specification.
+    pub formula: Option<Formula>,
     /// The state-based Büchi automaton B for ¬φ.
     pub nba: Nba,
     /// Number of states of det(B,K) before minimisation (sink included).
@@ -54,20 +54,24 @@ pub fn translate(phi: &Formula, k: u32) -> crate::Result<Translation> {
     let nba = nba_of_negation(phi)?;
     let full = try_determinise(&nba, k)?;
     Ok(Translation {
-        formula: phi.clone(),
+        formula: Some(phi.clone()),
         unminimised_states: full.num_states(),
         dkcba: minimise(&full),
         nba,
     })
 }
 
-/// φ with a given B for ¬φ (e.g. read from a HOA file) and the minimal det(B,`k`); the
-/// same limits as [`translate`]. B is used as given: nothing checks that L(B) = L(¬φ)
-/// (`crosscheck` does that).
-pub(crate) fn translate_with_nba(phi: &Formula, nba: Nba, k: u32) -> crate::Result<Translation> {
+/// φ (if known) with a given B for ¬φ (e.g. read from a HOA file) and the minimal
+/// det(B,`k`); the same limits as [`translate`]. B is used as given: the problem
+/// stage checks it against φ (`automata::against`) before.
+pub(crate) fn translate_with_nba(
+    phi: Option<&Formula>,
+    nba: Nba,
+    k: u32,
+) -> crate::Result<Translation> {
     let full = try_determinise(&nba, k)?;
     Ok(Translation {
-        formula: phi.clone(),
+        formula: phi.cloned(),
         unminimised_states: full.num_states(),
         dkcba: minimise(&full),
         nba,

@@ -110,9 +110,15 @@ pub(crate) struct ModelArgs {
     #[arg(long)]
     pub initial: Option<String>,
     /// A HOA file with the Büchi automaton B for ¬φ to use instead of kobuchi's
-    /// translation (its APs must be labels of the model).
+    /// translation (its APs must be labels of the model); checked against φ when a
+    /// formula is known, else it is the specification.
     #[arg(long, value_name = "FILE.hoa")]
     pub automaton: Option<PathBuf>,
+    /// A HOA file with a deterministic automaton for φ, any acceptance condition
+    /// (parity, Rabin, Streett, Emerson–Lei, …): B is its complement; checked against
+    /// φ when a formula is known, else it is the specification.
+    #[arg(long, value_name = "FILE.hoa", conflicts_with = "automaton")]
+    pub phi_automaton: Option<PathBuf>,
     /// PRISM models: values of undefined constants, e.g. `N=2,K=4`.
     #[arg(long = "const", value_name = "NAME=VALUE,...")]
     pub consts: Option<String>,
@@ -174,6 +180,7 @@ impl ModelArgs {
             initial: self.initial.clone(),
             product,
             automaton: self.automaton.clone(),
+            phi_automaton: self.phi_automaton.clone(),
             consts: match &self.consts {
                 Some(text) => crate::problem::parse_consts(text)?,
                 None => Vec::new(),

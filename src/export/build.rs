@@ -54,10 +54,10 @@ pub fn product(problem: &Problem, chain: bool, all_initial: bool) -> (ExplicitMo
     } else {
         from_product(smdp, p, &d.names, Some(&a.winning.states), &rewards, start)
     };
-    ensure_props(&mut m, &problem.formula().aps);
+    ensure_props(&mut m, problem.spec_propositions());
     m.header.push(format!(
         "phi = {}, K = {}, risk = {}, gamma_r = {}",
-        problem.formula_text,
+        problem.spec_text(),
         problem.k,
         a.params.risk.name(),
         a.params.gamma_r
@@ -127,10 +127,10 @@ pub fn policy_chain(
         &rewards,
         start,
     );
-    ensure_props(&mut m, &problem.formula().aps);
+    ensure_props(&mut m, problem.spec_propositions());
     m.header.push(format!(
         "phi = {}, K = {}, risk = {}, gamma_r = {}",
-        problem.formula_text,
+        problem.spec_text(),
         problem.k,
         a.params.risk.name(),
         a.params.gamma_r

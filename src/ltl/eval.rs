@@ -32,6 +32,26 @@ impl Lasso {
         Lasso { prefix, cycle }
     }
 
+    /// The same word written as briefly as this form allows: the cycle cut to its
+    /// shortest period, then prefix letters that repeat the cycle's last letter
+    /// folded into it (`a; b; cycle{b; b}` → `a; cycle{b}`).
+    pub fn shortened(mut self) -> Lasso {
+        let n = self.cycle.len();
+        if let Some(p) =
+            (1..n).find(|&p| n % p == 0 && (p..n).all(|i| self.cycle[i] == self.cycle[i - p]))
+        {
+            self.cycle.truncate(p);
+        }
+        while let (Some(&u), Some(&v)) = (self.prefix.last(), self.cycle.last()) {
+            if u != v {
+                break;
+            }
+            self.prefix.pop();
+            self.cycle.rotate_right(1);
+        }
+        self
+    }
+
     /// Number of distinct positions, |u| + |v|.
     pub fn len(&self) -> usize {
         self.prefix.len() + self.cycle.len()
@@ -195,6 +215,16 @@ mod tests {
     const A: Letter = 1;
     const B: Letter = 2;
     const C: Letter = 4;
+
+    #[test]
+    fn shortened_words_are_the_same_word() {
+        let long = w(&[A, B, B], &[C, B, C, B]);
+        let short = long.clone().shortened();
+        assert_eq!(short, w(&[A, B], &[B, C]));
+        // Same letter at every position of the first 40.
+        assert!((0..40).all(|i| long.letter(i) == short.letter(i)));
+        assert_eq!(w(&[], &[A, A, A]).shortened(), w(&[], &[A]));
+    }
 
     #[test]
     fn constants_and_props() {

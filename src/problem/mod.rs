@@ -3,6 +3,7 @@
 //! subcommand, test, bench and binding. The model file's `[spec]` gives the defaults;
 //! a [`Request`] overrides them; [`Settings`] holds the defaults defined once.
 
+mod automaton;
 pub mod settings;
 
 pub use crate::formats::detect::InputFormat;
@@ -13,7 +14,7 @@ pub use kspec::KSpec;
 
 use crate::automata::dkcba::Dkcba;
 use crate::automata::pipeline::{Translation, translate, translate_with_nba};
-use crate::automata::source::{AutomatonSource, load_hoa_with_source};
+use crate::automata::source::AutomatonSource;
 use crate::ltl::Formula;
 use crate::product::ProductKind;
 use crate::smdp::Smdp;
@@ -32,8 +33,11 @@ pub struct Request {
     /// Which product to work on.
     pub product: ProductKind,
     /// A HOA file whose Büchi automaton is B for ¬φ, in place of kobuchi's translation
-    /// (`--automaton`).
+    /// (`--automaton`); checked against φ when φ is known.
     pub automaton: Option<PathBuf>,
+    /// A HOA file with a deterministic automaton for φ (any acceptance condition),
+    /// whose complement is B (`--phi-automaton`); checked against φ when φ is known.
+    pub phi_automaton: Option<PathBuf>,
     /// Values of undefined PRISM constants (`--const N=2,K=4`).
     pub consts: Vec<(String, String)>,
     /// PRISM models: the reward structure read as the dwell time (`--dwell-reward`).
@@ -52,6 +56,7 @@ impl Default for Request {
             initial: None,
             product: ProductKind::Full,
             automaton: None,
+            phi_automaton: None,
             consts: Vec::new(),
             input_format: None,
             dwell_reward: None,
@@ -67,8 +72,8 @@ pub struct Problem {
     pub source: String,
     /// The model, with the requested initial state applied.
     pub smdp: Smdp,
-    /// φ as written.
-    pub formula_text: String,
+    /// φ as written; `None` when an automaton file alone is the specification.
+    pub formula_text: Option<String>,
     /// K.
     pub k: u32,
     /// φ, B for ¬φ and the minimal det(B,K).
@@ -79,6 +84,9 @@ pub struct Problem {
     pub settings: Settings,
     /// Where B came from (reports name it: det(B,K) depends on B, not only on L(B)).
     pub automaton: AutomatonSource,
+    /// The HOA `name:` of the automaton file (else its path); `None` for kobuchi's
+    /// translation.
+    pub automaton_name: Option<String>,
     /// What the model reader warned about (a PRISM model's deadlocks fixed by
     /// self-loops); the CLI prints them on standard error.
     pub warnings: Vec<String>,
@@ -93,29 +101,31 @@ impl Problem {
             ..req.clone()
         };
         let mut problem = Problem::from_smdp(smdp, &path.display().to_string(), &req)?;
-        problem.warnings = warnings;
+        problem.warnings.splice(0..0, warnings);
         Ok(problem)
     }
 
     /// The problem of a model already in memory; `source` names it in messages.
     pub fn from_smdp(mut smdp: Smdp, source: &str, req: &Request) -> crate::Result<Problem> {
         let spec = smdp.spec.clone();
-        let (formula_text, phi) = match (&req.spec, &spec) {
-            (Some(f), _) => (f.clone(), crate::ltl::parse::parse_named("--spec", f)?),
-            (None, Some(s)) => (
+        let by_file = req.automaton.is_some() || req.phi_automaton.is_some();
+        let formula = match (&req.spec, &spec) {
+            (Some(f), _) => Some((
+                f.clone(),
+                crate::ltl::parse::parse_named("--spec", f)?,
+                "--spec".to_string(),
+            )),
+            (None, Some(s)) => Some((
                 s.formula.clone(),
                 crate::ltl::parse::parse_named(&format!("{source} [spec] formula"), &s.formula)?,
-            ),
+                format!("{source} [spec]"),
+            )),
+            (None, None) if by_file => None,
             (None, None) => {
                 return Err(crate::Error::Input(format!(
-                    "{source}: the model has no [spec]; give the formula with --spec"
+                    "{source}: the model has no [spec]; give the formula with --spec (or an automaton with --automaton or --phi-automaton)"
                 )));
             }
-        };
-        let formula_origin = if req.spec.is_some() {
-            "--spec".to_string()
-        } else {
-            format!("{source} [spec]")
         };
         let k = req.k.or(spec.as_ref().map(|s| s.k)).ok_or_else(|| {
             crate::Error::Input(format!(
@@ -136,18 +146,30 @@ impl Problem {
         if let Some(name) = &req.initial {
             smdp.initial = initial_state(&smdp, name, source)?;
         }
-        let (translation, automaton) = match &req.automaton {
-            None => (
-                translate(&phi, k).map_err(|e| e.context(&formula_origin))?,
-                AutomatonSource::Translated,
-            ),
-            Some(path) => {
-                let (a, src) = load_hoa_with_source(path, Some(&smdp.propositions()))?;
-                let t = translate_with_nba(&phi, a.nba, k)
-                    .map_err(|e| e.context(&path.display().to_string()))?;
-                (t, src)
-            }
-        };
+        let known = formula
+            .as_ref()
+            .map(|(text, phi, origin)| automaton::KnownFormula { phi, text, origin });
+        let phi = formula.as_ref().map(|(_, phi, _)| phi);
+        let mut warnings = Vec::new();
+        let (translation, automaton, automaton_name) =
+            match automaton::load(req, &smdp.propositions(), known.as_ref())? {
+                None => {
+                    let (_, phi, origin) = formula.as_ref().expect("φ or an automaton file");
+                    (
+                        translate(phi, k).map_err(|e| e.context(origin))?,
+                        AutomatonSource::Translated,
+                        None,
+                    )
+                }
+                Some(b) => {
+                    warnings.extend(b.warnings);
+                    let path = req.automaton.as_ref().or(req.phi_automaton.as_ref());
+                    let t = translate_with_nba(phi, b.nba, k).map_err(|e| {
+                        e.context(&path.map(|p| p.display().to_string()).unwrap_or_default())
+                    })?;
+                    (t, b.source, Some(b.name))
+                }
+            };
         crate::product::build::check_size_for(&smdp, &translation.dkcba, req.product)
             .map_err(|e| e.context(source))?;
         let settings = spec.as_ref().map_or_else(Settings::default, |s| Settings {
@@ -158,13 +180,14 @@ impl Problem {
         Ok(Problem {
             source: source.to_string(),
             smdp,
-            formula_text,
+            formula_text: formula.map(|(text, _, _)| text),
             k,
             translation,
             product: req.product,
             settings,
             automaton,
-            warnings: Vec::new(),
+            automaton_name,
+            warnings,
         })
     }
 
@@ -173,9 +196,25 @@ impl Problem {
         Problem::from_smdp(crate::smdp::grid::robot(5), "robot5", &Request::default())
     }
 
-    /// φ.
-    pub fn formula(&self) -> &Formula {
-        &self.translation.formula
+    /// φ, unless an automaton file alone is the specification.
+    pub fn formula(&self) -> Option<&Formula> {
+        self.translation.formula.as_ref()
+    }
+
+    /// The specification as reports print it: φ as written, or `automaton NAME` (the
+    /// HOA `name:` or the file) when the automaton alone is the specification.
+    pub fn spec_text(&self) -> String {
+        match (&self.formula_text, &self.automaton_name) {
+            (Some(f), _) => f.clone(),
+            (None, Some(name)) => format!("automaton {name}"),
+            (None, None) => String::new(),
+        }
+    }
+
+    /// The propositions of the specification: φ's, else B's.
+    pub fn spec_propositions(&self) -> &[String] {
+        self.formula()
+            .map_or(&self.translation.nba.aps, |f| f.aps.as_slice())
     }
 
     /// det(B,K).

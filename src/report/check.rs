@@ -16,8 +16,8 @@ pub use super::round::{DIGITS, round_sig, round2};
 pub struct Report {
     /// Model name.
     pub model: String,
-    /// φ as given.
-    pub formula: String,
+    /// φ as given; `null` when an automaton file alone is the specification.
+    pub formula: Option<String>,
     /// K.
     pub k: u32,
     /// States of det(B,K), sink included.
@@ -25,6 +25,10 @@ pub struct Report {
     /// The HOA file B was read from, with its hash (absent: kobuchi's translation).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub automaton_source: Option<String>,
+    /// The automaton file's HOA `name:`, else its path (absent: kobuchi's
+    /// translation).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub automaton_name: Option<String>,
     /// The risk measure, e.g. `{"kind": "mean+std", "lambda": 1.0}`.
     pub risk_measure: RiskMeasureView,
     /// γ_r.
@@ -236,6 +240,7 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
             crate::automata::source::AutomatonSource::Translated => None,
             src => Some(src.display_name()),
         },
+        automaton_name: problem.automaton_name.clone(),
         risk_measure: a.params.risk.into(),
         gamma_r: a.params.gamma_r,
         product: ProductCounts {
@@ -292,7 +297,19 @@ fn text(r: &Report) -> String {
         let _ = writeln!(s, "warning: {wmsg}");
     }
     let _ = writeln!(s, "model      {}", r.model);
-    let _ = writeln!(s, "formula    {}   K = {}", r.formula, r.k);
+    match (&r.formula, &r.automaton_name) {
+        (Some(f), _) => {
+            let _ = writeln!(s, "formula    {f}   K = {}", r.k);
+        }
+        (None, name) => {
+            let name = name.as_deref().unwrap_or("-");
+            let _ = writeln!(
+                s,
+                "spec       the automaton {name} (no formula)   K = {}",
+                r.k
+            );
+        }
+    }
     let _ = writeln!(s, "automaton  det(B,K): {} states", r.automaton_states);
     if let Some(src) = &r.automaton_source {
         let _ = writeln!(s, "           B from {src}");

@@ -17,7 +17,8 @@ pub fn running_example(say: &mut dyn FnMut(&str)) -> crate::Result<Vec<(String, 
     let (smdp, aut) = (&p.smdp, p.dkcba());
     say(&format!(
         "kobuchi: the surveillance robot (robot5), phi = {}, K = {}",
-        p.formula_text, p.k
+        p.spec_text(),
+        p.k
     ));
     say(&format!(
         "  det(B,K): {} states; model: {} states, {} actions",

@@ -40,7 +40,7 @@ pub fn evaluate(
     let inp = super::evaluate::ReportInputs {
         smdp: &problem.smdp,
         dkcba: problem.dkcba(),
-        formula: &problem.formula_text,
+        formula: &problem.spec_text(),
         gamma_r: problem.settings.gamma_r,
         top: opts.top,
         all_states: opts.all_states,
@@ -52,7 +52,7 @@ pub fn evaluate(
 pub fn save_optimal(problem: &Problem, a: &Analysis) -> String {
     let header = crate::policy::write::Header {
         model: problem.smdp.name.clone(),
-        formula: problem.formula_text.clone(),
+        formula: problem.spec_text(),
         k: problem.k,
         comment: "π* of kobuchi check (memory = automaton state)".into(),
     };
@@ -80,7 +80,7 @@ pub(crate) fn save_learned(problem: &Problem, r: &crate::learn::LearnResult) -> 
     }
     let header = crate::policy::write::Header {
         model: m.name.clone(),
-        formula: problem.formula_text.clone(),
+        formula: problem.spec_text(),
         k: problem.k,
         comment: "π̃* of kobuchi learn (memory = automaton state)".into(),
     };

@@ -15,7 +15,7 @@ pub fn sweep(problem: &Problem, ks: &[u32], tolerance: f64) -> crate::Result<Swe
     crate::exact::sweep::sweep_nba(
         &problem.smdp,
         &problem.translation.nba,
-        &problem.formula_text,
+        &problem.spec_text(),
         ks,
         &Params::new(&problem.settings, problem.product),
         tolerance,

@@ -342,6 +342,7 @@ pub(super) fn convert_phi(
             negated_clauses: negated.len(),
             completed,
         },
+        header: header_span,
     })
 }
 

@@ -18,7 +18,7 @@ use self::syntax::{PResult, Parser, RawAutomaton};
 
 pub use self::complement::MAX_CLAUSES;
 use super::nba::Nba;
-use crate::diag::Diagnostic;
+use crate::diag::{Diagnostic, Span};
 
 pub use self::semantics::LABEL_WORK;
 pub use self::syntax::MAX_NESTING;
@@ -39,6 +39,9 @@ pub struct HoaAutomaton {
     pub nba: Nba,
     /// What the conversion did.
     pub info: Conversion,
+    /// Where the automaton starts in the text (its `HOA:` token), for diagnostics
+    /// about the automaton as a whole.
+    pub header: Span,
 }
 
 /// What was read and what the conversion to a state-based [`Nba`] changed.
@@ -73,6 +76,8 @@ pub struct PhiAutomaton {
     pub positive: Nba,
     /// What was read and built.
     pub info: PhiConversion,
+    /// Where the automaton starts in the text (its `HOA:` token).
+    pub header: Span,
 }
 
 /// What the reading of a deterministic automaton for φ found.

@@ -214,7 +214,9 @@ impl Ctx<'_> {
             self.err(span, format!("{named} is not supported"))
                 .expected(["Büchi or generalised Büchi acceptance: `t`, `f`, or `Inf(i)&…&Inf(j)`"])
                 .found(format!("`{}`", self.text[whole.start..whole.end].trim()))
-                .hint("convert the automaton first, e.g. with Spot's `autfilt --gba` or `ltl2tgba -B`")
+                .hint(
+                    "an automaton for φ (what `ltl2tgba -D`, Owl or Rabinizer write) goes to --phi-automaton if deterministic, or is complemented first (`autfilt --complement --ba`); one for ¬φ converts with `autfilt --ba` (same language)",
+                )
         };
         match acc {
             Acc::True => Ok(Cond::Inf(Vec::new())),
@@ -367,6 +369,7 @@ pub(super) fn convert(
         tool: a.tool.clone(),
         nba: out,
         info,
+        header: header_span,
     })
 }
 
