@@ -34,6 +34,7 @@ class Problem:
         k: Optional[int] = None,
         initial: Optional[str] = None,
         automaton: Optional[Union[str, os.PathLike]] = None,
+        phi_automaton: Optional[Union[str, os.PathLike]] = None,
         constants: Optional[Union[str, Mapping[str, Any]]] = None,
         dwell_reward: Optional[str] = None,
         dwell_dist: str = "deterministic",
@@ -45,7 +46,7 @@ class Problem:
     @property
     def model(self) -> str: ...
     @property
-    def formula(self) -> str: ...
+    def formula(self) -> Optional[str]: ...
     @property
     def k(self) -> int: ...
     @property

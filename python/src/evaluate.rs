@@ -421,7 +421,7 @@ pub fn evaluate(
         let inp = kobuchi::report::evaluate::ReportInputs {
             smdp: &pr.smdp,
             dkcba: pr.dkcba(),
-            formula: &pr.formula_text,
+            formula: &pr.spec_text(),
             gamma_r: pr.settings.gamma_r,
             top,
             all_states: states,

@@ -123,6 +123,7 @@ fn load_impl(
     k: Option<u32>,
     initial: Option<String>,
     automaton: Option<PathBuf>,
+    phi_automaton: Option<PathBuf>,
     constants_arg: Option<&Bound<'_, PyAny>>,
     dwell_reward: Option<String>,
     dwell_dist: &str,
@@ -134,6 +135,7 @@ fn load_impl(
     kwargs.set_item("k", k)?;
     kwargs.set_item("initial", &initial)?;
     kwargs.set_item("automaton", &automaton)?;
+    kwargs.set_item("phi_automaton", &phi_automaton)?;
     kwargs.set_item("constants", constants_arg)?;
     kwargs.set_item("dwell_reward", &dwell_reward)?;
     kwargs.set_item("dwell_dist", dwell_dist)?;
@@ -168,6 +170,7 @@ fn load_impl(
         initial,
         product: product_kind(py, product)?,
         automaton,
+        phi_automaton,
         consts: constants(py, constants_arg)?,
         dwell_reward,
         dwell_exponential,
@@ -207,6 +210,7 @@ pub fn _load_problem(
         get("k").map(|v| v.extract()).transpose()?,
         s("initial")?,
         get("automaton").map(|v| v.extract()).transpose()?,
+        get("phi_automaton").map(|v| v.extract()).transpose()?,
         get("constants").as_ref(),
         s("dwell_reward")?,
         &s("dwell_dist")?.unwrap_or_else(|| "deterministic".into()),
@@ -230,11 +234,12 @@ pub fn _arrays_problem(
 #[pymethods]
 impl Problem {
     /// Loads a model file of any format kobuchi reads; the keywords are the CLI's model
-    /// options (`--spec`, `-k`, `--initial`, `--automaton`, `--const`, `--dwell-reward`,
-    /// `--dwell-dist`, `--input-format`, `--product`).
+    /// options (`--spec`, `-k`, `--initial`, `--automaton`, `--phi-automaton`, `--const`,
+    /// `--dwell-reward`, `--dwell-dist`, `--input-format`, `--product`).
     #[staticmethod]
-    #[pyo3(signature = (path, *, spec=None, k=None, initial=None, automaton=None, constants=None,
-        dwell_reward=None, dwell_dist="deterministic", input_format=None, product="full"))]
+    #[pyo3(signature = (path, *, spec=None, k=None, initial=None, automaton=None,
+        phi_automaton=None, constants=None, dwell_reward=None, dwell_dist="deterministic",
+        input_format=None, product="full"))]
     #[allow(clippy::too_many_arguments)]
     fn load(
         py: Python<'_>,
@@ -243,6 +248,7 @@ impl Problem {
         k: Option<u32>,
         initial: Option<String>,
         automaton: Option<PathBuf>,
+        phi_automaton: Option<PathBuf>,
         constants: Option<&Bound<'_, PyAny>>,
         dwell_reward: Option<String>,
         dwell_dist: &str,
@@ -256,6 +262,7 @@ impl Problem {
             k,
             initial,
             automaton,
+            phi_automaton,
             constants,
             dwell_reward,
             dwell_dist,
@@ -383,9 +390,9 @@ impl Problem {
     fn model(&self) -> String {
         self.inner.smdp.name.clone()
     }
-    /// φ as written.
+    /// φ as written; `None` when an automaton file alone is the specification.
     #[getter]
-    fn formula(&self) -> String {
+    fn formula(&self) -> Option<String> {
         self.inner.formula_text.clone()
     }
     /// K.

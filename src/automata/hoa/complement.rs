@@ -7,8 +7,8 @@
 //! (D is incomplete). ¬α in disjunctive normal form is a disjunction of clauses
 //! Fin(F) ∧ Inf(I₁) ∧ … ∧ Inf(Iₘ); the complement B is copy 0 of D without marks, one
 //! copy per clause restricted to the edges that avoid F (a run stays there only if it
-//! sees F finitely often) with a nondeterministic jump into it from copy 0 on every
-//! edge, and, for an incomplete D, an accepting sink reached from copy 0 on the missing
+//! sees F finitely often) with a nondeterministic jump into it from copy 0 on each of
+//! those edges, and, for an incomplete D, an accepting sink reached from copy 0 on the missing
 //! letters. docs/translation.md ("Automata for φ") gives the size.
 
 use fixedbitset::FixedBitSet;
@@ -194,7 +194,9 @@ fn missing(d: &Tgba, q: usize) -> Guard {
 
 /// The transition-based generalised Büchi automaton accepting the runs of the
 /// deterministic `d` (start `d.starts[0]`) that satisfy one of `clauses`, and with
-/// `sink` also every word on which `d` has no run; and its number of sets. Copy 0
+/// `sink` also every word on which `d` has no run; and its number of sets. A run
+/// enters copy `j + 1` on one of that copy's edges (so the first edge in it already
+/// counts, as in kobuchi's own translation). Copy 0
 /// has states `0..n`, copy `j + 1` of clause `j` states `(j + 1)·n + q`, the sink
 /// `(clauses + 1)·n`; unreachable ones have no edges (the degeneralisation visits
 /// reachable states only).
@@ -212,13 +214,31 @@ pub(super) fn clause_copies(d: &Tgba, clauses: &[Clause], sink: bool) -> (Tgba, 
         b
     };
     let sink_id = ((clauses.len() + 1) * n) as u32;
+    // The edge of copy `j + 1` for the edge (marks, target `t`) of D, if it avoids
+    // clause j's Fin literals: to (t, j + 1), carrying the sets of the Inf literals
+    // it has (and every set beyond the clause's own).
+    let copy_edge = |j: usize, t: u32, marks: &FixedBitSet| {
+        let c = &clauses[j];
+        if c.fin.iter().any(|&l| holds(marks, l)) {
+            return None;
+        }
+        let mut b = all.clone();
+        for (k, &l) in c.inf.iter().enumerate() {
+            b.set(k, holds(marks, l));
+        }
+        Some((((j + 1) * n) as u32 + t, b))
+    };
     let mut edges: Vec<Vec<(Guard, u32, FixedBitSet)>> = Vec::new();
     for q in 0..n {
         let mut out = Vec::new();
-        for (g, t, _) in &d.edges[q] {
+        for (g, t, marks) in &d.edges[q] {
             out.push((g.clone(), *t, FixedBitSet::new()));
+            // The jump into copy j is that copy's own edge: a run may jump on any
+            // edge that avoids the clause's Fin literals, and eventually all do.
             for j in 0..clauses.len() {
-                out.push((g.clone(), ((j + 1) * n) as u32 + t, FixedBitSet::new()));
+                if let Some((target, b)) = copy_edge(j, *t, marks) {
+                    out.push((g.clone(), target, b));
+                }
             }
         }
         if sink {
@@ -229,20 +249,14 @@ pub(super) fn clause_copies(d: &Tgba, clauses: &[Clause], sink: bool) -> (Tgba, 
         }
         edges.push(out);
     }
-    for (j, c) in clauses.iter().enumerate() {
-        let base = ((j + 1) * n) as u32;
+    for j in 0..clauses.len() {
         for q in 0..n {
-            let mut out = Vec::new();
-            for (g, t, marks) in &d.edges[q] {
-                if c.fin.iter().any(|&l| holds(marks, l)) {
-                    continue;
-                }
-                let mut b = all.clone();
-                for (k, &l) in c.inf.iter().enumerate() {
-                    b.set(k, holds(marks, l));
-                }
-                out.push((g.clone(), base + t, b));
-            }
+            let out = d.edges[q]
+                .iter()
+                .filter_map(|(g, t, marks)| {
+                    copy_edge(j, *t, marks).map(|(target, b)| (g.clone(), target, b))
+                })
+                .collect();
             edges.push(out);
         }
     }
