@@ -49,6 +49,12 @@ fn check_with_spots_automaton_gives_the_same_numbers() {
         .unwrap()
         .remove("automaton_source")
         .expect("the automaton is named");
+    assert!(
+        spot.as_object_mut()
+            .unwrap()
+            .remove("automaton_name")
+            .is_some()
+    );
     let sha = kobuchi::automata::source::sha256_hex(
         &std::fs::read(crate_dir().join("formulas/hoa/phi_ex_spot.hoa")).unwrap(),
     );
@@ -205,4 +211,178 @@ fn learn_names_the_automaton() {
     );
     let plain = json_of(&["learn", "models/robot5.toml", "--format", "json"]);
     assert!(plain.get("automaton_source").is_none());
+}
+
+/// The diagnostic `kobuchi ARGS` writes (exit 2), pinned under golden/hoa_errors/.
+fn refusal(name: &str, args: &[&str]) {
+    let out = kobuchi(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    assert!(out.stdout.is_empty(), "no report on a refusal");
+    let mut settings = insta::Settings::clone_current();
+    settings.set_snapshot_path(crate_dir().join("golden/hoa_errors"));
+    settings.set_prepend_module_to_snapshot(false);
+    settings.bind(|| insta::assert_snapshot!(name, String::from_utf8_lossy(&out.stderr)));
+}
+
+/// Issue 16, item 1: `kobuchi translate 'F a'` writes B for ¬(F a), an automaton for
+/// `G !a`; given as `--automaton` for φ = `G !a` it is refused with a word B accepts
+/// and φ satisfies (φ evaluated on it directly); for φ = `F a` it is accepted.
+#[test]
+fn an_automaton_for_phi_given_as_automaton_is_refused_with_a_lasso() {
+    let file = "formulas/hoa/translate_f_a.hoa";
+    let translated = kobuchi(&["translate", "F a"]);
+    assert_eq!(
+        String::from_utf8_lossy(&translated.stdout),
+        std::fs::read_to_string(crate_dir().join(file)).unwrap(),
+        "the file is what `kobuchi translate 'F a'` writes"
+    );
+    refusal(
+        "automaton_for_phi",
+        &[
+            "check",
+            "models/robot5.toml",
+            "--spec",
+            "G !a",
+            "--automaton",
+            file,
+        ],
+    );
+    // The word of the message, read back: B accepts it and G !a holds on it.
+    use kobuchi::automata::against::{Verdict, meets};
+    let b = kobuchi::automata::source::load_hoa(&crate_dir().join(file), None).unwrap();
+    let phi = kobuchi::ltl::parse::parse("G !a").unwrap();
+    let Verdict::Word { lasso, aps } = meets(&phi, &b, true).unwrap() else {
+        panic!("L(B) ∩ L(G !a) is not empty");
+    };
+    assert_eq!(kobuchi::ltl::print::lasso_text(&lasso, &aps), "cycle{!a}");
+    assert!(b.accepts(&lasso) && kobuchi::ltl::eval::eval(&phi.ltl, &lasso));
+    let ok = json_of(&[
+        "check",
+        "models/robot5.toml",
+        "--spec",
+        "F a",
+        "--automaton",
+        file,
+        "--format",
+        "json",
+    ]);
+    assert_eq!(ok["formula"], "F a");
+    assert_eq!(ok["automaton_name"], "!(F a)");
+    // The model's own [spec] φ_ex is checked too: G !a excludes G F a, so B is fine.
+    assert!(
+        kobuchi(&["check", "models/robot5.toml", "--automaton", file])
+            .status
+            .success()
+    );
+}
+
+/// With `--automaton` alone on a model without [spec], the automaton is the
+/// specification: the reports name it (text and JSON) and give no formula.
+#[test]
+fn an_automaton_alone_is_the_specification() {
+    let args = [
+        "check",
+        "models/prism/robot5.prism",
+        "-k",
+        "3",
+        "--automaton",
+        "formulas/hoa/phi_ex_spot.hoa",
+    ];
+    let j = json_of(&[&args[..], &["--format", "json"]].concat());
+    assert_eq!(j["formula"], Value::Null);
+    let name = j["automaton_name"].as_str().unwrap().to_string();
+    assert!(!name.is_empty());
+    let text = String::from_utf8(kobuchi(&args).stdout).unwrap();
+    assert!(
+        text.contains(&format!(
+            "spec       the automaton {name} (no formula)   K = 3"
+        )),
+        "{text}"
+    );
+    // The same numbers as with the formula the automaton is for.
+    let with = json_of(
+        &[
+            &args[..],
+            &["--spec", "G F a & G F b & G !c", "--format", "json"],
+        ]
+        .concat(),
+    );
+    assert_eq!(with["initial"], j["initial"]);
+    assert_eq!(with["winning"], j["winning"]);
+    // Without formula and automaton it is still an error naming both ways out.
+    let out = kobuchi(&["check", "models/prism/robot5.prism", "-k", "3"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--automaton or --phi-automaton"));
+}
+
+/// `--phi-automaton`: a deterministic automaton for φ with any acceptance, checked
+/// against φ both ways; refusals are pinned.
+#[test]
+fn phi_automata_are_checked_both_ways() {
+    // φ_ex from the model's [spec]; both hand-written automata are for it.
+    for file in [
+        "formulas/hoa/phi_ex_parity.hoa",
+        "formulas/hoa/phi_ex_rabin.hoa",
+    ] {
+        let j = json_of(&[
+            "check",
+            "models/robot5.toml",
+            "--phi-automaton",
+            file,
+            "--format",
+            "json",
+        ]);
+        assert_eq!(j["formula"], "G F a & G F b & G !c");
+        assert!(
+            j["automaton_source"]
+                .as_str()
+                .unwrap()
+                .starts_with("the complement of ")
+        );
+    }
+    // An automaton for another formula: it accepts a word violating φ_ex.
+    refusal(
+        "phi_automaton_accepts_violation",
+        &[
+            "check",
+            "models/robot5.toml",
+            "--phi-automaton",
+            "formulas/hoa/fg_not_a_or_gf_b.hoa",
+        ],
+    );
+    // A formula weaker than the automaton: it rejects a word satisfying φ.
+    refusal(
+        "phi_automaton_rejects_satisfying",
+        &[
+            "check",
+            "models/robot5.toml",
+            "--spec",
+            "F G !a | G F b | G a",
+            "--phi-automaton",
+            "formulas/hoa/fg_not_a_or_gf_b.hoa",
+        ],
+    );
+    // A nondeterministic automaton cannot be complemented by negating its condition.
+    refusal(
+        "phi_automaton_nondeterministic",
+        &[
+            "check",
+            "models/robot5.toml",
+            "--phi-automaton",
+            "formulas/hoa/phi_ex_spot.hoa",
+        ],
+    );
+    let out = kobuchi(&[
+        "check",
+        "models/robot5.toml",
+        "--phi-automaton",
+        "formulas/hoa/phi_ex_parity.hoa",
+        "--automaton",
+        "formulas/hoa/phi_ex_spot.hoa",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "the two options exclude each other"
+    );
 }
