@@ -57,9 +57,9 @@ impl AutStep {
             .collect();
         let classes = letters.len();
         let mut next = Vec::with_capacity(d.num_states() * classes);
-        for q in 0..d.num_states() as u32 {
+        for q in d.edges.indices() {
             for &l in &letters {
-                next.push(d.step(q, l));
+                next.push(d.step(q, l).0);
             }
         }
         AutStep {
@@ -146,14 +146,18 @@ pub fn check_size(smdp: &Smdp, d: &Dkcba) -> crate::Result<()> {
     Ok(())
 }
 
-/// The size check for a product of kind `kind`: [`check_size`] for the full product;
-/// for the reachable one an exploration by [`reachable_within`] against
-/// [`transition_limit`] (only the reachable part counts; the product is built once more
-/// by the analysis afterwards, about a fifth of a `check`'s time on robot40 K = 120).
-pub fn check_size_for(smdp: &Smdp, d: &Dkcba, kind: super::ProductKind) -> crate::Result<()> {
+/// The size check for a product of kind `kind`: [`check_size`] for the full product
+/// (nothing built: `None`); for the reachable one an exploration by [`reachable_within`]
+/// against [`transition_limit`] (only the reachable part counts), whose product is
+/// returned so that the analysis need not build it again.
+pub fn check_size_for(
+    smdp: &Smdp,
+    d: &Dkcba,
+    kind: super::ProductKind,
+) -> crate::Result<Option<Product>> {
     match kind {
-        super::ProductKind::Full => check_size(smdp, d),
-        super::ProductKind::Reachable => reachable_within(smdp, d, transition_limit()).map(|_| ()),
+        super::ProductKind::Full => check_size(smdp, d).map(|()| None),
+        super::ProductKind::Reachable => reachable_within(smdp, d, transition_limit()).map(Some),
     }
 }
 
@@ -260,10 +264,10 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
     let s0 = smdp.initial.0;
     Product {
         num_aut_states: nf32,
-        aut_sink: d.sink,
+        aut_sink: d.sink.0,
         model_state: model_state.into(),
         aut_state: aut_state.into(),
-        initial: ProdState(s0 * nf32 + step.step(d.initial, s0)),
+        initial: ProdState(s0 * nf32 + step.step(d.initial.0, s0)),
         choice_start,
         choice_action: choice_action.into(),
         choice_model: choice_model.into(),
@@ -375,7 +379,7 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
     let mut index = Index::new(smdp.num_states().saturating_mul(nf), dense_max);
     let mut p = Product {
         num_aut_states: nf as u32,
-        aut_sink: d.sink,
+        aut_sink: d.sink.0,
         model_state: Default::default(),
         aut_state: Default::default(),
         initial: ProdState(0),
@@ -388,7 +392,7 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
         succ_outcome: Vec::new(),
     };
     let s0 = smdp.initial.0;
-    let q0 = step.step(d.initial, s0);
+    let q0 = step.step(d.initial.0, s0);
     index.get_or_insert(s0 as u64 * nf64 + q0 as u64, 0);
     p.model_state.push(s0);
     p.aut_state.push(q0);
