@@ -172,3 +172,21 @@ def test_random_valid_matrices_evaluate_within_bounds(rover, seed):
     r = p.evaluate(m)
     assert 0.0 <= r.initial["sat_prob"] <= r.initial["pr_max"] + 1e-9
     assert np.all(r.sat_lower <= r.sat_upper)
+
+
+def test_automata_are_checked_against_the_formula():
+    """The library's check, as on the command line: an automaton for φ given as the
+    automaton for ¬φ is refused at its header with the word; --phi-automaton takes it."""
+    hoa = MODELS.parent / "formulas" / "hoa"
+    with pytest.raises(kobuchi.InputError) as info:
+        kobuchi.Problem.load(
+            MODELS / "robot5.toml", spec="G !a", automaton=hoa / "translate_f_a.hoa"
+        )
+    assert (info.value.line, info.value.column) == (1, 1)
+    assert "cycle{!a}" in str(info.value)
+    p = kobuchi.Problem.load(MODELS / "robot5.toml", phi_automaton=hoa / "phi_ex_parity.hoa")
+    assert p.formula == "G F a & G F b & G !c"
+    alone = kobuchi.Problem.load(
+        MODELS / "prism" / "robot5.prism", k=3, automaton=hoa / "phi_ex_spot.hoa"
+    )
+    assert alone.formula is None

@@ -37,8 +37,8 @@ impl Lasso {
     /// folded into it (`a; b; cycle{b; b}` → `a; cycle{b}`).
     pub fn shortened(mut self) -> Lasso {
         let n = self.cycle.len();
-        if let Some(p) =
-            (1..n).find(|&p| n % p == 0 && (p..n).all(|i| self.cycle[i] == self.cycle[i - p]))
+        if let Some(p) = (1..n)
+            .find(|&p| n.is_multiple_of(p) && (p..n).all(|i| self.cycle[i] == self.cycle[i - p]))
         {
             self.cycle.truncate(p);
         }
