@@ -120,6 +120,19 @@ fn check_with_a_bad_automaton_is_a_located_error() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("Rabin acceptance"));
+    // A missing file is bad input too (exit 2), and the option is named.
+    for option in ["--automaton", "--phi-automaton"] {
+        let out = kobuchi(&["check", "models/robot5.toml", option, "no/such.hoa"]);
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with(&format!(
+                "error: {option} no/such.hoa: cannot read the file: "
+            )),
+            "{err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
 }
 
 #[test]

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::hoa::{HoaAutomaton, PhiAutomaton, parse_hoa, parse_phi_hoa};
+use super::hoa::{HoaAutomaton, parse_hoa};
 use super::nba::Nba;
 use crate::diag::{Diagnostic, Span};
 
@@ -71,29 +71,11 @@ pub fn load_hoa_with_source(
     path: &Path,
     aps_of_model: Option<&[String]>,
 ) -> Result<(HoaAutomaton, AutomatonSource), Diagnostic> {
-    let file = read_hoa_file(path)?;
+    let file = read_hoa_file(path).map_err(HoaReadError::located)?;
     let aut = parse_hoa(&file.name, &file.text, aps_of_model)?;
     Ok((
         aut,
         AutomatonSource::Hoa {
-            path: path.to_path_buf(),
-            sha256: file.sha256,
-        },
-    ))
-}
-
-/// A deterministic automaton for φ (any acceptance) read from a HOA file and
-/// complemented, with its source; the same errors as [`load_hoa`], and a
-/// non-deterministic automaton is one.
-pub fn load_phi_hoa(
-    path: &Path,
-    aps_of_model: Option<&[String]>,
-) -> Result<(PhiAutomaton, AutomatonSource), Diagnostic> {
-    let file = read_hoa_file(path)?;
-    let aut = parse_phi_hoa(&file.name, &file.text, aps_of_model)?;
-    Ok((
-        aut,
-        AutomatonSource::PhiHoa {
             path: path.to_path_buf(),
             sha256: file.sha256,
         },
@@ -111,17 +93,44 @@ pub struct HoaFile {
     pub sha256: String,
 }
 
-/// Reads a HOA file as UTF-8 text; I/O errors and bad bytes are located diagnostics.
-pub fn read_hoa_file(path: &Path) -> Result<HoaFile, Diagnostic> {
+/// Why a HOA file could not be read as text.
+#[derive(Debug)]
+pub enum HoaReadError {
+    /// The file could not be read (the path, what the OS said).
+    Io(String, std::io::Error),
+    /// The bytes are not UTF-8 (located at the first bad byte).
+    NotText(Diagnostic),
+}
+
+impl HoaReadError {
+    /// The error as a located diagnostic (an I/O error at the file's start).
+    pub fn located(self) -> Diagnostic {
+        match self {
+            HoaReadError::Io(name, e) => Diagnostic::new(
+                &name,
+                "",
+                Span::point(0),
+                format!("cannot read the file: {e}"),
+            ),
+            HoaReadError::NotText(d) => d,
+        }
+    }
+    /// The error of the command-line option `option` that named the file: an I/O
+    /// error names the option (exit 2, as for every bad input).
+    pub fn of_option(self, option: &str) -> crate::Error {
+        match self {
+            HoaReadError::Io(name, e) => {
+                crate::Error::Input(format!("{option} {name}: cannot read the file: {e}"))
+            }
+            HoaReadError::NotText(d) => d.into(),
+        }
+    }
+}
+
+/// Reads a HOA file as UTF-8 text.
+pub fn read_hoa_file(path: &Path) -> Result<HoaFile, HoaReadError> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| {
-        Diagnostic::new(
-            &name,
-            "",
-            Span::point(0),
-            format!("cannot read the file: {e}"),
-        )
-    })?;
+    let bytes = std::fs::read(path).map_err(|e| HoaReadError::Io(name.clone(), e))?;
     match String::from_utf8(bytes) {
         Ok(text) => Ok(HoaFile {
             name,
@@ -131,12 +140,12 @@ pub fn read_hoa_file(path: &Path) -> Result<HoaFile, Diagnostic> {
         Err(e) => {
             let good = e.utf8_error().valid_up_to();
             let shown = String::from_utf8_lossy(e.as_bytes()).into_owned();
-            Err(Diagnostic::new(
+            Err(HoaReadError::NotText(Diagnostic::new(
                 &name,
                 &shown,
                 Span::new(good, good + 1),
                 "the file is not UTF-8 text",
-            ))
+            )))
         }
     }
 }

@@ -58,7 +58,7 @@ fn negation_automaton(
     aps: &[String],
     phi: Option<&KnownFormula<'_>>,
 ) -> crate::Result<FromFile> {
-    let file = read_hoa_file(path)?;
+    let file = read_hoa_file(path).map_err(|e| e.of_option("--automaton"))?;
     let a = crate::automata::hoa::parse_hoa(&file.name, &file.text, Some(aps))?;
     let mut warnings = Vec::new();
     if let Some(f) = phi {
@@ -96,7 +96,7 @@ fn phi_automaton(
     aps: &[String],
     phi: Option<&KnownFormula<'_>>,
 ) -> crate::Result<FromFile> {
-    let file = read_hoa_file(path)?;
+    let file = read_hoa_file(path).map_err(|e| e.of_option("--phi-automaton"))?;
     let a = crate::automata::hoa::parse_phi_hoa(&file.name, &file.text, Some(aps))?;
     let mut warnings = Vec::new();
     if let Some(f) = phi {
