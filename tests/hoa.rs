@@ -5,6 +5,8 @@
 //! on robot5, and an equivalent NBA with one accepting state split in two gives the
 //! numbers of a hand-written counter automaton with a doubled a-window.
 
+#[path = "common/corpus.rs"]
+mod corpus;
 #[path = "common/oracle.rs"]
 mod oracle;
 
@@ -34,14 +36,7 @@ fn root() -> &'static Path {
 /// Every formula of the corpora under formulas/ (literature ones included).
 fn corpus_formulas() -> Vec<(String, Formula)> {
     let mut out = Vec::new();
-    for file in [
-        "formulas/base.ltl",
-        "formulas/paper.ltl",
-        "formulas/regressions.ltl",
-        "formulas/literature/dac.ltl",
-        "formulas/literature/eh.ltl",
-        "formulas/literature/sb.ltl",
-    ] {
+    for file in corpus::FILES {
         let text = std::fs::read_to_string(root().join(file)).unwrap();
         for (line, f) in parse_lines(file, &text) {
             let f = f.unwrap_or_else(|d| panic!("{d}"));

@@ -8,6 +8,8 @@
 //! kobuchi's B is equivalent to ¬φ and its automaton for L(D) to φ. Without the
 //! venv the test prints "skipped: no oracle" (unless `KOBUCHI_REQUIRE_ORACLES=1`).
 
+#[path = "common/corpus.rs"]
+mod corpus;
 #[path = "common/oracle.rs"]
 mod oracle;
 
@@ -25,14 +27,7 @@ fn root() -> &'static Path {
 /// Every formula of the corpora, in Spot syntax.
 fn corpus() -> Vec<String> {
     let mut out = Vec::new();
-    for file in [
-        "formulas/base.ltl",
-        "formulas/paper.ltl",
-        "formulas/regressions.ltl",
-        "formulas/literature/dac.ltl",
-        "formulas/literature/eh.ltl",
-        "formulas/literature/sb.ltl",
-    ] {
+    for file in corpus::FILES {
         let text = std::fs::read_to_string(root().join(file)).unwrap();
         for (_, f) in parse_lines(file, &text) {
             out.push(f.unwrap_or_else(|d| panic!("{d}")).to_spot());

@@ -281,15 +281,7 @@ pub(super) fn convert_phi(
     a: &RawAutomaton,
     model_aps: Option<&[String]>,
 ) -> PResult<PhiAutomaton> {
-    ctx.aliases.borrow_mut().clear();
-    ctx.work.set(LABEL_WORK);
-    let header_span = Span::new(a.start, a.start + 4);
-    let aps = a
-        .aps
-        .as_ref()
-        .map(|(names, _)| names.clone())
-        .unwrap_or_default();
-    check_model_aps(ctx, &aps, model_aps)?;
+    let (header_span, aps) = begin(ctx, a, model_aps)?;
     let Some((n_sets, acc, acc_span)) = &a.acceptance else {
         return Err(ctx
             .err(header_span, "missing `Acceptance:` header")
@@ -320,12 +312,7 @@ pub(super) fn convert_phi(
         starts: vec![start],
         edges: body.edges,
     };
-    // State marks hold on every edge leaving the state.
-    for (q, es) in d.edges.iter_mut().enumerate() {
-        for e in es {
-            e.2.union_with(&body.state_marks[q]);
-        }
-    }
+    marks_onto_edges(&mut d, &body.state_marks);
     if let Some(b) = branching(&d) {
         return Err(nondeterministic(ctx, a, &aps, b));
     }

@@ -290,20 +290,39 @@ pub(super) struct Tgba {
     pub(super) edges: Vec<Vec<(Guard, u32, FixedBitSet)>>,
 }
 
-pub(super) fn convert(
+/// Starts the conversion of `a`: a fresh label budget and alias cache, the span of
+/// its `HOA:` token, and its APs (checked against `model_aps` when given).
+pub(super) fn begin(
     ctx: &Ctx<'_>,
     a: &RawAutomaton,
     model_aps: Option<&[String]>,
-) -> PResult<HoaAutomaton> {
+) -> PResult<(Span, Vec<(String, Span)>)> {
     ctx.aliases.borrow_mut().clear();
     ctx.work.set(LABEL_WORK);
-    let header_span = Span::new(a.start, a.start + 4);
     let aps = a
         .aps
         .as_ref()
         .map(|(names, _)| names.clone())
         .unwrap_or_default();
     check_model_aps(ctx, &aps, model_aps)?;
+    Ok((Span::new(a.start, a.start + 4), aps))
+}
+
+/// Adds each state's marks to every edge leaving it (a state mark holds on them).
+pub(super) fn marks_onto_edges(t: &mut Tgba, state_marks: &[FixedBitSet]) {
+    for (q, es) in t.edges.iter_mut().enumerate() {
+        for e in es {
+            e.2.union_with(&state_marks[q]);
+        }
+    }
+}
+
+pub(super) fn convert(
+    ctx: &Ctx<'_>,
+    a: &RawAutomaton,
+    model_aps: Option<&[String]>,
+) -> PResult<HoaAutomaton> {
+    let (header_span, aps) = begin(ctx, a, model_aps)?;
     let n_aps = aps.len() as u64;
     let Some((n_sets, acc, acc_span)) = &a.acceptance else {
         return Err(ctx
@@ -350,13 +369,8 @@ pub(super) fn convert(
         }
         Cond::Inf(sets) => {
             info.split = true;
-            // State marks hold on every edge leaving the state.
             let mut t = tgba;
-            for (q, es) in t.edges.iter_mut().enumerate() {
-                for e in es {
-                    e.2.union_with(&state_marks[q]);
-                }
-            }
+            marks_onto_edges(&mut t, &state_marks);
             let r = degeneralise(&t, &aps, sets.len());
             if r.1 {
                 return Err(ctx
@@ -386,7 +400,7 @@ pub(super) fn convert(
 }
 
 /// With `model_aps`, refuses an AP of the automaton that is not a label of the model.
-pub(super) fn check_model_aps(
+fn check_model_aps(
     ctx: &Ctx<'_>,
     aps: &[(String, Span)],
     model_aps: Option<&[String]>,
