@@ -14,7 +14,7 @@
 use fixedbitset::FixedBitSet;
 
 use super::semantics::{
-    Ctx, LABEL_WORK, Marks, Tgba, check_model_aps, degeneralise, in_range, names, read_body,
+    Ctx, Marks, Tgba, begin, degeneralise, in_range, marks_onto_edges, names, read_body,
     state_count,
 };
 use super::syntax::{Acc, PResult, RawAutomaton};
