@@ -15,26 +15,39 @@ use crate::diag::{Diagnostic, Span};
 pub enum AutomatonSource {
     /// kobuchi's own LTL → NBA translation of ¬φ.
     Translated,
-    /// A HOA file given by the user.
+    /// A HOA file given by the user (`--automaton`): B itself.
     Hoa {
         /// The path as given.
         path: PathBuf,
         /// Lower-case hex SHA-256 of the file's bytes (what `sha256sum` prints).
         sha256: String,
     },
+    /// A deterministic automaton for φ in a HOA file (`--phi-automaton`): B is its
+    /// complement.
+    PhiHoa {
+        /// The path as given.
+        path: PathBuf,
+        /// Lower-case hex SHA-256 of the file's bytes.
+        sha256: String,
+    },
 }
 
 impl AutomatonSource {
-    /// A one-line name for outputs: `kobuchi translation` or `FILE (sha256 0123abcd…)`.
+    /// A one-line name for outputs: `kobuchi translation`, `FILE (sha256 0123abcd…)`
+    /// or `the complement of FILE (sha256 0123abcd…)`.
     pub fn display_name(&self) -> String {
+        let file = |path: &Path, sha256: &str| {
+            format!(
+                "{} (sha256 {})",
+                path.display(),
+                &sha256[..sha256.len().min(16)]
+            )
+        };
         match self {
             AutomatonSource::Translated => "kobuchi translation".into(),
-            AutomatonSource::Hoa { path, sha256 } => {
-                format!(
-                    "{} (sha256 {})",
-                    path.display(),
-                    &sha256[..sha256.len().min(16)]
-                )
+            AutomatonSource::Hoa { path, sha256 } => file(path, sha256),
+            AutomatonSource::PhiHoa { path, sha256 } => {
+                format!("the complement of {}", file(path, sha256))
             }
         }
     }
@@ -58,36 +71,83 @@ pub fn load_hoa_with_source(
     path: &Path,
     aps_of_model: Option<&[String]>,
 ) -> Result<(HoaAutomaton, AutomatonSource), Diagnostic> {
-    let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| {
-        Diagnostic::new(
-            &name,
-            "",
-            Span::point(0),
-            format!("cannot read the file: {e}"),
-        )
-    })?;
-    let text = match std::str::from_utf8(&bytes) {
-        Ok(t) => t,
-        Err(e) => {
-            let good = e.valid_up_to();
-            let shown = String::from_utf8_lossy(&bytes).into_owned();
-            return Err(Diagnostic::new(
-                &name,
-                &shown,
-                Span::new(good, good + 1),
-                "the file is not UTF-8 text",
-            ));
-        }
-    };
-    let aut = parse_hoa(&name, text, aps_of_model)?;
+    let file = read_hoa_file(path).map_err(HoaReadError::located)?;
+    let aut = parse_hoa(&file.name, &file.text, aps_of_model)?;
     Ok((
         aut,
         AutomatonSource::Hoa {
             path: path.to_path_buf(),
-            sha256: sha256_hex(&bytes),
+            sha256: file.sha256,
         },
     ))
+}
+
+/// The text of a HOA file, for reading and for diagnostics about the automaton.
+#[derive(Clone, Debug)]
+pub struct HoaFile {
+    /// The path as shown in messages.
+    pub name: String,
+    /// The whole text.
+    pub text: String,
+    /// SHA-256 of the bytes, lower-case hex.
+    pub sha256: String,
+}
+
+/// Why a HOA file could not be read as text.
+#[derive(Debug)]
+pub enum HoaReadError {
+    /// The file could not be read (the path, what the OS said).
+    Io(String, std::io::Error),
+    /// The bytes are not UTF-8 (located at the first bad byte).
+    NotText(Diagnostic),
+}
+
+impl HoaReadError {
+    /// The error as a located diagnostic (an I/O error at the file's start).
+    pub fn located(self) -> Diagnostic {
+        match self {
+            HoaReadError::Io(name, e) => Diagnostic::new(
+                &name,
+                "",
+                Span::point(0),
+                format!("cannot read the file: {e}"),
+            ),
+            HoaReadError::NotText(d) => d,
+        }
+    }
+    /// The error of the command-line option `option` that named the file: an I/O
+    /// error names the option (exit 2, as for every bad input).
+    pub fn of_option(self, option: &str) -> crate::Error {
+        match self {
+            HoaReadError::Io(name, e) => {
+                crate::Error::Input(format!("{option} {name}: cannot read the file: {e}"))
+            }
+            HoaReadError::NotText(d) => d.into(),
+        }
+    }
+}
+
+/// Reads a HOA file as UTF-8 text.
+pub fn read_hoa_file(path: &Path) -> Result<HoaFile, HoaReadError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| HoaReadError::Io(name.clone(), e))?;
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(HoaFile {
+            name,
+            sha256: sha256_hex(text.as_bytes()),
+            text,
+        }),
+        Err(e) => {
+            let good = e.utf8_error().valid_up_to();
+            let shown = String::from_utf8_lossy(e.as_bytes()).into_owned();
+            Err(HoaReadError::NotText(Diagnostic::new(
+                &name,
+                &shown,
+                Span::new(good, good + 1),
+                "the file is not UTF-8 text",
+            )))
+        }
+    }
 }
 
 /// SHA-256 (FIPS 180-4) of `data` as lower-case hex.

@@ -66,10 +66,10 @@ fn start(all_initial: bool) -> Start {
 /// Gives `m` every proposition of φ and a header line naming φ, K, the risk measure
 /// and γ_r.
 fn describe(m: &mut ExplicitModel, problem: &Problem, a: &Analysis) {
-    ensure_props(m, &problem.formula().aps);
+    ensure_props(m, problem.spec_propositions());
     m.header.push(format!(
         "phi = {}, K = {}, risk = {}, gamma_r = {}",
-        problem.formula_text,
+        problem.spec_text(),
         problem.k,
         a.params.risk.name(),
         a.params.gamma_r

@@ -226,7 +226,9 @@ impl Ctx<'_> {
             self.err(span, format!("{named} is not supported"))
                 .expected(["Büchi or generalised Büchi acceptance: `t`, `f`, or `Inf(i)&…&Inf(j)`"])
                 .found(format!("`{}`", self.text[whole.start..whole.end].trim()))
-                .hint("convert the automaton first, e.g. with Spot's `autfilt --gba` or `ltl2tgba -B`")
+                .hint(
+                    "an automaton for φ (what `ltl2tgba -D`, Owl or Rabinizer write) goes to --phi-automaton if deterministic, or is complemented first (`autfilt --complement --ba`); one for ¬φ converts with `autfilt --ba` (same language)",
+                )
         };
         match acc {
             Acc::True => Ok(Cond::Inf(Vec::new())),
@@ -247,7 +249,7 @@ impl Ctx<'_> {
                     if *neg { "!" } else { "" }
                 ),
             )),
-            Acc::Or(s) => Err(refuse(*s, "a disjunction of acceptance conditions".into())),
+            Acc::Or(_, _, s) => Err(refuse(*s, "a disjunction of acceptance conditions".into())),
             Acc::And(x, y) => {
                 let l = self.condition(a, x, n, whole)?;
                 let r = self.condition(a, y, n, whole)?;
@@ -288,20 +290,39 @@ pub(super) struct Tgba {
     pub(super) edges: Vec<Vec<(Guard, u32, FixedBitSet)>>,
 }
 
-pub(super) fn convert(
+/// Starts the conversion of `a`: a fresh label budget and alias cache, the span of
+/// its `HOA:` token, and its APs (checked against `model_aps` when given).
+pub(super) fn begin(
     ctx: &Ctx<'_>,
     a: &RawAutomaton,
     model_aps: Option<&[String]>,
-) -> PResult<HoaAutomaton> {
+) -> PResult<(Span, Vec<(String, Span)>)> {
     ctx.aliases.borrow_mut().clear();
     ctx.work.set(LABEL_WORK);
-    let header_span = Span::new(a.start, a.start + 4);
     let aps = a
         .aps
         .as_ref()
         .map(|(names, _)| names.clone())
         .unwrap_or_default();
     check_model_aps(ctx, &aps, model_aps)?;
+    Ok((Span::new(a.start, a.start + 4), aps))
+}
+
+/// Adds each state's marks to every edge leaving it (a state mark holds on them).
+pub(super) fn marks_onto_edges(t: &mut Tgba, state_marks: &[FixedBitSet]) {
+    for (q, es) in t.edges.iter_mut().enumerate() {
+        for e in es {
+            e.2.union_with(&state_marks[q]);
+        }
+    }
+}
+
+pub(super) fn convert(
+    ctx: &Ctx<'_>,
+    a: &RawAutomaton,
+    model_aps: Option<&[String]>,
+) -> PResult<HoaAutomaton> {
+    let (header_span, aps) = begin(ctx, a, model_aps)?;
     let n_aps = aps.len() as u64;
     let Some((n_sets, acc, acc_span)) = &a.acceptance else {
         return Err(ctx
@@ -320,7 +341,7 @@ pub(super) fn convert(
     let marks = Marks {
         ctx,
         n_sets: *n_sets,
-        cond: &cond,
+        cond: Some(&cond),
     };
     let body = read_body(ctx, a, n, n_aps, &marks)?;
     let tgba = Tgba {
@@ -348,13 +369,8 @@ pub(super) fn convert(
         }
         Cond::Inf(sets) => {
             info.split = true;
-            // State marks hold on every edge leaving the state.
             let mut t = tgba;
-            for (q, es) in t.edges.iter_mut().enumerate() {
-                for e in es {
-                    e.2.union_with(&state_marks[q]);
-                }
-            }
+            marks_onto_edges(&mut t, &state_marks);
             let r = degeneralise(&t, &aps, sets.len());
             if r.1 {
                 return Err(ctx
@@ -379,6 +395,7 @@ pub(super) fn convert(
         tool: a.tool.clone(),
         nba: out,
         info,
+        header: header_span,
     })
 }
 
@@ -408,7 +425,7 @@ fn check_model_aps(
 
 /// The number of states: `States:` if given, else one more than the largest state
 /// mentioned; at most [`MAX_STATES`].
-fn state_count(ctx: &Ctx<'_>, a: &RawAutomaton, header_span: Span) -> PResult<u64> {
+pub(super) fn state_count(ctx: &Ctx<'_>, a: &RawAutomaton, header_span: Span) -> PResult<u64> {
     let declared = a.states.map(|(n, _)| n);
     let mut max_seen: u64 = 0;
     for (s, _) in &a.starts {
@@ -431,7 +448,7 @@ fn state_count(ctx: &Ctx<'_>, a: &RawAutomaton, header_span: Span) -> PResult<u6
 }
 
 /// State `q` (a `what`, at `span`) as an index below `n`.
-fn in_range(ctx: &Ctx<'_>, n: u64, q: u64, span: Span, what: &str) -> PResult<u32> {
+pub(super) fn in_range(ctx: &Ctx<'_>, n: u64, q: u64, span: Span, what: &str) -> PResult<u32> {
     if q < n {
         Ok(q as u32)
     } else {
@@ -441,16 +458,17 @@ fn in_range(ctx: &Ctx<'_>, n: u64, q: u64, span: Span, what: &str) -> PResult<u3
     }
 }
 
-/// Acceptance marks to bit sets over the sets the condition uses.
-struct Marks<'c, 'a> {
-    ctx: &'c Ctx<'a>,
-    n_sets: u64,
-    cond: &'c Cond,
+/// Acceptance marks to bit sets over the sets the condition uses (`cond`), or over
+/// all sets as numbered (`None`).
+pub(super) struct Marks<'c, 'a> {
+    pub(super) ctx: &'c Ctx<'a>,
+    pub(super) n_sets: u64,
+    pub(super) cond: Option<&'c Cond>,
 }
 
 impl Marks<'_, '_> {
-    /// The marks as a bit set (bit `k`: the condition's `k`-th `Inf` set), as wide as
-    /// the highest bit it holds.
+    /// The marks as a bit set (bit `k`: the condition's `k`-th `Inf` set, or set `k`),
+    /// as wide as the highest bit it holds.
     fn mask(&self, marks: &[(u64, Span)]) -> PResult<FixedBitSet> {
         let n_sets = self.n_sets;
         let mut m = FixedBitSet::new();
@@ -461,9 +479,12 @@ impl Marks<'_, '_> {
                     .err(span, format!("acceptance set {i} out of range"))
                     .expected([format!("a set below {n_sets} (`Acceptance: {n_sets} …`)")]));
             }
-            if let Cond::Inf(sets) = self.cond
-                && let Some(pos) = sets.iter().position(|&x| x == i)
-            {
+            let pos = match self.cond {
+                None => Some(i as usize),
+                Some(Cond::Inf(sets)) => sets.iter().position(|&x| x == i),
+                Some(Cond::Nothing) => None,
+            };
+            if let Some(pos) = pos {
                 m.grow(pos + 1);
                 m.insert(pos);
             }
@@ -473,16 +494,16 @@ impl Marks<'_, '_> {
 }
 
 /// The body read into edges with guards and mark sets.
-struct Body {
-    edges: Vec<Vec<(Guard, u32, FixedBitSet)>>,
-    state_marks: Vec<FixedBitSet>,
-    transition_based: bool,
-    hoa_edges: usize,
+pub(super) struct Body {
+    pub(super) edges: Vec<Vec<(Guard, u32, FixedBitSet)>>,
+    pub(super) state_marks: Vec<FixedBitSet>,
+    pub(super) transition_based: bool,
+    pub(super) hoa_edges: usize,
 }
 
 /// Reads every state of the body: its marks, its label or its edges' labels (explicit,
 /// from the state label, or implicit: one edge per letter) and its targets.
-fn read_body(
+pub(super) fn read_body(
     ctx: &Ctx<'_>,
     a: &RawAutomaton,
     n: u64,
