@@ -486,7 +486,10 @@ impl EvaluationResult {
             std::fs::write(p, bytes).map_err(|e| crate::errors::to_py(py, kobuchi::Error::io(p, e)))
         };
         match format {
-            "drn" => write(&path, lift(py, kobuchi::formats::drn::to_drn(&m))?.as_bytes()),
+            "drn" => write(
+                &path,
+                lift(py, kobuchi::formats::drn::to_drn(&m))?.as_bytes(),
+            ),
             "umb" => write(&path, &lift(py, kobuchi::formats::umb::to_umb(&m))?),
             "explicit" => {
                 let s = path.display().to_string();

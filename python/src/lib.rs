@@ -6,6 +6,7 @@
 mod arrays;
 mod errors;
 mod evaluate;
+mod gym;
 mod problem;
 mod results;
 
@@ -23,6 +24,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::Policy>()?;
     m.add_class::<results::Report>()?;
     m.add_class::<evaluate::EvaluationResult>()?;
+    m.add_class::<gym::Shield>()?;
+    m.add_class::<gym::BatchSim>()?;
     m.add_function(wrap_pyfunction!(problem::_load_problem, m)?)?;
     m.add_function(wrap_pyfunction!(problem::_arrays_problem, m)?)?;
     Ok(())

@@ -518,6 +518,20 @@ impl Problem {
         )
     }
 
+    /// The shield (`kobuchi check --save-shield`): per product state A_φ on W, or with
+    /// `threshold` λ the actions whose probability of φ_B is within λ of the best.
+    #[pyo3(signature = (threshold=None))]
+    fn shield(&self, py: Python<'_>, threshold: Option<f64>) -> PyResult<crate::gym::Shield> {
+        let a = self.analysis(py);
+        crate::gym::shield(py, &self.inner, a, threshold)
+    }
+
+    /// The per-state tables of `kobuchi.gym` (masks, valuations, counters, sojourns).
+    fn _env_tables<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let a = self.analysis(py);
+        crate::gym::env_tables(py, &self.inner, &a)
+    }
+
     /// Learns W_p, T, D and π̃* from simulation (`kobuchi learn`).
     #[pyo3(signature = (*, seed=0, learner="shared", episodes=None, confidence=None, pmin=None, epsilon=None))]
     #[allow(clippy::too_many_arguments)]
@@ -587,6 +601,27 @@ impl Problem {
         });
         let (json, text) = lift(py, r)?;
         Ok(Report::new(json, text))
+    }
+
+    /// Run `run` of a validation with `seed` (the seeds `kobuchi validate` derives for
+    /// it), compared with the exact analysis: its part-file record as JSON
+    /// (`kobuchi.run`).
+    #[pyo3(signature = (*, seed=0, run=0, learner="shared", episodes=None))]
+    fn _run(
+        &self,
+        py: Python<'_>,
+        seed: u64,
+        run: u32,
+        learner: &str,
+        episodes: Option<u32>,
+    ) -> PyResult<String> {
+        let kind = learner_kind(py, learner)?;
+        let (p, a) = (self.inner.clone(), self.analysis(py));
+        Ok(py.detach(move || {
+            let cfg = kobuchi::compare::config(&p, kind, episodes);
+            let recs = kobuchi::compare::shard::run_metrics(&p, &a, &cfg, seed, &[run]);
+            kobuchi::report::json(&recs[0])
+        }))
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {

@@ -3,9 +3,9 @@
 //! policy type, `policy::ProductPolicy`, on a product) and `Report` (any other report).
 
 use crate::arrays::{borrowed, json_to_py, owned, report_attr};
-use kobuchi::product::ProdState;
 use kobuchi::exact::analysis::Analysis;
 use kobuchi::policy::ProductPolicy;
+use kobuchi::product::ProdState;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -61,12 +61,7 @@ impl CheckResult {
     #[getter]
     fn rejecting(&self, py: Python<'_>) -> PyResult<Py<PyArray1<bool>>> {
         let p = &self.analysis.product;
-        owned(
-            py,
-            p.states()
-                .map(|s| p.is_rejecting(s))
-                .collect(),
-        )
+        owned(py, p.states().map(|s| p.is_rejecting(s)).collect())
     }
     /// Pr_max(φ) per product state (midpoint of sound bounds `p_max_lower`, `p_max_upper`).
     #[getter]

@@ -59,6 +59,23 @@ impl CountState {
     }
 }
 
+/// The counting function of a state name [`CountState::name`] wrote: the live states
+/// of B with their counters, `(q, F(q))` in order (the others are at -1); None for
+/// `sink` or a name of another form.
+pub fn counters_of_name(name: &str) -> Option<Vec<(u32, i32)>> {
+    let inner = name.strip_prefix('{')?.strip_suffix('}')?;
+    if inner.is_empty() {
+        return Some(Vec::new());
+    }
+    inner
+        .split(',')
+        .map(|part| {
+            let (q, v) = part.strip_prefix('q')?.split_once(':')?;
+            Some((q.parse().ok()?, v.parse().ok()?))
+        })
+        .collect()
+}
+
 /// det(B,K) explored on the fly: an initial state and a successor function.
 #[derive(Clone, Debug)]
 pub struct Counting<'a> {

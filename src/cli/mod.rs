@@ -13,6 +13,7 @@ pub(crate) mod demo;
 mod evaluate;
 mod export;
 mod learn;
+mod merge;
 mod sweep;
 mod translate;
 mod validate;
@@ -44,6 +45,8 @@ pub(crate) enum Command {
     Learn(learn::Args),
     /// Run the learner R times and compare with the exact analysis.
     Validate(validate::Args),
+    /// Merge the part files of `validate --shard` into the unsharded report.
+    Merge(merge::Args),
     /// Evaluate a policy file exactly and compare it with the optimum.
     Evaluate(evaluate::Args),
     /// Pr_max and |W| over a range of K, with a plot.
@@ -63,6 +66,7 @@ pub fn main() -> crate::Result<()> {
         Some(Command::Check(a)) => check::run(a),
         Some(Command::Learn(a)) => learn::run(a),
         Some(Command::Validate(a)) => validate::run(a),
+        Some(Command::Merge(a)) => merge::run(a),
         Some(Command::Evaluate(a)) => evaluate::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Export(a)) => export::run(a),

@@ -48,6 +48,10 @@ pub(crate) struct Args {
     /// on the same product and reported beside the learned runs.
     #[arg(long, num_args = 1.., value_name = "FILE")]
     pub policy: Vec<PathBuf>,
+    /// Run only shard I of N (runs r with r mod N = I) and write its part file (JSON),
+    /// for `kobuchi merge` (docs/python.md, "Many runs").
+    #[arg(long, value_name = "I/N", value_parser = compare::shard::ShardSpec::parse)]
+    pub shard: Option<compare::shard::ShardSpec>,
 }
 
 /// Writes `contents` to `dir/name` atomically, creating `dir`.
@@ -70,6 +74,11 @@ pub fn run(args: Args) -> crate::Result<()> {
     let truth = Analysis::of(&problem);
     let t_exact = t0.elapsed();
     let (smdp, aut) = (&problem.smdp, problem.dkcba());
+    if let Some(shard) = args.shard {
+        check_shardable(&args)?;
+        let part = compare::shard::run_shard(&problem, &truth, &cfg, args.runs, args.seed, shard);
+        return args.out.write(&part);
+    }
     if let Some(runs) = coverage::coverage_runs(smdp, aut, &truth, &cfg, args.runs, args.seed, 1.0)
     {
         let rep = coverage::CoverageReport::new(&smdp.name, &cfg, &truth, &runs, 1.0);
@@ -136,4 +145,23 @@ pub fn run(args: Args) -> crate::Result<()> {
         validation: report,
         policies: external,
     })
+}
+
+/// The options `--shard` cannot take: a part holds per-run figures only.
+fn check_shardable(args: &Args) -> crate::Result<()> {
+    let unsupported = |what: &str| {
+        Err(crate::Error::Input(format!(
+            "--shard does not support {what} (a part file holds the runs' figures only; run it unsharded)"
+        )))
+    };
+    if args.pac.confidence.is_some() {
+        return unsupported("--confidence (the coverage of the PAC guarantees)");
+    }
+    if !args.policy.is_empty() {
+        return unsupported("--policy");
+    }
+    if args.plots.is_some() {
+        return unsupported("--plots");
+    }
+    Ok(())
 }

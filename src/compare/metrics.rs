@@ -10,7 +10,7 @@ use crate::product::{ProdChoice, ProdState};
 use crate::smdp::Smdp;
 
 /// The comparison of one run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunMetrics {
     /// Phase-1 episodes run.
     pub episodes: u32,
@@ -25,18 +25,25 @@ pub struct RunMetrics {
     /// Ind^k = |W_p| / |W_p^k| for k = 0..=episodes.
     pub ind: Vec<f64>,
     /// Pr(φ_B) of π̃* at the initial state, exactly on the true product.
+    #[serde(with = "super::shard::nonfinite")]
     pub sat_prob: f64,
     /// Mean of (V^π̃ − V*)/V* over reachable W states (V* > 0).
+    #[serde(with = "super::shard::nonfinite")]
     pub risk_gap: f64,
     /// Share of reachable W states where π̃* takes a risk-optimal action of A_φ.
+    #[serde(with = "super::shard::nonfinite")]
     pub optimal_share: f64,
     /// Mean over W_p of max_s' |T̃ − T|.
+    #[serde(with = "super::shard::nonfinite")]
     pub t_error_mean: f64,
     /// Max over W_p of max_s' |T̃ − T|.
+    #[serde(with = "super::shard::nonfinite")]
     pub t_error_max: f64,
     /// Mean over W_p's (pair, s') of |μ̃ − μ|/μ.
+    #[serde(with = "super::shard::nonfinite")]
     pub dwell_error_mean: f64,
     /// Max of the same.
+    #[serde(with = "super::shard::nonfinite")]
     pub dwell_error_max: f64,
 }
 

@@ -9,6 +9,7 @@ pub mod coverage;
 pub mod metrics;
 pub mod plot;
 pub mod report;
+pub mod shard;
 pub mod sweep_plot;
 
 pub use metrics::RunMetrics;

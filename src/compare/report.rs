@@ -156,6 +156,35 @@ pub(crate) fn ind_curve(runs: &[RunMetrics]) -> IndCurve {
     c
 }
 
+/// What the report takes from the exact analysis (a part file carries it).
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct TruthFigures {
+    /// Pr_max(φ_B) at the initial state.
+    #[serde(with = "super::shard::nonfinite")]
+    pub sat_opt: f64,
+    /// The product analysed.
+    pub product: ProductKind,
+    /// Its states.
+    pub product_states: usize,
+    /// |W|.
+    pub w_size: u32,
+    /// |W_p|.
+    pub wp_size: u32,
+}
+
+impl TruthFigures {
+    /// The figures of `truth`.
+    pub fn of(truth: &Analysis) -> TruthFigures {
+        TruthFigures {
+            sat_opt: truth.sat_opt(),
+            product: truth.kind,
+            product_states: truth.product.num_states(),
+            w_size: truth.w_size(),
+            wp_size: truth.wp_size(),
+        }
+    }
+}
+
 impl Report {
     /// Aggregates `runs`.
     pub fn new(
@@ -165,8 +194,19 @@ impl Report {
         runs: &[RunMetrics],
         seed: u64,
     ) -> Report {
+        Report::aggregate(model, learner, &TruthFigures::of(truth), runs, seed)
+    }
+
+    /// Aggregates `runs` (in run order) against the figures of the truth.
+    pub fn aggregate(
+        model: &str,
+        learner: LearnerKind,
+        truth: &TruthFigures,
+        runs: &[RunMetrics],
+        seed: u64,
+    ) -> Report {
         let conv: Vec<&RunMetrics> = runs.iter().filter(|r| r.first_exact.is_some()).collect();
-        let opt = truth.sat_opt();
+        let opt = truth.sat_opt;
         let sats: Vec<f64> = runs.iter().map(|r| r.sat_prob).collect();
         let f = |g: fn(&RunMetrics) -> f64| runs.iter().map(g).collect::<Vec<f64>>();
         let curve = ind_curve(runs);
@@ -212,11 +252,11 @@ impl Report {
             ind_final_mean: curve.mean.last().copied().unwrap_or(f64::NAN),
             model: model.to_string(),
             learner,
-            product: truth.kind,
+            product: truth.product,
             seed,
-            product_states: truth.product.num_states(),
-            w_size: truth.w_size(),
-            wp_size: truth.wp_size(),
+            product_states: truth.product_states,
+            w_size: truth.w_size,
+            wp_size: truth.wp_size,
             undefined_states: super::metrics::LEARNED_UNDEFINED.name(),
             rejecting_states: super::metrics::LEARNED_REJECTING.name(),
         }

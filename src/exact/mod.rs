@@ -9,6 +9,7 @@ pub mod graph;
 pub mod mec;
 pub mod reach;
 pub mod risk;
+pub mod shield;
 pub mod sweep;
 
 pub mod winning;

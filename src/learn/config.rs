@@ -5,7 +5,7 @@ use super::bayes::{DirichletPrior, DwellPrior};
 use crate::smdp::RiskMeasure;
 
 /// Which W_p learner runs phase 1.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LearnerKind {
     /// Per-(s,a) posterior shared by all automaton states, W_p^k as a safety fixpoint.

@@ -6,6 +6,7 @@
 pub mod build;
 pub mod ids;
 pub mod pred;
+pub mod sim;
 
 pub use ids::{
     ChoiceRange, ChoiceSet, ChoiceVec, IdSet, IdVec, Idx, ProdChoice, ProdState, StateSet, StateVec,
@@ -15,7 +16,7 @@ pub use pred::Predecessors;
 use crate::smdp::ActionId;
 
 /// Which product a stage works on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ProductKind {
     /// S × F, state `s·|F| + q` (every automaton state).
@@ -108,6 +109,17 @@ impl Product {
             .iter()
             .copied()
             .zip(self.succ_prob[r].iter().copied())
+    }
+    /// The enabled actions as an action mask, row-major (states × `num_actions`, 1 =
+    /// enabled), as Gymnasium's masks are.
+    pub fn action_mask(&self, num_actions: usize) -> Vec<i8> {
+        let mut m = vec![0i8; self.num_states() * num_actions];
+        for s in self.states() {
+            for c in self.choices(s) {
+                m[s.index() * num_actions + self.choice_action[c].0 as usize] = 1;
+            }
+        }
+        m
     }
     /// Whether state `s` is in Acc⊗ (its automaton state is the sink).
     #[inline]

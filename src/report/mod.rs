@@ -11,6 +11,7 @@ pub mod evaluate;
 pub mod learn;
 pub mod policy;
 pub mod round;
+pub mod shield;
 pub mod sweep;
 pub mod validate;
 

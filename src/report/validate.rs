@@ -153,3 +153,21 @@ impl Render for Validation {
         t
     }
 }
+
+impl Render for crate::compare::shard::Part {
+    /// A part file is JSON only: its text rendering is the JSON too.
+    fn text(&self) -> String {
+        self.json()
+    }
+    fn json(&self) -> String {
+        super::json(self)
+    }
+}
+
+/// The merged report of part files: the report the unsharded `validate` writes.
+pub fn merged(parts: &[(String, crate::compare::shard::Part)]) -> crate::Result<Validation> {
+    Ok(Validation {
+        validation: crate::compare::shard::merge(parts)?,
+        policies: Vec::new(),
+    })
+}

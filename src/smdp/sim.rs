@@ -5,7 +5,7 @@
 //! system into a state and take an action, but it cannot read T or D. The one
 //! implementation, [`ModelSimulator`], owns the true model privately.
 
-use super::{ActionId, Dwell, Smdp, StateId};
+use super::{ActionId, Choice, Dwell, Smdp, StateId};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -87,18 +87,8 @@ impl Simulator for ModelSimulator {
             .smdp
             .choice(self.current, a)
             .expect("the learner takes only enabled actions");
-        let u: f64 = self.rng.random();
-        let mut acc = 0.0;
-        let mut pick = choice.outcomes.len() - 1;
-        for (i, o) in choice.outcomes.iter().enumerate() {
-            acc += o.prob;
-            if u < acc {
-                pick = i;
-                break;
-            }
-        }
+        let (pick, tau) = sample_outcome(choice, &mut self.rng);
         let o = &choice.outcomes[pick];
-        let tau = sample_dwell(&o.dwell, &mut self.rng);
         self.current = o.target;
         self.steps += 1;
         (o.target, tau)
@@ -106,6 +96,23 @@ impl Simulator for ModelSimulator {
     fn steps(&self) -> u64 {
         self.steps
     }
+}
+
+/// One step of `choice`: the index of the outcome drawn (one uniform number against the
+/// cumulative probabilities) and its dwell time — the one sampler of every simulator
+/// (this one and the product's batched `product::sim::BatchSim`).
+pub fn sample_outcome(choice: &Choice, rng: &mut ChaCha8Rng) -> (usize, f64) {
+    let u: f64 = rng.random();
+    let mut acc = 0.0;
+    let mut pick = choice.outcomes.len() - 1;
+    for (i, o) in choice.outcomes.iter().enumerate() {
+        acc += o.prob;
+        if u < acc {
+            pick = i;
+            break;
+        }
+    }
+    (pick, sample_dwell(&choice.outcomes[pick].dwell, rng))
 }
 
 /// One dwell time drawn from `d` (the model's seeded sampler).
