@@ -4,6 +4,7 @@
 //! next-step autoreset; an action not enabled moves nothing.
 
 #[path = "common/bin.rs"]
+#[allow(dead_code)]
 mod bin;
 use bin::crate_dir;
 use kobuchi::exact::analysis::Analysis;

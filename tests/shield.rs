@@ -92,7 +92,7 @@ fn threshold_shield_values_and_extremes() {
         if w[s.index()] {
             // λ = 0 on W is A_φ.
             assert_eq!(tight.actions(s), win.actions(s));
-        } else if !p.choices(s).is_empty() {
+        } else if p.choices(s).next().is_some() {
             // λ = 0 outside W: the actions attaining Pr_max (within its precision).
             outside += 1;
             let best = tight.entries(s).map(|e| tight.value[e]).fold(0.0, f64::max);
