@@ -93,8 +93,8 @@ fn truncation_termination_and_autoreset() {
     for t in 0..40u32 {
         let acts = actions(n, t as u64, 1);
         sim.step(&pr.smdp, p, &acts, Some(3), true, &mut o).unwrap();
-        for i in 0..n {
-            if ended[i] {
+        for (i, end) in ended.iter_mut().enumerate() {
+            if *end {
                 assert!(o.reset[i] && o.state[i] == p.initial.0 && o.dwell[i] == 0.0);
                 assert!(!o.terminated[i] && !o.truncated[i]);
             } else {
@@ -105,7 +105,7 @@ fn truncation_termination_and_autoreset() {
                     assert!(!rejecting && sim.elapsed()[i] == 3);
                 }
             }
-            ended[i] = o.terminated[i] || o.truncated[i];
+            *end = o.terminated[i] || o.truncated[i];
         }
     }
     // Without autoreset the run goes on past the end (Acc⊗ is absorbing).

@@ -62,7 +62,7 @@ def main():
     print(f"ProductVectorEnv({n}):            {fast:14,.0f} env steps/s")
     print(f"SyncVectorEnv({n} x ProductEnv):  {slow:14,.0f} env steps/s")
     print(f"ratio:                             {fast / slow:14.1f}x   (target >= 50x)")
-    print(f"kobuchi learner (learn, seed 0):   {learner_steps / learn_s:14,.0f} simulated steps/s ({learner_steps} steps in {learn_s:.2f} s, load and analysis included)")
+    print(f"kobuchi learner (learn, seed 0):   {learner_steps / learn_s:14,.0f} simulated steps/s ({learner_steps} steps in one learn() call of {learn_s:.2f} s)")
 
 
 if __name__ == "__main__":

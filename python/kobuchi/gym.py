@@ -144,7 +144,7 @@ class _Tables:
             "variables": {v: int(x) for v, x in zip(self.variables[:-1], self.valuations[s][:-1])},
             "memory": self.memory_names[q],
             "memory_index": q,
-            "counters": None if self.counters[q] is None else dict(self.counters[q]),
+            "counters": dict(self.counters[q] or {}),
             "in_w": bool(self.winning[s]),
             "dwell_time": float(tau),
         }

@@ -68,7 +68,7 @@ impl Namer<'_> {
         let mut d = Vec::new();
         let mut sum = 0.0;
         for (a, &x) in row.iter().enumerate() {
-            if !x.is_finite() || x < 0.0 || x > 1.0 + SUM_TOLERANCE {
+            if !x.is_finite() || !(0.0..=1.0 + SUM_TOLERANCE).contains(&x) {
                 return Err(format!(
                     "{}: probability of action {a} is {x} (must be in [0, 1])",
                     self.state(s)
@@ -286,7 +286,7 @@ fn from_callable(py: Python<'_>, nm: &Namer<'_>, f: &Bound<'_, PyAny>) -> PyResu
                 .map(|&s| p.aut_state[s as usize] as i64)
                 .collect();
             let args = (owned(py, ps)?, owned(py, ms)?, owned(py, qs)?);
-            let out = f.call1(args).map_err(|e| {
+            let out = f.call1(args).inspect_err(|e| {
                 let note = format!(
                     "while kobuchi asked the policy callable for {} states (BFS frontier {depth})",
                     frontier.len()
@@ -295,7 +295,6 @@ fn from_callable(py: Python<'_>, nm: &Namer<'_>, f: &Bound<'_, PyAny>) -> PyResu
                 if v.hasattr("add_note").unwrap_or(false) {
                     let _ = v.call_method1("add_note", (note,));
                 }
-                e
             })?;
             answers_from_array(
                 py,

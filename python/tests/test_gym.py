@@ -119,7 +119,7 @@ def test_info_masks_and_counters(robot5):
         else:
             assert np.array_equal(mask, env.unwrapped.model["enabled"][s])
         assert (info["state"], info["memory"]) == robot5.state_memory(s)
-        if info["counters"] is not None:
+        if info["memory"] != "sink":
             assert info["memory"] == "{" + ",".join(f"{k}:{v}" for k, v in info["counters"].items()) + "}"
         obs, r, te, tr, info = env.step(int(rng.choice(np.flatnonzero(mask))))
         assert info["dwell_time"] > 0
