@@ -187,6 +187,21 @@ class _Tables:
         }
 
 
+def _arguments(local: dict[str, Any]) -> dict[str, Any]:
+    """An environment's constructor arguments (what it pickles by)."""
+    return {k: v for k, v in local.items() if k not in ("self", "__class__")}
+
+
+def _setup(args: dict[str, Any]) -> tuple[Problem, _Tables]:
+    """The problem and tables of an environment's options (checked)."""
+    steps = args["max_episode_steps"]
+    if steps is not None and steps < 1:
+        raise ValueError("max_episode_steps must be at least 1")
+    problem = _problem(args["problem"], args["load"])
+    t = _Tables(problem, args["reward"], args["obs"], args["shield"], args["shield_threshold"], args["r_n"])
+    return problem, t
+
+
 def _seed_from(rng: np.random.Generator) -> int:
     return int(rng.integers(0, 2**63 - 1))
 
@@ -218,23 +233,10 @@ class ProductEnv(gym.Env[Any, np.int64]):
         load: Optional[dict[str, Any]] = None,
         render_mode: Optional[str] = None,
     ) -> None:
-        self._args = dict(
-            problem=problem,
-            reward=reward,
-            obs=obs,
-            shield=shield,
-            max_episode_steps=max_episode_steps,
-            shield_threshold=shield_threshold,
-            r_n=r_n,
-            load=load,
-            render_mode=render_mode,
-        )
-        if max_episode_steps is not None and max_episode_steps < 1:
-            raise ValueError("max_episode_steps must be at least 1")
+        self._args = _arguments(locals())
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r}: expected None or 'ansi'")
-        self.problem = _problem(problem, load)
-        self._t = _Tables(self.problem, reward, obs, shield, shield_threshold, r_n)
+        self.problem, self._t = _setup(self._args)
         self.observation_space = self._t.space
         self.action_space = spaces.Discrete(self._t.num_actions)
         self.max_episode_steps = max_episode_steps
@@ -323,21 +325,10 @@ class ProductVectorEnv(VectorEnv[Any, np.ndarray, np.ndarray]):
         r_n: float = -1.0,
         load: Optional[dict[str, Any]] = None,
     ) -> None:
-        self._args = dict(
-            problem=problem,
-            num_envs=num_envs,
-            reward=reward,
-            obs=obs,
-            shield=shield,
-            max_episode_steps=max_episode_steps,
-            shield_threshold=shield_threshold,
-            r_n=r_n,
-            load=load,
-        )
-        if max_episode_steps is not None and max_episode_steps < 1:
-            raise ValueError("max_episode_steps must be at least 1")
-        self.problem = _problem(problem, load)
-        self._t = _Tables(self.problem, reward, obs, shield, shield_threshold, r_n)
+        self._args = _arguments(locals())
+        if num_envs < 1:
+            raise ValueError("num_envs must be at least 1")
+        self.problem, self._t = _setup(self._args)
         self.num_envs = int(num_envs)
         self._sim = BatchSim(self.problem, self.num_envs, 0)
         self._sim_seeded = False

@@ -1,5 +1,6 @@
 """Shared fixtures: the repository, its models and the release CLI to compare with."""
 
+import csv
 import json
 import os
 import shutil
@@ -47,3 +48,13 @@ def cli():
         return json.loads(out.stdout)
 
     return run
+
+
+def write_memoryless_csv(path, problem, act):
+    """A memoryless CSV policy (`state,action`): action index `act[s]` per model state."""
+    names, actions = problem.state_names(), problem.action_names()
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, quoting=csv.QUOTE_ALL)
+        w.writerow(["state", "action"])
+        for s, a in enumerate(act):
+            w.writerow([names[s], actions[a]])

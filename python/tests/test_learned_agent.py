@@ -3,7 +3,6 @@ in ProductEnv on robot5 is evaluated by ``problem.evaluate(callable)`` and by
 ``kobuchi evaluate`` of the same policy written to a file (kobuchi policy JSON for the
 agent with memory, CSV for a memoryless one)."""
 
-import csv
 import json
 
 import numpy as np
@@ -12,7 +11,7 @@ import pytest
 pytest.importorskip("gymnasium")
 import kobuchi  # noqa: E402
 import kobuchi.gym as kg  # noqa: E402
-from conftest import MODELS  # noqa: E402
+from conftest import MODELS, write_memoryless_csv  # noqa: E402
 from test_reports import close, without_coverage  # noqa: E402
 
 ROBOT5 = MODELS / "robot5.toml"
@@ -78,13 +77,8 @@ def test_memoryless_agent_equals_cli_on_its_csv(cli, tmp_path):
     ms = np.asarray(p.check().model_state)
     q = q_learning(env, lambda obs, info: int(ms[int(obs)]), p.num_model_states, seed=1)
     act = np.argmax(q, axis=1)  # every action is enabled in every cell of robot5
-    names, actions = p.state_names(), p.action_names()
     path = tmp_path / "agent.csv"
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f, quoting=csv.QUOTE_ALL)
-        w.writerow(["state", "action"])
-        for s, a in enumerate(act):
-            w.writerow([names[s], actions[a]])
+    write_memoryless_csv(path, p, act)
     want = cli("evaluate", ROBOT5, "--policy", path, "--format", "json")
     by_callable = p.evaluate(lambda ps, m, mem: act[m]).to_dict()
     # The CSV defines every product state, the callable the reachable ones: the

@@ -1,12 +1,10 @@
 """The bindings' reports equal the CLI's JSON (the same library and serialiser)."""
 
-import csv
-
 import numpy as np
 import pytest
 
 import kobuchi
-from conftest import REPO, ROVER, ROVER_ARGS, ROVER_OPTS, TOML_MODELS
+from conftest import REPO, ROVER, ROVER_ARGS, ROVER_OPTS, TOML_MODELS, write_memoryless_csv
 
 MODEL_IDS = [m.name for m in TOML_MODELS]
 
@@ -63,11 +61,7 @@ def test_callable_array_and_csv_agree(cli, model, opts, args, tmp_path):
     act = memoryless(p, seed=7)
     names, actions = p.state_names(), p.action_names()
     path = tmp_path / "agent.csv"
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f, quoting=csv.QUOTE_ALL)
-        w.writerow(["state", "action"])
-        for s, a in enumerate(act):
-            w.writerow([names[s], actions[a]])
+    write_memoryless_csv(path, p, act)
     want = cli("evaluate", model, *args, "--policy", path, "--format", "json")
     ms = p.check().model_state
     calls = []
