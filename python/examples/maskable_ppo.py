@@ -38,8 +38,8 @@ def main():
     r = p.evaluate(agent)
     opt = p.check()
     print(f"MaskablePPO, {args.steps} steps, seed {args.seed}, winning shield")
-    print(f"  Pr(φ_B) at the initial state: {r.initial['sat_prob']:.6f} (optimal {opt.initial['sat_prob']:.6f})")
-    print(f"  risk: {r.initial['risk']} (optimal {opt.initial['risk']})")
+    print(f"  Pr(φ_B) at the initial state: {r.initial['sat_prob']:.6f} (optimal {opt.to_dict()['initial']['sat_prob']:.6f})")
+    print(f"  risk: {r.initial['risk']} (optimal {opt.to_dict()['initial']['risk']})")
     print(f"  states reached by the policy: {r.to_dict()['coverage']}")
 
 
