@@ -37,8 +37,10 @@ pub struct ShieldEntry {
 pub struct ShieldReport {
     /// Model name.
     pub model: String,
-    /// φ as given.
-    pub formula: String,
+    /// φ as given; `null` when an automaton file alone is the specification.
+    pub formula: Option<String>,
+    /// The automaton's name when it alone is the specification.
+    pub automaton_name: Option<String>,
     /// K.
     pub k: u32,
     /// `full` or `reachable`.
@@ -80,6 +82,7 @@ pub fn report(problem: &Problem, a: &Analysis, sh: &Shield) -> ShieldReport {
     ShieldReport {
         model: m.name.clone(),
         formula: problem.formula_text.clone(),
+        automaton_name: problem.automaton_name.clone(),
         k: problem.k,
         product: a.kind.name(),
         kind: if sh.threshold.is_some() {
