@@ -19,12 +19,15 @@ pub(crate) struct Args {
     /// Also write π* as a kobuchi policy file (docs/policies.md).
     #[arg(long, value_name = "FILE")]
     pub save_policy: Option<PathBuf>,
+    /// When W is empty: the largest K searched for one with W ≠ ∅ (default 2K).
+    #[arg(long, value_name = "K")]
+    pub explain_bound: Option<u32>,
 }
 
 /// Runs `kobuchi check`.
 pub fn run(args: Args) -> crate::Result<()> {
     let problem = args.model.problem(args.product.into())?;
-    let (r, a) = check(&problem);
+    let (r, a) = check(&problem, args.explain_bound);
     if let Some(path) = &args.save_policy {
         write_out(
             Some(path),

@@ -77,8 +77,7 @@ pub fn sweep_nba(
     ks.dedup();
     let mut points = Vec::with_capacity(ks.len());
     for &k in &ks {
-        let d = minimise(&try_determinise(nba, k)?);
-        crate::product::build::check_size(smdp, &d)?;
+        let d = dkcba_at(smdp, nba, k)?;
         let a = analyse(smdp, &d, params);
         let init = a.product.initial;
         points.push(SweepPoint {
@@ -90,7 +89,7 @@ pub fn sweep_nba(
             error: a.reach.error_bound(),
         });
     }
-    let k_nonempty_winning = points.iter().find(|p| p.winning_states > 0).map(|p| p.k);
+    let k_nonempty_winning = first_nonempty(&points);
     let k_converged = points.last().and_then(|last| {
         points
             .iter()
@@ -109,4 +108,50 @@ pub fn sweep_nba(
         k_nonempty_winning,
         k_converged,
     })
+}
+
+/// The least K of a sweep's points with W ≠ ∅.
+fn first_nonempty(points: &[SweepPoint]) -> Option<u32> {
+    points.iter().find(|p| p.winning_states > 0).map(|p| p.k)
+}
+
+/// The minimal det(`nba`, `k`), checked to make a product with `smdp` of a size the
+/// analysis can hold.
+fn dkcba_at(smdp: &Smdp, nba: &Nba, k: u32) -> crate::Result<crate::automata::dkcba::Dkcba> {
+    let d = minimise(&try_determinise(nba, k)?);
+    crate::product::build::check_size(smdp, &d)?;
+    Ok(d)
+}
+
+/// Whether W ≠ ∅ on the product of `kind` of `smdp` and det(`nba`, `k`) (the winning
+/// region alone, no values).
+pub fn winning_nonempty(smdp: &Smdp, nba: &Nba, k: u32, kind: ProductKind) -> crate::Result<bool> {
+    let d = dkcba_at(smdp, nba, k)?;
+    let product = crate::product::build::build(smdp, &d, kind);
+    Ok(!crate::exact::winning::winning(&product).states.is_clear())
+}
+
+/// The least K in `from..=to` with W ≠ ∅, by bisection: W ≠ ∅ is monotone in K (a
+/// counting function of det(B,K) is one of det(B,K+1), whose language from it is
+/// larger), so the search builds about log₂(to − from) products, the one at `to` first.
+pub fn least_k_nonempty_winning(
+    smdp: &Smdp,
+    nba: &Nba,
+    from: u32,
+    to: u32,
+    kind: ProductKind,
+) -> crate::Result<Option<u32>> {
+    if from > to || !winning_nonempty(smdp, nba, to, kind)? {
+        return Ok(None);
+    }
+    let (mut lo, mut hi) = (from, to);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if winning_nonempty(smdp, nba, mid, kind)? {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    Ok(Some(hi))
 }

@@ -39,6 +39,9 @@ pub struct Report {
     pub precision: Precision,
     /// Automaton propositions missing from every label (false everywhere), etc.
     pub warnings: Vec<String>,
+    /// Why W is empty or the initial state is outside W (null when neither holds;
+    /// docs/exact.md, "Explanations").
+    pub explanation: Option<super::explain::ExplanationView>,
     /// π* on the reachable product states with positive satisfaction probability,
     /// in BFS order from the initial state.
     pub policy: Vec<PolicyEntry>,
@@ -162,15 +165,32 @@ impl std::fmt::Display for RiskMeasureView {
     }
 }
 
-/// Runs the exact analysis of `problem` and builds its report.
-pub fn check(problem: &Problem) -> (Report, Analysis) {
+/// Runs the exact analysis of `problem` and builds its report; an empty W is explained
+/// with a search for a larger K up to `explain_bound` (default
+/// [`crate::exact::explain::default_bound`]).
+pub fn check(problem: &Problem, explain_bound: Option<u32>) -> (Report, Analysis) {
     let a = Analysis::of(problem);
-    let r = report(problem, &a);
+    let r = report_with(problem, &a, explain_bound);
     (r, a)
 }
 
-/// The report of an analysis of `problem`.
+/// The report of an analysis of `problem` (explained with the default bound).
 pub fn report(problem: &Problem, a: &Analysis) -> Report {
+    report_with(problem, a, None)
+}
+
+/// The report of an analysis of `problem`, an empty W explained with a search up to
+/// `explain_bound`.
+pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) -> Report {
+    let bound = explain_bound.unwrap_or_else(|| crate::exact::explain::default_bound(problem.k));
+    let explanation = crate::exact::explain::explain(
+        &problem.smdp,
+        &problem.translation.nba,
+        problem.k,
+        a,
+        bound,
+    )
+    .map(|e| super::explain::view(problem, &a.product, &e));
     let (m, d, p, w) = (&problem.smdp, problem.dkcba(), &a.product, &a.winning);
     let nf = d.num_states();
     let model_outcomes: usize = m
@@ -265,6 +285,7 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
             risk_iterations: a.risk.iterations,
         },
         warnings,
+        explanation,
         policy,
     }
 }
@@ -334,6 +355,16 @@ fn text(r: &Report) -> String {
         r.risk_measure,
         r.gamma_r
     );
+    if let Some(e) = &r.explanation {
+        s.push_str(&super::explain::text(e, r.k));
+    }
+    if r.policy.is_empty() {
+        let _ = writeln!(
+            s,
+            "\npolicy π*: none (no reachable product state has Pr_max > 0: every policy fails almost surely)"
+        );
+        return s;
+    }
     let _ = writeln!(
         s,
         "\npolicy π* ({} reachable product states with Pr_max > 0; memory = automaton state)",

@@ -8,6 +8,7 @@ pub mod check;
 pub mod crosscheck;
 pub(crate) mod demo;
 pub mod evaluate;
+pub mod explain;
 pub mod learn;
 pub mod policy;
 pub mod round;
