@@ -28,7 +28,12 @@ pub(crate) struct Args {
 pub fn run(args: Args) -> crate::Result<()> {
     let problem = args.model.problem(args.product.into())?;
     let (r, a) = check(&problem, args.explain_bound);
-    if let Some(path) = &args.save_policy {
+    if let Some(path) = args.save_policy.as_ref().filter(|_| r.policy.is_empty()) {
+        eprintln!(
+            "note: π* not written to {}: no reachable product state has Pr_max > 0, so every policy is optimal (and fails almost surely)",
+            path.display()
+        );
+    } else if let Some(path) = &args.save_policy {
         write_out(
             Some(path),
             &crate::report::policy::save_optimal(&problem, &a),

@@ -14,6 +14,16 @@ pub enum LearnerKind {
     Paper,
 }
 
+impl LearnerKind {
+    /// The name the options and the reports use: `shared`, `paper`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LearnerKind::Shared => "shared",
+            LearnerKind::Paper => "paper",
+        }
+    }
+}
+
 pub use crate::product::ProductKind;
 
 /// All options of a learning run.

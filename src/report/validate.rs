@@ -18,28 +18,23 @@ impl Render for Report {
         let o = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v}"));
         let mut s = String::new();
         s += &format!(
-            "validate {} (learner {:?}, product {:?}, {} runs, seed {})\n",
-            self.model, self.learner, self.product, self.runs, self.seed
+            "validate {} (learner {}, product {}, {} run{}, seed {})\n",
+            self.model,
+            self.learner.name(),
+            self.product.name(),
+            self.runs,
+            if self.runs == 1 { "" } else { "s" },
+            self.seed
         );
         s += &format!(
             "  product: {} states, |W| = {}, |W_p| = {}\n",
             self.product_states, self.w_size, self.wp_size
         );
-        s += &format!(
-            "  W_p^k = W_p in {}/{} runs; episodes to converge: median {}, max {}; transitions: median {}, max {}\n",
-            self.converged_runs,
-            self.runs,
-            o(self.episodes_to_converge.median),
-            o(self.episodes_to_converge.max),
-            o(self.transitions_to_converge.median),
-            o(self.transitions_to_converge.max)
-        );
-        s += &format!(
-            "  mean Ind^k reaches 0.99 at episode {}; final mean Ind^k {:.4}\n",
-            self.ind_099_episode
-                .map_or("-".to_string(), |k| k.to_string()),
-            self.ind_final_mean
-        );
+        if self.wp_size == 0 {
+            s += "  W_p^k = W_p, episodes to converge, Ind^k: n/a (W_p is empty)\n";
+        } else {
+            s += &self.convergence_text();
+        }
         s += &format!(
             "  sat prob at the initial state: optimal {:.6}, learned min {:.6}, median {:.6} ({} runs optimal within 1e-6)\n",
             self.sat_prob.optimal,
@@ -47,20 +42,11 @@ impl Render for Report {
             self.sat_prob.learned_median,
             self.sat_prob.optimal_runs
         );
-        s += &format!(
-            "  risk gap (V^pi - V*)/V*: median {:.4}%, max {:.4}%; optimal actions: median {:.1}%, min {:.1}%\n",
-            100.0 * self.risk.gap_median,
-            100.0 * self.risk.gap_max,
-            100.0 * self.risk.optimal_action_share_median,
-            100.0 * self.risk.optimal_action_share_min
-        );
-        s += &format!(
-            "  posterior on W_p: |T~ - T| median {:.4}, max {:.4}; dwell mean rel. error median {:.4}, max {:.4}\n",
-            self.posterior.t_error_median,
-            self.posterior.t_error_max,
-            self.posterior.dwell_mean_error_median,
-            self.posterior.dwell_mean_error_max
-        );
+        if self.wp_size == 0 {
+            s += "  risk gap, optimal actions, posterior on W_p: n/a (W_p is empty)\n";
+        } else {
+            s += &self.gap_text();
+        }
         s += &format!(
             "  per run: episodes median {}, max {}; simulated steps median {}, max {}\n",
             o(self.episodes.median),
@@ -73,6 +59,40 @@ impl Render for Report {
             self.undefined_states, self.rejecting_states
         );
         s
+    }
+}
+
+impl Report {
+    /// The convergence lines of the text (W_p^k = W_p, Ind^k).
+    fn convergence_text(&self) -> String {
+        let o = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v}"));
+        format!(
+            "  W_p^k = W_p in {}/{} runs; episodes to converge: median {}, max {}; transitions: median {}, max {}\n  mean Ind^k reaches 0.99 at episode {}; final mean Ind^k {:.4}\n",
+            self.converged_runs,
+            self.runs,
+            o(self.episodes_to_converge.median),
+            o(self.episodes_to_converge.max),
+            o(self.transitions_to_converge.median),
+            o(self.transitions_to_converge.max),
+            self.ind_099_episode
+                .map_or("-".to_string(), |k| k.to_string()),
+            self.ind_final_mean
+        )
+    }
+
+    /// The risk-gap and posterior lines of the text (figures over W_p).
+    fn gap_text(&self) -> String {
+        format!(
+            "  risk gap (V^pi - V*)/V*: median {:.4}%, max {:.4}%; optimal actions: median {:.1}%, min {:.1}%\n  posterior on W_p: |T~ - T| median {:.4}, max {:.4}; dwell mean rel. error median {:.4}, max {:.4}\n",
+            100.0 * self.risk.gap_median,
+            100.0 * self.risk.gap_max,
+            100.0 * self.risk.optimal_action_share_median,
+            100.0 * self.risk.optimal_action_share_min,
+            self.posterior.t_error_median,
+            self.posterior.t_error_max,
+            self.posterior.dwell_mean_error_median,
+            self.posterior.dwell_mean_error_max
+        )
     }
 }
 
