@@ -48,7 +48,7 @@ pub enum Error {
     /// Bad input without a location (e.g. an unknown state name on the command line): exit 2.
     #[error("{0}")]
     Input(String),
-    /// A file could not be read or written: exit 1.
+    /// A file could not be read or written: exit 1 (2 when it does not exist).
     #[error("{path}: {source}")]
     Io {
         /// The file.
@@ -66,6 +66,8 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Diagnostic(_) | Error::Input(_) => 2,
+            // A file that is not there is bad input (a wrong name), not a failure.
+            Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => 2,
             Error::Io { .. } | Error::Failed(_) => 1,
         }
     }
@@ -75,6 +77,17 @@ impl Error {
         match self {
             Error::Input(m) => Error::Input(format!("{context}: {m}")),
             Error::Failed(m) => Error::Failed(format!("{context}: {m}")),
+            e => e,
+        }
+    }
+    /// The same error naming the command-line option that gave the file (`--policy`),
+    /// when it is an I/O error.
+    pub fn for_option(self, option: &str) -> Self {
+        match self {
+            Error::Io { path, source } => Error::Io {
+                path: format!("{option} {path}"),
+                source,
+            },
             e => e,
         }
     }

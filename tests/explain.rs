@@ -261,3 +261,24 @@ fn validate_prints_na_over_an_empty_w_p() {
     assert!(text.contains("n/a (W_p is empty)"), "{text}");
     assert!(!text.contains("Ind^k 0.0000"), "{text}");
 }
+
+#[test]
+fn a_probability_short_of_one_does_not_print_as_one() {
+    // robot5 at K = 100: (5,5) is outside W with Pr_max within 1e-12 of 1.
+    let j = json_of(&[
+        "check",
+        "models/robot5.toml",
+        "-k",
+        "100",
+        "--format",
+        "json",
+    ]);
+    let p = j["initial"]["sat_prob"].as_f64().unwrap();
+    assert_eq!(j["initial"]["in_winning"], false);
+    assert!(p < 1.0 && 1.0 - p < 1e-9, "{p}");
+    let out = kobuchi(&["check", "models/robot5.toml", "-k", "100"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let d: f64 = format!("{:.1e}", 1.0 - p).parse().unwrap();
+    let want = format!("not in W, Pr_max = 1 − {d:e},");
+    assert!(text.contains(&want), "{want} not in:\n{}", &text[..600]);
+}

@@ -37,7 +37,8 @@ pub(crate) struct Args {
     /// The policy file.
     #[arg(long, value_name = "FILE")]
     pub policy: PathBuf,
-    /// Its format (default: by extension, `.csv` → csv, else kobuchi).
+    /// Its format (default: by extension, `.csv` → csv; else a JSON array is Storm's
+    /// scheduler, an object kobuchi's).
     #[arg(long, value_enum)]
     pub policy_format: Option<PolicyFormatArg>,
     /// What to do at reachable states the policy does not cover.
@@ -70,7 +71,8 @@ pub fn run(args: Args) -> crate::Result<()> {
         UndefinedArg::Error => UndefinedPolicy::Error,
         UndefinedArg::Uniform => UndefinedPolicy::Uniform,
     };
-    let (pol, cov) = crate::policy::load(&args.policy, format, &problem, &a.product, undefined)?;
+    let (pol, cov) = crate::policy::load(&args.policy, format, &problem, &a.product, undefined)
+        .map_err(|e| e.for_option("--policy"))?;
     let json = args.out.json();
     let r = evaluate(
         &problem,

@@ -26,7 +26,15 @@ use std::path::{Path, PathBuf};
 
 /// Learning-based bounded synthesis for SMDPs with LTL specifications.
 #[derive(Debug, Parser)]
-#[command(name = "kobuchi", version, about, long_about = None)]
+#[command(
+    name = "kobuchi",
+    version,
+    about,
+    long_about = None,
+    after_help = "Without a subcommand, `kobuchi` runs the running example (robot5) end to end: \
+exact check, learning, validation, and writes its plots to out/ (README, \"What `cargo run \
+--release` prints\")."
+)]
 pub(crate) struct Cli {
     /// The stage to run; without one, the running example runs end to end.
     #[command(subcommand)]

@@ -4,7 +4,6 @@
 use super::{KSpec, OutputArgs, write_out};
 use crate::Error;
 use crate::export::translate::{AutomatonFormat, Target, formula, lines, utf8_source};
-use std::io::Write as _;
 use std::path::PathBuf;
 
 /// Output formats of `kobuchi translate`.
@@ -93,13 +92,9 @@ pub fn run(args: Args) -> crate::Result<()> {
             lines(&name, &text, &target, &mut |result| {
                 match result {
                     Ok(r) if to_file => out.push_str(&r),
-                    Ok(r) => {
-                        let mut stdout = std::io::stdout().lock();
-                        stdout
-                            .write_all(r.as_bytes())
-                            .and_then(|()| stdout.flush())
-                            .map_err(|e| Error::io("<stdout>", e))?;
-                    }
+                    // A closed pipe (`| head`) ends the output quietly, as elsewhere.
+                    Ok(r) => crate::export::write::write_output(None, &r)
+                        .map_err(|e| Error::io("<stdout>", e))?,
                     Err(d) => {
                         failed += 1;
                         eprintln!("{d}");

@@ -103,8 +103,12 @@ pub fn run(args: Args) -> crate::Result<()> {
     if let Some(dir) = &args.plots {
         let curve = compare::report::ind_curve(&v.runs);
         let title = format!(
-            "{}: Ind^k over {} runs ({:?} learner, {:?} product)",
-            smdp.name, args.runs, learner, problem.product
+            "{}: Ind^k over {} run{} ({} learner, {} product)",
+            smdp.name,
+            args.runs,
+            if args.runs == 1 { "" } else { "s" },
+            learner.name(),
+            problem.product.name()
         );
         write_plot(dir, "ind.svg", &plot::ind_svg(&curve, &title)?)?;
         if let Some(first) = &v.first
@@ -121,7 +125,8 @@ pub fn run(args: Args) -> crate::Result<()> {
             &problem,
             &v.truth.product,
             crate::report::policy::UndefinedPolicy::Error,
-        )?;
+        )
+        .map_err(|e| e.for_option("--policy"))?;
         let opts = crate::report::policy::EvaluateOptions {
             top: 3,
             all_states: false,

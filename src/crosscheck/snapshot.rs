@@ -33,6 +33,10 @@ pub struct SnapshotDiff {
     pub fixed: Vec<String>,
     /// Rows only in the new table.
     pub added: Vec<String>,
+    /// Rows of automata (tools) the new run has no row of at all: not run this time
+    /// (e.g. `--compare-snapshot` without that `--tool`), so neither broken nor fine.
+    #[serde(default)]
+    pub not_run: Vec<String>,
 }
 
 impl SnapshotDiff {
@@ -81,7 +85,9 @@ pub fn compare_snapshots(old: &SizeTable, new: &SizeTable) -> SnapshotDiff {
             .iter()
             .find(|n| n.formula == o.formula && n.automaton == o.automaton)
         else {
-            if o.ok {
+            if !new.rows.iter().any(|n| n.automaton == o.automaton) {
+                diff.not_run.push(key(o));
+            } else if o.ok {
                 diff.broke.push(format!("{} (gone)", key(o)));
             }
             continue;
@@ -145,17 +151,33 @@ mod tests {
             }],
             ok,
         };
+        let other = |a: &str| SizeRow {
+            formula: "G b".into(),
+            ..row(a, 1, true)
+        };
         let old = SizeTable {
-            rows: vec![row("x", 2, true), row("y", 2, true), row("z", 1, true)],
+            rows: vec![
+                row("x", 2, true),
+                row("y", 2, true),
+                row("z", 1, true),
+                row("t", 1, true),
+            ],
         };
         let new = SizeTable {
-            rows: vec![row("x", 3, true), row("y", 2, false), row("w", 1, true)],
+            rows: vec![
+                row("x", 3, true),
+                row("y", 2, false),
+                row("w", 1, true),
+                other("z"),
+            ],
         };
         let d = compare_snapshots(&old, &new);
         assert_eq!(d.grew.len(), 1);
         assert_eq!(d.grew[0].measure, "states");
         assert_eq!(d.broke, vec!["F a / y", "F a / z (gone)"]);
-        assert_eq!(d.added, vec!["F a / w"]);
+        assert_eq!(d.added, vec!["F a / w", "G b / z"]);
+        // No row of t at all: t was not run.
+        assert_eq!(d.not_run, vec!["F a / t"]);
         assert!(compare_snapshots(&old, &old).is_empty());
         let back = SizeTable::from_json(&old.to_json()).unwrap();
         assert_eq!(back, old);

@@ -107,6 +107,17 @@ pub enum StopReason {
     Single,
 }
 
+impl StopReason {
+    /// Why the sampling stopped, in words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            StopReason::Epsilon => "stopped when the bounds came within epsilon",
+            StopReason::Budget => "stopped when the sampling budget ran out",
+            StopReason::Single => "stopped after one round (no epsilon given)",
+        }
+    }
+}
+
 /// The Clopper–Pearson intervals of one model pair, as used by the bounds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PairIntervals {

@@ -366,7 +366,12 @@ pub fn load(
     let name = path.display().to_string();
     let text = crate::smdp::parse::utf8_text(&name, &bytes)?;
     let naming = || Naming::of(smdp, p);
-    let out = match format.unwrap_or_else(|| PolicyFormat::from_path(path)) {
+    // Storm's scheduler JSON is an array; kobuchi's policy file an object.
+    let detected = match PolicyFormat::from_path(path) {
+        PolicyFormat::Kobuchi if text.trim_start().starts_with('[') => PolicyFormat::Storm,
+        f => f,
+    };
+    let out = match format.unwrap_or(detected) {
         PolicyFormat::Kobuchi => read::kobuchi_json(&name, text)?.resolve(smdp, d, p, undefined)?,
         PolicyFormat::Csv => read::csv(&name, text)?.resolve(smdp, d, p, undefined)?,
         PolicyFormat::Storm => storm::read_storm(&name, text, &naming(), p, undefined)?,

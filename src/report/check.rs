@@ -9,7 +9,7 @@ use crate::smdp::RiskMeasure;
 use serde::Serialize;
 use std::fmt::Write as _;
 
-pub use super::round::{DIGITS, round_sig, round2};
+pub use super::round::{DIGITS, prob_text, round_sig, round2};
 
 /// The `check` report; field names and order are the stable JSON interface.
 #[derive(Clone, Debug, Serialize)]
@@ -342,7 +342,7 @@ fn text(r: &Report) -> String {
         r.initial.state,
         r.initial.memory,
         if r.initial.in_winning { "in" } else { "not in" },
-        round_sig(r.initial.sat_prob),
+        prob_text(r.initial.sat_prob),
         fmt_opt(r.initial.risk)
     );
     let _ = writeln!(
@@ -404,7 +404,7 @@ fn text(r: &Report) -> String {
             e.memory,
             e.action,
             if e.in_winning { "yes" } else { "no" },
-            round_sig(e.sat_prob),
+            prob_text(e.sat_prob),
             fmt_opt(e.risk)
         );
     }

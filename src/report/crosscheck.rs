@@ -173,6 +173,7 @@ impl Render for SnapshotDiff {
             ("broke", &self.broke),
             ("fixed", &self.fixed),
             ("added", &self.added),
+            ("not run", &self.not_run),
         ] {
             for x in list {
                 let _ = writeln!(s, "{what}: {x}");

@@ -1,7 +1,7 @@
 //! The report of a policy's exact evaluation (`kobuchi evaluate`, `validate --policy`):
 //! the numbers of `exact::evaluate` against the optimum, rendered as text and JSON.
 
-use super::round::{round_sig, round2};
+use super::round::{prob_text, round_sig, round2};
 use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::{Analysis, ProductKind};
 use crate::exact::evaluate::{Evaluation, LOSS_TOLERANCE, evaluate_policy, witness};
@@ -400,8 +400,8 @@ pub fn to_text(r: &EvaluationReport) -> String {
         "initial    {} [{}]: Pr = {} (Pr_max = {}, gap = {})",
         i.state,
         i.memory,
-        round_sig(i.sat_prob),
-        round_sig(i.pr_max),
+        prob_text(i.sat_prob),
+        prob_text(i.pr_max),
         round_sig(i.gap)
     );
     let _ = writeln!(
@@ -470,7 +470,7 @@ pub fn to_text(r: &EvaluationReport) -> String {
                 round_sig(e.visits),
                 round_sig(e.loss),
                 round_sig(e.contribution),
-                round_sig(e.pr_max),
+                prob_text(e.pr_max),
                 if e.leaves_winning { "yes" } else { "no" }
             );
         }

@@ -146,7 +146,7 @@ fn entry_text(e: &PathEntry) -> String {
 
 /// `-(any action, ≥ 0.2)->` or `-(UL, 0.5)->`: the step leaving `e`.
 fn step_text(e: &PathEntry, every: bool) -> String {
-    let p = super::round::round_sig(e.probability.unwrap_or(0.0));
+    let p = super::round::small_text(e.probability.unwrap_or(0.0));
     match e.action.clone().flatten() {
         Some(a) => format!("-({a}, {p})->"),
         None if every => format!("-(any action, ≥ {p})->"),
@@ -190,7 +190,7 @@ pub fn text(e: &ExplanationView, k: u32) -> String {
     let _ = writeln!(
         s,
         "{head}the initial state is outside W: {who} {}, det(B,{k}) reaches its rejecting sink along",
-        super::round::round_sig(w.probability)
+        super::round::small_text(w.probability)
     );
     let last = w.path.len() - 1;
     // Entries to print: all, except the cycle's repeats after its first traversal.

@@ -137,8 +137,11 @@ impl super::Render for LearnReport {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "learn {} (learner {:?}, product {:?}, seed {})",
-            self.model, self.learner, self.product, self.seed
+            "learn {} (learner {}, product {}, seed {})",
+            self.model,
+            self.learner.name(),
+            self.product.name(),
+            self.seed
         );
         if let Some(src) = &self.automaton_source {
             let _ = writeln!(s, "B from {src}");
@@ -158,8 +161,13 @@ impl super::Render for LearnReport {
             let _ = writeln!(s, "  {}", g.statement());
             let _ = writeln!(
                 s,
-                "  Pr_max(phi) in [{:.6}, {:.6}]; stopped on {:?} after {} rounds, {} extra simulated steps",
-                g.pr_max.lo, g.pr_max.hi, g.stop, g.rounds, g.steps
+                "  Pr_max(phi) in [{:.6}, {:.6}]; {}: {} round{}, {} extra simulated steps",
+                g.pr_max.lo,
+                g.pr_max.hi,
+                g.stop.describe(),
+                g.rounds,
+                if g.rounds == 1 { "" } else { "s" },
+                g.steps
             );
             if let Some(r) = &g.risk {
                 let _ = writeln!(

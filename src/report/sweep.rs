@@ -50,7 +50,7 @@ impl Render for SweepReport {
                 p.automaton_states,
                 p.product_states,
                 p.winning_states,
-                super::check::round_sig(p.pr_max),
+                super::round::prob_text(p.pr_max),
                 p.error
             );
         }

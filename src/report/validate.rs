@@ -36,11 +36,16 @@ impl Render for Report {
             s += &self.convergence_text();
         }
         s += &format!(
-            "  sat prob at the initial state: optimal {:.6}, learned min {:.6}, median {:.6} ({} runs optimal within 1e-6)\n",
+            "  sat prob at the initial state: optimal {:.6}, learned min {:.6}, median {:.6} ({} run{} optimal within 1e-6)\n",
             self.sat_prob.optimal,
             self.sat_prob.learned_min,
             self.sat_prob.learned_median,
-            self.sat_prob.optimal_runs
+            self.sat_prob.optimal_runs,
+            if self.sat_prob.optimal_runs == 1 {
+                ""
+            } else {
+                "s"
+            }
         );
         if self.wp_size == 0 {
             s += "  risk gap, optimal actions, posterior on W_p: n/a (W_p is empty)\n";
@@ -104,8 +109,13 @@ impl Render for CoverageReport {
     fn text(&self) -> String {
         let r = |n: u32| format!("{n}/{}", self.runs);
         let mut s = format!(
-            "coverage of the guarantees on {} ({} runs, confidence {}, pmin {:?}, epsilon {:?})\n",
-            self.model, self.runs, self.confidence, self.pmin, self.epsilon
+            "coverage of the guarantees on {} ({} run{}, confidence {}, pmin {}, epsilon {})\n",
+            self.model,
+            self.runs,
+            if self.runs == 1 { "" } else { "s" },
+            self.confidence,
+            self.pmin.map_or("none".to_string(), |v| v.to_string()),
+            self.epsilon.map_or("none".to_string(), |v| v.to_string())
         );
         s += &format!(
             "  all statements true in {} (coverage {:.4}): W_p^k = W_p {}, T in its intervals {}, Pr(phi) {}, Pr_max {}\n",
