@@ -470,3 +470,23 @@ fn reachable_product_counts_only_itself_against_the_limit() {
     let refused = run("reachable", Some(&below));
     assert_eq!(refused.status.code(), Some(2));
 }
+
+#[test]
+fn text_lists_the_top_rows_of_the_policy_and_json_all() {
+    let j = json_of(&["check", "models/robot5.toml", "--format", "json"]);
+    let all = j["policy"].as_array().unwrap().len();
+    let rows = |args: &[&str]| {
+        let out = kobuchi(args);
+        let text = String::from_utf8(out.stdout).unwrap();
+        let body = text.split("memory = automaton state)\n").nth(1).unwrap().to_string();
+        // The header line, then the rows, then perhaps the "… more rows" line.
+        (body.lines().count() - 1, body)
+    };
+    let (n, body) = rows(&["check", "models/robot5.toml"]);
+    assert_eq!(n, 20 + 1, "{body}");
+    assert!(body.contains(&format!("… {} more rows", all - 20)), "{body}");
+    let (n, _) = rows(&["check", "models/robot5.toml", "--top", "0"]);
+    assert_eq!(n, all);
+    let (n, _) = rows(&["check", "models/robot5.toml", "--top", "3"]);
+    assert_eq!(n, 3 + 1);
+}

@@ -115,5 +115,8 @@ fn reports_name_learners_and_products_in_words() {
         text.contains("(learner shared, product full, 1 run, seed 1)"),
         "{text}"
     );
-    assert!(!text.contains(" 1 runs") && !text.contains("(1 runs"), "{text}");
+    assert!(
+        !text.contains(" 1 runs") && !text.contains("(1 runs"),
+        "{text}"
+    );
 }

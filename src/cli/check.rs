@@ -19,6 +19,11 @@ pub(crate) struct Args {
     /// Also write π* as a kobuchi policy file (docs/policies.md).
     #[arg(long, value_name = "FILE")]
     pub save_policy: Option<PathBuf>,
+    /// Rows of the π* table the text lists, in BFS order from the initial state (0: all).
+    /// The default keeps the report readable (robot5 has 1 768 rows); JSON and
+    /// --save-policy always hold every row.
+    #[arg(long, value_name = "N", default_value_t = 20)]
+    pub top: usize,
     /// When W is empty: the largest K searched for one with W ≠ ∅ (default 2K).
     #[arg(long, value_name = "K")]
     pub explain_bound: Option<u32>,
@@ -27,7 +32,8 @@ pub(crate) struct Args {
 /// Runs `kobuchi check`.
 pub fn run(args: Args) -> crate::Result<()> {
     let problem = args.model.problem(args.product.into())?;
-    let (r, a) = check(&problem, args.explain_bound);
+    let (mut r, a) = check(&problem, args.explain_bound);
+    r.top = (args.top > 0).then_some(args.top);
     if let Some(path) = args.save_policy.as_ref().filter(|_| r.policy.is_empty()) {
         eprintln!(
             "note: π* not written to {}: no reachable product state has Pr_max > 0, so every policy is optimal (and fails almost surely)",

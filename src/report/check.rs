@@ -45,6 +45,9 @@ pub struct Report {
     /// π* on the reachable product states with positive satisfaction probability,
     /// in BFS order from the initial state.
     pub policy: Vec<PolicyEntry>,
+    /// Rows of `policy` the text lists (`None`: all); JSON always has every row.
+    #[serde(skip)]
+    pub top: Option<usize>,
 }
 
 /// Sizes of the product.
@@ -287,6 +290,7 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
         warnings,
         explanation,
         policy,
+        top: None,
     }
 }
 
@@ -396,7 +400,8 @@ fn text(r: &Report) -> String {
         "  {:<w0$}  {:<w1$}  {:<w2$}  {:<3}  {:<12}  risk",
         "state", "memory", "action", "W", "Pr_max"
     );
-    for e in &r.policy {
+    let shown = r.top.map_or(r.policy.len(), |n| n.min(r.policy.len()));
+    for e in &r.policy[..shown] {
         let _ = writeln!(
             s,
             "  {:<w0$}  {:<w1$}  {:<w2$}  {:<3}  {:<12}  {}",
@@ -406,6 +411,14 @@ fn text(r: &Report) -> String {
             if e.in_winning { "yes" } else { "no" },
             prob_text(e.sat_prob),
             fmt_opt(e.risk)
+        );
+    }
+    if shown < r.policy.len() {
+        let rest = r.policy.len() - shown;
+        let _ = writeln!(
+            s,
+            "  … {rest} more row{} (--top 0 lists all; --format json and --save-policy have every row)",
+            if rest == 1 { "" } else { "s" }
         );
     }
     s
