@@ -92,7 +92,7 @@ pub(crate) fn remove_useless(a: &Nba) -> Nba {
 /// simulating the q-successor). Greatest fixpoint by refinement.
 pub(crate) fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
     let n = a.num_states();
-    let mut sim: Vec<FixedBitSet> = (0..n)
+    let sim: Vec<FixedBitSet> = (0..n)
         .map(|q| {
             let mut s = FixedBitSet::with_capacity(n);
             for r in 0..n {
@@ -103,6 +103,25 @@ pub(crate) fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
             s
         })
         .collect();
+    refine(sim, |sim, q, r| {
+        a.edges[q].iter().all(|(alpha, q2)| {
+            let cover: Vec<Cube> = a.edges[r]
+                .iter()
+                .filter(|(_, r2)| sim[*q2 as usize].contains(*r2 as usize))
+                .flat_map(|(b, _)| b.cubes.iter().copied())
+                .collect();
+            alpha.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
+        })
+    })
+}
+
+/// The greatest simulation below `sim`: removes r from `sim[q]` while `simulates(sim,
+/// q, r)` fails, until nothing changes (q ≠ r).
+pub(super) fn refine(
+    mut sim: Vec<FixedBitSet>,
+    simulates: impl Fn(&[FixedBitSet], usize, usize) -> bool,
+) -> Vec<FixedBitSet> {
+    let n = sim.len();
     let mut changed = true;
     while changed {
         changed = false;
@@ -111,15 +130,7 @@ pub(crate) fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
                 if q == r || !sim[q].contains(r) {
                     continue;
                 }
-                let ok = a.edges[q].iter().all(|(alpha, q2)| {
-                    let cover: Vec<Cube> = a.edges[r]
-                        .iter()
-                        .filter(|(_, r2)| sim[*q2 as usize].contains(*r2 as usize))
-                        .flat_map(|(b, _)| b.cubes.iter().copied())
-                        .collect();
-                    alpha.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
-                });
-                if !ok {
+                if !simulates(&sim, q, r) {
                     sim[q].set(r, false);
                     changed = true;
                 }
@@ -220,17 +231,36 @@ fn prune_little_brothers(a: &mut Nba, sim: &[FixedBitSet]) -> bool {
 
 /// All reductions to a fixpoint: useless states, simulation quotient, little brothers.
 pub fn reduce(a: &Nba) -> Nba {
-    let mut cur = remove_useless(&Nba {
+    let start = remove_useless(&Nba {
         edges: a.edges.iter().cloned().map(merge_edges).collect(),
         ..a.clone()
     });
+    to_fixpoint(
+        start,
+        direct_simulation,
+        quotient,
+        prune_little_brothers,
+        remove_useless,
+    )
+}
+
+/// The reduction loop the NBA and the TGBA share: quotient by the simulation while that
+/// merges states, else prune little brothers, removing useless states after each step,
+/// until neither changes anything.
+pub(super) fn to_fixpoint<A>(
+    mut cur: A,
+    simulation: impl Fn(&A) -> Vec<FixedBitSet>,
+    quotient: impl Fn(&A, &[FixedBitSet]) -> Option<A>,
+    prune: impl Fn(&mut A, &[FixedBitSet]) -> bool,
+    remove_useless: impl Fn(&A) -> A,
+) -> A {
     loop {
-        let sim = direct_simulation(&cur);
+        let sim = simulation(&cur);
         if let Some(q) = quotient(&cur, &sim) {
             cur = remove_useless(&q);
             continue;
         }
-        if prune_little_brothers(&mut cur, &sim) {
+        if prune(&mut cur, &sim) {
             cur = remove_useless(&cur);
             continue;
         }
