@@ -478,13 +478,20 @@ fn text_lists_the_top_rows_of_the_policy_and_json_all() {
     let rows = |args: &[&str]| {
         let out = kobuchi(args);
         let text = String::from_utf8(out.stdout).unwrap();
-        let body = text.split("memory = automaton state)\n").nth(1).unwrap().to_string();
+        let body = text
+            .split("memory = automaton state)\n")
+            .nth(1)
+            .unwrap()
+            .to_string();
         // The header line, then the rows, then perhaps the "… more rows" line.
         (body.lines().count() - 1, body)
     };
     let (n, body) = rows(&["check", "models/robot5.toml"]);
     assert_eq!(n, 20 + 1, "{body}");
-    assert!(body.contains(&format!("… {} more rows", all - 20)), "{body}");
+    assert!(
+        body.contains(&format!("… {} more rows", all - 20)),
+        "{body}"
+    );
     let (n, _) = rows(&["check", "models/robot5.toml", "--top", "0"]);
     assert_eq!(n, all);
     let (n, _) = rows(&["check", "models/robot5.toml", "--top", "3"]);

@@ -764,3 +764,48 @@ fn choices_come_in_storms_order_with_storms_distributions() {
     }
     assert!(states > 20_000, "{states} states compared");
 }
+
+/// Outcomes of one command merging onto one target are summed (0.33 + 0.56 + 0.11 is
+/// 1 + 2⁻⁵² in doubles, within the readers' tolerance, so it is 1), as Storm reads
+/// them: `kobuchi check` agrees with Storm's `Pmax=? [F<=K-1 "a"]`.
+#[test]
+fn outcomes_merging_onto_one_target_are_summed_as_storm_does() {
+    let Some(py) = oracle::python("stormpy") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let f = dir.path().join("merge.nm");
+    std::fs::write(
+        &f,
+        "mdp\nconst int N = 2;\nmodule m\n  x : [0..N] init 0;\n  \
+         [go] x=0 -> 0.33:(x'=1) + 0.56:(x'=1) + 0.11:(x'=1);\n  \
+         [try] x=0 -> 0.1:(x'=min(x+1,N)) + 0.2:(x'=min(x+2,N)) + 0.7:(x'=min(x+3,N));\n  \
+         [] x>0 -> true;\nendmodule\nlabel \"a\" = x=1;\n",
+    )
+    .expect("write");
+    let path = f.display().to_string();
+    for (spec, prop) in [
+        ("F \"a\"", "Pmax=? [F<=1 \"a\"]"),
+        ("G !\"a\"", "Pmax=? [G !\"a\"]"),
+    ] {
+        let res = storm(
+            &py,
+            &[json!({"path": path, "consts": "", "compat": true, "mp": true, "props": [prop]})],
+        );
+        assert!(res[0].get("error").is_none(), "Storm: {}", res[0]["error"]);
+        let theirs = res[0]["values"][0].as_f64().expect("a value");
+        let o = Command::new(env!("CARGO_BIN_EXE_kobuchi"))
+            .args([
+                "check", &path, "--spec", spec, "-k", "2", "--format", "json",
+            ])
+            .output()
+            .expect("kobuchi runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j: Value = serde_json::from_slice(&o.stdout).expect("json");
+        let ours = j["initial"]["sat_prob"].as_f64().expect("number");
+        assert!(
+            (ours - theirs).abs() <= 1e-12,
+            "{spec}: {ours} vs Storm {theirs}"
+        );
+    }
+}

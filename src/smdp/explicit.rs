@@ -392,6 +392,13 @@ impl ExplicitModel {
                         false
                     }
                 });
+                // Outcomes merged onto one target may sum to 1 + rounding (Storm sums
+                // them the same way); within the readers' one tolerance that is 1.
+                for o in &mut outcomes {
+                    if o.prob > 1.0 && o.prob <= 1.0 + super::parse::PROB_TOLERANCE {
+                        o.prob = 1.0;
+                    }
+                }
                 cs.push(Choice {
                     action: intern(name),
                     outcomes,

@@ -124,7 +124,7 @@ impl Smdp {
     }
     /// Checks the invariants the model file reader guarantees, for models built in
     /// code: index ranges, non-empty choices sorted by action, outcomes sorted by
-    /// distinct target with probabilities > 0 summing to 1 (±1e-9), valid dwell laws,
+    /// distinct target with probabilities > 0 summing to 1 (± `parse::PROB_TOLERANCE`), valid dwell laws,
     /// sorted labels. The error names the state (and action) at fault.
     pub fn check(&self) -> Result<(), String> {
         let n = self.states.len();
@@ -182,7 +182,7 @@ impl Smdp {
                         .map_err(|e| format!("state {name}, action {a}: {e}"))?;
                     sum += o.prob;
                 }
-                if (sum - 1.0).abs() > 1e-9 {
+                if (sum - 1.0).abs() > parse::PROB_TOLERANCE {
                     return Err(format!(
                         "state {name}, action {a}: probabilities sum to {sum}"
                     ));
