@@ -86,7 +86,7 @@ fn live_states(d: &Dkcba) -> IdVec<AutState, bool> {
     }
 }
 
-/// 4. The quotient of `d` by `block` (`count` blocks), numbered breadth-first from the
+/// Step 4, the quotient of `d` by `block` (`count` blocks), numbered breadth-first from the
 /// initial block, its edges on the alphabet classes `atoms` (`table` per state).
 fn quotient(
     d: &Dkcba,
