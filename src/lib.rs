@@ -49,7 +49,7 @@ pub enum Error {
     /// Bad input without a location (e.g. an unknown state name on the command line): exit 2.
     #[error("{0}")]
     Input(String),
-    /// A file could not be read or written: exit 1 (2 when it does not exist).
+    /// A file could not be read or written: exit 1.
     #[error("{path}: {source}")]
     Io {
         /// The file.
@@ -67,8 +67,6 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Diagnostic(_) | Error::Input(_) => 2,
-            // A file that is not there is bad input (a wrong name), not a failure.
-            Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => 2,
             Error::Io { .. } | Error::Failed(_) => 1,
         }
     }

@@ -57,14 +57,19 @@ fn check_with_spots_automaton_gives_the_same_numbers() {
         format!("formulas/hoa/phi_ex_spot.hoa (sha256 {})", &sha[..16])
     );
     assert!(ours.get("automaton_source").is_none());
-    // Everything else (sizes, W, W_p, Pr_max, risk, policy) is identical, except the
-    // memory names, which spell counting functions over B's own state numbers.
+    // Everything else (sizes, W, W_p, Pr_max, risk, policy, explanation) is identical,
+    // except the memory names, which spell counting functions over B's own state numbers.
     let strip = |v: &Value| {
         let mut v = v.clone();
         for e in v["policy"].as_array_mut().unwrap() {
             e.as_object_mut().unwrap().remove("memory");
         }
         v["initial"].as_object_mut().unwrap().remove("memory");
+        if let Some(path) = v["explanation"]["witness"]["path"].as_array_mut() {
+            for e in path {
+                e.as_object_mut().unwrap().remove("memory");
+            }
+        }
         v
     };
     assert!(strip(&ours) == strip(&spot), "the reports differ");

@@ -8,23 +8,13 @@
 
 #[path = "common/bin.rs"]
 mod bin;
-use bin::{crate_dir, kobuchi};
+use bin::{crate_dir, json_of, kobuchi};
 use kobuchi::problem::{Request, load_model};
 use kobuchi::smdp::Smdp;
 use serde_json::Value;
 
 const GRID: &str = "models/prism/grid5x5.prism";
 const GRID_SPEC: &str = r#"G F "start" & G F "goal" & G !"trap""#;
-
-fn json_of(args: &[&str]) -> Value {
-    let out = kobuchi(args);
-    assert!(
-        out.status.success(),
-        "kobuchi {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
 
 fn model(path: &str) -> Smdp {
     load_model(&crate_dir().join(path), &Request::default()).expect("model loads")

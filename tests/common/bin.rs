@@ -16,3 +16,15 @@ pub fn kobuchi(args: &[&str]) -> Output {
         .output()
         .expect("the binary runs")
 }
+
+/// The JSON standard output of `kobuchi ARGS…`, which must succeed.
+#[allow(dead_code)]
+pub fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = kobuchi(args);
+    assert!(
+        out.status.success(),
+        "kobuchi {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
