@@ -79,6 +79,17 @@ impl Error {
             e => e,
         }
     }
+    /// The same error naming the command-line option that gave the file (`--policy`),
+    /// when it is an I/O error.
+    pub fn for_option(self, option: &str) -> Self {
+        match self {
+            Error::Io { path, source } => Error::Io {
+                path: format!("{option} {path}"),
+                source,
+            },
+            e => e,
+        }
+    }
     /// An I/O error on `path`.
     pub fn io(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Self {
         Error::Io {

@@ -86,8 +86,8 @@ fn live_states(d: &Dkcba) -> IdVec<AutState, bool> {
     }
 }
 
-/// Step 4: the quotient of `d` by `block` (`count` blocks), numbered breadth-first
-/// from the initial block, its edges on the alphabet classes `atoms` (`table` per state).
+/// Step 4, the quotient of `d` by `block` (`count` blocks), numbered breadth-first from the
+/// initial block, its edges on the alphabet classes `atoms` (`table` per state).
 fn quotient(
     d: &Dkcba,
     atoms: &[Vec<Cube>],

@@ -9,7 +9,7 @@ use crate::smdp::RiskMeasure;
 use serde::Serialize;
 use std::fmt::Write as _;
 
-pub use super::round::{DIGITS, round_sig, round2};
+pub use super::round::{DIGITS, prob_text, round_sig, round2};
 
 /// The `check` report; field names and order are the stable JSON interface.
 #[derive(Clone, Debug, Serialize)]
@@ -43,9 +43,15 @@ pub struct Report {
     pub precision: Precision,
     /// Automaton propositions missing from every label (false everywhere), etc.
     pub warnings: Vec<String>,
+    /// Why W is empty or the initial state is outside W (null when neither holds;
+    /// docs/exact.md, "Explanations").
+    pub explanation: Option<super::explain::ExplanationView>,
     /// π* on the reachable product states with positive satisfaction probability,
     /// in BFS order from the initial state.
     pub policy: Vec<PolicyEntry>,
+    /// Rows of `policy` the text lists (`None`: all); JSON always has every row.
+    #[serde(skip)]
+    pub top: Option<usize>,
 }
 
 /// Sizes of the product.
@@ -166,15 +172,32 @@ impl std::fmt::Display for RiskMeasureView {
     }
 }
 
-/// Runs the exact analysis of `problem` and builds its report.
-pub fn check(problem: &Problem) -> (Report, Analysis) {
+/// Runs the exact analysis of `problem` and builds its report; an empty W is explained
+/// with a search for a larger K up to `explain_bound` (default
+/// [`crate::exact::explain::default_bound`]).
+pub fn check(problem: &Problem, explain_bound: Option<u32>) -> (Report, Analysis) {
     let a = Analysis::of(problem);
-    let r = report(problem, &a);
+    let r = report_with(problem, &a, explain_bound);
     (r, a)
 }
 
-/// The report of an analysis of `problem`.
+/// The report of an analysis of `problem` (explained with the default bound).
 pub fn report(problem: &Problem, a: &Analysis) -> Report {
+    report_with(problem, a, None)
+}
+
+/// The report of an analysis of `problem`, an empty W explained with a search up to
+/// `explain_bound`.
+pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) -> Report {
+    let bound = explain_bound.unwrap_or_else(|| crate::exact::explain::default_bound(problem.k));
+    let explanation = crate::exact::explain::explain(
+        &problem.smdp,
+        &problem.translation.nba,
+        problem.k,
+        a,
+        bound,
+    )
+    .map(|e| super::explain::view(problem, &a.product, &e));
     let (m, d, p, w) = (&problem.smdp, problem.dkcba(), &a.product, &a.winning);
     let nf = d.num_states();
     let model_outcomes: usize = m
@@ -270,7 +293,9 @@ pub fn report(problem: &Problem, a: &Analysis) -> Report {
             risk_iterations: a.risk.iterations,
         },
         warnings,
+        explanation,
         policy,
+        top: None,
     }
 }
 
@@ -338,7 +363,7 @@ fn text(r: &Report) -> String {
         r.initial.state,
         r.initial.memory,
         if r.initial.in_winning { "in" } else { "not in" },
-        round_sig(r.initial.sat_prob),
+        prob_text(r.initial.sat_prob),
         fmt_opt(r.initial.risk)
     );
     let _ = writeln!(
@@ -351,6 +376,16 @@ fn text(r: &Report) -> String {
         r.risk_measure,
         r.gamma_r
     );
+    if let Some(e) = &r.explanation {
+        s.push_str(&super::explain::text(e, r.k));
+    }
+    if r.policy.is_empty() {
+        let _ = writeln!(
+            s,
+            "\npolicy π*: none (no reachable product state has Pr_max > 0: every policy fails almost surely)"
+        );
+        return s;
+    }
     let _ = writeln!(
         s,
         "\npolicy π* ({} reachable product states with Pr_max > 0; memory = automaton state)",
@@ -382,7 +417,8 @@ fn text(r: &Report) -> String {
         "  {:<w0$}  {:<w1$}  {:<w2$}  {:<3}  {:<12}  risk",
         "state", "memory", "action", "W", "Pr_max"
     );
-    for e in &r.policy {
+    let shown = r.top.map_or(r.policy.len(), |n| n.min(r.policy.len()));
+    for e in &r.policy[..shown] {
         let _ = writeln!(
             s,
             "  {:<w0$}  {:<w1$}  {:<w2$}  {:<3}  {:<12}  {}",
@@ -390,8 +426,16 @@ fn text(r: &Report) -> String {
             e.memory,
             e.action,
             if e.in_winning { "yes" } else { "no" },
-            round_sig(e.sat_prob),
+            prob_text(e.sat_prob),
             fmt_opt(e.risk)
+        );
+    }
+    if shown < r.policy.len() {
+        let rest = r.policy.len() - shown;
+        let _ = writeln!(
+            s,
+            "  … {rest} more row{} (--top 0 lists all; --format json and --save-policy have every row)",
+            if rest == 1 { "" } else { "s" }
         );
     }
     s
