@@ -42,7 +42,10 @@ impl Seeds {
         paths.sort();
         for p in paths {
             let e = p.extension().and_then(|e| e.to_str()).unwrap_or("");
-            if p.is_file() && ext.contains(&e) {
+            // A seed must run within the campaign's 1 s per-input timeout under ASan;
+            // robot100's 10 000-state round trip does not (libFuzzer stops on it).
+            let too_slow = p.file_name().is_some_and(|n| n == "robot100.toml");
+            if p.is_file() && ext.contains(&e) && !too_slow {
                 let bytes = fs::read(&p).expect("readable");
                 let name = p.file_name().unwrap().to_string_lossy().into_owned();
                 self.put(target, &name, &bytes);
