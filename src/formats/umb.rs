@@ -519,8 +519,36 @@ fn scale_by_exit_rates(
                 ));
             }
             let range = entry_start[c] as usize..entry_start[c + 1] as usize;
-            values[range].iter_mut().for_each(|v| *v *= rates[s]);
+            check_markovian_branches(ar, s, &values[range.clone()])?;
+            values[range.clone()]
+                .iter_mut()
+                .for_each(|v| *v *= rates[s]);
+            if !values[range].iter().sum::<f64>().is_finite() {
+                return Err(ar.err(
+                    "state-to-exit-rate.bin",
+                    format!("state {s}: its rates overflow (exit rate {})", rates[s]),
+                ));
+            }
         }
+    }
+    Ok(())
+}
+
+/// The branch values of Markovian state `s`'s choice are probabilities (in [0, 1], not
+/// all 0): the exit rate times them gives the rates, whose sum is the exit rate the
+/// writers store (a negative or zero sum would not read back).
+fn check_markovian_branches(ar: &Archive<'_>, s: usize, probs: &[f64]) -> crate::Result<()> {
+    if let Some(p) = probs.iter().find(|p| !(0.0..=1.0).contains(*p)) {
+        return Err(ar.err(
+            "branch-to-probability.bin",
+            format!("Markovian state {s}: branch probability {p} is not in [0, 1]"),
+        ));
+    }
+    if probs.iter().sum::<f64>() <= 0.0 {
+        return Err(ar.err(
+            "branch-to-probability.bin",
+            format!("Markovian state {s}: its branch probabilities are all 0"),
+        ));
     }
     Ok(())
 }
