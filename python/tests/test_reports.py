@@ -25,6 +25,10 @@ def test_evaluate_optimal_policy_file_equals_cli(cli, model, tmp_path):
     pol = tmp_path / "p.json"
     out = cli("check", model, "--save-policy", pol, "-o", tmp_path / "c.json", parse=False)
     assert out.returncode == 0, out.stderr
+    if kobuchi.Problem.load(model).check().p_max.max() == 0:
+        # Every value 0 (robot20, robot100 at their K): no π* file, a note instead.
+        assert not pol.exists() and "not written" in out.stderr
+        return
     want = cli("evaluate", model, "--policy", pol, "--format", "json")
     p = kobuchi.Problem.load(model, product="reachable")
     assert p.evaluate(pol).to_dict() == want
