@@ -18,17 +18,7 @@ use handmade::{phi_ex, robot};
 
 #[path = "common/bin.rs"]
 mod bin;
-use bin::{crate_dir, kobuchi};
-
-fn json_of(args: &[&str]) -> Value {
-    let out = kobuchi(args);
-    assert!(
-        out.status.success(),
-        "kobuchi {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
+use bin::{crate_dir, json_of, kobuchi};
 
 // ------------------------------------------------ the independent computation
 

@@ -10,7 +10,7 @@ mod bin;
 #[path = "common/oracle.rs"]
 mod oracle;
 
-use bin::{crate_dir, kobuchi};
+use bin::{crate_dir, json_of as json};
 use std::path::PathBuf;
 
 #[derive(serde::Deserialize)]
@@ -61,17 +61,6 @@ fn resolve(e: &Entry, stormpy: &Option<PathBuf>) -> Option<String> {
 
 fn small(e: &Entry) -> bool {
     e.size.as_deref().unwrap_or("small") == "small"
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = kobuchi(args);
-    assert!(
-        out.status.success(),
-        "kobuchi {}: {}",
-        args.join(" "),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
 }
 
 #[test]
