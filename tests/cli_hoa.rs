@@ -7,31 +7,11 @@
 #[path = "common/oracle.rs"]
 mod oracle;
 
+#[path = "common/bin.rs"]
+mod bin;
+
+use bin::{crate_dir, json_of, kobuchi};
 use serde_json::Value;
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn crate_dir() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn kobuchi(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kobuchi"))
-        .args(args)
-        .current_dir(crate_dir())
-        .output()
-        .expect("the binary runs")
-}
-
-fn json_of(args: &[&str]) -> Value {
-    let out = kobuchi(args);
-    assert!(
-        out.status.success(),
-        "kobuchi {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
 
 #[test]
 fn check_with_spots_automaton_gives_the_same_numbers() {
