@@ -37,14 +37,7 @@ fn manifest() -> Vec<Entry> {
 /// stormpy's example files, from the oracle venv's interpreter.
 fn stormpy_files() -> Option<PathBuf> {
     let py = oracle::python("stormpy")?;
-    let out = std::process::Command::new(py)
-        .args([
-            "-c",
-            "import os, stormpy; print(os.path.dirname(stormpy.__file__))",
-        ])
-        .output()
-        .ok()?;
-    Some(PathBuf::from(String::from_utf8(out.stdout).ok()?.trim()).join("examples/files"))
+    Some(oracle::stormpy_examples(&py))
 }
 
 /// The model file of `e`, or None when it lives in stormpy's examples and there is no venv.

@@ -213,15 +213,7 @@ fn kobuchi_reads_storm_drn_and_umb_exports() {
     let Some(py) = oracle::python("stormpy") else {
         return;
     };
-    // stormpy's example files, where the oracle interpreter has its stormpy.
-    let out = std::process::Command::new(&py)
-        .args([
-            "-c",
-            "import os, stormpy; print(os.path.dirname(stormpy.__file__))",
-        ])
-        .output()
-        .expect("the oracle interpreter runs");
-    let files = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()).join("examples/files");
+    let files = oracle::stormpy_examples(&py);
     let dir = tempfile::tempdir().unwrap();
     let mut jobs = Vec::new();
     for (i, f) in EXAMPLES.iter().enumerate() {

@@ -20,15 +20,6 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-/// The example folder inside the venv's stormpy.
-fn examples(py: &Path) -> PathBuf {
-    let o = Command::new(py)
-        .args(["-c", "import stormpy, os; print(os.path.join(os.path.dirname(stormpy.__file__), 'examples', 'files'))"])
-        .output()
-        .expect("python runs");
-    PathBuf::from(String::from_utf8_lossy(&o.stdout).trim())
-}
-
 /// Constants for the examples that leave some undefined (small instances).
 fn consts_of(rel: &str) -> &'static str {
     match rel {
@@ -127,7 +118,7 @@ fn every_stormpy_example_has_storms_sizes() {
     let Some(py) = oracle::python("stormpy") else {
         return;
     };
-    let dir = examples(&py);
+    let dir = oracle::stormpy_examples(&py);
     let files = all_files(&dir);
     assert!(files.len() >= 40, "found {} example files", files.len());
     let jobs: Vec<Value> = files
@@ -268,7 +259,7 @@ fn reachability_and_k_bounded_values_equal_storms() {
     let Some(py) = oracle::python("stormpy") else {
         return;
     };
-    let dir = examples(&py);
+    let dir = oracle::stormpy_examples(&py);
     let mut jobs = Vec::new();
     for (f, l) in VALUE_CASES {
         let mut props = vec![
@@ -315,7 +306,7 @@ fn random_ltl_is_below_storms_ltl_value_and_grows_with_k() {
     let Some(py) = oracle::python("stormpy") else {
         return;
     };
-    let dir = examples(&py);
+    let dir = oracle::stormpy_examples(&py);
     let cases: &[(&str, &[&str])] = &[
         (
             "mdp/coin2-2.nm",
@@ -488,7 +479,7 @@ fn check_on_prism_files_prints_storms_numbers() {
     let Some(py) = oracle::python("stormpy") else {
         return;
     };
-    let dir = examples(&py);
+    let dir = oracle::stormpy_examples(&py);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     // (file, constants, proposition as written in the spec, same for Storm, K)
     let cases: &[(PathBuf, &str, &str, &str, u32)] = &[
@@ -644,7 +635,7 @@ fn choices_come_in_storms_order_with_storms_distributions() {
     let Some(py) = oracle::python("stormpy") else {
         return;
     };
-    let dir = examples(&py);
+    let dir = oracle::stormpy_examples(&py);
     let mut files = Vec::new();
     for f in all_files(&dir) {
         if expected_error(&f).is_some() {

@@ -36,3 +36,16 @@ pub fn python(module: &str) -> Option<PathBuf> {
     println!("skipped: no oracle ({why})");
     None
 }
+
+/// The example files inside the stormpy that `py` imports (`stormpy/examples/files`).
+#[allow(dead_code)]
+pub fn stormpy_examples(py: &Path) -> PathBuf {
+    let o = Command::new(py)
+        .args([
+            "-c",
+            "import os, stormpy; print(os.path.join(os.path.dirname(stormpy.__file__), 'examples', 'files'))",
+        ])
+        .output()
+        .expect("python runs");
+    PathBuf::from(String::from_utf8_lossy(&o.stdout).trim())
+}
