@@ -13,7 +13,7 @@ shift 2
 case $target in
   ltl|det|invariant) dict=ltl ;;
   toml_model) dict=toml ;;
-  prism) dict=prism ;;
+  prism|prism_structured) dict=prism ;;
   drn) dict=drn ;;
   umb|umb_structured) dict=umb ;;
   explicit) dict=explicit ;;

@@ -85,6 +85,63 @@ impl Seeds {
     }
 }
 
+/// The example files of the stormpy wheel (`stormpy/examples/files/` in the oracle venv
+/// `../.venv`, or the folder `STORMPY_EXAMPLES` names): PRISM programs, DRN files and
+/// PRISM explicit `.tra`/`.lab` pairs as seeds, and the PRISM programs kobuchi builds
+/// without constants through its writers. Nothing when the venv is absent. These seeds
+/// are not committed (they are Storm's files, under Storm's licence): a campaign
+/// regenerates them locally.
+fn stormpy_examples(s: &mut Seeds, models: &mut Vec<(String, ExplicitModel)>) {
+    let dir = std::env::var_os("STORMPY_EXAMPLES")
+        .map(PathBuf::from)
+        .or_else(|| {
+            let lib = s.root.parent()?.join(".venv/lib");
+            fs::read_dir(lib).ok()?.flatten().find_map(|e| {
+                let d = e.path().join("site-packages/stormpy/examples/files");
+                d.is_dir().then_some(d)
+            })
+        });
+    let Some(dir) = dir else { return };
+    let Ok(kinds) = fs::read_dir(&dir) else {
+        return;
+    };
+    let mut kinds: Vec<PathBuf> = kinds.flatten().map(|e| e.path()).collect();
+    kinds.sort();
+    for kind in kinds {
+        let stem = kind.file_name().unwrap().to_string_lossy().into_owned();
+        s.files("prism", &kind, &["prism", "nm", "sm", "ma", "pm"]);
+        s.files("drn", &kind, &["drn"]);
+        let Ok(rd) = fs::read_dir(&kind) else {
+            continue;
+        };
+        let mut paths: Vec<PathBuf> = rd.flatten().map(|e| e.path()).collect();
+        paths.sort();
+        for p in paths {
+            let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+            if ext == "tra" {
+                let lab = fs::read_to_string(p.with_extension("lab")).unwrap_or_default();
+                let mut bytes = vec![u8::from(stem == "ctmc")];
+                bytes.extend(fs::read(&p).unwrap_or_default());
+                bytes.push(0);
+                bytes.extend(lab.bytes());
+                let name = format!(
+                    "stormpy_{stem}_{}",
+                    p.file_name().unwrap().to_string_lossy()
+                );
+                s.put("explicit", &name, &bytes);
+            }
+            if ["prism", "nm", "sm", "ma", "pm"].contains(&ext)
+                && fs::metadata(&p).is_ok_and(|m| m.len() < 16 * 1024)
+                && let Ok(b) = kobuchi::prism::load(&p, &[])
+                && b.model.num_states <= 2_000
+            {
+                let name = p.file_stem().unwrap().to_string_lossy();
+                models.push((format!("stormpy_{stem}_{name}"), b.model));
+            }
+        }
+    }
+}
+
 fn main() {
     let fuzz = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let repo = fuzz.parent().expect("the repository").to_path_buf();
@@ -234,6 +291,7 @@ fn main() {
             }
         }
     }
+    stormpy_examples(&mut s, &mut models);
     for (name, m) in &models {
         s.model(name, m);
     }
@@ -244,6 +302,7 @@ fn main() {
             .collect();
         s.put("umb_structured", &format!("start_{i}"), &bytes);
         s.put("hoa_structured", &format!("start_{i}"), &bytes);
+        s.put("prism_structured", &format!("start_{i}"), &bytes);
     }
     println!(
         "{} seeds written under {}",

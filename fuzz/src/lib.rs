@@ -20,6 +20,7 @@ use kobuchi::problem::settings::Settings;
 use rand::SeedableRng;
 use std::sync::OnceLock;
 
+pub mod prism_program;
 mod umb_archive;
 
 /// Text inputs: the bytes as UTF-8 (a reader of text never sees other bytes: the CLI
@@ -68,12 +69,80 @@ pub fn prism(data: &[u8]) {
     }
 }
 
+/// A PRISM program drawn by [`prism_program`] (parses by construction), built under the
+/// fuzzing budget; a built model is well formed, the build is deterministic, and the
+/// model's DRN goes through the DRN target.
+pub fn prism_structured(data: &[u8]) {
+    let mut u = Unstructured::new(data);
+    let Ok(t) = prism_program::program(&mut u) else {
+        return;
+    };
+    let Ok(built) = build_str("fuzz.prism", &t, &[], &prism_options()) else {
+        return;
+    };
+    let m = &built.model;
+    well_formed(m, &t);
+    let again = build_str("fuzz.prism", &t, &[], &prism_options()).expect("builds again");
+    assert!(
+        kobuchi::formats::drn::to_drn(&again.model).ok() == kobuchi::formats::drn::to_drn(m).ok(),
+        "two builds of one program differ\n{t}"
+    );
+    // The written DRN through the DRN target (the writer's `// Model:` comment is not
+    // data, so identity is asserted from the first read on).
+    if let Ok(out) = kobuchi::formats::drn::to_drn(m) {
+        let back = kobuchi::formats::drn::read_drn("built.drn", &out)
+            .unwrap_or_else(|e| panic!("the built model's DRN does not read: {e}\n{out}"));
+        drn_round_trip(&back);
+    }
+}
+
+/// What every built model satisfies: CSR offsets that fit, targets in range, initial
+/// states, and every probability distribution summing to one (rates positive).
+fn well_formed(m: &kobuchi::smdp::explicit::ExplicitModel, program: &str) {
+    let n = m.num_states as usize;
+    assert_eq!(m.choice_start.len(), n + 1, "choice offsets\n{program}");
+    assert!(!m.initial.is_empty(), "no initial state\n{program}");
+    assert!(
+        m.initial.iter().all(|&i| (i as usize) < n),
+        "initial out of range"
+    );
+    let choices = m.choice_start[n] as usize;
+    assert_eq!(m.entry_start.len(), choices + 1, "entry offsets\n{program}");
+    assert!(
+        m.entry_target.iter().all(|&t| (t as usize) < n),
+        "target out of range"
+    );
+    for s in 0..n {
+        let rates = m.markovian.get(s).copied().unwrap_or(false);
+        let first = m.choice_start[s] as usize;
+        for c in first..m.choice_start[s + 1] as usize {
+            let vals = &m.entry_value[m.entry_start[c] as usize..m.entry_start[c + 1] as usize];
+            assert!(
+                vals.iter().all(|v| v.is_finite() && *v > 0.0),
+                "a value ≤ 0 or not finite\n{program}"
+            );
+            if !(rates && c == first) {
+                let sum: f64 = vals.iter().sum();
+                assert!(
+                    (sum - 1.0).abs() <= 1e-6,
+                    "state {s} choice {c} sums to {sum}\n{program}"
+                );
+            }
+        }
+    }
+}
+
 /// A DRN file; an accepted model's DRN reads back to the same DRN.
 pub fn drn(data: &[u8]) {
     let Some(t) = text(data) else { return };
-    if let Ok(m) = kobuchi::formats::drn::read_drn("fuzz.drn", t)
-        && let Ok(out) = kobuchi::formats::drn::to_drn(&m)
-    {
+    if let Ok(m) = kobuchi::formats::drn::read_drn("fuzz.drn", t) {
+        drn_round_trip(&m);
+    }
+}
+
+/// DRN write ∘ read is the identity on written files.
+fn drn_round_trip(m: &kobuchi::smdp::explicit::ExplicitModel) {
+    if let Ok(out) = kobuchi::formats::drn::to_drn(m) {
         let back = kobuchi::formats::drn::read_drn("again.drn", &out)
             .unwrap_or_else(|e| panic!("the written DRN does not read back: {e}\n{out}"));
         let again = kobuchi::formats::drn::to_drn(&back).expect("writes again");
@@ -394,11 +463,15 @@ fn check_invariants(phi: &Formula, seed_bytes: &[u8]) {
     }
 }
 
+/// A target: its name and its body.
+pub type Target = (&'static str, fn(&[u8]));
+
 /// Every target by name, for the replay test and `run.sh`.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[Target] = &[
     ("ltl", ltl),
     ("toml_model", toml_model),
     ("prism", prism),
+    ("prism_structured", prism_structured),
     ("drn", drn),
     ("umb", umb),
     ("umb_structured", umb_structured),

@@ -7,6 +7,9 @@ use arbitrary::Unstructured;
 use serde_json::{Value, json};
 use std::sync::OnceLock;
 
+/// An archive's members: (path, bytes).
+type Members = Vec<(String, Vec<u8>)>;
+
 const MODELS: &[&str] = &[
     "dtmc\nmodule M\n  s : [0..2] init 0;\n  [] s<2 -> 0.5:(s'=s+1) + 0.5:(s'=0);\n  [] s=2 -> (s'=2);\nendmodule\nlabel \"goal\" = s=2;\n",
     "mdp\nmodule M\n  x : bool init false;\n  y : [-3..3] init 0;\n  [go] !x -> 0.5:(x'=true) + 0.5:(y'=-2);\n  [stay] true -> (x'=x);\nendmodule\nrewards \"r\"\n  [go] true : 2;\n  x : 1;\nendrewards\n",
@@ -14,8 +17,8 @@ const MODELS: &[&str] = &[
 ];
 
 /// The writer's archives of [`MODELS`], as members.
-fn bases() -> &'static Vec<Vec<(String, Vec<u8>)>> {
-    static B: OnceLock<Vec<Vec<(String, Vec<u8>)>>> = OnceLock::new();
+fn bases() -> &'static Vec<Members> {
+    static B: OnceLock<Vec<Members>> = OnceLock::new();
     B.get_or_init(|| {
         MODELS
             .iter()

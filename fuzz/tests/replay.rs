@@ -94,3 +94,30 @@ fn corpora_and_regressions_replay() {
     }
     println!("{total} inputs replayed");
 }
+
+/// The point of `prism_structured`: its programs get past the parser (byte mutations of
+/// PRISM text mostly do not). Of 400 pseudo-random inputs, count those that parse and
+/// resolve, and those that build a model.
+#[test]
+fn structured_prism_programs_reach_the_builder() {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let (mut parsed, mut built) = (0, 0);
+    for _ in 0..400 {
+        let bytes: Vec<u8> = (0..512).map(|_| next(&mut state) as u8).collect();
+        let mut u = arbitrary::Unstructured::new(&bytes);
+        let text = kobuchi_fuzz::prism_program::program(&mut u).expect("enough bytes");
+        if kobuchi::prism::program_from_str("g.prism", &text, &[]).is_ok() {
+            parsed += 1;
+        }
+        if kobuchi::prism::build_str("g.prism", &text, &[], &kobuchi_fuzz::prism_options()).is_ok()
+        {
+            built += 1;
+        }
+    }
+    eprintln!("structured PRISM: {parsed}/400 resolve, {built}/400 build");
+    assert!(
+        parsed >= 200,
+        "only {parsed}/400 generated programs resolve"
+    );
+    assert!(built >= 40, "only {built}/400 generated programs build");
+}
