@@ -398,7 +398,8 @@ pub fn det(data: &[u8]) {
 
 /// Formula × small random model → product → exact check, asserting what must hold:
 /// Pr_max in [0, 1]; W ⊆ {Pr_max = 1}; the exact value of the optimal policy is Pr_max;
-/// the LP and the interval iteration agree. The formula is the first line (over p0, p1,
+/// the LP and the interval iteration agree; B written as HOA and read back gives the
+/// same answer. The formula is the first line (over p0, p1,
 /// at most 48 bytes); the model is drawn from the seed the other bytes make.
 pub fn invariant(data: &[u8]) {
     let Some(t) = text(data) else { return };
@@ -461,6 +462,38 @@ fn check_invariants(phi: &Formula, seed_bytes: &[u8]) {
             "state {s}: LP {x} vs interval iteration {y}"
         );
     }
+    same_answer_for_an_equivalent_automaton(&smdp, &t.nba, k, &a, &params);
+}
+
+/// B written as HOA, read back, determinised and minimised again is the same language,
+/// so the product from the initial state has the same answer: the initial state in W
+/// or not, the same Pr_max (to rounding: the automaton's numbering may differ).
+fn same_answer_for_an_equivalent_automaton(
+    smdp: &kobuchi::smdp::Smdp,
+    nba: &kobuchi::automata::nba::Nba,
+    k: u32,
+    a: &kobuchi::exact::analysis::Analysis,
+    params: &Params,
+) {
+    let hoa = kobuchi::export::hoa::nba_to_hoa(nba, "b");
+    let back = parse_hoa("b.hoa", &hoa, Some(&nba.aps))
+        .unwrap_or_else(|e| panic!("B's HOA does not read back: {e}\n{hoa}"));
+    let Ok(full) = kobuchi::automata::counting::try_determinise(&back.nba, k) else {
+        panic!("det(B,K) of B read back fails where B's succeeded\n{hoa}");
+    };
+    let d = kobuchi::automata::minimise::minimise(&full);
+    let b = analyse(smdp, &d, params);
+    let (ia, ib) = (a.product.initial, b.product.initial);
+    assert_eq!(
+        a.winning.states.contains(ia.index()),
+        b.winning.states.contains(ib.index()),
+        "the initial state is in W for B and not for B read back (or the reverse)\n{hoa}"
+    );
+    let (x, y) = (a.reach.values[ia], b.reach.values[ib]);
+    assert!(
+        (x - y).abs() <= 1e-9,
+        "Pr_max {x} for B, {y} for B read back from HOA\n{hoa}"
+    );
 }
 
 /// A target: its name and its body.
