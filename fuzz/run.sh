@@ -12,7 +12,7 @@ seconds=${2:?usage: fuzz/run.sh TARGET SECONDS}
 shift 2
 case $target in
   ltl|det|invariant) dict=ltl ;;
-  toml_model) dict=toml ;;
+  toml_model|toml_structured) dict=toml ;;
   prism|prism_structured) dict=prism ;;
   drn) dict=drn ;;
   umb|umb_structured) dict=umb ;;

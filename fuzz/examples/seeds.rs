@@ -303,6 +303,7 @@ fn main() {
         s.put("umb_structured", &format!("start_{i}"), &bytes);
         s.put("hoa_structured", &format!("start_{i}"), &bytes);
         s.put("prism_structured", &format!("start_{i}"), &bytes);
+        s.put("toml_structured", &format!("start_{i}"), &bytes);
     }
     println!(
         "{} seeds written under {}",

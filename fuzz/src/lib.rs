@@ -21,7 +21,18 @@ use rand::SeedableRng;
 use std::sync::OnceLock;
 
 pub mod prism_program;
+pub mod toml_text;
 mod umb_archive;
+
+/// `num` in `den`, drawn from the input; false once the input is used up (where
+/// `Unstructured::ratio` would say true to every later question: a generator asking
+/// "add one more rare thing?" would then add every rare thing).
+pub(crate) fn chance(u: &mut Unstructured<'_>, num: u16, den: u16) -> arbitrary::Result<bool> {
+    if u.is_empty() {
+        return Ok(false);
+    }
+    u.ratio(num, den)
+}
 
 /// Text inputs: the bytes as UTF-8 (a reader of text never sees other bytes: the CLI
 /// refuses them first, `smdp::parse::utf8_text`).
@@ -49,6 +60,15 @@ pub fn toml_model(data: &[u8]) {
             again,
             "write ∘ read is not the identity on written models"
         );
+    }
+}
+
+/// A TOML model drawn by [`toml_text`] (valid TOML by construction, fuzzed content),
+/// through the `toml_model` target's body.
+pub fn toml_structured(data: &[u8]) {
+    let mut u = Unstructured::new(data);
+    if let Ok(t) = toml_text::model(&mut u) {
+        toml_model(t.as_bytes());
     }
 }
 
@@ -503,6 +523,7 @@ pub type Target = (&'static str, fn(&[u8]));
 pub const TARGETS: &[Target] = &[
     ("ltl", ltl),
     ("toml_model", toml_model),
+    ("toml_structured", toml_structured),
     ("prism", prism),
     ("prism_structured", prism_structured),
     ("drn", drn),

@@ -8,6 +8,7 @@
 //! `init … endinit` block — and leaves the semantics (ranges, sums, types,
 //! synchronisation blow-ups, deadlocks) to the builder.
 
+use crate::chance;
 use arbitrary::{Result, Unstructured};
 use std::collections::HashMap;
 
@@ -59,7 +60,7 @@ const DOUBLES: &[&str] = &[
 ];
 
 fn int_literal(u: &mut Unstructured<'_>) -> Result<String> {
-    Ok(if u.ratio(1, 4)? {
+    Ok(if chance(u, 1, 4)? {
         u.choose(INTS)?.to_string()
     } else {
         u.int_in_range(0..=12u8)?.to_string()
@@ -83,13 +84,13 @@ fn literal(u: &mut Unstructured<'_>, ty: Ty) -> Result<String> {
 /// An expression of type `ty` (rarely of another type, for the type checker) of at
 /// most `depth` levels over the names in scope.
 fn expr(u: &mut Unstructured<'_>, s: &Scope, ty: Ty, depth: u32) -> Result<String> {
-    if u.ratio(1, 1500)? {
+    if chance(u, 1, 1500)? {
         let other = *u.choose(&[Ty::Bool, Ty::Int, Ty::Double])?;
         return literal(u, other);
     }
-    if depth == 0 || u.ratio(2, 5)? {
+    if depth == 0 || chance(u, 2, 5)? {
         let names = s.of(ty);
-        return if !names.is_empty() && u.ratio(2, 3)? {
+        return if !names.is_empty() && chance(u, 2, 3)? {
             Ok(u.choose(&names)?.clone())
         } else {
             literal(u, ty)
@@ -160,8 +161,8 @@ fn var_decl(
     name: &str,
     init_block: bool,
 ) -> Result<(String, Ty)> {
-    let no_init = init_block && !u.ratio(1, 20)?;
-    if u.ratio(1, 5)? {
+    let no_init = init_block && !chance(u, 1, 20)?;
+    if chance(u, 1, 5)? {
         let init = if !no_init && u.arbitrary::<bool>()? {
             let consts = Scope {
                 names: s
@@ -191,13 +192,13 @@ fn var_decl(
         bounds: HashMap::new(),
     };
     let bound = |u: &mut Unstructured<'_>, hi: u8| -> Result<String> {
-        if u.ratio(1, 6)? {
+        if chance(u, 1, 6)? {
             expr(u, &consts, Ty::Int, 1)
         } else {
             Ok(u.int_in_range(0..=hi)?.to_string())
         }
     };
-    let (lo, hi) = if u.ratio(1, 10)? {
+    let (lo, hi) = if chance(u, 1, 10)? {
         (bound(u, 2)?, bound(u, 6)?)
     } else {
         let lo = u.int_in_range(0..=2u8)?;
@@ -227,7 +228,7 @@ fn update(u: &mut Unstructured<'_>, s: &Scope, own: &[Var]) -> Result<String> {
         .iter()
         .filter(|(n, _)| n.starts_with(['m', 'g']) && !own.iter().any(|(o, _)| o == n))
         .collect();
-    if !foreign.is_empty() && u.ratio(1, 60)? {
+    if !foreign.is_empty() && chance(u, 1, 60)? {
         pool.push((*u.choose(&foreign)?).clone());
     }
     let mut parts = Vec::new();
@@ -255,7 +256,7 @@ fn update(u: &mut Unstructured<'_>, s: &Scope, own: &[Var]) -> Result<String> {
 
 /// A command `[a] guard -> p:u + …;`.
 fn command(u: &mut Unstructured<'_>, s: &Scope, own: &[Var], rates: bool) -> Result<String> {
-    let action = if !s.actions.is_empty() && u.ratio(1, 2)? {
+    let action = if !s.actions.is_empty() && chance(u, 1, 2)? {
         u.choose(&s.actions)?.clone()
     } else {
         String::new()
@@ -295,7 +296,7 @@ fn constants(u: &mut Unstructured<'_>, s: &mut Scope, out: &mut String) -> Resul
             ("int", Ty::Int),
         ])?;
         let value = match u.int_in_range(0..=9u8)? {
-            0 if u.ratio(1, 6)? => String::new(), // left open: a located error
+            0 if chance(u, 1, 6)? => String::new(), // left open: a located error
             0..=4 => format!(" = {}", expr(u, s, ty, 2)?),
             _ => format!(" = {}", literal(u, ty)?),
         };
@@ -311,7 +312,7 @@ fn formulas(u: &mut Unstructured<'_>, s: &mut Scope, out: &mut String) -> Result
     for i in 0..u.int_in_range(0..=4u8)? {
         let ty = *u.choose(&[Ty::Bool, Ty::Int, Ty::Double])?;
         let ahead = (format!("f{}", i + 1), ty);
-        let cyclic = u.ratio(1, 30)?;
+        let cyclic = chance(u, 1, 30)?;
         if cyclic {
             s.names.push(ahead.clone());
         }
@@ -336,7 +337,7 @@ fn module(
     rates: bool,
 ) -> Result<String> {
     let same_types = first.len() == vars.len() && first.iter().zip(vars).all(|(a, b)| a.1 == b.1);
-    if m > 0 && same_types && u.ratio(1, 3)? {
+    if m > 0 && same_types && chance(u, 1, 3)? {
         let map: Vec<String> = first
             .iter()
             .zip(vars)
@@ -366,10 +367,10 @@ fn trailer(u: &mut Unstructured<'_>, s: &Scope, init_block: bool, out: &mut Stri
             expr(u, s, Ty::Bool, 2)?
         ));
     }
-    if u.ratio(1, 2)? {
+    if chance(u, 1, 2)? {
         out.push_str("\nrewards \"r\"\n");
         for _ in 0..u.int_in_range(1..=2u8)? {
-            let action = if u.ratio(1, 5)? {
+            let action = if chance(u, 1, 5)? {
                 format!("[{}] ", s.actions.first().cloned().unwrap_or_default())
             } else {
                 String::new()
@@ -403,7 +404,7 @@ pub fn program(u: &mut Unstructured<'_>) -> Result<String> {
         out += &format!("global g{i} : [0..{}];\n", u.int_in_range(0..=3u8)?);
         s.names.push((format!("g{i}"), Ty::Int));
     }
-    let init_block = u.ratio(1, 8)?;
+    let init_block = chance(u, 1, 8)?;
     // Declarations first (their bounds see only constants), then every variable is
     // in scope for formulas and commands.
     // Per module: its declarations and its variables.

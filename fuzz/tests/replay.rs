@@ -121,3 +121,27 @@ fn structured_prism_programs_reach_the_builder() {
     );
     assert!(built >= 40, "only {built}/400 generated programs build");
 }
+
+/// The point of `toml_structured`: its models are TOML and mostly get past the checker.
+#[test]
+fn structured_toml_models_reach_the_checker() {
+    let mut state = 0x1234_5678_9abc_def1u64;
+    let mut accepted = 0;
+    for _ in 0..400 {
+        let bytes: Vec<u8> = (0..512).map(|_| next(&mut state) as u8).collect();
+        let mut u = arbitrary::Unstructured::new(&bytes);
+        let text = kobuchi_fuzz::toml_text::model(&mut u).expect("enough bytes");
+        assert!(
+            text.parse::<toml::Table>().is_ok(),
+            "the generator wrote something that is not TOML:\n{text}"
+        );
+        if kobuchi::smdp::parse::parse_model("g.toml", &text).is_ok() {
+            accepted += 1;
+        }
+    }
+    eprintln!("structured TOML: {accepted}/400 accepted");
+    assert!(
+        accepted >= 100,
+        "only {accepted}/400 generated models are accepted"
+    );
+}
