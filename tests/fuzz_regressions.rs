@@ -314,3 +314,46 @@ fn d10_prism_synchronisation_budget() {
     assert_eq!(b.model.num_states, 8);
     assert_eq!(b.model.num_choices(), 8 * 512);
 }
+
+// ---- Found by the campaigns after the ten (stop 24) ----
+
+/// prism_structured: a CTMC command whose rates are all 0 became a choice with no
+/// successor (exit rate −0), which `check` refused and whose DRN did not read back.
+/// PRISM drops rate-0 transitions: the state with only such a command is a deadlock
+/// (a self-loop and the label `deadlock`), and in a state with another command only
+/// that one's transitions remain.
+#[test]
+fn f01_prism_ctmc_command_with_rates_all_zero() {
+    let text = "ctmc\nmodule M\n  x : [0..2] init 0;\n  [] x=0 -> 0:(x'=1) + (x>5 ? 1 : 0):(x'=2);\n  [] x=0 -> 3:(x'=2);\n  [] x=2 -> 0:(x'=0);\nendmodule\n";
+    let b = build_str("zero.sm", text, &[], &BuildOptions::default())
+        .map_err(|e| e.to_string())
+        .expect("builds");
+    let m = &b.model;
+    // States in order of discovery: x=0, x=2.
+    assert_eq!(m.num_states, 2);
+    let entries = |c: usize| {
+        let r = m.entry_start[c] as usize..m.entry_start[c + 1] as usize;
+        m.entry_target[r.clone()]
+            .iter()
+            .copied()
+            .zip(m.entry_value[r].iter().copied())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(m.choice_start, vec![0, 1, 2]);
+    assert_eq!(entries(0), vec![(1, 3.0)], "x=0: only the rate-3 command");
+    assert_eq!(
+        entries(1),
+        vec![(1, 1.0)],
+        "x=2: a deadlock, fixed by a self-loop"
+    );
+    let deadlock = m
+        .labels
+        .iter()
+        .find(|(n, _)| n == "deadlock")
+        .map(|(_, s)| s.clone());
+    assert_eq!(deadlock, Some(vec![1]));
+    let drn = kobuchi::formats::drn::to_drn(m).expect("writes");
+    kobuchi::formats::drn::read_drn("zero.drn", &drn)
+        .map_err(|e| e.to_string())
+        .expect("its DRN reads back");
+}

@@ -301,7 +301,8 @@ fn label_text(l: &LabelAst, n_aps: u8, depth: u32) -> String {
     }
 }
 
-fn hoa_text(u: &mut Unstructured<'_>) -> arbitrary::Result<String> {
+/// The HOA text `hoa_structured` makes of its input.
+pub fn hoa_text(u: &mut Unstructured<'_>) -> arbitrary::Result<String> {
     let n_states = u.int_in_range(1..=5u32)?;
     let n_aps = u.int_in_range(0..=4u8)?;
     let n_sets = u.int_in_range(0..=200u32)?;

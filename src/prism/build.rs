@@ -605,6 +605,11 @@ fn unlabelled_choices(
             if !(rates || c.markovian) {
                 check_sum(p, c, sum, vals)?;
             }
+            // A rate command whose rates are all 0 has no transition (PRISM drops
+            // rate-0 transitions), not a choice with no successor.
+            if entries.is_empty() {
+                continue;
+            }
             pending.push(Pending {
                 label: c.action,
                 markovian: c.markovian,
@@ -693,12 +698,15 @@ fn synchronised_choices<'p>(
                 break;
             }
         }
-        pending.push(Pending {
-            label: Some(a as u32),
-            markovian: false,
-            entries,
-            rewards: Vec::new(),
-        });
+        // As for unsynchronised commands: rates that are all 0 make no choice.
+        if !entries.is_empty() {
+            pending.push(Pending {
+                label: Some(a as u32),
+                markovian: false,
+                entries,
+                rewards: Vec::new(),
+            });
+        }
         if !advance(&mut pick, |k| enabled[k].len()) {
             break;
         }
