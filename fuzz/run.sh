@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # fuzz/run.sh TARGET SECONDS [extra libFuzzer options]: one libFuzzer worker on TARGET
 # for SECONDS, with ASan and debug assertions (overflow checks), the target's dictionary,
-# a 1 s per-input timeout and a 2 GB memory limit. New inputs go to fuzz/work/TARGET
-# (not committed); the committed seeds in fuzz/corpus/TARGET are read only; crashes,
+# a 3 s per-input timeout (ASan and debug assertions run 2–3× slower than release: a
+# timeout found is timed again in release with `cargo run --release --example run_one --
+# TARGET FILE`, and is a hang when it takes over 1 s there) and a 2 GB memory limit.
+# New inputs go to fuzz/work/TARGET (not committed); the committed seeds in fuzz/corpus/TARGET are read only; crashes,
 # timeouts and OOMs land in fuzz/artifacts/TARGET/. Needs `cargo +nightly` and
 # `cargo fuzz` (cargo install cargo-fuzz). Prints the executions and the final coverage.
 set -euo pipefail
@@ -27,7 +29,7 @@ log="$here/work/$target.log"
 set +e
 nice cargo +nightly fuzz run --features libfuzzer --debug-assertions "$target" \
   "work/$target" "corpus/$target" -- \
-  -max_total_time="$seconds" -max_len=65536 -timeout=1 -rss_limit_mb=2048 \
+  -max_total_time="$seconds" -max_len=65536 -timeout=3 -rss_limit_mb=2048 \
   -malloc_limit_mb=2048 -dict="dict/$dict.dict" -artifact_prefix="artifacts/$target/" \
   -print_final_stats=1 "$@" >"$log" 2>&1
 rc=$?

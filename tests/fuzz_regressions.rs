@@ -249,7 +249,10 @@ fn d07_prism_mod_min_by_minus_one() {
 #[test]
 fn d08_prism_formula_doubling() {
     let text = input("08_prism_formula_doubling.prism");
-    let e = quick(SECOND, || {
+    // The fixed expansion spends its whole budget (2²¹ nodes) before refusing: about
+    // 0.3 s here, over 1 s when the machine is loaded; the defect never finished (it
+    // doubled its memory per formula). Ten seconds tells the two apart without flaking.
+    let e = quick(10 * SECOND, || {
         build_str("f.prism", &text, &[], &BuildOptions::default())
     })
     .err()

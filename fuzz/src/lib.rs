@@ -177,13 +177,41 @@ pub fn umb(data: &[u8]) {
     }
 }
 
-/// UMB write ∘ read is the identity on written archives.
+/// UMB write ∘ read is the identity on written archives — exactly, except for the
+/// values of Markovian states: UMB stores an exit rate and branch probabilities, so a
+/// rate r read back is e·(r/e) with e = Σ r, which may differ from r in the last bits.
+/// There the model read back must equal the one written but for values within a
+/// relative 10⁻¹⁴.
 fn umb_round_trip(m: &kobuchi::smdp::explicit::ExplicitModel) {
     let Ok(out) = to_umb(m) else { return };
     let back = read_umb("again.umb", &out)
         .unwrap_or_else(|e| panic!("the written archive does not read back: {e}"));
     let again = to_umb(&back).expect("writes again");
-    assert!(again == out, "UMB write ∘ read is not the identity");
+    if again == out {
+        return;
+    }
+    let twice = read_umb("twice.umb", &again)
+        .unwrap_or_else(|e| panic!("the archive written twice does not read back: {e}"));
+    let rates = back.model_type == kobuchi::smdp::explicit::ModelType::Ctmc
+        || back.markovian.iter().any(|&b| b);
+    let close = back.entry_value.len() == twice.entry_value.len()
+        && back
+            .entry_value
+            .iter()
+            .zip(&twice.entry_value)
+            .all(|(x, y)| (x - y).abs() <= 1e-14 * x.abs().max(y.abs()));
+    let mut same_but_values = twice.clone();
+    same_but_values.entry_value.clone_from(&back.entry_value);
+    if rates && close && same_but_values == back {
+        return;
+    }
+    let (a, b) = (umb_archive::members(&out), umb_archive::members(&again));
+    let differ: Vec<&String> = a
+        .iter()
+        .filter(|m| !b.contains(m))
+        .map(|(n, _)| n)
+        .collect();
+    panic!("UMB write ∘ read is not the identity; members that differ: {differ:?}");
 }
 
 /// A valid tar whose index.json fields and array lengths are fuzzed (see
@@ -247,6 +275,12 @@ fn hoa_invariants(nba: &kobuchi::automata::nba::Nba) {
         for (_, t) in es {
             assert!((*t as usize) < n, "edge target out of range");
         }
+    }
+    // The export round trip only below 10⁵ states (the reader's own limit is
+    // `automata::hoa::MAX_STATES` = 10⁶: a file declaring 967 295 states and no edges
+    // reads in 0.4 s, and writing and reading it again would triple that).
+    if n > 100_000 {
+        return;
     }
     let out = kobuchi::export::hoa::nba_to_hoa(nba, "again");
     let back = parse_hoa("again.hoa", &out, None)

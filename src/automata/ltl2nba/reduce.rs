@@ -103,41 +103,76 @@ pub(crate) fn direct_simulation(a: &Nba) -> Vec<FixedBitSet> {
             s
         })
         .collect();
-    refine(sim, |sim, q, r| {
+    let preds = predecessors(
+        n,
+        (0..n).flat_map(|q| a.edges[q].iter().map(move |(_, t)| (q, *t as usize))),
+    );
+    let mut cover: Vec<Cube> = Vec::new();
+    refine(sim, &preds, |sim, q, r| {
         a.edges[q].iter().all(|(alpha, q2)| {
-            let cover: Vec<Cube> = a.edges[r]
-                .iter()
-                .filter(|(_, r2)| sim[*q2 as usize].contains(*r2 as usize))
-                .flat_map(|(b, _)| b.cubes.iter().copied())
-                .collect();
+            cover.clear();
+            cover.extend(
+                a.edges[r]
+                    .iter()
+                    .filter(|(_, r2)| sim[*q2 as usize].contains(*r2 as usize))
+                    .flat_map(|(b, _)| b.cubes.iter().copied()),
+            );
             alpha.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
         })
     })
 }
 
 /// The greatest simulation below `sim`: removes r from `sim[q]` while `simulates(sim,
-/// q, r)` fails, until nothing changes (q ≠ r).
+/// q, r)` fails, until nothing changes (q ≠ r). `preds[q]` lists the states with an
+/// edge to q: when r leaves `sim[q]`, only the pairs (p, s) with p → q and s → r can
+/// stop holding, so only those are checked again (a worklist, not rounds over all n²
+/// pairs; the fixpoint is the same).
 pub(super) fn refine(
     mut sim: Vec<FixedBitSet>,
-    simulates: impl Fn(&[FixedBitSet], usize, usize) -> bool,
+    preds: &[Vec<u32>],
+    mut simulates: impl FnMut(&[FixedBitSet], usize, usize) -> bool,
 ) -> Vec<FixedBitSet> {
     let n = sim.len();
-    let mut changed = true;
-    while changed {
-        changed = false;
-        for q in 0..n {
-            for r in 0..n {
-                if q == r || !sim[q].contains(r) {
-                    continue;
-                }
-                if !simulates(&sim, q, r) {
-                    sim[q].set(r, false);
-                    changed = true;
+    let mut queued = FixedBitSet::with_capacity(n * n);
+    let mut work: Vec<(u32, u32)> = Vec::new();
+    for q in 0..n {
+        for r in sim[q].ones() {
+            if q != r {
+                queued.insert(q * n + r);
+                work.push((q as u32, r as u32));
+            }
+        }
+    }
+    while let Some((q, r)) = work.pop() {
+        let (q, r) = (q as usize, r as usize);
+        queued.set(q * n + r, false);
+        if !sim[q].contains(r) || simulates(&sim, q, r) {
+            continue;
+        }
+        sim[q].set(r, false);
+        for &p in &preds[q] {
+            for &s in &preds[r] {
+                let (p, s) = (p as usize, s as usize);
+                if p != s && sim[p].contains(s) && !queued.put(p * n + s) {
+                    work.push((p as u32, s as u32));
                 }
             }
         }
     }
     sim
+}
+
+/// Per state, the states with an edge to it (each once).
+pub(super) fn predecessors(n: usize, edges: impl Iterator<Item = (usize, usize)>) -> Vec<Vec<u32>> {
+    let mut preds: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for (from, to) in edges {
+        preds[to].push(from as u32);
+    }
+    for p in &mut preds {
+        p.sort_unstable();
+        p.dedup();
+    }
+    preds
 }
 
 /// Groups edges by target (OR of guards), simplifies guards, drops false ones.

@@ -105,13 +105,22 @@ fn simulation(g: &Tgba) -> Vec<FixedBitSet> {
             s
         })
         .collect();
-    super::reduce::refine(sim, |sim, q, r| {
+    let preds = super::reduce::predecessors(
+        n,
+        (0..n).flat_map(|q| g.edges[q].iter().map(move |e| (q, e.to as usize))),
+    );
+    let mut cover: Vec<Cube> = Vec::new();
+    super::reduce::refine(sim, &preds, |sim, q, r| {
         g.edges[q].iter().all(|e| {
-            let cover: Vec<Cube> = g.edges[r]
-                .iter()
-                .filter(|f| subset(&f.rej, &e.rej) && sim[e.to as usize].contains(f.to as usize))
-                .flat_map(|f| f.guard.cubes.iter().copied())
-                .collect();
+            cover.clear();
+            cover.extend(
+                g.edges[r]
+                    .iter()
+                    .filter(|f| {
+                        subset(&f.rej, &e.rej) && sim[e.to as usize].contains(f.to as usize)
+                    })
+                    .flat_map(|f| f.guard.cubes.iter().copied()),
+            );
             e.guard.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
         })
     })
