@@ -3,6 +3,7 @@
 
 use crate::errors::{bad_input, lift};
 use crate::results::{CheckResult, Report};
+use kobuchi::compare::validation::{Selection, ValidateConfig};
 use kobuchi::exact::analysis::Analysis;
 use kobuchi::problem::{InputFormat, Request};
 use kobuchi::product::ProductKind;
@@ -589,23 +590,17 @@ impl Problem {
         }
         let kind = learner_kind(py, learner)?;
         let p = self.inner.clone();
+        let config = validate_config(kind, runs, seed, episodes, Selection::All);
+        let config = ValidateConfig {
+            confidence,
+            pmin,
+            epsilon,
+            ..config
+        };
         let r = py.detach(move || -> kobuchi::Result<(String, String)> {
-            use kobuchi::compare::{self, coverage};
             use kobuchi::report::Render;
-            let cfg = compare::config(&p, kind, episodes);
-            let cfg = compare::with_pac(cfg, confidence, pmin, epsilon)?;
-            let truth = Analysis::of(&p);
-            let (smdp, aut) = (&p.smdp, p.dkcba());
-            if let Some(rs) = coverage::coverage_runs(smdp, aut, &truth, &cfg, runs, seed, 1.0) {
-                let rep = coverage::CoverageReport::new(&smdp.name, &cfg, &truth, &rs, 1.0);
-                return Ok((rep.json(), rep.text()));
-            }
-            let v = compare::validate(smdp, aut, truth, &cfg, runs, seed, &|| {});
-            let report = compare::Report::new(&smdp.name, kind, &v.truth, &v.runs, seed);
-            let rep = kobuchi::report::validate::Validation {
-                validation: report,
-                policies: Vec::new(),
-            };
+            let v = kobuchi::compare::validation::run(&p, config, &|| {})?;
+            let rep = kobuchi::report::validate::report(&p, v);
             Ok((rep.json(), rep.text()))
         });
         let (json, text) = lift(py, r)?;
@@ -626,11 +621,19 @@ impl Problem {
     ) -> PyResult<String> {
         let kind = learner_kind(py, learner)?;
         let (p, a) = (self.inner.clone(), self.analysis(py));
-        Ok(py.detach(move || {
-            let cfg = kobuchi::compare::config(&p, kind, episodes);
-            let recs = kobuchi::compare::shard::run_metrics(&p, &a, &cfg, seed, &[run]);
-            kobuchi::report::json(&recs[0])
-        }))
+        let config = validate_config(
+            kind,
+            run.saturating_add(1),
+            seed,
+            episodes,
+            Selection::Run(run),
+        );
+        let r = py.detach(move || -> kobuchi::Result<String> {
+            use kobuchi::report::Render;
+            let outcome = kobuchi::compare::validation::run_with(&p, &a, &config, &|| {})?;
+            Ok(kobuchi::report::validate::outcome_report(&p, &a, outcome).json())
+        });
+        lift(py, r)
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
@@ -667,6 +670,29 @@ impl Problem {
             self.inner.k,
             self.inner.product.name()
         )
+    }
+}
+
+/// The validation of `runs` runs with `seed` selecting `select`: no PAC options, no
+/// external policies, no plots.
+fn validate_config(
+    learner: kobuchi::learn::LearnerKind,
+    runs: u32,
+    seed: u64,
+    episodes: Option<u32>,
+    select: Selection,
+) -> ValidateConfig {
+    ValidateConfig {
+        learner,
+        runs,
+        seed,
+        episodes,
+        confidence: None,
+        pmin: None,
+        epsilon: None,
+        select,
+        policies: Vec::new(),
+        plots: false,
     }
 }
 

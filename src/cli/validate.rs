@@ -4,11 +4,12 @@ use super::{
     DEFAULT_SEED, LearnerArg, ModelArgs, OutputArgs, PacArgs, ProductArg, ReportFormat,
     progress_bar, write_out,
 };
-use crate::compare::{self, Report, coverage, plot};
-use crate::exact::analysis::Analysis;
-use crate::report::validate::{ExternalPolicy, Validation};
+use crate::compare::{
+    self,
+    validation::{Selection, ValidateConfig},
+};
+use crate::report::validate;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Options of `kobuchi validate`.
 #[derive(Debug, clap::Args)]
@@ -62,111 +63,37 @@ pub(crate) fn write_plot(dir: &Path, name: &str, contents: &str) -> crate::Resul
 
 /// Runs `kobuchi validate`.
 pub fn run(args: Args) -> crate::Result<()> {
-    if args.runs == 0 {
-        return Err(crate::Error::Input("--runs must be at least 1".into()));
-    }
     let problem = args.model.problem(args.product.into())?;
-    let learner = args.learner.into();
-    let pac = args.pac;
-    let cfg = compare::config(&problem, learner, args.episodes);
-    let cfg = compare::with_pac(cfg, pac.confidence, pac.pmin, pac.epsilon)?;
-    let t0 = Instant::now();
-    let truth = Analysis::of(&problem);
-    let t_exact = t0.elapsed();
-    let (smdp, aut) = (&problem.smdp, problem.dkcba());
-    if let Some(shard) = args.shard {
-        check_shardable(&args)?;
-        let part = compare::shard::run_shard(&problem, &truth, &cfg, args.runs, args.seed, shard);
-        return args.out.write(&part);
-    }
-    if let Some(runs) = coverage::coverage_runs(smdp, aut, &truth, &cfg, args.runs, args.seed, 1.0)
-    {
-        let rep = coverage::CoverageReport::new(&smdp.name, &cfg, &truth, &runs, 1.0);
-        return args.out.write(&rep);
-    }
-    let pb = progress_bar(args.runs as u64, "validate");
+    let config = ValidateConfig {
+        learner: args.learner.into(),
+        runs: args.runs,
+        seed: args.seed,
+        episodes: args.episodes,
+        confidence: args.pac.confidence,
+        pmin: args.pac.pmin,
+        epsilon: args.pac.epsilon,
+        select: args.shard.map_or(Selection::All, Selection::Shard),
+        policies: args.policy,
+        plots: args.plots.is_some(),
+    };
+    let pb = progress_bar(u64::from(args.runs), "validate");
     let tick = || {
         if let Some(pb) = &pb {
             pb.inc(1);
         }
     };
-    let t1 = Instant::now();
-    let v = compare::validate(smdp, aut, truth, &cfg, args.runs, args.seed, &tick);
-    let t_runs = t1.elapsed();
+    let v = compare::validation::run(&problem, config, &tick);
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }
-    let report = Report::new(&smdp.name, learner, &v.truth, &v.runs, args.seed);
-    if args.bench {
-        let steps = v.simulated_steps();
-        eprintln!(
-            "bench: exact analysis {:.3} s; {} runs in {:.3} s wall ({} threads); {} simulated steps, {:.3e} steps/s",
-            t_exact.as_secs_f64(),
-            args.runs,
-            t_runs.as_secs_f64(),
-            rayon::current_num_threads(),
-            steps,
-            steps as f64 / t_runs.as_secs_f64()
-        );
+    let v = v?;
+    if let Some(line) = validate::bench(&v).filter(|_| args.bench) {
+        eprintln!("{line}");
     }
     if let Some(dir) = &args.plots {
-        let curve = compare::report::ind_curve(&v.runs);
-        let title = format!(
-            "{}: Ind^k over {} run{} ({} learner, {} product)",
-            smdp.name,
-            args.runs,
-            if args.runs == 1 { "" } else { "s" },
-            learner.name(),
-            problem.product.name()
-        );
-        write_plot(dir, "ind.svg", &plot::ind_svg(&curve, &title)?)?;
-        if let Some(first) = &v.first
-            && let Some(svg) = plot::grid_svg(smdp, first, compare::derive_seed(args.seed, 0, 2))?
-        {
-            write_plot(dir, "grid.svg", &svg)?;
+        for (name, svg) in validate::plots(&problem, &v)? {
+            write_plot(dir, name, &svg)?;
         }
     }
-    let mut external = Vec::new();
-    for file in &args.policy {
-        let (pol, cov) = crate::policy::load(
-            file,
-            None,
-            &problem,
-            &v.truth.product,
-            crate::report::policy::UndefinedPolicy::Error,
-        )
-        .map_err(|e| e.for_option("--policy"))?;
-        let opts = crate::report::policy::EvaluateOptions {
-            top: 3,
-            all_states: false,
-        };
-        let r = crate::report::policy::evaluate(&problem, &v.truth, &pol, cov, opts);
-        external.push(ExternalPolicy {
-            file: file.display().to_string(),
-            report: r,
-        });
-    }
-    args.out.write(&Validation {
-        validation: report,
-        policies: external,
-    })
-}
-
-/// The options `--shard` cannot take: a part holds per-run figures only.
-fn check_shardable(args: &Args) -> crate::Result<()> {
-    let unsupported = |what: &str| {
-        Err(crate::Error::Input(format!(
-            "--shard does not support {what} (a part file holds the runs' figures only; run it unsharded)"
-        )))
-    };
-    if args.pac.confidence.is_some() {
-        return unsupported("--confidence (the coverage of the PAC guarantees)");
-    }
-    if !args.policy.is_empty() {
-        return unsupported("--policy");
-    }
-    if args.plots.is_some() {
-        return unsupported("--plots");
-    }
-    Ok(())
+    args.out.write(&validate::report(&problem, v))
 }

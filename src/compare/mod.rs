@@ -11,6 +11,7 @@ pub mod plot;
 pub mod report;
 pub mod shard;
 pub mod sweep_plot;
+pub mod validation;
 
 pub use metrics::RunMetrics;
 pub use report::Report;
@@ -172,16 +173,6 @@ pub struct Validation {
     pub first: Option<LearnResult>,
 }
 
-impl Validation {
-    /// Simulated steps of all runs (phase 1 and π_tr).
-    pub(crate) fn simulated_steps(&self) -> u64 {
-        self.runs
-            .iter()
-            .map(|r| r.transitions + r.tr_transitions)
-            .sum()
-    }
-}
-
 /// Runs `runs` learners in parallel and compares each with `truth`. `tick` is called
 /// once per finished run (from any thread).
 pub fn validate(
@@ -193,11 +184,26 @@ pub fn validate(
     seed: u64,
     tick: &(dyn Fn() + Sync),
 ) -> Validation {
+    let (runs, first) = validate_runs(smdp, aut, &truth, cfg, runs, seed, tick);
+    Validation { truth, runs, first }
+}
+
+/// [`validate`] on a borrowed truth: the per-run comparisons in run order and the
+/// learned result of run 0.
+pub(crate) fn validate_runs(
+    smdp: &Smdp,
+    aut: &Dkcba,
+    truth: &Analysis,
+    cfg: &LearnConfig,
+    runs: u32,
+    seed: u64,
+    tick: &(dyn Fn() + Sync),
+) -> (Vec<RunMetrics>, Option<LearnResult>) {
     let results: Vec<(RunMetrics, Option<LearnResult>)> = (0..runs)
         .into_par_iter()
         .map(|r| {
-            let res = learn_run(smdp, aut, &truth, cfg, seed, r as u64, &mut |_| {});
-            let m = metrics::compare(smdp, &truth, &res, cfg);
+            let res = learn_run(smdp, aut, truth, cfg, seed, r as u64, &mut |_| {});
+            let m = metrics::compare(smdp, truth, &res, cfg);
             tick();
             (m, (r == 0).then_some(res))
         })
@@ -210,9 +216,5 @@ pub fn validate(
         }
         out.push(m);
     }
-    Validation {
-        truth,
-        runs: out,
-        first,
-    }
+    (out, first)
 }

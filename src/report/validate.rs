@@ -7,6 +7,10 @@ use super::Render;
 use super::evaluate::EvaluationReport;
 use crate::compare::Report;
 use crate::compare::coverage::CoverageReport;
+use crate::compare::plot;
+use crate::compare::validation::{Outcome, Validated};
+use crate::exact::analysis::Analysis;
+use crate::problem::Problem;
 use serde::Serialize;
 
 impl Render for Report {
@@ -200,4 +204,116 @@ pub fn merged(parts: &[(String, crate::compare::shard::Part)]) -> crate::Result<
         validation: crate::compare::shard::merge(parts)?,
         policies: Vec::new(),
     })
+}
+
+/// What `validate` prints for a [`Validated`]: a part file, a run's record, a coverage
+/// report, or the validation with its external policies evaluated exactly.
+pub enum ValidateReport {
+    /// `--shard`.
+    Part(crate::compare::shard::Part),
+    /// `kobuchi.run`.
+    Record(crate::compare::shard::RunRecord),
+    /// `--confidence`.
+    Coverage(CoverageReport),
+    /// The runs.
+    Validation(Validation),
+}
+
+impl Render for ValidateReport {
+    fn text(&self) -> String {
+        match self {
+            ValidateReport::Part(p) => p.text(),
+            ValidateReport::Record(r) => super::json(r),
+            ValidateReport::Coverage(c) => c.text(),
+            ValidateReport::Validation(v) => v.text(),
+        }
+    }
+    fn json(&self) -> String {
+        match self {
+            ValidateReport::Part(p) => p.json(),
+            ValidateReport::Record(r) => super::json(r),
+            ValidateReport::Coverage(c) => c.json(),
+            ValidateReport::Validation(v) => v.json(),
+        }
+    }
+}
+
+/// The report of `v`, the external policies evaluated exactly on its truth (the three
+/// losing states `evaluate` lists by default).
+pub fn report(problem: &Problem, v: Validated) -> ValidateReport {
+    outcome_report(problem, &v.truth, v.outcome)
+}
+
+/// [`report`] of an outcome of `compare::validation::run_with` against `truth`.
+pub fn outcome_report(problem: &Problem, truth: &Analysis, outcome: Outcome) -> ValidateReport {
+    match outcome {
+        Outcome::Part(p) => ValidateReport::Part(p),
+        Outcome::Record(r) => ValidateReport::Record(r),
+        Outcome::Coverage(c) => ValidateReport::Coverage(c),
+        Outcome::Runs(runs) => {
+            let opts = super::policy::EvaluateOptions {
+                top: 3,
+                all_states: false,
+            };
+            let policies = runs
+                .policies
+                .into_iter()
+                .map(|p| ExternalPolicy {
+                    file: p.file.display().to_string(),
+                    report: super::policy::evaluate(problem, truth, &p.policy, p.coverage, opts),
+                })
+                .collect();
+            ValidateReport::Validation(Validation {
+                validation: runs.report,
+                policies,
+            })
+        }
+    }
+}
+
+/// The SVG plots of `v`'s runs as (file name, contents): `ind.svg` (the Ind^k curve
+/// over all runs) and, for grid models, `grid.svg` (run 0's policy). None for a part,
+/// a record or a coverage measurement.
+pub fn plots(problem: &Problem, v: &Validated) -> crate::Result<Vec<(&'static str, String)>> {
+    let Outcome::Runs(runs) = &v.outcome else {
+        return Ok(Vec::new());
+    };
+    let (smdp, n) = (&problem.smdp, v.config.runs);
+    let title = format!(
+        "{}: Ind^k over {n} run{} ({} learner, {} product)",
+        smdp.name,
+        if n == 1 { "" } else { "s" },
+        v.config.learner.name(),
+        problem.product.name()
+    );
+    let curve = crate::compare::report::ind_curve(&runs.runs);
+    let mut out = vec![("ind.svg", plot::ind_svg(&curve, &title)?)];
+    if let Some(first) = &runs.first
+        && let Some(svg) = plot::grid_svg(
+            smdp,
+            first,
+            crate::compare::derive_seed(v.config.seed, 0, 2),
+        )?
+    {
+        out.push(("grid.svg", svg));
+    }
+    Ok(out)
+}
+
+/// `validate --bench`'s line: the wall times and the simulation rate (None for a part,
+/// a record or a coverage measurement).
+pub fn bench(v: &Validated) -> Option<String> {
+    let Outcome::Runs(runs) = &v.outcome else {
+        return None;
+    };
+    let steps = runs.simulated_steps();
+    Some(format!(
+        "bench: exact analysis {:.3} s; {} runs in {:.3} s wall ({} threads); {} simulated steps, {:.3e} steps/s",
+        v.exact_time.as_secs_f64(),
+        v.config.runs,
+        runs.elapsed.as_secs_f64(),
+        rayon::current_num_threads(),
+        steps,
+        steps as f64 / runs.elapsed.as_secs_f64()
+    ))
 }
