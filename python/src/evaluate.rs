@@ -477,42 +477,29 @@ impl EvaluationResult {
     /// `path` without its extension), through the library's writers.
     #[pyo3(signature = (path, format="drn"))]
     fn export_chain(&self, py: Python<'_>, path: std::path::PathBuf, format: &str) -> PyResult<()> {
-        use kobuchi::export::exchange;
+        use kobuchi::export::file::Format;
+        let format = match format {
+            "drn" => Format::Drn,
+            "umb" => Format::Umb,
+            "explicit" => Format::Explicit,
+            _ => {
+                return Err(bad_input(
+                    py,
+                    format!("format=`{format}`: expected \"drn\", \"umb\" or \"explicit\""),
+                ));
+            }
+        };
         let m = kobuchi::export::build::policy_chain(
             &self.problem,
             &self.analysis,
             &self.policy,
             false,
         );
-        let write = |p: &std::path::Path, bytes: &[u8]| {
-            std::fs::write(p, bytes).map_err(|e| crate::errors::to_py(py, kobuchi::Error::io(p, e)))
-        };
-        match format {
-            "drn" => write(
-                &path,
-                lift(py, kobuchi::formats::drn::to_drn(&m))?.as_bytes(),
-            ),
-            "umb" => write(&path, &lift(py, kobuchi::formats::umb::to_umb(&m))?),
-            "explicit" => {
-                let s = path.display().to_string();
-                let stem = [".tra", ".lab", ".sta"]
-                    .iter()
-                    .find_map(|e| s.strip_suffix(e))
-                    .unwrap_or(&s)
-                    .to_string();
-                for (ext, text) in lift(py, exchange::to_explicit(&m))? {
-                    write(
-                        std::path::Path::new(&format!("{stem}.{ext}")),
-                        text.as_bytes(),
-                    )?;
-                }
-                Ok(())
-            }
-            _ => Err(bad_input(
-                py,
-                format!("format=`{format}`: expected \"drn\", \"umb\" or \"explicit\""),
-            )),
-        }
+        let title = &self.problem.smdp.name;
+        lift(
+            py,
+            kobuchi::export::file::write(&m, title, format, Some(&path)),
+        )
     }
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
         if let Some((_, a)) = self.arrays.iter().find(|(n, _)| *n == name) {

@@ -2,7 +2,7 @@
 //! translators (command templates) or HOA files, with a size table and snapshots.
 
 use super::{DEFAULT_SEED, KSpec, OutputArgs, ReportFormat};
-use crate::report::crosscheck::{Options, Request, Tool, formulas_of_file, run};
+use crate::report::crosscheck::{Options, Request, Tool, formulas_of_file, negation_files, run};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -57,21 +57,12 @@ pub(crate) fn run_cli(args: Args) -> crate::Result<()> {
     };
     formulas.extend(args.formula.iter().cloned());
     let timeout = Duration::from_secs(args.timeout);
-    let mut tools: Vec<Tool> = args
-        .tool
-        .iter()
-        .map(|t| Tool::command(t, timeout))
-        .collect();
-    for (i, p) in args.neg_automaton.iter().enumerate() {
-        tools.push(Tool::Hoa {
-            name: format!("hoa{}", i + 1),
-            phi: None,
-            neg: Some(p.clone()),
-        });
-    }
+    let commands = args.tool.iter().map(|t| Tool::command(t, timeout));
     let req = Request {
         formulas,
-        tools,
+        tools: commands
+            .chain(negation_files(&args.neg_automaton))
+            .collect(),
         options: Options {
             ks: args.k.values(1)?,
             seed: args.seed,
@@ -82,16 +73,5 @@ pub(crate) fn run_cli(args: Args) -> crate::Result<()> {
     };
     let outcome = run(&req)?;
     args.out.write(&outcome)?;
-    if outcome.ok() {
-        Ok(())
-    } else {
-        Err(crate::Error::Failed(format!(
-            "crosscheck: {} failed checks{}",
-            outcome.report.failures.len(),
-            match &outcome.snapshot_diff {
-                Some(d) if !d.broke.is_empty() => format!(", {} rows broke", d.broke.len()),
-                _ => String::new(),
-            }
-        )))
-    }
+    outcome.verdict()
 }

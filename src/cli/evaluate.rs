@@ -1,31 +1,33 @@
 //! `kobuchi evaluate`: a policy file (kobuchi JSON, CSV, Storm scheduler, PRISM
 //! strategy) evaluated exactly on the product and compared with the optimum.
 
-use super::{ModelArgs, OutputArgs, ProductArg, ReportFormat};
+use super::{ModelArgs, OutputArgs, ProductArg, ReportFormat, value_enum};
 use crate::exact::analysis::Analysis;
 use crate::report::policy::{EvaluateOptions, PolicyFormat, UndefinedPolicy, evaluate};
 use std::path::PathBuf;
 
-/// `--policy-format`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub(crate) enum PolicyFormatArg {
-    /// kobuchi policy JSON (what --save-policy writes; memoryless without "memory").
-    Kobuchi,
-    /// Memoryless CSV `state,action[,probability]`.
-    Csv,
-    /// Storm's scheduler JSON, for the model `kobuchi export --product` wrote.
-    Storm,
-    /// PRISM's strategy export (`STATE=ACTION` lines), for the same export.
-    Prism,
+value_enum! {
+    /// `--policy-format`.
+    PolicyFormatArg => PolicyFormat {
+        /// kobuchi policy JSON (what --save-policy writes; memoryless without "memory").
+        Kobuchi => Kobuchi,
+        /// Memoryless CSV `state,action[,probability]`.
+        Csv => Csv,
+        /// Storm's scheduler JSON, for the model `kobuchi export --product` wrote.
+        Storm => Storm,
+        /// PRISM's strategy export (`STATE=ACTION` lines), for the same export.
+        Prism => Prism,
+    }
 }
 
-/// `--undefined`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub(crate) enum UndefinedArg {
-    /// A reachable state the policy does not cover is an error.
-    Error,
-    /// Take every enabled action with equal probability there.
-    Uniform,
+value_enum! {
+    /// `--undefined`.
+    UndefinedArg => UndefinedPolicy {
+        /// A reachable state the policy does not cover is an error.
+        Error => Error,
+        /// Take every enabled action with equal probability there.
+        Uniform => Uniform,
+    }
 }
 
 /// Options of `kobuchi evaluate`.
@@ -61,16 +63,8 @@ pub(crate) struct Args {
 pub fn run(args: Args) -> crate::Result<()> {
     let problem = args.model.problem(args.product.into())?;
     let a = Analysis::of(&problem);
-    let format = args.policy_format.map(|f| match f {
-        PolicyFormatArg::Kobuchi => PolicyFormat::Kobuchi,
-        PolicyFormatArg::Csv => PolicyFormat::Csv,
-        PolicyFormatArg::Storm => PolicyFormat::Storm,
-        PolicyFormatArg::Prism => PolicyFormat::Prism,
-    });
-    let undefined = match args.undefined {
-        UndefinedArg::Error => UndefinedPolicy::Error,
-        UndefinedArg::Uniform => UndefinedPolicy::Uniform,
-    };
+    let format = args.policy_format.map(PolicyFormat::from);
+    let undefined = args.undefined.into();
     let (pol, cov) = crate::policy::load(&args.policy, format, &problem, &a.product, undefined)
         .map_err(|e| e.for_option("--policy"))?;
     let json = args.out.json();

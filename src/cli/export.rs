@@ -2,39 +2,39 @@
 //! chain the optimal policy π* induces, as PRISM language, PRISM explicit files, DOT,
 //! Storm's DRN or UMB (`--what model|product|chain`).
 
-use super::{ModelArgs, OutputArgs, ProductArg, write_out};
-use crate::export::build::{compact_rewards, model, non_finite_reward, policy_chain, product};
-use crate::export::exchange;
-use crate::export::model_dot::to_dot;
-use crate::export::prism::{product_compact, to_prism};
+use super::{ModelArgs, OutputArgs, ProductArg, value_enum};
+use crate::export::file::{self, Format, Options, Source, What};
 use crate::problem::load_model;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-/// Output formats of `kobuchi export`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub(crate) enum ExportFormat {
-    /// PRISM language (`mdp` / `dtmc`).
-    #[default]
-    Prism,
-    /// PRISM explicit files: FILE.tra, FILE.lab, FILE.sta and reward files.
-    Explicit,
-    /// Graphviz DOT.
-    Dot,
-    /// Storm's explicit DRN.
-    Drn,
-    /// The unified Markov binary UMB (a tar archive).
-    Umb,
+value_enum! {
+    /// Output formats of `kobuchi export`.
+    #[derive(Default)]
+    ExportFormat => Format {
+        /// PRISM language (`mdp` / `dtmc`).
+        #[default]
+        Prism => Prism,
+        /// PRISM explicit files: FILE.tra, FILE.lab, FILE.sta and reward files.
+        Explicit => Explicit,
+        /// Graphviz DOT.
+        Dot => Dot,
+        /// Storm's explicit DRN.
+        Drn => Drn,
+        /// The unified Markov binary UMB (a tar archive).
+        Umb => Umb,
+    }
 }
 
-/// `--what`: what `export` writes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum What {
-    /// The time-abstract model.
-    Model,
-    /// The product with det(B,K) (labels "acc", "win"; rewards "risk", "dwell").
-    Product,
-    /// The Markov chain a policy induces on the product: π*, or the one of --policy.
-    Chain,
+value_enum! {
+    /// `--what`: what `export` writes.
+    WhatArg => What {
+        /// The time-abstract model.
+        Model => Model,
+        /// The product with det(B,K) (labels "acc", "win"; rewards "risk", "dwell").
+        Product => Product,
+        /// The Markov chain a policy induces on the product: π*, or the one of --policy.
+        Chain => Chain,
+    }
 }
 
 /// Options of `kobuchi export`.
@@ -46,7 +46,7 @@ pub(crate) struct Args {
     /// What to write (default: `chain` with --policy, `product` with --product, else
     /// `model`).
     #[arg(long, value_enum)]
-    pub what: Option<What>,
+    pub what: Option<WhatArg>,
     /// The product of `--what product|chain`: S × F (`full`, the default, as in every
     /// subcommand) or its part reachable from the initial state. A chain is induced
     /// from the initial state, so `--what chain` builds it on the reachable product
@@ -79,57 +79,28 @@ pub(crate) struct Args {
 
 /// Runs `kobuchi export`.
 pub fn run(args: Args) -> crate::Result<()> {
-    let format = args.to.unwrap_or(args.out.format());
     let kind = if args.full {
         Some(ProductArg::Full)
     } else {
         args.product
     };
-    let what = args.what.unwrap_or(match (&args.policy, kind) {
-        (Some(_), _) => What::Chain,
-        (None, Some(_)) => What::Product,
-        (None, None) => What::Model,
-    });
-    if args.policy.is_some() && what != What::Chain {
-        return Err(crate::Error::Input(
-            "--policy FILE exports the chain it induces: it needs --what chain".into(),
-        ));
-    }
-    if args.compact && (what != What::Product || format != ExportFormat::Prism) {
-        return Err(crate::Error::Input(
-            "--compact needs --what product and --format prism".into(),
-        ));
-    }
-    let output = args.out.output.as_deref();
-    let (m, title) = if what != What::Model {
-        let chain = what == What::Chain;
-        let default = if chain {
-            ProductArg::Reachable
-        } else {
-            ProductArg::Full
-        };
-        let problem = args.model.problem(kind.unwrap_or(default).into())?;
-        let (m, a) = match &args.policy {
-            Some(file) => {
-                let a = crate::exact::analysis::Analysis::of(&problem);
-                let (pol, _) = crate::policy::load(
-                    file,
-                    None,
-                    &problem,
-                    &a.product,
-                    crate::report::policy::UndefinedPolicy::Error,
-                )?;
-                (policy_chain(&problem, &a, &pol, args.all_initial), a)
-            }
-            None => product(&problem, chain, args.all_initial),
-        };
-        if args.compact {
-            let rewards = compact_rewards(&problem.smdp, &m, &a);
-            let text = product_compact(&problem.smdp, problem.dkcba(), &m, &rewards);
-            return write_out(output, &text);
-        }
-        (m, problem.smdp.name.clone())
-    } else {
+    let what = args.what.map_or(
+        match (&args.policy, kind) {
+            (Some(_), _) => What::Chain,
+            (None, Some(_)) => What::Product,
+            (None, None) => What::Model,
+        },
+        What::from,
+    );
+    let opts = Options {
+        what,
+        format: args.to.unwrap_or(args.out.format()).into(),
+        policy: args.policy.as_deref(),
+        compact: args.compact,
+        all_initial: args.all_initial,
+    };
+    opts.check()?;
+    let prepared = if what == What::Model {
         let req = args.model.request(crate::product::ProductKind::Reachable)?;
         let smdp = load_model(&args.model.model, &req)?;
         // A formula given but not needed for the base model is still checked: a typo
@@ -137,58 +108,18 @@ pub fn run(args: Args) -> crate::Result<()> {
         if let Some(f) = &args.model.spec {
             crate::ltl::parse::parse_named("--spec", f)?;
         }
-        (model(&smdp, args.all_initial), smdp.name.clone())
+        file::prepare(Source::Model(&smdp), &opts)?
+    } else {
+        // A chain is induced from the initial state: on the reachable product by default.
+        let default = match what {
+            What::Chain => ProductArg::Reachable,
+            _ => ProductArg::Full,
+        };
+        let problem = args.model.problem(kind.unwrap_or(default).into())?;
+        file::prepare(Source::Problem(&problem), &opts)?
     };
-    if let Some((name, c, v)) = non_finite_reward(&m) {
-        return Err(crate::Error::Failed(format!(
-            "reward \"{name}\" of choice {c} is {v} (the risk measure is undefined for its dwell law)"
-        )));
+    if let Some(note) = prepared.note() {
+        eprintln!("{note}");
     }
-    if format == ExportFormat::Prism && f64::from(m.num_states) * (m.num_choices() as f64) > 1e8 {
-        eprintln!(
-            "note: {} states and {} commands: model checkers build a PRISM-language file in \
-             time states × commands; --compact (with --what product) or --format explicit is faster",
-            m.num_states,
-            m.num_choices()
-        );
-    }
-    match format {
-        ExportFormat::Prism => write_out(output, &to_prism(&m)),
-        ExportFormat::Dot => write_out(output, &to_dot(&m, &title)),
-        ExportFormat::Drn => write_out(output, &exchange::to_drn(&m)?),
-        ExportFormat::Umb => {
-            crate::export::write::write_output_bytes(output, &exchange::to_umb(&m)?)
-                .map_err(|e| crate::Error::io(output.unwrap_or(Path::new("-")), e))
-        }
-        ExportFormat::Explicit => {
-            let files = exchange::to_explicit(&m)?;
-            match output {
-                Some(p) if p.as_os_str() != "-" => {
-                    let stem = explicit_stem(p);
-                    for (ext, text) in &files {
-                        write_out(Some(&PathBuf::from(format!("{stem}.{ext}"))), text)?;
-                    }
-                    Ok(())
-                }
-                _ => {
-                    let mut all = String::new();
-                    for (ext, text) in &files {
-                        all.push_str(&format!("==> {title}.{ext} <==\n{text}"));
-                    }
-                    write_out(None, &all)
-                }
-            }
-        }
-    }
-}
-
-/// FILE without a `.tra`/`.lab`/`.sta` extension, so `-o m.tra` and `-o m` agree.
-fn explicit_stem(p: &Path) -> String {
-    let s = p.display().to_string();
-    for ext in [".tra", ".lab", ".sta"] {
-        if let Some(stem) = s.strip_suffix(ext) {
-            return stem.to_string();
-        }
-    }
-    s
+    prepared.write(args.out.output.as_deref())
 }

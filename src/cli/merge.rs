@@ -17,12 +17,6 @@ pub(crate) struct Args {
 
 /// Runs `kobuchi merge`.
 pub fn run(args: Args) -> crate::Result<()> {
-    let mut parts = Vec::with_capacity(args.parts.len());
-    for path in &args.parts {
-        let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
-        let name = path.display().to_string();
-        let part = crate::compare::shard::parse_part(&name, &text)?;
-        parts.push((name, part));
-    }
+    let parts = crate::compare::shard::read_parts(&args.parts)?;
     args.out.write(&crate::report::validate::merged(&parts)?)
 }

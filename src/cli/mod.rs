@@ -25,6 +25,28 @@ use crate::product::ProductKind;
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
+/// A clap value enum mirroring a library enum (the doc comments are the `--help` text),
+/// with its conversion into the library's.
+macro_rules! value_enum {
+    ($(#[$m:meta])* $name:ident => $target:path {
+        $($(#[$vm:meta])* $v:ident => $t:ident),+ $(,)?
+    }) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+        pub(crate) enum $name {
+            $($(#[$vm])* $v),+
+        }
+        impl From<$name> for $target {
+            fn from(x: $name) -> $target {
+                match x {
+                    $($name::$v => <$target>::$t),+
+                }
+            }
+        }
+    };
+}
+pub(crate) use value_enum;
+
 /// Learning-based bounded synthesis for SMDPs with LTL specifications.
 #[derive(Debug, Parser)]
 #[command(
@@ -204,58 +226,35 @@ impl ModelArgs {
     }
 }
 
-/// `--product`: which product to work on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub(crate) enum ProductArg {
-    /// S × F.
-    Full,
-    /// The part reachable from the initial product state.
-    Reachable,
-}
-
-impl From<ProductArg> for ProductKind {
-    fn from(p: ProductArg) -> Self {
-        match p {
-            ProductArg::Full => ProductKind::Full,
-            ProductArg::Reachable => ProductKind::Reachable,
-        }
+value_enum! {
+    /// `--product`: which product to work on.
+    ProductArg => ProductKind {
+        /// S × F.
+        Full => Full,
+        /// The part reachable from the initial product state.
+        Reachable => Reachable,
     }
 }
 
-/// `--learner`: which phase-1 learner runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub(crate) enum LearnerArg {
-    /// Per-(s,a) posterior shared by all automaton states, W_p^k as a safety fixpoint.
-    Shared,
-    /// The paper's Algorithm 1 (Q-learning of W_p on the product).
-    Paper,
-}
-
-impl From<LearnerArg> for LearnerKind {
-    fn from(l: LearnerArg) -> Self {
-        match l {
-            LearnerArg::Shared => LearnerKind::Shared,
-            LearnerArg::Paper => LearnerKind::Paper,
-        }
+value_enum! {
+    /// `--learner`: which phase-1 learner runs.
+    LearnerArg => LearnerKind {
+        /// Per-(s,a) posterior shared by all automaton states, W_p^k as a safety fixpoint.
+        Shared => Shared,
+        /// The paper's Algorithm 1 (Q-learning of W_p on the product).
+        Paper => Paper,
     }
 }
 
-/// `--format` of the reports.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub(crate) enum ReportFormat {
-    /// Readable text.
-    #[default]
-    Text,
-    /// JSON with stable field names, numbers at full precision.
-    Json,
-}
-
-impl From<ReportFormat> for crate::report::Format {
-    fn from(f: ReportFormat) -> Self {
-        match f {
-            ReportFormat::Text => crate::report::Format::Text,
-            ReportFormat::Json => crate::report::Format::Json,
-        }
+value_enum! {
+    /// `--format` of the reports.
+    #[derive(Default)]
+    ReportFormat => crate::report::Format {
+        /// Readable text.
+        #[default]
+        Text => Text,
+        /// JSON with stable field names, numbers at full precision.
+        Json => Json,
     }
 }
 

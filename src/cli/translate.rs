@@ -1,21 +1,23 @@
 //! `kobuchi translate`: the Büchi automaton B for ¬φ, or with `-k` the minimal det(B,K),
 //! as HOA, DOT or a JSON size summary; with `-F` one result per formula line.
 
-use super::{KSpec, OutputArgs, write_out};
+use super::{KSpec, OutputArgs, value_enum, write_out};
 use crate::Error;
-use crate::export::translate::{AutomatonFormat, Target, formula, lines, utf8_source};
+use crate::export::translate::{self, AutomatonFormat, Target, formula};
 use std::path::PathBuf;
 
-/// Output formats of `kobuchi translate`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    /// HOA v1, one automaton after another.
-    #[default]
-    Hoa,
-    /// Graphviz DOT, one digraph per formula.
-    Dot,
-    /// A JSON object of sizes per formula, one per line.
-    Json,
+value_enum! {
+    /// Output formats of `kobuchi translate`.
+    #[derive(Default)]
+    Format => AutomatonFormat {
+        /// HOA v1, one automaton after another.
+        #[default]
+        Hoa => Hoa,
+        /// Graphviz DOT, one digraph per formula.
+        Dot => Dot,
+        /// A JSON object of sizes per formula, one per line.
+        Json => Json,
+    }
 }
 
 /// Options of `kobuchi translate`.
@@ -56,11 +58,7 @@ pub(crate) struct Args {
 pub fn run(args: Args) -> crate::Result<()> {
     let target = Target {
         k: args.k.as_ref().map(KSpec::one).transpose()?,
-        format: match args.out.format() {
-            Format::Hoa => AutomatonFormat::Hoa,
-            Format::Dot => AutomatonFormat::Dot,
-            Format::Json => AutomatonFormat::Json,
-        },
+        format: args.out.format().into(),
     };
     target.check()?;
     let to_file = args
@@ -78,31 +76,19 @@ pub fn run(args: Args) -> crate::Result<()> {
             }
             texts.len()
         }
-        (true, Some(path)) => {
-            let (name, bytes) = if path.as_os_str() == "-" {
-                let mut b = Vec::new();
-                std::io::Read::read_to_end(&mut std::io::stdin(), &mut b)
-                    .map_err(|e| Error::io("<stdin>", e))?;
-                ("<stdin>".to_string(), b)
-            } else {
-                let b = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-                (path.display().to_string(), b)
-            };
-            let text = utf8_source(&name, bytes)?;
-            lines(&name, &text, &target, &mut |result| {
-                match result {
-                    Ok(r) if to_file => out.push_str(&r),
-                    // A closed pipe (`| head`) ends the output quietly, as elsewhere.
-                    Ok(r) => crate::export::write::write_output(None, &r)
-                        .map_err(|e| Error::io("<stdout>", e))?,
-                    Err(d) => {
-                        failed += 1;
-                        eprintln!("{d}");
-                    }
+        (true, Some(path)) => translate::file(path, &target, &mut |result| {
+            match result {
+                Ok(r) if to_file => out.push_str(&r),
+                // A closed pipe (`| head`) ends the output quietly, as elsewhere.
+                Ok(r) => crate::export::write::write_output(None, &r)
+                    .map_err(|e| Error::io("<stdout>", e))?,
+                Err(d) => {
+                    failed += 1;
+                    eprintln!("{d}");
                 }
-                Ok(())
-            })?
-        }
+            }
+            Ok(())
+        })?,
         (true, None) => {
             return Err(Error::Input(
                 "give a FORMULA, -f/--formula TEXT or -F/--formula-file FILE".into(),

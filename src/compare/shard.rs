@@ -15,6 +15,7 @@ use crate::learn::LearnerKind;
 use crate::problem::Problem;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 
 /// The format tag of a part file.
 pub const PART_FORMAT: &str = "kobuchi-validate-part/1";
@@ -124,6 +125,20 @@ pub fn run_shard(
         truth: TruthFigures::of(truth),
         results: run_metrics(problem, truth, cfg, seed, &shard.runs(runs)),
     }
+}
+
+/// The part files at `paths` read back, each with its name (the path as given), with
+/// located errors.
+pub fn read_parts(paths: &[PathBuf]) -> crate::Result<Vec<(String, Part)>> {
+    paths
+        .iter()
+        .map(|path| {
+            let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+            let name = path.display().to_string();
+            let part = parse_part(&name, &text)?;
+            Ok((name, part))
+        })
+        .collect()
 }
 
 /// A part file's text read back, with located errors.

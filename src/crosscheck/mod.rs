@@ -651,6 +651,32 @@ impl Outcome {
                 .as_ref()
                 .is_none_or(|d| d.broke.is_empty())
     }
+
+    /// [`Outcome::ok`] as a result: the failure `kobuchi crosscheck` exits with
+    /// (failed checks, broken pinned rows).
+    pub fn verdict(&self) -> crate::Result<()> {
+        if self.ok() {
+            return Ok(());
+        }
+        let broke = match &self.snapshot_diff {
+            Some(d) if !d.broke.is_empty() => format!(", {} rows broke", d.broke.len()),
+            _ => String::new(),
+        };
+        Err(crate::Error::Failed(format!(
+            "crosscheck: {} failed checks{broke}",
+            self.report.failures.len()
+        )))
+    }
+}
+
+/// The HOA files for ¬φ of `--neg-automaton` as tools `hoa1`, `hoa2`, … (a path may
+/// hold `%i`, the formula number).
+pub fn negation_files(patterns: &[String]) -> impl Iterator<Item = Tool> + '_ {
+    patterns.iter().enumerate().map(|(i, p)| Tool::Hoa {
+        name: format!("hoa{}", i + 1),
+        phi: None,
+        neg: Some(p.clone()),
+    })
 }
 
 /// The formulas of a file: one a line, blank lines and `#` comments skipped.

@@ -5,6 +5,7 @@ pub(crate) mod automaton_dot;
 pub(crate) mod automaton_json;
 pub mod build;
 pub mod exchange;
+pub mod file;
 pub mod hoa;
 pub mod mdp;
 pub mod model_dot;

@@ -10,6 +10,7 @@ use crate::export::automaton_json::TranslateSummary;
 use crate::export::hoa::{dkcba_to_hoa, nba_to_hoa};
 use crate::ltl::Formula;
 use crate::ltl::parse::parse_named;
+use std::path::Path;
 
 /// The renderings of an automaton.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,6 +91,25 @@ pub fn lines(
         )?;
     }
     Ok(count)
+}
+
+/// [`lines`] of the formula file `path` (`-`: standard input, named `<stdin>`).
+pub fn file(
+    path: &Path,
+    target: &Target,
+    each: &mut dyn FnMut(Result<String, Diagnostic>) -> crate::Result<()>,
+) -> crate::Result<usize> {
+    let (name, bytes) = if path.as_os_str() == "-" {
+        let mut b = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin(), &mut b)
+            .map_err(|e| Error::io("<stdin>", e))?;
+        ("<stdin>".to_string(), b)
+    } else {
+        let b = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        (path.display().to_string(), b)
+    };
+    let text = utf8_source(&name, bytes)?;
+    lines(&name, &text, target, each)
 }
 
 /// `bytes` of the source `name` as UTF-8 text, or a diagnostic at its first bad byte.

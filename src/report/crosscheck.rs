@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 pub use crate::crosscheck::{
     CrosscheckReport, DetSize, Failure, Options, Outcome, Request, SizeTable, SnapshotDiff, Tool,
-    compare_snapshots, crosscheck, formulas_of_file, run,
+    compare_snapshots, crosscheck, formulas_of_file, negation_files, run,
 };
 
 /// One line describing failure `f` of the formulas `formulas`, with the word.
