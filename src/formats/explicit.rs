@@ -765,6 +765,27 @@ fn read_trew(r: RewardSource<'_>, m: &ExplicitModel) -> Result<(String, Vec<f64>
 /// comment lines (the structure is named by the file). An MA has no PRISM explicit
 /// form; action names must be single words.
 pub fn to_explicit(m: &ExplicitModel) -> crate::Result<Vec<(String, String)>> {
+    check_writable(m)?;
+    let mdp = m.model_type == ModelType::Mdp;
+    let mut out = vec![("tra".to_string(), tra_text(m, mdp))];
+    out.push(("lab".to_string(), lab_text(m)?));
+    if let Some(v) = &m.valuations {
+        let mut sta = format!("({})\n", v.variables.join(","));
+        for (s, row) in v.values.iter().enumerate() {
+            let vals: Vec<String> = row.iter().map(Value::to_string).collect();
+            let _ = writeln!(sta, "{s}:({})", vals.join(","));
+        }
+        out.push(("sta".to_string(), sta));
+    }
+    for r in &m.rewards {
+        reward_files(m, r, mdp, &mut out)?;
+    }
+    Ok(out)
+}
+
+/// What PRISM's explicit files cannot hold: a Markov automaton, a chain state with
+/// other than one choice, an action name that is not one word.
+fn check_writable(m: &ExplicitModel) -> crate::Result<()> {
     super::check_shape(m)?;
     if m.model_type == ModelType::Ma {
         return Err(crate::Error::Input(
@@ -785,7 +806,11 @@ pub fn to_explicit(m: &ExplicitModel) -> crate::Result<Vec<(String, String)>> {
             )));
         }
     }
-    let mut out = Vec::new();
+    Ok(())
+}
+
+/// The `.tra` file: a header, then `s [choice] t p [action]` per transition.
+fn tra_text(m: &ExplicitModel, mdp: bool) -> String {
     let mut tra = String::with_capacity(24 * m.num_transitions() + 32);
     if mdp {
         let _ = writeln!(
@@ -813,8 +838,11 @@ pub fn to_explicit(m: &ExplicitModel) -> crate::Result<Vec<(String, String)>> {
             }
         }
     }
-    out.push(("tra".to_string(), tra));
-    // Labels: init (the initial states), deadlock, then the others.
+    tra
+}
+
+/// The `.lab` file: `init` (the initial states), `deadlock`, then the other labels.
+fn lab_text(m: &ExplicitModel) -> crate::Result<String> {
     let mut names: Vec<(&str, Vec<u32>)> = vec![("init", m.initial.clone())];
     names.push((
         "deadlock",
@@ -857,70 +885,69 @@ pub fn to_explicit(m: &ExplicitModel) -> crate::Result<Vec<(String, String)>> {
             let _ = writeln!(lab, "{s}: {}", ids.join(" "));
         }
     }
-    out.push(("lab".to_string(), lab));
-    if let Some(v) = &m.valuations {
-        let mut sta = format!("({})\n", v.variables.join(","));
-        for (s, row) in v.values.iter().enumerate() {
-            let vals: Vec<String> = row.iter().map(Value::to_string).collect();
-            let _ = writeln!(sta, "{s}:({})", vals.join(","));
-        }
-        out.push(("sta".to_string(), sta));
+    Ok(lab)
+}
+
+/// The `<name>.srew` (state part; a structure with neither part is written as zero
+/// state rewards) and `<name>.trew` (action part, on every successor) files of `r`.
+fn reward_files(
+    m: &ExplicitModel,
+    r: &RewardModel,
+    mdp: bool,
+    out: &mut Vec<(String, String)>,
+) -> crate::Result<()> {
+    if r.name
+        .chars()
+        .any(|c| c.is_whitespace() || c == '"' || c == '/')
+    {
+        return Err(crate::Error::Input(format!(
+            "the reward structure name \"{}\" cannot name a file",
+            r.name
+        )));
     }
-    for r in &m.rewards {
-        if r.name
-            .chars()
-            .any(|c| c.is_whitespace() || c == '"' || c == '/')
-        {
-            return Err(crate::Error::Input(format!(
-                "the reward structure name \"{}\" cannot name a file",
-                r.name
-            )));
+    let state = match (&r.state, &r.action) {
+        (None, None) => Some(vec![0.0; m.num_states as usize]),
+        (v, _) => v.clone(),
+    };
+    if let Some(v) = state {
+        let nz: Vec<(usize, f64)> = v
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|x| x.1 != 0.0)
+            .collect();
+        let mut t = format!("{} {}\n", m.num_states, nz.len());
+        for (s, x) in nz {
+            let _ = writeln!(t, "{s} {}", fmt_f64(x));
         }
-        // A structure with neither part is written as zero state rewards.
-        let state = match (&r.state, &r.action) {
-            (None, None) => Some(vec![0.0; m.num_states as usize]),
-            (v, _) => v.clone(),
-        };
-        if let Some(v) = state {
-            let nz: Vec<(usize, f64)> = v
-                .iter()
-                .copied()
-                .enumerate()
-                .filter(|x| x.1 != 0.0)
-                .collect();
-            let mut t = format!("{} {}\n", m.num_states, nz.len());
-            for (s, x) in nz {
-                let _ = writeln!(t, "{s} {}", fmt_f64(x));
-            }
-            out.push((format!("{}.srew", r.name), t));
-        }
-        if let Some(v) = &r.action {
-            let mut body = String::new();
-            let mut count = 0;
-            for s in 0..m.num_states {
-                for (local, c) in m.choices(s).enumerate() {
-                    if v[c] == 0.0 {
-                        continue;
+        out.push((format!("{}.srew", r.name), t));
+    }
+    if let Some(v) = &r.action {
+        let mut body = String::new();
+        let mut count = 0;
+        for s in 0..m.num_states {
+            for (local, c) in m.choices(s).enumerate() {
+                if v[c] == 0.0 {
+                    continue;
+                }
+                for e in m.entries(c) {
+                    let _ = write!(body, "{s} ");
+                    if mdp {
+                        let _ = write!(body, "{local} ");
                     }
-                    for e in m.entries(c) {
-                        let _ = write!(body, "{s} ");
-                        if mdp {
-                            let _ = write!(body, "{local} ");
-                        }
-                        let _ = writeln!(body, "{} {}", m.entry_target[e], fmt_f64(v[c]));
-                        count += 1;
-                    }
+                    let _ = writeln!(body, "{} {}", m.entry_target[e], fmt_f64(v[c]));
+                    count += 1;
                 }
             }
-            let head = if mdp {
-                format!("{} {} {count}", m.num_states, m.num_choices())
-            } else {
-                format!("{} {count}", m.num_states)
-            };
-            out.push((format!("{}.trew", r.name), format!("{head}\n{body}")));
         }
+        let head = if mdp {
+            format!("{} {} {count}", m.num_states, m.num_choices())
+        } else {
+            format!("{} {count}", m.num_states)
+        };
+        out.push((format!("{}.trew", r.name), format!("{head}\n{body}")));
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The files beside `tra` that belong to it: `<stem>.lab`, `<stem>.sta`, and every

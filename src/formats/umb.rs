@@ -957,8 +957,6 @@ fn bitset(n: usize, f: impl Fn(usize) -> bool) -> Vec<u8> {
 /// order, timestamps 0, so equal models give equal bytes).
 pub fn to_umb(m: &ExplicitModel) -> crate::Result<Vec<u8>> {
     check_shape(m)?;
-    let n = m.num_states as usize;
-    let k = m.num_choices();
     let (time, players) = match m.model_type {
         ModelType::Dtmc => ("discrete", 0),
         ModelType::Mdp => ("discrete", 1),
@@ -973,8 +971,52 @@ pub fn to_umb(m: &ExplicitModel) -> crate::Result<Vec<u8>> {
             m.choices(s).len()
         )));
     }
+    let mut files = transition_files(m, players > 0);
+    let num_actions = action_files(m, &mut files);
+    let annotations = annotation_files(m, &mut files);
+    let continuous = matches!(m.model_type, ModelType::Ctmc | ModelType::Ma);
+    let mut ts = json!({
+        "time": time,
+        "#players": players,
+        "#states": m.num_states,
+        "#initial-states": m.initial.len(),
+        "#choices": m.num_choices(),
+        "#choice-actions": num_actions,
+        "#branches": m.num_transitions(),
+        "#branch-actions": 0,
+        "#observations": 0,
+        "branch-probability-type": {"type": "double", "size": 64},
+    });
+    if continuous {
+        ts["exit-rate-type"] = json!({"type": "double", "size": 64});
+    }
+    let mut index = json!({
+        "format-version": 1,
+        "format-revision": 0,
+        "model-data": {"name": m.name},
+        "file-data": {"tool": "kobuchi", "tool-version": env!("CARGO_PKG_VERSION")},
+        "transition-system": ts,
+    });
+    if !annotations.is_empty() {
+        index["annotations"] = Json::Object(annotations);
+    }
+    if let Some(v) = &m.valuations
+        && !v.variables.is_empty()
+    {
+        let (desc, data) = write_valuations(v);
+        index["valuations"] = json!({"states": {"unique": false, "classes": [desc]}});
+        files.push(("valuations/states/valuations.bin".into(), data));
+    }
+    tar_archive(&index, &files)
+}
+
+/// The members of the transition system: choice offsets (with `choices`), initial
+/// states, Markovian states and exit rates (continuous time), branches, targets and
+/// probabilities (rates divided by the exit rate).
+fn transition_files(m: &ExplicitModel, choices: bool) -> Vec<(String, Vec<u8>)> {
+    let n = m.num_states as usize;
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
-    if players > 0 {
+    if choices {
         files.push((
             "state-to-choices.bin".into(),
             le64(m.choice_start.iter().map(|x| *x as u64)),
@@ -984,14 +1026,13 @@ pub fn to_umb(m: &ExplicitModel) -> crate::Result<Vec<u8>> {
         "state-is-initial.bin".into(),
         bitset(n, |s| m.initial.binary_search(&(s as u32)).is_ok()),
     ));
-    let continuous = matches!(m.model_type, ModelType::Ctmc | ModelType::Ma);
     if m.model_type == ModelType::Ma {
         files.push((
             "state-is-markovian.bin".into(),
             bitset(n, |s| m.is_markovian(s as u32)),
         ));
     }
-    if continuous {
+    if matches!(m.model_type, ModelType::Ctmc | ModelType::Ma) {
         files.push((
             "state-to-exit-rate.bin".into(),
             f64s((0..m.num_states).map(|s| exit_rate(m, s))),
@@ -1017,31 +1058,47 @@ pub fn to_umb(m: &ExplicitModel) -> crate::Result<Vec<u8>> {
         }
     }
     files.push(("branch-to-probability.bin".into(), f64s(probs)));
-    // Choice actions: the distinct labels in order of appearance ("" for none).
-    let mut actions: Vec<&str> = Vec::new();
-    let mut ids = Vec::with_capacity(k);
-    if m.choice_label.iter().any(Option::is_some) {
-        for l in &m.choice_label {
-            let l = l.as_deref().unwrap_or("");
-            let i = actions.iter().position(|a| *a == l).unwrap_or_else(|| {
-                actions.push(l);
-                actions.len() - 1
-            });
-            ids.push(i as u32);
-        }
-        files.push((
-            "actions/choices/values.bin".into(),
-            ids.iter().flat_map(|i| i.to_le_bytes()).collect(),
-        ));
-        let mut offsets = vec![0u64];
-        let mut strings = Vec::new();
-        for a in &actions {
-            strings.extend_from_slice(a.as_bytes());
-            offsets.push(strings.len() as u64);
-        }
-        files.push(("actions/choices/string-mapping.bin".into(), le64(offsets)));
-        files.push(("actions/choices/strings.bin".into(), strings));
+    files
+}
+
+/// The choice actions' members, when a choice has a label: the distinct labels in order
+/// of appearance ("" for none). Returns their number (0 without labels).
+fn action_files(m: &ExplicitModel, files: &mut Vec<(String, Vec<u8>)>) -> usize {
+    if !m.choice_label.iter().any(Option::is_some) {
+        return 0;
     }
+    let mut actions: Vec<&str> = Vec::new();
+    let mut ids = Vec::with_capacity(m.num_choices());
+    for l in &m.choice_label {
+        let l = l.as_deref().unwrap_or("");
+        let i = actions.iter().position(|a| *a == l).unwrap_or_else(|| {
+            actions.push(l);
+            actions.len() - 1
+        });
+        ids.push(i as u32);
+    }
+    files.push((
+        "actions/choices/values.bin".into(),
+        ids.iter().flat_map(|i| i.to_le_bytes()).collect(),
+    ));
+    let mut offsets = vec![0u64];
+    let mut strings = Vec::new();
+    for a in &actions {
+        strings.extend_from_slice(a.as_bytes());
+        offsets.push(strings.len() as u64);
+    }
+    files.push(("actions/choices/string-mapping.bin".into(), le64(offsets)));
+    files.push(("actions/choices/strings.bin".into(), strings));
+    actions.len()
+}
+
+/// The members of the labels (`aps`) and reward structures (`rewards`, a structure
+/// without values being 0 on states), with their entries of the index's annotations.
+fn annotation_files(
+    m: &ExplicitModel,
+    files: &mut Vec<(String, Vec<u8>)>,
+) -> serde_json::Map<String, Json> {
+    let n = m.num_states as usize;
     let mut annotations = serde_json::Map::new();
     let mut used = std::collections::HashSet::new();
     let mut aps = serde_json::Map::new();
@@ -1091,41 +1148,14 @@ pub fn to_umb(m: &ExplicitModel) -> crate::Result<Vec<u8>> {
     if !rewards.is_empty() {
         annotations.insert("rewards".into(), Json::Object(rewards));
     }
-    let mut ts = json!({
-        "time": time,
-        "#players": players,
-        "#states": n,
-        "#initial-states": m.initial.len(),
-        "#choices": k,
-        "#choice-actions": actions.len(),
-        "#branches": m.num_transitions(),
-        "#branch-actions": 0,
-        "#observations": 0,
-        "branch-probability-type": {"type": "double", "size": 64},
-    });
-    if continuous {
-        ts["exit-rate-type"] = json!({"type": "double", "size": 64});
-    }
-    let mut index = json!({
-        "format-version": 1,
-        "format-revision": 0,
-        "model-data": {"name": m.name},
-        "file-data": {"tool": "kobuchi", "tool-version": env!("CARGO_PKG_VERSION")},
-        "transition-system": ts,
-    });
-    if !annotations.is_empty() {
-        index["annotations"] = Json::Object(annotations);
-    }
-    if let Some(v) = &m.valuations
-        && !v.variables.is_empty()
-    {
-        let (desc, data) = write_valuations(v);
-        index["valuations"] = json!({"states": {"unique": false, "classes": [desc]}});
-        files.push(("valuations/states/valuations.bin".into(), data));
-    }
+    annotations
+}
+
+/// The tar archive of `index` (as index.json, first) and `files`, in order.
+fn tar_archive(index: &Json, files: &[(String, Vec<u8>)]) -> crate::Result<Vec<u8>> {
     let mut builder = tar::Builder::new(Vec::new());
     let index_text =
-        serde_json::to_vec_pretty(&index).map_err(|e| crate::Error::Failed(e.to_string()))?;
+        serde_json::to_vec_pretty(index).map_err(|e| crate::Error::Failed(e.to_string()))?;
     let add = |b: &mut tar::Builder<Vec<u8>>, path: &str, data: &[u8]| -> crate::Result<()> {
         let mut h = tar::Header::new_ustar();
         h.set_size(data.len() as u64);
@@ -1136,7 +1166,7 @@ pub fn to_umb(m: &ExplicitModel) -> crate::Result<Vec<u8>> {
             .map_err(|e| crate::Error::Failed(format!("tar: {path}: {e}")))
     };
     add(&mut builder, "index.json", &index_text)?;
-    for (path, data) in &files {
+    for (path, data) in files {
         add(&mut builder, path, data)?;
     }
     builder

@@ -224,17 +224,50 @@ fn build_report(
     coverage: Coverage,
     ev: &Evaluation,
 ) -> EvaluationReport {
-    let (p, m, d) = (&a.product, inp.smdp, inp.dkcba);
-    let name = |s: usize| {
-        let s = ProdState::new(s);
-        (
-            m.states[p.model_state[s] as usize].clone(),
-            d.names[p.aut_state[s] as usize].clone(),
-        )
+    let cx = Ctx { inp, a, pol, ev };
+    let order = reachable_order(&a.product, pol);
+    let states_leaving_w = order.iter().filter(|&&s| cx.leaves(s)).count();
+    let states_not_optimal = order
+        .iter()
+        .filter(|&&s| ev.loss[s] > LOSS_TOLERANCE)
+        .count();
+    let states = if inp.all_states {
+        order.iter().map(|&s| cx.state_figures(s)).collect()
+    } else {
+        Vec::new()
     };
-    // States reachable under the policy, BFS order.
-    let n = p.num_states();
-    let mut seen = FixedBitSet::with_capacity(n);
+    EvaluationReport {
+        model: inp.smdp.name.clone(),
+        formula: inp.formula.to_string(),
+        k: inp.dkcba.k,
+        product: match a.kind {
+            ProductKind::Full => "full",
+            ProductKind::Reachable => "reachable",
+        },
+        product_states: a.product.num_states(),
+        coverage,
+        reachable_under_policy: order.len(),
+        initial: cx.initial_figures(),
+        precision: EvalPrecision {
+            method: "induced chain; graph precomputation, then Gauss–Seidel interval iteration (sound bounds)",
+            sat_prob_error: ev.sat_error(),
+            sat_prob_iterations: ev.sat_iterations,
+            pr_max_error: a.reach.error_bound(),
+            risk_error: ev.risk_error,
+            undefined_states: ev.undefined.name(),
+        },
+        states_leaving_w,
+        states_not_optimal,
+        losing: cx.losing(&order),
+        witness: cx.witness(),
+        states,
+    }
+}
+
+/// The product states reachable from the initial one under `pol`, in BFS order (a
+/// rejecting state is not expanded).
+fn reachable_order(p: &Product, pol: &ProductPolicy) -> Vec<usize> {
+    let mut seen = FixedBitSet::with_capacity(p.num_states());
     let mut order = vec![p.initial.index()];
     seen.insert(p.initial.index());
     let mut head = 0;
@@ -253,124 +286,128 @@ fn build_report(
             }
         }
     }
-    let leaves = |s: usize| {
-        a.winning.states.contains(s)
-            && pol
+    order
+}
+
+/// What the parts of an evaluation report are built from.
+struct Ctx<'a> {
+    inp: &'a ReportInputs<'a>,
+    a: &'a Analysis,
+    pol: &'a ProductPolicy,
+    ev: &'a Evaluation,
+}
+
+impl Ctx<'_> {
+    /// The (model state, automaton state) names of product state `s`.
+    fn name(&self, s: usize) -> (String, String) {
+        let (p, s) = (&self.a.product, ProdState::new(s));
+        (
+            self.inp.smdp.states[p.model_state[s] as usize].clone(),
+            self.inp.dkcba.names[p.aut_state[s] as usize].clone(),
+        )
+    }
+
+    /// Whether the policy leaves W at `s` (a state of W).
+    fn leaves(&self, s: usize) -> bool {
+        let w = &self.a.winning;
+        w.states.contains(s)
+            && self
+                .pol
                 .get(s)
-                .is_some_and(|d| d.iter().any(|&(c, _)| !a.winning.allows(ProdChoice(c))))
-    };
-    let states_leaving_w = order.iter().filter(|&&s| leaves(s)).count();
-    let states_not_optimal = order
-        .iter()
-        .filter(|&&s| ev.loss[s] > LOSS_TOLERANCE)
-        .count();
-    let mut losing: Vec<usize> = order
-        .iter()
-        .copied()
-        .filter(|&s| ev.loss[s] > LOSS_TOLERANCE || leaves(s))
-        .collect();
-    let contribution = |s: usize| ev.visits[s] * ev.loss[s];
-    // Largest contribution first; ties by BFS position (stable sort).
-    losing.sort_by(|&x, &y| contribution(y).total_cmp(&contribution(x)));
-    let losing = losing
-        .into_iter()
-        .take(inp.top)
-        .map(|s| {
-            let (state, memory) = name(s);
-            LosingState {
-                state,
-                memory,
-                action: action_probs(p, m, pol, s),
-                visits: ev.visits[s],
-                loss: ev.loss[s],
-                contribution: contribution(s),
-                leaves_winning: leaves(s),
-                sat_prob: ev.sat[s],
-                pr_max: a.reach.values[ProdState::new(s)],
-            }
-        })
-        .collect();
-    let witness = witness(p, pol).map(|(states, choices, probs)| Witness {
-        probability: probs.iter().product(),
-        steps: states
+                .is_some_and(|d| d.iter().any(|&(c, _)| !w.allows(ProdChoice(c))))
+    }
+
+    /// The `top` losing states of `order` (loss above tolerance, or leaving W), largest
+    /// contribution (visits × loss) first, ties by BFS position.
+    fn losing(&self, order: &[usize]) -> Vec<LosingState> {
+        let ev = self.ev;
+        let mut losing: Vec<usize> = order
             .iter()
-            .enumerate()
-            .map(|(i, &s)| {
-                let (state, memory) = name(s.index());
-                WitnessStep {
+            .copied()
+            .filter(|&s| ev.loss[s] > LOSS_TOLERANCE || self.leaves(s))
+            .collect();
+        let contribution = |s: usize| ev.visits[s] * ev.loss[s];
+        // Largest contribution first; ties by BFS position (stable sort).
+        losing.sort_by(|&x, &y| contribution(y).total_cmp(&contribution(x)));
+        losing
+            .into_iter()
+            .take(self.inp.top)
+            .map(|s| {
+                let (state, memory) = self.name(s);
+                LosingState {
                     state,
                     memory,
-                    labels: m.labels[p.model_state[s] as usize].clone(),
-                    action: choices
-                        .get(i)
-                        .map(|&c| m.actions[p.choice_action[c].0 as usize].clone()),
-                    prob: probs.get(i).copied(),
-                }
-            })
-            .collect(),
-    });
-    let pinit = p.initial;
-    let init = pinit.index();
-    let (state, memory) = name(init);
-    let in_w = a.winning.states.contains(init);
-    let stays = ev.stays_in_w.contains(init);
-    let risk = stays.then(|| ev.risk[init]);
-    let min_risk = in_w.then(|| a.risk.values[pinit]);
-    let states = if inp.all_states {
-        order
-            .iter()
-            .map(|&s| {
-                let (state, memory) = name(s);
-                StateFigures {
-                    state,
-                    memory,
+                    action: action_probs(&self.a.product, self.inp.smdp, self.pol, s),
+                    visits: ev.visits[s],
+                    loss: ev.loss[s],
+                    contribution: contribution(s),
+                    leaves_winning: self.leaves(s),
                     sat_prob: ev.sat[s],
-                    pr_max: a.reach.values[ProdState::new(s)],
-                    risk: ev.stays_in_w.contains(s).then(|| ev.risk[s]),
+                    pr_max: self.a.reach.values[ProdState::new(s)],
                 }
             })
             .collect()
-    } else {
-        Vec::new()
-    };
-    EvaluationReport {
-        model: m.name.clone(),
-        formula: inp.formula.to_string(),
-        k: d.k,
-        product: match a.kind {
-            ProductKind::Full => "full",
-            ProductKind::Reachable => "reachable",
-        },
-        product_states: n,
-        coverage,
-        reachable_under_policy: order.len(),
-        initial: InitialFigures {
+    }
+
+    /// The most probable path to a rejecting state under the policy, if any.
+    fn witness(&self) -> Option<Witness> {
+        let (p, m) = (&self.a.product, self.inp.smdp);
+        witness(p, self.pol).map(|(states, choices, probs)| Witness {
+            probability: probs.iter().product(),
+            steps: states
+                .iter()
+                .enumerate()
+                .map(|(i, &s)| {
+                    let (state, memory) = self.name(s.index());
+                    WitnessStep {
+                        state,
+                        memory,
+                        labels: m.labels[p.model_state[s] as usize].clone(),
+                        action: choices
+                            .get(i)
+                            .map(|&c| m.actions[p.choice_action[c].0 as usize].clone()),
+                        prob: probs.get(i).copied(),
+                    }
+                })
+                .collect(),
+        })
+    }
+
+    /// The figures of the initial state against the optimum.
+    fn initial_figures(&self) -> InitialFigures {
+        let (a, ev) = (self.a, self.ev);
+        let pinit = a.product.initial;
+        let init = pinit.index();
+        let (state, memory) = self.name(init);
+        let in_w = a.winning.states.contains(init);
+        let stays = ev.stays_in_w.contains(init);
+        InitialFigures {
             state,
             memory,
             sat_prob: ev.sat[init],
             pr_max: a.reach.values[pinit],
             gap: a.reach.values[pinit] - ev.sat[init],
             stays_in_winning: stays,
-            risk,
-            min_risk,
+            risk: stays.then(|| ev.risk[init]),
+            min_risk: in_w.then(|| a.risk.values[pinit]),
             risk_gap: match (stays, in_w) {
                 (true, true) => Some(ev.risk[init] - a.risk.values[pinit]),
                 _ => None,
             },
-        },
-        precision: EvalPrecision {
-            method: "induced chain; graph precomputation, then Gauss–Seidel interval iteration (sound bounds)",
-            sat_prob_error: ev.sat_error(),
-            sat_prob_iterations: ev.sat_iterations,
-            pr_max_error: a.reach.error_bound(),
-            risk_error: ev.risk_error,
-            undefined_states: ev.undefined.name(),
-        },
-        states_leaving_w,
-        states_not_optimal,
-        losing,
-        witness,
-        states,
+        }
+    }
+
+    /// The figures of product state `s` under the policy.
+    fn state_figures(&self, s: usize) -> StateFigures {
+        let (state, memory) = self.name(s);
+        let ev = self.ev;
+        StateFigures {
+            state,
+            memory,
+            sat_prob: ev.sat[s],
+            pr_max: self.a.reach.values[ProdState::new(s)],
+            risk: ev.stays_in_w.contains(s).then(|| ev.risk[s]),
+        }
     }
 }
 

@@ -173,6 +173,9 @@ pub struct SmdpReading {
 /// Action name of unlabelled choices in the SMDP reading.
 pub const UNLABELLED: &str = "tau";
 
+/// A dwell reward structure's state values and action values (if any).
+type DwellReward<'a> = (Vec<f64>, Option<&'a Vec<f64>>);
+
 impl ExplicitModel {
     /// A model of `model_type` with `num_states` states and nothing else yet: what a
     /// reader fills in.
@@ -270,32 +273,7 @@ impl ExplicitModel {
         if n == 0 {
             return Err("the model has no states".into());
         }
-        let dwell_of: Option<(Vec<f64>, Option<&Vec<f64>>)> = match &reading.dwell_reward {
-            None => None,
-            Some(name) => {
-                let r = self
-                    .rewards
-                    .iter()
-                    .find(|r| &r.name == name)
-                    .ok_or_else(|| {
-                        let known: Vec<String> = self
-                            .rewards
-                            .iter()
-                            .map(|r| format!("\"{}\"", r.name))
-                            .collect();
-                        format!(
-                            "no reward structure \"{name}\" (the model has {})",
-                            if known.is_empty() {
-                                "none".into()
-                            } else {
-                                known.join(", ")
-                            }
-                        )
-                    })?;
-                let state = r.state.clone().unwrap_or_else(|| vec![0.0; n]);
-                Some((state, r.action.as_ref()))
-            }
-        };
+        let dwell_of = self.dwell_reward(reading)?;
         let mut actions: Vec<String> = Vec::new();
         let mut action_index = std::collections::HashMap::<String, u32>::new();
         let mut intern = |name: String| -> ActionId {
@@ -343,62 +321,9 @@ impl ExplicitModel {
                 } else if self.model_type == ModelType::Ma {
                     Dwell::Deterministic { value: 0.0 }
                 } else {
-                    match &dwell_of {
-                        None => Dwell::Deterministic { value: 1.0 },
-                        Some((state, action)) => {
-                            let t = state[s as usize] + action.map_or(0.0, |a| a[c]);
-                            if !(t.is_finite() && t >= 0.0) {
-                                return Err(format!(
-                                    "state {}: dwell reward {t} is not a finite non-negative time",
-                                    self.state_name(s)
-                                ));
-                            }
-                            if reading.exponential {
-                                if t <= 0.0 {
-                                    return Err(format!(
-                                        "state {}: an exponential dwell needs a positive mean, the reward is {t}",
-                                        self.state_name(s)
-                                    ));
-                                }
-                                Dwell::Exponential { mean: t }
-                            } else {
-                                Dwell::Deterministic { value: t }
-                            }
-                        }
-                    }
+                    self.read_dwell(s, c, dwell_of.as_ref(), reading.exponential)?
                 };
-                let mut outcomes: Vec<Outcome> = Vec::with_capacity(entries.len());
-                for e in entries {
-                    let p = if markovian {
-                        self.entry_value[e] / total
-                    } else {
-                        self.entry_value[e]
-                    };
-                    if p <= 0.0 {
-                        continue;
-                    }
-                    outcomes.push(Outcome {
-                        target: StateId(self.entry_target[e]),
-                        prob: p,
-                        dwell: dwell.clone(),
-                    });
-                }
-                outcomes.sort_by_key(|o| o.target);
-                outcomes.dedup_by(|b, a| {
-                    if a.target == b.target {
-                        a.prob += b.prob;
-                        true
-                    } else {
-                        false
-                    }
-                });
-                // Outcomes merged onto one target may sum to 1 + rounding (Storm sums
-                // them the same way); within the readers' one tolerance that is 1.
-                for o in &mut outcomes {
-                    if o.prob > 1.0 && o.prob <= 1.0 + super::parse::PROB_TOLERANCE {
-                        o.prob = 1.0;
-                    }
-                }
+                let outcomes = self.outcomes(c, markovian.then_some(total), &dwell);
                 cs.push(Choice {
                     action: intern(name),
                     outcomes,
@@ -424,5 +349,103 @@ impl ExplicitModel {
         };
         smdp.check()?;
         Ok(smdp)
+    }
+
+    /// The state and action values of the reward structure `reading.dwell_reward`
+    /// names, if any (state values 0 when it has none).
+    fn dwell_reward(&self, reading: &SmdpReading) -> Result<Option<DwellReward<'_>>, String> {
+        let Some(name) = &reading.dwell_reward else {
+            return Ok(None);
+        };
+        let r = self
+            .rewards
+            .iter()
+            .find(|r| &r.name == name)
+            .ok_or_else(|| {
+                let known: Vec<String> = self
+                    .rewards
+                    .iter()
+                    .map(|r| format!("\"{}\"", r.name))
+                    .collect();
+                format!(
+                    "no reward structure \"{name}\" (the model has {})",
+                    if known.is_empty() {
+                        "none".into()
+                    } else {
+                        known.join(", ")
+                    }
+                )
+            })?;
+        let state = r
+            .state
+            .clone()
+            .unwrap_or_else(|| vec![0.0; self.num_states as usize]);
+        Ok(Some((state, r.action.as_ref())))
+    }
+
+    /// The dwell of choice `c` of state `s` read from the dwell reward (deterministic 1
+    /// without one): its value, or with `exponential` the mean of an exponential.
+    fn read_dwell(
+        &self,
+        s: u32,
+        c: usize,
+        dwell_of: Option<&DwellReward<'_>>,
+        exponential: bool,
+    ) -> Result<Dwell, String> {
+        let Some((state, action)) = dwell_of else {
+            return Ok(Dwell::Deterministic { value: 1.0 });
+        };
+        let t = state[s as usize] + action.map_or(0.0, |a| a[c]);
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(format!(
+                "state {}: dwell reward {t} is not a finite non-negative time",
+                self.state_name(s)
+            ));
+        }
+        if !exponential {
+            return Ok(Dwell::Deterministic { value: t });
+        }
+        if t <= 0.0 {
+            return Err(format!(
+                "state {}: an exponential dwell needs a positive mean, the reward is {t}",
+                self.state_name(s)
+            ));
+        }
+        Ok(Dwell::Exponential { mean: t })
+    }
+
+    /// The outcomes of choice `c`, each with `dwell`: rates divided by `exit_rate` when
+    /// given (the jump chain), zero entries dropped, entries onto one target merged.
+    fn outcomes(&self, c: usize, exit_rate: Option<f64>, dwell: &Dwell) -> Vec<Outcome> {
+        let entries = self.entries(c);
+        let mut outcomes: Vec<Outcome> = Vec::with_capacity(entries.len());
+        for e in entries {
+            let p = self.entry_value[e] / exit_rate.unwrap_or(1.0);
+            if p <= 0.0 {
+                continue;
+            }
+            outcomes.push(Outcome {
+                target: StateId(self.entry_target[e]),
+                prob: p,
+                dwell: dwell.clone(),
+            });
+        }
+        outcomes.sort_by_key(|o| o.target);
+        outcomes.dedup_by(|b, a| {
+            if a.target == b.target {
+                a.prob += b.prob;
+                true
+            } else {
+                false
+            }
+        });
+        // Outcomes merged onto one target may sum to 1 + rounding (Storm sums them the
+        // same way); within the readers' one tolerance that is 1.
+        for o in &mut outcomes {
+            if o.prob > 1.0 && o.prob <= 1.0 + super::parse::PROB_TOLERANCE {
+                o.prob = 1.0;
+            }
+        }
+        outcomes
     }
 }
