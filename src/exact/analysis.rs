@@ -135,7 +135,7 @@ impl Analysis {
         self.product.bfs_order()
     }
     /// Whether (s, q) is a state of the product.
-    pub fn contains(&self, s: StateId, q: AutState) -> bool {
+    pub(crate) fn contains(&self, s: StateId, q: AutState) -> bool {
         self.state_of(s, q).is_some()
     }
     /// The product index of (s, q).

@@ -11,9 +11,9 @@ use crate::product::{ProdChoice, ProdState, Product};
 use fixedbitset::FixedBitSet;
 
 /// Sweep cap of the iterations (the result still carries its bound).
-pub const MAX_SWEEPS: usize = 1_000_000;
+pub(crate) const MAX_SWEEPS: usize = 1_000_000;
 /// Local losses below this are rounding noise, not a suboptimal action.
-pub const LOSS_TOLERANCE: f64 = 1e-9;
+pub(crate) const LOSS_TOLERANCE: f64 = 1e-9;
 
 /// The reverse adjacency of a chain: predecessor lists with the entry's probability.
 struct Reverse {

@@ -98,7 +98,7 @@ pub struct Explanation {
 
 /// The default bound of the least-K search at `k`: 2K (at least K + 1, at most
 /// [`crate::automata::counting::MAX_K`]).
-pub fn default_bound(k: u32) -> u32 {
+pub(crate) fn default_bound(k: u32) -> u32 {
     k.saturating_mul(2)
         .max(k.saturating_add(1))
         .min(crate::automata::counting::MAX_K)
@@ -107,7 +107,13 @@ pub fn default_bound(k: u32) -> u32 {
 /// The explanation of `a` (the analysis of `smdp` with det(`nba`, K)), or `None` when
 /// W is not empty and the initial product state is in it. The least-K search runs up
 /// to `bound` (nothing is searched when `bound` ≤ K).
-pub fn explain(smdp: &Smdp, nba: &Nba, k: u32, a: &Analysis, bound: u32) -> Option<Explanation> {
+pub(crate) fn explain(
+    smdp: &Smdp,
+    nba: &Nba,
+    k: u32,
+    a: &Analysis,
+    bound: u32,
+) -> Option<Explanation> {
     let p = &a.product;
     let init = p.initial;
     let reasons = Reasons {

@@ -8,7 +8,7 @@ use fixedbitset::FixedBitSet;
 
 /// States from which `target` is reachable with positive probability under some
 /// policy: backward reachability over every choice.
-pub fn can_reach(pred: &Predecessors, target: &FixedBitSet) -> FixedBitSet {
+pub(crate) fn can_reach(pred: &Predecessors, target: &FixedBitSet) -> FixedBitSet {
     let owner = &pred.owner;
     let mut seen = target.clone();
     seen.grow(pred.start.len() - 1);
@@ -28,7 +28,7 @@ pub fn can_reach(pred: &Predecessors, target: &FixedBitSet) -> FixedBitSet {
 /// states outside `target`, a choice that keeps the play inside the region and has a
 /// successor strictly closer to `target` (an attractor rank), so that following these
 /// choices reaches `target` with probability 1.
-pub struct Prob1 {
+pub(crate) struct Prob1 {
     /// States reaching `target` almost surely under some policy (includes `target`).
     pub states: FixedBitSet,
     /// The ranked choice of each state in `states \ target`; `None` elsewhere.
@@ -37,7 +37,7 @@ pub struct Prob1 {
 
 /// Prob1E by the nested fixpoint νU. μR. target ∪ {s ∈ U | ∃c: succ(c) ⊆ U, succ(c) ∩ R ≠ ∅};
 /// each inner least fixpoint is a backward search, linear in the product.
-pub fn prob1e(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Prob1 {
+pub(crate) fn prob1e(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Prob1 {
     let owner = &pred.owner;
     let n = p.num_states();
     let mut u = can_reach(pred, target);

@@ -5,8 +5,8 @@
 
 pub mod analysis;
 pub mod evaluate;
-pub mod explain;
-pub mod graph;
+pub(crate) mod explain;
+pub(crate) mod graph;
 pub mod mec;
 pub mod reach;
 pub mod risk;

@@ -16,7 +16,7 @@ use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
 use fixedbitset::FixedBitSet;
 
 /// Iteration cap of the interval iteration; the result still carries sound bounds.
-pub const MAX_ITERATIONS: usize = 1_000_000;
+pub(crate) const MAX_ITERATIONS: usize = 1_000_000;
 
 /// Maximal reachability probabilities of W with an attaining memoryless policy.
 #[derive(Clone, Debug, PartialEq)]
@@ -165,7 +165,12 @@ pub fn max_reach(p: &Product, w: &Winning, eps: f64) -> ReachResult {
 }
 
 /// [`max_reach`] with a precomputed predecessor relation.
-pub fn max_reach_with(p: &Product, pred: &Predecessors, w: &Winning, eps: f64) -> ReachResult {
+pub(crate) fn max_reach_with(
+    p: &Product,
+    pred: &Predecessors,
+    w: &Winning,
+    eps: f64,
+) -> ReachResult {
     let mut r = max_reach_target_with(p, pred, &w.states, eps);
     for x in w.states.ones().map(ProdState::new) {
         r.policy[x] = p.choices(x).find(|&c| w.allows(c));
@@ -182,7 +187,7 @@ pub fn max_reach_target(p: &Product, target: &FixedBitSet, eps: f64) -> ReachRes
 }
 
 /// [`max_reach_target`] with a precomputed predecessor relation.
-pub fn max_reach_target_with(
+pub(crate) fn max_reach_target_with(
     p: &Product,
     pred: &Predecessors,
     target: &FixedBitSet,

@@ -8,7 +8,7 @@ use crate::product::{ChoiceVec, ProdChoice, ProdState, Product, StateVec};
 use crate::smdp::{Dwell, RiskMeasure, Smdp};
 
 /// Iteration cap of the value iteration (γ_r close to 1 converges slowly).
-pub const MAX_ITERATIONS: usize = 10_000_000;
+pub(crate) const MAX_ITERATIONS: usize = 10_000_000;
 
 /// Risk(s,a,s') = f(D(·|s,a,s')) for every successor entry of the product, computed
 /// once per model outcome.

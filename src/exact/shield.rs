@@ -62,7 +62,7 @@ impl Shield {
 }
 
 /// Q(s, a) of choice `c`: 1 on W_p, else the expected Pr_max of its successors.
-pub fn choice_value(a: &Analysis, c: ProdChoice) -> f64 {
+pub(crate) fn choice_value(a: &Analysis, c: ProdChoice) -> f64 {
     if a.winning.allows(c) {
         return 1.0;
     }

@@ -64,7 +64,7 @@ pub fn sweep(
 
 /// [`sweep`] with the Büchi automaton B for ¬φ given (translated or read from a HOA
 /// file), φ named `formula` in the report.
-pub fn sweep_nba(
+pub(crate) fn sweep_nba(
     smdp: &Smdp,
     nba: &Nba,
     formula: &str,
@@ -125,7 +125,12 @@ fn dkcba_at(smdp: &Smdp, nba: &Nba, k: u32) -> crate::Result<crate::automata::dk
 
 /// Whether W ≠ ∅ on the product of `kind` of `smdp` and det(`nba`, `k`) (the winning
 /// region alone, no values).
-pub fn winning_nonempty(smdp: &Smdp, nba: &Nba, k: u32, kind: ProductKind) -> crate::Result<bool> {
+pub(crate) fn winning_nonempty(
+    smdp: &Smdp,
+    nba: &Nba,
+    k: u32,
+    kind: ProductKind,
+) -> crate::Result<bool> {
     let d = dkcba_at(smdp, nba, k)?;
     let product = crate::product::build::build(smdp, &d, kind);
     Ok(!crate::exact::winning::winning(&product).states.is_clear())
@@ -134,7 +139,7 @@ pub fn winning_nonempty(smdp: &Smdp, nba: &Nba, k: u32, kind: ProductKind) -> cr
 /// The least K in `from..=to` with W ≠ ∅, by bisection: W ≠ ∅ is monotone in K (a
 /// counting function of det(B,K) is one of det(B,K+1), whose language from it is
 /// larger), so the search builds about log₂(to − from) products, the one at `to` first.
-pub fn least_k_nonempty_winning(
+pub(crate) fn least_k_nonempty_winning(
     smdp: &Smdp,
     nba: &Nba,
     from: u32,

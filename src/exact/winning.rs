@@ -30,7 +30,7 @@ pub fn winning(p: &Product) -> Winning {
 }
 
 /// [`winning`] with a precomputed predecessor relation.
-pub fn winning_with(p: &Product, pred: &Predecessors) -> Winning {
+pub(crate) fn winning_with(p: &Product, pred: &Predecessors) -> Winning {
     let n = p.num_states();
     let owner = &pred.owner;
     let mut live: StateVec<u32> = p.states().map(|s| p.choices(s).len() as u32).collect();

@@ -39,7 +39,7 @@ pub enum UndefinedPolicy {
 
 impl UndefinedPolicy {
     /// The rule's name as reports print it.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             UndefinedPolicy::Error => "error",
             UndefinedPolicy::Uniform => "uniform",
@@ -60,7 +60,7 @@ pub enum Rejecting {
 
 impl Rejecting {
     /// The rule's name as reports print it.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Rejecting::Stop => "stopped",
             Rejecting::Follow => "followed",

@@ -18,14 +18,14 @@ use petgraph::visit::{
 
 /// The graph `pol` induces on `p`: edges only where the policy is defined.
 #[derive(Clone, Copy)]
-pub struct PolicyGraph<'a> {
+pub(crate) struct PolicyGraph<'a> {
     p: &'a Product,
     pol: &'a ProductPolicy,
 }
 
 impl<'a> PolicyGraph<'a> {
     /// The view of `p` under `pol`.
-    pub fn new(p: &'a Product, pol: &'a ProductPolicy) -> Self {
+    pub(crate) fn new(p: &'a Product, pol: &'a ProductPolicy) -> Self {
         PolicyGraph { p, pol }
     }
     /// The edges out of `s`, in the order of the policy's entries and then of the
@@ -49,7 +49,7 @@ impl<'a> PolicyGraph<'a> {
 
 /// One edge: a successor entry `entry` of the chosen choice `choice` out of `source`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Step {
+pub(crate) struct Step {
     /// The state left.
     pub source: u32,
     /// The state entered.

@@ -6,7 +6,7 @@ use crate::diag::{Diagnostic, Span};
 
 /// A JSON value with its span.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Json {
+pub(crate) struct Json {
     /// Where the value is in the source.
     pub span: Span,
     /// The value.
@@ -15,7 +15,7 @@ pub struct Json {
 
 /// The JSON value kinds; objects keep their key order and key spans.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Value {
+pub(crate) enum Value {
     /// `null`.
     Null,
     /// `true` / `false`.
@@ -32,7 +32,7 @@ pub enum Value {
 
 impl Json {
     /// A short description of the kind, for "found …" in diagnostics.
-    pub fn kind(&self) -> &'static str {
+    pub(crate) fn kind(&self) -> &'static str {
         match self.value {
             Value::Null => "null",
             Value::Bool(_) => "a boolean",
@@ -45,7 +45,7 @@ impl Json {
 }
 
 /// Parses `text` as one JSON document; errors name `source_name`.
-pub fn parse(source_name: &str, text: &str) -> Result<Json, Diagnostic> {
+pub(crate) fn parse(source_name: &str, text: &str) -> Result<Json, Diagnostic> {
     let mut p = Parser {
         name: source_name,
         text,

@@ -5,8 +5,8 @@
 
 pub mod batch;
 pub mod chain;
-pub mod graph;
-pub mod json;
+pub(crate) mod graph;
+pub(crate) mod json;
 pub mod naming;
 pub mod prism;
 pub mod read;

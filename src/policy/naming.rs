@@ -50,11 +50,11 @@ impl Naming {
         }
     }
     /// Number of states.
-    pub fn num_states(&self) -> usize {
+    pub(crate) fn num_states(&self) -> usize {
         self.names.len()
     }
     /// The valuation of state `s`.
-    pub fn valuation(&self, s: usize) -> &[i64] {
+    pub(crate) fn valuation(&self, s: usize) -> &[i64] {
         let n = self.variables.len();
         &self.values[s * n..(s + 1) * n]
     }

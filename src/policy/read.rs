@@ -7,7 +7,7 @@ use super::{Named, NamedPolicy, Rule};
 use crate::diag::{Diagnostic, Span};
 
 /// The `format` value of a kobuchi policy file.
-pub const FORMAT_TAG: &str = "kobuchi-policy";
+pub(crate) const FORMAT_TAG: &str = "kobuchi-policy";
 
 /// Reads a kobuchi policy JSON document (see docs/policies.md):
 /// `{"format": "kobuchi-policy", "version": 1, ..., "policy": [RULE, ...]}`, a RULE being

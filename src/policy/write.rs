@@ -26,11 +26,11 @@ fn quote(s: &str) -> String {
 }
 
 /// One rule by names: (model state, memory, [(action, probability)]).
-pub type NamedRule = (String, String, Vec<(String, f64)>);
+pub(crate) type NamedRule = (String, String, Vec<(String, f64)>);
 
 /// Rules by names as kobuchi JSON (one rule per line; a single action is written as
 /// `"action"`, several as `"actions"` with their probabilities).
-pub fn rules_json(rules: &[NamedRule], header: &Header) -> String {
+pub(crate) fn rules_json(rules: &[NamedRule], header: &Header) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "{{\n  \"format\": \"{FORMAT_TAG}\",\n  \"version\": 1,");
     let _ = writeln!(s, "  \"model\": {},", quote(&header.model));

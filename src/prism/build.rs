@@ -220,7 +220,7 @@ impl Ctx<'_> {
 }
 
 /// The name of a valuation, `x=1,y=true` in variable order.
-pub fn name_of(p: &Program, vals: &[i64]) -> String {
+pub(crate) fn name_of(p: &Program, vals: &[i64]) -> String {
     p.vars
         .iter()
         .zip(vals)
@@ -236,7 +236,7 @@ pub fn name_of(p: &Program, vals: &[i64]) -> String {
 }
 
 /// Builds the reachable state space of `p`; returns the model and its warnings.
-pub fn build(
+pub(crate) fn build(
     p: &Program,
     model_name: &str,
     opts: &BuildOptions,

@@ -18,7 +18,7 @@ pub enum Val {
 
 impl Val {
     /// The value as a real (ints widen); `None` for a Boolean.
-    pub fn as_real(self) -> Option<f64> {
+    pub(crate) fn as_real(self) -> Option<f64> {
         match self {
             Val::Int(i) => Some(i as f64),
             Val::Real(r) => Some(r),
@@ -26,7 +26,7 @@ impl Val {
         }
     }
     /// Its type.
-    pub fn ty(self) -> Ty {
+    pub(crate) fn ty(self) -> Ty {
         match self {
             Val::Int(_) => Ty::Int,
             Val::Real(_) => Ty::Real,
@@ -58,7 +58,7 @@ pub enum Ty {
 
 impl Ty {
     /// The PRISM name.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Ty::Int => "int",
             Ty::Real => "double",
@@ -102,7 +102,7 @@ pub struct CExpr {
 
 /// What an evaluation failed on.
 #[derive(Clone, Debug, PartialEq)]
-pub struct EvalError {
+pub(crate) struct EvalError {
     /// Where.
     pub span: Span,
     /// What.
@@ -110,7 +110,7 @@ pub struct EvalError {
 }
 
 /// What an identifier means.
-pub enum Resolved {
+pub(crate) enum Resolved {
     /// A state variable of the given type.
     Var(u32, Ty),
     /// A constant's value.
@@ -118,13 +118,18 @@ pub enum Resolved {
 }
 
 /// Resolves identifiers while compiling.
-pub trait Scope {
+pub(crate) trait Scope {
     /// The meaning of `name`, or an error message.
     fn resolve(&self, name: &str) -> Result<Resolved, String>;
 }
 
 /// Compiles `e` in `scope`; `name`/`src` locate diagnostics.
-pub fn compile(e: &Expr, scope: &dyn Scope, name: &str, src: &str) -> Result<CExpr, Diagnostic> {
+pub(crate) fn compile(
+    e: &Expr,
+    scope: &dyn Scope,
+    name: &str,
+    src: &str,
+) -> Result<CExpr, Diagnostic> {
     let c = Compiler { scope, name, src };
     c.go(e)
 }
@@ -319,7 +324,7 @@ impl CExpr {
 
     /// Evaluates over the valuation `s` (Booleans as 0/1); ints widen to reals where
     /// the type says real.
-    pub fn eval(&self, s: &[i64]) -> Result<Val, EvalError> {
+    pub(crate) fn eval(&self, s: &[i64]) -> Result<Val, EvalError> {
         let v = match &self.node {
             Node::Const(v) => *v,
             Node::Var(i) => {
@@ -481,7 +486,7 @@ impl CExpr {
     }
 
     /// Evaluates a Boolean expression (typed fast path: no intermediate values).
-    pub fn eval_bool(&self, s: &[i64]) -> Result<bool, EvalError> {
+    pub(crate) fn eval_bool(&self, s: &[i64]) -> Result<bool, EvalError> {
         match &self.node {
             Node::Const(Val::Bool(b)) => Ok(*b),
             Node::Var(i) if self.ty == Ty::Bool => match s.get(*i as usize) {
@@ -531,7 +536,7 @@ impl CExpr {
     }
 
     /// Evaluates an int expression (typed fast path for variables, constants, `+ - *`).
-    pub fn eval_int(&self, s: &[i64]) -> Result<i64, EvalError> {
+    pub(crate) fn eval_int(&self, s: &[i64]) -> Result<i64, EvalError> {
         match &self.node {
             Node::Const(Val::Int(i)) => Ok(*i),
             Node::Var(i) => s
@@ -556,7 +561,7 @@ impl CExpr {
     }
 
     /// Evaluates a numeric expression as a real.
-    pub fn eval_real(&self, s: &[i64]) -> Result<f64, EvalError> {
+    pub(crate) fn eval_real(&self, s: &[i64]) -> Result<f64, EvalError> {
         match &self.node {
             Node::Const(Val::Real(r)) => Ok(*r),
             Node::Const(Val::Int(i)) => Ok(*i as f64),

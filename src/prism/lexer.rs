@@ -4,7 +4,7 @@ use crate::diag::{Diagnostic, Span};
 
 /// A token kind.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Tok {
+pub(crate) enum Tok {
     /// An identifier or keyword.
     Ident(String),
     /// An integer literal.
@@ -21,7 +21,7 @@ pub enum Tok {
 
 impl Tok {
     /// How the token is shown in "found …".
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         match self {
             Tok::Ident(s) => format!("`{s}`"),
             Tok::Int(i) => format!("`{i}`"),
@@ -35,7 +35,7 @@ impl Tok {
 
 /// A token and where it is.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Token {
+pub(crate) struct Token {
     /// What it is.
     pub tok: Tok,
     /// Where it is.
@@ -49,7 +49,7 @@ const SYMBOLS: &[&str] = &[
 ];
 
 /// Splits `src` into tokens, ending with [`Tok::Eof`].
-pub fn lex(name: &str, src: &str) -> Result<Vec<Token>, Diagnostic> {
+pub(crate) fn lex(name: &str, src: &str) -> Result<Vec<Token>, Diagnostic> {
     let b = src.as_bytes();
     let mut i = 0;
     let mut out = Vec::new();

@@ -3,11 +3,11 @@
 //! explicit-state builder producing [`ExplicitModel`] with Storm's state space,
 //! choices, labels and rewards (docs/models.md, "PRISM language models").
 
-pub mod build;
-pub mod expr;
-pub mod lexer;
-pub mod parse;
-pub mod program;
+pub(crate) mod build;
+pub(crate) mod expr;
+pub(crate) mod lexer;
+pub(crate) mod parse;
+pub(crate) mod program;
 
 pub use build::BuildOptions;
 pub use program::Program;
@@ -28,7 +28,7 @@ pub struct Built {
 }
 
 /// Parses and resolves PRISM text named `name` with constants `consts`.
-pub fn program_from_str(
+pub(crate) fn program_from_str(
     name: &str,
     text: &str,
     consts: &[(String, String)],
@@ -135,7 +135,7 @@ pub fn expression_states(
 /// label added for every proposition of `spec` that is not a label of the model: the
 /// states where it holds read as a PRISM expression (`F "s1=12 & s2=12"`). Returns the
 /// builder's warnings beside the model.
-pub fn load_smdp(
+pub(crate) fn load_smdp(
     path: &Path,
     consts: &[(String, String)],
     reading: &crate::smdp::explicit::SmdpReading,

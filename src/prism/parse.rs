@@ -71,7 +71,7 @@ pub enum Func {
 
 /// An expression node.
 #[derive(Clone, Debug, PartialEq)]
-pub enum ExprKind {
+pub(crate) enum ExprKind {
     /// Integer literal.
     Int(i64),
     /// Real literal.
@@ -94,7 +94,7 @@ pub enum ExprKind {
 
 /// An expression with its span.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Expr {
+pub(crate) struct Expr {
     /// What it is.
     pub kind: ExprKind,
     /// Where it is.
@@ -103,7 +103,7 @@ pub struct Expr {
 
 /// Declared type of a constant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ConstType {
+pub(crate) enum ConstType {
     /// `int`
     Int,
     /// `double` (also `rate`, `prob`, or no type)
@@ -114,7 +114,7 @@ pub enum ConstType {
 
 /// `const [type] name [= value];`
 #[derive(Clone, Debug, PartialEq)]
-pub struct ConstDecl {
+pub(crate) struct ConstDecl {
     /// Name.
     pub name: String,
     /// Declared type.
@@ -127,7 +127,7 @@ pub struct ConstDecl {
 
 /// Type of a state variable.
 #[derive(Clone, Debug, PartialEq)]
-pub enum VarType {
+pub(crate) enum VarType {
     /// `bool`
     Bool,
     /// `[lo..hi]`
@@ -136,7 +136,7 @@ pub enum VarType {
 
 /// `name : type [init e];`
 #[derive(Clone, Debug, PartialEq)]
-pub struct VarDecl {
+pub(crate) struct VarDecl {
     /// Name.
     pub name: String,
     /// Type.
@@ -149,7 +149,7 @@ pub struct VarDecl {
 
 /// `(x'=e)`
 #[derive(Clone, Debug, PartialEq)]
-pub struct Assign {
+pub(crate) struct Assign {
     /// Assigned variable.
     pub var: String,
     /// New value.
@@ -160,7 +160,7 @@ pub struct Assign {
 
 /// `p : (x'=…) & …`
 #[derive(Clone, Debug, PartialEq)]
-pub struct Update {
+pub(crate) struct Update {
     /// Probability or rate (`None`: 1).
     pub prob: Option<Expr>,
     /// Assignments.
@@ -169,7 +169,7 @@ pub struct Update {
 
 /// A command `[a] g -> updates;` (or `<> g -> rates;` in an MA).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Command {
+pub(crate) struct Command {
     /// Action label (`None`: unlabelled).
     pub action: Option<String>,
     /// A Markovian command `<>` of an MA.
@@ -184,7 +184,7 @@ pub struct Command {
 
 /// A module (renamed modules are expanded by the resolver).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Module {
+pub(crate) struct Module {
     /// Name.
     pub name: String,
     /// Local variables.
@@ -197,7 +197,7 @@ pub struct Module {
 
 /// `module B = A [x=y, …] endmodule`
 #[derive(Clone, Debug, PartialEq)]
-pub struct Renamed {
+pub(crate) struct Renamed {
     /// New module's name.
     pub name: String,
     /// Module copied.
@@ -212,7 +212,7 @@ pub struct Renamed {
 
 /// A module definition as written.
 #[derive(Clone, Debug, PartialEq)]
-pub enum ModuleDef {
+pub(crate) enum ModuleDef {
     /// Written out.
     Plain(Module),
     /// Copy of another with renaming.
@@ -221,7 +221,7 @@ pub enum ModuleDef {
 
 /// One reward item.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RewardItem {
+pub(crate) struct RewardItem {
     /// `None`: state reward; `Some(None)`: `[]` action reward; `Some(Some(a))`: `[a]`.
     pub action: Option<Option<String>>,
     /// Guard.
@@ -234,7 +234,7 @@ pub struct RewardItem {
 
 /// `rewards "name" … endrewards`
 #[derive(Clone, Debug, PartialEq)]
-pub struct RewardDecl {
+pub(crate) struct RewardDecl {
     /// Name (`""` if unnamed).
     pub name: String,
     /// Items.
@@ -245,7 +245,7 @@ pub struct RewardDecl {
 
 /// The program as parsed.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Ast {
+pub(crate) struct Ast {
     /// Model type (`None` if no keyword: PRISM then defaults to mdp).
     pub model_type: Option<ModelType>,
     /// Constants in order.
@@ -265,7 +265,7 @@ pub struct Ast {
 }
 
 /// Words that cannot be identifiers.
-pub const KEYWORDS: &[&str] = &[
+pub(crate) const KEYWORDS: &[&str] = &[
     "bool",
     "ceil",
     "const",
@@ -331,10 +331,10 @@ struct Parser<'a> {
 }
 
 /// Deepest expression nesting the parser accepts (it recurses once per level).
-pub const MAX_DEPTH: usize = 200;
+pub(crate) const MAX_DEPTH: usize = 200;
 
 /// Most binary operators one expression may chain (its syntax tree is that deep).
-pub const MAX_OPERATORS: usize = 1000;
+pub(crate) const MAX_OPERATORS: usize = 1000;
 
 impl<'a> Parser<'a> {
     /// A parser at the first token of `src` (named `name` in diagnostics).
@@ -351,13 +351,13 @@ impl<'a> Parser<'a> {
 }
 
 /// Parses `src` (named `name` in diagnostics).
-pub fn parse(name: &str, src: &str) -> Result<Ast, Diagnostic> {
+pub(crate) fn parse(name: &str, src: &str) -> Result<Ast, Diagnostic> {
     let mut p = Parser::new(name, src)?;
     p.program()
 }
 
 /// Parses a single expression (a quoted proposition), spans relative to `src`.
-pub fn parse_expression(name: &str, src: &str) -> Result<Expr, Diagnostic> {
+pub(crate) fn parse_expression(name: &str, src: &str) -> Result<Expr, Diagnostic> {
     let mut p = Parser::new(name, src)?;
     let e = p.expr()?;
     if p.peek() != &Tok::Eof {

@@ -117,13 +117,13 @@ fn line_of(src: &str, pos: usize) -> usize {
 /// bytes, about 100 MB, far beyond real models, whose formulas are small. Expanding a
 /// formula inside another one doubles its size, so without a budget a few hundred
 /// bytes exhaust memory.
-pub const MAX_EXPANDED_NODES: u64 = 1 << 21;
+pub(crate) const MAX_EXPANDED_NODES: u64 = 1 << 21;
 
 /// The deepest an expression may be once formulas are expanded: the deepest one
 /// expression the parser accepts ([`super::parse::MAX_OPERATORS`] chained operators
 /// inside [`super::parse::MAX_DEPTH`] levels). Nesting adds up across formulas, and
 /// everything after (compile, evaluate) recurses along it.
-pub const MAX_EXPANDED_DEPTH: usize = super::parse::MAX_OPERATORS + super::parse::MAX_DEPTH;
+pub(crate) const MAX_EXPANDED_DEPTH: usize = super::parse::MAX_OPERATORS + super::parse::MAX_DEPTH;
 
 /// The formulas of a program, each body with the formulas it uses expanded, and the
 /// budget ([`MAX_EXPANDED_NODES`], [`MAX_EXPANDED_DEPTH`]) every expansion of the
@@ -147,7 +147,7 @@ impl Default for Formulas {
 
 impl Formulas {
     /// Whether `name` is a formula.
-    pub fn contains_key(&self, name: &str) -> bool {
+    pub(crate) fn contains_key(&self, name: &str) -> bool {
         self.bodies.contains_key(name)
     }
 
@@ -293,7 +293,7 @@ impl Src<'_> {
 }
 
 /// Resolves a parsed program with the constant definitions `consts` (`name`, value text).
-pub fn resolve(
+pub(crate) fn resolve(
     ast: Ast,
     consts: &[(String, String)],
     name: &str,
@@ -1081,7 +1081,7 @@ fn coerce(v: Val, t: ConstType) -> Option<Val> {
 impl Program {
     /// Compiles a Boolean expression over the program's variables, constants and
     /// formulas (a quoted proposition); spans are relative to `text`.
-    pub fn compile_expression(&self, text: &str) -> Result<CExpr, Diagnostic> {
+    pub(crate) fn compile_expression(&self, text: &str) -> Result<CExpr, Diagnostic> {
         let e = parse_expression("<proposition>", text)?;
         let values: HashMap<String, Val> = self.constants.iter().cloned().collect();
         let var_index: HashMap<String, (u32, Ty)> = self

@@ -22,7 +22,7 @@ pub fn letter_of(smdp: &Smdp, aps: &[String], s: StateId) -> Letter {
 
 /// Automaton propositions that no model label contains; they are false everywhere
 /// (`kobuchi check` warns about them).
-pub fn missing_aps(smdp: &Smdp, d: &Dkcba) -> Vec<String> {
+pub(crate) fn missing_aps(smdp: &Smdp, d: &Dkcba) -> Vec<String> {
     let props = smdp.propositions();
     d.aps
         .iter()
@@ -121,13 +121,13 @@ fn to_u32(n: usize) -> u32 {
 /// Default bound on the transitions of S × F that the analyses will build: about
 /// 43 bytes each at peak (robot100, K = 20: 35 M transitions, 1.5 GB), so ~4.3 GB.
 /// `KOBUCHI_MAX_TRANSITIONS` overrides it; the CSR layout never allows more than 2^32.
-pub const MAX_PRODUCT_TRANSITIONS: u64 = 100_000_000;
+pub(crate) const MAX_PRODUCT_TRANSITIONS: u64 = 100_000_000;
 
 /// Refuses, with an input error naming the sizes, a product S × F whose transitions
 /// exceed [`MAX_PRODUCT_TRANSITIONS`] (or `KOBUCHI_MAX_TRANSITIONS`), so a too large
 /// model ends with a message rather than an aborted allocation. This is the bound for
 /// [`full`]; the reachable product counts only itself ([`reachable_within`]).
-pub fn check_size(smdp: &Smdp, d: &Dkcba) -> crate::Result<()> {
+pub(crate) fn check_size(smdp: &Smdp, d: &Dkcba) -> crate::Result<()> {
     let outcomes: u64 = smdp
         .choices
         .iter()
@@ -150,7 +150,7 @@ pub fn check_size(smdp: &Smdp, d: &Dkcba) -> crate::Result<()> {
 /// (nothing built: `None`); for the reachable one an exploration by [`reachable_within`]
 /// against [`transition_limit`] (only the reachable part counts), whose product is
 /// returned so that the analysis need not build it again.
-pub fn check_size_for(
+pub(crate) fn check_size_for(
     smdp: &Smdp,
     d: &Dkcba,
     kind: super::ProductKind,

@@ -30,12 +30,12 @@ pub struct ChoiceRange {
 impl ChoiceRange {
     /// The choices `start..end`.
     #[inline]
-    pub fn new(start: u32, end: u32) -> Self {
+    pub(crate) fn new(start: u32, end: u32) -> Self {
         ChoiceRange { start, end }
     }
     /// Whether `c` is one of these choices.
     #[inline]
-    pub fn contains(&self, c: ProdChoice) -> bool {
+    pub(crate) fn contains(&self, c: ProdChoice) -> bool {
         (self.start..self.end).contains(&c.0)
     }
     /// The first choice (whether or not the range is empty).
@@ -43,21 +43,10 @@ impl ChoiceRange {
     pub fn first(&self) -> ProdChoice {
         ProdChoice(self.start)
     }
-    /// The `i`-th choice of the range (`i` below its length).
-    #[inline]
-    pub fn nth_choice(&self, i: u32) -> ProdChoice {
-        debug_assert!(self.start + i < self.end);
-        ProdChoice(self.start + i)
-    }
     /// The choice numbers `start..end` as integers.
     #[inline]
     pub fn raw(&self) -> std::ops::Range<u32> {
         self.start..self.end
-    }
-    /// The position of `c` among these choices (the model's choice order).
-    #[inline]
-    pub fn offset(&self, c: ProdChoice) -> u32 {
-        c.0 - self.start
     }
 }
 

@@ -4,7 +4,7 @@
 //! Every product state projects back to (model state, automaton state).
 
 pub mod build;
-pub mod ids;
+pub(crate) mod ids;
 pub mod pred;
 pub mod sim;
 
@@ -128,7 +128,7 @@ impl Product {
     }
     /// States reachable from the initial one in BFS order (successors in choice
     /// order): the one reachability routine, and a stable order for listings.
-    pub fn bfs_order(&self) -> Vec<ProdState> {
+    pub(crate) fn bfs_order(&self) -> Vec<ProdState> {
         let mut seen = StateSet::with_capacity(self.num_states());
         let mut order = vec![self.initial];
         seen.insert(self.initial);
@@ -155,7 +155,7 @@ impl Product {
         seen
     }
     /// The state owning each choice (the inverse of `choice_start`).
-    pub fn choice_owner(&self) -> ChoiceVec<ProdState> {
+    pub(crate) fn choice_owner(&self) -> ChoiceVec<ProdState> {
         let mut owner = ChoiceVec::with_capacity(self.num_choices());
         for s in self.states() {
             for _ in self.choices(s) {

@@ -17,7 +17,7 @@ pub struct Predecessors {
 
 impl Predecessors {
     /// Builds the reverse relation by counting sort (linear time).
-    pub fn new(p: &Product) -> Self {
+    pub(crate) fn new(p: &Product) -> Self {
         let (start, choice) = crate::graph::group_by_key(p.num_states(), || {
             (0..p.num_choices() as u32)
                 .flat_map(move |c| p.succs(ProdChoice(c)).map(move |e| (p.succ_target[e].0, c)))
@@ -30,7 +30,7 @@ impl Predecessors {
     }
     /// The choices leading into state `t`.
     #[inline]
-    pub fn of(&self, t: ProdState) -> &[ProdChoice] {
+    pub(crate) fn of(&self, t: ProdState) -> &[ProdChoice] {
         &self.choice[self.start[t.index()] as usize..self.start[t.index() + 1] as usize]
     }
 }

@@ -61,7 +61,7 @@ pub struct BatchSim {
 }
 
 /// Stream `i` of `seed`: the random stream of environment `i`.
-pub fn env_rng(seed: u64, i: usize) -> ChaCha8Rng {
+pub(crate) fn env_rng(seed: u64, i: usize) -> ChaCha8Rng {
     let mut r = ChaCha8Rng::seed_from_u64(seed);
     r.set_stream(i as u64);
     r
