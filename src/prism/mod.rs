@@ -28,7 +28,7 @@ pub struct Built {
 }
 
 /// Parses and resolves PRISM text named `name` with constants `consts`.
-pub(crate) fn program_from_str(
+pub fn program_from_str(
     name: &str,
     text: &str,
     consts: &[(String, String)],
