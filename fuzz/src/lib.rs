@@ -50,8 +50,12 @@ pub fn ltl(data: &[u8]) {
 /// A TOML model, explicit or grid form, with or without `[spec]`.
 pub fn toml_model(data: &[u8]) {
     let Some(t) = text(data) else { return };
-    if let Ok(m) = kobuchi::smdp::parse::parse_model("fuzz.toml", t) {
-        // What was accepted is a model: its writer's output reads back to it.
+    if let Ok(m) = kobuchi::smdp::parse::parse_model("fuzz.toml", t)
+        && m.states.len() <= 20_000
+    {
+        // What was accepted is a model: its writer's output reads back to it (below
+        // 2·10⁴ states: `size = 961` in a grid is a 923 521-state model, read in a
+        // fraction of a second, but written out cell by cell and read again in 1.2 s).
         let again = kobuchi::smdp::write::to_toml(&m);
         let back = kobuchi::smdp::parse::parse_model("again.toml", &again)
             .unwrap_or_else(|e| panic!("the written model does not read back: {e}\n{again}"));
