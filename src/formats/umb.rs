@@ -971,9 +971,10 @@ pub fn to_umb(m: &ExplicitModel) -> crate::Result<Vec<u8>> {
             m.choices(s).len()
         )));
     }
-    let mut files = transition_files(m, players > 0);
+    let n = m.num_states as usize;
+    let mut files = transition_files(m, n, players > 0);
     let num_actions = action_files(m, &mut files);
-    let annotations = annotation_files(m, &mut files);
+    let annotations = annotation_files(m, n, &mut files);
     let continuous = matches!(m.model_type, ModelType::Ctmc | ModelType::Ma);
     let mut ts = json!({
         "time": time,
@@ -1012,9 +1013,8 @@ pub fn to_umb(m: &ExplicitModel) -> crate::Result<Vec<u8>> {
 
 /// The members of the transition system: choice offsets (with `choices`), initial
 /// states, Markovian states and exit rates (continuous time), branches, targets and
-/// probabilities (rates divided by the exit rate).
-fn transition_files(m: &ExplicitModel, choices: bool) -> Vec<(String, Vec<u8>)> {
-    let n = m.num_states as usize;
+/// probabilities (rates divided by the exit rate), for `n` states.
+fn transition_files(m: &ExplicitModel, n: usize, choices: bool) -> Vec<(String, Vec<u8>)> {
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     if choices {
         files.push((
@@ -1096,9 +1096,9 @@ fn action_files(m: &ExplicitModel, files: &mut Vec<(String, Vec<u8>)>) -> usize 
 /// without values being 0 on states), with their entries of the index's annotations.
 fn annotation_files(
     m: &ExplicitModel,
+    n: usize,
     files: &mut Vec<(String, Vec<u8>)>,
 ) -> serde_json::Map<String, Json> {
-    let n = m.num_states as usize;
     let mut annotations = serde_json::Map::new();
     let mut used = std::collections::HashSet::new();
     let mut aps = serde_json::Map::new();

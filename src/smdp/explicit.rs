@@ -273,7 +273,7 @@ impl ExplicitModel {
         if n == 0 {
             return Err("the model has no states".into());
         }
-        let dwell_of = self.dwell_reward(reading)?;
+        let dwell_of = self.dwell_reward(reading, n)?;
         let mut actions: Vec<String> = Vec::new();
         let mut action_index = std::collections::HashMap::<String, u32>::new();
         let mut intern = |name: String| -> ActionId {
@@ -352,8 +352,12 @@ impl ExplicitModel {
     }
 
     /// The state and action values of the reward structure `reading.dwell_reward`
-    /// names, if any (state values 0 when it has none).
-    fn dwell_reward(&self, reading: &SmdpReading) -> Result<Option<DwellReward<'_>>, String> {
+    /// names, if any (state values 0 on the `n` states when it has none).
+    fn dwell_reward(
+        &self,
+        reading: &SmdpReading,
+        n: usize,
+    ) -> Result<Option<DwellReward<'_>>, String> {
         let Some(name) = &reading.dwell_reward else {
             return Ok(None);
         };
@@ -376,10 +380,7 @@ impl ExplicitModel {
                     }
                 )
             })?;
-        let state = r
-            .state
-            .clone()
-            .unwrap_or_else(|| vec![0.0; self.num_states as usize]);
+        let state = r.state.clone().unwrap_or_else(|| vec![0.0; n]);
         Ok(Some((state, r.action.as_ref())))
     }
 
