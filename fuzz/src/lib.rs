@@ -20,7 +20,19 @@ use kobuchi::problem::settings::Settings;
 use rand::SeedableRng;
 use std::sync::OnceLock;
 
+pub mod prism_program;
+pub mod toml_text;
 mod umb_archive;
+
+/// `num` in `den`, drawn from the input; false once the input is used up (where
+/// `Unstructured::ratio` would say true to every later question: a generator asking
+/// "add one more rare thing?" would then add every rare thing).
+pub(crate) fn chance(u: &mut Unstructured<'_>, num: u16, den: u16) -> arbitrary::Result<bool> {
+    if u.is_empty() {
+        return Ok(false);
+    }
+    u.ratio(num, den)
+}
 
 /// Text inputs: the bytes as UTF-8 (a reader of text never sees other bytes: the CLI
 /// refuses them first, `smdp::parse::utf8_text`).
@@ -51,6 +63,15 @@ pub fn toml_model(data: &[u8]) {
     }
 }
 
+/// A TOML model drawn by [`toml_text`] (valid TOML by construction, fuzzed content),
+/// through the `toml_model` target's body.
+pub fn toml_structured(data: &[u8]) {
+    let mut u = Unstructured::new(data);
+    if let Ok(t) = toml_text::model(&mut u) {
+        toml_model(t.as_bytes());
+    }
+}
+
 /// The PRISM builder's budgets in the fuzzer: far above what a fuzzed program reaches
 /// without a blow-up, far below what takes a second.
 pub fn prism_options() -> BuildOptions {
@@ -68,12 +89,80 @@ pub fn prism(data: &[u8]) {
     }
 }
 
+/// A PRISM program drawn by [`prism_program`] (parses by construction), built under the
+/// fuzzing budget; a built model is well formed, the build is deterministic, and the
+/// model's DRN goes through the DRN target.
+pub fn prism_structured(data: &[u8]) {
+    let mut u = Unstructured::new(data);
+    let Ok(t) = prism_program::program(&mut u) else {
+        return;
+    };
+    let Ok(built) = build_str("fuzz.prism", &t, &[], &prism_options()) else {
+        return;
+    };
+    let m = &built.model;
+    well_formed(m, &t);
+    let again = build_str("fuzz.prism", &t, &[], &prism_options()).expect("builds again");
+    assert!(
+        kobuchi::formats::drn::to_drn(&again.model).ok() == kobuchi::formats::drn::to_drn(m).ok(),
+        "two builds of one program differ\n{t}"
+    );
+    // The written DRN through the DRN target (the writer's `// Model:` comment is not
+    // data, so identity is asserted from the first read on).
+    if let Ok(out) = kobuchi::formats::drn::to_drn(m) {
+        let back = kobuchi::formats::drn::read_drn("built.drn", &out)
+            .unwrap_or_else(|e| panic!("the built model's DRN does not read: {e}\n{out}"));
+        drn_round_trip(&back);
+    }
+}
+
+/// What every built model satisfies: CSR offsets that fit, targets in range, initial
+/// states, and every probability distribution summing to one (rates positive).
+fn well_formed(m: &kobuchi::smdp::explicit::ExplicitModel, program: &str) {
+    let n = m.num_states as usize;
+    assert_eq!(m.choice_start.len(), n + 1, "choice offsets\n{program}");
+    assert!(!m.initial.is_empty(), "no initial state\n{program}");
+    assert!(
+        m.initial.iter().all(|&i| (i as usize) < n),
+        "initial out of range"
+    );
+    let choices = m.choice_start[n] as usize;
+    assert_eq!(m.entry_start.len(), choices + 1, "entry offsets\n{program}");
+    assert!(
+        m.entry_target.iter().all(|&t| (t as usize) < n),
+        "target out of range"
+    );
+    for s in 0..n {
+        let rates = m.markovian.get(s).copied().unwrap_or(false);
+        let first = m.choice_start[s] as usize;
+        for c in first..m.choice_start[s + 1] as usize {
+            let vals = &m.entry_value[m.entry_start[c] as usize..m.entry_start[c + 1] as usize];
+            assert!(
+                vals.iter().all(|v| v.is_finite() && *v > 0.0),
+                "a value ≤ 0 or not finite\n{program}"
+            );
+            if !(rates && c == first) {
+                let sum: f64 = vals.iter().sum();
+                assert!(
+                    (sum - 1.0).abs() <= 1e-6,
+                    "state {s} choice {c} sums to {sum}\n{program}"
+                );
+            }
+        }
+    }
+}
+
 /// A DRN file; an accepted model's DRN reads back to the same DRN.
 pub fn drn(data: &[u8]) {
     let Some(t) = text(data) else { return };
-    if let Ok(m) = kobuchi::formats::drn::read_drn("fuzz.drn", t)
-        && let Ok(out) = kobuchi::formats::drn::to_drn(&m)
-    {
+    if let Ok(m) = kobuchi::formats::drn::read_drn("fuzz.drn", t) {
+        drn_round_trip(&m);
+    }
+}
+
+/// DRN write ∘ read is the identity on written files.
+fn drn_round_trip(m: &kobuchi::smdp::explicit::ExplicitModel) {
+    if let Ok(out) = kobuchi::formats::drn::to_drn(m) {
         let back = kobuchi::formats::drn::read_drn("again.drn", &out)
             .unwrap_or_else(|e| panic!("the written DRN does not read back: {e}\n{out}"));
         let again = kobuchi::formats::drn::to_drn(&back).expect("writes again");
@@ -88,13 +177,41 @@ pub fn umb(data: &[u8]) {
     }
 }
 
-/// UMB write ∘ read is the identity on written archives.
+/// UMB write ∘ read is the identity on written archives — exactly, except for the
+/// values of Markovian states: UMB stores an exit rate and branch probabilities, so a
+/// rate r read back is e·(r/e) with e = Σ r, which may differ from r in the last bits.
+/// There the model read back must equal the one written but for values within a
+/// relative 10⁻¹⁴.
 fn umb_round_trip(m: &kobuchi::smdp::explicit::ExplicitModel) {
     let Ok(out) = to_umb(m) else { return };
     let back = read_umb("again.umb", &out)
         .unwrap_or_else(|e| panic!("the written archive does not read back: {e}"));
     let again = to_umb(&back).expect("writes again");
-    assert!(again == out, "UMB write ∘ read is not the identity");
+    if again == out {
+        return;
+    }
+    let twice = read_umb("twice.umb", &again)
+        .unwrap_or_else(|e| panic!("the archive written twice does not read back: {e}"));
+    let rates = back.model_type == kobuchi::smdp::explicit::ModelType::Ctmc
+        || back.markovian.iter().any(|&b| b);
+    let close = back.entry_value.len() == twice.entry_value.len()
+        && back
+            .entry_value
+            .iter()
+            .zip(&twice.entry_value)
+            .all(|(x, y)| (x - y).abs() <= 1e-14 * x.abs().max(y.abs()));
+    let mut same_but_values = twice.clone();
+    same_but_values.entry_value.clone_from(&back.entry_value);
+    if rates && close && same_but_values == back {
+        return;
+    }
+    let (a, b) = (umb_archive::members(&out), umb_archive::members(&again));
+    let differ: Vec<&String> = a
+        .iter()
+        .filter(|m| !b.contains(m))
+        .map(|(n, _)| n)
+        .collect();
+    panic!("UMB write ∘ read is not the identity; members that differ: {differ:?}");
 }
 
 /// A valid tar whose index.json fields and array lengths are fuzzed (see
@@ -159,6 +276,12 @@ fn hoa_invariants(nba: &kobuchi::automata::nba::Nba) {
             assert!((*t as usize) < n, "edge target out of range");
         }
     }
+    // The export round trip only below 10⁵ states (the reader's own limit is
+    // `automata::hoa::MAX_STATES` = 10⁶: a file declaring 967 295 states and no edges
+    // reads in 0.4 s, and writing and reading it again would triple that).
+    if n > 100_000 {
+        return;
+    }
     let out = kobuchi::export::hoa::nba_to_hoa(nba, "again");
     let back = parse_hoa("again.hoa", &out, None)
         .unwrap_or_else(|e| panic!("the exported automaton does not read back: {e}\n{out}"));
@@ -212,7 +335,8 @@ fn label_text(l: &LabelAst, n_aps: u8, depth: u32) -> String {
     }
 }
 
-fn hoa_text(u: &mut Unstructured<'_>) -> arbitrary::Result<String> {
+/// The HOA text `hoa_structured` makes of its input.
+pub fn hoa_text(u: &mut Unstructured<'_>) -> arbitrary::Result<String> {
     let n_states = u.int_in_range(1..=5u32)?;
     let n_aps = u.int_in_range(0..=4u8)?;
     let n_sets = u.int_in_range(0..=200u32)?;
@@ -329,7 +453,8 @@ pub fn det(data: &[u8]) {
 
 /// Formula × small random model → product → exact check, asserting what must hold:
 /// Pr_max in [0, 1]; W ⊆ {Pr_max = 1}; the exact value of the optimal policy is Pr_max;
-/// the LP and the interval iteration agree. The formula is the first line (over p0, p1,
+/// the LP and the interval iteration agree; B written as HOA and read back gives the
+/// same answer. The formula is the first line (over p0, p1,
 /// at most 48 bytes); the model is drawn from the seed the other bytes make.
 pub fn invariant(data: &[u8]) {
     let Some(t) = text(data) else { return };
@@ -392,13 +517,50 @@ fn check_invariants(phi: &Formula, seed_bytes: &[u8]) {
             "state {s}: LP {x} vs interval iteration {y}"
         );
     }
+    same_answer_for_an_equivalent_automaton(&smdp, &t.nba, k, &a, &params);
 }
 
+/// B written as HOA, read back, determinised and minimised again is the same language,
+/// so the product from the initial state has the same answer: the initial state in W
+/// or not, the same Pr_max (to rounding: the automaton's numbering may differ).
+fn same_answer_for_an_equivalent_automaton(
+    smdp: &kobuchi::smdp::Smdp,
+    nba: &kobuchi::automata::nba::Nba,
+    k: u32,
+    a: &kobuchi::exact::analysis::Analysis,
+    params: &Params,
+) {
+    let hoa = kobuchi::export::hoa::nba_to_hoa(nba, "b");
+    let back = parse_hoa("b.hoa", &hoa, Some(&nba.aps))
+        .unwrap_or_else(|e| panic!("B's HOA does not read back: {e}\n{hoa}"));
+    let Ok(full) = kobuchi::automata::counting::try_determinise(&back.nba, k) else {
+        panic!("det(B,K) of B read back fails where B's succeeded\n{hoa}");
+    };
+    let d = kobuchi::automata::minimise::minimise(&full);
+    let b = analyse(smdp, &d, params);
+    let (ia, ib) = (a.product.initial, b.product.initial);
+    assert_eq!(
+        a.winning.states.contains(ia.index()),
+        b.winning.states.contains(ib.index()),
+        "the initial state is in W for B and not for B read back (or the reverse)\n{hoa}"
+    );
+    let (x, y) = (a.reach.values[ia], b.reach.values[ib]);
+    assert!(
+        (x - y).abs() <= 1e-9,
+        "Pr_max {x} for B, {y} for B read back from HOA\n{hoa}"
+    );
+}
+
+/// A target: its name and its body.
+pub type Target = (&'static str, fn(&[u8]));
+
 /// Every target by name, for the replay test and `run.sh`.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[Target] = &[
     ("ltl", ltl),
     ("toml_model", toml_model),
+    ("toml_structured", toml_structured),
     ("prism", prism),
+    ("prism_structured", prism_structured),
     ("drn", drn),
     ("umb", umb),
     ("umb_structured", umb_structured),
