@@ -135,8 +135,8 @@ pub(super) fn refine(
     let n = sim.len();
     let mut queued = FixedBitSet::with_capacity(n * n);
     let mut work: Vec<(u32, u32)> = Vec::new();
-    for q in 0..n {
-        for r in sim[q].ones() {
+    for (q, row) in sim.iter().enumerate() {
+        for r in row.ones() {
             if q != r {
                 queued.insert(q * n + r);
                 work.push((q as u32, r as u32));
