@@ -360,3 +360,24 @@ fn f01_prism_ctmc_command_with_rates_all_zero() {
         .map_err(|e| e.to_string())
         .expect("its DRN reads back");
 }
+
+/// prism_structured: a reward whose expression is not finite in some state (here
+/// log(0) = −∞ and 0/0 = NaN) was built into the model, whose DRN then did not read
+/// back. It is a located error naming the state, as a probability that is not finite.
+#[test]
+fn f02_prism_reward_not_finite() {
+    for (value, shown) in [("log(x, 2)", "-inf"), ("x/x", "NaN")] {
+        let text = format!(
+            "dtmc\nmodule M\n  x : [0..1] init 1;\n  [] true -> (x'=0);\nendmodule\nrewards \"r\"\n  true : {value};\nendrewards\n"
+        );
+        let e = build_str("rew.pm", &text, &[], &BuildOptions::default())
+            .err()
+            .expect("refused");
+        let msg = e.to_string();
+        assert!(
+            msg.contains(&format!("reward {shown} in state x=0")),
+            "{msg}"
+        );
+        assert!(msg.contains("rew.pm:7:10"), "{msg}");
+    }
+}

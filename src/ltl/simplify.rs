@@ -273,6 +273,44 @@ pub(crate) const RULES: &[(&str, Rule)] = &[
         Ltl::Globally(a) if universal(a) => Some((**a).clone()),
         _ => None,
     }),
+    // X under G F or F G, or under G of an eventuality (F of a forward-closed φ),
+    // goes: G F X a = G F a, F G X a = F G a, G X φ = G φ for φ ≡ F φ, F X φ = F φ
+    // for φ ≡ G φ (each is X G F a = G F a once X is pulled out: G X φ = X G φ).
+    // Without them G F X¹³ a makes a tableau track 2¹³ pending X obligations.
+    ("gf-next", |f| match f {
+        Ltl::Globally(a) => match &**a {
+            Ltl::Finally(b) => match &**b {
+                Ltl::Next(c) => Some(Ltl::globally(Ltl::finally((**c).clone()))),
+                _ => None,
+            },
+            _ => None,
+        },
+        _ => None,
+    }),
+    ("fg-next", |f| match f {
+        Ltl::Finally(a) => match &**a {
+            Ltl::Globally(b) => match &**b {
+                Ltl::Next(c) => Some(Ltl::finally(Ltl::globally((**c).clone()))),
+                _ => None,
+            },
+            _ => None,
+        },
+        _ => None,
+    }),
+    ("globally-next-eventual", |f| match f {
+        Ltl::Globally(a) => match &**a {
+            Ltl::Next(b) if eventual(b) => Some(Ltl::globally((**b).clone())),
+            _ => None,
+        },
+        _ => None,
+    }),
+    ("finally-next-universal", |f| match f {
+        Ltl::Finally(a) => match &**a {
+            Ltl::Next(b) if universal(b) => Some(Ltl::finally((**b).clone())),
+            _ => None,
+        },
+        _ => None,
+    }),
     // X φ = φ for a suffix-invariant φ: X F G p = F G p, X G F p = G F p
     ("next-suffix-invariant", |f| match f {
         Ltl::Next(a) if suffix_invariant(a) => Some((**a).clone()),
@@ -771,6 +809,16 @@ mod tests {
             ("weak-until-const", Ltl::weak_until(False, x.clone())),
             ("weak-until-const", Ltl::weak_until(x.clone(), False)),
             ("weak-until-self", Ltl::weak_until(x.clone(), x.clone())),
+            ("gf-next", Ltl::globally(Ltl::finally(Ltl::next(x.clone())))),
+            ("fg-next", Ltl::finally(Ltl::globally(Ltl::next(x.clone())))),
+            (
+                "globally-next-eventual",
+                Ltl::globally(Ltl::next(Ltl::finally(x.clone()))),
+            ),
+            (
+                "finally-next-universal",
+                Ltl::finally(Ltl::next(Ltl::globally(x.clone()))),
+            ),
             ("release-const", Ltl::release(x.clone(), True)),
             ("release-const", Ltl::release(x.clone(), False)),
             ("release-const", Ltl::release(True, x.clone())),

@@ -749,7 +749,18 @@ fn reward_sum<'a>(
     for it in items {
         let eval_err = |e| ctx.eval_err(e, vals);
         if it.guard.eval_bool(vals).map_err(eval_err)? {
-            t += it.value.eval_real(vals).map_err(eval_err)?;
+            let v = it.value.eval_real(vals).map_err(eval_err)?;
+            if !v.is_finite() {
+                let p = ctx.p;
+                return Err(Diagnostic::new(
+                    &p.source_name,
+                    &p.source,
+                    it.value.span,
+                    format!("reward {v} in state {}", name_of(p, vals)),
+                )
+                .hint("a reward is a finite number"));
+            }
+            t += v;
         }
     }
     Ok(t)
