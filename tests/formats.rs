@@ -459,3 +459,59 @@ proptest! {
         }
     }
 }
+
+/// Every reader has the one tolerance on probability sums, `smdp::SUM_TOLERANCE`
+/// (1e-6): a choice summing to 1 − 5e-7 is read by DRN, PRISM explicit, UMB and TOML
+/// alike, one summing to 1 − 2e-6 is refused by each (PRISM: tests/prism_storm.rs).
+#[test]
+fn every_reader_has_the_one_sum_tolerance() {
+    use kobuchi::smdp::explicit::SmdpReading;
+    assert_eq!(kobuchi::smdp::SUM_TOLERANCE, 1e-6);
+    let src = "mdp\nmodule m\n  x : [0..2] init 0;\n  [go] x=0 -> 0.5:(x'=1) + 0.5:(x'=2);\n  \
+               [] x>0 -> true;\nendmodule\n";
+    let base = kobuchi::prism::build_str("<m>", src, &[], &Default::default())
+        .expect("builds")
+        .model;
+    for (d, ok) in [(5e-7, true), (2e-6, false)] {
+        let mut m = base.clone();
+        let e = (0..m.entry_value.len())
+            .find(|&e| m.entry_value[e] == 0.5)
+            .expect("an entry of 0.5");
+        m.entry_value[e] = 0.5 - d;
+        let read = |m: Result<ExplicitModel, String>| {
+            m.and_then(|m| m.to_smdp(&SmdpReading::default()).map(|_| ()))
+        };
+        let drn =
+            read(drn::read_drn("<drn>", &drn::to_drn(&m).unwrap()).map_err(|e| e.to_string()));
+        let umb =
+            read(umb::read_umb("<umb>", &umb::to_umb(&m).unwrap()).map_err(|e| e.to_string()));
+        let files = explicit::to_explicit(&m).unwrap();
+        let get = |ext: &str| {
+            files
+                .iter()
+                .find(|(e, _)| e == ext)
+                .map(|(e, t)| explicit::Source { name: e, text: t })
+        };
+        let inputs = explicit::Inputs {
+            tra: get("tra"),
+            lab: get("lab"),
+            sta: get("sta"),
+            srew: vec![],
+            trew: vec![],
+        };
+        let tra = read(explicit::read(&inputs, false).map_err(|e| e.to_string()));
+        let toml = format!(
+            "name = \"t\"\ninitial = \"a\"\ndwell = {{ dist = \"deterministic\", value = 1.0 }}\nactions = [\"go\"]\n[[states]]\nname = \"a\"\n\
+             [[states]]\nname = \"b\"\n[[transitions]]\nfrom = \"a\"\naction = \"go\"\nto = \"a\"\n\
+             prob = 0.5\n[[transitions]]\nfrom = \"a\"\naction = \"go\"\nto = \"b\"\nprob = {}\n\
+             [[transitions]]\nfrom = \"b\"\naction = \"go\"\nto = \"b\"\nprob = 1.0\n",
+            0.5 - d
+        );
+        let toml = kobuchi::smdp::parse::parse_model("<toml>", &toml)
+            .map(|_| ())
+            .map_err(|e| e.to_string());
+        for (what, r) in [("drn", drn), ("umb", umb), ("tra", tra), ("toml", toml)] {
+            assert_eq!(r.is_ok(), ok, "{what} with a sum of 1 − {d}: {r:?}");
+        }
+    }
+}

@@ -800,3 +800,132 @@ fn outcomes_merging_onto_one_target_are_summed_as_storm_does() {
         );
     }
 }
+
+/// One tolerance on probability sums (`kobuchi::smdp::SUM_TOLERANCE`, Storm's default
+/// precision 1e-6): a command summing to 1 − 5e-7 is read as written, outcomes merging
+/// onto one target to 1 + 5e-7 are clamped to 1, with Storm's state, choice and
+/// transition counts and its value of `Pmax=? [F<=1 "b"]`; a sum of 1 − 2e-6 is refused
+/// at the command's file, line and column.
+#[test]
+fn probability_sums_have_one_tolerance_as_storm_reads_them() {
+    let Some(py) = oracle::python("stormpy") else {
+        return;
+    };
+    let tol = kobuchi::smdp::SUM_TOLERANCE;
+    assert_eq!(tol, 1e-6);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let model = |d: &str| {
+        format!(
+            "mdp\nmodule m\n  x : [0..3] init 0;\n  \
+             [go] x=0 -> 0.5:(x'=1) + (0.5-{d}):(x'=2);\n  \
+             [up] x=0 -> 0.5:(x'=3) + (0.5+5e-7):(x'=3);\n  \
+             [] x>0 -> true;\nendmodule\nlabel \"b\" = x=2;\nlabel \"c\" = x=3;\n"
+        )
+    };
+    let within = dir.path().join("within.nm");
+    std::fs::write(&within, model("5e-7")).expect("write");
+    let path = within.display().to_string();
+    let res = storm(
+        &py,
+        &[
+            json!({"path": path, "consts": "", "compat": true, "mp": true,
+                 "props": ["Pmax=? [F<=1 \"b\"]", "Pmax=? [F<=1 \"c\"]"]}),
+        ],
+    );
+    assert!(res[0].get("error").is_none(), "Storm: {}", res[0]["error"]);
+    let m = build(&within, "").unwrap_or_else(|e| panic!("{e}")).model;
+    assert_eq!(
+        json!([m.num_states, m.num_choices(), m.num_transitions()]),
+        json!([res[0]["states"], res[0]["choices"], res[0]["transitions"]])
+    );
+    for (spec, want, exact) in [
+        (
+            "F \"b\"",
+            res[0]["values"][0].as_f64().expect("a value"),
+            false,
+        ),
+        ("F \"c\"", 1.0, true),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_kobuchi"))
+            .args([
+                "check", &path, "--spec", spec, "-k", "2", "--format", "json",
+            ])
+            .output()
+            .expect("kobuchi runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j: Value = serde_json::from_slice(&o.stdout).expect("json");
+        let ours = j["initial"]["sat_prob"].as_f64().expect("number");
+        if exact {
+            // Storm keeps 1 + 5e-7 (it does not clamp); kobuchi's probability is 1.
+            let theirs = res[0]["values"][1].as_f64().expect("a value");
+            assert!((theirs - 1.0).abs() <= tol, "Storm {theirs}");
+            assert_eq!(ours, want, "{spec}");
+        } else {
+            assert!((want - (0.5 - 5e-7)).abs() <= 1e-15, "Storm {want}");
+            assert!(
+                (ours - want).abs() <= 1e-15,
+                "{spec}: {ours} vs Storm {want}"
+            );
+        }
+    }
+    let beyond = dir.path().join("beyond.nm");
+    std::fs::write(&beyond, model("2e-6")).expect("write");
+    let o = Command::new(env!("CARGO_BIN_EXE_kobuchi"))
+        .args([
+            "check",
+            &beyond.display().to_string(),
+            "--spec",
+            "F \"b\"",
+            "-k",
+            "2",
+        ])
+        .output()
+        .expect("kobuchi runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!("{}:4:", beyond.display()))
+            && err.contains("sum to 0.99999")
+            && err.contains("tolerance 1e-6"),
+        "{err}"
+    );
+}
+
+/// `const int W = G/2;` is read when the value is whole, as Storm reads it (Storm's
+/// state and transition counts); with an odd G it stays a type error located at the
+/// expression (Storm truncates; docs/models.md says why kobuchi does not).
+#[test]
+fn int_constant_defined_by_a_whole_division_is_an_int() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let model = |g: u32| {
+        format!(
+            "mdp\nconst int G = {g};\nconst int W = G/2;\nmodule m\n  x : [0..W] init 0;\n  \
+             [a] x<W -> 0.5:(x'=x+1) + 0.5:(x'=x);\n  [a] x=W -> true;\nendmodule\n"
+        )
+    };
+    let even = dir.path().join("even.nm");
+    std::fs::write(&even, model(10)).expect("write");
+    let m = build(&even, "").unwrap_or_else(|e| panic!("{e}")).model;
+    if let Some(py) = oracle::python("stormpy") {
+        let res = storm(
+            &py,
+            &[
+                json!({"path": even.display().to_string(), "consts": "", "compat": true, "mp": true, "props": []}),
+            ],
+        );
+        assert_eq!(
+            json!([m.num_states, m.num_transitions()]),
+            json!([res[0]["states"], res[0]["transitions"]])
+        );
+    }
+    assert_eq!(m.num_states, 6, "x in 0..=5");
+    let odd = dir.path().join("odd.nm");
+    std::fs::write(&odd, model(7)).expect("write");
+    let e = build(&odd, "").err().expect("3.5 is no int").to_string();
+    assert!(
+        e.contains("odd.nm:3:15")
+            && e.contains("expected a value of type int")
+            && e.contains("double (3.5, not a whole number)"),
+        "{e}"
+    );
+}

@@ -16,7 +16,7 @@ use std::path::Path;
 
 /// Tolerance on the sum of a choice's probabilities (Storm's double exports keep 10
 /// significant digits).
-pub const SUM_TOLERANCE: f64 = 1e-6;
+use crate::smdp::SUM_TOLERANCE;
 
 /// One line of the input: its byte offset and its text without the line break.
 #[derive(Clone, Copy)]
@@ -385,7 +385,7 @@ impl Body<'_, '_> {
                         span,
                         format!("the probabilities of this action sum to {sum}, not 1"),
                     )
-                    .hint(format!("the tolerance is {SUM_TOLERANCE}")));
+                    .hint(format!("the tolerance is {SUM_TOLERANCE:e}")));
             }
         }
         Ok(())

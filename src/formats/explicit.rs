@@ -241,7 +241,7 @@ impl TraRows<'_> {
         {
             let c = m.choice_label.len() - 1;
             let sum: f64 = m.entry_value[m.entry_start[c] as usize..].iter().sum();
-            if (sum - 1.0).abs() > super::drn::SUM_TOLERANCE {
+            if (sum - 1.0).abs() > crate::smdp::SUM_TOLERANCE {
                 return Err(err(
                     tra,
                     *sp,
@@ -302,7 +302,7 @@ impl TraRows<'_> {
                 ));
             }
         }
-        if v < 0.0 || (model_type != ModelType::Ctmc && v > 1.0 + super::drn::SUM_TOLERANCE) {
+        if v < 0.0 || (model_type != ModelType::Ctmc && v > 1.0 + crate::smdp::SUM_TOLERANCE) {
             return Err(err(
                 tra,
                 vw.1,

@@ -21,8 +21,8 @@ use crate::diag::{Diagnostic, Span};
 use crate::product::{ProdChoice, ProdState, Product, StateVec};
 use crate::smdp::Smdp;
 
-/// Tolerance on Σ probabilities = 1 of one state's distribution.
-pub const SUM_TOLERANCE: f64 = 1e-9;
+/// Tolerance on Σ probabilities = 1 of one state's distribution: the readers' one.
+pub use crate::smdp::SUM_TOLERANCE;
 
 /// A (possibly randomised) memoryful policy on a product: per product state undefined
 /// or a distribution over the state's product choices, as (global choice index,

@@ -5,6 +5,7 @@
 use super::expr::EvalError;
 use super::program::{CCommand, CRewardItem, Program};
 use crate::diag::{Diagnostic, Span};
+use crate::smdp::SUM_TOLERANCE;
 use crate::smdp::explicit::{ExplicitModel, ModelType, RewardModel, Valuations, Value};
 
 /// Options of the builder.
@@ -853,7 +854,7 @@ fn check_value(
     state: &[i64],
     span: Span,
 ) -> Result<(), Diagnostic> {
-    if !x.is_finite() || x < 0.0 || (!rate && x > 1.0 + 1e-9) {
+    if !x.is_finite() || x < 0.0 || (!rate && x > 1.0 + SUM_TOLERANCE) {
         return Err(Diagnostic::new(
             &p.source_name,
             &p.source,
@@ -875,7 +876,7 @@ fn check_value(
 }
 
 fn check_sum(p: &Program, c: &CCommand, sum: f64, state: &[i64]) -> Result<(), Diagnostic> {
-    if (sum - 1.0).abs() > 1e-6 {
+    if (sum - 1.0).abs() > SUM_TOLERANCE {
         let span = c.updates.first().map_or(c.guard.span, |u| u.prob.span);
         return Err(Diagnostic::new(
             &p.source_name,
@@ -887,7 +888,7 @@ fn check_sum(p: &Program, c: &CCommand, sum: f64, state: &[i64]) -> Result<(), D
                 name_of(p, state)
             ),
         )
-        .expected(["a sum of 1"]));
+        .expected([format!("a sum of 1 (tolerance {SUM_TOLERANCE:e})")]));
     }
     Ok(())
 }

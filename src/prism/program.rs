@@ -591,7 +591,7 @@ impl ConstValues<'_> {
         let v = coerce(v, c.ty).ok_or_else(|| {
             Diagnostic::new(name, src, body.span, "type error")
                 .expected([format!("a value of type {}", ty_name(c.ty))])
-                .found(format!("an expression of type {}", v.ty().name()))
+                .found(found_value(v, c.ty))
         })?;
         self.values.insert(c.name.clone(), v);
         Ok(())
@@ -1068,13 +1068,29 @@ fn ty_name(t: ConstType) -> &'static str {
     }
 }
 
+/// `v` as a value of type `t`: an int is a double too, and a whole double (`G/2` with
+/// `G` even) is an int, as Storm reads it; a double that is not whole is no int (Storm
+/// truncates it: docs/models.md).
 fn coerce(v: Val, t: ConstType) -> Option<Val> {
     match (t, v) {
         (ConstType::Int, Val::Int(_))
         | (ConstType::Bool, Val::Bool(_))
         | (ConstType::Double, Val::Real(_)) => Some(v),
         (ConstType::Double, Val::Int(i)) => Some(Val::Real(i as f64)),
+        (ConstType::Int, Val::Real(x)) if x.fract() == 0.0 && x.abs() < 9.0e15 => {
+            Some(Val::Int(x as i64))
+        }
         _ => None,
+    }
+}
+
+/// What `v` is, for the type error of a constant of type `t`.
+fn found_value(v: Val, t: ConstType) -> String {
+    match v {
+        Val::Real(x) if t == ConstType::Int && x.is_finite() => {
+            format!("an expression of type double ({x}, not a whole number)")
+        }
+        _ => format!("an expression of type {}", v.ty().name()),
     }
 }
 

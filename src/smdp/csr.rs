@@ -151,7 +151,7 @@ pub fn from_csr(c: &Csr<'_>) -> Result<Smdp, String> {
                 ));
             }
             let sum: f64 = outs.iter().map(|o| o.prob).sum();
-            if outs.is_empty() || (sum - 1.0).abs() > 1e-9 {
+            if outs.is_empty() || (sum - 1.0).abs() > super::SUM_TOLERANCE {
                 return Err(format!(
                     "state {s}, choice {ch}: probabilities sum to {sum}, not 1"
                 ));

@@ -395,7 +395,7 @@ impl ExplicitModel {
                 // Outcomes merged onto one target may sum to 1 + rounding (Storm sums
                 // them the same way); within the readers' one tolerance that is 1.
                 for o in &mut outcomes {
-                    if o.prob > 1.0 && o.prob <= 1.0 + super::parse::PROB_TOLERANCE {
+                    if o.prob > 1.0 && o.prob <= 1.0 + super::SUM_TOLERANCE {
                         o.prob = 1.0;
                     }
                 }

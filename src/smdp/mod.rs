@@ -17,6 +17,11 @@ pub mod write;
 pub use dwell::Dwell;
 pub use risk::RiskMeasure;
 
+/// The one tolerance on Σ probabilities = 1 of every reader (TOML, PRISM, DRN,
+/// explicit `.tra`, UMB, policies): Storm's default precision (`--precision 1e-6`).
+/// A merged outcome above 1 by at most this much is clamped to 1 (docs/models.md).
+pub const SUM_TOLERANCE: f64 = 1e-6;
+
 /// Largest counter bound `k` a `[spec]` may give: det(B,K) grows at least linearly in
 /// K (K = 10 000 already takes ~40 s for `G F a`), so larger values are an input error.
 pub const MAX_SPEC_K: u32 = 10_000;
@@ -124,7 +129,7 @@ impl Smdp {
     }
     /// Checks the invariants the model file reader guarantees, for models built in
     /// code: index ranges, non-empty choices sorted by action, outcomes sorted by
-    /// distinct target with probabilities > 0 summing to 1 (± `parse::PROB_TOLERANCE`), valid dwell laws,
+    /// distinct target with probabilities > 0 summing to 1 (± [`SUM_TOLERANCE`]), valid dwell laws,
     /// sorted labels. The error names the state (and action) at fault.
     pub fn check(&self) -> Result<(), String> {
         let n = self.states.len();
@@ -182,7 +187,7 @@ impl Smdp {
                         .map_err(|e| format!("state {name}, action {a}: {e}"))?;
                     sum += o.prob;
                 }
-                if (sum - 1.0).abs() > parse::PROB_TOLERANCE {
+                if (sum - 1.0).abs() > SUM_TOLERANCE {
                     return Err(format!(
                         "state {name}, action {a}: probabilities sum to {sum}"
                     ));

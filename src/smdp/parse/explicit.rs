@@ -2,6 +2,7 @@
 //! transitions.
 
 use super::*;
+use crate::smdp::SUM_TOLERANCE;
 
 /// (from, action) → outcomes with the span of their `prob` and `to`.
 type Group = Vec<(Outcome, Range<usize>)>;
@@ -258,7 +259,7 @@ impl Checker<'_> {
         let mut choices: Vec<Vec<Choice>> = vec![Vec::new(); names.len()];
         for ((s, a), group) in groups {
             let sum: f64 = group.iter().map(|(o, _)| o.prob).sum();
-            if (sum - 1.0).abs() > PROB_TOLERANCE {
+            if (sum - 1.0).abs() > SUM_TOLERANCE {
                 let lines: Vec<String> = group
                     .iter()
                     .map(|(_, sp)| self.line(sp).to_string())
@@ -273,7 +274,7 @@ impl Checker<'_> {
                             quote(&names[s.0 as usize])
                         ),
                     )
-                    .expected([format!("a sum of 1 (tolerance {PROB_TOLERANCE:e})")])
+                    .expected([format!("a sum of 1 (tolerance {SUM_TOLERANCE:e})")])
                     .found(format!("{sum}"))
                     .hint(format!("the transitions are on lines {}", lines.join(", "))));
             }

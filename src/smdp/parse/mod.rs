@@ -28,9 +28,6 @@ mod spec;
 
 use dwell::DwellSite;
 
-/// Tolerance on Σ_s' T(s'|s,a) = 1.
-pub(crate) const PROB_TOLERANCE: f64 = 1e-9;
-
 /// Default γ_r when `[spec]` omits `gamma_r` (the paper's 0.9).
 pub(crate) const DEFAULT_GAMMA_R: f64 = super::risk::PAPER_GAMMA_R;
 
