@@ -921,7 +921,10 @@ fn int_constant_defined_by_a_whole_division_is_an_int() {
     assert_eq!(m.num_states, 6, "x in 0..=5");
     let odd = dir.path().join("odd.nm");
     std::fs::write(&odd, model(7)).expect("write");
-    let e = build(&odd, "").err().expect("3.5 is no int").to_string();
+    let Err(e) = build(&odd, "") else {
+        panic!("3.5 is no int")
+    };
+    let e = e.to_string();
     assert!(
         e.contains("odd.nm:3:15")
             && e.contains("expected a value of type int")
