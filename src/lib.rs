@@ -49,11 +49,13 @@ pub enum Error {
     /// Bad input without a location (e.g. an unknown state name on the command line): exit 2.
     #[error("{0}")]
     Input(String),
-    /// A file could not be read or written: exit 1.
-    #[error("{path}: {source}")]
+    /// A file could not be read (an input: exit 2, bad input) or written (exit 1).
+    #[error("{path}: cannot {op} the file: {source}")]
     Io {
-        /// The file.
+        /// The file, with the option that gave it (`--policy p.json`).
         path: String,
+        /// Reading or writing.
+        op: IoOp,
         /// What the OS said.
         source: std::io::Error,
     },
@@ -62,12 +64,35 @@ pub enum Error {
     Failed(String),
 }
 
+/// What an [`Error::Io`] was doing with its file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IoOp {
+    /// Reading an input (model, automaton, policy, formula file): a missing or
+    /// unreadable input is bad input, exit 2.
+    Read,
+    /// Writing an output: exit 1.
+    Write,
+}
+
+impl std::fmt::Display for IoOp {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            IoOp::Read => "read",
+            IoOp::Write => "write",
+        })
+    }
+}
+
 impl Error {
     /// The process exit code for this error.
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Diagnostic(_) | Error::Input(_) => 2,
-            Error::Io { .. } | Error::Failed(_) => 1,
+            Error::Io { op: IoOp::Read, .. } => 2,
+            Error::Io {
+                op: IoOp::Write, ..
+            }
+            | Error::Failed(_) => 1,
         }
     }
     /// The same error with `context` (a file, `--spec`, `[spec]`) in front of an
@@ -83,17 +108,27 @@ impl Error {
     /// when it is an I/O error.
     pub fn for_option(self, option: &str) -> Self {
         match self {
-            Error::Io { path, source } => Error::Io {
+            Error::Io { path, op, source } => Error::Io {
                 path: format!("{option} {path}"),
+                op,
                 source,
             },
             e => e,
         }
     }
-    /// An I/O error on `path`.
-    pub fn io(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Self {
+    /// `path` could not be read.
+    pub fn read(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.as_ref().display().to_string(),
+            op: IoOp::Read,
+            source,
+        }
+    }
+    /// `path` could not be written.
+    pub fn write(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.as_ref().display().to_string(),
+            op: IoOp::Write,
             source,
         }
     }

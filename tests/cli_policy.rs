@@ -111,7 +111,8 @@ fn bad_policy_exits_2_with_a_located_error() {
         "--policy",
         "no/such/file.json",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    // A missing input file is bad input (exit 2); a file not written is exit 1.
+    assert_eq!(o.status.code(), Some(2));
 }
 
 #[test]

@@ -91,7 +91,11 @@ fn bad_arguments_exit_2() {
     let out = kobuchi(&["translate", "F a", "-k", "4294967295"]);
     assert_eq!(out.status.code(), Some(2));
     let out = kobuchi(&["translate", "-F", "/nonexistent/formulas.ltl"]);
-    assert_eq!(out.status.code(), Some(1), "a missing file is an I/O error");
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "a missing input file is bad input"
+    );
     assert!(text(&out.stderr).contains("/nonexistent/formulas.ltl"));
 }
 

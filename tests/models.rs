@@ -218,9 +218,21 @@ fn bad_models_are_rejected_with_located_errors() {
 }
 
 #[test]
-fn load_reports_missing_file_as_io_error() {
+fn load_reports_missing_file_as_a_read_error() {
     let e = load(Path::new("models/does-not-exist.toml")).unwrap_err();
-    assert_eq!(e.exit_code(), 1);
+    // A missing input is bad input (exit 2), told apart from a failed write (exit 1).
+    assert!(
+        matches!(
+            e,
+            kobuchi::Error::Io {
+                op: kobuchi::IoOp::Read,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(e.exit_code(), 2);
+    assert!(e.to_string().contains("cannot read the file"), "{e}");
 }
 
 #[test]

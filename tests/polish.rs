@@ -64,8 +64,8 @@ fn a_missing_file_names_its_option() {
         "--policy",
         "no/such/policy.json",
     ]);
-    // An I/O error stays exit 1 (tests/robustness.rs pins it); the option is named.
-    assert_eq!(out.status.code(), Some(1));
+    // A missing input file is bad input, exit 2 (tests/robustness.rs); the option is named.
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("--policy no/such/policy.json"), "{err}");
 }

@@ -2,7 +2,8 @@
 //!
 //! The standard under test: bad input never panics and never corrupts output. A
 //! malformed formula or model gets an error naming file, line and column (exit 2);
-//! I/O failures exit 1; output files are written atomically. Inputs are seeded
+//! an input file that cannot be read exits 2 too, an output that cannot be written
+//! exits 1; output files are written atomically. Inputs are seeded
 //! (ChaCha8) mutations of the shipped models and formulas plus hand-picked nonsensical
 //! command lines. Every run is killed after [`TIMEOUT`] and runs under an address-space
 //! limit, so a hang or an unbounded allocation is a failure, not a stuck test.
@@ -696,12 +697,16 @@ fn assert_input_error(args: &[&str], needle: &str) {
     );
 }
 
-/// Asserts a clean I/O failure: exit 1, nothing on stdout, stderr naming `path`.
-fn assert_io_error(cwd: &Path, args: &[&str], path: &str) {
+/// Asserts a clean failure to read an input: exit 2 (bad input), nothing on stdout,
+/// stderr naming `path` and saying it cannot be read.
+fn assert_read_error(cwd: &Path, args: &[&str], path: &str) {
     let o = run_in(cwd, args, None);
     assert!(
-        o.code == Some(1) && o.stdout.is_empty() && o.stderr.contains(path),
-        "kobuchi {}: expected exit 1 naming {path:?} and empty stdout; got {}",
+        o.code == Some(2)
+            && o.stdout.is_empty()
+            && o.stderr.contains(path)
+            && o.stderr.contains("cannot read the file"),
+        "kobuchi {}: expected exit 2 naming {path:?} and empty stdout; got {}",
         args.join(" "),
         o.summary()
     );
@@ -842,24 +847,24 @@ fn command_line_formula_errors() {
     }
 }
 
-/// Missing files and directories given as files: exit 1, the path named, no stdout.
+/// Missing files and directories given as input files: exit 2, the path named, no stdout.
 #[test]
 fn missing_files_and_directories() {
     let r = root();
     for cmd in ["check", "learn", "validate", "export"] {
-        assert_io_error(
+        assert_read_error(
             &r,
             &[cmd, "models/no_such_model.toml"],
             "models/no_such_model.toml",
         );
-        assert_io_error(&r, &[cmd, "models"], "models");
+        assert_read_error(&r, &[cmd, "models"], "models");
     }
-    assert_io_error(
+    assert_read_error(
         &r,
         &["translate", "-F", "formulas/no_such.ltl"],
         "formulas/no_such.ltl",
     );
-    assert_io_error(&r, &["translate", "-F", "formulas"], "formulas");
+    assert_read_error(&r, &["translate", "-F", "formulas"], "formulas");
 }
 
 /// The files in `dir`, sorted.

@@ -60,7 +60,7 @@ pub fn to_py(py: Python<'_>, e: kobuchi::Error) -> PyErr {
             )
         }
         kobuchi::Error::Input(m) => bad_input(py, m),
-        kobuchi::Error::Io { path, source } => {
+        kobuchi::Error::Io { path, source, .. } => {
             let errno = source.raw_os_error().unwrap_or(0);
             PyOSError::new_err((errno, source.to_string(), path))
         }

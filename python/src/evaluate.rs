@@ -485,7 +485,7 @@ impl EvaluationResult {
             false,
         );
         let write = |p: &std::path::Path, bytes: &[u8]| {
-            std::fs::write(p, bytes).map_err(|e| crate::errors::to_py(py, kobuchi::Error::io(p, e)))
+            std::fs::write(p, bytes).map_err(|e| crate::errors::to_py(py, kobuchi::Error::write(p, e)))
         };
         match format {
             "drn" => write(

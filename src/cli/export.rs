@@ -158,7 +158,7 @@ pub fn run(args: Args) -> crate::Result<()> {
         ExportFormat::Drn => write_out(output, &exchange::to_drn(&m)?),
         ExportFormat::Umb => {
             crate::export::write::write_output_bytes(output, &exchange::to_umb(&m)?)
-                .map_err(|e| crate::Error::io(output.unwrap_or(Path::new("-")), e))
+                .map_err(|e| crate::Error::write(output.unwrap_or(Path::new("-")), e))
         }
         ExportFormat::Explicit => {
             let files = exchange::to_explicit(&m)?;

@@ -19,7 +19,7 @@ pub(crate) struct Args {
 pub fn run(args: Args) -> crate::Result<()> {
     let mut parts = Vec::with_capacity(args.parts.len());
     for path in &args.parts {
-        let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+        let text = std::fs::read_to_string(path).map_err(|e| crate::Error::read(path, e))?;
         let name = path.display().to_string();
         let part = crate::compare::shard::parse_part(&name, &text)?;
         parts.push((name, part));

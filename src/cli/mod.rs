@@ -308,7 +308,7 @@ pub(crate) const DEFAULT_SEED: u64 = 0;
 /// Writes `text` to `path` atomically (`-` or none: standard output).
 pub(crate) fn write_out(path: Option<&Path>, text: &str) -> crate::Result<()> {
     crate::export::write::write_output(path, text)
-        .map_err(|e| crate::Error::io(path.unwrap_or(Path::new("-")), e))
+        .map_err(|e| crate::Error::write(path.unwrap_or(Path::new("-")), e))
 }
 
 /// A progress bar on stderr, or nothing when stderr is not a terminal (the one helper,

@@ -82,10 +82,10 @@ pub fn run(args: Args) -> crate::Result<()> {
             let (name, bytes) = if path.as_os_str() == "-" {
                 let mut b = Vec::new();
                 std::io::Read::read_to_end(&mut std::io::stdin(), &mut b)
-                    .map_err(|e| Error::io("<stdin>", e))?;
+                    .map_err(|e| Error::read("<stdin>", e))?;
                 ("<stdin>".to_string(), b)
             } else {
-                let b = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+                let b = std::fs::read(path).map_err(|e| Error::read(path, e))?;
                 (path.display().to_string(), b)
             };
             let text = utf8_source(&name, bytes)?;
@@ -94,7 +94,7 @@ pub fn run(args: Args) -> crate::Result<()> {
                     Ok(r) if to_file => out.push_str(&r),
                     // A closed pipe (`| head`) ends the output quietly, as elsewhere.
                     Ok(r) => crate::export::write::write_output(None, &r)
-                        .map_err(|e| Error::io("<stdout>", e))?,
+                        .map_err(|e| Error::write("<stdout>", e))?,
                     Err(d) => {
                         failed += 1;
                         eprintln!("{d}");

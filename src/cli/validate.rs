@@ -56,7 +56,7 @@ pub(crate) struct Args {
 
 /// Writes `contents` to `dir/name` atomically, creating `dir`.
 pub(crate) fn write_plot(dir: &Path, name: &str, contents: &str) -> crate::Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+    std::fs::create_dir_all(dir).map_err(|e| crate::Error::write(dir, e))?;
     write_out(Some(&dir.join(name)), contents)
 }
 

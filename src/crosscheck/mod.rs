@@ -655,7 +655,7 @@ impl Outcome {
 
 /// The formulas of a file: one a line, blank lines and `#` comments skipped.
 pub fn formulas_of_file(path: &Path) -> crate::Result<Vec<String>> {
-    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::read(path, e))?;
     Ok(text
         .lines()
         .map(str::trim)
@@ -668,7 +668,7 @@ pub fn formulas_of_file(path: &Path) -> crate::Result<Vec<String>> {
 pub fn run(req: &Request) -> crate::Result<Outcome> {
     let pinned = match &req.compare {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| crate::Error::io(p, e))?;
+            let text = std::fs::read_to_string(p).map_err(|e| crate::Error::read(p, e))?;
             Some(SizeTable::from_json(&text).map_err(|e| {
                 crate::Error::Input(format!("{}: not a crosscheck snapshot: {e}", p.display()))
             })?)
@@ -677,7 +677,7 @@ pub fn run(req: &Request) -> crate::Result<Outcome> {
     };
     let report = crosscheck(&req.formulas, &req.tools, &req.options);
     if let Some(p) = &req.snapshot {
-        std::fs::write(p, report.sizes.to_json() + "\n").map_err(|e| crate::Error::io(p, e))?;
+        std::fs::write(p, report.sizes.to_json() + "\n").map_err(|e| crate::Error::write(p, e))?;
     }
     let snapshot_diff = pinned.map(|old| compare_snapshots(&old, &report.sizes));
     Ok(Outcome {

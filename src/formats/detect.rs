@@ -94,12 +94,12 @@ pub fn detect(path: &Path, format: Option<InputFormat>) -> crate::Result<Detecte
     let mut head = vec![0u8; 4096];
     let len = {
         use std::io::Read as _;
-        let mut f = std::fs::File::open(path).map_err(|e| crate::Error::io(path, e))?;
+        let mut f = std::fs::File::open(path).map_err(|e| crate::Error::read(path, e))?;
         let mut len = 0;
         loop {
             let k = f
                 .read(&mut head[len..])
-                .map_err(|e| crate::Error::io(path, e))?;
+                .map_err(|e| crate::Error::read(path, e))?;
             if k == 0 || len + k == head.len() {
                 len += k;
                 break;

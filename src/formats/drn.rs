@@ -921,7 +921,7 @@ pub fn gunzip(name: &str, bytes: &[u8]) -> crate::Result<String> {
 /// Reads a DRN file, gzipped when its name ends in `.gz` or its bytes start with
 /// gzip's magic number. The model is named after the file stem.
 pub fn read_drn_file(path: &Path) -> crate::Result<ExplicitModel> {
-    let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| crate::Error::read(path, e))?;
     let name = path.display().to_string();
     let text = if bytes.starts_with(&[0x1f, 0x8b]) {
         gunzip(&name, &bytes)?

@@ -956,7 +956,7 @@ impl Files {
             tra: tra.to_path_buf(),
             ..Files::default()
         };
-        let entries = std::fs::read_dir(dir).map_err(|e| crate::Error::io(dir, e))?;
+        let entries = std::fs::read_dir(dir).map_err(|e| crate::Error::read(dir, e))?;
         let mut names: Vec<String> = entries
             .filter_map(|e| e.ok())
             .map(|e| e.file_name().to_string_lossy().into_owned())
@@ -986,7 +986,7 @@ impl Files {
 /// Reads the explicit model whose `.tra` is `tra` (siblings found by [`Files::discover`]).
 pub(crate) fn read_files(tra: &Path, ctmc: bool) -> crate::Result<ExplicitModel> {
     let files = Files::discover(tra)?;
-    let slurp = |p: &Path| std::fs::read_to_string(p).map_err(|e| crate::Error::io(p, e));
+    let slurp = |p: &Path| std::fs::read_to_string(p).map_err(|e| crate::Error::read(p, e));
     let name_of = |p: &Path| p.display().to_string();
     let tra_text = slurp(&files.tra)?;
     let lab = files

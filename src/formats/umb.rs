@@ -909,7 +909,7 @@ fn read_valuations(ar: &Archive<'_>, desc: &Json, n: usize) -> crate::Result<Val
 
 /// Reads a UMB file.
 pub fn read_umb_file(path: &Path) -> crate::Result<ExplicitModel> {
-    let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| crate::Error::read(path, e))?;
     let mut m = read_umb(&path.display().to_string(), &bytes)?;
     if m.name.is_empty() {
         m.name = super::drn::model_name(path);

@@ -362,7 +362,7 @@ pub fn load(
 ) -> crate::Result<(ProductPolicy, Coverage)> {
     use read::PolicyFormat;
     let (smdp, d) = (&problem.smdp, problem.dkcba());
-    let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| crate::Error::read(path, e))?;
     let name = path.display().to_string();
     let text = crate::smdp::parse::utf8_text(&name, &bytes)?;
     let naming = || Naming::of(smdp, p);

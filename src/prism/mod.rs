@@ -58,7 +58,7 @@ pub fn build_str(
 
 /// Loads a PRISM file (`.prism`, `.pm`, `.nm`, `.sm`, `.ma`) with constant definitions.
 pub fn load(path: &Path, consts: &[(String, String)]) -> crate::Result<Built> {
-    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::read(path, e))?;
     Ok(build_str(
         &path.display().to_string(),
         &text,

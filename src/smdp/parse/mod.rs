@@ -31,10 +31,10 @@ use dwell::DwellSite;
 /// Default γ_r when `[spec]` omits `gamma_r` (the paper's 0.9).
 pub(crate) const DEFAULT_GAMMA_R: f64 = super::risk::PAPER_GAMMA_R;
 
-/// Reads and parses the model file at `path` (errors: I/O → exit 1, bad model → 2).
+/// Reads and parses the model file at `path` (errors: unreadable file or bad model → exit 2).
 /// A file that is not UTF-8 is bad input, located at its first invalid byte.
 pub fn load(path: &Path) -> crate::Result<Smdp> {
-    let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| crate::Error::read(path, e))?;
     let name = path.display().to_string();
     let text = utf8_text(&name, &bytes)?;
     Ok(parse_model(&name, text)?)
