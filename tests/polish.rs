@@ -118,3 +118,38 @@ fn reports_name_learners_and_products_in_words() {
         "{text}"
     );
 }
+
+/// `--initial` names a PRISM state by its valuation in any order of the variables (or
+/// joined by `&`): each spelling picks the same state `x=2,y=3` as its name does.
+#[test]
+fn initial_accepts_the_variables_in_any_order() {
+    let run = |init: &str| {
+        let o = kobuchi(&[
+            "check",
+            "models/prism/robot5.prism",
+            "--spec",
+            "G F \"a\" & G !\"c\"",
+            "-k",
+            "5",
+            "--initial",
+            init,
+            "--format",
+            "json",
+        ]);
+        assert!(
+            o.status.success(),
+            "{init}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+        j["initial"].clone()
+    };
+    let want = run("x=2,y=3");
+    assert_eq!(want["state"], "x=2,y=3", "{want}");
+    for other in ["y=3,x=2", "y=3, x=2", "y = 3 & x = 2"] {
+        assert_eq!(run(other), want, "{other}");
+    }
+    let o = kobuchi(&["check", "models/prism/robot5.prism", "--initial", "y=3,z=2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown state `y=3,z=2`"));
+}

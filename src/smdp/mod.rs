@@ -22,6 +22,29 @@ pub use risk::RiskMeasure;
 /// A merged outcome above 1 by at most this much is clamped to 1 (docs/models.md).
 pub const SUM_TOLERANCE: f64 = 1e-6;
 
+/// The one state whose flag is set, if exactly one is.
+fn only(flags: impl Iterator<Item = bool>) -> Option<StateId> {
+    let mut found = flags.enumerate().filter(|(_, f)| *f).map(|(i, _)| i);
+    match (found.next(), found.next()) {
+        (Some(i), None) => Some(StateId(i as u32)),
+        _ => None,
+    }
+}
+
+/// The `var=value` parts of a state name `x=1,y=2` (or `x=1&y=2`), white space
+/// removed, sorted; `None` unless every part is one `=`.
+fn valuation_parts(name: &str) -> Option<Vec<&str>> {
+    let mut parts: Vec<&str> = name.split([',', '&']).collect();
+    if !parts
+        .iter()
+        .all(|p| p.split('=').count() == 2 && !p.starts_with('=') && !p.ends_with('='))
+    {
+        return None;
+    }
+    parts.sort_unstable();
+    Some(parts)
+}
+
 /// Largest counter bound `k` a `[spec]` may give: det(B,K) grows at least linearly in
 /// K (K = 10 000 already takes ~40 s for `G F a`), so larger values are an input error.
 pub const MAX_SPEC_K: u32 = 10_000;
@@ -110,15 +133,18 @@ impl Smdp {
         }
         let squeeze = |t: &str| t.chars().filter(|c| !c.is_whitespace()).collect::<String>();
         let want = squeeze(name);
-        let mut found = self
-            .states
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| squeeze(s) == want);
-        match (found.next(), found.next()) {
-            (Some((i, _)), None) => Some(StateId(i as u32)),
-            _ => None,
+        let names: Vec<String> = self.states.iter().map(|s| squeeze(s)).collect();
+        if let Some(s) = only(names.iter().map(|s| *s == want)) {
+            return Some(s);
         }
+        // A valuation `x=1,y=2` (PRISM, DRN, explicit names) in any order of its
+        // variables, also written `x=1 & y=2`.
+        let want = valuation_parts(&want)?;
+        only(
+            names
+                .iter()
+                .map(|s| valuation_parts(s).as_ref() == Some(&want)),
+        )
     }
     /// The action called `name`.
     pub fn action_by_name(&self, name: &str) -> Option<ActionId> {
