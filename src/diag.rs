@@ -122,11 +122,12 @@ impl fmt::Display for Diagnostic {
             .find('\n')
             .map_or(self.source.len(), |i| line_start + i);
         let text = &self.source[line_start..line_end];
-        writeln!(f, "{text}")?;
         let end = floor_char_boundary(&self.source, self.span.end.min(line_end).max(start));
         let pad = self.source[line_start..start].chars().count();
         let width = self.source[start..end].chars().count().max(1);
-        write!(f, "{}{}", " ".repeat(pad), "^".repeat(width))?;
+        let shown = Excerpt::of(text, pad, width);
+        writeln!(f, "{}", shown.text)?;
+        write!(f, "{}{}", " ".repeat(shown.pad), "^".repeat(shown.width))?;
         let mut tail = Vec::new();
         if !self.expected.is_empty() {
             tail.push(format!("expected {}", self.expected.join(", ")));
@@ -140,8 +141,105 @@ impl fmt::Display for Diagnostic {
         if let Some(hint) = &self.hint {
             write!(f, "\n= hint: {hint}")?;
         }
+        if let Some(note) = shown.note {
+            write!(f, "\n= note: {note}")?;
+        }
         Ok(())
     }
 }
 
+/// Characters of a source line shown around the error's column when the line is
+/// longer (a binary file read as text has "lines" of megabytes).
+const SHOWN_CHARS: usize = 120;
+
+/// The part of a source line a diagnostic shows, with the caret's place in it.
+struct Excerpt {
+    text: String,
+    pad: usize,
+    width: usize,
+    /// Why the line is not shown as it is (long, control characters).
+    note: Option<String>,
+}
+
+impl Excerpt {
+    /// `line` with the span at chars `pad..pad + width`: as it is when short and
+    /// printable; else at most [`SHOWN_CHARS`] around the span, cut ends marked `…`,
+    /// control characters shown as `�`, and a note with the line's length in bytes.
+    fn of(line: &str, pad: usize, width: usize) -> Excerpt {
+        let odd = |c: char| c.is_control() && c != '\t';
+        let len = line.chars().count();
+        if len <= SHOWN_CHARS && !line.chars().any(odd) {
+            return Excerpt {
+                text: line.to_string(),
+                pad,
+                width,
+                note: None,
+            };
+        }
+        let from = if len > SHOWN_CHARS {
+            pad.saturating_sub(SHOWN_CHARS / 4).min(len - SHOWN_CHARS)
+        } else {
+            0
+        };
+        let to = (from + SHOWN_CHARS).min(len);
+        let body: String = line
+            .chars()
+            .skip(from)
+            .take(to - from)
+            .map(|c| if odd(c) { '\u{fffd}' } else { c })
+            .collect();
+        let lead = if from > 0 { "…" } else { "" };
+        let trail = if to < len { "…" } else { "" };
+        Excerpt {
+            text: format!("{lead}{body}{trail}"),
+            pad: pad - from + lead.chars().count(),
+            width: width.min(to.saturating_sub(pad)).max(1),
+            note: Some(format!(
+                "the line has {} bytes; shown: characters {}..{}{}",
+                line.len(),
+                from + 1,
+                to,
+                if line.chars().any(odd) {
+                    ", control characters as �"
+                } else {
+                    ""
+                }
+            )),
+        }
+    }
+}
+
 impl std::error::Error for Diagnostic {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A binary "line" of 100 000 bytes is shown as 120 characters around the error,
+    /// control characters as �, with the line's size in bytes; the caret stays under
+    /// the offending character. A short printable line is shown whole.
+    #[test]
+    fn long_or_binary_lines_are_cut_around_the_error() {
+        let mut src = "x".repeat(50_000);
+        src.push('\u{1}');
+        src.push_str(&"y".repeat(49_999));
+        let d = Diagnostic::new("bin", &src, Span::new(50_000, 50_001), "bad byte");
+        let shown = d.to_string();
+        let lines: Vec<&str> = shown.lines().collect();
+        assert_eq!(lines[0], "bin:1:50001: error: bad byte");
+        assert_eq!(lines[1].chars().count(), SHOWN_CHARS + 2, "{shown}");
+        let caret = lines[2].find('^').expect("a caret");
+        let under: String = lines[1]
+            .chars()
+            .skip(lines[2][..caret].chars().count())
+            .take(1)
+            .collect();
+        assert_eq!(under, "\u{fffd}");
+        assert_eq!(
+            lines[3],
+            "= note: the line has 100000 bytes; shown: characters 49971..50090, control characters as �"
+        );
+        let d = Diagnostic::new("t", "ab cd\nef", Span::new(3, 5), "here");
+        assert_eq!(d.to_string(), "t:1:4: error: here\nab cd\n   ^^");
+    }
+}
