@@ -19,12 +19,22 @@ pub(super) type Chart<'a, 'b> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// A tick label: a whole number as an integer ("2000", not "2000.0"), else as it is.
+pub(super) fn tick(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{}", v as i64)
+    } else {
+        format!("{v}")
+    }
+}
+
 /// A 720×420 SVG line chart in the house style: `title`, the axes `x` and `y` with their
-/// descriptions `desc`, the series `draw` adds, and their legend in the lower right.
+/// descriptions `desc`, x-axis tick labels by `x_tick`, the series `draw` adds, and their
+/// legend in the lower right.
 pub(super) fn line_chart_svg(
     title: &str,
     (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
-    desc: (&str, &str),
+    (desc, x_tick): ((&str, &str), &dyn Fn(f64) -> String),
     draw: impl FnOnce(&mut Chart<'_, '_>) -> crate::Result<()>,
 ) -> crate::Result<String> {
     let mut buf = String::new();
@@ -42,6 +52,7 @@ pub(super) fn line_chart_svg(
             .configure_mesh()
             .x_desc(desc.0)
             .y_desc(desc.1)
+            .x_label_formatter(&|v| x_tick(*v))
             .draw()
             .map_err(failed)?;
         draw(&mut chart)?;
@@ -64,25 +75,61 @@ pub(super) fn legend_line<C: Color + Copy + 'static>(
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color)
 }
 
-/// The Ind^k curve as SVG.
+/// Whether the Ind^k curve is drawn over log10(k + 1): when its mean has made 99 % of
+/// its rise within the first 10 % of the episodes (the shared learner's curve rises in
+/// the first 4 %, flat on a linear axis).
+fn log_episodes(mean: &[f64]) -> bool {
+    let (Some(&first), Some(&last)) = (mean.first(), mean.last()) else {
+        return false;
+    };
+    let target = first + 0.99 * (last - first);
+    last > first
+        && mean.len() >= 100
+        && mean.iter().position(|&m| m >= target) < Some(mean.len() / 10)
+}
+
+/// The Ind^k curve as SVG; over a log axis of episodes when it rises early
+/// ([`log_episodes`]).
 pub(crate) fn ind_svg(curve: &IndCurve, title: &str) -> crate::Result<String> {
-    let n = curve.mean.len().max(2) as f64;
+    let log = log_episodes(&curve.mean);
+    let at = |i: usize| {
+        if log {
+            (i as f64 + 1.0).log10()
+        } else {
+            i as f64
+        }
+    };
+    let n = at(curve.mean.len().max(2) - 1);
     let lo = curve
         .min
         .iter()
         .cloned()
         .fold(1.0, f64::min)
         .clamp(0.0, 1.0);
-    let axes = (0f64..n - 1.0, (lo - 0.02).max(0.0)..1.02);
-    let desc = ("episode k", "Ind^k = |W_p| / |W_p^k|");
-    line_chart_svg(title, axes, desc, |chart| {
+    let axes = (0f64..n, (lo - 0.02).max(0.0)..1.02);
+    let desc = if log {
+        (
+            "episode k (log scale: ticks at k + 1 = 10^t)",
+            "Ind^k = |W_p| / |W_p^k|",
+        )
+    } else {
+        ("episode k", "Ind^k = |W_p| / |W_p^k|")
+    };
+    let x_tick = |v: f64| {
+        if log {
+            tick((10f64.powf(v) - 1.0).round())
+        } else {
+            tick(v)
+        }
+    };
+    line_chart_svg(title, axes, (desc, &x_tick), |chart| {
         let series = |v: &[f64]| -> Vec<(f64, f64)> {
             // At most ~2000 points per line: the curve is monotone between samples.
             let step = (v.len() / 2000).max(1);
             v.iter()
                 .enumerate()
-                .filter(|(i, _)| i % step == 0 || *i + 1 == v.len())
-                .map(|(i, &y)| (i as f64, y))
+                .filter(|(i, _)| i % step == 0 || *i + 1 == v.len() || (log && *i < 1000))
+                .map(|(i, &y)| (at(i), y))
                 .collect()
         };
         let grey = RGBColor(150, 150, 150);
@@ -234,4 +281,25 @@ pub(crate) fn grid_svg(smdp: &Smdp, res: &LearnResult, seed: u64) -> crate::Resu
         root.present().map_err(failed)?;
     }
     Ok(Some(buf))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whole ticks print as integers; a curve that rises in its first 4 % is drawn over
+    /// log episodes, one that rises steadily is not.
+    #[test]
+    fn integer_ticks_and_the_log_axis_rule() {
+        assert_eq!(tick(2000.0), "2000");
+        assert_eq!(tick(-3.0), "-3");
+        assert_eq!(tick(0.25), "0.25");
+        let early: Vec<f64> = (0..1000)
+            .map(|i| if i < 40 { i as f64 / 40.0 } else { 1.0 })
+            .collect();
+        let steady: Vec<f64> = (0..1000).map(|i| i as f64 / 999.0).collect();
+        assert!(log_episodes(&early));
+        assert!(!log_episodes(&steady));
+        assert!(!log_episodes(&[0.5; 1000]), "a flat curve");
+    }
 }

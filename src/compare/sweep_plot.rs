@@ -4,7 +4,7 @@
 use crate::exact::sweep::SweepReport;
 use plotters::prelude::*;
 
-use super::plot::{failed, legend_line, line_chart_svg};
+use super::plot::{failed, legend_line, line_chart_svg, tick};
 
 /// Pr_max over K as SVG.
 pub fn sweep_svg(r: &SweepReport) -> crate::Result<String> {
@@ -12,7 +12,7 @@ pub fn sweep_svg(r: &SweepReport) -> crate::Result<String> {
     let hi = (r.points.last().map_or(1, |p| p.k) as f64).max(lo + 1.0);
     let title = format!("{}: Pr_max(K) of {}", r.model, r.formula);
     let desc = ("counter bound K", "Pr_max from the initial state");
-    line_chart_svg(&title, (lo..hi, 0f64..1.02), desc, |chart| {
+    line_chart_svg(&title, (lo..hi, 0f64..1.02), (desc, &tick), |chart| {
         let pts: Vec<(f64, f64)> = r.points.iter().map(|p| (p.k as f64, p.pr_max)).collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), BLUE.stroke_width(2)))
