@@ -153,3 +153,32 @@ fn initial_accepts_the_variables_in_any_order() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown state `y=3,z=2`"));
 }
+
+/// Options that do not apply to the model kind warn on stderr and change nothing:
+/// `--const` and `--dwell-reward` on a TOML model.
+#[test]
+fn options_that_do_not_apply_to_a_toml_model_warn() {
+    let plain = kobuchi(&["check", "models/robot5.toml", "--format", "json"]);
+    let with = kobuchi(&[
+        "check",
+        "models/robot5.toml",
+        "--format",
+        "json",
+        "--const",
+        "N=2",
+        "--dwell-reward",
+        "time",
+    ]);
+    assert!(with.status.success());
+    assert_eq!(with.stdout, plain.stdout, "the report is the same");
+    let err = String::from_utf8_lossy(&with.stderr);
+    assert!(
+        err.contains("--const is ignored: a TOML model has no constants"),
+        "{err}"
+    );
+    assert!(
+        err.contains("--dwell-reward is ignored: a TOML model gives its own dwell laws"),
+        "{err}"
+    );
+    assert!(!String::from_utf8_lossy(&plain.stderr).contains("ignored"));
+}

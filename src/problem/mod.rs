@@ -277,13 +277,39 @@ fn load_by_format(path: &Path, req: &Request) -> crate::Result<(Smdp, Vec<String
     match detect(path, req.input_format) {
         Ok(Detected::Explicit(f)) => load_explicit(path, Some(f))?
             .to_smdp(&reading)
-            .map(|m| (m, Vec::new()))
+            .map(|m| (m, unused_options(req, false)))
             .map_err(|e| crate::Error::Input(format!("{}: {e}", path.display()))),
         Ok(Detected::PrismLanguage) => {
             crate::prism::load_smdp(path, &req.consts, &reading, req.spec.as_deref())
         }
-        Ok(Detected::Toml) | Err(_) => Ok((crate::smdp::parse::load(path)?, Vec::new())),
+        Ok(Detected::Toml) | Err(_) => {
+            Ok((crate::smdp::parse::load(path)?, unused_options(req, true)))
+        }
     }
+}
+
+/// Warnings for the options of `req` that do not apply to a model that is not in the
+/// PRISM language: `--const` (no constants), and for a TOML model (`toml`: its own
+/// dwell laws) `--dwell-reward` and `--dwell-dist`.
+fn unused_options(req: &Request, toml: bool) -> Vec<String> {
+    let kind = if toml {
+        "a TOML model"
+    } else {
+        "an explicit model (DRN, UMB, PRISM explicit)"
+    };
+    let mut w = Vec::new();
+    if !req.consts.is_empty() {
+        w.push(format!(
+            "--const is ignored: {kind} has no constants (PRISM-language models do)"
+        ));
+    }
+    if toml && req.dwell_reward.is_some() {
+        w.push("--dwell-reward is ignored: a TOML model gives its own dwell laws".into());
+    }
+    if toml && req.dwell_exponential {
+        w.push("--dwell-dist is ignored: a TOML model gives its own dwell laws".into());
+    }
+    w
 }
 
 /// The state called `name` (exactly, or once white space is removed); the error lists
