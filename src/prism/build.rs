@@ -221,7 +221,7 @@ impl Ctx<'_> {
 }
 
 /// The name of a valuation, `x=1,y=true` in variable order.
-pub fn name_of(p: &Program, vals: &[i64]) -> String {
+pub(crate) fn name_of(p: &Program, vals: &[i64]) -> String {
     p.vars
         .iter()
         .zip(vals)
@@ -237,7 +237,7 @@ pub fn name_of(p: &Program, vals: &[i64]) -> String {
 }
 
 /// Builds the reachable state space of `p`; returns the model and its warnings.
-pub fn build(
+pub(crate) fn build(
     p: &Program,
     model_name: &str,
     opts: &BuildOptions,
@@ -606,6 +606,11 @@ fn unlabelled_choices(
             if !(rates || c.markovian) {
                 check_sum(p, c, sum, vals)?;
             }
+            // A rate command whose rates are all 0 has no transition (PRISM drops
+            // rate-0 transitions), not a choice with no successor.
+            if entries.is_empty() {
+                continue;
+            }
             pending.push(Pending {
                 label: c.action,
                 markovian: c.markovian,
@@ -694,12 +699,15 @@ fn synchronised_choices<'p>(
                 break;
             }
         }
-        pending.push(Pending {
-            label: Some(a as u32),
-            markovian: false,
-            entries,
-            rewards: Vec::new(),
-        });
+        // As for unsynchronised commands: rates that are all 0 make no choice.
+        if !entries.is_empty() {
+            pending.push(Pending {
+                label: Some(a as u32),
+                markovian: false,
+                entries,
+                rewards: Vec::new(),
+            });
+        }
         if !advance(&mut pick, |k| enabled[k].len()) {
             break;
         }
