@@ -756,6 +756,17 @@ fn choices_come_in_storms_order_with_storms_distributions() {
     assert!(states > 20_000, "{states} states compared");
 }
 
+/// `kobuchi check PATH --spec SPEC -k K --format json`: Pr_max at the initial state.
+fn check_sat_prob(path: &str, spec: &str, k: &str) -> f64 {
+    let o = Command::new(env!("CARGO_BIN_EXE_kobuchi"))
+        .args(["check", path, "--spec", spec, "-k", k, "--format", "json"])
+        .output()
+        .expect("kobuchi runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: Value = serde_json::from_slice(&o.stdout).expect("json");
+    j["initial"]["sat_prob"].as_f64().expect("number")
+}
+
 /// Outcomes of one command merging onto one target are summed (0.33 + 0.56 + 0.11 is
 /// 1 + 2⁻⁵² in doubles, within the readers' tolerance, so it is 1), as Storm reads
 /// them: `kobuchi check` agrees with Storm's `Pmax=? [F<=K-1 "a"]`.
@@ -785,15 +796,7 @@ fn outcomes_merging_onto_one_target_are_summed_as_storm_does() {
         );
         assert!(res[0].get("error").is_none(), "Storm: {}", res[0]["error"]);
         let theirs = res[0]["values"][0].as_f64().expect("a value");
-        let o = Command::new(env!("CARGO_BIN_EXE_kobuchi"))
-            .args([
-                "check", &path, "--spec", spec, "-k", "2", "--format", "json",
-            ])
-            .output()
-            .expect("kobuchi runs");
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let j: Value = serde_json::from_slice(&o.stdout).expect("json");
-        let ours = j["initial"]["sat_prob"].as_f64().expect("number");
+        let ours = check_sat_prob(&path, spec, "2");
         assert!(
             (ours - theirs).abs() <= 1e-12,
             "{spec}: {ours} vs Storm {theirs}"
@@ -846,15 +849,7 @@ fn probability_sums_have_one_tolerance_as_storm_reads_them() {
         ),
         ("F \"c\"", 1.0, true),
     ] {
-        let o = Command::new(env!("CARGO_BIN_EXE_kobuchi"))
-            .args([
-                "check", &path, "--spec", spec, "-k", "2", "--format", "json",
-            ])
-            .output()
-            .expect("kobuchi runs");
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let j: Value = serde_json::from_slice(&o.stdout).expect("json");
-        let ours = j["initial"]["sat_prob"].as_f64().expect("number");
+        let ours = check_sat_prob(&path, spec, "2");
         if exact {
             // Storm keeps 1 + 5e-7 (it does not clamp); kobuchi's probability is 1.
             let theirs = res[0]["values"][1].as_f64().expect("a value");
