@@ -199,14 +199,49 @@ fn location_mismatch(stderr: &str, file: &str, source: &str) -> Option<String> {
         ));
     };
     let shown = lines.get(k + 1).copied().unwrap_or("");
-    if shown != *want {
+    // A long or binary line is shown cut around the error (src/diag.rs), with a note
+    // "shown: characters A..B": the excerpt must be those characters of the line.
+    let cut = lines.iter().skip(k + 3).find_map(|n| {
+        let (a, b) = n
+            .split_once("shown: characters ")?
+            .1
+            .split([',', ' '])
+            .next()?
+            .split_once("..")?;
+        Some((a.parse::<usize>().ok()?, b.parse::<usize>().ok()?))
+    });
+    let (want, shift) = match cut {
+        None => (want.to_string(), 0),
+        Some((a, b)) => {
+            let n = want.chars().count();
+            let body: String = want
+                .chars()
+                .skip(a - 1)
+                .take(b + 1 - a)
+                .map(|ch| {
+                    if ch.is_control() && ch != '\t' {
+                        '\u{fffd}'
+                    } else {
+                        ch
+                    }
+                })
+                .collect();
+            let lead = if a > 1 { "…" } else { "" };
+            let trail = if b < n { "…" } else { "" };
+            (
+                format!("{lead}{body}{trail}"),
+                (a - 1) as isize - lead.chars().count() as isize,
+            )
+        }
+    };
+    if shown != want {
         return Some(format!(
             "quoted line {shown:?} is not line {l} of the source, {want:?}"
         ));
     }
     let caret = lines.get(k + 2).copied().unwrap_or("");
     let pad = caret.chars().take_while(|&ch| ch == ' ').count();
-    if !caret[pad..].starts_with('^') || pad + 1 != c {
+    if !caret[pad..].starts_with('^') || pad as isize + 1 + shift != c as isize {
         return Some(format!("caret line {caret:?} does not point at column {c}"));
     }
     None
