@@ -64,8 +64,8 @@ fn a_missing_file_names_its_option() {
         "--policy",
         "no/such/policy.json",
     ]);
-    // An I/O error stays exit 1 (tests/robustness.rs pins it); the option is named.
-    assert_eq!(out.status.code(), Some(1));
+    // A missing input file is bad input, exit 2 (tests/robustness.rs); the option is named.
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("--policy no/such/policy.json"), "{err}");
 }
@@ -117,4 +117,68 @@ fn reports_name_learners_and_products_in_words() {
         !text.contains(" 1 runs") && !text.contains("(1 runs"),
         "{text}"
     );
+}
+
+/// `--initial` names a PRISM state by its valuation in any order of the variables (or
+/// joined by `&`): each spelling picks the same state `x=2,y=3` as its name does.
+#[test]
+fn initial_accepts_the_variables_in_any_order() {
+    let run = |init: &str| {
+        let o = kobuchi(&[
+            "check",
+            "models/prism/robot5.prism",
+            "--spec",
+            "G F \"a\" & G !\"c\"",
+            "-k",
+            "5",
+            "--initial",
+            init,
+            "--format",
+            "json",
+        ]);
+        assert!(
+            o.status.success(),
+            "{init}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+        j["initial"].clone()
+    };
+    let want = run("x=2,y=3");
+    assert_eq!(want["state"], "x=2,y=3", "{want}");
+    for other in ["y=3,x=2", "y=3, x=2", "y = 3 & x = 2"] {
+        assert_eq!(run(other), want, "{other}");
+    }
+    let o = kobuchi(&["check", "models/prism/robot5.prism", "--initial", "y=3,z=2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown state `y=3,z=2`"));
+}
+
+/// Options that do not apply to the model kind warn on stderr and change nothing:
+/// `--const` and `--dwell-reward` on a TOML model.
+#[test]
+fn options_that_do_not_apply_to_a_toml_model_warn() {
+    let plain = kobuchi(&["check", "models/robot5.toml", "--format", "json"]);
+    let with = kobuchi(&[
+        "check",
+        "models/robot5.toml",
+        "--format",
+        "json",
+        "--const",
+        "N=2",
+        "--dwell-reward",
+        "time",
+    ]);
+    assert!(with.status.success());
+    assert_eq!(with.stdout, plain.stdout, "the report is the same");
+    let err = String::from_utf8_lossy(&with.stderr);
+    assert!(
+        err.contains("--const is ignored: a TOML model has no constants"),
+        "{err}"
+    );
+    assert!(
+        err.contains("--dwell-reward is ignored: a TOML model gives its own dwell laws"),
+        "{err}"
+    );
+    assert!(!String::from_utf8_lossy(&plain.stderr).contains("ignored"));
 }

@@ -2,7 +2,8 @@
 //!
 //! The standard under test: bad input never panics and never corrupts output. A
 //! malformed formula or model gets an error naming file, line and column (exit 2);
-//! I/O failures exit 1; output files are written atomically. Inputs are seeded
+//! an input file that cannot be read exits 2 too, an output that cannot be written
+//! exits 1; output files are written atomically. Inputs are seeded
 //! (ChaCha8) mutations of the shipped models and formulas plus hand-picked nonsensical
 //! command lines. Every run is killed after [`TIMEOUT`] and runs under an address-space
 //! limit, so a hang or an unbounded allocation is a failure, not a stuck test.
@@ -198,14 +199,49 @@ fn location_mismatch(stderr: &str, file: &str, source: &str) -> Option<String> {
         ));
     };
     let shown = lines.get(k + 1).copied().unwrap_or("");
-    if shown != *want {
+    // A long or binary line is shown cut around the error (src/diag.rs), with a note
+    // "shown: characters A..B": the excerpt must be those characters of the line.
+    let cut = lines.iter().skip(k + 3).find_map(|n| {
+        let (a, b) = n
+            .split_once("shown: characters ")?
+            .1
+            .split([',', ' '])
+            .next()?
+            .split_once("..")?;
+        Some((a.parse::<usize>().ok()?, b.parse::<usize>().ok()?))
+    });
+    let (want, shift) = match cut {
+        None => (want.to_string(), 0),
+        Some((a, b)) => {
+            let n = want.chars().count();
+            let body: String = want
+                .chars()
+                .skip(a - 1)
+                .take(b + 1 - a)
+                .map(|ch| {
+                    if ch.is_control() && ch != '\t' {
+                        '\u{fffd}'
+                    } else {
+                        ch
+                    }
+                })
+                .collect();
+            let lead = if a > 1 { "…" } else { "" };
+            let trail = if b < n { "…" } else { "" };
+            (
+                format!("{lead}{body}{trail}"),
+                (a - 1) as isize - lead.chars().count() as isize,
+            )
+        }
+    };
+    if shown != want {
         return Some(format!(
             "quoted line {shown:?} is not line {l} of the source, {want:?}"
         ));
     }
     let caret = lines.get(k + 2).copied().unwrap_or("");
     let pad = caret.chars().take_while(|&ch| ch == ' ').count();
-    if !caret[pad..].starts_with('^') || pad + 1 != c {
+    if !caret[pad..].starts_with('^') || pad as isize + 1 + shift != c as isize {
         return Some(format!("caret line {caret:?} does not point at column {c}"));
     }
     None
@@ -696,12 +732,16 @@ fn assert_input_error(args: &[&str], needle: &str) {
     );
 }
 
-/// Asserts a clean I/O failure: exit 1, nothing on stdout, stderr naming `path`.
-fn assert_io_error(cwd: &Path, args: &[&str], path: &str) {
+/// Asserts a clean failure to read an input: exit 2 (bad input), nothing on stdout,
+/// stderr naming `path` and saying it cannot be read.
+fn assert_read_error(cwd: &Path, args: &[&str], path: &str) {
     let o = run_in(cwd, args, None);
     assert!(
-        o.code == Some(1) && o.stdout.is_empty() && o.stderr.contains(path),
-        "kobuchi {}: expected exit 1 naming {path:?} and empty stdout; got {}",
+        o.code == Some(2)
+            && o.stdout.is_empty()
+            && o.stderr.contains(path)
+            && o.stderr.contains("cannot read the file"),
+        "kobuchi {}: expected exit 2 naming {path:?} and empty stdout; got {}",
         args.join(" "),
         o.summary()
     );
@@ -842,24 +882,24 @@ fn command_line_formula_errors() {
     }
 }
 
-/// Missing files and directories given as files: exit 1, the path named, no stdout.
+/// Missing files and directories given as input files: exit 2, the path named, no stdout.
 #[test]
 fn missing_files_and_directories() {
     let r = root();
     for cmd in ["check", "learn", "validate", "export"] {
-        assert_io_error(
+        assert_read_error(
             &r,
             &[cmd, "models/no_such_model.toml"],
             "models/no_such_model.toml",
         );
-        assert_io_error(&r, &[cmd, "models"], "models");
+        assert_read_error(&r, &[cmd, "models"], "models");
     }
-    assert_io_error(
+    assert_read_error(
         &r,
         &["translate", "-F", "formulas/no_such.ltl"],
         "formulas/no_such.ltl",
     );
-    assert_io_error(&r, &["translate", "-F", "formulas"], "formulas");
+    assert_read_error(&r, &["translate", "-F", "formulas"], "formulas");
 }
 
 /// The files in `dir`, sorted.

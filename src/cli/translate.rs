@@ -81,7 +81,7 @@ pub fn run(args: Args) -> crate::Result<()> {
                 Ok(r) if to_file => out.push_str(&r),
                 // A closed pipe (`| head`) ends the output quietly, as elsewhere.
                 Ok(r) => crate::export::write::write_output(None, &r)
-                    .map_err(|e| Error::io("<stdout>", e))?,
+                    .map_err(|e| Error::write("<stdout>", e))?,
                 Err(d) => {
                     failed += 1;
                     eprintln!("{d}");

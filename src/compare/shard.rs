@@ -133,7 +133,7 @@ pub fn read_parts(paths: &[PathBuf]) -> crate::Result<Vec<(String, Part)>> {
     paths
         .iter()
         .map(|path| {
-            let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+            let text = std::fs::read_to_string(path).map_err(|e| crate::Error::read(path, e))?;
             let name = path.display().to_string();
             let part = parse_part(&name, &text)?;
             Ok((name, part))

@@ -185,7 +185,7 @@ pub fn write(
         Format::Dot => write_text(output, &to_dot(m, title)),
         Format::Drn => write_text(output, &exchange::to_drn(m)?),
         Format::Umb => super::write::write_output_bytes(output, &exchange::to_umb(m)?)
-            .map_err(|e| crate::Error::io(output.unwrap_or(Path::new("-")), e)),
+            .map_err(|e| crate::Error::write(output.unwrap_or(Path::new("-")), e)),
         Format::Explicit => {
             let files = exchange::to_explicit(m)?;
             match output {
@@ -210,7 +210,7 @@ pub fn write(
 
 fn write_text(output: Option<&Path>, text: &str) -> crate::Result<()> {
     super::write::write_output(output, text)
-        .map_err(|e| crate::Error::io(output.unwrap_or(Path::new("-")), e))
+        .map_err(|e| crate::Error::write(output.unwrap_or(Path::new("-")), e))
 }
 
 /// FILE without a `.tra`/`.lab`/`.sta` extension.

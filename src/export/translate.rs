@@ -102,10 +102,10 @@ pub fn file(
     let (name, bytes) = if path.as_os_str() == "-" {
         let mut b = Vec::new();
         std::io::Read::read_to_end(&mut std::io::stdin(), &mut b)
-            .map_err(|e| Error::io("<stdin>", e))?;
+            .map_err(|e| Error::read("<stdin>", e))?;
         ("<stdin>".to_string(), b)
     } else {
-        let b = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let b = std::fs::read(path).map_err(|e| Error::read(path, e))?;
         (path.display().to_string(), b)
     };
     let text = utf8_source(&name, bytes)?;

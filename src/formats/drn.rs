@@ -16,7 +16,7 @@ use std::path::Path;
 
 /// Tolerance on the sum of a choice's probabilities (Storm's double exports keep 10
 /// significant digits).
-pub const SUM_TOLERANCE: f64 = 1e-6;
+use crate::smdp::SUM_TOLERANCE;
 
 /// One line of the input: its byte offset and its text without the line break.
 #[derive(Clone, Copy)]
@@ -385,7 +385,7 @@ impl Body<'_, '_> {
                         span,
                         format!("the probabilities of this action sum to {sum}, not 1"),
                     )
-                    .hint(format!("the tolerance is {SUM_TOLERANCE}")));
+                    .hint(format!("the tolerance is {SUM_TOLERANCE:e}")));
             }
         }
         Ok(())
@@ -921,7 +921,7 @@ pub fn gunzip(name: &str, bytes: &[u8]) -> crate::Result<String> {
 /// Reads a DRN file, gzipped when its name ends in `.gz` or its bytes start with
 /// gzip's magic number. The model is named after the file stem.
 pub fn read_drn_file(path: &Path) -> crate::Result<ExplicitModel> {
-    let bytes = std::fs::read(path).map_err(|e| crate::Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| crate::Error::read(path, e))?;
     let name = path.display().to_string();
     let text = if bytes.starts_with(&[0x1f, 0x8b]) {
         gunzip(&name, &bytes)?

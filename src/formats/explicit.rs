@@ -241,7 +241,7 @@ impl TraRows<'_> {
         {
             let c = m.choice_label.len() - 1;
             let sum: f64 = m.entry_value[m.entry_start[c] as usize..].iter().sum();
-            if (sum - 1.0).abs() > super::drn::SUM_TOLERANCE {
+            if (sum - 1.0).abs() > crate::smdp::SUM_TOLERANCE {
                 return Err(err(
                     tra,
                     *sp,
@@ -302,7 +302,7 @@ impl TraRows<'_> {
                 ));
             }
         }
-        if v < 0.0 || (model_type != ModelType::Ctmc && v > 1.0 + super::drn::SUM_TOLERANCE) {
+        if v < 0.0 || (model_type != ModelType::Ctmc && v > 1.0 + crate::smdp::SUM_TOLERANCE) {
             return Err(err(
                 tra,
                 vw.1,
@@ -983,7 +983,7 @@ impl Files {
             tra: tra.to_path_buf(),
             ..Files::default()
         };
-        let entries = std::fs::read_dir(dir).map_err(|e| crate::Error::io(dir, e))?;
+        let entries = std::fs::read_dir(dir).map_err(|e| crate::Error::read(dir, e))?;
         let mut names: Vec<String> = entries
             .filter_map(|e| e.ok())
             .map(|e| e.file_name().to_string_lossy().into_owned())
@@ -1013,7 +1013,7 @@ impl Files {
 /// Reads the explicit model whose `.tra` is `tra` (siblings found by [`Files::discover`]).
 pub(crate) fn read_files(tra: &Path, ctmc: bool) -> crate::Result<ExplicitModel> {
     let files = Files::discover(tra)?;
-    let slurp = |p: &Path| std::fs::read_to_string(p).map_err(|e| crate::Error::io(p, e));
+    let slurp = |p: &Path| std::fs::read_to_string(p).map_err(|e| crate::Error::read(p, e));
     let name_of = |p: &Path| p.display().to_string();
     let tra_text = slurp(&files.tra)?;
     let lab = files
