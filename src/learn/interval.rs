@@ -8,8 +8,32 @@
 //! of reaching the value-1 states: the lower bound iterates max_a min_p from 0 (every
 //! iterate is below the least fixpoint), the upper bound max_a max_p from 1 (every
 //! iterate is above it), so both are sound whenever iteration stops.
+//!
+//! The upper iteration from 1 alone converges to the *greatest* fixpoint, which is 1 in
+//! every end component (EC) that can idle forever. So [`reach_bounds`] first collapses
+//! the ECs that every transition function inside the intervals has (found by
+//! [`end_components`]: strongly connected through the edges with a positive lower bound,
+//! using only trusted pairs whose every possible successor — positive upper bound —
+//! stays inside) and iterates the upper bound per EC over the pairs that leave it, as in
+//! bounded value iteration with MEC collapsing (Brázdil et al., ATVA 2014; Ashok,
+//! Křetínský, Weininger, CAV 2019). Such a set is an EC of the true MDP whenever the true
+//! T lies in the intervals, so its states share one value, the best exit's; the
+//! collapsed iteration from 1 stays above that value and converges to it. A pair the
+//! caller does not trust (too few samples to exclude an unseen successor) never makes a
+//! set an EC; if it keeps its state inside one, the upper bound there stays at 1.
 
+use crate::graph::{Csr, tarjan};
+use crate::ids::{IdVec, id_type};
 use statrs::function::beta::beta_reg;
+
+id_type!(
+    /// A state of an [`IntervalMdp`].
+    IState
+);
+id_type!(
+    /// A pair (state, action) of an [`IntervalMdp`].
+    IPair
+);
 
 /// Bisection steps of the interval inversions (2^-80 < f64 resolution).
 const BISECTION_STEPS: u32 = 80;
@@ -86,6 +110,9 @@ pub struct IntervalMdp {
     pub edges: Vec<IEdge>,
     /// Per state, a fixed value (1 on the target, 0 on rejecting states), or `None`.
     pub fixed: Vec<Option<f64>>,
+    /// Per pair, whether its seen successors may be taken for its whole support (enough
+    /// samples that an unseen one is unlikely); only trusted pairs form end components.
+    pub trusted: Vec<bool>,
 }
 
 impl IntervalMdp {
@@ -95,15 +122,25 @@ impl IntervalMdp {
     }
     /// Adds a state with a fixed value or (`None`) the given pairs, each a list of edges.
     pub fn push_state(&mut self, fixed: Option<f64>, pairs: &[Vec<IEdge>]) {
+        self.push_state_trusted(fixed, pairs, &vec![true; pairs.len()]);
+    }
+    /// [`IntervalMdp::push_state`] with a trust flag per pair (see [`IntervalMdp::trusted`]).
+    pub fn push_state_trusted(
+        &mut self,
+        fixed: Option<f64>,
+        pairs: &[Vec<IEdge>],
+        trusted: &[bool],
+    ) {
         if self.pair_start.is_empty() {
             self.pair_start.push(0);
             self.edge_start.push(0);
         }
         self.fixed.push(fixed);
         if fixed.is_none() {
-            for p in pairs {
+            for (p, &t) in pairs.iter().zip(trusted) {
                 self.edges.extend_from_slice(p);
                 self.edge_start.push(self.edges.len() as u32);
+                self.trusted.push(t);
             }
         }
         self.pair_start.push((self.edge_start.len() - 1) as u32);
@@ -237,10 +274,13 @@ pub fn exponential_mean_interval(n: u64, sum: f64, alpha: f64) -> (f64, f64) {
 pub struct Bounds {
     /// Lower bounds (max over pairs, min over the intervals), iterated from 0.
     pub lo: Vec<f64>,
-    /// Upper bounds (max over pairs, max over the intervals), iterated from 1.
+    /// Upper bounds (max over pairs, max over the intervals), iterated from 1 with the
+    /// end components collapsed.
     pub hi: Vec<f64>,
     /// Gauss–Seidel sweeps used (lower, upper).
     pub sweeps: (u32, u32),
+    /// End components collapsed (of [`end_components`]).
+    pub ecs: u32,
 }
 
 /// Bounds on max_σ Pr(reach the value-1 states) for every state of `m` (a state without
@@ -248,12 +288,175 @@ pub struct Bounds {
 /// change is ≤ `tol` or `max_sweeps`; the results are sound bounds either way.
 pub fn reach_bounds(m: &IntervalMdp, tol: f64, max_sweeps: u32) -> Bounds {
     let (lo, s1) = iterate(m, false, 0.0, tol, max_sweeps);
-    let (hi, s2) = iterate(m, true, 1.0, tol, max_sweeps);
+    let ecs = end_components(m);
+    let (hi, s2) = iterate_collapsed(m, &ecs, tol, max_sweeps);
     Bounds {
         lo,
         hi,
         sweeps: (s1, s2),
+        ecs: ecs.count,
     }
+}
+
+/// The end components every transition function inside the intervals has.
+#[derive(Clone, Debug)]
+pub struct EndComponents {
+    /// Per state, its EC (`None`: in none).
+    pub id: IdVec<IState, Option<u32>>,
+    /// Per pair, whether it stays inside its state's EC (an internal pair).
+    pub internal: IdVec<IPair, bool>,
+    /// Number of ECs.
+    pub count: u32,
+}
+
+/// The maximal sets C of free states with, per state, trusted pairs whose possible
+/// successors (upper bound > 0) all lie in C and whose forced edges (lower bound > 0)
+/// make C strongly connected: the classic refinement (SCCs of the graph of the pairs
+/// still internal, drop pairs leaving their SCC, drop states left without one, repeat)
+/// on the graph of the crate's one SCC routine.
+pub fn end_components(m: &IntervalMdp) -> EndComponents {
+    let n = m.num_states();
+    let free = |s: usize| m.fixed[s].is_none();
+    let mut cand: IdVec<IState, bool> = (0..n).map(|s| free(s) && !m.pairs(s).is_empty()).collect();
+    let mut internal: IdVec<IPair, bool> = m
+        .trusted
+        .iter()
+        .enumerate()
+        .map(|(p, &t)| {
+            t && m
+                .succ(p)
+                .iter()
+                .filter(|e| e.hi > 0.0)
+                .all(|e| free(e.target as usize))
+        })
+        .collect();
+    let comp = loop {
+        let g = Csr::from_fn(n, |s| {
+            let pairs = if cand[IState::new(s as usize)] {
+                m.pairs(s as usize)
+            } else {
+                0..0
+            };
+            let internal = &internal;
+            pairs
+                .filter(move |&p| internal[IPair::new(p)])
+                .flat_map(move |p| m.succ(p).iter().filter(|e| e.lo > 0.0).map(|e| e.target))
+        });
+        let (comp, _) = tarjan(&g);
+        let mut changed = false;
+        for s in 0..n {
+            let st = IState::new(s);
+            if !cand[st] {
+                continue;
+            }
+            let mut any = false;
+            for p in m.pairs(s) {
+                let pi = IPair::new(p);
+                if !internal[pi] {
+                    continue;
+                }
+                let inside = m
+                    .succ(p)
+                    .iter()
+                    .filter(|e| e.hi > 0.0)
+                    .all(|e| cand[IState(e.target)] && comp[e.target as usize] == comp[s]);
+                if inside {
+                    any = true;
+                } else {
+                    internal[pi] = false;
+                    changed = true;
+                }
+            }
+            if !any {
+                cand[st] = false;
+                changed = true;
+            }
+        }
+        if !changed {
+            break comp;
+        }
+    };
+    // Number the ECs by their smallest state; a pair is internal only in an EC.
+    let mut id: IdVec<IState, Option<u32>> = IdVec::filled(None, n);
+    let mut number: std::collections::HashMap<u32, u32> = std::collections::HashMap::new();
+    for s in (0..n).map(IState::new) {
+        if cand[s] {
+            let next = number.len() as u32;
+            id[s] = Some(*number.entry(comp[s.index()]).or_insert(next));
+        }
+    }
+    for s in (0..n).map(IState::new) {
+        if id[s].is_none() {
+            for p in m.pairs(s.index()) {
+                internal[IPair::new(p)] = false;
+            }
+        }
+    }
+    EndComponents {
+        id,
+        internal,
+        count: number.len() as u32,
+    }
+}
+
+/// The upper bound iterated from 1 on the quotient by `ecs`: every EC is one block whose
+/// value is the best over its members' pairs that are not internal (0 if it has none:
+/// an EC without exit never reaches the target); other states as in [`iterate`].
+fn iterate_collapsed(
+    m: &IntervalMdp,
+    ecs: &EndComponents,
+    tol: f64,
+    max_sweeps: u32,
+) -> (Vec<f64>, u32) {
+    let n = m.num_states();
+    let mut v: Vec<f64> = (0..n)
+        .map(|s| match m.fixed[s] {
+            Some(x) => x,
+            None if m.pairs(s).is_empty() => 0.0,
+            None => 1.0,
+        })
+        .collect();
+    // Blocks in order of their smallest state: (members, usable pairs).
+    let mut blocks: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+    let mut of_ec: Vec<Option<usize>> = vec![None; ecs.count as usize];
+    for s in 0..n {
+        if m.fixed[s].is_some() || m.pairs(s).is_empty() {
+            continue;
+        }
+        let usable = m.pairs(s).filter(|&p| !ecs.internal[IPair::new(p)]);
+        match ecs.id[IState::new(s)] {
+            None => blocks.push((vec![s], usable.collect())),
+            Some(c) => {
+                let b = *of_ec[c as usize].get_or_insert_with(|| {
+                    blocks.push((Vec::new(), Vec::new()));
+                    blocks.len() - 1
+                });
+                blocks[b].0.push(s);
+                blocks[b].1.extend(usable);
+            }
+        }
+    }
+    let mut scratch = Vec::new();
+    let mut sweeps = 0;
+    while sweeps < max_sweeps {
+        sweeps += 1;
+        let mut delta: f64 = 0.0;
+        for (members, pairs) in &blocks {
+            let best = pairs
+                .iter()
+                .map(|&p| extreme(m.succ(p), &v, false, &mut scratch))
+                .fold(0.0, f64::max)
+                .clamp(0.0, 1.0);
+            for &s in members {
+                delta = delta.max((best - v[s]).abs());
+                v[s] = best;
+            }
+        }
+        if delta <= tol {
+            break;
+        }
+    }
+    (v, sweeps)
 }
 
 fn iterate(m: &IntervalMdp, upper: bool, start: f64, tol: f64, max_sweeps: u32) -> (Vec<f64>, u32) {
@@ -368,6 +571,152 @@ mod tests {
         let mut scratch = Vec::new();
         assert!((extreme(&edges, &v, true, &mut scratch) - best_min).abs() < 1e-9);
         assert!((extreme(&edges, &v, false, &mut scratch) - best_max).abs() < 1e-9);
+    }
+
+    /// A seeded random MDP with ECs as a one-automaton-state [`Product`]: 14 states,
+    /// two actions each, 1–3 successors (biased towards nearby states, so that cycles
+    /// that never reach the target abound), state 0 the target, state 13 absorbing.
+    fn random_product(seed: u64) -> crate::product::Product {
+        use crate::product::{ProdChoice, ProdState, Product};
+        use crate::smdp::ActionId;
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let n = 14u32;
+        let (mut choice_start, mut choice_action, mut choice_model) =
+            (vec![0u32], Vec::new(), Vec::new());
+        let (mut succ_start, mut succ_target, mut succ_prob) = (vec![0u32], Vec::new(), Vec::new());
+        for s in 0..n {
+            for a in 0..2u32 {
+                let mut ts: Vec<u32> = if s == n - 1 {
+                    vec![s]
+                } else {
+                    let k = rng.random_range(1..=3);
+                    (0..k)
+                        .map(|_| (s + rng.random_range(0..5u32) + n - 2) % n)
+                        .collect()
+                };
+                ts.sort_unstable();
+                ts.dedup();
+                let w: Vec<f64> = ts.iter().map(|_| rng.random_range(0.1..1.0)).collect();
+                let tot: f64 = w.iter().sum();
+                succ_target.extend(ts.iter().map(|&t| ProdState(t)));
+                succ_prob.extend(w.iter().map(|x| x / tot));
+                succ_start.push(succ_target.len() as u32);
+                choice_action.push(ActionId(a));
+                choice_model.push(a);
+            }
+            choice_start.push(choice_action.len() as u32);
+        }
+        let _ = ProdChoice(0);
+        Product {
+            num_aut_states: 2,
+            aut_sink: 1,
+            model_state: (0..n).collect(),
+            aut_state: (0..n).map(|_| 0).collect(),
+            initial: ProdState(1),
+            choice_start,
+            choice_action: choice_action.into_iter().collect(),
+            choice_model: choice_model.into_iter().collect(),
+            succ_start,
+            succ_outcome: vec![0; succ_target.len()],
+            succ_target,
+            succ_prob,
+        }
+    }
+
+    /// [`random_product`] as an interval MDP whose intervals are the exact probabilities
+    /// widened by `w` (point intervals for w = 0; lower ends stay positive), with the
+    /// exact max-reach values of src/exact.
+    fn random_interval_mdp(seed: u64, w: f64) -> (IntervalMdp, Vec<f64>) {
+        use crate::product::ProdState;
+        let p = random_product(seed);
+        let mut target = fixedbitset::FixedBitSet::with_capacity(p.num_states());
+        target.insert(0);
+        let exact = crate::exact::reach::max_reach_target(&p, &target, 1e-13);
+        let mut m = IntervalMdp::default();
+        for s in p.states() {
+            if target.contains(s.index()) {
+                m.push_state(Some(1.0), &[]);
+            } else {
+                let pairs: Vec<Vec<IEdge>> = p
+                    .choices(s)
+                    .map(|c| {
+                        p.succ_pairs(c)
+                            .map(|(t, pr)| IEdge {
+                                target: t.0,
+                                lo: (pr - w).max(pr * 0.5),
+                                hi: (pr + w).min(1.0),
+                            })
+                            .collect()
+                    })
+                    .collect();
+                m.push_state(None, &pairs);
+            }
+        }
+        let values = (0..p.num_states())
+            .map(|i| exact.values[ProdState::new(i)])
+            .collect();
+        (m, values)
+    }
+
+    #[test]
+    fn collapsed_upper_bound_meets_exact_pr_max_on_point_intervals() {
+        let mut stuck = 0;
+        for seed in 0..20 {
+            let (m, exact) = random_interval_mdp(seed, 0.0);
+            // Without collapsing, the upper iteration stays at 1 inside the ECs.
+            let (plain, _) = iterate(&m, true, 1.0, 1e-12, 100_000);
+            stuck += (0..exact.len())
+                .filter(|&s| plain[s] == 1.0 && exact[s] < 0.999)
+                .count();
+            let b = reach_bounds(&m, 1e-13, 1_000_000);
+            for s in 0..exact.len() {
+                let (hi, lo, x) = (b.hi[s], b.lo[s], exact[s]);
+                assert!(
+                    (hi - x).abs() < 1e-6,
+                    "seed {seed} state {s}: hi {hi} exact {x}"
+                );
+                assert!(
+                    (lo - x).abs() < 1e-6,
+                    "seed {seed} state {s}: lo {lo} exact {x}"
+                );
+            }
+        }
+        assert!(
+            stuck > 20,
+            "the test models have too few ECs that keep the plain bound at 1"
+        );
+    }
+
+    #[test]
+    fn collapsed_bounds_enclose_exact_pr_max_on_wide_intervals() {
+        let mut narrowed = 0;
+        for seed in 0..20 {
+            let (m, exact) = random_interval_mdp(seed, 0.05);
+            let b = reach_bounds(&m, 1e-12, 100_000);
+            for s in 0..exact.len() {
+                assert!(
+                    b.lo[s] <= exact[s] + 1e-9 && exact[s] <= b.hi[s] + 1e-9,
+                    "{seed} {s}"
+                );
+                narrowed += usize::from(exact[s] < 0.999 && b.hi[s] < 0.999);
+            }
+        }
+        assert!(narrowed > 20);
+    }
+
+    #[test]
+    fn untrusted_pairs_form_no_end_component() {
+        let (mut m, exact) = random_interval_mdp(3, 0.0);
+        assert!(end_components(&m).count > 0);
+        m.trusted.iter_mut().for_each(|t| *t = false);
+        assert_eq!(end_components(&m).count, 0);
+        let b = reach_bounds(&m, 1e-12, 100_000);
+        let (plain, _) = iterate(&m, true, 1.0, 1e-12, 100_000);
+        for s in 0..exact.len() {
+            assert_eq!(b.hi[s], plain[s], "state {s}");
+            assert!(exact[s] <= b.hi[s] + 1e-9);
+        }
     }
 
     #[test]
