@@ -145,8 +145,13 @@ impl IntervalMdp {
         }
         self.pair_start.push((self.edge_start.len() - 1) as u32);
     }
-    fn pairs(&self, s: usize) -> std::ops::Range<usize> {
+    /// The pairs of state `s` (indices into the per-pair arrays).
+    pub fn pairs(&self, s: usize) -> std::ops::Range<usize> {
         self.pair_start[s] as usize..self.pair_start[s + 1] as usize
+    }
+    /// The successors of pair `p`.
+    pub fn succ_of(&self, p: usize) -> &[IEdge] {
+        self.succ(p)
     }
     fn succ(&self, p: usize) -> &[IEdge] {
         &self.edges[self.edge_start[p] as usize..self.edge_start[p + 1] as usize]
@@ -296,6 +301,16 @@ pub fn reach_bounds(m: &IntervalMdp, tol: f64, max_sweeps: u32) -> Bounds {
         sweeps: (s1, s2),
         ecs: ecs.count,
     }
+}
+
+/// Per pair, the extreme expectation of the state values `v` over its intervals (the
+/// maximum if `upper`, else the minimum): with `v` the bounds of [`reach_bounds`], sound
+/// bounds on the pair's action value.
+pub fn pair_values(m: &IntervalMdp, v: &[f64], upper: bool) -> IdVec<IPair, f64> {
+    let mut scratch = Vec::new();
+    (0..m.trusted.len())
+        .map(|p| extreme(m.succ(p), v, !upper, &mut scratch))
+        .collect()
 }
 
 /// The end components every transition function inside the intervals has.

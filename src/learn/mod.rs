@@ -17,6 +17,7 @@ pub mod paper;
 pub mod plan;
 pub mod progress;
 pub mod region;
+pub mod settle;
 pub mod shared;
 pub mod space;
 pub mod transient;

@@ -14,9 +14,9 @@
 
 use super::LearnResult;
 use super::config::LearnConfig;
-use super::interval::{Bounds, IEdge, IntervalMdp, clopper_pearson, reach_bounds};
+use super::interval::{Bounds, reach_bounds};
+use super::settle::{Counts, free_index, free_mdp, free_states};
 use super::space::Ps;
-use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
 use serde::Serialize;
 
@@ -215,27 +215,6 @@ impl Certificate {
     }
 }
 
-/// Per model pair, the successors seen and their counts (sorted by target).
-struct Counts {
-    /// (successor, count, Σ dwell time).
-    succ: Vec<Vec<(u32, u32, f64)>>,
-    total: Vec<u32>,
-}
-
-impl Counts {
-    fn add(&mut self, mp: u32, t: u32, tau: f64) {
-        let l = &mut self.succ[mp as usize];
-        match l.binary_search_by_key(&t, |x| x.0) {
-            Ok(i) => {
-                l[i].1 += 1;
-                l[i].2 += tau;
-            }
-            Err(i) => l.insert(i, (t, 1, tau)),
-        }
-        self.total[mp as usize] += 1;
-    }
-}
-
 /// Bounds on the discounted risk V^π̃(s) of the learned policy on the states of W^∞.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RiskCert {
@@ -269,18 +248,7 @@ pub fn certify(
     let d_pair_s = delta / 2.0 / m_pairs;
     let d_pair_v = delta / 4.0 / m_pairs;
     let d_pair_d = delta / 4.0 / m_pairs;
-    let mut counts = Counts {
-        succ: vec![Vec::new(); space.num_model_pairs()],
-        total: vec![0; space.num_model_pairs()],
-    };
-    if res.phase1.per_model_pair {
-        for mp in 0..space.num_model_pairs() as u32 {
-            for sc in res.phase1.obs.succs(mp) {
-                counts.succ[mp as usize].push((sc.target, sc.count, sc.dwell.sum));
-            }
-            counts.total[mp as usize] = res.phase1.obs.total(mp);
-        }
-    }
+    let mut counts = Counts::of_phase1(space, &res.phase1);
     // The pairs W_p^k relies on: model pairs alive at a usable state.
     let mut relied = vec![false; space.num_model_pairs()];
     for ps in space.allowed.ones() {
@@ -297,20 +265,10 @@ pub fn certify(
     }
     let n_support = cfg.pmin.map(|p| support_samples(p, d_pair_s));
     let mut steps = 0u64;
-    let mut sample = |mp: u32, target: u32, counts: &mut Counts, steps: &mut u64| {
-        let s = space.mp_state[mp as usize];
-        let a = space.mp_action[mp as usize];
-        while counts.total[mp as usize] < target {
-            sim.reset(StateId(s));
-            let (s2, tau) = sim.step(a);
-            counts.add(mp, s2.0, tau);
-            *steps += 1;
-        }
-    };
     if let Some(n) = n_support {
         for mp in 0..space.num_model_pairs() as u32 {
             if relied[mp as usize] {
-                sample(mp, n, &mut counts, &mut steps);
+                steps += counts.top_up(sim, space, mp, n);
             }
         }
     }
@@ -327,7 +285,7 @@ pub fn certify(
                 let (s, _) = space.split(ps);
                 for mp in space.model_pairs(s) {
                     if counts.total[mp as usize] < target {
-                        sample(mp, target, &mut counts, &mut steps);
+                        steps += counts.top_up(sim, space, mp, target);
                         more = true;
                     }
                 }
@@ -415,36 +373,6 @@ fn closed(res: &LearnResult, counts: &Counts) -> bool {
     })
 }
 
-/// Product states outside W^∞ and Acc⊗ reachable from the initial one through the
-/// successors in `counts` (any action), sorted.
-fn free_states(
-    space: &super::space::Space,
-    region: &super::region::Region,
-    counts: &Counts,
-) -> Vec<Ps> {
-    let mut seen = fixedbitset::FixedBitSet::with_capacity(space.num_states());
-    let mut stack = vec![space.initial];
-    seen.insert(space.initial as usize);
-    let mut out = Vec::new();
-    while let Some(ps) = stack.pop() {
-        if space.rejecting(ps) || region.alive_state(ps) {
-            continue;
-        }
-        out.push(ps);
-        let (s, q) = space.split(ps);
-        for mp in space.model_pairs(s) {
-            for &(t, _, _) in &counts.succ[mp as usize] {
-                let next = space.succ(q, t);
-                if !seen.put(next as usize) {
-                    stack.push(next);
-                }
-            }
-        }
-    }
-    out.sort_unstable();
-    out
-}
-
 /// The (shrunk) Clopper–Pearson intervals of model pair `mp`, lower ends raised to p_min.
 fn pair_intervals(
     res: &LearnResult,
@@ -454,24 +382,11 @@ fn pair_intervals(
     d_pair_v: f64,
     shrink: f64,
 ) -> PairIntervals {
-    let l = &counts.succ[mp as usize];
-    let n = counts.total[mp as usize];
-    let level = d_pair_v / l.len().max(1) as f64 / (f64::from(n) * f64::from(n + 1));
-    let floor = cfg.pmin.unwrap_or(0.0);
-    let succ = l
-        .iter()
-        .map(|&(t, k, _)| {
-            let (lo, hi) = clopper_pearson(k, n, level);
-            let est = f64::from(k) / f64::from(n);
-            let (lo, hi) = (est - shrink * (est - lo), est + shrink * (hi - est));
-            (t, lo.max(floor).min(hi), hi)
-        })
-        .collect();
     PairIntervals {
         state: res.space.mp_state[mp as usize],
         action: res.space.mp_action[mp as usize].0,
-        samples: n,
-        succ,
+        samples: counts.total[mp as usize],
+        succ: counts.intervals(mp, d_pair_v, cfg.pmin.unwrap_or(0.0), shrink),
     }
 }
 
@@ -504,50 +419,19 @@ fn bounds(
         .collect();
     pairs.sort_unstable();
     pairs.dedup();
-    let iv: std::collections::HashMap<u32, PairIntervals> = pairs
-        .iter()
-        .map(|&mp| (mp, pair_intervals(res, counts, mp, cfg, d_pair_v, shrink)))
-        .collect();
-    // Index: free states first, then one state with value 1 (W^∞), one with 0 (Acc⊗).
-    let index = |ps: Ps| -> u32 {
-        if region.alive_state(ps) {
-            free.len() as u32
-        } else if space.rejecting(ps) {
-            free.len() as u32 + 1
-        } else {
-            free.binary_search(&ps)
-                .map_or(free.len() as u32 + 1, |i| i as u32)
-        }
-    };
-    let edges_of = |mp: u32, q: u32| -> Vec<IEdge> {
-        iv[&mp]
-            .succ
-            .iter()
-            .map(|&(t, lo, hi)| IEdge {
-                target: index(space.succ(q, t)),
-                lo,
-                hi,
-            })
-            .collect()
-    };
     let build = |policy_only: bool| {
-        let mut m = IntervalMdp::default();
-        for &ps in free {
-            let (s, q) = space.split(ps);
-            let chosen = res.policy[ps as usize];
-            let ps_pairs: Vec<Vec<IEdge>> = space
-                .model_pairs(s)
-                .filter(|&mp| !policy_only || Some(space.mp_action[mp as usize]) == chosen)
-                .map(|mp| edges_of(mp, q))
-                .collect();
-            m.push_state(None, &ps_pairs);
-        }
-        m.push_state(Some(1.0), &[]);
-        m.push_state(Some(0.0), &[]);
-        m
+        free_mdp(
+            space,
+            region,
+            free,
+            |ps, mp| !policy_only || Some(space.mp_action[mp as usize]) == res.policy[ps as usize],
+            |mp| pair_intervals(res, counts, mp, cfg, d_pair_v, shrink).succ,
+            |_| true,
+        )
+        .mdp
     };
     let at0 = |b: &Bounds| {
-        let i = index(space.initial) as usize;
+        let i = free_index(space, region, free, space.initial) as usize;
         Interval {
             lo: b.lo[i],
             hi: b.hi[i],

@@ -21,6 +21,8 @@ pub struct Space {
     pub nq: u32,
     /// The automaton's sink Acc_d.
     pub sink: u32,
+    /// The bound K of det(B, K).
+    pub k: u32,
     /// The initial product state (s_I, δ(F_I, L(s_I))).
     pub initial: Ps,
     /// Per model state, start of its model pairs (length ns + 1).
@@ -95,6 +97,7 @@ impl Space {
         let mut allowed = FixedBitSet::with_capacity((ns * nq) as usize);
         allowed.insert_range(..);
         Space {
+            k: aut.k,
             ns,
             nq,
             sink: aut.sink.0,

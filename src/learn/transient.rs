@@ -7,6 +7,7 @@
 
 use super::Phase1;
 use super::config::LearnConfig;
+use super::settle::{self, Counts};
 use super::space::{Ps, Space};
 use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
@@ -21,6 +22,9 @@ pub struct Transient {
     pub n: Vec<u32>,
     /// Simulated steps spent.
     pub transitions: u64,
+    /// How the shared learner's evidence-driven sampling ended (None for the paper's
+    /// learner and when no state lies outside W^∞).
+    pub settlement: Option<settle::Settlement>,
 }
 
 fn greedy(space: &Space, q: &[f64], ps: Ps, rng: Option<&mut ChaCha8Rng>) -> u32 {
@@ -91,7 +95,12 @@ pub fn learn(
         .collect();
     let mut transitions = 0;
     if outside.is_empty() {
-        return Transient { q, n, transitions };
+        return Transient {
+            q,
+            n,
+            transitions,
+            settlement: None,
+        };
     }
     // Exploring starts: three episodes in four start uniformly in the states outside
     // W^∞ that the learned model (the successors seen in phase 1) reaches from the
@@ -101,9 +110,15 @@ pub fn learn(
     let mut traj: Vec<(u32, Ps)> = Vec::new();
     let mut replay: Vec<(u32, Ps)> = Vec::new();
     if phase1.per_model_pair {
-        transitions = directed_samples(sim, space, phase1, &near, rng, &mut replay);
-        shared_fixpoint(space, phase1, cfg, &mut q, &mut n, &replay);
-        return Transient { q, n, transitions };
+        let mut counts = Counts::of_phase1(space, phase1);
+        let st = settle::settle(sim, space, phase1, cfg, rng, &mut counts);
+        shared_fixpoint(space, phase1, cfg, &mut q, &mut n, &counts);
+        return Transient {
+            q,
+            n,
+            transitions: st.steps,
+            settlement: Some(st),
+        };
     }
     for ep in 0..cfg.tr_episodes {
         let pool = if !near.is_empty() && ep % 4 != 3 {
@@ -143,60 +158,17 @@ pub fn learn(
         }
     }
     replay_to_fixpoint(space, region, cfg, &mut q, &n, replay);
-    Transient { q, n, transitions }
-}
-
-/// Observations per model pair that the shared learner's π_tr collects at the model
-/// pairs of the states outside W^∞ that the learned model reaches from the initial
-/// state (phase-1 data included): the decisions there differ by a few hundredths in
-/// value, and an empirical T from the ~100 phase-1 observations flips them in about one
-/// run in fifty.
-pub const TR_PAIR_SAMPLES: u32 = 400;
-
-/// The shared learner's π_tr data: model-based instead of Q-learning episodes. The
-/// model pairs of the model states of `near` (product states outside W^∞ reachable on
-/// the learned model from the initial state) are sampled, always the least observed one
-/// next (a reset and one step; ties at random), until each has [`TR_PAIR_SAMPLES`]
-/// observations. Returns the steps spent; the samples go to `replay` (as product pair
-/// at automaton state 0, successor at automaton state 0: the shared fixpoint reads only
-/// the model parts).
-fn directed_samples(
-    sim: &mut impl Simulator,
-    space: &Space,
-    phase1: &Phase1,
-    near: &[Ps],
-    rng: &mut ChaCha8Rng,
-    replay: &mut Vec<(u32, Ps)>,
-) -> u64 {
-    let mut wanted: Vec<u32> = near
-        .iter()
-        .flat_map(|&ps| space.model_pairs(space.split(ps).0))
-        .collect();
-    wanted.sort_unstable();
-    wanted.dedup();
-    let mut total: Vec<u32> = wanted.iter().map(|&mp| phase1.obs.total(mp)).collect();
-    let mut steps = 0u64;
-    let mut ties: Vec<usize> = Vec::new();
-    while let Some(&fewest) = total.iter().min() {
-        if fewest >= TR_PAIR_SAMPLES {
-            break;
-        }
-        ties.clear();
-        ties.extend((0..total.len()).filter(|&i| total[i] == fewest));
-        let i = ties[rng.random_range(0..ties.len())];
-        let mp = wanted[i];
-        sim.reset(StateId(space.mp_state[mp as usize]));
-        let (s2, _) = sim.step(space.mp_action[mp as usize]);
-        steps += 1;
-        total[i] += 1;
-        replay.push((space.pp(mp, 0), space.ps(s2.0, 0)));
+    Transient {
+        q,
+        n,
+        transitions,
+        settlement: None,
     }
-    steps
 }
 
 /// The shared learner's replay limit: its experience is per model pair, so every
-/// observed (s,a,s') — of phase 1 and of π_tr's episodes — is replayed at every automaton
-/// state: Q((s,q),a) = Σ_s' N(s,a,s')/N(s,a) · (R + Γ max_a' Q((s', δ(q,L(s'))), a'))
+/// observed (s,a,s') — of phase 1 and of π_tr's sampling, in `counts` — is replayed at
+/// every automaton state: Q((s,q),a) = Σ_s' N(s,a,s')/N(s,a) · (R + Γ max_a' Q((s', δ(q,L(s'))), a'))
 /// on the usable states outside W^∞, over the model pairs with data.
 fn shared_fixpoint(
     space: &Space,
@@ -204,34 +176,13 @@ fn shared_fixpoint(
     cfg: &LearnConfig,
     q: &mut [f64],
     n: &mut [u32],
-    replay: &[(u32, Ps)],
+    counts: &Counts,
 ) {
-    let nm = space.num_model_pairs();
-    let mut counts: Vec<Vec<(u32, u32)>> = (0..nm as u32)
-        .map(|mp| {
-            phase1
-                .obs
-                .succs(mp)
-                .iter()
-                .map(|sc| (sc.target, sc.count))
-                .collect()
-        })
-        .collect();
-    for &(pp, next) in replay {
-        let (mp, _) = space.split_pair(pp);
-        let (s2, _) = space.split(next);
-        let list = &mut counts[mp as usize];
-        match list.binary_search_by_key(&s2, |x| x.0) {
-            Ok(i) => list[i].1 += 1,
-            Err(i) => list.insert(i, (s2, 1)),
-        }
-    }
     let dist: Vec<Vec<(u32, f64)>> = counts
+        .succ
         .iter()
-        .map(|l| {
-            let t: u32 = l.iter().map(|x| x.1).sum();
-            l.iter().map(|&(s2, c)| (s2, c as f64 / t as f64)).collect()
-        })
+        .zip(&counts.total)
+        .map(|(l, &t)| l.iter().map(|&(s2, c, _)| (s2, f64::from(c) / f64::from(t))).collect())
         .collect();
     let region = &phase1.region;
     let mut pairs: Vec<(u32, u32, u32)> = Vec::new(); // (pp, mp, q)

@@ -49,6 +49,10 @@ pub struct LearnReport {
     pub initial_in_w: bool,
     /// π̃* on the product states reachable under it in the learned model.
     pub policy: Vec<PolicyRow>,
+    /// How π_tr's evidence-driven sampling ended (shared learner, initial state outside
+    /// W^∞; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub settlement: Option<crate::learn::settle::Settlement>,
     /// The PAC certificate (`--confidence`; absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub guarantee: Option<crate::learn::pac::Certificate>,
@@ -59,6 +63,7 @@ pub struct LearnReport {
 
 #[derive(Clone, Debug, Default)]
 struct Names {
+    states: Vec<String>,
     initial_state: String,
     initial_memory: String,
     memory: Vec<String>,
@@ -86,13 +91,44 @@ pub fn report(problem: &Problem, learner: LearnerKind, seed: u64, r: &LearnResul
         wp_size: r.wp_size(),
         initial_in_w: r.in_w(s0, q0),
         policy: reachable_policy(problem, r),
+        settlement: r.tr.settlement.clone(),
         guarantee: None,
         names: Names {
+            states: smdp.states.clone(),
             initial_state: smdp.states[s0 as usize].clone(),
             initial_memory: problem.dkcba().names[q0 as usize].clone(),
             memory: problem.dkcba().names.clone(),
         },
     }
+}
+
+/// The lines on π_tr's sampling: settled or not, with the states left open.
+fn settlement_text(st: &crate::learn::settle::Settlement, names: &Names) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "  pi_tr {} after {} round{} (delta {}, cap {} samples per pair, p_min estimate {:.3e}); Pr_max in [{:.6}, {:.6}]",
+        if st.settled { "settled" } else { "not settled" },
+        st.rounds,
+        if st.rounds == 1 { "" } else { "s" },
+        st.delta,
+        st.pair_cap,
+        st.pmin_estimate,
+        st.initial_lo,
+        st.initial_hi
+    );
+    for u in &st.unsettled {
+        let _ = writeln!(
+            s,
+            "    open choice at {} [{}]: {} actions possibly optimal, value in [{:.6}, {:.6}]",
+            names.states.get(u.state as usize).map_or("?", String::as_str),
+            names.memory.get(u.aut as usize).map_or("?", String::as_str),
+            u.actions.len(),
+            u.lo,
+            u.hi
+        );
+    }
+    s
 }
 
 /// π̃* on the product states it reaches through the seen successors, from the initial
@@ -152,6 +188,9 @@ impl super::Render for LearnReport {
             self.episodes, self.transitions, self.wp_size
         );
         let _ = writeln!(s, "  pi_tr: {} simulated steps", self.tr_transitions);
+        if let Some(st) = &self.settlement {
+            s.push_str(&settlement_text(st, &self.names));
+        }
         let _ = writeln!(
             s,
             "  initial state {} [{}] in learned W: {}",
