@@ -43,7 +43,7 @@ pub fn run(args: Args) -> crate::Result<()> {
     let learner = args.learner.into();
     let pac = args.pac;
     let cfg = compare::config(&problem, learner, args.episodes);
-    let cfg = compare::with_pac(cfg, pac.confidence, pac.pmin, pac.epsilon)?;
+    let cfg = pac.apply(cfg)?;
     let pb = progress_bar(cfg.episodes as u64, "learn");
     // On a terminal the bar also shows Ind^k against the true |W_p|.
     let true_wp = pb.as_ref().map(|_| compare::true_wp_size(&problem));

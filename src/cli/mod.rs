@@ -103,6 +103,34 @@ pub(crate) struct PacArgs {
     /// Sample until the bounds are at most this wide (or the budget is spent).
     #[arg(long)]
     pub epsilon: Option<f64>,
+    /// The confidence bounds on T: `union` (Clopper–Pearson with a union bound over the
+    /// sample count) or `mixture` (an anytime-valid mixture confidence sequence).
+    #[arg(long, value_enum, default_value_t = BoundArg::Union)]
+    pub bound: BoundArg,
+}
+
+/// `--bound`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum BoundArg {
+    /// Clopper–Pearson at level α/(n(n+1)).
+    Union,
+    /// Robbins' mixture confidence sequence, valid at every n at once.
+    Mixture,
+}
+
+impl PacArgs {
+    /// `cfg` with these options (checked).
+    pub(crate) fn apply(
+        self,
+        cfg: crate::learn::LearnConfig,
+    ) -> crate::Result<crate::learn::LearnConfig> {
+        let mut cfg = crate::compare::with_pac(cfg, self.confidence, self.pmin, self.epsilon)?;
+        cfg.bound = match self.bound {
+            BoundArg::Union => crate::learn::interval::BoundKind::Union,
+            BoundArg::Mixture => crate::learn::interval::BoundKind::Mixture,
+        };
+        Ok(cfg)
+    }
 }
 
 /// The model and what to analyse in it: the same options in every subcommand.

@@ -69,7 +69,7 @@ pub fn run(args: Args) -> crate::Result<()> {
     let learner = args.learner.into();
     let pac = args.pac;
     let cfg = compare::config(&problem, learner, args.episodes);
-    let cfg = compare::with_pac(cfg, pac.confidence, pac.pmin, pac.epsilon)?;
+    let cfg = pac.apply(cfg)?;
     let t0 = Instant::now();
     let truth = Analysis::of(&problem);
     let t_exact = t0.elapsed();

@@ -76,8 +76,11 @@ pub struct LearnConfig {
     pub pmin: Option<f64>,
     /// Width hi − lo at which certification stops (None: one round).
     pub epsilon: Option<f64>,
-    /// Simulated steps certification may spend before it stops without reaching ε.
+    /// Simulated steps certification may spend before it stops without reaching ε (also
+    /// the cap of π_tr's settling rounds).
     pub certify_budget: u64,
+    /// The confidence bounds on T of the certificate and of π_tr's settling.
+    pub bound: super::interval::BoundKind,
 }
 
 impl LearnConfig {
@@ -119,6 +122,7 @@ impl LearnConfig {
             pmin: None,
             epsilon: None,
             certify_budget: 4_000_000,
+            bound: super::interval::BoundKind::Union,
         }
     }
 }

@@ -62,6 +62,77 @@ pub fn clopper_pearson(k: u32, n: u32, alpha: f64) -> (f64, f64) {
     (lo, hi)
 }
 
+/// Which confidence bounds on a successor's probability the interval MDPs use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BoundKind {
+    /// Clopper–Pearson at level α/(n(n+1)) for n samples: a union bound over the sample
+    /// counts, so that the interval holds at whatever n adaptive sampling stops with.
+    #[default]
+    Union,
+    /// The anytime-valid confidence sequence of [`mixture_cs`] at level α: valid at every
+    /// n at once by construction, no union over n.
+    Mixture,
+}
+
+impl BoundKind {
+    /// The name the options and reports use: `union`, `mixture`.
+    pub fn name(self) -> &'static str {
+        match self {
+            BoundKind::Union => "union",
+            BoundKind::Mixture => "mixture",
+        }
+    }
+    /// The interval on a probability with `k` successes in `n` samples at level `alpha`,
+    /// valid simultaneously over all n (either construction).
+    pub fn interval(self, k: u32, n: u32, alpha: f64) -> (f64, f64) {
+        match self {
+            BoundKind::Union => clopper_pearson(k, n, alpha / (f64::from(n) * f64::from(n + 1))),
+            BoundKind::Mixture => mixture_cs(k, n, alpha),
+        }
+    }
+}
+
+/// The anytime-valid confidence sequence for a Bernoulli mean from Robbins' mixture
+/// martingale with a uniform prior (Robbins 1970; Howard, Ramdas, McAuliffe, Sekhon,
+/// Ann. Statist. 2021, §3): with k successes in n samples, M_n(p) = B(k+1, n−k+1) /
+/// (p^k (1−p)^(n−k)) is a nonnegative martingale with M_0 = 1 under the true p, so by
+/// Ville's inequality P(∃n: M_n(p) ≥ 1/α) ≤ α and {p : M_n(p) < 1/α} holds for every n
+/// at once. ln M_n is convex in p with its minimum (≤ 0) at k/n; the ends are found by
+/// bisection, rounded outwards. `n = 0` gives [0, 1].
+pub fn mixture_cs(k: u32, n: u32, alpha: f64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let k = k.min(n);
+    let (kf, nf) = (f64::from(k), f64::from(n));
+    let ln_b = statrs::function::beta::ln_beta(kf + 1.0, nf - kf + 1.0);
+    let bound = (1.0 / alpha.clamp(f64::MIN_POSITIVE, 1.0)).ln();
+    // ln M_n(p) − ln(1/α), with 0·ln 0 = 0.
+    let excess = |p: f64| {
+        let a = if k > 0 { kf * p.ln() } else { 0.0 };
+        let b = if k < n {
+            (nf - kf) * (1.0 - p).ln()
+        } else {
+            0.0
+        };
+        ln_b - a - b - bound
+    };
+    let est = kf / nf;
+    // Decreasing on (0, est]: lo is where it crosses 0; −excess is increasing there.
+    let lo = if k == 0 {
+        0.0
+    } else {
+        bisect(|p| -excess(p), 0.0, (0.0, est), BISECTION_STEPS, true)
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        bisect(excess, 0.0, (est, 1.0), BISECTION_STEPS, false)
+    };
+    (lo, hi)
+}
+
 /// The x in [0, 1] with f(x) = y for an increasing f, by bisection; the lower end of the
 /// final bracket if `lower`, else its upper end (the conservative side either way).
 fn invert_increasing(f: impl Fn(f64) -> f64, y: f64, lower: bool) -> f64 {
@@ -549,6 +620,95 @@ mod tests {
     }
 
     #[test]
+    fn mixture_cs_ends_solve_the_martingale_equation() {
+        for &(k, n, alpha) in &[
+            (3u32, 10u32, 0.05),
+            (1, 40, 0.01),
+            (27, 30, 0.1),
+            (120, 1000, 1e-4),
+        ] {
+            let (lo, hi) = mixture_cs(k, n, alpha);
+            let (kf, nf) = (f64::from(k), f64::from(n));
+            // The mixture written as a sum over the binomial likelihood: ∫ q^k (1−q)^(n−k) dq
+            // = 1/((n+1)·C(n,k)), independent of statrs' ln_beta.
+            let ln_c = statrs::function::gamma::ln_gamma(nf + 1.0)
+                - statrs::function::gamma::ln_gamma(kf + 1.0)
+                - statrs::function::gamma::ln_gamma(nf - kf + 1.0);
+            let ln_m = |p: f64| -(nf + 1.0).ln() - ln_c - kf * p.ln() - (nf - kf) * (1.0 - p).ln();
+            assert!(lo < kf / nf && kf / nf < hi);
+            assert!((ln_m(lo) - (1.0 / alpha).ln()).abs() < 1e-6, "lo {lo}");
+            assert!((ln_m(hi) - (1.0 / alpha).ln()).abs() < 1e-6, "hi {hi}");
+        }
+        assert_eq!(mixture_cs(0, 0, 0.1), (0.0, 1.0));
+        // k = 0: M_n(p) = 1/((n+1)(1−p)^n) = 1/α at p = 1 − (α/(n+1))^(1/n).
+        let (lo, hi) = mixture_cs(0, 20, 0.02);
+        assert_eq!(lo, 0.0);
+        assert!((hi - (1.0 - (0.02f64 / 21.0).powf(1.0 / 20.0))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn mixture_cs_covers_at_every_n_of_simulated_sequences() {
+        // Time-uniform coverage: the fraction of Bernoulli(p) sequences whose interval
+        // misses p at *some* n ≤ 2000 stays below α.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (alpha, runs) = (0.1, 400);
+        for &p in &[0.5, 0.1, 0.02] {
+            let mut missed = 0;
+            for _ in 0..runs {
+                let mut k = 0;
+                for n in 1..=2000u32 {
+                    k += u32::from(rng.random::<f64>() < p);
+                    if n % 10 == 0 || n < 50 {
+                        let (lo, hi) = mixture_cs(k, n, alpha);
+                        if p < lo || p > hi {
+                            missed += 1;
+                            break;
+                        }
+                    }
+                }
+            }
+            assert!(
+                f64::from(missed) / f64::from(runs) <= alpha,
+                "p {p}: {missed}/{runs}"
+            );
+        }
+    }
+
+    /// Samples needed for a width ≤ 0.01 (issue 21's side-by-side figure), printed with
+    /// `--nocapture`; the mixture must need fewer than the union bound at every p.
+    #[test]
+    fn samples_to_width_side_by_side() {
+        let width = |kind: BoundKind, p: f64, n: u32, a: f64| {
+            let k = (p * f64::from(n)).round() as u32;
+            let (lo, hi) = kind.interval(k, n, a);
+            hi - lo
+        };
+        let need = |kind: BoundKind, p: f64, a: f64| {
+            let (mut lo, mut hi) = (1u32, 1u32 << 26);
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if width(kind, p, mid, a) <= 0.01 {
+                    hi = mid
+                } else {
+                    lo = mid + 1
+                }
+            }
+            lo
+        };
+        for &a in &[1e-2, 1e-6] {
+            for &p in &[0.5, 0.1, 0.01] {
+                let (u, m) = (need(BoundKind::Union, p, a), need(BoundKind::Mixture, p, a));
+                eprintln!(
+                    "alpha {a:e} p {p}: union {u}, mixture {m}, ratio {:.2}",
+                    f64::from(u) / f64::from(m)
+                );
+                assert!(m < u);
+            }
+        }
+    }
+
+    #[test]
     fn extreme_matches_brute_force_over_vertices() {
         // Two free successors' masses on a grid; the third takes the rest.
         let v = [0.2, 0.9, 0.5];
@@ -685,8 +845,8 @@ mod tests {
                 .filter(|&s| plain[s] == 1.0 && exact[s] < 0.999)
                 .count();
             let b = reach_bounds(&m, 1e-13, 1_000_000);
-            for s in 0..exact.len() {
-                let (hi, lo, x) = (b.hi[s], b.lo[s], exact[s]);
+            for (s, &x) in exact.iter().enumerate() {
+                let (hi, lo) = (b.hi[s], b.lo[s]);
                 assert!(
                     (hi - x).abs() < 1e-6,
                     "seed {seed} state {s}: hi {hi} exact {x}"
@@ -709,12 +869,9 @@ mod tests {
         for seed in 0..20 {
             let (m, exact) = random_interval_mdp(seed, 0.05);
             let b = reach_bounds(&m, 1e-12, 100_000);
-            for s in 0..exact.len() {
-                assert!(
-                    b.lo[s] <= exact[s] + 1e-9 && exact[s] <= b.hi[s] + 1e-9,
-                    "{seed} {s}"
-                );
-                narrowed += usize::from(exact[s] < 0.999 && b.hi[s] < 0.999);
+            for (s, &x) in exact.iter().enumerate() {
+                assert!(b.lo[s] <= x + 1e-9 && x <= b.hi[s] + 1e-9, "{seed} {s}");
+                narrowed += usize::from(x < 0.999 && b.hi[s] < 0.999);
             }
         }
         assert!(narrowed > 20);

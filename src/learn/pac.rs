@@ -6,10 +6,11 @@
 //! n i.i.d. samples whose successors all have probability ≥ p_min misses one of them
 //! with probability ≤ ⌊1/p_min⌋(1 − p_min)^n; every model pair gets δ/(2M) (M = all model
 //! pairs, a number fixed before learning, so the union bound holds for whichever pairs
-//! W_p^k turns out to rely on). **Values** (δ/2): Clopper–Pearson intervals per seen
-//! successor of every pair the bounds use, at level δ/(4M·m)/(n(n+1)) (m successors, n
-//! samples): the factor 1/(n(n+1)) sums to 1 over n, so the intervals hold at whatever
-//! sample count adaptive sampling stops with. T gets δ/4 of it, the exponential dwell
+//! W_p^k turns out to rely on). **Values** (δ/2): intervals per seen successor of every
+//! pair the bounds use at level δ/(4M·m) (m successors), valid at whatever sample count
+//! adaptive sampling stops with: Clopper–Pearson at δ/(4M·m)/(n(n+1)) (the factor
+//! 1/(n(n+1)) sums to 1 over n; `BoundKind::Union`, the default) or the anytime-valid
+//! mixture confidence sequence (`BoundKind::Mixture`). T gets δ/4 of it, the exponential dwell
 //! means (for the risk of the learned policy on W) the other δ/4. See docs/learning.md, "Guarantees".
 
 use super::LearnResult;
@@ -386,7 +387,7 @@ fn pair_intervals(
         state: res.space.mp_state[mp as usize],
         action: res.space.mp_action[mp as usize].0,
         samples: counts.total[mp as usize],
-        succ: counts.intervals(mp, d_pair_v, cfg.pmin.unwrap_or(0.0), shrink),
+        succ: counts.intervals(mp, cfg.bound, d_pair_v, cfg.pmin.unwrap_or(0.0), shrink),
     }
 }
 

@@ -23,7 +23,7 @@
 
 use super::Phase1;
 use super::config::LearnConfig;
-use super::interval::{self, IEdge, IntervalMdp, clopper_pearson};
+use super::interval::{self, BoundKind, IEdge, IntervalMdp};
 use super::region::Region;
 use super::space::{Ps, Space};
 use crate::smdp::StateId;
@@ -90,17 +90,24 @@ impl Counts {
         }
         steps
     }
-    /// Clopper–Pearson intervals of `mp`'s seen successors at level `d_pair`/(m·n(n+1))
-    /// (m successors, n samples: the factor sums to 1 over n, so they hold at whatever
-    /// count adaptive sampling stops with), scaled by `shrink` about the estimate and
-    /// with lower ends raised to `floor`: (model state, lo, hi).
-    pub fn intervals(&self, mp: u32, d_pair: f64, floor: f64, shrink: f64) -> Vec<(u32, f64, f64)> {
+    /// Intervals of `mp`'s seen successors at level `d_pair`/m (m successors) valid at
+    /// whatever count adaptive sampling stops with (`kind`: Clopper–Pearson with a union
+    /// over n, or the mixture confidence sequence), scaled by `shrink` about the estimate
+    /// and with lower ends raised to `floor`: (model state, lo, hi).
+    pub fn intervals(
+        &self,
+        mp: u32,
+        kind: BoundKind,
+        d_pair: f64,
+        floor: f64,
+        shrink: f64,
+    ) -> Vec<(u32, f64, f64)> {
         let l = &self.succ[mp as usize];
         let n = self.total[mp as usize];
-        let level = d_pair / l.len().max(1) as f64 / (f64::from(n) * f64::from(n + 1));
+        let level = d_pair / l.len().max(1) as f64;
         l.iter()
             .map(|&(t, k, _)| {
-                let (lo, hi) = clopper_pearson(k, n, level);
+                let (lo, hi) = kind.interval(k, n, level);
                 let est = f64::from(k) / f64::from(n);
                 let (lo, hi) = (est - shrink * (est - lo), est + shrink * (hi - est));
                 (t, lo.max(floor).min(hi), hi)
@@ -340,7 +347,7 @@ pub fn settle(
             region,
             &free,
             |_, _| true,
-            |mp| counts.intervals(mp, d_pair, floor, 1.0),
+            |mp| counts.intervals(mp, cfg.bound, d_pair, floor, 1.0),
             |_| true,
         );
         let v = verdict(&f, nfree);
@@ -350,7 +357,9 @@ pub fn settle(
             .iter()
             .flat_map(|&mp| {
                 let n = f64::from(counts.total[mp as usize]);
-                counts.succ[mp as usize].iter().map(move |x| f64::from(x.1) / n)
+                counts.succ[mp as usize]
+                    .iter()
+                    .map(move |x| f64::from(x.1) / n)
             })
             .fold(1.0, f64::min);
         let cap = pair_cap(nm, delta, space.k, pmin);
@@ -378,10 +387,6 @@ pub fn settle(
                 let x = if init == nfree { 1.0 } else { 0.0 };
                 (x, x)
             };
-            if std::env::var_os("KOBUCHI_DEBUG_SETTLE").is_some() {
-                eprintln!("settle: rounds {rounds} steps {steps} pmin {pmin} cap {cap} target {target} unsettled {} init [{}, {}]", unsettled.len(), v.lo.get(init).copied().unwrap_or(-1.0), v.hi.get(init).copied().unwrap_or(-1.0));
-                for &i in &unsettled { eprintln!("  {:?} open {:?} [{}, {}]", space.split(free[i]), v.open[i], v.lo[i], v.hi[i]); }
-            }
             return Settlement {
                 settled: unsettled.is_empty(),
                 rounds,

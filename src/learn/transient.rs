@@ -182,7 +182,11 @@ fn shared_fixpoint(
         .succ
         .iter()
         .zip(&counts.total)
-        .map(|(l, &t)| l.iter().map(|&(s2, c, _)| (s2, f64::from(c) / f64::from(t))).collect())
+        .map(|(l, &t)| {
+            l.iter()
+                .map(|&(s2, c, _)| (s2, f64::from(c) / f64::from(t)))
+                .collect()
+        })
         .collect();
     let region = &phase1.region;
     let mut pairs: Vec<(u32, u32, u32)> = Vec::new(); // (pp, mp, q)

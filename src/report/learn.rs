@@ -121,7 +121,10 @@ fn settlement_text(st: &crate::learn::settle::Settlement, names: &Names) -> Stri
         let _ = writeln!(
             s,
             "    open choice at {} [{}]: {} actions possibly optimal, value in [{:.6}, {:.6}]",
-            names.states.get(u.state as usize).map_or("?", String::as_str),
+            names
+                .states
+                .get(u.state as usize)
+                .map_or("?", String::as_str),
             names.memory.get(u.aut as usize).map_or("?", String::as_str),
             u.actions.len(),
             u.lo,
