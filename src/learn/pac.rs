@@ -285,7 +285,7 @@ pub fn certify(
             for &ps in &free {
                 let (s, _) = space.split(ps);
                 for mp in space.model_pairs(s) {
-                    if counts.total[mp as usize] < target {
+                    if counts.samples(mp) < target {
                         steps += counts.top_up(sim, space, mp, target);
                         more = true;
                     }
@@ -307,28 +307,24 @@ pub fn certify(
             let used: Vec<u32> = (0..space.num_model_pairs() as u32)
                 .filter(|&mp| relied[mp as usize] || cert_pairs.contains(&mp))
                 .collect();
-            let min_used = used
-                .iter()
-                .map(|&mp| counts.total[mp as usize])
-                .min()
-                .unwrap_or(0);
+            let min_used = used.iter().map(|&mp| counts.samples(mp)).min().unwrap_or(0);
             let pmin_used = cfg.pmin.unwrap_or_else(|| implied_pmin(min_used, d_pair_s));
             let support_delta_spent = used
                 .iter()
-                .map(|&mp| miss_bound(counts.total[mp as usize], pmin_used))
+                .map(|&mp| miss_bound(counts.samples(mp), pmin_used))
                 .sum::<f64>();
             let missing_mass_max = used
                 .iter()
                 .map(|&mp| {
-                    let l = &counts.succ[mp as usize];
+                    let l = counts.succs(mp);
                     let ones = l.iter().filter(|x| x.1 == 1).count() as u32;
-                    let n = counts.total[mp as usize];
+                    let n = counts.samples(mp);
                     missing_mass_bound(ones, n, d_pair_s / (f64::from(n) * f64::from(n + 1)))
                 })
                 .fold(0.0, f64::max);
-            let enough = used.iter().all(|&mp| {
-                miss_bound(counts.total[mp as usize], pmin_used) <= d_pair_s * 1.000_001
-            });
+            let enough = used
+                .iter()
+                .all(|&mp| miss_bound(counts.samples(mp), pmin_used) <= d_pair_s * 1.000_001);
             let intervals = cert_pairs
                 .iter()
                 .map(|&mp| pair_intervals(res, &counts, mp, cfg, d_pair_v, shrink))
@@ -367,7 +363,8 @@ fn closed(res: &LearnResult, counts: &Counts) -> bool {
         !region.alive_state(ps)
             || space.model_pairs(s).all(|mp| {
                 !region.alive_pair(space.pp(mp, q))
-                    || counts.succ[mp as usize]
+                    || counts
+                        .succs(mp)
                         .iter()
                         .all(|&(t, _, _)| region.alive_state(space.succ(q, t)))
             })
@@ -386,7 +383,7 @@ fn pair_intervals(
     PairIntervals {
         state: res.space.mp_state[mp as usize],
         action: res.space.mp_action[mp as usize].0,
-        samples: counts.total[mp as usize],
+        samples: counts.samples(mp),
         succ: counts.intervals(mp, cfg.bound, d_pair_v, cfg.pmin.unwrap_or(0.0), shrink),
     }
 }
@@ -493,7 +490,7 @@ fn risk_bounds(
         };
         let bounds = per_pair.entry(mp).or_insert_with(|| {
             let iv = pair_intervals(res, counts, mp, cfg, d_pair_v, shrink);
-            let l = &counts.succ[mp as usize];
+            let l = counts.succs(mp);
             let m = l.len().max(1) as f64;
             iv.succ
                 .iter()

@@ -65,6 +65,14 @@ impl Counts {
         }
         c
     }
+    /// The seen successors of `mp`: (model state, count, Σ dwell time).
+    pub fn succs(&self, mp: u32) -> &[(u32, u32, f64)] {
+        &self.succ[mp as usize]
+    }
+    /// The samples of `mp`.
+    pub fn samples(&self, mp: u32) -> u32 {
+        self.total[mp as usize]
+    }
     /// Records one observation (mp, s', τ).
     pub fn add(&mut self, mp: u32, t: u32, tau: f64) {
         let l = &mut self.succ[mp as usize];
@@ -82,7 +90,7 @@ impl Counts {
     pub fn top_up(&mut self, sim: &mut impl Simulator, space: &Space, mp: u32, target: u32) -> u64 {
         let (s, a) = (space.mp_state[mp as usize], space.mp_action[mp as usize]);
         let mut steps = 0;
-        while self.total[mp as usize] < target {
+        while self.samples(mp) < target {
             sim.reset(StateId(s));
             let (s2, tau) = sim.step(a);
             self.add(mp, s2.0, tau);
@@ -102,8 +110,7 @@ impl Counts {
         floor: f64,
         shrink: f64,
     ) -> Vec<(u32, f64, f64)> {
-        let l = &self.succ[mp as usize];
-        let n = self.total[mp as usize];
+        let (l, n) = (self.succs(mp), self.samples(mp));
         let level = d_pair / l.len().max(1) as f64;
         l.iter()
             .map(|&(t, k, _)| {
@@ -130,7 +137,7 @@ pub fn free_states(space: &Space, region: &Region, counts: &Counts) -> Vec<Ps> {
         out.push(ps);
         let (s, q) = space.split(ps);
         for mp in space.model_pairs(s) {
-            for &(t, _, _) in &counts.succ[mp as usize] {
+            for &(t, _, _) in counts.succs(mp) {
                 let next = space.succ(q, t);
                 if !seen.put(next as usize) {
                     stack.push(next);
@@ -331,7 +338,7 @@ pub fn settle(
             let mut more = false;
             for &ps in &free {
                 for mp in space.model_pairs(space.split(ps).0) {
-                    if counts.total[mp as usize] < n0 {
+                    if counts.samples(mp) < n0 {
                         steps += counts.top_up(sim, space, mp, n0);
                         more = true;
                     }
@@ -356,10 +363,8 @@ pub fn settle(
             .pair_mp
             .iter()
             .flat_map(|&mp| {
-                let n = f64::from(counts.total[mp as usize]);
-                counts.succ[mp as usize]
-                    .iter()
-                    .map(move |x| f64::from(x.1) / n)
+                let n = f64::from(counts.samples(mp));
+                counts.succs(mp).iter().map(move |x| f64::from(x.1) / n)
             })
             .fold(1.0, f64::min);
         let cap = pair_cap(nm, delta, space.k, pmin);
@@ -378,7 +383,7 @@ pub fn settle(
             let max_pair_samples = f
                 .pair_mp
                 .iter()
-                .map(|&mp| counts.total[mp as usize])
+                .map(|&mp| counts.samples(mp))
                 .max()
                 .unwrap_or(0);
             let (initial_lo, initial_hi) = if init < nfree {
@@ -420,7 +425,7 @@ pub fn settle(
         let mut wanted: Vec<u32> = (0..nfree)
             .filter(|&i| decide[i])
             .flat_map(|i| v.open[i].iter().map(|&p| f.pair_mp[p]))
-            .filter(|&mp| counts.succ[mp as usize].len() > 1)
+            .filter(|&mp| counts.succs(mp).len() > 1)
             .collect();
         wanted.sort_unstable();
         wanted.dedup();
