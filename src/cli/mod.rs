@@ -126,8 +126,8 @@ impl PacArgs {
     ) -> crate::Result<crate::learn::LearnConfig> {
         let mut cfg = crate::compare::with_pac(cfg, self.confidence, self.pmin, self.epsilon)?;
         cfg.bound = match self.bound {
-            BoundArg::Union => crate::learn::interval::BoundKind::Union,
-            BoundArg::Mixture => crate::learn::interval::BoundKind::Mixture,
+            BoundArg::Union => crate::compare::BoundKind::Union,
+            BoundArg::Mixture => crate::compare::BoundKind::Mixture,
         };
         Ok(cfg)
     }

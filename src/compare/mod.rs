@@ -17,6 +17,8 @@ pub use report::Report;
 
 use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::Analysis;
+/// The confidence-bound construction a [`crate::learn::LearnConfig`] selects (`--bound`).
+pub use crate::learn::interval::BoundKind;
 use crate::learn::{self, LearnConfig, LearnResult, LearnerKind, ProductKind};
 use crate::problem::Problem;
 use crate::smdp::Smdp;

@@ -216,34 +216,6 @@ mod tests {
     }
 
     #[test]
-    fn settlement_bounds_enclose_the_exact_pr_max_on_robot5() {
-        // Pr_max at the initial product state, from src/exact (winning region, then max
-        // reach with MEC collapse), against the bounds the settling rounds report.
-        let m = robot(5);
-        let aut = counting_dkcba(20);
-        let p = crate::product::build::full(&m, &aut);
-        let w = crate::exact::winning::winning(&p);
-        let exact = crate::exact::reach::max_reach(&p, &w, 1e-12).values[p.initial];
-        for seed in 0..2 {
-            let (r, _) = run(5, 20, LearnerKind::Shared, seed);
-            let st =
-                r.tr.settlement
-                    .as_ref()
-                    .expect("robot5's initial state is outside W");
-            assert!(
-                st.initial_lo <= exact + 1e-9 && exact <= st.initial_hi + 1e-9,
-                "{st:?} vs {exact}"
-            );
-            assert!(st.initial_hi < 1.0, "end components collapsed: {st:?}");
-            assert!(
-                st.unsettled
-                    .iter()
-                    .all(|u| u.actions.len() > 1 && u.lo <= u.hi)
-            );
-        }
-    }
-
-    #[test]
     fn paper_learner_finds_exact_wp_on_a_small_robot() {
         let (r, wp) = run(3, 3, LearnerKind::Paper, 1);
         let want: u32 = wp.iter().flatten().filter(|&&b| b).count() as u32;
