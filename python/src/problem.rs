@@ -690,6 +690,7 @@ fn validate_config(
         confidence: None,
         pmin: None,
         epsilon: None,
+        bound: kobuchi::compare::BoundKind::Union,
         select,
         policies: Vec::new(),
         plots: false,

@@ -72,6 +72,7 @@ pub fn run(args: Args) -> crate::Result<()> {
         confidence: args.pac.confidence,
         pmin: args.pac.pmin,
         epsilon: args.pac.epsilon,
+        bound: args.pac.bound.into(),
         select: args.shard.map_or(Selection::All, Selection::Shard),
         policies: args.policy,
         plots: args.plots.is_some(),

@@ -43,6 +43,8 @@ pub struct ValidateConfig {
     pub pmin: Option<f64>,
     /// `--epsilon` (needs a confidence).
     pub epsilon: Option<f64>,
+    /// `--bound`: the confidence-bound construction on T.
+    pub bound: super::BoundKind,
     /// Which runs.
     pub select: Selection,
     /// Policy files learned elsewhere, read on the truth's product (`--policy`).
@@ -207,7 +209,8 @@ fn prepare(problem: &Problem, config: &ValidateConfig) -> crate::Result<LearnCon
         return Err(crate::Error::Input("--runs must be at least 1".into()));
     }
     let cfg = super::config(problem, config.learner, config.episodes);
-    let cfg = super::with_pac(cfg, config.confidence, config.pmin, config.epsilon)?;
+    let mut cfg = super::with_pac(cfg, config.confidence, config.pmin, config.epsilon)?;
+    cfg.bound = config.bound;
     if config.select == Selection::All {
         return Ok(cfg);
     }

@@ -8,8 +8,32 @@
 //! of reaching the value-1 states: the lower bound iterates max_a min_p from 0 (every
 //! iterate is below the least fixpoint), the upper bound max_a max_p from 1 (every
 //! iterate is above it), so both are sound whenever iteration stops.
+//!
+//! The upper iteration from 1 alone converges to the *greatest* fixpoint, which is 1 in
+//! every end component (EC) that can idle forever. So [`reach_bounds`] first collapses
+//! the ECs that every transition function inside the intervals has (found by
+//! [`end_components`]: strongly connected through the edges with a positive lower bound,
+//! using only trusted pairs whose every possible successor — positive upper bound —
+//! stays inside) and iterates the upper bound per EC over the pairs that leave it, as in
+//! bounded value iteration with MEC collapsing (Brázdil et al., ATVA 2014; Ashok,
+//! Křetínský, Weininger, CAV 2019). Such a set is an EC of the true MDP whenever the true
+//! T lies in the intervals, so its states share one value, the best exit's; the
+//! collapsed iteration from 1 stays above that value and converges to it. A pair the
+//! caller does not trust (too few samples to exclude an unseen successor) never makes a
+//! set an EC; if it keeps its state inside one, the upper bound there stays at 1.
 
+use crate::graph::{Csr, tarjan};
+use crate::ids::{IdVec, id_type};
 use statrs::function::beta::beta_reg;
+
+id_type!(
+    /// A state of an [`IntervalMdp`].
+    IState
+);
+id_type!(
+    /// A pair (state, action) of an [`IntervalMdp`].
+    IPair
+);
 
 /// Bisection steps of the interval inversions (2^-80 < f64 resolution).
 const BISECTION_STEPS: u32 = 80;
@@ -34,6 +58,77 @@ pub fn clopper_pearson(k: u32, n: u32, alpha: f64) -> (f64, f64) {
         1.0
     } else {
         invert_increasing(|x| beta_reg(kf + 1.0, nf - kf, x), 1.0 - half, false)
+    };
+    (lo, hi)
+}
+
+/// Which confidence bounds on a successor's probability the interval MDPs use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BoundKind {
+    /// Clopper–Pearson at level α/(n(n+1)) for n samples: a union bound over the sample
+    /// counts, so that the interval holds at whatever n adaptive sampling stops with.
+    #[default]
+    Union,
+    /// The anytime-valid confidence sequence of [`mixture_cs`] at level α: valid at every
+    /// n at once by construction, no union over n.
+    Mixture,
+}
+
+impl BoundKind {
+    /// The name the options and reports use: `union`, `mixture`.
+    pub fn name(self) -> &'static str {
+        match self {
+            BoundKind::Union => "union",
+            BoundKind::Mixture => "mixture",
+        }
+    }
+    /// The interval on a probability with `k` successes in `n` samples at level `alpha`,
+    /// valid simultaneously over all n (either construction).
+    pub fn interval(self, k: u32, n: u32, alpha: f64) -> (f64, f64) {
+        match self {
+            BoundKind::Union => clopper_pearson(k, n, alpha / (f64::from(n) * f64::from(n + 1))),
+            BoundKind::Mixture => mixture_cs(k, n, alpha),
+        }
+    }
+}
+
+/// The anytime-valid confidence sequence for a Bernoulli mean from Robbins' mixture
+/// martingale with a uniform prior (Robbins 1970; Howard, Ramdas, McAuliffe, Sekhon,
+/// Ann. Statist. 2021, §3): with k successes in n samples, M_n(p) = B(k+1, n−k+1) /
+/// (p^k (1−p)^(n−k)) is a nonnegative martingale with M_0 = 1 under the true p, so by
+/// Ville's inequality P(∃n: M_n(p) ≥ 1/α) ≤ α and {p : M_n(p) < 1/α} holds for every n
+/// at once. ln M_n is convex in p with its minimum (≤ 0) at k/n; the ends are found by
+/// bisection, rounded outwards. `n = 0` gives [0, 1].
+pub fn mixture_cs(k: u32, n: u32, alpha: f64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let k = k.min(n);
+    let (kf, nf) = (f64::from(k), f64::from(n));
+    let ln_b = statrs::function::beta::ln_beta(kf + 1.0, nf - kf + 1.0);
+    let bound = (1.0 / alpha.clamp(f64::MIN_POSITIVE, 1.0)).ln();
+    // ln M_n(p) − ln(1/α), with 0·ln 0 = 0.
+    let excess = |p: f64| {
+        let a = if k > 0 { kf * p.ln() } else { 0.0 };
+        let b = if k < n {
+            (nf - kf) * (1.0 - p).ln()
+        } else {
+            0.0
+        };
+        ln_b - a - b - bound
+    };
+    let est = kf / nf;
+    // Decreasing on (0, est]: lo is where it crosses 0; −excess is increasing there.
+    let lo = if k == 0 {
+        0.0
+    } else {
+        bisect(|p| -excess(p), 0.0, (0.0, est), BISECTION_STEPS, true)
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        bisect(excess, 0.0, (est, 1.0), BISECTION_STEPS, false)
     };
     (lo, hi)
 }
@@ -86,6 +181,9 @@ pub struct IntervalMdp {
     pub edges: Vec<IEdge>,
     /// Per state, a fixed value (1 on the target, 0 on rejecting states), or `None`.
     pub fixed: Vec<Option<f64>>,
+    /// Per pair, whether its seen successors may be taken for its whole support (enough
+    /// samples that an unseen one is unlikely); only trusted pairs form end components.
+    pub trusted: Vec<bool>,
 }
 
 impl IntervalMdp {
@@ -95,21 +193,36 @@ impl IntervalMdp {
     }
     /// Adds a state with a fixed value or (`None`) the given pairs, each a list of edges.
     pub fn push_state(&mut self, fixed: Option<f64>, pairs: &[Vec<IEdge>]) {
+        self.push_state_trusted(fixed, pairs, &vec![true; pairs.len()]);
+    }
+    /// [`IntervalMdp::push_state`] with a trust flag per pair (see [`IntervalMdp::trusted`]).
+    pub fn push_state_trusted(
+        &mut self,
+        fixed: Option<f64>,
+        pairs: &[Vec<IEdge>],
+        trusted: &[bool],
+    ) {
         if self.pair_start.is_empty() {
             self.pair_start.push(0);
             self.edge_start.push(0);
         }
         self.fixed.push(fixed);
         if fixed.is_none() {
-            for p in pairs {
+            for (p, &t) in pairs.iter().zip(trusted) {
                 self.edges.extend_from_slice(p);
                 self.edge_start.push(self.edges.len() as u32);
+                self.trusted.push(t);
             }
         }
         self.pair_start.push((self.edge_start.len() - 1) as u32);
     }
-    fn pairs(&self, s: usize) -> std::ops::Range<usize> {
+    /// The pairs of state `s` (indices into the per-pair arrays).
+    pub fn pairs(&self, s: usize) -> std::ops::Range<usize> {
         self.pair_start[s] as usize..self.pair_start[s + 1] as usize
+    }
+    /// The successors of pair `p`.
+    pub fn succ_of(&self, p: usize) -> &[IEdge] {
+        self.succ(p)
     }
     fn succ(&self, p: usize) -> &[IEdge] {
         &self.edges[self.edge_start[p] as usize..self.edge_start[p + 1] as usize]
@@ -237,10 +350,13 @@ pub fn exponential_mean_interval(n: u64, sum: f64, alpha: f64) -> (f64, f64) {
 pub struct Bounds {
     /// Lower bounds (max over pairs, min over the intervals), iterated from 0.
     pub lo: Vec<f64>,
-    /// Upper bounds (max over pairs, max over the intervals), iterated from 1.
+    /// Upper bounds (max over pairs, max over the intervals), iterated from 1 with the
+    /// end components collapsed.
     pub hi: Vec<f64>,
     /// Gauss–Seidel sweeps used (lower, upper).
     pub sweeps: (u32, u32),
+    /// End components collapsed (of [`end_components`]).
+    pub ecs: u32,
 }
 
 /// Bounds on max_σ Pr(reach the value-1 states) for every state of `m` (a state without
@@ -248,12 +364,185 @@ pub struct Bounds {
 /// change is ≤ `tol` or `max_sweeps`; the results are sound bounds either way.
 pub fn reach_bounds(m: &IntervalMdp, tol: f64, max_sweeps: u32) -> Bounds {
     let (lo, s1) = iterate(m, false, 0.0, tol, max_sweeps);
-    let (hi, s2) = iterate(m, true, 1.0, tol, max_sweeps);
+    let ecs = end_components(m);
+    let (hi, s2) = iterate_collapsed(m, &ecs, tol, max_sweeps);
     Bounds {
         lo,
         hi,
         sweeps: (s1, s2),
+        ecs: ecs.count,
     }
+}
+
+/// Per pair, the extreme expectation of the state values `v` over its intervals (the
+/// maximum if `upper`, else the minimum): with `v` the bounds of [`reach_bounds`], sound
+/// bounds on the pair's action value.
+pub fn pair_values(m: &IntervalMdp, v: &[f64], upper: bool) -> IdVec<IPair, f64> {
+    let mut scratch = Vec::new();
+    (0..m.trusted.len())
+        .map(|p| extreme(m.succ(p), v, !upper, &mut scratch))
+        .collect()
+}
+
+/// The end components every transition function inside the intervals has.
+#[derive(Clone, Debug)]
+pub struct EndComponents {
+    /// Per state, its EC (`None`: in none).
+    pub id: IdVec<IState, Option<u32>>,
+    /// Per pair, whether it stays inside its state's EC (an internal pair).
+    pub internal: IdVec<IPair, bool>,
+    /// Number of ECs.
+    pub count: u32,
+}
+
+/// The maximal sets C of free states with, per state, trusted pairs whose possible
+/// successors (upper bound > 0) all lie in C and whose forced edges (lower bound > 0)
+/// make C strongly connected: the classic refinement (SCCs of the graph of the pairs
+/// still internal, drop pairs leaving their SCC, drop states left without one, repeat)
+/// on the graph of the crate's one SCC routine.
+pub fn end_components(m: &IntervalMdp) -> EndComponents {
+    let n = m.num_states();
+    let free = |s: usize| m.fixed[s].is_none();
+    let mut cand: IdVec<IState, bool> = (0..n).map(|s| free(s) && !m.pairs(s).is_empty()).collect();
+    let mut internal: IdVec<IPair, bool> = m
+        .trusted
+        .iter()
+        .enumerate()
+        .map(|(p, &t)| {
+            t && m
+                .succ(p)
+                .iter()
+                .filter(|e| e.hi > 0.0)
+                .all(|e| free(e.target as usize))
+        })
+        .collect();
+    let comp = loop {
+        let g = Csr::from_fn(n, |s| {
+            let pairs = if cand[IState::new(s as usize)] {
+                m.pairs(s as usize)
+            } else {
+                0..0
+            };
+            let internal = &internal;
+            pairs
+                .filter(move |&p| internal[IPair::new(p)])
+                .flat_map(move |p| m.succ(p).iter().filter(|e| e.lo > 0.0).map(|e| e.target))
+        });
+        let (comp, _) = tarjan(&g);
+        let mut changed = false;
+        for s in 0..n {
+            let st = IState::new(s);
+            if !cand[st] {
+                continue;
+            }
+            let mut any = false;
+            for p in m.pairs(s) {
+                let pi = IPair::new(p);
+                if !internal[pi] {
+                    continue;
+                }
+                let inside = m
+                    .succ(p)
+                    .iter()
+                    .filter(|e| e.hi > 0.0)
+                    .all(|e| cand[IState(e.target)] && comp[e.target as usize] == comp[s]);
+                if inside {
+                    any = true;
+                } else {
+                    internal[pi] = false;
+                    changed = true;
+                }
+            }
+            if !any {
+                cand[st] = false;
+                changed = true;
+            }
+        }
+        if !changed {
+            break comp;
+        }
+    };
+    // Number the ECs by their smallest state; a pair is internal only in an EC.
+    let mut id: IdVec<IState, Option<u32>> = IdVec::filled(None, n);
+    let mut number: std::collections::HashMap<u32, u32> = std::collections::HashMap::new();
+    for s in (0..n).map(IState::new) {
+        if cand[s] {
+            let next = number.len() as u32;
+            id[s] = Some(*number.entry(comp[s.index()]).or_insert(next));
+        }
+    }
+    for s in (0..n).map(IState::new) {
+        if id[s].is_none() {
+            for p in m.pairs(s.index()) {
+                internal[IPair::new(p)] = false;
+            }
+        }
+    }
+    EndComponents {
+        id,
+        internal,
+        count: number.len() as u32,
+    }
+}
+
+/// The upper bound iterated from 1 on the quotient by `ecs`: every EC is one block whose
+/// value is the best over its members' pairs that are not internal (0 if it has none:
+/// an EC without exit never reaches the target); other states as in [`iterate`].
+fn iterate_collapsed(
+    m: &IntervalMdp,
+    ecs: &EndComponents,
+    tol: f64,
+    max_sweeps: u32,
+) -> (Vec<f64>, u32) {
+    let n = m.num_states();
+    let mut v: Vec<f64> = (0..n)
+        .map(|s| match m.fixed[s] {
+            Some(x) => x,
+            None if m.pairs(s).is_empty() => 0.0,
+            None => 1.0,
+        })
+        .collect();
+    // Blocks in order of their smallest state: (members, usable pairs).
+    let mut blocks: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+    let mut of_ec: Vec<Option<usize>> = vec![None; ecs.count as usize];
+    for s in 0..n {
+        if m.fixed[s].is_some() || m.pairs(s).is_empty() {
+            continue;
+        }
+        let usable = m.pairs(s).filter(|&p| !ecs.internal[IPair::new(p)]);
+        match ecs.id[IState::new(s)] {
+            None => blocks.push((vec![s], usable.collect())),
+            Some(c) => {
+                let b = *of_ec[c as usize].get_or_insert_with(|| {
+                    blocks.push((Vec::new(), Vec::new()));
+                    blocks.len() - 1
+                });
+                blocks[b].0.push(s);
+                blocks[b].1.extend(usable);
+            }
+        }
+    }
+    let mut scratch = Vec::new();
+    let mut sweeps = 0;
+    while sweeps < max_sweeps {
+        sweeps += 1;
+        let mut delta: f64 = 0.0;
+        for (members, pairs) in &blocks {
+            let best = pairs
+                .iter()
+                .map(|&p| extreme(m.succ(p), &v, false, &mut scratch))
+                .fold(0.0, f64::max)
+                .clamp(0.0, 1.0);
+            for &s in members {
+                delta = delta.max((best - v[s]).abs());
+                v[s] = best;
+            }
+        }
+        if delta <= tol {
+            break;
+        }
+    }
+    (v, sweeps)
 }
 
 fn iterate(m: &IntervalMdp, upper: bool, start: f64, tol: f64, max_sweeps: u32) -> (Vec<f64>, u32) {
@@ -328,6 +617,95 @@ mod tests {
         assert!((hi - (1.0 - 0.01f64.powf(1.0 / 20.0))).abs() < 1e-12);
         assert_eq!(clopper_pearson(5, 5, 0.1).1, 1.0);
         assert_eq!(clopper_pearson(0, 0, 0.1), (0.0, 1.0));
+    }
+
+    #[test]
+    fn mixture_cs_ends_solve_the_martingale_equation() {
+        for &(k, n, alpha) in &[
+            (3u32, 10u32, 0.05),
+            (1, 40, 0.01),
+            (27, 30, 0.1),
+            (120, 1000, 1e-4),
+        ] {
+            let (lo, hi) = mixture_cs(k, n, alpha);
+            let (kf, nf) = (f64::from(k), f64::from(n));
+            // The mixture written as a sum over the binomial likelihood: ∫ q^k (1−q)^(n−k) dq
+            // = 1/((n+1)·C(n,k)), independent of statrs' ln_beta.
+            let ln_c = statrs::function::gamma::ln_gamma(nf + 1.0)
+                - statrs::function::gamma::ln_gamma(kf + 1.0)
+                - statrs::function::gamma::ln_gamma(nf - kf + 1.0);
+            let ln_m = |p: f64| -(nf + 1.0).ln() - ln_c - kf * p.ln() - (nf - kf) * (1.0 - p).ln();
+            assert!(lo < kf / nf && kf / nf < hi);
+            assert!((ln_m(lo) - (1.0 / alpha).ln()).abs() < 1e-6, "lo {lo}");
+            assert!((ln_m(hi) - (1.0 / alpha).ln()).abs() < 1e-6, "hi {hi}");
+        }
+        assert_eq!(mixture_cs(0, 0, 0.1), (0.0, 1.0));
+        // k = 0: M_n(p) = 1/((n+1)(1−p)^n) = 1/α at p = 1 − (α/(n+1))^(1/n).
+        let (lo, hi) = mixture_cs(0, 20, 0.02);
+        assert_eq!(lo, 0.0);
+        assert!((hi - (1.0 - (0.02f64 / 21.0).powf(1.0 / 20.0))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn mixture_cs_covers_at_every_n_of_simulated_sequences() {
+        // Time-uniform coverage: the fraction of Bernoulli(p) sequences whose interval
+        // misses p at *some* n ≤ 2000 stays below α.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (alpha, runs) = (0.1, 400);
+        for &p in &[0.5, 0.1, 0.02] {
+            let mut missed = 0;
+            for _ in 0..runs {
+                let mut k = 0;
+                for n in 1..=2000u32 {
+                    k += u32::from(rng.random::<f64>() < p);
+                    if n % 10 == 0 || n < 50 {
+                        let (lo, hi) = mixture_cs(k, n, alpha);
+                        if p < lo || p > hi {
+                            missed += 1;
+                            break;
+                        }
+                    }
+                }
+            }
+            assert!(
+                f64::from(missed) / f64::from(runs) <= alpha,
+                "p {p}: {missed}/{runs}"
+            );
+        }
+    }
+
+    /// Samples needed for a width ≤ 0.01 (issue 21's side-by-side figure), printed with
+    /// `--nocapture`; the mixture must need fewer than the union bound at every p.
+    #[test]
+    fn samples_to_width_side_by_side() {
+        let width = |kind: BoundKind, p: f64, n: u32, a: f64| {
+            let k = (p * f64::from(n)).round() as u32;
+            let (lo, hi) = kind.interval(k, n, a);
+            hi - lo
+        };
+        let need = |kind: BoundKind, p: f64, a: f64| {
+            let (mut lo, mut hi) = (1u32, 1u32 << 26);
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if width(kind, p, mid, a) <= 0.01 {
+                    hi = mid
+                } else {
+                    lo = mid + 1
+                }
+            }
+            lo
+        };
+        for &a in &[1e-2, 1e-6] {
+            for &p in &[0.5, 0.1, 0.01] {
+                let (u, m) = (need(BoundKind::Union, p, a), need(BoundKind::Mixture, p, a));
+                eprintln!(
+                    "alpha {a:e} p {p}: union {u}, mixture {m}, ratio {:.2}",
+                    f64::from(u) / f64::from(m)
+                );
+                assert!(m < u);
+            }
+        }
     }
 
     #[test]
