@@ -70,7 +70,7 @@ fn one_step_frequencies_and_sojourns_follow_t_and_d() {
         let pr_e = p.succ_prob[e];
         let sd = (pr_e * (1.0 - pr_e) / n as f64).sqrt();
         assert!((f - pr_e).abs() <= 5.0 * sd, "successor {t}: {f} vs {pr_e}");
-        let d = &mc.outcomes[p.succ_outcome[e] as usize].dwell;
+        let d = &mc.outcomes[p.outcome(c, e)].dwell;
         let mean = hits.iter().map(|&i| o.dwell[i]).sum::<f64>() / hits.len() as f64;
         let se = d.std() / (hits.len() as f64).sqrt();
         assert!(

@@ -35,8 +35,7 @@ fn handmade() -> Product {
         choice_model: vec![0, 1, 0, 1, 0].into(),
         succ_start: vec![0, 1, 3, 4, 5, 6],
         succ_target: [1, 0, 2, 0, 1, 2].map(ProdState).to_vec(),
-        succ_prob: vec![1.0, 0.5, 0.5, 1.0, 1.0, 1.0],
-        succ_outcome: vec![0; 6],
+        succ_prob: vec![1.0, 0.5, 0.5, 1.0, 1.0, 1.0].into(),
     }
 }
 
@@ -179,7 +178,6 @@ fn flattened(p: &Product, pol: &ProductPolicy) -> (Product, Vec<Option<ProdChoic
     q.succ_start = vec![0];
     q.succ_target.clear();
     q.succ_prob.clear();
-    q.succ_outcome.clear();
     let mut det = Vec::new();
     for s in 0..p.num_states() {
         let d = pol.get(s);
@@ -188,7 +186,6 @@ fn flattened(p: &Product, pol: &ProductPolicy) -> (Product, Vec<Option<ProdChoic
             for e in p.succs(ProdChoice::new(c as usize)) {
                 q.succ_target.push(p.succ_target[e]);
                 q.succ_prob.push(pc * p.succ_prob[e]);
-                q.succ_outcome.push(0);
             }
         }
         q.choice_action.push(ActionId(0));

@@ -691,7 +691,7 @@ proptest! {
         ][which];
         let w = winning(&p);
         let risk = succ_risk(&p, &m, measure);
-        prop_assert!(risk.iter().all(|r| r.is_finite() && *r >= 0.0));
+        prop_assert!(risk.iter().all(|r| r.is_finite() && r >= 0.0));
         let r = min_risk(&p, &w, &risk, 0.9, 1e-10);
         let lp = min_risk_lp(&p, &w, &risk, 0.9).expect("LP solves");
         assert_all_close(&r.values, &lp, 1e-7, "risk VI vs LP");
@@ -727,8 +727,7 @@ fn restrict(p: &Product, policy: &[Option<ProdChoice>]) -> Product {
         choice_model: Default::default(),
         succ_start: vec![0],
         succ_target: Vec::new(),
-        succ_prob: Vec::new(),
-        succ_outcome: Vec::new(),
+        succ_prob: Default::default(),
         ..p.clone()
     };
     for c in policy {
@@ -738,7 +737,6 @@ fn restrict(p: &Product, policy: &[Option<ProdChoice>]) -> Product {
         for e in p.succs(c) {
             q.succ_target.push(p.succ_target[e]);
             q.succ_prob.push(p.succ_prob[e]);
-            q.succ_outcome.push(p.succ_outcome[e]);
         }
         q.succ_start.push(q.succ_target.len() as u32);
         q.choice_start.push(q.choice_action.len() as u32);
@@ -802,7 +800,7 @@ proptest! {
         assert_all_close(&ev, &lp, 1e-7, "chain evaluation vs LP on the restricted product");
         let risk = succ_risk_with(&p, &m, mean_plus_std);
         let v = evaluate_risk(&p, &policy, &risk, 0.8);
-        let direct = solve_discounted(&p, &policy, &risk, 0.8);
+        let direct = solve_discounted(&p, &policy, &risk.to_vec(), 0.8);
         assert_all_close(&v, &direct, 1e-9, "risk evaluation vs direct solve");
     }
 }
@@ -881,7 +879,7 @@ proptest! {
             .collect();
         let risk = succ_risk_with(&p, &m, mean_plus_std);
         let v = evaluate_risk(&p, &policy, &risk, 0.8);
-        let direct = solve_discounted(&p, &policy, &risk, 0.8);
+        let direct = solve_discounted(&p, &policy, &risk.to_vec(), 0.8);
         assert_all_close(&v, &direct, 1e-9, "evaluate_risk vs direct solve");
     }
 }

@@ -741,8 +741,7 @@ fn local_product(m: &Smdp, d: &Dkcba) -> Product {
         choice_model: vec![].into(),
         succ_start: vec![0],
         succ_target: vec![],
-        succ_prob: vec![],
-        succ_outcome: vec![],
+        succ_prob: Default::default(),
     };
     let mut i = 0;
     while i < states.len() {
@@ -752,7 +751,7 @@ fn local_product(m: &Smdp, d: &Dkcba) -> Product {
         for (ci, c) in m.choices[s as usize].iter().enumerate() {
             p.choice_action.push(c.action);
             p.choice_model.push(ci as u32);
-            for (oi, o) in c.outcomes.iter().enumerate() {
+            for o in &c.outcomes {
                 let t = o.target.0;
                 let key = (t, d.step(AutState(q), letter(m, d, t as usize)).0);
                 let next = states.len() as u32;
@@ -762,7 +761,6 @@ fn local_product(m: &Smdp, d: &Dkcba) -> Product {
                 });
                 p.succ_target.push(ProdState(id));
                 p.succ_prob.push(o.prob);
-                p.succ_outcome.push(oi as u32);
             }
             p.succ_start.push(p.succ_target.len() as u32);
         }

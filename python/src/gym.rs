@@ -151,7 +151,7 @@ pub fn env_tables<'py>(
             p.choices(s).flat_map(move |c| {
                 let ch = &m.choices[ms][p.choice_model[c] as usize];
                 p.succs(c)
-                    .map(move |e| ch.outcomes[p.succ_outcome[e] as usize].dwell.mean())
+                    .map(move |e| ch.outcomes[p.outcome(c, e)].dwell.mean())
             })
         })
         .collect();

@@ -154,9 +154,9 @@ impl CheckResult {
     /// CSR: the probability of each successor entry.
     #[getter]
     fn succ_prob<'py>(slf: Bound<'py, Self>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let a = slf.get().analysis.clone();
-        // SAFETY: as above.
-        unsafe { borrowed(&a.product.succ_prob, slf.into_any()) }
+        // Interned in the product (one code per entry): decoded into a new array.
+        let py = slf.py();
+        Ok(owned(py, slf.get().analysis.product.succ_prob.to_vec())?.into_bound(py))
     }
     /// The initial product state.
     #[getter]

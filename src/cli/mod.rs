@@ -291,10 +291,14 @@ impl OutputArgs<ReportFormat> {
     /// Renders `report` in the chosen format and writes it to the chosen output: the
     /// one place the CLI renders a report.
     pub fn write(&self, report: &dyn crate::report::Render) -> crate::Result<()> {
-        write_out(
-            self.output.as_deref(),
-            &crate::report::render(report, self.format().into()),
-        )
+        match self.format().into() {
+            crate::report::Format::Json => {
+                let path = self.output.as_deref();
+                crate::export::write::write_output_with(path, |w| report.write_json(w))
+                    .map_err(|e| crate::Error::io(path.unwrap_or(Path::new("-")), e))
+            }
+            f => write_out(self.output.as_deref(), &crate::report::render(report, f)),
+        }
     }
     /// Whether JSON was asked for.
     pub fn json(&self) -> bool {

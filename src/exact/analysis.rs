@@ -11,7 +11,7 @@ use crate::automata::dkcba::Dkcba;
 use crate::policy::ProductPolicy;
 use crate::problem::{Problem, Settings};
 use crate::product::build::build;
-use crate::product::{Predecessors, ProdState, Product};
+use crate::product::{PairIndex, Predecessors, ProdState, Product};
 use crate::smdp::{RiskMeasure, Smdp, StateId};
 use fixedbitset::FixedBitSet;
 
@@ -62,24 +62,24 @@ pub struct Analysis {
     pub winning: Winning,
     /// Max probabilities and π_tr.
     pub reach: ReachResult,
-    /// Risk per successor entry.
-    pub succ_risk: Vec<f64>,
+    /// Risk per successor entry (interned).
+    pub succ_risk: crate::product::EntryValues,
     /// Min risk on W and π_win.
     pub risk: RiskResult,
     /// π* = π_win on W, π_tr outside (deterministic).
     pub policy: ProductPolicy,
-    /// Index of (s, q) in the product, at s·|F| + q (u32::MAX if absent).
-    index: Vec<u32>,
-    nq: u32,
+    /// The product state of each pair (s, q).
+    index: PairIndex,
 }
 
 /// Runs the exact analysis.
 pub fn analyse(smdp: &Smdp, d: &Dkcba, params: &Params) -> Analysis {
-    analyse_product(smdp, d, params, build(smdp, d, params.kind))
+    analyse_product(smdp, params, build(smdp, d, params.kind))
 }
 
-/// The exact analysis on `product`, the product of `smdp` and `d` of kind `params.kind`.
-fn analyse_product(smdp: &Smdp, d: &Dkcba, params: &Params, product: Product) -> Analysis {
+/// The exact analysis on `product`, a product of `smdp` (with any automaton) of kind
+/// `params.kind`.
+fn analyse_product(smdp: &Smdp, params: &Params, product: Product) -> Analysis {
     let reachable = product.reachable().into_bits();
     let pred = Predecessors::new(&product);
     let winning = winning_with(&product, &pred);
@@ -95,12 +95,7 @@ fn analyse_product(smdp: &Smdp, d: &Dkcba, params: &Params, product: Product) ->
     );
     let policy =
         ProductPolicy::from_deterministic(&combined(&winning, &reach.policy, &risk.policy));
-    let nq = d.num_states() as u32;
-    let mut index = vec![u32::MAX; smdp.num_states() * nq as usize];
-    for i in product.states() {
-        let k = product.model_state[i] as usize * nq as usize + product.aut_state[i] as usize;
-        index[k] = i.0;
-    }
+    let index = PairIndex::new(&product, smdp.num_states());
     Analysis {
         params: *params,
         kind: params.kind,
@@ -112,7 +107,6 @@ fn analyse_product(smdp: &Smdp, d: &Dkcba, params: &Params, product: Product) ->
         risk,
         policy,
         index,
-        nq,
     }
 }
 
@@ -126,7 +120,7 @@ impl Analysis {
     pub fn of_kind(problem: &Problem, kind: ProductKind) -> Analysis {
         let params = Params::new(&problem.settings, kind);
         match problem.prebuilt.take(kind) {
-            Some(p) => analyse_product(&problem.smdp, problem.dkcba(), &params, p),
+            Some(p) => analyse_product(&problem.smdp, &params, p),
             None => analyse(&problem.smdp, problem.dkcba(), &params),
         }
     }
@@ -140,13 +134,7 @@ impl Analysis {
     }
     /// The product index of (s, q).
     pub fn state_of(&self, s: StateId, q: AutState) -> Option<ProdState> {
-        if q.0 >= self.nq {
-            return None;
-        }
-        let i = *self
-            .index
-            .get(s.0 as usize * self.nq as usize + q.index())?;
-        (i != u32::MAX).then_some(ProdState(i))
+        self.index.get(&self.product, s.0, q.0)
     }
     /// |W_p|.
     pub fn wp_size(&self) -> u32 {

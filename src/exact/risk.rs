@@ -4,41 +4,48 @@
 //! cross-check; π_win = argmin Q.
 
 use super::winning::Winning;
-use crate::product::{ChoiceVec, ProdChoice, ProdState, Product, StateVec};
+use crate::product::values::Interner;
+use crate::product::{ChoiceVec, EntryValues, PerEntry, ProdChoice, ProdState, Product, StateVec};
 use crate::smdp::{Dwell, RiskMeasure, Smdp};
 
 /// Iteration cap of the value iteration (γ_r close to 1 converges slowly).
 pub const MAX_ITERATIONS: usize = 10_000_000;
 
 /// Risk(s,a,s') = f(D(·|s,a,s')) for every successor entry of the product, computed
-/// once per model outcome.
-pub fn succ_risk(p: &Product, smdp: &Smdp, m: RiskMeasure) -> Vec<f64> {
+/// once per model outcome and interned ([`EntryValues`]: the same `f64`s, one or two
+/// bytes per entry when the model has few distinct risks).
+pub fn succ_risk(p: &Product, smdp: &Smdp, m: RiskMeasure) -> EntryValues {
     succ_risk_with(p, smdp, |d| m.apply(d))
 }
 
 /// [`succ_risk`] with any function of the dwell distribution.
-pub fn succ_risk_with(p: &Product, smdp: &Smdp, f: impl Fn(&Dwell) -> f64) -> Vec<f64> {
-    // Per model state, per choice, per outcome: the risk, flattened.
+pub fn succ_risk_with(p: &Product, smdp: &Smdp, f: impl Fn(&Dwell) -> f64) -> EntryValues {
+    // Per model state, per choice, the code of its first outcome's risk, flattened.
     let mut start: Vec<Vec<usize>> = Vec::with_capacity(smdp.num_states());
-    let mut flat: Vec<f64> = Vec::new();
+    let mut flat: Vec<u32> = Vec::new();
+    let mut table = Interner::default();
     for cs in &smdp.choices {
         let mut st = Vec::with_capacity(cs.len());
         for c in cs {
             st.push(flat.len());
-            flat.extend(c.outcomes.iter().map(|o| f(&o.dwell)));
+            for o in &c.outcomes {
+                let code = table.code(f(&o.dwell));
+                flat.push(code);
+            }
         }
         start.push(st);
     }
-    let mut out = Vec::with_capacity(p.num_transitions());
+    let mut out = table.entries(p.num_transitions());
     for s in p.states() {
         let ms = p.model_state[s] as usize;
         for c in p.choices(s) {
             let base = start[ms][p.choice_model[c] as usize];
             for e in p.succs(c) {
-                out.push(flat[base + p.succ_outcome[e] as usize]);
+                out.push_code(flat[base + p.outcome(c, e)]);
             }
         }
     }
+    out.shrink_to_fit();
     out
 }
 
@@ -65,20 +72,28 @@ impl RiskResult {
 }
 
 #[inline]
-fn q_value(p: &Product, c: ProdChoice, risk: &[f64], gamma_r: f64, v: &StateVec<f64>) -> f64 {
-    let r = p.succs(c);
-    p.succ_target[r.clone()]
-        .iter()
-        .zip(&p.succ_prob[r.clone()])
-        .zip(&risk[r])
-        .map(|((&t, &pr), &rk)| pr * (rk + gamma_r * v[t]))
+fn q_value<R: PerEntry + ?Sized>(
+    p: &Product,
+    c: ProdChoice,
+    risk: &R,
+    gamma_r: f64,
+    v: &StateVec<f64>,
+) -> f64 {
+    p.succs(c)
+        .map(|e| p.succ_prob.get(e) * (risk.at(e) + gamma_r * v[p.succ_target[e]]))
         .sum()
 }
 
 /// Min discounted risk on W over W_p choices by (Jacobi) value iteration from 0, until
 /// γ_r/(1−γ_r)·residual ≤ `eps` (or the residual is down to rounding noise; the
 /// result's bound tells which); `risk` is per successor entry ([`succ_risk`]).
-pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) -> RiskResult {
+pub fn min_risk<R: PerEntry + Sync + ?Sized>(
+    p: &Product,
+    w: &Winning,
+    risk: &R,
+    gamma_r: f64,
+    eps: f64,
+) -> RiskResult {
     use rayon::prelude::*;
     let n = p.num_states();
     let states: Vec<ProdState> = w.states.ones().map(ProdState::new).collect();
@@ -136,11 +151,11 @@ pub fn min_risk(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) 
 }
 
 /// Q per allowed choice of `states` under values `v`, and π_win = the first argmin.
-fn argmin(
+fn argmin<R: PerEntry + ?Sized>(
     p: &Product,
     w: &Winning,
     states: &[ProdState],
-    risk: &[f64],
+    risk: &R,
     gamma_r: f64,
     v: &StateVec<f64>,
 ) -> (ChoiceVec<f64>, StateVec<Option<ProdChoice>>) {
@@ -170,7 +185,13 @@ fn argmin(
 /// sweep's change) plus γ_r times the largest error of a component it leads to, and it
 /// stops once that is ≤ `eps` (or Δ is rounding noise; [`RiskResult::error_bound`]
 /// reports the largest bound reached). `iterations` is the most sweeps any component needed.
-pub fn min_risk_scc(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f64) -> RiskResult {
+pub fn min_risk_scc<R: PerEntry + ?Sized>(
+    p: &Product,
+    w: &Winning,
+    risk: &R,
+    gamma_r: f64,
+    eps: f64,
+) -> RiskResult {
     let states: Vec<ProdState> = w.states.ones().map(ProdState::new).collect();
     let allowed = |s: ProdState| p.choices(s).filter(|&c| w.allows(c));
     let (v, bound, sweeps) = scc_gauss_seidel(p, &states, allowed, true, risk, gamma_r, eps);
@@ -193,12 +214,12 @@ pub fn min_risk_scc(p: &Product, w: &Winning, risk: &[f64], gamma_r: f64, eps: f
 /// choices if `minimise`, else the single choice), bottom SCC first, Gauss–Seidel
 /// inside each. Successors outside `states` read NaN. Returns (values, error bound,
 /// most sweeps of a component).
-fn scc_gauss_seidel<I: Iterator<Item = ProdChoice>>(
+fn scc_gauss_seidel<I: Iterator<Item = ProdChoice>, R: PerEntry + ?Sized>(
     p: &Product,
     states: &[ProdState],
     choices: impl Fn(ProdState) -> I,
     minimise: bool,
-    risk: &[f64],
+    risk: &R,
     gamma: f64,
     eps: f64,
 ) -> (StateVec<f64>, f64, usize) {
@@ -324,10 +345,10 @@ fn scc_gauss_seidel<I: Iterator<Item = ProdChoice>>(
 
 /// Min discounted risk on W by linear programming (good_lp + clarabel): maximise Σ V
 /// subject to V(s) ≤ Σ T·(Risk + γ_r·V) for every W_p choice. NaN outside W.
-pub fn min_risk_lp(
+pub fn min_risk_lp<R: PerEntry + ?Sized>(
     p: &Product,
     w: &Winning,
-    risk: &[f64],
+    risk: &R,
     gamma_r: f64,
 ) -> crate::Result<StateVec<f64>> {
     use good_lp::{Expression, Solution, SolverModel, clarabel, variable};
@@ -349,7 +370,7 @@ pub fn min_risk_lp(
             let mut rhs = Expression::with_capacity(p.succs(c).len());
             let mut constant = 0.0;
             for e in p.succs(c) {
-                constant += p.succ_prob[e] * risk[e];
+                constant += p.succ_prob[e] * risk.at(e);
                 rhs.add_mul(p.succ_prob[e] * gamma_r, var(p.succ_target[e]));
             }
             rhs += constant;

@@ -143,13 +143,17 @@ pub fn unlift_rewards(smdp: &Smdp, p: &Product, r: &Reward) -> ChoiceRewards {
 
 /// Σ_e succ_prob[e]·per_succ[e] for every product choice: the expected reward of a
 /// choice from a reward per successor entry (e.g. `exact::risk::succ_risk`).
-pub fn expected_product_rewards(p: &Product, name: &str, per_succ: &[f64]) -> Reward {
+pub fn expected_product_rewards<R: crate::product::PerEntry + ?Sized>(
+    p: &Product,
+    name: &str,
+    per_succ: &R,
+) -> Reward {
     Reward {
         name: name.to_string(),
         per_choice: (0..p.num_choices() as u32)
             .map(|c| {
                 p.succs(ProdChoice(c))
-                    .map(|e| p.succ_prob[e] * per_succ[e])
+                    .map(|e| p.succ_prob[e] * per_succ.at(e))
                     .sum()
             })
             .collect(),

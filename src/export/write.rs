@@ -18,19 +18,30 @@ pub(crate) fn write_output(path: Option<&Path>, contents: &str) -> std::io::Resu
 
 /// [`write_output`] for binary contents (UMB, gzipped DRN).
 pub(crate) fn write_output_bytes(path: Option<&Path>, contents: &[u8]) -> std::io::Result<()> {
+    write_output_with(path, |w| w.write_all(contents))
+}
+
+/// [`write_output`] of what `fill` writes, streamed through a buffer (a large report
+/// is never held whole in memory); the same atomic replacement, so a failed `fill`
+/// leaves the old file as it was.
+pub(crate) fn write_output_with(
+    path: Option<&Path>,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     match path {
-        None => write_stdout(contents),
-        Some(p) if p.as_os_str() == "-" => write_stdout(contents),
+        None => write_stdout(fill),
+        Some(p) if p.as_os_str() == "-" => write_stdout(fill),
         Some(p) => {
             let target = resolve_links(p)?;
             match std::fs::metadata(&target) {
                 Ok(m) if !m.is_file() && !m.is_dir() => {
-                    let mut f = std::fs::OpenOptions::new().write(true).open(&target)?;
-                    f.write_all(contents)?;
-                    f.flush()
+                    let f = std::fs::OpenOptions::new().write(true).open(&target)?;
+                    let mut w = std::io::BufWriter::new(f);
+                    fill(&mut w)?;
+                    w.flush()
                 }
-                Ok(m) => replace_atomically(&target, contents, Some(m.permissions())),
-                Err(_) => replace_atomically(&target, contents, None),
+                Ok(m) => replace_atomically(&target, fill, Some(m.permissions())),
+                Err(_) => replace_atomically(&target, fill, None),
             }
         }
     }
@@ -56,7 +67,7 @@ fn resolve_links(p: &Path) -> std::io::Result<PathBuf> {
 
 fn replace_atomically(
     target: &Path,
-    contents: &[u8],
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
     keep: Option<std::fs::Permissions>,
 ) -> std::io::Result<()> {
     static COUNTER: AtomicU32 = AtomicU32::new(0);
@@ -70,11 +81,13 @@ fn replace_atomically(
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     let tmp = dir.join(format!(".{name}.kobuchi-{}-{n}.tmp", std::process::id()));
     let result = (|| {
-        let mut f = std::fs::OpenOptions::new()
+        let f = std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
             .open(&tmp)?;
-        f.write_all(contents)?;
+        let mut w = std::io::BufWriter::new(f);
+        fill(&mut w)?;
+        let f = w.into_inner().map_err(|e| e.into_error())?;
         if let Some(perms) = keep {
             f.set_permissions(perms)?;
         }
@@ -87,9 +100,9 @@ fn replace_atomically(
     result
 }
 
-fn write_stdout(contents: &[u8]) -> std::io::Result<()> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(contents).and_then(|_| out.flush()) {
+fn write_stdout(fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> std::io::Result<()> {
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    match fill(&mut out).and_then(|_| out.flush()) {
         // A closed pipe (e.g. `| head`) is not an error worth a non-zero exit.
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         r => r,

@@ -81,7 +81,10 @@ struct FlatModel {
     action: Vec<u32>,
     out_start: Vec<u32>,
     target: Vec<u32>,
-    prob: Vec<f64>,
+    /// The code of each outcome's probability in `probs`.
+    prob: Vec<u32>,
+    /// The distinct outcome probabilities.
+    probs: super::values::Interner,
 }
 
 impl FlatModel {
@@ -92,13 +95,15 @@ impl FlatModel {
             out_start: vec![0],
             target: Vec::new(),
             prob: Vec::new(),
+            probs: Default::default(),
         };
         for cs in &smdp.choices {
             for c in cs {
                 m.action.push(c.action.0);
                 for o in &c.outcomes {
                     m.target.push(o.target.0);
-                    m.prob.push(o.prob);
+                    let code = m.probs.code(o.prob);
+                    m.prob.push(code);
                 }
                 m.out_start.push(to_u32(m.target.len()));
             }
@@ -184,8 +189,6 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
     let mut choice_model = vec![0u32; total_choices];
     let mut succ_start = vec![0u32; total_choices + 1];
     let mut succ_target = vec![ProdState(0); total_succ];
-    let mut succ_prob = vec![0f64; total_succ];
-    let mut succ_outcome = vec![0u32; total_succ];
     // One chunk of every array per model state.
     let mut chunks = Vec::with_capacity(ns);
     {
@@ -199,11 +202,7 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
             &mut choice_model[..],
             &mut succ_start[..total_choices],
         );
-        let (mut st, mut sp, mut so) = (
-            &mut succ_target[..],
-            &mut succ_prob[..],
-            &mut succ_outcome[..],
-        );
+        let mut st = &mut succ_target[..];
         for s in 0..ns as u32 {
             let cr = m.choices(s);
             let nc = cr.len() * nf;
@@ -222,17 +221,13 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
             ss = r;
             let (h, r) = std::mem::take(&mut st).split_at_mut(no);
             st = r;
-            let (i, r) = std::mem::take(&mut sp).split_at_mut(no);
-            sp = r;
-            let (j, r) = std::mem::take(&mut so).split_at_mut(no);
-            so = r;
-            chunks.push((s, a, b, c, e, f, g, h, i, j));
+            chunks.push((s, a, b, c, e, f, g, h));
         }
     }
     let nf32 = nf as u32;
     chunks
         .into_par_iter()
-        .for_each(|(s, ms, aq, cs, ca, cm, ss, st, sp, so)| {
+        .for_each(|(s, ms, aq, cs, ca, cm, ss, st)| {
             let cr = m.choices(s);
             let nc = cr.len();
             let first_out = m.out_start[cr.start] as usize;
@@ -253,14 +248,23 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
                         let le = q * no + off + oi;
                         let t = m.target[o];
                         st[le] = ProdState(t * nf32 + step.step(q as u32, t));
-                        sp[le] = m.prob[o];
-                        so[le] = oi as u32;
                     }
                 }
             }
         });
     choice_start[n] = total_choices as u32;
     succ_start[total_choices] = total_succ as u32;
+    // State s·|F| + q repeats model state s's outcomes, q = 0..|F|.
+    let mut succ_prob = m.probs.clone().entries(total_succ);
+    for s in 0..ns as u32 {
+        let cr = m.choices(s);
+        let outs = m.out_start[cr.start] as usize..m.out_start[cr.end] as usize;
+        for _ in 0..nf {
+            for o in outs.clone() {
+                succ_prob.push_code(m.prob[o]);
+            }
+        }
+    }
     let s0 = smdp.initial.0;
     Product {
         num_aut_states: nf32,
@@ -274,7 +278,6 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
         succ_start,
         succ_target,
         succ_prob,
-        succ_outcome,
     }
 }
 
@@ -388,8 +391,7 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
         choice_model: Default::default(),
         succ_start: vec![0],
         succ_target: Vec::new(),
-        succ_prob: Vec::new(),
-        succ_outcome: Vec::new(),
+        succ_prob: m.probs.clone().entries(0),
     };
     let s0 = smdp.initial.0;
     let q0 = step.step(d.initial.0, s0);
@@ -412,7 +414,7 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
         for (ci, c) in cr.enumerate() {
             p.choice_action.push(crate::smdp::ActionId(m.action[c]));
             p.choice_model.push(ci as u32);
-            for (oi, o) in m.outcomes(c).enumerate() {
+            for o in m.outcomes(c) {
                 let t = m.target[o];
                 let q2 = step.step(q, t);
                 let fresh = p.model_state.len() as u32;
@@ -422,13 +424,13 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
                     p.aut_state.push(q2);
                 }
                 p.succ_target.push(ProdState(i));
-                p.succ_prob.push(m.prob[o]);
-                p.succ_outcome.push(oi as u32);
+                p.succ_prob.push_code(m.prob[o]);
             }
             p.succ_start.push(p.succ_target.len() as u32);
         }
         p.choice_start.push(p.choice_action.len() as u32);
     }
+    p.succ_prob.shrink_to_fit();
     Ok(p)
 }
 

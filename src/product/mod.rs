@@ -7,11 +7,14 @@ pub mod build;
 pub mod ids;
 pub mod pred;
 pub mod sim;
+pub mod values;
 
 pub use ids::{
     ChoiceRange, ChoiceSet, ChoiceVec, IdSet, IdVec, Idx, ProdChoice, ProdState, StateSet, StateVec,
 };
 pub use pred::Predecessors;
+pub use values::{EntryValues, PerEntry};
+
 
 use crate::smdp::ActionId;
 
@@ -42,7 +45,9 @@ impl ProductKind {
 /// (the model choice `smdp.choices[model_state[i]][choice_model[c]]`) and its
 /// successors are `succ_start[c]..succ_start[c+1]`, successor `e` going to
 /// `succ_target[e]` with probability `succ_prob[e]`, being outcome
-/// `succ_outcome[e]` of the model choice (for dwell times and risk).
+/// `e − succ_start[c]` of the model choice ([`Product::outcome`]; for dwell times and
+/// risk). The probabilities are interned ([`EntryValues`]); docs/exact.md, "Memory
+/// layout", gives the bytes per state, choice and transition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Product {
     /// Number of automaton states |F| (sink included).
@@ -66,9 +71,7 @@ pub struct Product {
     /// Successor product state of each successor entry.
     pub succ_target: Vec<ProdState>,
     /// Probability of each successor entry.
-    pub succ_prob: Vec<f64>,
-    /// Index of the model outcome behind each successor entry.
-    pub succ_outcome: Vec<u32>,
+    pub succ_prob: EntryValues,
 }
 
 impl Product {
@@ -104,11 +107,14 @@ impl Product {
     /// The (target, probability) pairs of choice `c`.
     #[inline]
     pub fn succ_pairs(&self, c: ProdChoice) -> impl Iterator<Item = (ProdState, f64)> + '_ {
-        let r = self.succs(c);
-        self.succ_target[r.clone()]
-            .iter()
-            .copied()
-            .zip(self.succ_prob[r].iter().copied())
+        self.succs(c)
+            .map(|e| (self.succ_target[e], self.succ_prob.get(e)))
+    }
+    /// The index of the model outcome behind successor entry `e` of choice `c`
+    /// (both builders keep every outcome, in the model's order).
+    #[inline]
+    pub fn outcome(&self, c: ProdChoice, e: usize) -> usize {
+        e - self.succ_start[c.index()] as usize
     }
     /// The enabled actions as an action mask, row-major (states × `num_actions`, 1 =
     /// enabled), as Gymnasium's masks are.
@@ -163,5 +169,36 @@ impl Product {
             }
         }
         owner
+    }
+}
+
+/// The product state of a pair (model state, automaton state): per model state its
+/// product states sorted by automaton state, searched by bisection. 4 bytes per product
+/// state and per model state, where a dense S × F table takes 4 per pair of S × F.
+#[derive(Clone, Debug)]
+pub struct PairIndex {
+    start: Vec<u32>,
+    states: Vec<u32>,
+}
+
+impl PairIndex {
+    /// The index of `p`, whose model has `num_model_states` states.
+    pub fn new(p: &Product, num_model_states: usize) -> PairIndex {
+        let (start, mut states) = crate::graph::group_by_key(num_model_states, || {
+            p.states().map(|i| (p.model_state[i], i.0))
+        });
+        for w in start.windows(2) {
+            states[w[0] as usize..w[1] as usize].sort_unstable_by_key(|&i| p.aut_state[ProdState(i)]);
+        }
+        PairIndex { start, states }
+    }
+    /// The product state (s, q) of `p` (the product this index was made for), if any.
+    pub fn get(&self, p: &Product, s: u32, q: u32) -> Option<ProdState> {
+        let r = self.start.get(s as usize..s as usize + 2)?;
+        let bucket = &self.states[r[0] as usize..r[1] as usize];
+        bucket
+            .binary_search_by_key(&q, |&i| p.aut_state[ProdState(i)])
+            .ok()
+            .map(|k| ProdState(bucket[k]))
     }
 }

@@ -172,7 +172,7 @@ impl BatchSim {
             let mc = &m.choices[ms as usize][p.choice_model[c] as usize];
             let (pick, tau) = sample_outcome(mc, &mut self.rng[i]);
             let e = p.succs(c).start + pick;
-            debug_assert_eq!(p.succ_outcome[e] as usize, pick);
+            debug_assert_eq!(p.outcome(c, e), pick);
             let next = p.succ_target[e];
             self.state[i] = next;
             self.elapsed[i] += 1;

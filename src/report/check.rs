@@ -48,7 +48,7 @@ pub struct Report {
     pub explanation: Option<super::explain::ExplanationView>,
     /// π* on the reachable product states with positive satisfaction probability,
     /// in BFS order from the initial state.
-    pub policy: Vec<PolicyEntry>,
+    pub policy: PolicyTable,
     /// Rows of `policy` the text lists (`None`: all); JSON always has every row.
     #[serde(skip)]
     pub top: Option<usize>,
@@ -112,19 +112,70 @@ pub struct Precision {
 
 /// One line of the policy.
 #[derive(Clone, Debug, Serialize)]
-pub struct PolicyEntry {
+pub struct PolicyEntry<'a> {
     /// Model state name.
-    pub state: String,
+    pub state: &'a str,
     /// Automaton state name (memory).
-    pub memory: String,
+    pub memory: &'a str,
     /// The action π* takes.
-    pub action: String,
+    pub action: &'a str,
     /// Whether the product state is in W.
     pub in_winning: bool,
     /// Pr_max from this state.
     pub sat_prob: f64,
     /// Min risk from this state (in W only).
     pub risk: Option<f64>,
+}
+
+/// The rows of π*, compact: names by number into shared tables (a row is 32 bytes,
+/// where three owned names took about 150; robot40 K = 120 has 2 M rows). Serialised
+/// as the list of [`PolicyEntry`] objects.
+#[derive(Clone, Debug, Default)]
+pub struct PolicyTable {
+    states: Vec<String>,
+    memories: Vec<String>,
+    actions: Vec<String>,
+    rows: Vec<Row>,
+}
+
+/// One row of a [`PolicyTable`]; `risk` is meaningful in W only, `action` is
+/// `u32::MAX` for "-".
+#[derive(Clone, Copy, Debug)]
+struct Row {
+    state: u32,
+    memory: u32,
+    action: u32,
+    in_winning: bool,
+    sat_prob: f64,
+    risk: f64,
+}
+
+impl PolicyTable {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+    /// The rows in order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = PolicyEntry<'_>> + '_ {
+        self.rows.iter().map(|r| PolicyEntry {
+            state: &self.states[r.state as usize],
+            memory: &self.memories[r.memory as usize],
+            action: self.actions.get(r.action as usize).map_or("-", |a| a.as_str()),
+            in_winning: r.in_winning,
+            sat_prob: r.sat_prob,
+            risk: r.in_winning.then_some(r.risk),
+        })
+    }
+}
+
+impl Serialize for PolicyTable {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter())
+    }
 }
 
 /// A risk measure as a JSON object: its kind and its parameter.
@@ -233,27 +284,28 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
             "proposition `{ap}` of the formula is in no label of the model; it is false everywhere"
         ));
     }
-    let policy = a
+    let rows = a
         .bfs_order()
         .into_iter()
         .filter(|&s| !p.is_rejecting(s) && a.reach.values[s] > 0.0)
-        .map(|s| {
-            let (state, memory) = name_of(s);
-            let action = a
+        .map(|s| Row {
+            state: p.model_state[s],
+            memory: p.aut_state[s],
+            action: a
                 .policy
                 .choice(s.index())
-                .map(|c| m.actions[p.choice_action[ProdChoice(c)].0 as usize].clone())
-                .unwrap_or_else(|| "-".into());
-            PolicyEntry {
-                state,
-                memory,
-                action,
-                in_winning: w.states.contains(s.index()),
-                sat_prob: a.reach.values[s],
-                risk: risk_at(s),
-            }
+                .map_or(u32::MAX, |c| p.choice_action[ProdChoice(c)].0),
+            in_winning: w.states.contains(s.index()),
+            sat_prob: a.reach.values[s],
+            risk: a.risk.values[s],
         })
         .collect();
+    let policy = PolicyTable {
+        states: m.states.clone(),
+        memories: d.names.clone(),
+        actions: m.actions.clone(),
+        rows,
+    };
     Report {
         model: m.name.clone(),
         formula: problem.formula_text.clone(),
@@ -308,6 +360,9 @@ impl super::Render for Report {
     /// Pretty JSON, numbers at full precision.
     fn json(&self) -> String {
         super::json(self)
+    }
+    fn write_json(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        super::write_json(self, w)
     }
     /// A short summary, then the policy; figures rounded to [`DIGITS`] significant
     /// digits, error bounds to 2.
@@ -418,7 +473,7 @@ fn text(r: &Report) -> String {
         "state", "memory", "action", "W", "Pr_max"
     );
     let shown = r.top.map_or(r.policy.len(), |n| n.min(r.policy.len()));
-    for e in &r.policy[..shown] {
+    for e in r.policy.iter().take(shown) {
         let _ = writeln!(
             s,
             "  {:<w0$}  {:<w1$}  {:<w2$}  {:<3}  {:<12}  {}",

@@ -24,6 +24,11 @@ pub trait Render {
     fn text(&self) -> String;
     /// Pretty JSON with a final newline, numbers at full precision.
     fn json(&self) -> String;
+    /// [`Render::json`] written to `w`; a report with large tables streams them
+    /// rather than building the whole text.
+    fn write_json(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        w.write_all(self.json().as_bytes())
+    }
 }
 
 /// The renderings a report has.
@@ -49,4 +54,13 @@ pub fn json<T: Serialize + ?Sized>(value: &T) -> String {
     let mut s = serde_json::to_string_pretty(value).expect("reports serialise");
     s.push('\n');
     s
+}
+
+/// [`json`] written to `w` as it is produced (the same bytes).
+pub fn write_json<T: Serialize + ?Sized>(
+    value: &T,
+    w: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
+    serde_json::to_writer_pretty(&mut *w, value).map_err(std::io::Error::from)?;
+    w.write_all(b"\n")
 }

@@ -163,10 +163,10 @@ fn reach_in_chain(
 /// successor entry), by value iteration until γ_r/(1−γ_r)·residual is at most
 /// [`RISK_PRECISION`] relative to the largest value. NaN where the policy is undefined
 /// somewhere the chain can go.
-pub fn evaluate_risk(
+pub fn evaluate_risk<R: kobuchi::product::PerEntry + ?Sized>(
     p: &Product,
     policy: &[Option<ProdChoice>],
-    risk: &[f64],
+    risk: &R,
     gamma_r: f64,
 ) -> Vec<f64> {
     let n = p.num_states();
@@ -185,7 +185,7 @@ pub fn evaluate_risk(
         for s in 0..n {
             if let Some(c) = chosen[s] {
                 let x: f64 = succs(p, c)
-                    .map(|e| p.succ_prob[e] * (risk[e] + gamma_r * v[succ_state(p, e)]))
+                    .map(|e| p.succ_prob[e] * (risk.at(e) + gamma_r * v[succ_state(p, e)]))
                     .sum();
                 residual = residual.max((x - v[s]).abs());
                 scale = scale.max(x.abs());
