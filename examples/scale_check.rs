@@ -74,6 +74,13 @@ fn main() {
         pol.iter().filter(|x| x.is_some()).count()
     );
     println!(
+        "  interned: probabilities {} distinct, {} B per entry; risks {} distinct, {} B per entry (0 distinct: plain f64)",
+        p.succ_prob.distinct(),
+        p.succ_prob.entry_bytes(),
+        risk.distinct(),
+        risk.entry_bytes()
+    );
+    println!(
         "  total {total:.3} s, peak RSS {:.1} MB, {} threads",
         vm_hwm_mb(),
         rayon::current_num_threads()

@@ -588,7 +588,8 @@ fn hand_solved_risk() {
     let risk = succ_risk_with(&p, &m, mean_plus_std);
     let r = min_risk(&p, &w, &risk, 0.9, 1e-12);
     assert!((r.values[ProdState::new(0)] - 10.0).abs() < 1e-11);
-    assert!((r.q[ProdChoice::new(1)] - (3.0 + 9.0)).abs() < 1e-11);
+    let q1 = kobuchi::exact::risk::q_value(&p, ProdChoice::new(1), &risk, 0.9, &r.values);
+    assert!((q1 - (3.0 + 9.0)).abs() < 1e-11);
     assert_eq!(r.policy[ProdState::new(0)], Some(ProdChoice(0)));
 }
 

@@ -123,7 +123,7 @@ pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConf
             ng += 1;
         }
         if let Some(c) = policy.choice(i.index()) {
-            let qc = truth.risk.q[ProdChoice(c)];
+            let qc = truth.risk_q(ProdChoice(c));
             if qc.is_finite() && qc <= vstar + 1e-9 * vstar.abs().max(1.0) {
                 opt += 1;
             }

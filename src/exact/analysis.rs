@@ -144,6 +144,20 @@ impl Analysis {
     pub fn w_size(&self) -> u32 {
         self.winning.states.count_ones(..) as u32
     }
+    /// Q(s, c) of the min risk for a W_p choice `c` (NaN outside W_p), from the final
+    /// values: the number π_win was chosen by.
+    pub fn risk_q(&self, c: crate::product::ProdChoice) -> f64 {
+        if !self.winning.allows(c) {
+            return f64::NAN;
+        }
+        super::risk::q_value(
+            &self.product,
+            c,
+            &self.succ_risk,
+            self.params.gamma_r,
+            &self.risk.values,
+        )
+    }
     /// Pr_max(φ_B) at the initial product state.
     pub fn sat_opt(&self) -> f64 {
         self.reach.values[self.product.initial]

@@ -10,7 +10,7 @@
 use super::analysis::Analysis;
 use super::sweep::least_k_nonempty_winning;
 use crate::automata::nba::Nba;
-use crate::product::{ProdChoice, ProdState, Product};
+use crate::product::{ProdChoice, ProdState, Product, StateVec};
 use crate::smdp::Smdp;
 use std::collections::HashMap;
 
@@ -225,12 +225,14 @@ fn forced_steps(p: &Product, s: ProdState) -> Vec<(ProdState, Step)> {
 }
 
 /// Breadth-first search from the initial state along `next` to the nearest rejecting
-/// state: the path and its steps.
+/// state: the path and its steps. Only the parent of each state is kept (4 bytes per
+/// product state); a step is found again on the way back as the first entry of
+/// `next(parent)` into the state, the entry that discovered it.
 fn shortest_to_sink(
     p: &Product,
     next: impl Fn(ProdState) -> Vec<(ProdState, Step)>,
 ) -> Option<(Vec<ProdState>, Vec<Step>)> {
-    let mut parent: HashMap<ProdState, (ProdState, Step)> = HashMap::new();
+    let mut parent: StateVec<u32> = StateVec::filled(u32::MAX, p.num_states());
     let mut queue = std::collections::VecDeque::from([p.initial]);
     let mut seen = crate::product::StateSet::with_capacity(p.num_states());
     seen.insert(p.initial);
@@ -238,7 +240,12 @@ fn shortest_to_sink(
         if p.is_rejecting(s) {
             let (mut path, mut steps) = (vec![s], Vec::new());
             let mut at = s;
-            while let Some(&(from, step)) = parent.get(&at) {
+            while parent[at] != u32::MAX {
+                let from = ProdState(parent[at]);
+                let (_, step) = next(from)
+                    .into_iter()
+                    .find(|&(t, _)| t == at)
+                    .expect("the entry that discovered the state");
                 path.push(from);
                 steps.push(step);
                 at = from;
@@ -247,9 +254,9 @@ fn shortest_to_sink(
             steps.reverse();
             return Some((path, steps));
         }
-        for (t, step) in next(s) {
+        for (t, _) in next(s) {
             if !seen.put(t) {
-                parent.insert(t, (s, step));
+                parent[t] = s.0;
                 queue.push_back(t);
             }
         }

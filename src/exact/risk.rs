@@ -5,7 +5,7 @@
 
 use super::winning::Winning;
 use crate::product::values::Interner;
-use crate::product::{ChoiceVec, EntryValues, PerEntry, ProdChoice, ProdState, Product, StateVec};
+use crate::product::{EntryValues, PerEntry, ProdChoice, ProdState, Product, StateVec};
 use crate::smdp::{Dwell, RiskMeasure, Smdp};
 
 /// Iteration cap of the value iteration (γ_r close to 1 converges slowly).
@@ -54,8 +54,6 @@ pub fn succ_risk_with(p: &Product, smdp: &Smdp, f: impl Fn(&Dwell) -> f64) -> En
 pub struct RiskResult {
     /// V*(s) = min over A_φ(s) of Q on W; NaN outside W.
     pub values: StateVec<f64>,
-    /// Q(s,a) per product choice; NaN outside W_p.
-    pub q: ChoiceVec<f64>,
     /// π_win: an argmin choice of Q on W (the first one on ties); `None` outside W.
     pub policy: StateVec<Option<ProdChoice>>,
     /// Last sup-norm change of the value iteration; |values − V*| ≤ γ_r/(1−γ_r)·residual.
@@ -71,8 +69,11 @@ impl RiskResult {
     }
 }
 
+/// Q(s,c) = Σ T·(Risk + γ_r·v) of choice `c` under values `v` (with `v` =
+/// [`RiskResult::values`]: the Q-value the policy π_win was chosen by, bit for bit;
+/// meaningful on W_p). Not stored per choice: 8 bytes per choice of the product.
 #[inline]
-fn q_value<R: PerEntry + ?Sized>(
+pub fn q_value<R: PerEntry + ?Sized>(
     p: &Product,
     c: ProdChoice,
     risk: &R,
@@ -140,17 +141,16 @@ pub fn min_risk<R: PerEntry + Sync + ?Sized>(
     if states.is_empty() {
         residual = 0.0;
     }
-    let (q, policy) = argmin(p, w, &states, risk, gamma_r, &v);
+    let policy = argmin(p, w, &states, risk, gamma_r, &v);
     RiskResult {
         values: v,
-        q,
         policy,
         residual,
         iterations,
     }
 }
 
-/// Q per allowed choice of `states` under values `v`, and π_win = the first argmin.
+/// π_win under values `v`: per state of `states` the first allowed choice of least Q.
 fn argmin<R: PerEntry + ?Sized>(
     p: &Product,
     w: &Winning,
@@ -158,22 +158,21 @@ fn argmin<R: PerEntry + ?Sized>(
     risk: &R,
     gamma_r: f64,
     v: &StateVec<f64>,
-) -> (ChoiceVec<f64>, StateVec<Option<ProdChoice>>) {
-    let mut q = ChoiceVec::filled(f64::NAN, p.num_choices());
+) -> StateVec<Option<ProdChoice>> {
     let mut policy = StateVec::filled(None, p.num_states());
     for &s in states {
         let mut best = f64::INFINITY;
         for c in p.choices(s) {
             if w.allows(c) {
-                q[c] = q_value(p, c, risk, gamma_r, v);
-                if q[c] < best {
-                    best = q[c];
+                let q = q_value(p, c, risk, gamma_r, v);
+                if q < best {
+                    best = q;
                     policy[s] = Some(c);
                 }
             }
         }
     }
-    (q, policy)
+    policy
 }
 
 /// Min discounted risk on W over W_p choices like [`min_risk`], by Gauss–Seidel sweeps
@@ -195,7 +194,7 @@ pub fn min_risk_scc<R: PerEntry + ?Sized>(
     let states: Vec<ProdState> = w.states.ones().map(ProdState::new).collect();
     let allowed = |s: ProdState| p.choices(s).filter(|&c| w.allows(c));
     let (v, bound, sweeps) = scc_gauss_seidel(p, &states, allowed, true, risk, gamma_r, eps);
-    let (q, policy) = argmin(p, w, &states, risk, gamma_r, &v);
+    let policy = argmin(p, w, &states, risk, gamma_r, &v);
     let residual = if gamma_r > 0.0 && gamma_r < 1.0 {
         bound * (1.0 - gamma_r) / gamma_r
     } else {
@@ -203,7 +202,6 @@ pub fn min_risk_scc<R: PerEntry + ?Sized>(
     };
     RiskResult {
         values: v,
-        q,
         policy,
         residual,
         iterations: sweeps,

@@ -127,27 +127,29 @@ pub struct PolicyEntry<'a> {
     pub risk: Option<f64>,
 }
 
-/// The rows of π*, compact: names by number into shared tables (a row is 32 bytes,
-/// where three owned names took about 150; robot40 K = 120 has 2 M rows). Serialised
-/// as the list of [`PolicyEntry`] objects.
+/// The rows of π*, compact: names by number into the name tables, the risk only for
+/// the rows in W (a row is 24 bytes and a bit, plus 8 in W, where three owned names
+/// took about 150; robot40 K = 120 has 2 M rows). Serialised as the list of
+/// [`PolicyEntry`] objects.
 #[derive(Clone, Debug, Default)]
 pub struct PolicyTable {
     states: Vec<String>,
     memories: Vec<String>,
     actions: Vec<String>,
     rows: Vec<Row>,
+    /// Which rows are in W.
+    in_winning: fixedbitset::FixedBitSet,
+    /// The risk of each row in W, in row order.
+    risks: Vec<f64>,
 }
 
-/// One row of a [`PolicyTable`]; `risk` is meaningful in W only, `action` is
-/// `u32::MAX` for "-".
+/// One row of a [`PolicyTable`]; `action` is `u32::MAX` for "-".
 #[derive(Clone, Copy, Debug)]
 struct Row {
     state: u32,
     memory: u32,
     action: u32,
-    in_winning: bool,
     sat_prob: f64,
-    risk: f64,
 }
 
 impl PolicyTable {
@@ -160,14 +162,18 @@ impl PolicyTable {
         self.rows.is_empty()
     }
     /// The rows in order.
-    pub fn iter(&self) -> impl ExactSizeIterator<Item = PolicyEntry<'_>> + '_ {
-        self.rows.iter().map(|r| PolicyEntry {
-            state: &self.states[r.state as usize],
-            memory: &self.memories[r.memory as usize],
-            action: self.actions.get(r.action as usize).map_or("-", |a| a.as_str()),
-            in_winning: r.in_winning,
-            sat_prob: r.sat_prob,
-            risk: r.in_winning.then_some(r.risk),
+    pub fn iter(&self) -> impl Iterator<Item = PolicyEntry<'_>> + '_ {
+        let mut risks = self.risks.iter().copied();
+        self.rows.iter().enumerate().map(move |(i, r)| {
+            let in_winning = self.in_winning.contains(i);
+            PolicyEntry {
+                state: &self.states[r.state as usize],
+                memory: &self.memories[r.memory as usize],
+                action: self.actions.get(r.action as usize).map_or("-", |a| a.as_str()),
+                in_winning,
+                sat_prob: r.sat_prob,
+                risk: if in_winning { risks.next() } else { None },
+            }
         })
     }
 }
@@ -256,18 +262,9 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
         .iter()
         .flat_map(|cs| cs.iter().map(|c| c.outcomes.len()))
         .sum();
-    let owner = p.choice_owner();
-    let reach_tr: usize = a
-        .reachable
-        .ones()
-        .flat_map(|s| p.choices(ProdState::new(s)))
-        .map(|c| p.succs(c).len())
-        .sum();
-    let reach_pairs = w
-        .pairs
-        .ones()
-        .filter(|&c| a.reachable.contains(owner[ProdChoice::new(c)].index()))
-        .count();
+    let reach_choices = || a.reachable.ones().flat_map(|s| p.choices(ProdState::new(s)));
+    let reach_tr: usize = reach_choices().map(|c| p.succs(c).len()).sum();
+    let reach_pairs = reach_choices().filter(|&c| w.allows(c)).count();
     let full = a.kind == ProductKind::Full;
     let init = p.initial;
     let name_of = |s: ProdState| {
@@ -277,6 +274,7 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
         )
     };
     let risk_at = |s: ProdState| w.states.contains(s.index()).then(|| a.risk.values[s]);
+
     let (state, memory) = name_of(init);
     let mut warnings = Vec::new();
     for ap in crate::product::build::missing_aps(m, d) {
@@ -284,28 +282,33 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
             "proposition `{ap}` of the formula is in no label of the model; it is false everywhere"
         ));
     }
-    let rows = a
+    let mut policy = PolicyTable {
+        states: m.states.clone(),
+        memories: d.names.clone(),
+        actions: m.actions.clone(),
+        ..Default::default()
+    };
+    let listed = a
         .bfs_order()
         .into_iter()
-        .filter(|&s| !p.is_rejecting(s) && a.reach.values[s] > 0.0)
-        .map(|s| Row {
+        .filter(|&s| !p.is_rejecting(s) && a.reach.values[s] > 0.0);
+    for s in listed {
+        if w.states.contains(s.index()) {
+            policy.in_winning.grow(policy.rows.len() + 1);
+            policy.in_winning.insert(policy.rows.len());
+            policy.risks.push(a.risk.values[s]);
+        }
+        policy.rows.push(Row {
             state: p.model_state[s],
             memory: p.aut_state[s],
             action: a
                 .policy
                 .choice(s.index())
                 .map_or(u32::MAX, |c| p.choice_action[ProdChoice(c)].0),
-            in_winning: w.states.contains(s.index()),
             sat_prob: a.reach.values[s],
-            risk: a.risk.values[s],
-        })
-        .collect();
-    let policy = PolicyTable {
-        states: m.states.clone(),
-        memories: d.names.clone(),
-        actions: m.actions.clone(),
-        rows,
-    };
+        });
+    }
+    policy.in_winning.grow(policy.rows.len());
     Report {
         model: m.name.clone(),
         formula: problem.formula_text.clone(),
