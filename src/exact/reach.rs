@@ -110,7 +110,7 @@ impl Blocks {
             members: Vec::with_capacity(order.len()),
             exit_start: vec![0],
             exits: Vec::new(),
-            mec_id: m.id.clone(),
+            mec_id: StateVec::default(),
         };
         let mut mec_members: Vec<Vec<ProdState>> = vec![Vec::new(); m.count as usize];
         for x in s.maybe.ones().map(ProdState::new) {
@@ -139,6 +139,7 @@ impl Blocks {
             b.member_start.push(b.members.len() as u32);
             b.exit_start.push(b.exits.len() as u32);
         }
+        b.mec_id = m.id;
         b
     }
     fn len(&self) -> usize {

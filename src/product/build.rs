@@ -85,6 +85,12 @@ struct FlatModel {
     prob: Vec<u32>,
     /// The distinct outcome probabilities.
     probs: super::values::Interner,
+    /// The code of each choice's action in `actions`.
+    action_code: Vec<u32>,
+    /// The distinct actions.
+    actions: super::values::Interner<crate::smdp::ActionId>,
+    /// The numbers 0..(most choices of a state), each its own code.
+    positions: super::values::Interner<u32>,
 }
 
 impl FlatModel {
@@ -96,10 +102,16 @@ impl FlatModel {
             target: Vec::new(),
             prob: Vec::new(),
             probs: Default::default(),
+            action_code: Vec::new(),
+            actions: Default::default(),
+            positions: Default::default(),
         };
         for cs in &smdp.choices {
-            for c in cs {
+            for (ci, c) in cs.iter().enumerate() {
                 m.action.push(c.action.0);
+                let code = m.actions.code(c.action);
+                m.action_code.push(code);
+                m.positions.code(ci as u32);
                 for o in &c.outcomes {
                     m.target.push(o.target.0);
                     let code = m.probs.code(o.prob);
@@ -387,8 +399,8 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
         aut_state: Default::default(),
         initial: ProdState(0),
         choice_start: vec![0],
-        choice_action: Default::default(),
-        choice_model: Default::default(),
+        choice_action: m.actions.clone().entries(0),
+        choice_model: m.positions.clone().entries(0),
         succ_start: vec![0],
         succ_target: Vec::new(),
         succ_prob: m.probs.clone().entries(0),
@@ -412,8 +424,9 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
             )));
         }
         for (ci, c) in cr.enumerate() {
-            p.choice_action.push(crate::smdp::ActionId(m.action[c]));
-            p.choice_model.push(ci as u32);
+            // Position ci has code ci (the positions were interned in order).
+            p.choice_action.push_code(m.action_code[c]);
+            p.choice_model.push_code(ci as u32);
             for o in m.outcomes(c) {
                 let t = m.target[o];
                 let q2 = step.step(q, t);
@@ -431,6 +444,8 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
         p.choice_start.push(p.choice_action.len() as u32);
     }
     p.succ_prob.shrink_to_fit();
+    p.choice_action.shrink_to_fit();
+    p.choice_model.shrink_to_fit();
     Ok(p)
 }
 

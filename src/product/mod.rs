@@ -62,10 +62,10 @@ pub struct Product {
     pub initial: ProdState,
     /// Per state, start of its choices (length = states + 1).
     pub choice_start: Vec<u32>,
-    /// Action of each choice.
-    pub choice_action: ChoiceVec<ActionId>,
-    /// Index of each choice in the model state's choice list.
-    pub choice_model: ChoiceVec<u32>,
+    /// Action of each choice (interned: one byte per choice up to 256 actions).
+    pub choice_action: values::Interned<ActionId>,
+    /// Index of each choice in the model state's choice list (interned likewise).
+    pub choice_model: values::Interned<u32>,
     /// Per choice, start of its successors (length = choices + 1).
     pub succ_start: Vec<u32>,
     /// Successor product state of each successor entry.

@@ -1,37 +1,69 @@
-//! A value per successor entry stored as a code into a table of its distinct values
-//! (docs/exact.md, "Memory layout"): the products of the field repeat a handful of
-//! probabilities (robotN has 4) and of dwell risks, so one byte or two per entry
-//! replace eight. The values are the same `f64`s, bit for bit (the table holds each
+//! A value per successor entry (or per choice) stored as a code into a table of its
+//! distinct values (docs/exact.md, "Memory layout"): the products of the field repeat
+//! a handful of probabilities (robotN has 2), dwell risks, actions and model choice
+//! numbers, so one byte or two per entry replace four or eight. The values are the same `f64`s, bit for bit (the table holds each
 //! distinct bit pattern once); beyond 65 536 distinct values the entries are kept as
 //! plain `f64`. No rounding, so no error bound: every computation reads what it read
 //! before.
 
 use std::collections::HashMap;
 
+/// A value that can be interned: its identity for the table (an `f64` by its bits).
+pub trait Key: Copy + std::fmt::Debug {
+    /// The identity.
+    type Id: Copy + Eq + std::hash::Hash + std::fmt::Debug;
+    /// The identity of `self`.
+    fn id(self) -> Self::Id;
+}
+
+impl Key for f64 {
+    type Id = u64;
+    fn id(self) -> u64 {
+        self.to_bits()
+    }
+}
+
+impl Key for u32 {
+    type Id = u32;
+    fn id(self) -> u32 {
+        self
+    }
+}
+
+impl Key for crate::smdp::ActionId {
+    type Id = u32;
+    fn id(self) -> u32 {
+        self.0
+    }
+}
+
 /// How the entries are stored.
 #[derive(Clone, Debug)]
-enum Codes {
+enum Codes<T> {
     /// At most 256 distinct values: one byte per entry.
     U8(Vec<u8>),
     /// At most 65 536 distinct values: two bytes per entry.
     U16(Vec<u16>),
     /// More: the values themselves.
-    Plain(Vec<f64>),
+    Plain(Vec<T>),
 }
 
-/// `f64` values per entry, interned (see the module documentation).
+/// Values per entry, interned (see the module documentation).
 #[derive(Clone, Debug)]
-pub struct EntryValues {
-    /// The distinct values, in order of first appearance (empty for `Plain`).
-    table: Vec<f64>,
-    /// The position in `table` of each bit pattern.
-    lookup: HashMap<u64, u32>,
-    codes: Codes,
+pub struct Interned<T: Key> {
+    /// The distinct values, in order of first appearance.
+    table: Vec<T>,
+    /// The position in `table` of each identity.
+    lookup: HashMap<T::Id, u32>,
+    codes: Codes<T>,
 }
 
-impl Default for EntryValues {
+/// A probability or risk per successor entry.
+pub type EntryValues = Interned<f64>;
+
+impl<T: Key> Default for Interned<T> {
     fn default() -> Self {
-        EntryValues {
+        Interned {
             table: Vec::new(),
             lookup: HashMap::new(),
             codes: Codes::U8(Vec::new()),
@@ -41,29 +73,38 @@ impl Default for EntryValues {
 
 /// A table of distinct values and the code of each value of a source list (the
 /// model's outcome probabilities or risks), so that entries copied from the source
-/// are pushed as codes without hashing ([`EntryValues::push_code`]).
-#[derive(Clone, Debug, Default)]
-pub struct Interner {
-    table: Vec<f64>,
-    lookup: HashMap<u64, u32>,
+/// are pushed as codes without hashing ([`Interned::push_code`]).
+#[derive(Clone, Debug)]
+pub struct Interner<T: Key = f64> {
+    table: Vec<T>,
+    lookup: HashMap<T::Id, u32>,
 }
 
-impl Interner {
+impl<T: Key> Default for Interner<T> {
+    fn default() -> Self {
+        Interner {
+            table: Vec::new(),
+            lookup: HashMap::new(),
+        }
+    }
+}
+
+impl<T: Key> Interner<T> {
     /// The code of `x`, added to the table if new.
-    pub fn code(&mut self, x: f64) -> u32 {
+    pub fn code(&mut self, x: T) -> u32 {
         let next = self.table.len() as u32;
-        let c = *self.lookup.entry(x.to_bits()).or_insert(next);
+        let c = *self.lookup.entry(x.id()).or_insert(next);
         if c == next {
             self.table.push(x);
         }
         c
     }
     /// The codes of `xs`, in order.
-    pub fn codes(&mut self, xs: &[f64]) -> Vec<u32> {
+    pub fn codes(&mut self, xs: &[T]) -> Vec<u32> {
         xs.iter().map(|&x| self.code(x)).collect()
     }
     /// An empty list of entries over this table, with room for `capacity` entries.
-    pub fn entries(self, capacity: usize) -> EntryValues {
+    pub fn entries(self, capacity: usize) -> Interned<T> {
         let n = self.table.len();
         let codes = if n <= 1 << 8 {
             Codes::U8(Vec::with_capacity(capacity))
@@ -73,7 +114,7 @@ impl Interner {
             Codes::Plain(Vec::with_capacity(capacity))
         };
         // Plain entries keep the table for `push_code` only.
-        EntryValues {
+        Interned {
             table: self.table,
             lookup: self.lookup,
             codes,
@@ -81,7 +122,7 @@ impl Interner {
     }
 }
 
-impl EntryValues {
+impl<T: Key> Interned<T> {
     /// Number of entries.
     #[inline]
     pub fn len(&self) -> usize {
@@ -97,7 +138,7 @@ impl EntryValues {
     }
     /// The value of entry `e`.
     #[inline]
-    pub fn get(&self, e: usize) -> f64 {
+    pub fn get(&self, e: usize) -> T {
         match &self.codes {
             Codes::U8(v) => self.table[v[e] as usize],
             Codes::U16(v) => self.table[v[e] as usize],
@@ -105,11 +146,11 @@ impl EntryValues {
         }
     }
     /// The values in order.
-    pub fn iter(&self) -> impl ExactSizeIterator<Item = f64> + '_ {
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = T> + '_ {
         (0..self.len()).map(|e| self.get(e))
     }
     /// The values as a plain vector.
-    pub fn to_vec(&self) -> Vec<f64> {
+    pub fn to_vec(&self) -> Vec<T> {
         self.iter().collect()
     }
     /// Distinct values in the table (0 when stored plain).
@@ -137,13 +178,13 @@ impl EntryValues {
         }
     }
     /// Appends `x`, widening the codes when the table outgrows them.
-    pub fn push(&mut self, x: f64) {
+    pub fn push(&mut self, x: T) {
         if let Codes::Plain(v) = &mut self.codes {
             v.push(x);
             return;
         }
         let next = self.table.len() as u32;
-        let code = *self.lookup.entry(x.to_bits()).or_insert(next);
+        let code = *self.lookup.entry(x.id()).or_insert(next);
         if code == next {
             self.table.push(x);
             self.widen();
@@ -184,10 +225,10 @@ impl EntryValues {
     }
 }
 
-impl std::ops::Index<usize> for EntryValues {
-    type Output = f64;
+impl<T: Key> std::ops::Index<usize> for Interned<T> {
+    type Output = T;
     #[inline]
-    fn index(&self, e: usize) -> &f64 {
+    fn index(&self, e: usize) -> &T {
         match &self.codes {
             Codes::U8(v) => &self.table[v[e] as usize],
             Codes::U16(v) => &self.table[v[e] as usize],
@@ -196,10 +237,18 @@ impl std::ops::Index<usize> for EntryValues {
     }
 }
 
-impl From<Vec<f64>> for EntryValues {
-    fn from(v: Vec<f64>) -> Self {
-        let mut out = EntryValues::default();
-        for x in v {
+impl<T: Key> std::ops::Index<super::ProdChoice> for Interned<T> {
+    type Output = T;
+    #[inline]
+    fn index(&self, c: super::ProdChoice) -> &T {
+        &self[c.index()]
+    }
+}
+
+impl<T: Key> FromIterator<T> for Interned<T> {
+    fn from_iter<I: IntoIterator<Item = T>>(it: I) -> Self {
+        let mut out = Interned::default();
+        for x in it {
             out.push(x);
         }
         out.shrink_to_fit();
@@ -207,10 +256,17 @@ impl From<Vec<f64>> for EntryValues {
     }
 }
 
-impl PartialEq for EntryValues {
-    /// Equal values entry by entry (bit for bit), however they are stored.
+impl<T: Key> From<Vec<T>> for Interned<T> {
+    fn from(v: Vec<T>) -> Self {
+        v.into_iter().collect()
+    }
+}
+
+impl<T: Key> PartialEq for Interned<T> {
+    /// Equal values entry by entry (by identity: an `f64` bit for bit), however
+    /// they are stored.
     fn eq(&self, other: &Self) -> bool {
-        self.len() == other.len() && self.iter().zip(other.iter()).all(|(a, b)| a.to_bits() == b.to_bits())
+        self.len() == other.len() && self.iter().zip(other.iter()).all(|(a, b)| a.id() == b.id())
     }
 }
 
@@ -234,7 +290,7 @@ impl PerEntry for Vec<f64> {
     }
 }
 
-impl PerEntry for EntryValues {
+impl PerEntry for Interned<f64> {
     #[inline]
     fn at(&self, e: usize) -> f64 {
         self.get(e)

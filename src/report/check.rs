@@ -127,51 +127,50 @@ pub struct PolicyEntry<'a> {
     pub risk: Option<f64>,
 }
 
-/// The rows of π*, compact: names by number into the name tables, the risk only for
-/// the rows in W (a row is 24 bytes and a bit, plus 8 in W, where three owned names
-/// took about 150; robot40 K = 120 has 2 M rows). Serialised as the list of
-/// [`PolicyEntry`] objects.
+/// The rows of π*, compact, by columns: names by number into the name tables, the
+/// risk only for the rows in W (a row is 20 bytes and a bit, plus 8 in W, where three
+/// owned names took about 150; robot40 K = 120 has 2 M rows). Serialised as the list
+/// of [`PolicyEntry`] objects.
 #[derive(Clone, Debug, Default)]
 pub struct PolicyTable {
     states: Vec<String>,
     memories: Vec<String>,
     actions: Vec<String>,
-    rows: Vec<Row>,
+    /// Per row: the model state, automaton state and action (`u32::MAX`: "-") numbers.
+    row_state: Vec<u32>,
+    row_memory: Vec<u32>,
+    row_action: Vec<u32>,
+    /// Per row: Pr_max.
+    sat_prob: Vec<f64>,
     /// Which rows are in W.
     in_winning: fixedbitset::FixedBitSet,
     /// The risk of each row in W, in row order.
     risks: Vec<f64>,
 }
 
-/// One row of a [`PolicyTable`]; `action` is `u32::MAX` for "-".
-#[derive(Clone, Copy, Debug)]
-struct Row {
-    state: u32,
-    memory: u32,
-    action: u32,
-    sat_prob: f64,
-}
-
 impl PolicyTable {
     /// Number of rows.
     pub fn len(&self) -> usize {
-        self.rows.len()
+        self.sat_prob.len()
     }
     /// Whether there are no rows.
     pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
+        self.sat_prob.is_empty()
     }
     /// The rows in order.
     pub fn iter(&self) -> impl Iterator<Item = PolicyEntry<'_>> + '_ {
         let mut risks = self.risks.iter().copied();
-        self.rows.iter().enumerate().map(move |(i, r)| {
+        (0..self.len()).map(move |i| {
             let in_winning = self.in_winning.contains(i);
             PolicyEntry {
-                state: &self.states[r.state as usize],
-                memory: &self.memories[r.memory as usize],
-                action: self.actions.get(r.action as usize).map_or("-", |a| a.as_str()),
+                state: &self.states[self.row_state[i] as usize],
+                memory: &self.memories[self.row_memory[i] as usize],
+                action: self
+                    .actions
+                    .get(self.row_action[i] as usize)
+                    .map_or("-", |a| a.as_str()),
                 in_winning,
-                sat_prob: r.sat_prob,
+                sat_prob: self.sat_prob[i],
                 risk: if in_winning { risks.next() } else { None },
             }
         })
@@ -293,22 +292,22 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
         .into_iter()
         .filter(|&s| !p.is_rejecting(s) && a.reach.values[s] > 0.0);
     for s in listed {
+        let row = policy.len();
         if w.states.contains(s.index()) {
-            policy.in_winning.grow(policy.rows.len() + 1);
-            policy.in_winning.insert(policy.rows.len());
+            policy.in_winning.grow(row + 1);
+            policy.in_winning.insert(row);
             policy.risks.push(a.risk.values[s]);
         }
-        policy.rows.push(Row {
-            state: p.model_state[s],
-            memory: p.aut_state[s],
-            action: a
-                .policy
+        policy.row_state.push(p.model_state[s]);
+        policy.row_memory.push(p.aut_state[s]);
+        policy.row_action.push(
+            a.policy
                 .choice(s.index())
                 .map_or(u32::MAX, |c| p.choice_action[ProdChoice(c)].0),
-            sat_prob: a.reach.values[s],
-        });
+        );
+        policy.sat_prob.push(a.reach.values[s]);
     }
-    policy.in_winning.grow(policy.rows.len());
+    policy.in_winning.grow(policy.len());
     Report {
         model: m.name.clone(),
         formula: problem.formula_text.clone(),
