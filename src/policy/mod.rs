@@ -29,62 +29,57 @@ pub const SUM_TOLERANCE: f64 = 1e-9;
 /// probability) with positive probabilities summing to 1 within [`SUM_TOLERANCE`].
 /// The one policy type of kobuchi: optimal (π* from `exact`), learned
 /// (`compare::metrics::product_policy`) and read from files. A deterministic state is
-/// stored inline (no allocation), so deterministic policies cost one word pair a state.
+/// stored inline (no allocation): 16 bytes a state; the others are kept aside.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct ProductPolicy {
-    dist: Vec<Dist>,
+    /// Per state its single entry, or a marker: [`UNDEFINED`] or [`MANY`].
+    one: Vec<(u32, f64)>,
+    /// The distributions of the states marked [`MANY`] (any number of entries but one).
+    many: std::collections::BTreeMap<u32, Box<[(u32, f64)]>>,
 }
 
-/// One state's entry.
-#[derive(Clone, Debug, PartialEq)]
-enum Dist {
-    Undefined,
-    One([(u32, f64); 1]),
-    Many(Box<[(u32, f64)]>),
-}
-
-impl Dist {
-    fn of(d: Option<Vec<(u32, f64)>>) -> Dist {
-        match d {
-            None => Dist::Undefined,
-            Some(d) if d.len() == 1 => Dist::One([d[0]]),
-            Some(d) => Dist::Many(d.into_boxed_slice()),
-        }
-    }
-}
+/// The marker of an undefined state (no product has 2³² − 1 choices: the CSR limit).
+const UNDEFINED: u32 = u32::MAX;
+/// The marker of a state whose distribution is in `ProductPolicy::many`.
+const MANY: u32 = u32::MAX - 1;
 
 impl ProductPolicy {
     /// The policy undefined on all `n` states.
     pub fn undefined(n: usize) -> Self {
         ProductPolicy {
-            dist: vec![Dist::Undefined; n],
+            one: vec![(UNDEFINED, 0.0); n],
+            many: Default::default(),
         }
     }
     /// The policy with the given distribution per state (`None`: undefined).
     pub fn from_dists(dists: impl IntoIterator<Item = Option<Vec<(u32, f64)>>>) -> Self {
-        ProductPolicy {
-            dist: dists.into_iter().map(Dist::of).collect(),
+        let mut p = ProductPolicy::default();
+        for (s, d) in dists.into_iter().enumerate() {
+            p.one.push((UNDEFINED, 0.0));
+            p.set(s, d);
         }
+        p
     }
     /// The deterministic policy taking choice `policy[s]` (`None` stays undefined).
     pub fn from_deterministic(policy: &[Option<ProdChoice>]) -> Self {
         ProductPolicy {
-            dist: policy
+            one: policy
                 .iter()
-                .map(|c| c.map_or(Dist::Undefined, |c| Dist::One([(c.0, 1.0)])))
+                .map(|c| c.map_or((UNDEFINED, 0.0), |c| (c.0, 1.0)))
                 .collect(),
+            many: Default::default(),
         }
     }
     /// Number of product states.
     pub fn num_states(&self) -> usize {
-        self.dist.len()
+        self.one.len()
     }
     /// The distribution at `s` (`None`: undefined).
     pub fn get(&self, s: usize) -> Option<&[(u32, f64)]> {
-        match &self.dist[s] {
-            Dist::Undefined => None,
-            Dist::One(d) => Some(d),
-            Dist::Many(d) => Some(d),
+        match self.one[s].0 {
+            UNDEFINED => None,
+            MANY => self.many.get(&(s as u32)).map(|d| &d[..]),
+            _ => Some(std::slice::from_ref(&self.one[s])),
         }
     }
     /// The distribution at `s`, empty where undefined.
@@ -93,40 +88,47 @@ impl ProductPolicy {
     }
     /// Whether the policy defines `s`.
     pub fn is_defined(&self, s: usize) -> bool {
-        !matches!(self.dist[s], Dist::Undefined)
+        self.one[s].0 != UNDEFINED
     }
     /// Sets the distribution at `s` (`None`: undefined).
     pub fn set(&mut self, s: usize, d: Option<Vec<(u32, f64)>>) {
-        self.dist[s] = Dist::of(d);
+        self.many.remove(&(s as u32));
+        self.one[s] = match d {
+            None => (UNDEFINED, 0.0),
+            Some(d) if d.len() == 1 => d[0],
+            Some(d) => {
+                self.many.insert(s as u32, d.into_boxed_slice());
+                (MANY, 0.0)
+            }
+        };
     }
     /// Takes choice `c` at `s`.
     pub fn set_choice(&mut self, s: usize, c: u32) {
-        self.dist[s] = Dist::One([(c, 1.0)]);
+        self.many.remove(&(s as u32));
+        self.one[s] = (c, 1.0);
     }
     /// The choice of each state if the policy is deterministic there.
     pub fn to_deterministic(&self) -> StateVec<Option<ProdChoice>> {
-        (0..self.dist.len())
+        (0..self.one.len())
             .map(|s| self.choice(s).map(ProdChoice))
             .collect()
     }
     /// The choice at `s` if the policy is deterministic there.
     pub fn choice(&self, s: usize) -> Option<u32> {
-        match &self.dist[s] {
-            Dist::One([(c, _)]) => Some(*c),
-            _ => None,
-        }
+        let c = self.one[s].0;
+        (c < MANY).then_some(c)
     }
     /// Number of states with a distribution.
     pub fn defined(&self) -> usize {
-        (0..self.dist.len()).filter(|&s| self.is_defined(s)).count()
+        (0..self.one.len()).filter(|&s| self.is_defined(s)).count()
     }
     /// Checks the invariants against `p`: one entry per state, choices of their own
     /// state, positive probabilities summing to 1 (±[`SUM_TOLERANCE`]).
     pub fn check(&self, p: &Product) -> Result<(), String> {
-        if self.dist.len() != p.num_states() {
+        if self.one.len() != p.num_states() {
             return Err(format!(
                 "{} entries for {} product states",
-                self.dist.len(),
+                self.one.len(),
                 p.num_states()
             ));
         }

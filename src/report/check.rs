@@ -4,6 +4,7 @@
 
 use crate::exact::analysis::{Analysis, ProductKind};
 use crate::problem::Problem;
+use crate::product::values::Interned;
 use crate::product::{ProdChoice, ProdState};
 use crate::smdp::RiskMeasure;
 use serde::Serialize;
@@ -128,18 +129,19 @@ pub struct PolicyEntry<'a> {
 }
 
 /// The rows of π*, compact, by columns: names by number into the name tables, the
-/// risk only for the rows in W (a row is 20 bytes and a bit, plus 8 in W, where three
-/// owned names took about 150; robot40 K = 120 has 2 M rows). Serialised as the list
+/// risk only for the rows in W (a row is 13 bytes and a bit on robot40, plus 8 in W,
+/// where three owned names took about 150; robot40 K = 120 has 2 M rows). Serialised as the list
 /// of [`PolicyEntry`] objects.
 #[derive(Clone, Debug, Default)]
 pub struct PolicyTable {
     states: Vec<String>,
     memories: Vec<String>,
     actions: Vec<String>,
-    /// Per row: the model state, automaton state and action (`u32::MAX`: "-") numbers.
-    row_state: Vec<u32>,
-    row_memory: Vec<u32>,
-    row_action: Vec<u32>,
+    /// Per row: the model state, automaton state and action (`u32::MAX`: "-") numbers,
+    /// interned (one or two bytes each).
+    row_state: Interned<u32>,
+    row_memory: Interned<u32>,
+    row_action: Interned<u32>,
     /// Per row: Pr_max.
     sat_prob: Vec<f64>,
     /// Which rows are in W.
@@ -163,11 +165,11 @@ impl PolicyTable {
         (0..self.len()).map(move |i| {
             let in_winning = self.in_winning.contains(i);
             PolicyEntry {
-                state: &self.states[self.row_state[i] as usize],
-                memory: &self.memories[self.row_memory[i] as usize],
+                state: &self.states[self.row_state.get(i) as usize],
+                memory: &self.memories[self.row_memory.get(i) as usize],
                 action: self
                     .actions
-                    .get(self.row_action[i] as usize)
+                    .get(self.row_action.get(i) as usize)
                     .map_or("-", |a| a.as_str()),
                 in_winning,
                 sat_prob: self.sat_prob[i],
