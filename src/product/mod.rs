@@ -15,7 +15,6 @@ pub use ids::{
 pub use pred::Predecessors;
 pub use values::{EntryValues, PerEntry};
 
-
 use crate::smdp::ActionId;
 
 /// Which product a stage works on.
@@ -188,7 +187,8 @@ impl PairIndex {
             p.states().map(|i| (p.model_state[i], i.0))
         });
         for w in start.windows(2) {
-            states[w[0] as usize..w[1] as usize].sort_unstable_by_key(|&i| p.aut_state[ProdState(i)]);
+            states[w[0] as usize..w[1] as usize]
+                .sort_unstable_by_key(|&i| p.aut_state[ProdState(i)]);
         }
         PairIndex { start, states }
     }

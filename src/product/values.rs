@@ -306,7 +306,13 @@ mod tests {
     #[test]
     fn values_survive_every_widening() {
         let xs: Vec<f64> = (0..70_000)
-            .map(|i| if i == 5 { -0.0 } else { (i % 69_000) as f64 / 7.0 })
+            .map(|i| {
+                if i == 5 {
+                    -0.0
+                } else {
+                    (i % 69_000) as f64 / 7.0
+                }
+            })
             .collect();
         let mut v = EntryValues::default();
         for (i, &x) in xs.iter().enumerate() {

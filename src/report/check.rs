@@ -263,7 +263,11 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
         .iter()
         .flat_map(|cs| cs.iter().map(|c| c.outcomes.len()))
         .sum();
-    let reach_choices = || a.reachable.ones().flat_map(|s| p.choices(ProdState::new(s)));
+    let reach_choices = || {
+        a.reachable
+            .ones()
+            .flat_map(|s| p.choices(ProdState::new(s)))
+    };
     let reach_tr: usize = reach_choices().map(|c| p.succs(c).len()).sum();
     let reach_pairs = reach_choices().filter(|&c| w.allows(c)).count();
     let full = a.kind == ProductKind::Full;
