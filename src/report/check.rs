@@ -4,6 +4,7 @@
 
 use crate::exact::analysis::{Analysis, ProductKind};
 use crate::problem::Problem;
+use crate::product::values::Interned;
 use crate::product::{ProdChoice, ProdState};
 use crate::smdp::RiskMeasure;
 use serde::Serialize;
@@ -48,7 +49,7 @@ pub struct Report {
     pub explanation: Option<super::explain::ExplanationView>,
     /// π* on the reachable product states with positive satisfaction probability,
     /// in BFS order from the initial state.
-    pub policy: Vec<PolicyEntry>,
+    pub policy: PolicyTable,
     /// Rows of `policy` the text lists (`None`: all); JSON always has every row.
     #[serde(skip)]
     pub top: Option<usize>,
@@ -112,19 +113,76 @@ pub struct Precision {
 
 /// One line of the policy.
 #[derive(Clone, Debug, Serialize)]
-pub struct PolicyEntry {
+pub struct PolicyEntry<'a> {
     /// Model state name.
-    pub state: String,
+    pub state: &'a str,
     /// Automaton state name (memory).
-    pub memory: String,
+    pub memory: &'a str,
     /// The action π* takes.
-    pub action: String,
+    pub action: &'a str,
     /// Whether the product state is in W.
     pub in_winning: bool,
     /// Pr_max from this state.
     pub sat_prob: f64,
     /// Min risk from this state (in W only).
     pub risk: Option<f64>,
+}
+
+/// The rows of π*, compact, by columns: names by number into the name tables, the
+/// risk only for the rows in W (a row is 13 bytes and a bit on robot40, plus 8 in W,
+/// where three owned names took about 150; robot40 K = 120 has 2 M rows). Serialised as the list
+/// of [`PolicyEntry`] objects.
+#[derive(Clone, Debug, Default)]
+pub struct PolicyTable {
+    states: Vec<String>,
+    memories: Vec<String>,
+    actions: Vec<String>,
+    /// Per row: the model state, automaton state and action (`u32::MAX`: "-") numbers,
+    /// interned (one or two bytes each).
+    row_state: Interned<u32>,
+    row_memory: Interned<u32>,
+    row_action: Interned<u32>,
+    /// Per row: Pr_max.
+    sat_prob: Vec<f64>,
+    /// Which rows are in W.
+    in_winning: fixedbitset::FixedBitSet,
+    /// The risk of each row in W, in row order.
+    risks: Vec<f64>,
+}
+
+impl PolicyTable {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.sat_prob.len()
+    }
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.sat_prob.is_empty()
+    }
+    /// The rows in order.
+    pub fn iter(&self) -> impl Iterator<Item = PolicyEntry<'_>> + '_ {
+        let mut risks = self.risks.iter().copied();
+        (0..self.len()).map(move |i| {
+            let in_winning = self.in_winning.contains(i);
+            PolicyEntry {
+                state: &self.states[self.row_state.get(i) as usize],
+                memory: &self.memories[self.row_memory.get(i) as usize],
+                action: self
+                    .actions
+                    .get(self.row_action.get(i) as usize)
+                    .map_or("-", |a| a.as_str()),
+                in_winning,
+                sat_prob: self.sat_prob[i],
+                risk: if in_winning { risks.next() } else { None },
+            }
+        })
+    }
+}
+
+impl Serialize for PolicyTable {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter())
+    }
 }
 
 /// A risk measure as a JSON object: its kind and its parameter.
@@ -205,18 +263,13 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
         .iter()
         .flat_map(|cs| cs.iter().map(|c| c.outcomes.len()))
         .sum();
-    let owner = p.choice_owner();
-    let reach_tr: usize = a
-        .reachable
-        .ones()
-        .flat_map(|s| p.choices(ProdState::new(s)))
-        .map(|c| p.succs(c).len())
-        .sum();
-    let reach_pairs = w
-        .pairs
-        .ones()
-        .filter(|&c| a.reachable.contains(owner[ProdChoice::new(c)].index()))
-        .count();
+    let reach_choices = || {
+        a.reachable
+            .ones()
+            .flat_map(|s| p.choices(ProdState::new(s)))
+    };
+    let reach_tr: usize = reach_choices().map(|c| p.succs(c).len()).sum();
+    let reach_pairs = reach_choices().filter(|&c| w.allows(c)).count();
     let full = a.kind == ProductKind::Full;
     let init = p.initial;
     let name_of = |s: ProdState| {
@@ -226,6 +279,7 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
         )
     };
     let risk_at = |s: ProdState| w.states.contains(s.index()).then(|| a.risk.values[s]);
+
     let (state, memory) = name_of(init);
     let mut warnings = Vec::new();
     for ap in crate::product::build::missing_aps(m, d) {
@@ -233,27 +287,33 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
             "proposition `{ap}` of the formula is in no label of the model; it is false everywhere"
         ));
     }
-    let policy = a
+    let mut policy = PolicyTable {
+        states: m.states.clone(),
+        memories: d.names.clone(),
+        actions: m.actions.clone(),
+        ..Default::default()
+    };
+    let listed = a
         .bfs_order()
         .into_iter()
-        .filter(|&s| !p.is_rejecting(s) && a.reach.values[s] > 0.0)
-        .map(|s| {
-            let (state, memory) = name_of(s);
-            let action = a
-                .policy
+        .filter(|&s| !p.is_rejecting(s) && a.reach.values[s] > 0.0);
+    for s in listed {
+        let row = policy.len();
+        if w.states.contains(s.index()) {
+            policy.in_winning.grow(row + 1);
+            policy.in_winning.insert(row);
+            policy.risks.push(a.risk.values[s]);
+        }
+        policy.row_state.push(p.model_state[s]);
+        policy.row_memory.push(p.aut_state[s]);
+        policy.row_action.push(
+            a.policy
                 .choice(s.index())
-                .map(|c| m.actions[p.choice_action[ProdChoice(c)].0 as usize].clone())
-                .unwrap_or_else(|| "-".into());
-            PolicyEntry {
-                state,
-                memory,
-                action,
-                in_winning: w.states.contains(s.index()),
-                sat_prob: a.reach.values[s],
-                risk: risk_at(s),
-            }
-        })
-        .collect();
+                .map_or(u32::MAX, |c| p.choice_action[ProdChoice(c)].0),
+        );
+        policy.sat_prob.push(a.reach.values[s]);
+    }
+    policy.in_winning.grow(policy.len());
     Report {
         model: m.name.clone(),
         formula: problem.formula_text.clone(),
@@ -308,6 +368,9 @@ impl super::Render for Report {
     /// Pretty JSON, numbers at full precision.
     fn json(&self) -> String {
         super::json(self)
+    }
+    fn write_json(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        super::write_json(self, w)
     }
     /// A short summary, then the policy; figures rounded to [`DIGITS`] significant
     /// digits, error bounds to 2.
@@ -418,7 +481,7 @@ fn text(r: &Report) -> String {
         "state", "memory", "action", "W", "Pr_max"
     );
     let shown = r.top.map_or(r.policy.len(), |n| n.min(r.policy.len()));
-    for e in &r.policy[..shown] {
+    for e in r.policy.iter().take(shown) {
         let _ = writeln!(
             s,
             "  {:<w0$}  {:<w1$}  {:<w2$}  {:<3}  {:<12}  {}",
