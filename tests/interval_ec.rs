@@ -57,9 +57,8 @@ fn random_product(seed: u64) -> kobuchi::product::Product {
         choice_action: choice_action.into_iter().collect(),
         choice_model: choice_model.into_iter().collect(),
         succ_start,
-        succ_outcome: vec![0; succ_target.len()],
         succ_target,
-        succ_prob,
+        succ_prob: succ_prob.into(),
     }
 }
 

@@ -328,7 +328,7 @@ impl OutputArgs<ReportFormat> {
             crate::report::Format::Json => {
                 let path = self.output.as_deref();
                 crate::export::write::write_output_with(path, |w| report.write_json(w))
-                    .map_err(|e| crate::Error::io(path.unwrap_or(Path::new("-")), e))
+                    .map_err(|e| crate::Error::write(path.unwrap_or(Path::new("-")), e))
             }
             f => write_out(self.output.as_deref(), &crate::report::render(report, f)),
         }
