@@ -381,3 +381,23 @@ fn f02_prism_reward_not_finite() {
         assert!(msg.contains("rew.pm:7:10"), "{msg}");
     }
 }
+
+/// umb: labels whose order in the model is not their ids' order ("wornlock" before
+/// "init") were written in model order, read back in index.json's (sorted) order, so
+/// writing the archive read back gave other bytes. The writer lists the members by id:
+/// a model and the same model with its labels permuted write the same archive, and
+/// write ∘ read is the identity.
+#[test]
+fn f03_umb_label_order_is_canonical() {
+    let text = "mdp\nlabel \"zeta\" = x;\nlabel \"alpha\" = !x;\nmodule M\n  x : bool init false;\n  [go] !x -> 0.5:(x'=true) + 0.5:(x'=false);\n  [stay] true -> (x'=x);\nendmodule\nrewards \"z\"\n  x : 1;\nendrewards\nrewards \"a\"\n  [go] true : 2;\nendrewards\n";
+    let b = build_str("labels.prism", text, &[], &BuildOptions::default()).expect("builds");
+    let mut permuted = b.model.clone();
+    permuted.labels.reverse();
+    permuted.rewards.reverse();
+    let out = to_umb(&b.model).expect("writes");
+    assert!(to_umb(&permuted).expect("writes") == out);
+    let back = read_umb("labels.umb", &out).expect("reads");
+    assert!(to_umb(&back).expect("writes again") == out);
+    let names: Vec<&str> = back.labels.iter().map(|(n, _)| n.as_str()).collect();
+    assert!(names.contains(&"zeta") && names.contains(&"alpha"));
+}

@@ -213,9 +213,16 @@ fn umb_round_trip(m: &kobuchi::smdp::explicit::ExplicitModel) {
     let differ: Vec<&String> = a
         .iter()
         .filter(|m| !b.contains(m))
+        .chain(b.iter().filter(|m| !a.contains(m)))
         .map(|(n, _)| n)
         .collect();
-    panic!("UMB write ∘ read is not the identity; members that differ: {differ:?}");
+    panic!(
+        "UMB write ∘ read is not the identity; members that differ: {differ:?} (members {:?} and {:?}, {} and {} bytes)",
+        a.iter().map(|(n, _)| n).collect::<Vec<_>>(),
+        b.iter().map(|(n, _)| n).collect::<Vec<_>>(),
+        out.len(),
+        again.len()
+    );
 }
 
 /// A valid tar whose index.json fields and array lengths are fuzzed (see

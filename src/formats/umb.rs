@@ -1102,25 +1102,35 @@ fn annotation_files(
     let mut annotations = serde_json::Map::new();
     let mut used = std::collections::HashSet::new();
     let mut aps = serde_json::Map::new();
+    // Members in the order of their ids, as index.json lists them and the reader reads
+    // them: the same labels in another order make the same archive.
+    let mut by_id: Vec<(String, (String, Vec<u8>))> = Vec::new();
     for (name, states) in &m.labels {
         let id = identifier(name, &mut used);
         let set: std::collections::HashSet<u32> = states.iter().copied().collect();
-        files.push((
-            format!("annotations/aps/{id}/states/values.bin"),
-            bitset(n, |s| set.contains(&(s as u32))),
+        by_id.push((
+            id.clone(),
+            (
+                format!("annotations/aps/{id}/states/values.bin"),
+                bitset(n, |s| set.contains(&(s as u32))),
+            ),
         ));
         aps.insert(
             id,
             json!({"alias": name, "applies-to": ["states"], "type": {"type": "bool", "size": 1}}),
         );
     }
+    by_id.sort_by(|a, b| a.0.cmp(&b.0));
+    files.extend(by_id.drain(..).map(|(_, f)| f));
     if !aps.is_empty() {
         annotations.insert("aps".into(), Json::Object(aps));
     }
     let mut used = std::collections::HashSet::new();
     let mut rewards = serde_json::Map::new();
+    let mut reward_files: Vec<(String, Vec<(String, Vec<u8>)>)> = Vec::new();
     for r in &m.rewards {
         let id = identifier(&r.name, &mut used);
+        let mut files = Vec::new();
         let mut applies = Vec::new();
         let state = match (&r.state, &r.action) {
             (None, None) => Some(vec![0.0; n]),
@@ -1141,10 +1151,13 @@ fn annotation_files(
             applies.push("choices");
         }
         rewards.insert(
-            id,
+            id.clone(),
             json!({"alias": r.name, "applies-to": applies, "type": {"type": "double", "size": 64}}),
         );
+        reward_files.push((id, files));
     }
+    reward_files.sort_by(|a, b| a.0.cmp(&b.0));
+    files.extend(reward_files.into_iter().flat_map(|(_, f)| f));
     if !rewards.is_empty() {
         annotations.insert("rewards".into(), Json::Object(rewards));
     }

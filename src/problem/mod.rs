@@ -175,9 +175,9 @@ impl Problem {
         let (translation, automaton, automaton_name) =
             match automaton::load(req, &smdp.propositions(), known.as_ref())? {
                 None => {
-                    let (_, phi, origin) = formula.as_ref().expect("φ or an automaton file");
+                    let (text, phi, origin) = formula.as_ref().expect("φ or an automaton file");
                     (
-                        translate(phi, k).map_err(|e| e.context(origin))?,
+                        translate(phi, k).map_err(|e| located_at_formula(e, origin, text))?,
                         AutomatonSource::Translated,
                         None,
                     )
@@ -328,4 +328,18 @@ fn initial_state(smdp: &Smdp, name: &str, source: &str) -> crate::Result<crate::
             }
         ))
     })
+}
+
+/// A translation limit hit by φ as a whole (too many propositions, a det(B,K) budget):
+/// an error located at the formula, like its syntax errors; others keep their kind.
+fn located_at_formula(e: crate::Error, origin: &str, text: &str) -> crate::Error {
+    match e {
+        crate::Error::Input(msg) => crate::Error::Diagnostic(Box::new(crate::Diagnostic::new(
+            origin,
+            text,
+            crate::Span::new(0, text.len()),
+            msg,
+        ))),
+        e => e.context(origin),
+    }
 }
