@@ -70,7 +70,7 @@ fn limits_and_unknown_states_name_their_source_everywhere() {
             "G F a <-> b <-> c <-> d <-> e <-> f <-> g <-> h <-> i <-> j <-> k <-> l <-> m <-> n <-> o",
         ],
     );
-    assert_same(&r, 2, "error: --spec: the negation normal form");
+    assert_same(&r, 2, "--spec:1:1: error: the negation normal form");
 }
 
 #[test]

@@ -32,6 +32,20 @@ struct Scope {
 }
 
 impl Scope {
+    /// The constants alone: the scope of a constant expression (bounds, initial values).
+    fn constants(&self) -> Scope {
+        Scope {
+            names: self
+                .names
+                .iter()
+                .filter(|(n, _)| n.starts_with('C'))
+                .cloned()
+                .collect(),
+            actions: Vec::new(),
+            bounds: HashMap::new(),
+        }
+    }
+
     fn of(&self, ty: Ty) -> Vec<String> {
         self.names
             .iter()
@@ -164,16 +178,7 @@ fn var_decl(
     let no_init = init_block && !chance(u, 1, 20)?;
     if chance(u, 1, 5)? {
         let init = if !no_init && u.arbitrary::<bool>()? {
-            let consts = Scope {
-                names: s
-                    .names
-                    .iter()
-                    .filter(|(n, _)| n.starts_with('C'))
-                    .cloned()
-                    .collect(),
-                actions: Vec::new(),
-                bounds: HashMap::new(),
-            };
+            let consts = s.constants();
             format!(" init {}", expr(u, &consts, Ty::Bool, 1)?)
         } else {
             String::new()
@@ -181,16 +186,7 @@ fn var_decl(
         return Ok((format!("{name} : bool{init};"), Ty::Bool));
     }
     // Bounds are constant expressions: only the constants are in their scope.
-    let consts = Scope {
-        names: s
-            .names
-            .iter()
-            .filter(|(n, _)| n.starts_with('C'))
-            .cloned()
-            .collect(),
-        actions: Vec::new(),
-        bounds: HashMap::new(),
-    };
+    let consts = s.constants();
     let bound = |u: &mut Unstructured<'_>, hi: u8| -> Result<String> {
         if chance(u, 1, 6)? {
             expr(u, &consts, Ty::Int, 1)

@@ -1092,6 +1092,9 @@ fn action_files(m: &ExplicitModel, files: &mut Vec<(String, Vec<u8>)>) -> usize 
     actions.len()
 }
 
+/// Archive members: (path, bytes).
+type Members = Vec<(String, Vec<u8>)>;
+
 /// The members of the labels (`aps`) and reward structures (`rewards`, a structure
 /// without values being 0 on states), with their entries of the index's annotations.
 fn annotation_files(
@@ -1127,7 +1130,8 @@ fn annotation_files(
     }
     let mut used = std::collections::HashSet::new();
     let mut rewards = serde_json::Map::new();
-    let mut reward_files: Vec<(String, Vec<(String, Vec<u8>)>)> = Vec::new();
+    // Per reward structure: its id and its members.
+    let mut reward_files: Vec<(String, Members)> = Vec::new();
     for r in &m.rewards {
         let id = identifier(&r.name, &mut used);
         let mut files = Vec::new();
