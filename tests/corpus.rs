@@ -112,7 +112,9 @@ fn the_shared_learner_finds_wp_on_the_held_out_half() {
         ]);
         runs += v["runs"].as_u64().unwrap();
         exact += v["converged_runs"].as_u64().unwrap();
-        optimal += v["sat_prob"]["optimal_runs"].as_u64().unwrap();
+        let within = &v["sat_prob"]["optimal_within"][0];
+        assert_eq!(within["epsilon"].as_f64(), Some(1e-6), "{}", e.name);
+        optimal += within["runs"].as_u64().unwrap();
         let opt = v["sat_prob"]["optimal"].as_f64().unwrap();
         let best = v["sat_prob"]["learned_median"].as_f64().unwrap();
         assert!(

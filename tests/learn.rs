@@ -24,7 +24,7 @@ fn shared_learner_finds_exact_wp_and_an_optimal_policy_on_robot5() {
     let cfg = config(&p, LearnerKind::Shared);
     for run in 0..6 {
         let r = compare::learn_run(&p.smdp, p.dkcba(), &truth, &cfg, 42, run, &mut |_| {});
-        let m = compare::metrics::compare(&p.smdp, &truth, &r, &cfg);
+        let m = compare::metrics::compare(&p.smdp, p.dkcba(), &truth, &r);
         // W_p^k = W_p, pair by pair (checked inside `compare`), within the budget.
         let k = m
             .first_exact
@@ -50,7 +50,7 @@ fn learned_wp_is_always_a_superset_of_the_exact_one() {
         let mut cfg = config(&p, kind);
         cfg.episodes = 300;
         let r = compare::learn_run(&p.smdp, p.dkcba(), &truth, &cfg, 3, 0, &mut |_| {});
-        let m = compare::metrics::compare(&p.smdp, &truth, &r, &cfg);
+        let m = compare::metrics::compare(&p.smdp, p.dkcba(), &truth, &r);
         assert!(m.ind.iter().all(|&x| x <= 1.0 + 1e-15), "{kind:?}");
         assert!(
             m.ind.windows(2).all(|w| w[0] <= w[1]),
@@ -129,9 +129,121 @@ mod random_models {
             cfg.episodes = 100_000;
             cfg.tr_episodes = 200;
             let r = compare::learn_run(&smdp, &aut, &truth, &cfg, seed, 0, &mut |_| {});
-            let met = compare::metrics::compare(&smdp, &truth, &r, &cfg);
+            let met = compare::metrics::compare(&smdp, &aut, &truth, &r);
             prop_assert!(met.ind.iter().all(|&x| x <= 1.0 + 1e-15));
             prop_assert!(met.first_exact.is_some(), "learned {} exact {}", r.wp_size(), truth.wp_size());
         }
     }
+}
+
+/// A simulator that records every model state an action was taken in: what the learner
+/// sampled, seen from outside the learner.
+struct Recording {
+    sim: kobuchi::smdp::sim::ModelSimulator,
+    stepped: Vec<bool>,
+}
+
+impl kobuchi::smdp::sim::Simulator for Recording {
+    fn num_states(&self) -> usize {
+        self.sim.num_states()
+    }
+    fn num_actions(&self) -> usize {
+        self.sim.num_actions()
+    }
+    fn initial(&self) -> kobuchi::smdp::StateId {
+        self.sim.initial()
+    }
+    fn labels(&self, s: kobuchi::smdp::StateId) -> &[String] {
+        self.sim.labels(s)
+    }
+    fn enabled(&self, s: kobuchi::smdp::StateId) -> &[kobuchi::smdp::ActionId] {
+        self.sim.enabled(s)
+    }
+    fn current(&self) -> kobuchi::smdp::StateId {
+        self.sim.current()
+    }
+    fn reset(&mut self, s: kobuchi::smdp::StateId) {
+        self.sim.reset(s)
+    }
+    fn step(&mut self, a: kobuchi::smdp::ActionId) -> (kobuchi::smdp::StateId, f64) {
+        self.stepped[self.sim.current().0 as usize] = true;
+        self.sim.step(a)
+    }
+    fn steps(&self) -> u64 {
+        self.sim.steps()
+    }
+}
+
+/// The unsampled decision states of a run (issue 21) against their definition evaluated
+/// directly: the states the learned policy reaches on the true product (a fixpoint over
+/// the chosen choices' successors), with two or more actions, not rejecting, at whose
+/// model state the simulator never took a step (the shared learner's data is per model
+/// pair). Small phase-1 budgets leave such states on robot5.
+#[test]
+fn unsampled_decision_states_are_those_the_simulator_never_stepped_in() {
+    let p = robot5();
+    let truth = Analysis::of_kind(&p, ProductKind::Full);
+    let prod = &truth.product;
+    let mut nonzero = 0;
+    for (episodes, seed) in [(1, 1), (3, 2), (10, 3), (100, 4)] {
+        let mut cfg = config(&p, LearnerKind::Shared);
+        cfg.episodes = episodes;
+        cfg.seed = seed;
+        let mut sim = Recording {
+            sim: kobuchi::smdp::sim::ModelSimulator::new(p.smdp.clone(), seed ^ 0xabc),
+            stepped: vec![false; p.smdp.num_states()],
+        };
+        let r = kobuchi::learn::learn(&mut sim, p.dkcba(), None, &cfg, &mut |_| {});
+        let m = compare::metrics::compare(&p.smdp, p.dkcba(), &truth, &r);
+        let policy = compare::metrics::product_policy(&truth, &r);
+        let mut reached = vec![false; prod.num_states()];
+        reached[prod.initial.index()] = true;
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for i in prod.states() {
+                let Some(c) = policy.choice(i.index()).filter(|_| reached[i.index()]) else {
+                    continue;
+                };
+                for (t, pr) in prod.succ_pairs(ProdChoice(c)) {
+                    if pr > 0.0 && !reached[t.index()] {
+                        reached[t.index()] = true;
+                        changed = true;
+                    }
+                }
+            }
+        }
+        let want: Vec<ProdState> = prod
+            .states()
+            .filter(|&i| {
+                reached[i.index()]
+                    && prod.choices(i).count() >= 2
+                    && !prod.is_rejecting(i)
+                    && !sim.stepped[prod.model_state[i] as usize]
+            })
+            .collect();
+        assert_eq!(
+            m.unsampled_decisions as usize,
+            want.len(),
+            "episodes {episodes}"
+        );
+        let names: Vec<(String, String)> = want
+            .iter()
+            .take(compare::metrics::UNSAMPLED_EXAMPLES)
+            .map(|&i| {
+                (
+                    p.smdp.states[prod.model_state[i] as usize].clone(),
+                    p.dkcba().names[prod.aut_state[i] as usize].clone(),
+                )
+            })
+            .collect();
+        let got: Vec<(String, String)> = m
+            .unsampled_examples
+            .iter()
+            .map(|n| (n.state.clone(), n.memory.clone()))
+            .collect();
+        assert_eq!(got, names, "episodes {episodes}");
+        nonzero += usize::from(!want.is_empty());
+    }
+    assert!(nonzero > 0, "no run left an unsampled decision state");
 }

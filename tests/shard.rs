@@ -75,6 +75,50 @@ fn fifty_runs_in_five_shards_merge_byte_identically() {
         .map(|r| r["run"].as_u64().unwrap())
         .collect();
     assert_eq!(runs, (3..50).step_by(5).collect::<Vec<u64>>());
+    // The figures of issue 21 recomputed from the parts' per-run records.
+    let merged: serde_json::Value = serde_json::from_slice(&merge(&files, "json").stdout).unwrap();
+    let sp = &merged["sat_prob"];
+    let opt = sp["optimal"].as_f64().unwrap();
+    let mut gaps: Vec<f64> = Vec::new();
+    let mut unsampled: Vec<u64> = Vec::new();
+    for f in &files {
+        let p: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
+        for r in p["results"].as_array().unwrap() {
+            gaps.push(opt - r["metrics"]["sat_prob"].as_f64().unwrap());
+            unsampled.push(r["metrics"]["unsampled_decisions"].as_u64().unwrap());
+        }
+    }
+    gaps.sort_by(f64::total_cmp);
+    for (w, eps) in sp["optimal_within"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([1e-6, 1e-3, 1e-2])
+    {
+        assert_eq!(w["epsilon"].as_f64(), Some(eps));
+        let want = gaps.iter().filter(|g| g.abs() <= eps).count() as u64;
+        assert_eq!(w["runs"].as_u64(), Some(want), "within {eps}");
+    }
+    // 50 gaps: the quartiles sit at (n − 1)p = 12.25, 24.5, 36.75.
+    let at = |h: f64| {
+        let (i, f) = (h.floor() as usize, h - h.floor());
+        gaps[i] + f * (gaps[(i + 1).min(49)] - gaps[i])
+    };
+    let g = &sp["gap"];
+    assert_eq!(g["min"].as_f64(), Some(gaps[0]));
+    assert_eq!(g["max"].as_f64(), Some(gaps[49]));
+    for (key, h) in [("q1", 12.25), ("median", 24.5), ("q3", 36.75)] {
+        let want = at(h);
+        assert!((g[key].as_f64().unwrap() - want).abs() <= 1e-15, "{key}");
+    }
+    let u = &merged["unsampled_decisions"];
+    let with = unsampled.iter().filter(|&&n| n > 0).count() as u64;
+    assert_eq!(u["runs"].as_u64(), Some(with));
+    assert_eq!(
+        u["per_run"]["max"].as_f64(),
+        unsampled.iter().max().map(|&n| n as f64)
+    );
 }
 
 fn fails_with(out: std::process::Output, needle: &str) {

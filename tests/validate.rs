@@ -45,6 +45,15 @@ fn robot5_json_golden() {
     let opt = v["sat_prob"]["optimal"].as_f64().unwrap();
     assert!((v["sat_prob"]["learned_min"].as_f64().unwrap() - opt).abs() <= 1e-6);
     assert!(v["risk"]["gap_median"].is_number() && v["risk"]["gap_max"].is_number());
+    // Every run attains the optimum (learned_min above), so every run is within each ε
+    // and the value gap is 0 at every quartile (issue 21's figures).
+    for w in v["sat_prob"]["optimal_within"].as_array().unwrap() {
+        assert_eq!(w["runs"], 4, "{w}");
+    }
+    let gap = &v["sat_prob"]["gap"];
+    for key in ["min", "q1", "median", "q3", "max"] {
+        assert!(gap[key].as_f64().unwrap().abs() <= 1e-6, "gap {key}");
+    }
     settings().bind(|| insta::assert_snapshot!("robot5_runs4_seed1", json));
 }
 

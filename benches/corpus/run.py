@@ -11,6 +11,10 @@ policy's exact Pr at the initial state beside the optimum. Prints one row per mo
 a total per split: W_p exact runs, runs optimal within 1e-6 / 1e-3 / 1e-2, quantiles of
 the value gap (optimum - learned), median simulated steps and the wall time.
 Options after `--` go to every `validate` (e.g. `-- --confidence 0.99 --epsilon 0.01`).
+With `--confidence` each run is a coverage measurement: the rows then give, per model,
+W_p exact runs, runs whose every statement held (coverage), runs whose interval on the
+learned policy's value is at most epsilon wide (and both intervals), runs stated
+"epsilon-optimal with probability >= 1 - delta", the mean widths and certification steps.
 """
 from __future__ import annotations
 
@@ -73,7 +77,47 @@ def quantile(xs: list[float], q: float) -> float:
     return xs[min(len(xs) - 1, int(q * len(xs)))]
 
 
+def summarise_coverage(name: str, runs: list[dict]) -> dict:
+    eps = [r["epsilon_statements"] for r in runs]
+    total = lambda key: sum(e[key] for e in eps) if all(eps) else None
+    return {
+        "name": name,
+        "runs": len(runs),
+        "optimal": runs[0]["pr_max_exact"],
+        "wp_exact": sum(r["wp_equal_runs"] for r in runs),
+        "covered": sum(r["covered_runs"] for r in runs),
+        "sat_width_within": total("sat_width_within_runs"),
+        "widths_within": total("widths_within_runs"),
+        "stated": total("stated_runs"),
+        "stated_true": total("stated_true_runs"),
+        "budget": sum(r["stopped_by_budget"] for r in runs),
+        "sat_width_mean": statistics.mean(r["sat_width_mean"] for r in runs),
+        "pr_max_width_mean": statistics.mean(r["pr_max_width_mean"] for r in runs),
+        "certify_steps_median": statistics.median(r["certify_steps_mean"] for r in runs),
+        "seconds": sum(r["_seconds"] for r in runs),
+    }
+
+
+def print_coverage(rows: list[dict]) -> None:
+    o = lambda x: "-" if x is None else str(x)
+    print(f"{'model':<22} {'Pr_max':>9} {'W_p':>5} {'covered':>7} {'sat<=eps':>8} {'both<=eps':>9} "
+          f"{'eps-opt':>7} {'budget':>6} {'width sat':>9} {'Pr_max':>9} {'cert steps':>10} {'time':>7}")
+    for r in rows:
+        print(f"{r['name']:<22} {r['optimal']:>9.6f} {r['wp_exact']:>5} {r['covered']:>7} "
+              f"{o(r['sat_width_within']):>8} {o(r['widths_within']):>9} {o(r['stated']):>7} "
+              f"{r['budget']:>6} {r['sat_width_mean']:>9.4f} {r['pr_max_width_mean']:>9.4f} "
+              f"{r['certify_steps_median']:>10.0f} {r['seconds']:>6.1f}s")
+    n = sum(r["runs"] for r in rows)
+    pct = lambda k: ("-" if any(r[k] is None for r in rows)
+                     else f"{sum(r[k] for r in rows)}/{n} ({100 * sum(r[k] for r in rows) / n:.1f}%)")
+    print(f"total: {n} runs; W_p exact {pct('wp_exact')}; covered {pct('covered')}; "
+          f"Pr(phi) interval <= eps {pct('sat_width_within')}; both <= eps {pct('widths_within')}; "
+          f"stated eps-optimal {pct('stated')} (true {pct('stated_true')}); budget stops {pct('budget')}")
+
+
 def summarise(name: str, runs: list[dict]) -> dict:
+    if "coverage" in runs[0]:
+        return summarise_coverage(name, runs)
     opt = runs[0]["sat_prob"]["optimal"]
     gaps = [max(0.0, opt - r["sat_prob"]["learned_min"]) for r in runs]
     return {
@@ -109,6 +153,11 @@ def main() -> None:
     eps = " ".join(f"<={e:g}" for e in EPSILONS)
     print(f"split {a.split}, {len(ms)} models, {a.runs} runs each, seeds {a.seed}..{a.seed + a.runs - 1}"
           + (f", validate {' '.join(a.extra)}" if a.extra else ""))
+    if a.json:
+        Path(a.json).write_text(json.dumps(rows, indent=2) + "\n")
+    if rows and "covered" in rows[0]:
+        print_coverage(rows)
+        return
     print(f"{'model':<22} {'Pr_max':>9} {'W_p exact':>9}  {'optimal ' + eps:>26}  "
           f"{'gap median':>10} {'p90':>9} {'max':>9} {'steps':>8} {'time':>7}")
     for r in rows:
@@ -122,8 +171,6 @@ def main() -> None:
     print(f"{'total':<22} {'':>9} {wp:>5}/{n:<3}  " + " ".join(f"{x:>6}" for x in tot)
           + "   (" + ", ".join(f"{100 * x / n:.1f}% <= {e:g}" for x, e in zip(tot, EPSILONS))
           + f"; W_p exact {100 * wp / n:.1f}%)")
-    if a.json:
-        Path(a.json).write_text(json.dumps(rows, indent=2) + "\n")
 
 
 if __name__ == "__main__":

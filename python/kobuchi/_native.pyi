@@ -1,7 +1,7 @@
 """Type stubs of kobuchi's native module."""
 
 import os
-from typing import Any, Callable, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Literal, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -88,10 +88,19 @@ class Problem:
         confidence: Optional[float] = None,
         pmin: Optional[float] = None,
         epsilon: Optional[float] = None,
+        bound: Literal["union", "mixture"] = "union",
     ) -> "Report": ...
     def shield(self, threshold: Optional[float] = None) -> "Shield": ...
     def _env_tables(self) -> dict[str, Any]: ...
-    def _run(self, *, seed: int = 0, run: int = 0, learner: str = "shared", episodes: Optional[int] = None) -> str: ...
+    def _run(
+        self,
+        *,
+        seed: int = 0,
+        run: int = 0,
+        learner: str = "shared",
+        episodes: Optional[int] = None,
+        bound: Literal["union", "mixture"] = "union",
+    ) -> str: ...
     def validate(
         self,
         *,
@@ -102,6 +111,7 @@ class Problem:
         confidence: Optional[float] = None,
         pmin: Optional[float] = None,
         epsilon: Optional[float] = None,
+        bound: Literal["union", "mixture"] = "union",
     ) -> "Report": ...
 
 class CheckResult:

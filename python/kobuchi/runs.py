@@ -25,7 +25,7 @@ LOAD_KEYS = (
     "product",
 )
 #: Keys of a config that choose the run.
-RUN_KEYS = ("learner", "seed", "run", "episodes")
+RUN_KEYS = ("learner", "seed", "run", "episodes", "bound")
 
 _problems: dict[str, Problem] = {}
 
@@ -50,7 +50,7 @@ def run(config: dict[str, Any]) -> dict[str, Any]:
     """Run ``config["run"]`` (default 0) of a validation with ``config["seed"]``
     (default 0) — the seeds ``kobuchi validate --seed`` derives for that run — on
     ``config["model"]`` (a path, with ``Problem.load``'s keywords as keys, or a
-    ``Problem``), with ``learner`` and ``episodes``; returns the run's figures (the
+    ``Problem``), with ``learner``, ``episodes`` and ``bound``; returns the run's figures (the
     record of a ``validate --shard`` part file) with the config's choices beside them.
     A pure function of ``config``."""
     unknown = sorted(set(config) - set(LOAD_KEYS) - set(RUN_KEYS) - {"model"})
@@ -63,12 +63,14 @@ def run(config: dict[str, Any]) -> dict[str, Any]:
     index = int(config.get("run", 0))
     learner = str(config.get("learner", "shared"))
     episodes = config.get("episodes")
+    bound = str(config.get("bound", "union"))
     record = json.loads(
         problem._run(
             seed=seed,
             run=index,
             learner=learner,
             episodes=None if episodes is None else int(episodes),
+            bound=bound,
         )
     )
     return {
@@ -77,6 +79,7 @@ def run(config: dict[str, Any]) -> dict[str, Any]:
         "k": problem.k,
         "product": problem.product,
         "learner": learner,
+        "bound": bound,
         "seed": seed,
         "run": record["run"],
         "metrics": record["metrics"],

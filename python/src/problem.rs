@@ -543,7 +543,7 @@ impl Problem {
     }
 
     /// Learns W_p, T, D and π̃* from simulation (`kobuchi learn`).
-    #[pyo3(signature = (*, seed=0, learner="shared", episodes=None, confidence=None, pmin=None, epsilon=None))]
+    #[pyo3(signature = (*, seed=0, learner="shared", episodes=None, confidence=None, pmin=None, epsilon=None, bound="union"))]
     #[allow(clippy::too_many_arguments)]
     fn learn(
         &self,
@@ -554,17 +554,20 @@ impl Problem {
         confidence: Option<f64>,
         pmin: Option<f64>,
         epsilon: Option<f64>,
+        bound: &str,
     ) -> PyResult<Report> {
         let kind = learner_kind(py, learner)?;
+        let bound = bound_kind(py, bound)?;
         let p = self.inner.clone();
         let r = py.detach(move || -> kobuchi::Result<(String, String)> {
             use kobuchi::compare;
             use kobuchi::report::Render;
             let cfg = compare::config(&p, kind, episodes);
-            let cfg = compare::with_pac(cfg, confidence, pmin, epsilon)?;
+            let mut cfg = compare::with_pac(cfg, confidence, pmin, epsilon)?;
+            cfg.bound = bound;
             let (r, guarantee) = compare::learn_problem_certified(&p, &cfg, seed, &mut |_| {});
-            let mut rep = kobuchi::report::learn::report(&p, kind, seed, &r);
-            rep.guarantee = guarantee;
+            let rep = kobuchi::report::learn::report(&p, kind, seed, &r)
+                .with_guarantee(guarantee, cfg.epsilon);
             Ok((rep.json(), rep.text()))
         });
         let (json, text) = lift(py, r)?;
@@ -572,7 +575,7 @@ impl Problem {
     }
 
     /// Learning runs compared with the exact analysis (`kobuchi validate`).
-    #[pyo3(signature = (*, runs=10, seed=0, learner="shared", episodes=None, confidence=None, pmin=None, epsilon=None))]
+    #[pyo3(signature = (*, runs=10, seed=0, learner="shared", episodes=None, confidence=None, pmin=None, epsilon=None, bound="union"))]
     #[allow(clippy::too_many_arguments)]
     fn validate(
         &self,
@@ -584,13 +587,15 @@ impl Problem {
         confidence: Option<f64>,
         pmin: Option<f64>,
         epsilon: Option<f64>,
+        bound: &str,
     ) -> PyResult<Report> {
         if runs == 0 {
             return Err(bad_input(py, "runs must be at least 1"));
         }
         let kind = learner_kind(py, learner)?;
+        let bound = bound_kind(py, bound)?;
         let p = self.inner.clone();
-        let config = validate_config(kind, runs, seed, episodes, Selection::All);
+        let config = validate_config(kind, runs, seed, episodes, bound, Selection::All);
         let config = ValidateConfig {
             confidence,
             pmin,
@@ -610,7 +615,7 @@ impl Problem {
     /// Run `run` of a validation with `seed` (the seeds `kobuchi validate` derives for
     /// it), compared with the exact analysis: its part-file record as JSON
     /// (`kobuchi.run`).
-    #[pyo3(signature = (*, seed=0, run=0, learner="shared", episodes=None))]
+    #[pyo3(signature = (*, seed=0, run=0, learner="shared", episodes=None, bound="union"))]
     fn _run(
         &self,
         py: Python<'_>,
@@ -618,14 +623,17 @@ impl Problem {
         run: u32,
         learner: &str,
         episodes: Option<u32>,
+        bound: &str,
     ) -> PyResult<String> {
         let kind = learner_kind(py, learner)?;
+        let bound = bound_kind(py, bound)?;
         let (p, a) = (self.inner.clone(), self.analysis(py));
         let config = validate_config(
             kind,
             run.saturating_add(1),
             seed,
             episodes,
+            bound,
             Selection::Run(run),
         );
         let r = py.detach(move || -> kobuchi::Result<String> {
@@ -673,13 +681,14 @@ impl Problem {
     }
 }
 
-/// The validation of `runs` runs with `seed` selecting `select`: no PAC options, no
-/// external policies, no plots.
+/// The validation of `runs` runs with `seed` and the confidence bounds `bound`
+/// selecting `select`: no PAC options, no external policies, no plots.
 fn validate_config(
     learner: kobuchi::learn::LearnerKind,
     runs: u32,
     seed: u64,
     episodes: Option<u32>,
+    bound: kobuchi::compare::BoundKind,
     select: Selection,
 ) -> ValidateConfig {
     ValidateConfig {
@@ -690,11 +699,25 @@ fn validate_config(
         confidence: None,
         pmin: None,
         epsilon: None,
-        bound: kobuchi::compare::BoundKind::Union,
+        bound,
         select,
         policies: Vec::new(),
         plots: false,
     }
+}
+
+/// `bound=`: the values of the CLI's `--bound`.
+fn bound_kind(py: Python<'_>, name: &str) -> PyResult<kobuchi::compare::BoundKind> {
+    use kobuchi::compare::BoundKind;
+    [BoundKind::Union, BoundKind::Mixture]
+        .into_iter()
+        .find(|b| b.name() == name)
+        .ok_or_else(|| {
+            bad_input(
+                py,
+                format!("bound=`{name}`: expected \"union\" or \"mixture\""),
+            )
+        })
 }
 
 fn learner_kind(py: Python<'_>, name: &str) -> PyResult<kobuchi::learn::LearnerKind> {

@@ -135,3 +135,20 @@ def test_validate_rover_confidence_equals_cli(cli):
     p = kobuchi.Problem.load(ROVER, **ROVER_OPTS)
     want = cli("validate", ROVER, *ROVER_ARGS, "--runs", 2, "--confidence", 0.9, "--format", "json")
     assert p.validate(runs=2, confidence=0.9).to_dict() == want
+
+
+def test_bound_keyword_equals_cli(cli):
+    """`bound=` is the CLI's `--bound`, in learn, validate and kobuchi.run."""
+    m = REPO / "models" / "robot5.toml"
+    p = kobuchi.Problem.load(m)
+    want = cli("learn", m, "--seed", 2, "--confidence", 0.9, "--bound", "mixture", "--format", "json")
+    assert p.learn(seed=2, confidence=0.9, bound="mixture").to_dict() == want
+    want = cli("validate", m, "--runs", 2, "--seed", 1, "--bound", "mixture", "--format", "json")
+    assert p.validate(runs=2, seed=1, bound="mixture").to_dict() == want
+    got = kobuchi.run({"model": str(m), "seed": 1, "run": 0, "bound": "mixture"})
+    assert got["bound"] == "mixture"
+    part = cli("validate", m, "--runs", 1, "--seed", 1, "--bound", "mixture", "--shard", "0/1", "--format", "json")
+    assert got["metrics"] == part["results"][0]["metrics"]
+    for call in (lambda: p.learn(bound="cp"), lambda: p.validate(runs=1, bound="cp")):
+        with pytest.raises(kobuchi.InputError, match="bound"):
+            call()

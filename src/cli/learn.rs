@@ -65,7 +65,6 @@ pub fn run(args: Args) -> crate::Result<()> {
             &crate::report::policy::save_learned(&problem, &r),
         )?;
     }
-    let mut rep = report(&problem, learner, args.seed, &r);
-    rep.guarantee = guarantee;
+    let rep = report(&problem, learner, args.seed, &r).with_guarantee(guarantee, cfg.epsilon);
     args.out.write(&rep)
 }

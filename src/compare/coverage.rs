@@ -5,6 +5,8 @@
 
 use super::RunMetrics;
 use super::metrics::{compare, evaluate_learned, product_policy};
+use super::optimality::{NotStated, Optimality};
+use super::report::Quartiles;
 use crate::automata::AutState;
 use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::Analysis;
@@ -33,6 +35,8 @@ pub struct CoverageRun {
     pub risk_covered: Option<bool>,
     /// Every dwell distribution of the true model is exponential.
     pub exponential_dwell: bool,
+    /// What the certificate says of the learned policy's optimality.
+    pub optimality: Optimality,
 }
 
 impl CoverageRun {
@@ -44,6 +48,33 @@ impl CoverageRun {
     pub(crate) fn sat_covered(&self) -> bool {
         self.cert.sat.contains(self.metrics.sat_prob, TOLERANCE)
     }
+    /// The learned policy is within `epsilon` of the exact optimum `pr_max`.
+    fn truly_within(&self, pr_max: f64, epsilon: f64) -> bool {
+        pr_max - self.metrics.sat_prob <= epsilon + TOLERANCE
+    }
+}
+
+/// The ε-optimality statements of a coverage measurement (`--epsilon`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EpsilonStatements {
+    /// ε.
+    pub epsilon: f64,
+    /// Runs whose interval on Pr(φ) of the learned policy is at most ε wide.
+    pub sat_width_within_runs: u32,
+    /// Runs whose intervals on Pr(φ) and on Pr_max are both at most ε wide.
+    pub widths_within_runs: u32,
+    /// Runs stating "ε-optimal with probability ≥ 1 − δ".
+    pub stated_runs: u32,
+    /// Of those, the runs whose learned policy is ε-optimal exactly (the statement holds).
+    pub stated_true_runs: u32,
+    /// Runs whose learned policy is ε-optimal exactly, stated or not.
+    pub true_runs: u32,
+    /// Runs not stated because W_p^k = W_p was not certified.
+    pub not_stated_support: u32,
+    /// Runs not stated because the budget ran out.
+    pub not_stated_budget: u32,
+    /// Runs not stated although the widths came within ε.
+    pub not_stated_gap: u32,
 }
 
 /// The coverage report (serialised with stable names; the CLI renders it).
@@ -92,6 +123,10 @@ pub struct CoverageReport {
     pub stopped_by_epsilon: u32,
     /// Runs that stopped on the budget.
     pub stopped_by_budget: u32,
+    /// The certified gap hi(Pr_max) − lo(Pr(φ) of the learned policy) over runs.
+    pub gap_bound: Quartiles,
+    /// The ε-optimality statements (None without ε).
+    pub epsilon_statements: Option<EpsilonStatements>,
     /// The exact Pr_max at the initial state.
     pub pr_max_exact: f64,
     /// Every dwell distribution of the model is exponential (the risk bounds' assumption;
@@ -153,7 +188,7 @@ pub fn coverage_runs(
             .map(|r| {
                 let (res, cert) = certified_run(smdp, aut, truth, cfg, (seed, r as u64), shrink)
                     .expect("a confidence is set");
-                let metrics = compare(smdp, truth, &res, cfg);
+                let metrics = compare(smdp, aut, truth, &res);
                 let risk_covered = cert.risk.as_ref().map(|rc| {
                     let v = evaluate_learned(truth, &product_policy(truth, &res)).risk;
                     rc.states.iter().all(|&(s, q, lo, hi)| {
@@ -167,6 +202,7 @@ pub fn coverage_runs(
                     })
                 });
                 CoverageRun {
+                    optimality: Optimality::of(&cert, cfg.epsilon),
                     risk_covered,
                     exponential_dwell: smdp.choices.iter().flatten().all(|c| {
                         c.outcomes
@@ -234,8 +270,34 @@ impl CoverageReport {
             certify_steps_mean: mean(&|r| r.cert.steps as f64),
             stopped_by_epsilon: count(&|r| r.cert.stop == StopReason::Epsilon),
             stopped_by_budget: count(&|r| r.cert.stop == StopReason::Budget),
+            gap_bound: Quartiles::of(
+                &runs
+                    .iter()
+                    .map(|r| r.optimality.gap_bound)
+                    .collect::<Vec<f64>>(),
+            ),
+            epsilon_statements: cfg.epsilon.map(|e| epsilon_statements(runs, exact, e)),
             pr_max_exact: exact,
             risk_assumption_holds: exp_dwell,
         }
+    }
+}
+
+/// The ε-optimality statements of `runs` against the exact optimum `pr_max`.
+fn epsilon_statements(runs: &[CoverageRun], pr_max: f64, epsilon: f64) -> EpsilonStatements {
+    let count = |f: &dyn Fn(&CoverageRun) -> bool| runs.iter().filter(|r| f(r)).count() as u32;
+    let not = |why: NotStated| count(&|r| r.optimality.not_stated == Some(why));
+    EpsilonStatements {
+        epsilon,
+        sat_width_within_runs: count(&|r| r.cert.sat.width() <= epsilon),
+        widths_within_runs: count(&|r| r.cert.sat.width().max(r.cert.pr_max.width()) <= epsilon),
+        stated_runs: count(&|r| r.optimality.epsilon_optimal),
+        stated_true_runs: count(&|r| {
+            r.optimality.epsilon_optimal && r.truly_within(pr_max, epsilon)
+        }),
+        true_runs: count(&|r| r.truly_within(pr_max, epsilon)),
+        not_stated_support: not(NotStated::Support),
+        not_stated_budget: not(NotStated::Budget),
+        not_stated_gap: not(NotStated::Gap),
     }
 }

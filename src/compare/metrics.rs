@@ -1,10 +1,12 @@
 //! One run compared with the truth: the Ind^k curve and first exact episode, the
 //! satisfaction probability of π̃* and the risk of π̃_win evaluated exactly on the true
-//! product, the share of W states with an optimal action, and posterior errors on W_p.
+//! product, the share of W states with an optimal action, posterior errors on W_p, and
+//! the decision states π̃* reaches on the true product where the learner holds no sample.
 
+use crate::automata::dkcba::Dkcba;
 use crate::exact::analysis::Analysis;
 use crate::exact::evaluate::{Evaluation, evaluate_policy};
-use crate::learn::{LearnConfig, LearnResult};
+use crate::learn::LearnResult;
 use crate::policy::{ProductPolicy, Rejecting, UndefinedPolicy};
 use crate::product::{ProdChoice, ProdState};
 use crate::smdp::Smdp;
@@ -45,6 +47,62 @@ pub struct RunMetrics {
     /// Max of the same.
     #[serde(with = "super::shard::nonfinite")]
     pub dwell_error_max: f64,
+    /// Decision states (at least two actions, not rejecting) of the true product
+    /// reachable from the initial state under π̃* at which the learner holds no sample
+    /// of any action ([`unsampled_decisions`]).
+    pub unsampled_decisions: u32,
+    /// The first [`UNSAMPLED_EXAMPLES`] of them, in product order.
+    pub unsampled_examples: Vec<NamedState>,
+}
+
+/// How many of a run's unsampled decision states [`RunMetrics`] names.
+pub const UNSAMPLED_EXAMPLES: usize = 5;
+
+/// A product state by name: the model state and the automaton state (its memory).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct NamedState {
+    /// The model state's name.
+    pub state: String,
+    /// The automaton state's name.
+    pub memory: String,
+}
+
+impl std::fmt::Display for NamedState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} [{}]", self.state, self.memory)
+    }
+}
+
+/// The decision states (at least two actions, not rejecting) of the true product that
+/// `policy` reaches from the initial state (following every successor of the choices it
+/// makes; an undefined state stops the run) at which `res` holds no sample of any
+/// action, in product order.
+pub fn unsampled_decisions(
+    truth: &Analysis,
+    res: &LearnResult,
+    policy: &ProductPolicy,
+) -> Vec<ProdState> {
+    let p = &truth.product;
+    let mut seen = fixedbitset::FixedBitSet::with_capacity(p.num_states());
+    let mut stack = vec![p.initial];
+    seen.insert(p.initial.index());
+    let mut out = Vec::new();
+    while let Some(i) = stack.pop() {
+        let decision = p.choices(i).len() >= 2 && !p.is_rejecting(i);
+        if decision && !res.sampled(p.model_state[i], p.aut_state[i]) {
+            out.push(i);
+        }
+        let Some(c) = policy.choice(i.index()) else {
+            continue;
+        };
+        for (t, pr) in p.succ_pairs(ProdChoice(c)) {
+            if pr > 0.0 && !seen.put(t.index()) {
+                stack.push(t);
+            }
+        }
+    }
+    out.sort_unstable();
+    out
 }
 
 /// π̃* as a (deterministic) product policy on the true product.
@@ -75,9 +133,8 @@ pub(crate) fn evaluate_learned(truth: &Analysis, policy: &ProductPolicy) -> Eval
         .expect("the absorbing rule never fails")
 }
 
-/// Compares `res` with `truth`.
-pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConfig) -> RunMetrics {
-    let _ = cfg;
+/// Compares `res` with `truth` (the product of `smdp` and `aut`).
+pub fn compare(smdp: &Smdp, aut: &Dkcba, truth: &Analysis, res: &LearnResult) -> RunMetrics {
     let p = &truth.product;
     let wp = truth.wp_size();
     let ind: Vec<f64> = res
@@ -166,6 +223,7 @@ pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConf
         }
     }
     let ratio = |a: f64, n: u32| if n == 0 { 0.0 } else { a / n as f64 };
+    let unsampled = unsampled_decisions(truth, res, &policy);
     RunMetrics {
         episodes: res.phase1.episodes,
         transitions: res.phase1.transitions,
@@ -180,5 +238,14 @@ pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConf
         t_error_max: te_max,
         dwell_error_mean: ratio(de_sum, nd),
         dwell_error_max: de_max,
+        unsampled_decisions: unsampled.len() as u32,
+        unsampled_examples: unsampled
+            .iter()
+            .take(UNSAMPLED_EXAMPLES)
+            .map(|&i| NamedState {
+                state: smdp.states[p.model_state[i] as usize].clone(),
+                memory: aut.names[p.aut_state[i] as usize].clone(),
+            })
+            .collect(),
     }
 }

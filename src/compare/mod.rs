@@ -7,6 +7,7 @@
 
 pub mod coverage;
 pub mod metrics;
+pub mod optimality;
 pub mod plot;
 pub mod report;
 pub mod shard;
@@ -205,7 +206,7 @@ pub(crate) fn validate_runs(
         .into_par_iter()
         .map(|r| {
             let res = learn_run(smdp, aut, truth, cfg, seed, r as u64, &mut |_| {});
-            let m = metrics::compare(smdp, truth, &res, cfg);
+            let m = metrics::compare(smdp, aut, truth, &res);
             tick();
             (m, (r == 0).then_some(res))
         })

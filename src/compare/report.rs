@@ -1,7 +1,10 @@
-//! Aggregating the runs of a validation: medians and extremes over runs, the mean/min/max
-//! Ind^k curve, as serde data with stable names (rendered by the report stage, `report::validate`).
+//! Aggregating the runs of a validation: medians and extremes over runs, the runs
+//! optimal within several ε and the quartiles of the value gap, the decision states
+//! reached but never sampled, the mean/min/max Ind^k curve, as serde data with stable
+//! names (rendered by the report stage, `report::validate`).
 
 use super::RunMetrics;
+use super::metrics::{NamedState, UNSAMPLED_EXAMPLES};
 use crate::exact::analysis::Analysis;
 use crate::learn::{LearnerKind, ProductKind};
 use serde::Serialize;
@@ -24,8 +27,98 @@ pub struct SatProb {
     pub learned_min: f64,
     /// Its median over runs.
     pub learned_median: f64,
-    /// Runs whose π̃* attains the optimum within 1e-6.
-    pub optimal_runs: u32,
+    /// Runs whose π̃* attains the optimum within ε, for each ε of [`OPTIMAL_EPSILONS`].
+    pub optimal_within: Vec<WithinEpsilon>,
+    /// The value gap Pr_max − Pr(φ_B) of π̃* over runs.
+    pub gap: Quartiles,
+}
+
+/// The tolerances of [`SatProb::optimal_within`].
+pub const OPTIMAL_EPSILONS: [f64; 3] = [1e-6, 1e-3, 1e-2];
+
+/// Runs within ε of the optimum.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WithinEpsilon {
+    /// ε.
+    pub epsilon: f64,
+    /// Runs with |Pr_max − Pr(φ_B) of π̃*| ≤ ε.
+    pub runs: u32,
+}
+
+/// The distribution of a figure over runs: extremes and quartiles (linear interpolation
+/// between order statistics: the p-quantile of x_0 ≤ … ≤ x_(n−1) is x at (n − 1)p).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Quartiles {
+    /// The smallest.
+    pub min: f64,
+    /// The first quartile.
+    pub q1: f64,
+    /// The median.
+    pub median: f64,
+    /// The third quartile.
+    pub q3: f64,
+    /// The largest.
+    pub max: f64,
+}
+
+impl Quartiles {
+    /// The quartiles of `v` (NaN for none).
+    pub fn of(v: &[f64]) -> Quartiles {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        let at = |p: f64| {
+            if v.is_empty() {
+                return f64::NAN;
+            }
+            let h = (v.len() - 1) as f64 * p;
+            let (lo, frac) = (h.floor() as usize, h - h.floor());
+            let hi = (lo + 1).min(v.len() - 1);
+            if frac == 0.0 {
+                v[lo]
+            } else {
+                v[lo] + frac * (v[hi] - v[lo])
+            }
+        };
+        Quartiles {
+            min: at(0.0),
+            q1: at(0.25),
+            median: at(0.5),
+            q3: at(0.75),
+            max: at(1.0),
+        }
+    }
+}
+
+/// The decision states π̃* reaches on the true product at which the learner holds no
+/// sample (`RunMetrics::unsampled_decisions`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Unsampled {
+    /// Runs with at least one.
+    pub runs: u32,
+    /// Their number per run, over all runs.
+    pub per_run: MedianMax,
+    /// Up to five of them, distinct, from the runs in run order.
+    pub examples: Vec<NamedState>,
+}
+
+impl Unsampled {
+    fn of(runs: &[RunMetrics]) -> Unsampled {
+        let mut examples: Vec<NamedState> = Vec::new();
+        for e in runs.iter().flat_map(|r| &r.unsampled_examples) {
+            if examples.len() < UNSAMPLED_EXAMPLES && !examples.contains(e) {
+                examples.push(e.clone());
+            }
+        }
+        Unsampled {
+            runs: runs.iter().filter(|r| r.unsampled_decisions > 0).count() as u32,
+            per_run: median_max(
+                runs.iter()
+                    .map(|r| f64::from(r.unsampled_decisions))
+                    .collect(),
+            ),
+            examples,
+        }
+    }
 }
 
 /// The risk of π̃_win against V*.
@@ -78,6 +171,8 @@ pub struct Report {
     pub transitions_to_converge: MedianMax,
     /// The satisfaction probability.
     pub sat_prob: SatProb,
+    /// Decision states reached under π̃* that the learner never sampled.
+    pub unsampled_decisions: Unsampled,
     /// The risk gap.
     pub risk: RiskGap,
     /// Posterior errors.
@@ -227,8 +322,16 @@ impl Report {
                 optimal: opt,
                 learned_min: sats.iter().cloned().fold(f64::INFINITY, f64::min),
                 learned_median: median(&mut sats.clone()).unwrap_or(f64::NAN),
-                optimal_runs: sats.iter().filter(|&&s| (s - opt).abs() <= 1e-6).count() as u32,
+                optimal_within: OPTIMAL_EPSILONS
+                    .iter()
+                    .map(|&epsilon| WithinEpsilon {
+                        epsilon,
+                        runs: sats.iter().filter(|&&s| (s - opt).abs() <= epsilon).count() as u32,
+                    })
+                    .collect(),
+                gap: Quartiles::of(&sats.iter().map(|&s| opt - s).collect::<Vec<f64>>()),
             },
+            unsampled_decisions: Unsampled::of(runs),
             risk: RiskGap {
                 gap_median: median(&mut f(|r| r.risk_gap)).unwrap_or(f64::NAN),
                 gap_max: f(|r| r.risk_gap)
@@ -260,5 +363,25 @@ impl Report {
             undefined_states: super::metrics::LEARNED_UNDEFINED.name(),
             rejecting_states: super::metrics::LEARNED_REJECTING.name(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Quartiles;
+
+    #[test]
+    fn quartiles_interpolate_between_order_statistics() {
+        // Sorted 0, 1, 2, 10 (n = 4): q1 at 0.75 → 0.75, median at 1.5 → 1.5, q3 at
+        // 2.25 → 2 + 0.25·8 = 4.
+        let q = Quartiles::of(&[10.0, 0.0, 2.0, 1.0]);
+        assert_eq!(
+            (q.min, q.q1, q.median, q.q3, q.max),
+            (0.0, 0.75, 1.5, 4.0, 10.0)
+        );
+        // One value: every quartile is that value; none: NaN.
+        let one = Quartiles::of(&[0.25]);
+        assert_eq!((one.min, one.median, one.max), (0.25, 0.25, 0.25));
+        assert!(Quartiles::of(&[]).median.is_nan());
     }
 }

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// The format tag of a part file.
-pub const PART_FORMAT: &str = "kobuchi-validate-part/1";
+pub const PART_FORMAT: &str = "kobuchi-validate-part/2";
 
 /// `I/N`: shard I of N (0 ≤ I < N).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -98,7 +98,7 @@ pub fn run_metrics(
             let res = learn_run(smdp, aut, truth, cfg, seed, r as u64, &mut |_| {});
             RunRecord {
                 run: r,
-                metrics: metrics::compare(smdp, truth, &res, cfg),
+                metrics: metrics::compare(smdp, aut, truth, &res),
             }
         })
         .collect()

@@ -118,6 +118,21 @@ impl LearnResult {
         let k = self.key(s, q, a)?;
         self.phase1.obs.d_tilde(k, s2).map(|d| d.mean())
     }
+    /// Whether the learner holds a sample of some action at (s, q): the shared learner's
+    /// data is per model pair (phase 1's, or π_tr's at any automaton state), the paper
+    /// learner's per product pair (phase 1's data still kept, or π_tr's updates).
+    pub fn sampled(&self, s: u32, q: u32) -> bool {
+        let sp = &self.space;
+        let tried = |pp: u32| self.tr.n[pp as usize] > 0;
+        sp.model_pairs(s).any(|mp| {
+            if self.phase1.per_model_pair {
+                self.phase1.obs.total(mp) > 0 || (0..sp.nq).any(|q2| tried(sp.pp(mp, q2)))
+            } else {
+                let pp = sp.pp(mp, q);
+                self.phase1.obs.total(pp) > 0 || tried(pp)
+            }
+        })
+    }
     /// Total simulated steps.
     pub fn transitions(&self) -> u64 {
         self.phase1.transitions + self.tr_transitions

@@ -44,7 +44,7 @@ pub fn running_example(say: &mut dyn FnMut(&str)) -> crate::Result<Vec<(String, 
     // 2. One learning run of the default learner.
     let cfg = compare::config(&p, LearnerKind::Shared, None);
     let r = compare::learn_run(smdp, aut, &truth, &cfg, 1, 0, &mut |_| {});
-    let m = compare::metrics::compare(smdp, &truth, &r, &cfg);
+    let m = compare::metrics::compare(smdp, aut, &truth, &r);
     say(&format!(
         "2. learn (shared): W_p^k = W_p after {} episodes ({} steps); phase 1 ran {} episodes; sat prob {:.6}; risk gap {:.3}%",
         m.first_exact.map_or("-".into(), |k| k.to_string()),

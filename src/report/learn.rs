@@ -2,6 +2,8 @@
 //! W_p sizes, and π̃* on the product states it reaches in the learned model — as serde
 //! data with a text rendering.
 
+use crate::compare::optimality::Optimality;
+use crate::learn::pac::Certificate;
 use crate::learn::{LearnResult, LearnerKind};
 use crate::problem::Problem;
 use crate::product::ProductKind;
@@ -56,6 +58,9 @@ pub struct LearnReport {
     /// The PAC certificate (`--confidence`; absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub guarantee: Option<crate::learn::pac::Certificate>,
+    /// What the certificate says of the learned policy's optimality (with it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimality: Option<Optimality>,
     /// Names for the text rendering (not serialised).
     #[serde(skip)]
     names: Names,
@@ -93,12 +98,23 @@ pub fn report(problem: &Problem, learner: LearnerKind, seed: u64, r: &LearnResul
         policy: reachable_policy(problem, r),
         settlement: r.tr.settlement.clone(),
         guarantee: None,
+        optimality: None,
         names: Names {
             states: smdp.states.clone(),
             initial_state: smdp.states[s0 as usize].clone(),
             initial_memory: problem.dkcba().names[q0 as usize].clone(),
             memory: problem.dkcba().names.clone(),
         },
+    }
+}
+
+impl LearnReport {
+    /// The report with the certificate `cert` of `--confidence` and what it says of the
+    /// learned policy's optimality for the ε asked (`epsilon`).
+    pub fn with_guarantee(mut self, cert: Option<Certificate>, epsilon: Option<f64>) -> Self {
+        self.optimality = cert.as_ref().map(|c| Optimality::of(c, epsilon));
+        self.guarantee = cert;
+        self
     }
 }
 
@@ -211,6 +227,9 @@ impl super::Render for LearnReport {
                 if g.rounds == 1 { "" } else { "s" },
                 g.steps
             );
+            if let Some(o) = &self.optimality {
+                let _ = writeln!(s, "  {}", o.statement());
+            }
             if let Some(r) = &g.risk {
                 let _ = writeln!(
                     s,

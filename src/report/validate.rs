@@ -39,18 +39,7 @@ impl Render for Report {
         } else {
             s += &self.convergence_text();
         }
-        s += &format!(
-            "  sat prob at the initial state: optimal {:.6}, learned min {:.6}, median {:.6} ({} run{} optimal within 1e-6)\n",
-            self.sat_prob.optimal,
-            self.sat_prob.learned_min,
-            self.sat_prob.learned_median,
-            self.sat_prob.optimal_runs,
-            if self.sat_prob.optimal_runs == 1 {
-                ""
-            } else {
-                "s"
-            }
-        );
+        s += &self.sat_text();
         if self.wp_size == 0 {
             s += "  risk gap, optimal actions, posterior on W_p: n/a (W_p is empty)\n";
         } else {
@@ -87,6 +76,46 @@ impl Report {
                 .map_or("-".to_string(), |k| k.to_string()),
             self.ind_final_mean
         )
+    }
+
+    /// The lines on the satisfaction probability: the learned values, the runs optimal
+    /// within each ε, the value gap's quartiles, the decision states never sampled.
+    fn sat_text(&self) -> String {
+        let sp = &self.sat_prob;
+        let within: Vec<String> = sp
+            .optimal_within
+            .iter()
+            .map(|w| format!("{:e} in {}/{}", w.epsilon, w.runs, self.runs))
+            .collect();
+        let g = &sp.gap;
+        let mut s = format!(
+            "  sat prob at the initial state: optimal {:.6}, learned min {:.6}, median {:.6}; optimal within {}\n  value gap (optimal - learned) over runs: min {:.3e}, q1 {:.3e}, median {:.3e}, q3 {:.3e}, max {:.3e}\n",
+            sp.optimal,
+            sp.learned_min,
+            sp.learned_median,
+            within.join(", "),
+            g.min,
+            g.q1,
+            g.median,
+            g.q3,
+            g.max
+        );
+        let u = &self.unsampled_decisions;
+        s += "  decision states reached under the learned policy, never sampled by the learner: ";
+        if u.runs == 0 {
+            s += "none\n";
+        } else {
+            let names: Vec<String> = u.examples.iter().map(ToString::to_string).collect();
+            s += &format!(
+                "in {}/{} runs (per run median {}, max {}), e.g. {}\n",
+                u.runs,
+                self.runs,
+                u.per_run.median.unwrap_or(0.0),
+                u.per_run.max.unwrap_or(0.0),
+                names.join(", ")
+            );
+        }
+        s
     }
 
     /// The risk-gap and posterior lines of the text (figures over W_p).
@@ -141,6 +170,26 @@ impl Render for CoverageReport {
             self.stopped_by_epsilon,
             self.stopped_by_budget
         );
+        let g = &self.gap_bound;
+        s += &format!(
+            "  certified gap hi(Pr_max) - lo(Pr(phi)) over runs: min {:.6}, median {:.6}, max {:.6}\n",
+            g.min, g.median, g.max
+        );
+        if let Some(e) = &self.epsilon_statements {
+            s += &format!(
+                "  epsilon {}: Pr(phi) interval within it in {} (both intervals {}); stated epsilon-optimal with probability >= {} in {}, true in {} of them (truly epsilon-optimal {}); not stated: support {}, budget {}, gap {}\n",
+                e.epsilon,
+                r(e.sat_width_within_runs),
+                r(e.widths_within_runs),
+                self.confidence,
+                r(e.stated_runs),
+                e.stated_true_runs,
+                r(e.true_runs),
+                e.not_stated_support,
+                e.not_stated_budget,
+                e.not_stated_gap
+            );
+        }
         s += &format!(
             "  per run (mean): {:.1} episodes, {:.0} simulated steps learning, {:.0} certifying\n",
             self.episodes_mean, self.learn_steps_mean, self.certify_steps_mean
