@@ -49,7 +49,7 @@ pub struct RunMetrics {
     pub dwell_error_max: f64,
     /// Decision states (at least two actions, not rejecting) of the true product
     /// reachable from the initial state under π̃* at which the learner holds no sample
-    /// of any action ([`unsampled_decisions`]).
+    /// of any action ([`unsampled_decisions`], `LearnResult::sampled_states`).
     pub unsampled_decisions: u32,
     /// The first [`UNSAMPLED_EXAMPLES`] of them, in product order.
     pub unsampled_examples: Vec<NamedState>,
@@ -87,9 +87,10 @@ pub fn unsampled_decisions(
     let mut stack = vec![p.initial];
     seen.insert(p.initial.index());
     let mut out = Vec::new();
+    let sampled = res.sampled_states();
     while let Some(i) = stack.pop() {
         let decision = p.choices(i).len() >= 2 && !p.is_rejecting(i);
-        if decision && !res.sampled(p.model_state[i], p.aut_state[i]) {
+        if decision && !sampled.contains(res.space.ps(p.model_state[i], p.aut_state[i]) as usize) {
             out.push(i);
         }
         let Some(c) = policy.choice(i.index()) else {

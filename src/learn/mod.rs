@@ -118,20 +118,33 @@ impl LearnResult {
         let k = self.key(s, q, a)?;
         self.phase1.obs.d_tilde(k, s2).map(|d| d.mean())
     }
-    /// Whether the learner holds a sample of some action at (s, q): the shared learner's
-    /// data is per model pair (phase 1's, or π_tr's at any automaton state), the paper
-    /// learner's per product pair (phase 1's data still kept, or π_tr's updates).
-    pub fn sampled(&self, s: u32, q: u32) -> bool {
+    /// The product states (of `space`) at which the learner holds a sample of some
+    /// action: the shared learner's data is per model pair (phase 1's, or π_tr's at any
+    /// automaton state), so it marks every automaton state of a sampled model state; the
+    /// paper learner's is per product pair (phase 1's data still kept, or π_tr's updates).
+    pub fn sampled_states(&self) -> fixedbitset::FixedBitSet {
         let sp = &self.space;
-        let tried = |pp: u32| self.tr.n[pp as usize] > 0;
-        sp.model_pairs(s).any(|mp| {
-            if self.phase1.per_model_pair {
-                self.phase1.obs.total(mp) > 0 || (0..sp.nq).any(|q2| tried(sp.pp(mp, q2)))
-            } else {
-                let pp = sp.pp(mp, q);
-                self.phase1.obs.total(pp) > 0 || tried(pp)
+        let mut out = fixedbitset::FixedBitSet::with_capacity(sp.num_states());
+        let tried = (0..sp.num_pairs() as u32).filter(|&pp| self.tr.n[pp as usize] > 0);
+        if self.phase1.per_model_pair {
+            let mut states = fixedbitset::FixedBitSet::with_capacity(sp.ns as usize);
+            let phase1 =
+                (0..sp.num_model_pairs() as u32).filter(|&mp| self.phase1.obs.total(mp) > 0);
+            for mp in phase1.chain(tried.map(|pp| sp.split_pair(pp).0)) {
+                states.insert(sp.mp_state[mp as usize] as usize);
             }
-        })
+            for s in states.ones() {
+                for q in 0..sp.nq {
+                    out.insert(sp.ps(s as u32, q) as usize);
+                }
+            }
+        } else {
+            let phase1 = (0..sp.num_pairs() as u32).filter(|&pp| self.phase1.obs.total(pp) > 0);
+            for pp in phase1.chain(tried) {
+                out.insert(sp.pair_state(pp) as usize);
+            }
+        }
+        out
     }
     /// Total simulated steps.
     pub fn transitions(&self) -> u64 {
