@@ -308,9 +308,10 @@ pub fn bench(v: &Validated) -> Option<String> {
     };
     let steps = runs.simulated_steps();
     Some(format!(
-        "bench: exact analysis {:.3} s; {} runs in {:.3} s wall ({} threads); {} simulated steps, {:.3e} steps/s",
+        "bench: exact analysis {:.3} s; {} run{} in {:.3} s wall ({} threads); {} simulated steps, {:.3e} steps/s",
         v.exact_time.as_secs_f64(),
         v.config.runs,
+        if v.config.runs == 1 { "" } else { "s" },
         runs.elapsed.as_secs_f64(),
         rayon::current_num_threads(),
         steps,
