@@ -234,7 +234,10 @@ pub(crate) fn max_reach_target_with(
         .zip(&upper)
         .map(|(l, u)| 0.5 * (l + u))
         .collect();
-    let policy = extract(p, pred, target, &s, &blocks, &values);
+    let Split {
+        one, one_choice, ..
+    } = s;
+    let policy = extract(p, pred, target, &one, one_choice, &blocks, &values);
     ReachResult {
         values,
         lower,
@@ -247,23 +250,24 @@ pub(crate) fn max_reach_target_with(
 /// π_tr from converged values: target → first choice; Prob1E → its ranked choice;
 /// maybe → best exit of the block (a MEC's other members walk to the exit's state
 /// by internal choices, by backward search); value-0 states → their first choice.
+/// The policy is written into `one_choice` (Prob1E's ranked choices), so that no
+/// second per-state vector is allocated at the analysis's memory peak.
 fn extract(
     p: &Product,
     pred: &Predecessors,
     target: &FixedBitSet,
-    s: &Split,
+    one: &FixedBitSet,
+    one_choice: StateVec<Option<ProdChoice>>,
     blocks: &Blocks,
     values: &StateVec<f64>,
 ) -> StateVec<Option<ProdChoice>> {
     let n = p.num_states();
     let owner = &pred.owner;
-    let mut policy: StateVec<Option<ProdChoice>> =
-        p.states().map(|x| p.choices(x).next()).collect();
-    for x in s.one.ones().map(ProdState::new) {
-        if !target.contains(x.index())
-            && let Some(c) = s.one_choice[x]
-        {
-            policy[x] = Some(c);
+    let mut policy = one_choice;
+    for x in p.states() {
+        let ranked = one.contains(x.index()) && !target.contains(x.index());
+        if !(ranked && policy[x].is_some()) {
+            policy[x] = p.choices(x).next();
         }
     }
     for b in 0..blocks.len() {
