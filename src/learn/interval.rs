@@ -63,7 +63,9 @@ pub fn clopper_pearson(k: u32, n: u32, alpha: f64) -> (f64, f64) {
 }
 
 /// Which confidence bounds on a successor's probability the interval MDPs use.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum BoundKind {
     /// Clopper–Pearson at level α/(n(n+1)) for n samples: a union bound over the sample
@@ -90,6 +92,29 @@ impl BoundKind {
             BoundKind::Union => clopper_pearson(k, n, alpha / (f64::from(n) * f64::from(n + 1))),
             BoundKind::Mixture => mixture_cs(k, n, alpha),
         }
+    }
+}
+
+/// A memo of [`BoundKind::interval`]: the intervals are pure functions of (kind, k, n,
+/// level), each an 80-step bisection over the regularised incomplete beta function, and
+/// the settling rounds ask for the same ones again and again (pairs not sampled in a
+/// round keep their counts; pairs sampled to the same n share most successor counts).
+/// Interior mutability, so that `&self` readers of the counts can use it.
+#[derive(Clone, Debug, Default)]
+pub struct IntervalMemo {
+    table: std::cell::RefCell<std::collections::HashMap<(BoundKind, u32, u32, u64), (f64, f64)>>,
+}
+
+impl IntervalMemo {
+    /// [`BoundKind::interval`]`(k, n, alpha)` of `kind`, computed once per arguments.
+    pub fn interval(&self, kind: BoundKind, k: u32, n: u32, alpha: f64) -> (f64, f64) {
+        let key = (kind, k, n, alpha.to_bits());
+        if let Some(&v) = self.table.borrow().get(&key) {
+            return v;
+        }
+        let v = kind.interval(k, n, alpha);
+        self.table.borrow_mut().insert(key, v);
+        v
     }
 }
 

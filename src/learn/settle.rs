@@ -45,6 +45,9 @@ pub struct Counts {
     pub succ: Vec<Vec<(u32, u32, f64)>>,
     /// Samples per model pair.
     pub total: Vec<u32>,
+    /// The intervals already computed ([`Counts::intervals`] asks for the same ones in
+    /// every round).
+    memo: interval::IntervalMemo,
 }
 
 impl Counts {
@@ -54,6 +57,7 @@ impl Counts {
         let mut c = Counts {
             succ: vec![Vec::new(); nm],
             total: vec![0; nm],
+            memo: Default::default(),
         };
         if phase1.per_model_pair {
             for mp in 0..nm as u32 {
@@ -114,7 +118,7 @@ impl Counts {
         let level = d_pair / l.len().max(1) as f64;
         l.iter()
             .map(|&(t, k, _)| {
-                let (lo, hi) = kind.interval(k, n, level);
+                let (lo, hi) = self.memo.interval(kind, k, n, level);
                 let est = f64::from(k) / f64::from(n);
                 let (lo, hi) = (est - shrink * (est - lo), est + shrink * (hi - est));
                 (t, lo.max(floor).min(hi), hi)
