@@ -19,7 +19,7 @@ fn fifty_runs(p: &Problem, kind: LearnerKind, product: ProductKind, episodes: Op
     let truth = Analysis::of_kind(p, product);
     let cfg = compare::config(p, kind, episodes);
     let t = Instant::now();
-    let v = compare::validate(&p.smdp, p.dkcba(), truth, &cfg, 50, 1, &|| {});
+    let v = compare::validate(&p.smdp, p.dkcba(), truth, &cfg, 50, 1);
     let wall = t.elapsed().as_secs_f64();
     let rep = Report::new("robot5", kind, &v.truth, &v.runs, 1);
     let steps: u64 = v
@@ -43,17 +43,7 @@ fn single_run(c: &mut Criterion) {
     let mut g = c.benchmark_group("learn");
     g.sample_size(10);
     g.bench_function("robot5_shared_full_one_run", |b| {
-        b.iter(|| {
-            black_box(compare::learn_run(
-                &p.smdp,
-                p.dkcba(),
-                &truth,
-                &cfg,
-                1,
-                0,
-                &mut |_| {},
-            ))
-        })
+        b.iter(|| black_box(compare::learn_run(&p.smdp, p.dkcba(), &truth, &cfg, 1, 0)))
     });
     g.finish();
 }

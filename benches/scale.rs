@@ -47,17 +47,7 @@ fn learner(c: &mut Criterion) {
         );
         let cfg = LearnConfig::for_settings(LearnerKind::Shared, &settings);
         g.bench_function(format!("robot{n}_k{k}"), |b| {
-            b.iter(|| {
-                black_box(compare::learn_run(
-                    &smdp,
-                    &d,
-                    &truth,
-                    &cfg,
-                    1,
-                    0,
-                    &mut |_| {},
-                ))
-            })
+            b.iter(|| black_box(compare::learn_run(&smdp, &d, &truth, &cfg, 1, 0)))
         });
     }
     g.finish();

@@ -48,15 +48,7 @@ fn main() {
     let t_exact = t0.elapsed().as_secs_f64();
     let cfg = compare::config(&problem, learner, None);
     let t1 = Instant::now();
-    let v = compare::validate(
-        &problem.smdp,
-        problem.dkcba(),
-        truth,
-        &cfg,
-        runs,
-        seed,
-        &|| {},
-    );
+    let v = compare::validate(&problem.smdp, problem.dkcba(), truth, &cfg, runs, seed);
     let t_runs = t1.elapsed().as_secs_f64();
     let opt = v.truth.sat_opt();
     let mut steps = 0u64;

@@ -9,7 +9,8 @@
 //! the product, their files, the chains they induce) → `exact` | `learn` → `compare` →
 //! `crosscheck` (kobuchi's translation against other translators: it runs them) →
 //! `report` → `export`, with
-//! `graph` (CSR graphs, the one SCC routine) below them all. A module uses only modules
+//! `graph` (CSR graphs, the one SCC routine) and `progress` (the stages' progress
+//! events, drawn by the CLI only) below them all. A module uses only modules
 //! before it in this list; `cli` parses, calls and renders.
 
 #![warn(missing_docs)]
@@ -32,6 +33,7 @@ pub mod policy;
 pub mod prism;
 pub mod problem;
 pub mod product;
+pub mod progress;
 pub mod report;
 pub mod smdp;
 

@@ -258,15 +258,7 @@ fn evaluator_agrees_with_the_oracle_on_every_model() {
         );
         // A learned policy.
         let cfg = kobuchi::compare::config(&problem, LearnerKind::Shared, Some(30));
-        let res = kobuchi::compare::learn_run(
-            &problem.smdp,
-            problem.dkcba(),
-            &a,
-            &cfg,
-            7,
-            0,
-            &mut |_| {},
-        );
+        let res = kobuchi::compare::learn_run(&problem.smdp, problem.dkcba(), &a, &cfg, 7, 0);
         let learned = kobuchi::compare::metrics::product_policy(&a, &res).to_deterministic();
         against_oracle(&a, &learned, &format!("{name}: learned"));
         // A random randomised policy, through the flattened copy.

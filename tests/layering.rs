@@ -1,5 +1,6 @@
 //! Sanity check of the one-way data flow (formula → automaton → product → problem →
-//! exact | learn → compare → crosscheck → report → export, with the graph routines below all): a stage's source may refer only to stages before it. `cli`
+//! exact | learn → compare → crosscheck → report → export, with the graph routines and
+//! the progress events below all): a stage's source may refer only to stages before it. `cli`
 //! drives everything; `exact` and `learn` are siblings and must not see each other —
 //! the learner never gets the exact answer.
 
@@ -15,6 +16,7 @@ const ORDER: &[&str] = &[
     "ids",
     "graph",
     "diag",
+    "progress",
     "ltl",
     "automata",
     "smdp",
@@ -63,8 +65,8 @@ const CLI_MAY_USE: &[&str] = &[
     "learn::LearnerKind",
     // The learner's configuration value (Storm's Environment): the CLI fills it in.
     "learn::LearnConfig",
-    // Progress display drawn only on a terminal.
-    "learn::progress",
+    // The stages' progress events, drawn only on a terminal (cli::progress).
+    "progress",
     "learn::ProductKind",
     "compare",
     "report",
@@ -213,6 +215,22 @@ fn the_cli_only_parses_calls_and_renders() {
         "the CLI reaches into the library's internals:\n{}",
         violations.join("\n")
     );
+}
+
+/// The library reports progress as events; only the CLI draws them (indicatif).
+#[test]
+fn only_the_cli_draws_progress() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    let cli = src.join("cli");
+    let bad: Vec<String> = files
+        .iter()
+        .filter(|f| !f.starts_with(&cli))
+        .filter(|f| fs::read_to_string(f).unwrap().contains("indicatif"))
+        .map(|f| f.display().to_string())
+        .collect();
+    assert!(bad.is_empty(), "indicatif outside src/cli: {bad:?}");
 }
 
 #[test]

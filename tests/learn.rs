@@ -23,7 +23,7 @@ fn shared_learner_finds_exact_wp_and_an_optimal_policy_on_robot5() {
     let truth = Analysis::of_kind(&p, ProductKind::Full);
     let cfg = config(&p, LearnerKind::Shared);
     for run in 0..6 {
-        let r = compare::learn_run(&p.smdp, p.dkcba(), &truth, &cfg, 42, run, &mut |_| {});
+        let r = compare::learn_run(&p.smdp, p.dkcba(), &truth, &cfg, 42, run);
         let m = compare::metrics::compare(&p.smdp, &truth, &r, &cfg);
         // W_p^k = W_p, pair by pair (checked inside `compare`), within the budget.
         let k = m
@@ -49,7 +49,7 @@ fn learned_wp_is_always_a_superset_of_the_exact_one() {
     for kind in [LearnerKind::Shared, LearnerKind::Paper] {
         let mut cfg = config(&p, kind);
         cfg.episodes = 300;
-        let r = compare::learn_run(&p.smdp, p.dkcba(), &truth, &cfg, 3, 0, &mut |_| {});
+        let r = compare::learn_run(&p.smdp, p.dkcba(), &truth, &cfg, 3, 0);
         let m = compare::metrics::compare(&p.smdp, &truth, &r, &cfg);
         assert!(m.ind.iter().all(|&x| x <= 1.0 + 1e-15), "{kind:?}");
         assert!(
@@ -80,7 +80,7 @@ fn report_json(threads: usize, seed: u64) -> String {
     pool.install(|| {
         let truth = Analysis::of_kind(&p, ProductKind::Full);
         let cfg = config(&p, LearnerKind::Shared);
-        let v = compare::validate(&p.smdp, p.dkcba(), truth, &cfg, 4, seed, &|| {});
+        let v = compare::validate(&p.smdp, p.dkcba(), truth, &cfg, 4, seed);
         kobuchi::report::Render::json(&Report::new(
             "robot5",
             LearnerKind::Shared,
@@ -128,7 +128,7 @@ mod random_models {
             cfg.min_pair_samples = 2000;
             cfg.episodes = 100_000;
             cfg.tr_episodes = 200;
-            let r = compare::learn_run(&smdp, &aut, &truth, &cfg, seed, 0, &mut |_| {});
+            let r = compare::learn_run(&smdp, &aut, &truth, &cfg, seed, 0);
             let met = compare::metrics::compare(&smdp, &truth, &r, &cfg);
             prop_assert!(met.ind.iter().all(|&x| x <= 1.0 + 1e-15));
             prop_assert!(met.first_exact.is_some(), "learned {} exact {}", r.wp_size(), truth.wp_size());

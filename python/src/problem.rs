@@ -562,7 +562,7 @@ impl Problem {
             use kobuchi::report::Render;
             let cfg = compare::config(&p, kind, episodes);
             let cfg = compare::with_pac(cfg, confidence, pmin, epsilon)?;
-            let (r, guarantee) = compare::learn_problem_certified(&p, &cfg, seed, &mut |_| {});
+            let (r, guarantee) = compare::learn_problem_certified(&p, &cfg, seed);
             let mut rep = kobuchi::report::learn::report(&p, kind, seed, &r);
             rep.guarantee = guarantee;
             Ok((rep.json(), rep.text()))
@@ -599,7 +599,7 @@ impl Problem {
         };
         let r = py.detach(move || -> kobuchi::Result<(String, String)> {
             use kobuchi::report::Render;
-            let v = kobuchi::compare::validation::run(&p, config, &|| {})?;
+            let v = kobuchi::compare::validation::run(&p, config)?;
             let rep = kobuchi::report::validate::report(&p, v);
             Ok((rep.json(), rep.text()))
         });
@@ -630,7 +630,7 @@ impl Problem {
         );
         let r = py.detach(move || -> kobuchi::Result<String> {
             use kobuchi::report::Render;
-            let outcome = kobuchi::compare::validation::run_with(&p, &a, &config, &|| {})?;
+            let outcome = kobuchi::compare::validation::run_with(&p, &a, &config)?;
             Ok(kobuchi::report::validate::outcome_report(&p, &a, outcome).json())
         });
         lift(py, r)

@@ -250,6 +250,9 @@ pub fn try_determinise(nba: &Nba, k: u32) -> crate::Result<Dkcba> {
     })
 }
 
+/// det(B,K) states explored between two progress reports.
+const PROGRESS_EVERY: usize = 1024;
+
 /// Which budget of [`build`] ran out.
 #[derive(Debug)]
 enum Limit {
@@ -267,6 +270,13 @@ fn build(
     max_cubes: usize,
 ) -> Result<Dkcba, Limit> {
     let mut steps = 0usize;
+    let progress = crate::progress::start(crate::progress::Task::Determinise { k }, None);
+    let size = |states: usize, edges: &IdVec<AutState, Vec<(Guard, AutState)>>| {
+        crate::progress::Detail::Size {
+            states: states as u64,
+            transitions: edges.iter().map(|e| e.len() as u64).sum(),
+        }
+    };
     let c = Counting::new(nba, k);
     let mut index: HashMap<CountState, AutState> = HashMap::new();
     let mut states: IdVec<AutState, CountState> = IdVec::default();
@@ -331,6 +341,9 @@ fn build(
         if states.len() > max_states {
             return Err(Limit::States);
         }
+        if next.is_multiple_of(PROGRESS_EVERY) && progress.is_active() {
+            progress.set(next as u64, Some(size(states.len(), &edges)));
+        }
     }
     let sink = match index.get(&CountState::Sink) {
         Some(&s) => s,
@@ -340,6 +353,7 @@ fn build(
             s
         }
     };
+    progress.finish(states.len() as u64, Some(size(states.len(), &edges)));
     Ok(Dkcba {
         aps: nba.aps.clone(),
         k: c.k(),

@@ -1,8 +1,7 @@
 //! `kobuchi learn`: learn W_p, T, D and the policy π̃* of a model from simulation only.
 
 use super::{
-    DEFAULT_SEED, LearnerArg, ModelArgs, OutputArgs, PacArgs, ProductArg, ReportFormat,
-    progress_bar, write_out,
+    DEFAULT_SEED, LearnerArg, ModelArgs, OutputArgs, PacArgs, ProductArg, ReportFormat, write_out,
 };
 use crate::compare;
 use crate::report::learn::report;
@@ -44,21 +43,7 @@ pub fn run(args: Args) -> crate::Result<()> {
     let pac = args.pac;
     let cfg = compare::config(&problem, learner, args.episodes);
     let cfg = pac.apply(cfg)?;
-    let pb = progress_bar(cfg.episodes as u64, "learn");
-    // On a terminal the bar also shows Ind^k against the true |W_p|.
-    let true_wp = pb.as_ref().map(|_| compare::true_wp_size(&problem));
-    let (r, guarantee) = compare::learn_problem_certified(&problem, &cfg, args.seed, &mut |pr| {
-        if let Some(pb) = &pb {
-            pb.set_position(pr.episode as u64);
-            let ind = true_wp
-                .map(|w| format!(" Ind^k {:.4}", w as f64 / pr.wp_size.max(1) as f64))
-                .unwrap_or_default();
-            pb.set_message(format!("|W_p^k| {}{ind}", pr.wp_size));
-        }
-    });
-    if let Some(pb) = pb {
-        pb.finish_and_clear();
-    }
+    let (r, guarantee) = compare::learn_problem_certified(&problem, &cfg, args.seed);
     if let Some(path) = &args.save_policy {
         write_out(
             Some(path),

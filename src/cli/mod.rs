@@ -14,6 +14,7 @@ mod evaluate;
 mod export;
 mod learn;
 mod merge;
+mod progress;
 mod sweep;
 mod translate;
 mod validate;
@@ -88,9 +89,19 @@ pub(crate) enum Command {
 }
 
 /// Parses the command line and runs the chosen stage.
+/// On a terminal the stages draw their progress on standard error
+/// ([`progress::terminal`]).
 pub fn main() -> crate::Result<()> {
     let cli = Cli::parse();
-    match cli.command {
+    match progress::terminal() {
+        Some(bars) => crate::progress::with_sink(bars, || run(cli.command)),
+        None => run(cli.command),
+    }
+}
+
+/// Runs the stage `command` names (the running example without one).
+fn run(command: Option<Command>) -> crate::Result<()> {
+    match command {
         None => demo::run(),
         Some(Command::Translate(a)) => translate::run(a),
         Some(Command::Check(a)) => check::run(a),
@@ -347,7 +358,3 @@ pub(crate) fn write_out(path: Option<&Path>, text: &str) -> crate::Result<()> {
     crate::export::write::write_output(path, text)
         .map_err(|e| crate::Error::write(path.unwrap_or(Path::new("-")), e))
 }
-
-/// A progress bar on stderr, or nothing when stderr is not a terminal (the one helper,
-/// [`crate::learn::progress::bar`]).
-pub(crate) use crate::learn::progress::bar as progress_bar;

@@ -1,8 +1,7 @@
 //! `kobuchi validate`: R learning runs in parallel, each compared with the exact analysis.
 
 use super::{
-    DEFAULT_SEED, LearnerArg, ModelArgs, OutputArgs, PacArgs, ProductArg, ReportFormat,
-    progress_bar, write_out,
+    DEFAULT_SEED, LearnerArg, ModelArgs, OutputArgs, PacArgs, ProductArg, ReportFormat, write_out,
 };
 use crate::compare::{
     self,
@@ -77,16 +76,7 @@ pub fn run(args: Args) -> crate::Result<()> {
         policies: args.policy,
         plots: args.plots.is_some(),
     };
-    let pb = progress_bar(u64::from(args.runs), "validate");
-    let tick = || {
-        if let Some(pb) = &pb {
-            pb.inc(1);
-        }
-    };
-    let v = compare::validation::run(&problem, config, &tick);
-    if let Some(pb) = pb {
-        pb.finish_and_clear();
-    }
+    let v = compare::validation::run(&problem, config);
     let v = v?;
     if let Some(line) = validate::bench(&v).filter(|_| args.bench) {
         eprintln!("{line}");

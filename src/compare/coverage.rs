@@ -11,7 +11,6 @@ use crate::exact::analysis::Analysis;
 use crate::learn::pac::{self, Certificate, StopReason};
 use crate::learn::{LearnConfig, LearnResult};
 use crate::smdp::{Smdp, StateId};
-use rayon::prelude::*;
 use serde::Serialize;
 
 /// Slack when comparing an exact value with an interval (the exact values are computed
@@ -130,7 +129,7 @@ pub(crate) fn certified_run(
     (seed, run): (u64, u64),
     shrink: f64,
 ) -> Option<(LearnResult, Certificate)> {
-    let (res, mut sim) = super::truth_run(smdp, aut, truth, cfg, (seed, run), &mut |_| {});
+    let (res, mut sim) = super::truth_run(smdp, aut, truth, cfg, (seed, run));
     let cert = pac::certify(&mut sim, &res, cfg, shrink)?;
     Some((res, cert))
 }
@@ -147,39 +146,32 @@ pub fn coverage_runs(
     shrink: f64,
 ) -> Option<Vec<CoverageRun>> {
     cfg.confidence?;
-    Some(
-        (0..runs)
-            .into_par_iter()
-            .map(|r| {
-                let (res, cert) = certified_run(smdp, aut, truth, cfg, (seed, r as u64), shrink)
-                    .expect("a confidence is set");
-                let metrics = compare(smdp, truth, &res, cfg);
-                let risk_covered = cert.risk.as_ref().map(|rc| {
-                    let v = evaluate_learned(truth, &product_policy(truth, &res)).risk;
-                    rc.states.iter().all(|&(s, q, lo, hi)| {
-                        truth.state_of(StateId(s), AutState(q)).is_some_and(|i| {
-                            let x = v[i.index()];
-                            let tol = TOLERANCE * x.abs().max(1.0);
-                            truth.winning.states.contains(i.index())
-                                && lo - tol <= x
-                                && x <= hi + tol
-                        })
-                    })
-                });
-                CoverageRun {
-                    risk_covered,
-                    exponential_dwell: smdp.choices.iter().flatten().all(|c| {
-                        c.outcomes
-                            .iter()
-                            .all(|o| matches!(o.dwell, crate::smdp::Dwell::Exponential { .. }))
-                    }),
-                    t_covered: t_covered(smdp, &cert),
-                    metrics,
-                    cert,
-                }
+    Some(super::par_runs(&(0..runs).collect::<Vec<u32>>(), |r| {
+        let (res, cert) = certified_run(smdp, aut, truth, cfg, (seed, r as u64), shrink)
+            .expect("a confidence is set");
+        let metrics = compare(smdp, truth, &res, cfg);
+        let risk_covered = cert.risk.as_ref().map(|rc| {
+            let v = evaluate_learned(truth, &product_policy(truth, &res)).risk;
+            rc.states.iter().all(|&(s, q, lo, hi)| {
+                truth.state_of(StateId(s), AutState(q)).is_some_and(|i| {
+                    let x = v[i.index()];
+                    let tol = TOLERANCE * x.abs().max(1.0);
+                    truth.winning.states.contains(i.index()) && lo - tol <= x && x <= hi + tol
+                })
             })
-            .collect(),
-    )
+        });
+        CoverageRun {
+            risk_covered,
+            exponential_dwell: smdp.choices.iter().flatten().all(|c| {
+                c.outcomes
+                    .iter()
+                    .all(|o| matches!(o.dwell, crate::smdp::Dwell::Exponential { .. }))
+            }),
+            t_covered: t_covered(smdp, &cert),
+            metrics,
+            cert,
+        }
+    }))
 }
 
 impl CoverageReport {

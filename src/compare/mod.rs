@@ -22,6 +22,7 @@ use crate::exact::analysis::Analysis;
 pub use crate::learn::interval::BoundKind;
 use crate::learn::{self, LearnConfig, LearnResult, LearnerKind, ProductKind};
 use crate::problem::Problem;
+use crate::progress;
 use crate::smdp::Smdp;
 use crate::smdp::sim::ModelSimulator;
 use fixedbitset::FixedBitSet;
@@ -45,9 +46,8 @@ pub fn learn_run(
     cfg: &LearnConfig,
     seed: u64,
     run: u64,
-    progress: &mut dyn FnMut(learn::Progress),
 ) -> LearnResult {
-    truth_run(smdp, aut, truth, cfg, (seed, run), progress).0
+    truth_run(smdp, aut, truth, cfg, (seed, run)).0
 }
 
 /// [`learn_run`], handing back the run's simulator too (for certification).
@@ -57,7 +57,6 @@ pub(crate) fn truth_run(
     truth: &Analysis,
     cfg: &LearnConfig,
     (seed, run): (u64, u64),
-    progress: &mut dyn FnMut(learn::Progress),
 ) -> (LearnResult, ModelSimulator) {
     let usable =
         |s: u32, q: u32| truth.contains(crate::smdp::StateId(s), crate::automata::AutState(q));
@@ -65,7 +64,7 @@ pub(crate) fn truth_run(
         ProductKind::Full => None,
         ProductKind::Reachable => Some(&usable),
     };
-    seeded_sim_run(smdp, aut, usable, cfg, seed, run, progress)
+    seeded_sim_run(smdp, aut, usable, cfg, seed, run)
 }
 
 /// The learning run `kobuchi learn` makes — run 0 of `seed` on `problem`'s product kind
@@ -76,9 +75,8 @@ pub fn learn_problem_certified(
     problem: &Problem,
     cfg: &LearnConfig,
     seed: u64,
-    progress: &mut dyn FnMut(learn::Progress),
 ) -> (LearnResult, Option<learn::pac::Certificate>) {
-    let (res, mut sim) = problem_run(problem, cfg, seed, progress);
+    let (res, mut sim) = problem_run(problem, cfg, seed);
     let cert = learn::pac::certify(&mut sim, &res, cfg, 1.0);
     (res, cert)
 }
@@ -110,15 +108,10 @@ pub fn with_pac(
     Ok(cfg)
 }
 
-fn problem_run(
-    problem: &Problem,
-    cfg: &LearnConfig,
-    seed: u64,
-    progress: &mut dyn FnMut(learn::Progress),
-) -> (LearnResult, ModelSimulator) {
+fn problem_run(problem: &Problem, cfg: &LearnConfig, seed: u64) -> (LearnResult, ModelSimulator) {
     let (smdp, aut) = (&problem.smdp, problem.dkcba());
     match problem.product {
-        ProductKind::Full => seeded_sim_run(smdp, aut, None, cfg, seed, 0, progress),
+        ProductKind::Full => seeded_sim_run(smdp, aut, None, cfg, seed, 0),
         ProductKind::Reachable => {
             let p = crate::product::build::reachable(smdp, aut);
             let nq = aut.num_states() as u32;
@@ -127,7 +120,7 @@ fn problem_run(
                 allowed.insert((p.model_state[i] * nq + p.aut_state[i]) as usize);
             }
             let keep = |s: u32, q: u32| allowed.contains((s * nq + q) as usize);
-            seeded_sim_run(smdp, aut, Some(&keep), cfg, seed, 0, progress)
+            seeded_sim_run(smdp, aut, Some(&keep), cfg, seed, 0)
         }
     }
 }
@@ -140,19 +133,12 @@ fn seeded_sim_run(
     cfg: &LearnConfig,
     seed: u64,
     run: u64,
-    progress: &mut dyn FnMut(learn::Progress),
 ) -> (LearnResult, ModelSimulator) {
     let mut sim = ModelSimulator::new(smdp.clone(), derive_seed(seed, run, 0));
     let mut cfg = cfg.clone();
     cfg.seed = derive_seed(seed, run, 1);
-    let res = learn::learn(&mut sim, aut, usable, &cfg, progress);
+    let res = learn::learn(&mut sim, aut, usable, &cfg);
     (res, sim)
-}
-
-/// |W_p| of `problem`'s product (for a progress display of Ind^k).
-pub(crate) fn true_wp_size(problem: &Problem) -> u32 {
-    let p = crate::product::build::build(&problem.smdp, problem.dkcba(), problem.product);
-    crate::exact::winning::winning(&p).pairs.count_ones(..) as u32
 }
 
 /// The learner configuration of `problem` (its risk measure and discount), with the
@@ -175,8 +161,8 @@ pub struct Validation {
     pub first: Option<LearnResult>,
 }
 
-/// Runs `runs` learners in parallel and compares each with `truth`. `tick` is called
-/// once per finished run (from any thread).
+/// Runs `runs` learners in parallel and compares each with `truth`; the finished runs
+/// are reported as [`progress::Task::Validate`].
 pub fn validate(
     smdp: &Smdp,
     aut: &Dkcba,
@@ -184,10 +170,26 @@ pub fn validate(
     cfg: &LearnConfig,
     runs: u32,
     seed: u64,
-    tick: &(dyn Fn() + Sync),
 ) -> Validation {
-    let (runs, first) = validate_runs(smdp, aut, &truth, cfg, runs, seed, tick);
+    let (runs, first) = validate_runs(smdp, aut, &truth, cfg, runs, seed);
     Validation { truth, runs, first }
+}
+
+/// `run(r)` for every `r` of `runs` in parallel (rayon), in that order. The finished
+/// runs are reported as [`progress::Task::Validate`]; the stages of a run report
+/// nothing ([`progress::silenced`]: runs overlap, and the calling thread takes part).
+pub(crate) fn par_runs<T: Send>(runs: &[u32], run: impl Fn(u32) -> T + Sync) -> Vec<T> {
+    let progress = progress::start(progress::Task::Validate, Some(runs.len() as u64));
+    let out = runs
+        .par_iter()
+        .map(|&r| {
+            let x = progress::silenced(|| run(r));
+            progress.add(1);
+            x
+        })
+        .collect();
+    progress.finish(runs.len() as u64, None);
+    out
 }
 
 /// [`validate`] on a borrowed truth: the per-run comparisons in run order and the
@@ -199,17 +201,13 @@ pub(crate) fn validate_runs(
     cfg: &LearnConfig,
     runs: u32,
     seed: u64,
-    tick: &(dyn Fn() + Sync),
 ) -> (Vec<RunMetrics>, Option<LearnResult>) {
-    let results: Vec<(RunMetrics, Option<LearnResult>)> = (0..runs)
-        .into_par_iter()
-        .map(|r| {
-            let res = learn_run(smdp, aut, truth, cfg, seed, r as u64, &mut |_| {});
-            let m = metrics::compare(smdp, truth, &res, cfg);
-            tick();
-            (m, (r == 0).then_some(res))
-        })
-        .collect();
+    let all: Vec<u32> = (0..runs).collect();
+    let results: Vec<(RunMetrics, Option<LearnResult>)> = par_runs(&all, |r| {
+        let res = learn_run(smdp, aut, truth, cfg, seed, r as u64);
+        let m = metrics::compare(smdp, truth, &res, cfg);
+        (m, (r == 0).then_some(res))
+    });
     let mut first = None;
     let mut out = Vec::with_capacity(results.len());
     for (m, r) in results {

@@ -13,7 +13,6 @@ use crate::diag::{Diagnostic, Span};
 use crate::exact::analysis::Analysis;
 use crate::learn::LearnerKind;
 use crate::problem::Problem;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -92,16 +91,13 @@ pub fn run_metrics(
     which: &[u32],
 ) -> Vec<RunRecord> {
     let (smdp, aut) = (&problem.smdp, problem.dkcba());
-    which
-        .par_iter()
-        .map(|&r| {
-            let res = learn_run(smdp, aut, truth, cfg, seed, r as u64, &mut |_| {});
-            RunRecord {
-                run: r,
-                metrics: metrics::compare(smdp, truth, &res, cfg),
-            }
-        })
-        .collect()
+    super::par_runs(which, |r| {
+        let res = learn_run(smdp, aut, truth, cfg, seed, r as u64);
+        RunRecord {
+            run: r,
+            metrics: metrics::compare(smdp, truth, &res, cfg),
+        }
+    })
 }
 
 /// The part of shard `shard` of a validation of `runs` runs.

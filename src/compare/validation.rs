@@ -113,17 +113,13 @@ pub struct Validated {
 }
 
 /// Runs the validation `config` asks for on `problem`, computing the exact analysis
-/// first. `tick` is called once per finished run of [`Selection::All`] (from any thread).
-pub fn run(
-    problem: &Problem,
-    config: ValidateConfig,
-    tick: &(dyn Fn() + Sync),
-) -> crate::Result<Validated> {
+/// first; the finished runs are reported as [`crate::progress::Task::Validate`].
+pub fn run(problem: &Problem, config: ValidateConfig) -> crate::Result<Validated> {
     let cfg = prepare(problem, &config)?;
     let t0 = Instant::now();
     let truth = Analysis::of(problem);
     let exact_time = t0.elapsed();
-    let outcome = outcome(problem, &truth, &config, &cfg, tick)?;
+    let outcome = outcome(problem, &truth, &config, &cfg)?;
     Ok(Validated {
         config,
         truth,
@@ -137,10 +133,9 @@ pub fn run_with(
     problem: &Problem,
     truth: &Analysis,
     config: &ValidateConfig,
-    tick: &(dyn Fn() + Sync),
 ) -> crate::Result<Outcome> {
     let cfg = prepare(problem, config)?;
-    outcome(problem, truth, config, &cfg, tick)
+    outcome(problem, truth, config, &cfg)
 }
 
 fn outcome(
@@ -148,7 +143,6 @@ fn outcome(
     truth: &Analysis,
     config: &ValidateConfig,
     cfg: &LearnConfig,
-    tick: &(dyn Fn() + Sync),
 ) -> crate::Result<Outcome> {
     let (runs, seed) = (config.runs, config.seed);
     match config.select {
@@ -167,7 +161,7 @@ fn outcome(
             }
             let policies = load_policies(problem, truth, &config.policies)?;
             let t1 = Instant::now();
-            let (metrics, first) = super::validate_runs(smdp, aut, truth, cfg, runs, seed, tick);
+            let (metrics, first) = super::validate_runs(smdp, aut, truth, cfg, runs, seed);
             let elapsed = t1.elapsed();
             Ok(Outcome::Runs(Box::new(Runs {
                 report: Report::new(&smdp.name, config.learner, truth, &metrics, seed),

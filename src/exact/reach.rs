@@ -13,6 +13,7 @@ use super::mec::mecs;
 use super::winning::Winning;
 use crate::product::StateSet;
 use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
+use crate::progress::Detail;
 use fixedbitset::FixedBitSet;
 
 /// Iteration cap of the interval iteration; the result still carries sound bounds.
@@ -207,6 +208,8 @@ pub(crate) fn max_reach_target_with(
     }
     let blocks = Blocks::new(p, pred, &s);
     let mut iterations = 0;
+    let progress = crate::progress::start(crate::progress::Task::Reach, None);
+    let mut last_width = 0.0;
     while blocks.len() > 0 && iterations < MAX_ITERATIONS {
         iterations += 1;
         let mut width: f64 = 0.0;
@@ -224,11 +227,14 @@ pub(crate) fn max_reach_target_with(
             }
             width = width.max(up - lo);
         }
+        last_width = width;
+        progress.set(iterations as u64, Some(Detail::Width(width)));
         // A sweep that changes nothing is a floating-point fixpoint: the bounds are final.
         if width <= 2.0 * eps || !changed {
             break;
         }
     }
+    progress.finish(iterations as u64, Some(Detail::Width(last_width)));
     let values: StateVec<f64> = lower
         .iter()
         .zip(&upper)

@@ -208,6 +208,9 @@ pub fn min_risk_scc<R: PerEntry + ?Sized>(
     }
 }
 
+/// Components solved between two progress reports.
+const PROGRESS_EVERY: usize = 1024;
+
 /// Solves V(s) = opt_{c ∈ choices(s)} Σ T·(Risk + γ·V) on `states` (min over the
 /// choices if `minimise`, else the single choice), bottom SCC first, Gauss–Seidel
 /// inside each. Successors outside `states` read NaN. Returns (values, error bound,
@@ -279,7 +282,11 @@ fn scc_gauss_seidel<I: Iterator<Item = ProdChoice>, R: PerEntry + ?Sized>(
     // Error bound per component: B = γ/(1−γ)·Δ + γ·(largest B of a component below).
     let mut cbound = vec![0f64; count as usize];
     let mut most = 0usize;
+    let progress = crate::progress::start(crate::progress::Task::Risk, Some(count as u64));
     for c in 0..count as usize {
+        if c.is_multiple_of(PROGRESS_EVERY) {
+            progress.set(c as u64, None);
+        }
         let ms = &members[cstart[c] as usize..cstart[c + 1] as usize];
         let mut below: f64 = 0.0;
         let mut self_loop = false;
@@ -326,6 +333,7 @@ fn scc_gauss_seidel<I: Iterator<Item = ProdChoice>, R: PerEntry + ?Sized>(
         cbound[c] = factor * delta + gamma * below;
         most = most.max(sweeps);
     }
+    progress.finish(count as u64, None);
     // A second, global bound from one Bellman step: |V − V*| ≤ |TV − V|/(1−γ); it is
     // the tighter one when rounding noise, not the stopping rule, limits a chain of
     // components.

@@ -76,7 +76,9 @@ pub(crate) fn sweep_nba(
     ks.sort_unstable();
     ks.dedup();
     let mut points = Vec::with_capacity(ks.len());
-    for &k in &ks {
+    let progress = crate::progress::start(crate::progress::Task::Sweep, Some(ks.len() as u64));
+    for (i, &k) in ks.iter().enumerate() {
+        progress.set(i as u64, Some(crate::progress::Detail::K(k)));
         let d = dkcba_at(smdp, nba, k)?;
         let a = analyse(smdp, &d, params);
         let init = a.product.initial;
@@ -89,6 +91,7 @@ pub(crate) fn sweep_nba(
             error: a.reach.error_bound(),
         });
     }
+    progress.finish(ks.len() as u64, None);
     let k_nonempty_winning = first_nonempty(&points);
     let k_converged = points.last().and_then(|last| {
         points
@@ -146,13 +149,32 @@ pub(crate) fn least_k_nonempty_winning(
     to: u32,
     kind: ProductKind,
 ) -> crate::Result<Option<u32>> {
-    if from > to || !winning_nonempty(smdp, nba, to, kind)? {
+    let progress = crate::progress::start(crate::progress::Task::Sweep, None);
+    let probes = std::cell::Cell::new(0u64);
+    let nonempty = |k: u32| {
+        progress.set(probes.get(), Some(crate::progress::Detail::K(k)));
+        probes.set(probes.get() + 1);
+        winning_nonempty(smdp, nba, k, kind)
+    };
+    let least = bisect(from, to, nonempty);
+    progress.finish(probes.get(), None);
+    least
+}
+
+/// The least `k` in `from..=to` with `holds(k)`, `holds` monotone, by bisection (`to`
+/// first).
+fn bisect(
+    from: u32,
+    to: u32,
+    mut holds: impl FnMut(u32) -> crate::Result<bool>,
+) -> crate::Result<Option<u32>> {
+    if from > to || !holds(to)? {
         return Ok(None);
     }
     let (mut lo, mut hi) = (from, to);
     while lo < hi {
         let mid = lo + (hi - lo) / 2;
-        if winning_nonempty(smdp, nba, mid, kind)? {
+        if holds(mid)? {
             hi = mid;
         } else {
             lo = mid + 1;

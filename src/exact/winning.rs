@@ -22,6 +22,9 @@ impl Winning {
     }
 }
 
+/// States removed from W between two progress reports (about).
+const PROGRESS_EVERY: u64 = 1 << 16;
+
 /// W and W_p by predecessor counting: a choice dies the first time one of its
 /// successors leaves W; a state leaves W when its last live choice dies.
 pub fn winning(p: &Product) -> Winning {
@@ -38,13 +41,20 @@ pub(crate) fn winning_with(p: &Product, pred: &Predecessors) -> Winning {
     in_w.insert_range(..);
     let mut dead = FixedBitSet::with_capacity(p.num_choices());
     let mut queue: Vec<ProdState> = Vec::new();
+    let progress = crate::progress::start(crate::progress::Task::Winning, None);
+    let (mut removed, mut report_at) = (0u64, PROGRESS_EVERY);
     for s in p.states() {
         if p.is_rejecting(s) || live[s] == 0 {
             in_w.set(s.index(), false);
             queue.push(s);
         }
     }
+    removed += queue.len() as u64;
     while let Some(t) = queue.pop() {
+        if removed >= report_at {
+            progress.set(removed, None);
+            report_at = removed + PROGRESS_EVERY;
+        }
         for &c in pred.of(t) {
             if dead.put(c.index()) {
                 continue;
@@ -54,9 +64,11 @@ pub(crate) fn winning_with(p: &Product, pred: &Predecessors) -> Winning {
             if live[s] == 0 && in_w.contains(s.index()) {
                 in_w.set(s.index(), false);
                 queue.push(s);
+                removed += 1;
             }
         }
     }
+    progress.finish(removed, None);
     let mut pairs = FixedBitSet::with_capacity(p.num_choices());
     for (c, &s) in owner.iter().enumerate() {
         if !dead.contains(c) && in_w.contains(s.index()) {

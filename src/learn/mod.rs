@@ -15,7 +15,6 @@ pub mod interval;
 pub mod pac;
 pub mod paper;
 pub mod plan;
-pub mod progress;
 pub mod region;
 pub mod settle;
 pub mod shared;
@@ -32,15 +31,6 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use region::Region;
 use space::Space;
-
-/// What a phase-1 learner reports after each episode.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Progress {
-    /// Episodes done.
-    pub episode: u32,
-    /// |W_p^k| over the usable states.
-    pub wp_size: u32,
-}
 
 /// The outcome of phase 1.
 pub struct Phase1 {
@@ -131,17 +121,19 @@ pub fn learn(
     aut: &Dkcba,
     usable: Option<&dyn Fn(u32, u32) -> bool>,
     cfg: &LearnConfig,
-    progress: &mut dyn FnMut(Progress),
 ) -> LearnResult {
     let mut space = Space::new(sim, aut);
     if let Some(f) = usable {
         space.restrict(f);
     }
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let progress =
+        crate::progress::start(crate::progress::Task::Learn, Some(u64::from(cfg.episodes)));
     let phase1 = match cfg.learner {
-        LearnerKind::Shared => shared::run(sim, &space, cfg, &mut rng, progress),
-        LearnerKind::Paper => paper::run(sim, &space, cfg, &mut rng, progress),
+        LearnerKind::Shared => shared::run(sim, &space, cfg, &mut rng, &progress),
+        LearnerKind::Paper => paper::run(sim, &space, cfg, &mut rng, &progress),
     };
+    drop(progress);
     let tr = transient::learn(sim, &space, &phase1, cfg, &mut rng);
     let pl = plan::plan(
         &space,
@@ -190,7 +182,7 @@ mod tests {
         let mut sim = ModelSimulator::new(m, seed ^ 0x5eed);
         let mut cfg = LearnConfig::new(kind);
         cfg.seed = seed;
-        let r = learn(&mut sim, &aut, None, &cfg, &mut |_| {});
+        let r = learn(&mut sim, &aut, None, &cfg);
         (r, wp)
     }
 

@@ -8,12 +8,13 @@
 //! posteriors (here: the exploration scores) are updated every ℓ episodes. The posterior
 //! is per product pair, as in the paper.
 
+use super::Phase1;
 use super::config::LearnConfig;
 use super::data::Observations;
 use super::explore::softmax_pick;
 use super::region::Region;
 use super::space::{IndexSet, Ps, Space};
-use super::{Phase1, Progress};
+use crate::progress::{Detail, Handle};
 use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
 use rand::RngExt;
@@ -87,7 +88,7 @@ pub fn run(
     space: &Space,
     cfg: &LearnConfig,
     rng: &mut ChaCha8Rng,
-    progress: &mut dyn FnMut(Progress),
+    progress: &Handle,
 ) -> Phase1 {
     let region = Region::new(space);
     let mut q = vec![0.0; space.num_pairs()];
@@ -201,10 +202,10 @@ pub fn run(
         }
         curve.push(st.region.wp_count);
         steps_at.push(transitions);
-        progress(Progress {
-            episode: episodes,
-            wp_size: st.region.wp_count,
-        });
+        progress.set(
+            u64::from(episodes),
+            Some(Detail::WpSize(u64::from(st.region.wp_count))),
+        );
     }
     st.obs.update_posteriors();
     Phase1 {

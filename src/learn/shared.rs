@@ -5,11 +5,12 @@
 //! maintained incrementally: a new successor can only remove pairs, and removals
 //! propagate backwards through the seen transitions.
 
+use super::Phase1;
 use super::config::LearnConfig;
 use super::data::Observations;
 use super::region::Region;
 use super::space::{Ps, Space};
-use super::{Phase1, Progress};
+use crate::progress::{Detail, Handle};
 use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
 use rand::RngExt;
@@ -206,7 +207,7 @@ pub fn run(
     space: &Space,
     cfg: &LearnConfig,
     rng: &mut ChaCha8Rng,
-    progress: &mut dyn FnMut(Progress),
+    progress: &Handle,
 ) -> Phase1 {
     let mut fx = Fixpoint::new(space);
     let mut obs = Observations::new(space.num_model_pairs(), cfg.t_prior, cfg.d_prior);
@@ -289,10 +290,10 @@ pub fn run(
         }
         curve.push(fx.region.wp_count);
         steps_at.push(transitions);
-        progress(Progress {
-            episode: episodes,
-            wp_size: fx.region.wp_count,
-        });
+        progress.set(
+            u64::from(episodes),
+            Some(Detail::WpSize(u64::from(fx.region.wp_count))),
+        );
     }
     obs.update_posteriors();
     Phase1 {

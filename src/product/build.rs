@@ -8,6 +8,7 @@
 use super::{ProdState, Product};
 use crate::automata::Letter;
 use crate::automata::dkcba::Dkcba;
+use crate::progress;
 use crate::smdp::{Smdp, StateId};
 
 /// The automaton letter of model state `s`: bit `i` set iff `aps[i]` is in its label.
@@ -237,9 +238,13 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
         }
     }
     let nf32 = nf as u32;
+    let progress = progress::start(progress::Task::Product, Some(ns as u64));
     chunks
         .into_par_iter()
         .for_each(|(s, ms, aq, cs, ca, cm, ss, st)| {
+            if s as usize % PROGRESS_EVERY == PROGRESS_EVERY - 1 {
+                progress.add(PROGRESS_EVERY as u64);
+            }
             let cr = m.choices(s);
             let nc = cr.len();
             let first_out = m.out_start[cr.start] as usize;
@@ -277,6 +282,7 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
             }
         }
     }
+    progress.finish(ns as u64, Some(size(n, total_succ)));
     let s0 = smdp.initial.0;
     Product {
         num_aut_states: nf32,
@@ -411,9 +417,14 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
     p.model_state.push(s0);
     p.aut_state.push(q0);
     let mut head = ProdState(0);
+    let progress = progress::start(progress::Task::Product, None);
     while head.index() < p.model_state.len() {
         let (s, q) = (p.model_state[head], p.aut_state[head]);
         head.0 += 1;
+        if head.index().is_multiple_of(PROGRESS_EVERY) {
+            let found = size(p.model_state.len(), p.succ_target.len());
+            progress.set(head.index() as u64, Some(found));
+        }
         let cr = m.choices(s);
         let adding = (m.out_start[cr.end] - m.out_start[cr.start]) as u64;
         if p.succ_target.len() as u64 + adding > limit {
@@ -443,10 +454,23 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
         }
         p.choice_start.push(p.choice_action.len() as u32);
     }
+    let found = size(p.model_state.len(), p.succ_target.len());
+    progress.finish(p.model_state.len() as u64, Some(found));
     p.succ_prob.shrink_to_fit();
     p.choice_action.shrink_to_fit();
     p.choice_model.shrink_to_fit();
     Ok(p)
+}
+
+/// Product states (or model states of the full product) between two progress reports.
+const PROGRESS_EVERY: usize = 4096;
+
+/// A product's size as progress reports it.
+fn size(states: usize, transitions: usize) -> progress::Detail {
+    progress::Detail::Size {
+        states: states as u64,
+        transitions: transitions as u64,
+    }
 }
 
 /// The product of `kind`.

@@ -43,7 +43,7 @@ pub fn running_example(say: &mut dyn FnMut(&str)) -> crate::Result<Vec<(String, 
     ));
     // 2. One learning run of the default learner.
     let cfg = compare::config(&p, LearnerKind::Shared, None);
-    let r = compare::learn_run(smdp, aut, &truth, &cfg, 1, 0, &mut |_| {});
+    let r = compare::learn_run(smdp, aut, &truth, &cfg, 1, 0);
     let m = compare::metrics::compare(smdp, &truth, &r, &cfg);
     say(&format!(
         "2. learn (shared): W_p^k = W_p after {} episodes ({} steps); phase 1 ran {} episodes; sat prob {:.6}; risk gap {:.3}%",
@@ -54,7 +54,7 @@ pub fn running_example(say: &mut dyn FnMut(&str)) -> crate::Result<Vec<(String, 
         100.0 * m.risk_gap
     ));
     // 3. Validation: the shared learner on the full product, the paper's on the reachable one.
-    let v = compare::validate(smdp, aut, truth, &cfg, 8, 1, &|| {});
+    let v = compare::validate(smdp, aut, truth, &cfg, 8, 1);
     let rep = Report::new(&smdp.name, LearnerKind::Shared, &v.truth, &v.runs, 1);
     say(&format!(
         "3. {}",
@@ -72,7 +72,7 @@ pub fn running_example(say: &mut dyn FnMut(&str)) -> crate::Result<Vec<(String, 
     }
     let truth_r = Analysis::of_kind(&p, ProductKind::Reachable);
     let cfg_p = compare::config(&p, LearnerKind::Paper, Some(12_000));
-    let vp = compare::validate(smdp, aut, truth_r, &cfg_p, 4, 1, &|| {});
+    let vp = compare::validate(smdp, aut, truth_r, &cfg_p, 4, 1);
     let rep_p = Report::new(&smdp.name, LearnerKind::Paper, &vp.truth, &vp.runs, 1);
     say(&format!(
         "4. {}",
