@@ -51,6 +51,7 @@ fn allowed(stage: &str) -> Vec<&'static str> {
 /// render).
 const CLI_MAY_USE: &[&str] = &[
     "Error",
+    "IoOp",
     "Result",
     "diag",
     "ltl::parse",

@@ -882,7 +882,8 @@ fn command_line_formula_errors() {
     }
 }
 
-/// Missing files and directories given as input files: exit 2, the path named, no stdout.
+/// Missing files and directories given as input files: exit 2, the path named (after the
+/// option that gave it, if any), no stdout.
 #[test]
 fn missing_files_and_directories() {
     let r = root();
@@ -897,9 +898,27 @@ fn missing_files_and_directories() {
     assert_read_error(
         &r,
         &["translate", "-F", "formulas/no_such.ltl"],
-        "formulas/no_such.ltl",
+        "-F formulas/no_such.ltl",
     );
-    assert_read_error(&r, &["translate", "-F", "formulas"], "formulas");
+    assert_read_error(&r, &["translate", "-F", "formulas"], "-F formulas");
+    assert_read_error(
+        &r,
+        &["crosscheck", "-F", "formulas/no_such.ltl"],
+        "-F formulas/no_such.ltl",
+    );
+    // An input file given to an option is named with the option.
+    for (cmd, option, file) in [
+        ("check", "--automaton", "no_such.hoa"),
+        ("check", "--phi-automaton", "no_such.hoa"),
+        ("evaluate", "--policy", "no_such.json"),
+        ("export", "--policy", "no_such.json"),
+    ] {
+        assert_read_error(
+            &r,
+            &[cmd, "models/robot5.toml", option, file],
+            &format!("{option} {file}"),
+        );
+    }
 }
 
 /// The files in `dir`, sorted.

@@ -52,7 +52,7 @@ pub(crate) struct Args {
 /// Runs `kobuchi crosscheck`; exit code 1 when a check failed or a pinned row broke.
 pub(crate) fn run_cli(args: Args) -> crate::Result<()> {
     let mut formulas = match &args.file {
-        Some(p) => formulas_of_file(p)?,
+        Some(p) => formulas_of_file(p).map_err(|e| e.for_option("-F"))?,
         None => Vec::new(),
     };
     formulas.extend(args.formula.iter().cloned());

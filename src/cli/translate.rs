@@ -88,6 +88,14 @@ pub fn run(args: Args) -> crate::Result<()> {
                 }
             }
             Ok(())
+        })
+        .map_err(|e| match e {
+            // The file itself could not be read (not a write of the results).
+            Error::Io {
+                op: crate::IoOp::Read,
+                ..
+            } => e.for_option("-F"),
+            e => e,
         })?,
         (true, None) => {
             return Err(Error::Input(

@@ -137,7 +137,8 @@ fn problem_model(
                 problem,
                 &a.product,
                 crate::policy::UndefinedPolicy::Error,
-            )?;
+            )
+            .map_err(|e| e.for_option("--policy"))?;
             (policy_chain(problem, &a, &pol, opts.all_initial), a)
         }
         None => product(problem, chain, opts.all_initial),
