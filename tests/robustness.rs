@@ -1169,8 +1169,9 @@ fn one_state(dwell: &str, risk: &str) -> String {
     )
 }
 
-/// Invalid UTF-8 in a model or formula file is bad input: exit 2 with the location of
-/// the first bad byte (it once was an I/O error, exit 1, without a location).
+/// Invalid UTF-8 in a model (TOML, PRISM, DRN) or formula file is bad input: exit 2 with
+/// the location of the first bad byte (it once was an I/O error, exit 1, without a
+/// location).
 #[test]
 fn invalid_utf8_model() {
     let o = run_on(
@@ -1180,6 +1181,27 @@ fn invalid_utf8_model() {
     );
     assert!(
         o.code == Some(2) && has_location(&o.stderr, "m.toml"),
+        "{}",
+        o.summary()
+    );
+    // The PRISM language and DRN readers locate it too (their lines cut and escaped).
+    let o = run_on(
+        "m.pm",
+        b"mdp\nmodule m\n  x : [0..1] init 0;\n  [] x=0 -> (x'=1);\xff\nendmodule\n",
+        &["check", "{}", "--spec", "F \"a\"", "-k", "1"],
+    );
+    assert!(
+        o.code == Some(2) && has_location(&o.stderr, "m.pm") && o.stderr.contains("m.pm:4:20:"),
+        "{}",
+        o.summary()
+    );
+    let o = run_on(
+        "m.drn",
+        b"@type: MDP\n@parameters\n\n@reward_models\n\n@nr_states\n1\n@nr_choices\n1\n@model\nstate 0 init \xff\n",
+        &["check", "{}", "--spec", "F \"a\"", "-k", "1"],
+    );
+    assert!(
+        o.code == Some(2) && o.stderr.contains("m.drn:11:14:"),
         "{}",
         o.summary()
     );

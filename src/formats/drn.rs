@@ -919,15 +919,15 @@ pub fn gunzip(name: &str, bytes: &[u8]) -> crate::Result<String> {
 }
 
 /// Reads a DRN file, gzipped when its name ends in `.gz` or its bytes start with
-/// gzip's magic number. The model is named after the file stem.
+/// gzip's magic number. The model is named after the file stem. Text that is not UTF-8
+/// is bad input located at its first invalid byte.
 pub fn read_drn_file(path: &Path) -> crate::Result<ExplicitModel> {
     let bytes = std::fs::read(path).map_err(|e| crate::Error::read(path, e))?;
     let name = path.display().to_string();
     let text = if bytes.starts_with(&[0x1f, 0x8b]) {
         gunzip(&name, &bytes)?
     } else {
-        String::from_utf8(bytes)
-            .map_err(|_| crate::Error::Input(format!("{name}: not UTF-8 text")))?
+        crate::smdp::parse::utf8_text(&name, &bytes)?.to_string()
     };
     let mut m = read_drn(&name, &text)?;
     m.name = model_name(path);

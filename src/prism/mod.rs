@@ -57,14 +57,13 @@ pub fn build_str(
 }
 
 /// Loads a PRISM file (`.prism`, `.pm`, `.nm`, `.sm`, `.ma`) with constant definitions.
+/// A file that is not UTF-8 is bad input, located at its first invalid byte (the
+/// echoed line cut and escaped, as for every reader).
 pub fn load(path: &Path, consts: &[(String, String)]) -> crate::Result<Built> {
-    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::read(path, e))?;
-    Ok(build_str(
-        &path.display().to_string(),
-        &text,
-        consts,
-        &BuildOptions::default(),
-    )?)
+    let bytes = std::fs::read(path).map_err(|e| crate::Error::read(path, e))?;
+    let name = path.display().to_string();
+    let text = crate::smdp::parse::utf8_text(&name, &bytes)?;
+    Ok(build_str(&name, text, consts, &BuildOptions::default())?)
 }
 
 /// Parses `--const N=2,K=4,p=0.5` into pairs.
