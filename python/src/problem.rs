@@ -565,7 +565,7 @@ impl Problem {
             let cfg = compare::config(&p, kind, episodes);
             let mut cfg = compare::with_pac(cfg, confidence, pmin, epsilon)?;
             cfg.bound = bound;
-            let (r, guarantee) = compare::learn_problem_certified(&p, &cfg, seed, &mut |_| {});
+            let (r, guarantee) = compare::learn_problem_certified(&p, &cfg, seed);
             let rep = kobuchi::report::learn::report(&p, kind, seed, &r)
                 .with_guarantee(guarantee, cfg.epsilon);
             Ok((rep.json(), rep.text()))
@@ -604,7 +604,7 @@ impl Problem {
         };
         let r = py.detach(move || -> kobuchi::Result<(String, String)> {
             use kobuchi::report::Render;
-            let v = kobuchi::compare::validation::run(&p, config, &|| {})?;
+            let v = kobuchi::compare::validation::run(&p, config)?;
             let rep = kobuchi::report::validate::report(&p, v);
             Ok((rep.json(), rep.text()))
         });
@@ -638,7 +638,7 @@ impl Problem {
         );
         let r = py.detach(move || -> kobuchi::Result<String> {
             use kobuchi::report::Render;
-            let outcome = kobuchi::compare::validation::run_with(&p, &a, &config, &|| {})?;
+            let outcome = kobuchi::compare::validation::run_with(&p, &a, &config)?;
             Ok(kobuchi::report::validate::outcome_report(&p, &a, outcome).json())
         });
         lift(py, r)
