@@ -186,6 +186,194 @@ impl<I, T> IntoIterator for IdVec<I, T> {
     }
 }
 
+/// The typed indices `start..end`, in order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct IdRange<I> {
+    start: usize,
+    end: usize,
+    _index: PhantomData<fn(I) -> I>,
+}
+
+impl<I: Idx> IdRange<I> {
+    /// The indices `start..end`.
+    #[inline]
+    pub fn new(start: I, end: I) -> Self {
+        IdRange {
+            start: start.index(),
+            end: end.index(),
+            _index: PhantomData,
+        }
+    }
+    /// The first index (whether or not the range is empty).
+    #[inline]
+    pub fn first(&self) -> I {
+        I::new(self.start)
+    }
+    /// The `k`-th index of the range (`k` below its length).
+    #[inline]
+    pub fn nth_index(&self, k: u32) -> I {
+        I::new(self.start + k as usize)
+    }
+}
+
+impl<I: Idx> Iterator for IdRange<I> {
+    type Item = I;
+    #[inline]
+    fn next(&mut self) -> Option<I> {
+        (self.start < self.end).then(|| {
+            self.start += 1;
+            I::new(self.start - 1)
+        })
+    }
+    #[inline]
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let n = self.end - self.start;
+        (n, Some(n))
+    }
+}
+
+impl<I: Idx> ExactSizeIterator for IdRange<I> {}
+
+/// The indices `0..n` of a typed index.
+pub fn indices<I: Idx>(n: usize) -> IdRange<I> {
+    IdRange::new(I::new(0), I::new(n))
+}
+
+/// CSR offsets indexed by a typed index: the positions of group `i` are `range(i)`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Offsets<I> {
+    start: Vec<u32>,
+    _index: PhantomData<fn(I) -> I>,
+}
+
+impl<I: Idx> Default for Offsets<I> {
+    fn default() -> Self {
+        Offsets::with_capacity(0)
+    }
+}
+
+impl<I: Idx> Offsets<I> {
+    /// No group yet, room for `n`.
+    pub fn with_capacity(n: usize) -> Self {
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        Offsets {
+            start,
+            _index: PhantomData,
+        }
+    }
+    /// Ends the next group at position `end` and returns its index.
+    #[inline]
+    pub fn close(&mut self, end: usize) -> I {
+        self.start.push(end as u32);
+        I::new(self.start.len() - 2)
+    }
+    /// The positions of group `i`.
+    #[inline]
+    pub fn range(&self, i: I) -> std::ops::Range<usize> {
+        let i = i.index();
+        self.start[i] as usize..self.start[i + 1] as usize
+    }
+    /// Number of groups.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+    /// Whether there is no group.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The group indices in order.
+    pub fn indices(&self) -> IdRange<I> {
+        indices(self.len())
+    }
+    /// The end of the last group (the number of positions).
+    pub fn range_end(&self) -> usize {
+        self.start.last().map_or(0, |&e| e as usize)
+    }
+    /// The offsets of the `n` groups with `count(i)` positions each, in order.
+    pub fn of_counts(counts: &[u32]) -> Self {
+        let mut o = Offsets::with_capacity(counts.len());
+        let mut end = 0u32;
+        for &c in counts {
+            end += c;
+            o.start.push(end);
+        }
+        o
+    }
+}
+
+/// Values grouped by a typed index in CSR form: the values of group `i` are `groups[i]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IdGroups<I, T> {
+    offsets: Offsets<I>,
+    values: Vec<T>,
+}
+
+impl<I: Idx, T> Default for IdGroups<I, T> {
+    fn default() -> Self {
+        IdGroups {
+            offsets: Offsets::default(),
+            values: Vec::new(),
+        }
+    }
+}
+
+impl<I: Idx, T> IdGroups<I, T> {
+    /// Appends a value to the group being built (the one [`Self::close`] ends).
+    #[inline]
+    pub fn push(&mut self, value: T) {
+        self.values.push(value);
+    }
+    /// Ends the group being built and returns its index.
+    pub fn close(&mut self) -> I {
+        self.offsets.close(self.values.len())
+    }
+    /// Number of groups.
+    pub fn len(&self) -> usize {
+        self.offsets.len()
+    }
+    /// Whether there is no group.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The group indices in order.
+    pub fn indices(&self) -> IdRange<I> {
+        self.offsets.indices()
+    }
+    /// The values of all groups, in group order.
+    pub fn values(&self) -> &[T] {
+        &self.values
+    }
+    /// The `n` groups of the (key, value) pairs that `pairs()` yields, each group's
+    /// values in the order yielded (a counting sort: `pairs` is called twice).
+    pub fn from_keyed<It: Iterator<Item = (I, T)>>(n: usize, pairs: impl Fn() -> It) -> Self
+    where
+        T: Copy + Default,
+    {
+        let mut counts: IdVec<I, u32> = IdVec::filled(0, n);
+        for (k, _) in pairs() {
+            counts[k] += 1;
+        }
+        let offsets = Offsets::of_counts(&counts);
+        let mut fill: IdVec<I, usize> = offsets.indices().map(|i| offsets.range(i).start).collect();
+        let mut values = vec![T::default(); offsets.range_end()];
+        for (k, v) in pairs() {
+            values[fill[k]] = v;
+            fill[k] += 1;
+        }
+        IdGroups { offsets, values }
+    }
+}
+
+impl<I: Idx, T> Index<I> for IdGroups<I, T> {
+    type Output = [T];
+    #[inline]
+    fn index(&self, i: I) -> &[T] {
+        &self.values[self.offsets.range(i)]
+    }
+}
+
 /// A set of typed indices over a bit set.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct IdSet<I> {
@@ -197,6 +385,12 @@ impl<I: Idx> IdSet<I> {
     /// The empty set over positions `0..n`.
     pub fn with_capacity(n: usize) -> Self {
         FixedBitSet::with_capacity(n).into()
+    }
+    /// The set of all positions `0..n`.
+    pub fn full(n: usize) -> Self {
+        let mut bits = FixedBitSet::with_capacity(n);
+        bits.insert_range(..);
+        bits.into()
     }
     /// Whether `i` is in the set.
     #[inline]
@@ -217,6 +411,10 @@ impl<I: Idx> IdSet<I> {
     #[inline]
     pub fn set(&mut self, i: I, member: bool) {
         self.bits.set(i.index(), member);
+    }
+    /// Removes the members of `other`.
+    pub fn difference_with(&mut self, other: &IdSet<I>) {
+        self.bits.difference_with(&other.bits);
     }
     /// The members in increasing order.
     pub fn iter(&self) -> impl Iterator<Item = I> + '_ {

@@ -41,8 +41,12 @@ fn handmade() -> Product {
 
 /// Per state, the (target, probability) entries of the chain.
 fn entries(c: &kobuchi::policy::InducedChain) -> Vec<Vec<(u32, f64)>> {
-    (0..c.num_states())
-        .map(|s| c.succ(s).map(|e| (c.target[e], c.prob[e])).collect())
+    (0..c.num_states() as u32)
+        .map(|s| {
+            c.succ(ProdState(s))
+                .map(|e| (c.target[e].0, c.prob[e]))
+                .collect()
+        })
         .collect()
 }
 
@@ -70,7 +74,7 @@ fn error_rule_fails_at_a_reachable_undefined_state_only() {
     )
     .unwrap();
     assert_eq!(entries(&c), vec![vec![(0, 0.5), (2, 0.5)], vec![], vec![]]);
-    assert_eq!(c.stopped.ones().collect::<Vec<_>>(), vec![1, 2]);
+    assert_eq!(c.stopped.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
 }
 
 #[test]
@@ -84,7 +88,7 @@ fn absorbing_rule_stops_the_run() {
     )
     .unwrap();
     assert_eq!(entries(&c), vec![vec![(1, 1.0)], vec![], vec![]]);
-    assert_eq!(c.stopped.ones().collect::<Vec<_>>(), vec![1, 2]);
+    assert_eq!(c.stopped.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
     assert_eq!(c.policy.get(1), None);
     // Followed, the rejecting state is still undefined, so stopped.
     let f = chain(
@@ -94,7 +98,7 @@ fn absorbing_rule_stops_the_run() {
         Rejecting::Follow,
     )
     .unwrap();
-    assert_eq!(f.stopped.ones().collect::<Vec<_>>(), vec![1, 2]);
+    assert_eq!(f.stopped.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
 }
 
 #[test]
@@ -111,10 +115,10 @@ fn uniform_rule_takes_every_choice_with_equal_probability() {
             vec![]
         ]
     );
-    assert_eq!(c.stopped.ones().collect::<Vec<_>>(), vec![2]);
+    assert_eq!(c.stopped.iter().map(|s| s.0).collect::<Vec<_>>(), vec![2]);
     let f = chain(&p, &none, UndefinedPolicy::Uniform, Rejecting::Follow).unwrap();
     assert_eq!(entries(&f)[2], vec![(2, 1.0)]);
-    assert!(f.stopped.is_clear());
+    assert!((f.stopped.count() == 0));
 }
 
 #[test]
@@ -131,9 +135,9 @@ fn first_choice_rule_and_followed_rejecting_states() {
         entries(&c),
         vec![vec![(0, 0.5), (2, 0.5)], vec![(0, 1.0)], vec![(2, 1.0)]]
     );
-    assert!(c.stopped.is_clear());
-    assert_eq!(c.reachable_from(&[0]), vec![0, 2]);
-    assert_eq!(c.reachable_from(&[1]), vec![0, 1, 2]);
+    assert!((c.stopped.count() == 0));
+    assert_eq!(c.reachable_from(&[ProdState(0)]), [0, 2].map(ProdState));
+    assert_eq!(c.reachable_from(&[ProdState(1)]), [0, 1, 2].map(ProdState));
 }
 
 fn close(a: f64, b: f64, tol: f64) -> bool {

@@ -5,7 +5,7 @@
 use super::report::IndCurve;
 use crate::learn::LearnResult;
 use crate::smdp::sim::{ModelSimulator, Simulator};
-use crate::smdp::{Smdp, StateId};
+use crate::smdp::Smdp;
 use plotters::prelude::*;
 
 pub(super) fn failed<E: std::fmt::Display>(e: E) -> crate::Error {
@@ -175,13 +175,13 @@ pub(crate) fn sample_path(
 ) -> Vec<(u32, u32)> {
     let mut sim = ModelSimulator::new(smdp.clone(), seed);
     let (mut s, mut q) = res.space.split(res.space.initial);
-    sim.reset(StateId(s));
+    sim.reset(s);
     let mut path = Vec::new();
     for _ in 0..steps {
-        let Some(a) = res.action(s, q) else { break };
-        path.push((s, a.0));
+        let Some(a) = res.action(s.0, q) else { break };
+        path.push((s.0, a.0));
         let (s2, _) = sim.step(a);
-        let next = res.space.succ(q, s2.0);
+        let next = res.space.succ(q, s2);
         (s, q) = res.space.split(next);
     }
     path

@@ -7,7 +7,8 @@
 use super::analysis::Analysis;
 use crate::policy::graph::PolicyGraph;
 use crate::policy::{InducedChain, ProductPolicy, Rejecting, UndefinedPolicy};
-use crate::product::{ProdChoice, ProdState, Product};
+use crate::ids::IdGroups;
+use crate::product::{ProdChoice, ProdState, Product, StateSet, StateVec};
 use fixedbitset::FixedBitSet;
 
 /// Sweep cap of the iterations (the result still carries its bound).
@@ -15,56 +16,30 @@ pub(crate) const MAX_SWEEPS: usize = 1_000_000;
 /// Local losses below this are rounding noise, not a suboptimal action.
 pub(crate) const LOSS_TOLERANCE: f64 = 1e-9;
 
-/// The reverse adjacency of a chain: predecessor lists with the entry's probability.
-struct Reverse {
-    start: Vec<u32>,
-    target: Vec<u32>,
-    prob: Vec<f64>,
-}
+/// The reverse adjacency of a chain: per state its predecessors with the entry's
+/// probability (in increasing predecessor order).
+type Reverse = IdGroups<ProdState, (ProdState, f64)>;
 
-impl Reverse {
-    fn of(chain: &InducedChain) -> Reverse {
-        let n = chain.num_states();
-        let mut start = vec![0u32; n + 1];
-        for &t in &chain.target {
-            start[t as usize + 1] += 1;
-        }
-        for i in 0..n {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut target = vec![0u32; chain.target.len()];
-        let mut prob = vec![0.0; chain.target.len()];
-        for s in 0..n {
-            for e in chain.succ(s) {
-                let t = chain.target[e] as usize;
-                target[fill[t] as usize] = s as u32;
-                prob[fill[t] as usize] = chain.prob[e];
-                fill[t] += 1;
-            }
-        }
-        Reverse {
-            start,
-            target,
-            prob,
-        }
-    }
-    fn succ(&self, s: usize) -> std::ops::Range<usize> {
-        self.start[s] as usize..self.start[s + 1] as usize
-    }
+fn reverse(p: &Product, chain: &InducedChain) -> Reverse {
+    IdGroups::from_keyed(chain.num_states(), || {
+        p.states().flat_map(move |s| {
+            chain
+                .succ(s)
+                .map(move |e| (chain.target[e], (s, chain.prob[e])))
+        })
+    })
 }
 
 /// States that can reach `from` in `rev` (reverse chain), `from` included.
-fn backward(rev: &Reverse, from: &FixedBitSet) -> (FixedBitSet, Vec<u32>) {
+fn backward(rev: &Reverse, from: &StateSet) -> (StateSet, Vec<ProdState>) {
     let mut seen = from.clone();
-    let mut order: Vec<u32> = from.ones().map(|s| s as u32).collect();
+    let mut order: Vec<ProdState> = from.iter().collect();
     let mut head = 0;
     while head < order.len() {
-        let t = order[head] as usize;
+        let t = order[head];
         head += 1;
-        for e in rev.succ(t) {
-            let s = rev.target[e];
-            if !seen.put(s as usize) {
+        for &(s, _) in &rev[t] {
+            if !seen.put(s) {
                 order.push(s);
             }
         }
@@ -142,38 +117,36 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
     let mut bad = chain.stopped.clone();
     for s in p.states() {
         if p.is_rejecting(s) {
-            bad.insert(s.index());
+            bad.insert(s);
         }
     }
-    let rev = Reverse::of(chain);
+    let rev = reverse(p, chain);
     let (reach_bad, _) = backward(&rev, &bad);
-    let mut safe = FixedBitSet::with_capacity(n);
-    safe.insert_range(..);
+    let mut safe = StateSet::full(n);
     safe.difference_with(&reach_bad);
     // States that reach a safe state, failing ones left out (they stay at 0).
     let (_, order) = backward(&rev, &safe);
-    let mut lower = vec![0.0; n];
-    let mut upper = vec![0.0; n];
-    for s in safe.ones() {
+    let mut lower = StateVec::filled(0.0, n);
+    let mut upper = StateVec::filled(0.0, n);
+    for s in safe.iter() {
         lower[s] = 1.0;
         upper[s] = 1.0;
     }
-    let rest: Vec<u32> = order
+    let rest: Vec<ProdState> = order
         .into_iter()
-        .filter(|&s| !safe.contains(s as usize) && !bad.contains(s as usize))
+        .filter(|&s| !safe.contains(s) && !bad.contains(s))
         .collect();
     for &s in &rest {
-        upper[s as usize] = 1.0;
+        upper[s] = 1.0;
     }
     let mut iterations = 0;
     while !rest.is_empty() && iterations < MAX_SWEEPS {
         iterations += 1;
         let (mut width, mut changed): (f64, bool) = (0.0, false);
         for &s in &rest {
-            let s = s as usize;
             let (mut lo, mut up) = (0.0, 0.0);
             for e in chain.succ(s) {
-                let t = chain.target[e] as usize;
+                let t = chain.target[e];
                 lo += chain.prob[e] * lower[t];
                 up += chain.prob[e] * upper[t];
             }
@@ -207,7 +180,7 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
     // The risk is defined where the run never stops.
     let mut defined = FixedBitSet::with_capacity(n);
     defined.insert_range(..);
-    defined.difference_with(&chain.stopped);
+    defined.difference_with(chain.stopped.bits());
     shrink_closed(&mut defined, &rev);
     let (risk, risk_error) = policy_risk(a, pol, &defined, gamma_r, a.params.eps_eval_risk);
 
@@ -235,8 +208,8 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
     let visits = expected_visits(p, chain, &rev, &safe, &bad);
     Evaluation {
         sat,
-        sat_lower: lower,
-        sat_upper: upper,
+        sat_lower: lower.into_raw(),
+        sat_upper: upper.into_raw(),
         sat_iterations: iterations,
         stays_in_w: stays,
         risk,
@@ -249,16 +222,12 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
 
 /// Removes from `set` every state with a chain successor outside it, to the fixpoint.
 fn shrink_closed(set: &mut FixedBitSet, rev: &Reverse) {
-    let n = set.len();
-    let mut dropped: Vec<u32> = (0..n as u32)
-        .filter(|&s| !set.contains(s as usize))
-        .collect();
+    let mut dropped: Vec<ProdState> = rev.indices().filter(|&s| !set.contains(s.index())).collect();
     while let Some(t) = dropped.pop() {
-        for e in rev.succ(t as usize) {
-            let s = rev.target[e] as usize;
-            if set.contains(s) {
-                set.set(s, false);
-                dropped.push(s as u32);
+        for &(s, _) in &rev[t] {
+            if set.contains(s.index()) {
+                set.set(s.index(), false);
+                dropped.push(s);
             }
         }
     }
@@ -323,16 +292,16 @@ fn expected_visits(
     p: &Product,
     chain: &InducedChain,
     rev: &Reverse,
-    safe: &FixedBitSet,
-    bad: &FixedBitSet,
+    safe: &StateSet,
+    bad: &StateSet,
 ) -> Vec<f64> {
     let n = p.num_states();
-    let mut y = vec![0.0; n];
-    let init = p.initial.index();
+    let mut y = StateVec::filled(0.0, n);
+    let init = p.initial;
     if safe.contains(init) {
-        return y;
+        return y.into_raw();
     }
-    let mut seen = FixedBitSet::with_capacity(n);
+    let mut seen = StateSet::with_capacity(n);
     let mut order = vec![init];
     seen.insert(init);
     let mut head = 0;
@@ -343,7 +312,7 @@ fn expected_visits(
             continue;
         }
         for e in chain.succ(s) {
-            let t = chain.target[e] as usize;
+            let t = chain.target[e];
             if !safe.contains(t) && !seen.put(t) {
                 order.push(t);
             }
@@ -354,10 +323,9 @@ fn expected_visits(
         let mut scale: f64 = 1.0;
         for &s in &order {
             let mut x = if s == init { 1.0 } else { 0.0 };
-            for e in rev.succ(s) {
-                let u = rev.target[e] as usize;
+            for &(u, prob) in &rev[s] {
                 if !safe.contains(u) && !bad.contains(u) {
-                    x += y[u] * rev.prob[e];
+                    x += y[u] * prob;
                 }
             }
             delta = delta.max((x - y[s]).abs());
@@ -368,7 +336,7 @@ fn expected_visits(
             break;
         }
     }
-    y
+    y.into_raw()
 }
 
 /// The most probable finite path under `pol` from the initial state into Acc⊗: the

@@ -316,17 +316,13 @@ pub fn induced(
         crate::policy::Rejecting::Follow,
     )
     .expect("the first-choice rule never fails");
-    let roots: Vec<u32> = match start {
-        Start::Initial => vec![p.initial.0],
-        Start::All => (0..n as u32).collect(),
+    let roots: Vec<ProdState> = match start {
+        Start::Initial => vec![p.initial],
+        Start::All => p.states().collect(),
     };
-    let keep: Vec<ProdState> = chain
-        .reachable_from(&roots)
-        .into_iter()
-        .map(ProdState)
-        .collect();
+    let keep: Vec<ProdState> = chain.reachable_from(&roots);
     let pick = |s: ProdState| ProdChoice(chain.policy.entries(s.index())[0].0);
-    let index_of = |s: u32| keep.binary_search(&ProdState(s)).expect("kept") as u32;
+    let index_of = |s: ProdState| keep.binary_search(&s).expect("kept") as u32;
     let header = vec![
         format!(
             "Markov chain induced by the policy on the product of the SMDP '{}' with det(B,K)",

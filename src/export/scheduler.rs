@@ -60,12 +60,12 @@ pub fn induced_randomised(
     let n = p.num_states();
     let chain = crate::policy::chain(p, pol, UndefinedPolicy::Absorbing, Rejecting::Stop)
         .expect("the absorbing rule never fails");
-    let roots: Vec<u32> = match start {
-        Start::Initial => vec![p.initial.0],
-        Start::All => (0..n as u32).collect(),
+    let roots: Vec<ProdState> = match start {
+        Start::Initial => vec![p.initial],
+        Start::All => p.states().collect(),
     };
     let keep = chain.reachable_from(&roots);
-    let index_of = |s: u32| keep.binary_search(&s).expect("kept") as u32;
+    let index_of = |s: ProdState| keep.binary_search(&s).expect("kept") as u32;
     let (variables, mvalues) = product_variables(smdp, p);
     let nv = variables.len() - 1;
     let actions = action_names(&smdp.actions);
@@ -89,7 +89,7 @@ pub fn induced_randomised(
             smdp,
             p,
             win,
-            &keep.iter().map(|&s| ProdState(s)).collect::<Vec<_>>(),
+            &keep,
         ),
         valuations: Some(Valuations {
             variables: variables.iter().map(|v| v.name.clone()).collect(),
@@ -104,8 +104,8 @@ pub fn induced_randomised(
     let mut per_choice: Vec<Vec<f64>> = vec![Vec::with_capacity(keep.len()); rewards.len()];
     let mut values = Vec::with_capacity(keep.len());
     for &s in &keep {
-        let ms = p.model_state[ProdState(s)] as usize;
-        let q = p.aut_state[ProdState(s)];
+        let ms = p.model_state[s] as usize;
+        let q = p.aut_state[s];
         let mut row: Vec<Value> = mvalues[ms * nv..(ms + 1) * nv]
             .iter()
             .map(|x| Value::Int(*x))
@@ -113,16 +113,16 @@ pub fn induced_randomised(
         row.push(Value::Int(q as i64));
         values.push(row);
         m.state_names.push(format!("{} q={}", smdp.states[ms], q));
-        let first_action = p.choice_action[p.choices(ProdState(s)).first()].0;
-        if chain.stopped.contains(s as usize) {
+        let first_action = p.choice_action[p.choices(s).first()].0;
+        if chain.stopped.contains(s) {
             m.entry_target.push(index_of(s));
             m.entry_value.push(1.0);
             for r in &mut per_choice {
                 r.push(0.0);
             }
         } else {
-            let d = chain.policy.entries(s as usize);
-            for e in chain.succ(s as usize) {
+            let d = chain.policy.entries(s.index());
+            for e in chain.succ(s) {
                 m.entry_target.push(index_of(chain.target[e]));
                 m.entry_value.push(chain.prob[e]);
             }

@@ -25,13 +25,14 @@ pub mod transient;
 pub use config::{LearnConfig, LearnerKind, ProductKind};
 
 use crate::automata::dkcba::Dkcba;
-use crate::smdp::ActionId;
+use crate::ids::IdVec;
+use crate::smdp::{ActionId, StateId};
 use crate::smdp::sim::Simulator;
 use data::Observations;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use region::Region;
-use space::Space;
+use space::{ModelPair, PairKey, Ps, Space};
 
 /// What a phase-1 learner reports after each episode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -47,7 +48,7 @@ pub struct Phase1 {
     /// W^∞ and W_p^∞.
     pub region: Region,
     /// The data kept, with its posteriors.
-    pub obs: Observations,
+    pub obs: Observations<PairKey>,
     /// Whether `obs` is keyed by model pair (shared) or product pair (paper).
     pub per_model_pair: bool,
     /// |W_p^k| for k = 0, 1, ..., episodes.
@@ -67,9 +68,9 @@ pub struct LearnResult {
     /// Phase 1.
     pub phase1: Phase1,
     /// π̃*(s⊗) per product state index of `space` (None on Acc⊗ and unusable states).
-    pub policy: Vec<Option<ActionId>>,
+    pub policy: IdVec<Ps, Option<ActionId>>,
     /// Ṽ of phase 2 on W^∞ (NaN elsewhere).
-    pub risk_value: Vec<f64>,
+    pub risk_value: IdVec<Ps, f64>,
     /// Simulated steps of π_tr's Q-learning.
     pub tr_transitions: u64,
     /// π_tr's learned Q (per product pair of `space`) and update counts.
@@ -83,13 +84,13 @@ impl LearnResult {
     }
     /// Whether (s, q) is in the learned W^∞.
     pub fn in_w(&self, s: u32, q: u32) -> bool {
-        self.phase1.region.alive_state(self.space.ps(s, q))
+        self.phase1.region.alive_state(self.space.ps(StateId(s), q))
     }
     /// The model pair of action `a` at model state `s`.
-    fn model_pair(&self, s: u32, a: ActionId) -> Option<u32> {
+    fn model_pair(&self, s: u32, a: ActionId) -> Option<ModelPair> {
         self.space
-            .model_pairs(s)
-            .find(|&mp| self.space.mp_action[mp as usize] == a)
+            .model_pairs(StateId(s))
+            .find(|&mp| self.space.mp_action[mp] == a)
     }
     /// Whether ((s, q), a) is in the learned W_p^∞.
     pub fn in_wp(&self, s: u32, q: u32, a: ActionId) -> bool {
@@ -98,25 +99,24 @@ impl LearnResult {
     }
     /// π̃*((s, q)).
     pub fn action(&self, s: u32, q: u32) -> Option<ActionId> {
-        self.policy[self.space.ps(s, q) as usize]
+        self.policy[self.space.ps(StateId(s), q)]
     }
-    fn key(&self, s: u32, q: u32, a: ActionId) -> Option<u32> {
+    fn key(&self, s: u32, q: u32, a: ActionId) -> Option<PairKey> {
         let mp = self.model_pair(s, a)?;
-        Some(if self.phase1.per_model_pair {
-            mp
-        } else {
-            self.space.pp(mp, q)
-        })
+        Some(self.space.key(self.phase1.per_model_pair, mp, q))
     }
     /// T̃(·|(s, q), a) over the successors seen (model states).
     pub fn t_tilde(&self, s: u32, q: u32, a: ActionId) -> Vec<(u32, f64)> {
         self.key(s, q, a)
             .map_or_else(Vec::new, |k| self.phase1.obs.t_tilde(k))
+            .into_iter()
+            .map(|(t, p)| (t.0, p))
+            .collect()
     }
     /// The mean of D̃(·|(s, q), a, s2), if (s2) was seen.
     pub fn dwell_mean(&self, s: u32, q: u32, a: ActionId, s2: u32) -> Option<f64> {
         let k = self.key(s, q, a)?;
-        self.phase1.obs.d_tilde(k, s2).map(|d| d.mean())
+        self.phase1.obs.d_tilde(k, StateId(s2)).map(|d| d.mean())
     }
     /// Total simulated steps.
     pub fn transitions(&self) -> u64 {
@@ -151,18 +151,17 @@ pub fn learn(
         cfg.risk,
         cfg.gamma_r,
     );
-    let mut policy = vec![None; space.num_states()];
-    for ps in space.allowed.ones() {
-        let ps = ps as u32;
+    let mut policy = IdVec::filled(None, space.num_states());
+    for ps in space.allowed.iter() {
         if space.rejecting(ps) {
             continue;
         }
         let mp = if phase1.region.alive_state(ps) {
-            pl.choice[ps as usize]
+            pl.choice[ps]
         } else {
             Some(transient::policy(&space, &tr, ps))
         };
-        policy[ps as usize] = mp.map(|m| space.mp_action[m as usize]);
+        policy[ps] = mp.map(|m| space.mp_action[m]);
     }
     LearnResult {
         space,
@@ -196,8 +195,10 @@ mod tests {
 
     fn same_wp(r: &LearnResult, wp: &[Vec<bool>]) -> bool {
         let nq = r.space.nq;
-        wp.iter().enumerate().all(|(mp, row)| {
-            (0..nq).all(|q| row[q as usize] == r.phase1.region.alive_pair(r.space.pp(mp as u32, q)))
+        r.space.all_model_pairs().zip(wp).all(|(mp, row)| {
+            (0..nq)
+                .zip(row)
+                .all(|(q, &want)| want == r.phase1.region.alive_pair(r.space.pp(mp, q)))
         })
     }
 

@@ -17,7 +17,9 @@ use super::LearnResult;
 use super::config::LearnConfig;
 use super::interval::{Bounds, reach_bounds};
 use super::settle::{Counts, free_index, free_mdp, free_states};
-use super::space::Ps;
+use super::space::{ModelPair, Ps};
+use crate::ids::IdVec;
+use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
 use serde::Serialize;
 
@@ -251,24 +253,23 @@ pub fn certify(
     let d_pair_d = delta / 4.0 / m_pairs;
     let mut counts = Counts::of_phase1(space, &res.phase1);
     // The pairs W_p^k relies on: model pairs alive at a usable state.
-    let mut relied = vec![false; space.num_model_pairs()];
-    for ps in space.allowed.ones() {
-        let ps = ps as Ps;
+    let mut relied: IdVec<ModelPair, bool> = IdVec::filled(false, space.num_model_pairs());
+    for ps in space.allowed.iter() {
         if !region.alive_state(ps) {
             continue;
         }
         let (s, q) = space.split(ps);
         for mp in space.model_pairs(s) {
             if region.alive_pair(space.pp(mp, q)) {
-                relied[mp as usize] = true;
+                relied[mp] = true;
             }
         }
     }
     let n_support = cfg.pmin.map(|p| support_samples(p, d_pair_s));
     let mut steps = 0u64;
     if let Some(n) = n_support {
-        for mp in 0..space.num_model_pairs() as u32 {
-            if relied[mp as usize] {
+        for mp in space.all_model_pairs() {
+            if relied[mp] {
                 steps += counts.top_up(sim, space, mp, n);
             }
         }
@@ -304,8 +305,9 @@ pub fn certify(
             Some(_) => None,
         };
         if let Some(stop) = stop {
-            let used: Vec<u32> = (0..space.num_model_pairs() as u32)
-                .filter(|&mp| relied[mp as usize] || cert_pairs.contains(&mp))
+            let used: Vec<ModelPair> = space
+                .all_model_pairs()
+                .filter(|&mp| relied[mp] || cert_pairs.contains(&mp))
                 .collect();
             let min_used = used.iter().map(|&mp| counts.samples(mp)).min().unwrap_or(0);
             let pmin_used = cfg.pmin.unwrap_or_else(|| implied_pmin(min_used, d_pair_s));
@@ -357,8 +359,7 @@ pub fn certify(
 fn closed(res: &LearnResult, counts: &Counts) -> bool {
     let space = &res.space;
     let region = &res.phase1.region;
-    space.allowed.ones().all(|ps| {
-        let ps = ps as Ps;
+    space.allowed.iter().all(|ps| {
         let (s, q) = space.split(ps);
         !region.alive_state(ps)
             || space.model_pairs(s).all(|mp| {
@@ -375,17 +376,31 @@ fn closed(res: &LearnResult, counts: &Counts) -> bool {
 fn pair_intervals(
     res: &LearnResult,
     counts: &Counts,
-    mp: u32,
+    mp: ModelPair,
     cfg: &LearnConfig,
     d_pair_v: f64,
     shrink: f64,
 ) -> PairIntervals {
     PairIntervals {
-        state: res.space.mp_state[mp as usize],
-        action: res.space.mp_action[mp as usize].0,
+        state: res.space.mp_state[mp].0,
+        action: res.space.mp_action[mp].0,
         samples: counts.samples(mp),
-        succ: counts.intervals(mp, cfg.bound, d_pair_v, cfg.pmin.unwrap_or(0.0), shrink),
+        succ: succ_intervals(counts, mp, cfg, d_pair_v, shrink)
+            .into_iter()
+            .map(|(t, lo, hi)| (t.0, lo, hi))
+            .collect(),
     }
+}
+
+/// The (shrunk) intervals of the successors of model pair `mp`, lower ends raised to p_min.
+fn succ_intervals(
+    counts: &Counts,
+    mp: ModelPair,
+    cfg: &LearnConfig,
+    d_pair_v: f64,
+    shrink: f64,
+) -> Vec<(StateId, f64, f64)> {
+    counts.intervals(mp, cfg.bound, d_pair_v, cfg.pmin.unwrap_or(0.0), shrink)
 }
 
 /// The bounds on Pr(φ) of the learned policy and on Pr_max at the initial state, and
@@ -397,7 +412,7 @@ fn bounds(
     cfg: &LearnConfig,
     d_pair_v: f64,
     shrink: f64,
-) -> (Vec<u32>, Interval, Interval) {
+) -> (Vec<ModelPair>, Interval, Interval) {
     let space = &res.space;
     let region = &res.phase1.region;
     let whole = Interval { lo: 1.0, hi: 1.0 };
@@ -411,7 +426,7 @@ fn bounds(
         let iv = Interval { lo: v, hi: v };
         return (Vec::new(), if v == 1.0 { whole } else { iv }, iv);
     }
-    let mut pairs: Vec<u32> = free
+    let mut pairs: Vec<ModelPair> = free
         .iter()
         .flat_map(|&ps| space.model_pairs(space.split(ps).0))
         .collect();
@@ -422,8 +437,8 @@ fn bounds(
             space,
             region,
             free,
-            |ps, mp| !policy_only || Some(space.mp_action[mp as usize]) == res.policy[ps as usize],
-            |mp| pair_intervals(res, counts, mp, cfg, d_pair_v, shrink).succ,
+            |ps, mp| !policy_only || Some(space.mp_action[mp]) == res.policy[ps],
+            |mp| succ_intervals(counts, mp, cfg, d_pair_v, shrink),
             |_| true,
         )
         .mdp
@@ -462,8 +477,7 @@ fn risk_bounds(
     let region = &res.phase1.region;
     let w: Vec<Ps> = space
         .allowed
-        .ones()
-        .map(|p| p as Ps)
+        .iter()
         .filter(|&p| region.alive_state(p))
         .collect();
     if w.is_empty() {
@@ -474,26 +488,25 @@ fn risk_bounds(
     let risk_of = |mean: f64| cfg.risk.apply(&Dwell::Exponential { mean });
     // Per model pair (computed once, shared by its automaton states): the successors
     // with their probability and risk bounds.
-    let mut per_pair: std::collections::HashMap<u32, Vec<CostEdge>> =
+    let mut per_pair: std::collections::HashMap<ModelPair, Vec<CostEdge>> =
         std::collections::HashMap::new();
     let mut succ: Vec<Vec<CostEdge>> = Vec::with_capacity(w.len() + 1);
     for &ps in &w {
         let (s, q) = space.split(ps);
-        let mp = res.policy[ps as usize].and_then(|a| {
+        let mp = res.policy[ps].and_then(|a| {
             space
                 .model_pairs(s)
-                .find(|&mp| space.mp_action[mp as usize] == a)
+                .find(|&mp| space.mp_action[mp] == a)
         });
         let Some(mp) = mp else {
             succ.push(Vec::new());
             continue;
         };
         let bounds = per_pair.entry(mp).or_insert_with(|| {
-            let iv = pair_intervals(res, counts, mp, cfg, d_pair_v, shrink);
+            let iv = succ_intervals(counts, mp, cfg, d_pair_v, shrink);
             let l = counts.succs(mp);
             let m = l.len().max(1) as f64;
-            iv.succ
-                .iter()
+            iv.iter()
                 .zip(l)
                 .map(|(&(t, lo, hi), &(_, k, sum))| {
                     let kf = f64::from(k);
@@ -503,7 +516,7 @@ fn risk_bounds(
                     let (mlo, mhi) = (est - shrink * (est - mlo), est + shrink * (mhi - est));
                     // `target` holds the model state here; the product state below.
                     CostEdge {
-                        target: t,
+                        target: t.0,
                         lo,
                         hi,
                         cost_lo: risk_of(mlo),
@@ -516,7 +529,7 @@ fn risk_bounds(
             bounds
                 .iter()
                 .map(|e| CostEdge {
-                    target: index(space.succ(q, e.target)),
+                    target: index(space.succ(q, StateId(e.target))),
                     ..*e
                 })
                 .collect(),
@@ -530,7 +543,7 @@ fn risk_bounds(
         .enumerate()
         .map(|(i, &ps)| {
             let (s, q) = space.split(ps);
-            (s, q, lo[i], hi[i])
+            (s.0, q, lo[i], hi[i])
         })
         .collect();
     Some(RiskCert {

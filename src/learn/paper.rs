@@ -12,9 +12,9 @@ use super::config::LearnConfig;
 use super::data::Observations;
 use super::explore::softmax_pick;
 use super::region::Region;
-use super::space::{IndexSet, Ps, Space};
+use super::space::{IndexSet, PairKey, ProdPair, Ps, Space};
+use crate::ids::IdVec;
 use super::{Phase1, Progress};
-use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -22,48 +22,48 @@ use rand_chacha::ChaCha8Rng;
 struct State<'a> {
     space: &'a Space,
     region: Region,
-    q: Vec<f64>,
-    obs: Observations,
+    q: IdVec<ProdPair, f64>,
+    obs: Observations<PairKey>,
     /// Per product state, the product pairs that have it as a seen successor.
-    rev: Vec<Vec<u32>>,
+    rev: IdVec<Ps, Vec<ProdPair>>,
     /// Per product state, the number of (alive pair, seen successor outside W^k).
-    bnd: Vec<u32>,
-    boundary: IndexSet,
-    alive: IndexSet,
+    bnd: IdVec<Ps, u32>,
+    boundary: IndexSet<Ps>,
+    alive: IndexSet<Ps>,
     /// Per product state, alive pairs never tried.
-    untried: Vec<u32>,
+    untried: IdVec<Ps, u32>,
     /// Usable states of W^k with an alive pair never tried.
-    fresh: IndexSet,
+    fresh: IndexSet<Ps>,
 }
 
 impl State<'_> {
     fn usable(&self, ps: Ps) -> bool {
-        self.space.allowed.contains(ps as usize) && self.region.alive_state(ps)
+        self.space.allowed.contains(ps) && self.region.alive_state(ps)
     }
-    fn kill(&mut self, pp: u32) {
+    fn kill(&mut self, pp: ProdPair) {
         let sp = self.space;
         let ps = sp.pair_state(pp);
         let (_, q) = sp.split(ps);
         let out = self
             .obs
-            .succs(pp)
+            .succs(pp.into())
             .iter()
             .filter(|s| !self.region.alive_state(sp.succ(q, s.target)))
             .count() as u32;
-        self.bnd[ps as usize] -= out;
-        if self.bnd[ps as usize] == 0 {
+        self.bnd[ps] -= out;
+        if self.bnd[ps] == 0 {
             self.boundary.remove(ps);
         }
-        self.obs.clear(pp);
+        self.obs.clear(pp.into());
         if self.region.kill(sp, pp) {
             self.alive.remove(ps);
             self.fresh.remove(ps);
             self.boundary.remove(ps);
-            for i in 0..self.rev[ps as usize].len() {
-                let p = self.rev[ps as usize][i];
+            for i in 0..self.rev[ps].len() {
+                let p = self.rev[ps][i];
                 if self.region.alive_pair(p) {
                     let pred = sp.pair_state(p);
-                    self.bnd[pred as usize] += 1;
+                    self.bnd[pred] += 1;
                     if self.usable(pred) {
                         self.boundary.insert(pred);
                     }
@@ -72,8 +72,8 @@ impl State<'_> {
         }
     }
     /// Σ over seen successors outside W^k of T̃(s'|s,a).
-    fn mass_out(&self, pp: u32, q: u32) -> f64 {
-        let t = self.obs.t_tilde(pp);
+    fn mass_out(&self, pp: ProdPair, q: u32) -> f64 {
+        let t = self.obs.t_tilde(pp.into());
         t.iter()
             .filter(|(s2, _)| !self.region.alive_state(self.space.succ(q, *s2)))
             .map(|(_, p)| p)
@@ -90,14 +90,14 @@ pub fn run(
     progress: &mut dyn FnMut(Progress),
 ) -> Phase1 {
     let region = Region::new(space);
-    let mut q = vec![0.0; space.num_pairs()];
-    for pp in region.dead.ones() {
+    let mut q = IdVec::filled(0.0, space.num_pairs());
+    for pp in region.dead.iter() {
         q[pp] = -1.0;
     }
     let mut alive = IndexSet::new(space.num_states());
-    for ps in space.allowed.ones() {
-        if region.alive_state(ps as Ps) {
-            alive.insert(ps as Ps);
+    for ps in space.allowed.iter() {
+        if region.alive_state(ps) {
+            alive.insert(ps);
         }
     }
     let mut fresh = IndexSet::new(space.num_states());
@@ -110,8 +110,8 @@ pub fn run(
         region,
         q,
         obs: Observations::new(space.num_pairs(), cfg.t_prior, cfg.d_prior),
-        rev: vec![Vec::new(); space.num_states()],
-        bnd: vec![0; space.num_states()],
+        rev: IdVec::filled(Vec::new(), space.num_states()),
+        bnd: IdVec::filled(0, space.num_states()),
         boundary: IndexSet::new(space.num_states()),
         alive,
         untried,
@@ -134,8 +134,8 @@ pub fn run(
             break;
         }
         let mut cur = pool.items()[rng.random_range(0..pool.len())];
-        sim.reset(StateId(space.split(cur).0));
-        let mut last: Option<(u32, Ps)> = None;
+        sim.reset(space.split(cur).0);
+        let mut last: Option<(ProdPair, Ps)> = None;
         for _ in 0..cfg.max_steps {
             let (s, qa) = space.split(cur);
             let on_boundary = st.boundary.contains(cur);
@@ -148,7 +148,7 @@ pub fn run(
                     scores.push(if on_boundary {
                         st.mass_out(pp, qa)
                     } else {
-                        st.obs.score(pp)
+                        st.obs.score(pp.into())
                     });
                 }
             }
@@ -159,19 +159,19 @@ pub fn run(
             };
             let pp = acts[softmax_pick(&scores, beta, rng)];
             let (mp, _) = space.split_pair(pp);
-            let (s2, tau) = sim.step(space.mp_action[mp as usize]);
+            let (s2, tau) = sim.step(space.mp_action[mp]);
             transitions += 1;
-            let next = space.succ(qa, s2.0);
-            if st.obs.total(pp) == 0 {
-                st.untried[cur as usize] -= 1;
-                if st.untried[cur as usize] == 0 {
+            let next = space.succ(qa, s2);
+            if st.obs.total(pp.into()) == 0 {
+                st.untried[cur] -= 1;
+                if st.untried[cur] == 0 {
                     st.fresh.remove(cur);
                 }
             }
-            if st.obs.record(pp, s2.0, tau) {
-                st.rev[next as usize].push(pp);
+            if st.obs.record(pp.into(), s2, tau) {
+                st.rev[next].push(pp);
                 if !st.region.alive_state(next) {
-                    st.bnd[cur as usize] += 1;
+                    st.bnd[cur] += 1;
                 }
             }
             if !st.region.alive_state(next) {
@@ -187,9 +187,9 @@ pub fn run(
             let (s2, q2) = space.split(next);
             let max_next = space
                 .model_pairs(s2)
-                .map(|mp| st.q[space.pp(mp, q2) as usize])
+                .map(|mp| st.q[space.pp(mp, q2)])
                 .fold(f64::NEG_INFINITY, f64::max);
-            let qi = &mut st.q[pp as usize];
+            let qi = &mut st.q[pp];
             *qi = (1.0 - cfg.alpha_q) * *qi + cfg.alpha_q * (r + max_next);
             if *qi < 0.0 {
                 st.kill(pp);

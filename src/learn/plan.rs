@@ -7,18 +7,28 @@
 
 use super::data::Observations;
 use super::region::Region;
-use super::space::{Ps, Space};
+use super::space::{ModelPair, PairKey, Ps, Space};
+use crate::ids::{IdGroups, IdVec, id_type};
 use crate::smdp::RiskMeasure;
 
 /// π̃_win and Ṽ on W^∞ (per product state; `None`/NaN elsewhere).
 pub struct Plan {
     /// The model pair chosen per product state in W^∞.
-    pub choice: Vec<Option<u32>>,
+    pub choice: IdVec<Ps, Option<ModelPair>>,
     /// Ṽ per product state.
-    pub value: Vec<f64>,
+    pub value: IdVec<Ps, f64>,
     /// Sweeps until convergence.
     pub sweeps: u32,
 }
+
+id_type!(
+    /// A row of the planning CSR: one state of `states`.
+    StateRow
+);
+id_type!(
+    /// A pair of the planning CSR.
+    PlanPair
+);
 
 struct Edge {
     next: Ps,
@@ -30,7 +40,7 @@ struct Edge {
 pub fn plan(
     space: &Space,
     region: &Region,
-    obs: &Observations,
+    obs: &Observations<PairKey>,
     per_model_pair: bool,
     risk: RiskMeasure,
     gamma_r: f64,
@@ -38,23 +48,20 @@ pub fn plan(
     let n = space.num_states();
     let states: Vec<Ps> = space
         .allowed
-        .ones()
-        .map(|p| p as Ps)
+        .iter()
         .filter(|&p| region.alive_state(p))
         .collect();
     // CSR: per state its alive sampled pairs, per pair its edges.
-    let mut pair_start = vec![0u32];
-    let mut pair_mp: Vec<u32> = Vec::new();
-    let mut edge_start = vec![0u32];
-    let mut edges: Vec<Edge> = Vec::new();
+    let mut pairs: IdGroups<StateRow, (ModelPair, PlanPair)> = IdGroups::default();
+    let mut edges: IdGroups<PlanPair, Edge> = IdGroups::default();
     for &ps in &states {
         let (s, q) = space.split(ps);
-        let alive: Vec<u32> = space
+        let alive: Vec<ModelPair> = space
             .model_pairs(s)
             .filter(|&mp| region.alive_pair(space.pp(mp, q)))
             .collect();
-        let key = |mp: u32| if per_model_pair { mp } else { space.pp(mp, q) };
-        let sampled: Vec<u32> = alive
+        let key = |mp: ModelPair| space.key(per_model_pair, mp, q);
+        let sampled: Vec<ModelPair> = alive
             .iter()
             .copied()
             .filter(|&mp| obs.total(key(mp)) > 0)
@@ -70,44 +77,43 @@ pub fn plan(
                     risk: r,
                 });
             }
-            pair_mp.push(mp);
-            edge_start.push(edges.len() as u32);
+            let pair = edges.close();
+            pairs.push((mp, pair));
         }
-        pair_start.push(pair_mp.len() as u32);
+        pairs.close();
     }
-    let mut value = vec![f64::NAN; n];
+    let mut value = IdVec::filled(f64::NAN, n);
     for &ps in &states {
-        value[ps as usize] = 0.0;
+        value[ps] = 0.0;
     }
-    let v_of = |value: &[f64], p: Ps| {
-        let v = value[p as usize];
+    let v_of = |value: &IdVec<Ps, f64>, p: Ps| {
+        let v = value[p];
         if v.is_nan() { 0.0 } else { v }
     };
     let mut sweeps = 0;
-    let mut choice = vec![None; n];
+    let mut choice = IdVec::filled(None, n);
     loop {
         sweeps += 1;
         let mut delta: f64 = 0.0;
         let mut scale: f64 = 0.0;
-        for (i, &ps) in states.iter().enumerate() {
+        for (i, &ps) in pairs.indices().zip(&states) {
             let mut best = f64::INFINITY;
             let mut arg = None;
-            for j in pair_start[i]..pair_start[i + 1] {
-                let j = j as usize;
-                let qv: f64 = edges[edge_start[j] as usize..edge_start[j + 1] as usize]
+            for &(mp, j) in &pairs[i] {
+                let qv: f64 = edges[j]
                     .iter()
                     .map(|e| e.prob * (e.risk + gamma_r * v_of(&value, e.next)))
                     .sum();
                 if qv < best {
                     best = qv;
-                    arg = Some(pair_mp[j]);
+                    arg = Some(mp);
                 }
             }
             let best = if best.is_finite() { best } else { 0.0 };
-            delta = delta.max((best - value[ps as usize]).abs());
+            delta = delta.max((best - value[ps]).abs());
             scale = scale.max(best.abs());
-            value[ps as usize] = best;
-            choice[ps as usize] = arg;
+            value[ps] = best;
+            choice[ps] = arg;
         }
         if delta <= 1e-12 * scale.max(1.0) || sweeps >= 100_000 {
             break;

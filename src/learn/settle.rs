@@ -25,7 +25,8 @@ use super::Phase1;
 use super::config::LearnConfig;
 use super::interval::{self, BoundKind, IEdge, IntervalMdp};
 use super::region::Region;
-use super::space::{Ps, Space};
+use super::space::{ModelPair, Ps, Space};
+use crate::ids::{IdSet, IdVec};
 use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
 use rand_chacha::ChaCha8Rng;
@@ -42,9 +43,9 @@ const SAME_VALUE: f64 = 1e-9;
 #[derive(Clone, Debug)]
 pub struct Counts {
     /// (successor, count, Σ dwell time).
-    pub succ: Vec<Vec<(u32, u32, f64)>>,
+    pub succ: IdVec<ModelPair, Vec<(StateId, u32, f64)>>,
     /// Samples per model pair.
-    pub total: Vec<u32>,
+    pub total: IdVec<ModelPair, u32>,
 }
 
 impl Counts {
@@ -52,30 +53,30 @@ impl Counts {
     pub fn of_phase1(space: &Space, phase1: &Phase1) -> Counts {
         let nm = space.num_model_pairs();
         let mut c = Counts {
-            succ: vec![Vec::new(); nm],
-            total: vec![0; nm],
+            succ: IdVec::filled(Vec::new(), nm),
+            total: IdVec::filled(0, nm),
         };
         if phase1.per_model_pair {
-            for mp in 0..nm as u32 {
-                for sc in phase1.obs.succs(mp) {
-                    c.succ[mp as usize].push((sc.target, sc.count, sc.dwell.sum));
+            for mp in space.all_model_pairs() {
+                for sc in phase1.obs.succs(mp.into()) {
+                    c.succ[mp].push((sc.target, sc.count, sc.dwell.sum));
                 }
-                c.total[mp as usize] = phase1.obs.total(mp);
+                c.total[mp] = phase1.obs.total(mp.into());
             }
         }
         c
     }
     /// The seen successors of `mp`: (model state, count, Σ dwell time).
-    pub fn succs(&self, mp: u32) -> &[(u32, u32, f64)] {
-        &self.succ[mp as usize]
+    pub fn succs(&self, mp: ModelPair) -> &[(StateId, u32, f64)] {
+        &self.succ[mp]
     }
     /// The samples of `mp`.
-    pub fn samples(&self, mp: u32) -> u32 {
-        self.total[mp as usize]
+    pub fn samples(&self, mp: ModelPair) -> u32 {
+        self.total[mp]
     }
     /// Records one observation (mp, s', τ).
-    pub fn add(&mut self, mp: u32, t: u32, tau: f64) {
-        let l = &mut self.succ[mp as usize];
+    pub fn add(&mut self, mp: ModelPair, t: StateId, tau: f64) {
+        let l = &mut self.succ[mp];
         match l.binary_search_by_key(&t, |x| x.0) {
             Ok(i) => {
                 l[i].1 += 1;
@@ -83,17 +84,23 @@ impl Counts {
             }
             Err(i) => l.insert(i, (t, 1, tau)),
         }
-        self.total[mp as usize] += 1;
+        self.total[mp] += 1;
     }
     /// Samples model pair `mp` from its state until it has `target` observations (a
     /// generative simulator: reset, one step); returns the steps spent.
-    pub fn top_up(&mut self, sim: &mut impl Simulator, space: &Space, mp: u32, target: u32) -> u64 {
-        let (s, a) = (space.mp_state[mp as usize], space.mp_action[mp as usize]);
+    pub fn top_up(
+        &mut self,
+        sim: &mut impl Simulator,
+        space: &Space,
+        mp: ModelPair,
+        target: u32,
+    ) -> u64 {
+        let (s, a) = (space.mp_state[mp], space.mp_action[mp]);
         let mut steps = 0;
         while self.samples(mp) < target {
-            sim.reset(StateId(s));
+            sim.reset(s);
             let (s2, tau) = sim.step(a);
-            self.add(mp, s2.0, tau);
+            self.add(mp, s2, tau);
             steps += 1;
         }
         steps
@@ -104,12 +111,12 @@ impl Counts {
     /// and with lower ends raised to `floor`: (model state, lo, hi).
     pub fn intervals(
         &self,
-        mp: u32,
+        mp: ModelPair,
         kind: BoundKind,
         d_pair: f64,
         floor: f64,
         shrink: f64,
-    ) -> Vec<(u32, f64, f64)> {
+    ) -> Vec<(StateId, f64, f64)> {
         let (l, n) = (self.succs(mp), self.samples(mp));
         let level = d_pair / l.len().max(1) as f64;
         l.iter()
@@ -126,9 +133,9 @@ impl Counts {
 /// Product states outside W^∞ and Acc⊗ reachable from the initial one through the
 /// successors in `counts` (any action), sorted.
 pub fn free_states(space: &Space, region: &Region, counts: &Counts) -> Vec<Ps> {
-    let mut seen = fixedbitset::FixedBitSet::with_capacity(space.num_states());
+    let mut seen = IdSet::with_capacity(space.num_states());
     let mut stack = vec![space.initial];
-    seen.insert(space.initial as usize);
+    seen.insert(space.initial);
     let mut out = Vec::new();
     while let Some(ps) = stack.pop() {
         if space.rejecting(ps) || region.alive_state(ps) {
@@ -139,7 +146,7 @@ pub fn free_states(space: &Space, region: &Region, counts: &Counts) -> Vec<Ps> {
         for mp in space.model_pairs(s) {
             for &(t, _, _) in counts.succs(mp) {
                 let next = space.succ(q, t);
-                if !seen.put(next as usize) {
+                if !seen.put(next) {
                     stack.push(next);
                 }
             }
@@ -155,7 +162,7 @@ pub struct FreeMdp {
     /// The interval MDP.
     pub mdp: IntervalMdp,
     /// Per interval-MDP pair, its model pair.
-    pub pair_mp: Vec<u32>,
+    pub pair_mp: Vec<ModelPair>,
 }
 
 /// The index of product state `ps` in a [`FreeMdp`] over `free`.
@@ -176,16 +183,17 @@ pub fn free_mdp(
     space: &Space,
     region: &Region,
     free: &[Ps],
-    keep: impl Fn(Ps, u32) -> bool,
-    iv: impl Fn(u32) -> Vec<(u32, f64, f64)>,
-    trusted: impl Fn(u32) -> bool,
+    keep: impl Fn(Ps, ModelPair) -> bool,
+    iv: impl Fn(ModelPair) -> Vec<(StateId, f64, f64)>,
+    trusted: impl Fn(ModelPair) -> bool,
 ) -> FreeMdp {
     let mut mdp = IntervalMdp::default();
     let mut pair_mp = Vec::new();
-    let mut cache: std::collections::HashMap<u32, Vec<(u32, f64, f64)>> = Default::default();
+    let mut cache: std::collections::HashMap<ModelPair, Vec<(StateId, f64, f64)>> =
+        Default::default();
     for &ps in free {
         let (s, q) = space.split(ps);
-        let mps: Vec<u32> = space.model_pairs(s).filter(|&mp| keep(ps, mp)).collect();
+        let mps: Vec<ModelPair> = space.model_pairs(s).filter(|&mp| keep(ps, mp)).collect();
         let pairs: Vec<Vec<IEdge>> = mps
             .iter()
             .map(|&mp| {
@@ -407,11 +415,11 @@ pub fn settle(
                     .map(|&i| {
                         let (s, q) = space.split(free[i]);
                         Unsettled {
-                            state: s,
+                            state: s.0,
                             aut: q,
                             actions: v.open[i]
                                 .iter()
-                                .map(|&p| space.mp_action[f.pair_mp[p] as usize].0)
+                                .map(|&p| space.mp_action[f.pair_mp[p]].0)
                                 .collect(),
                             lo: v.lo[i],
                             hi: v.hi[i],
@@ -422,7 +430,7 @@ pub fn settle(
         }
         target = next;
         let decide = reach_open(&f, &v, &unsettled, nfree);
-        let mut wanted: Vec<u32> = (0..nfree)
+        let mut wanted: Vec<ModelPair> = (0..nfree)
             .filter(|&i| decide[i])
             .flat_map(|i| v.open[i].iter().map(|&p| f.pair_mp[p]))
             .filter(|&mp| counts.succs(mp).len() > 1)

@@ -8,7 +8,8 @@
 use super::config::LearnConfig;
 use super::data::Observations;
 use super::region::Region;
-use super::space::{Ps, Space};
+use super::space::{ModelPair, PairKey, ProdPair, Ps, Space};
+use crate::ids::{IdVec, indices};
 use super::{Phase1, Progress};
 use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
@@ -19,31 +20,31 @@ struct Fixpoint<'a> {
     space: &'a Space,
     region: Region,
     /// Per model state s', the model pairs that have s' as a seen successor.
-    rev: Vec<Vec<u32>>,
+    rev: IdVec<StateId, Vec<ModelPair>>,
     work: Vec<Ps>,
     /// Per model pair, its alive product pairs at usable states.
-    live: Vec<u32>,
+    live: IdVec<ModelPair, u32>,
 }
 
 impl Fixpoint<'_> {
     /// Removes the alive pair `p` from W_p^k, keeping `live` current; true if its state
     /// thereby left W^k.
-    fn kill_one(&mut self, p: u32) -> bool {
+    fn kill_one(&mut self, p: ProdPair) -> bool {
         let ps = self.space.pair_state(p);
-        if self.region.alive_pair(p) && self.space.allowed.contains(ps as usize) {
-            self.live[self.space.split_pair(p).0 as usize] -= 1;
+        if self.region.alive_pair(p) && self.space.allowed.contains(ps) {
+            self.live[self.space.split_pair(p).0] -= 1;
         }
         self.region.kill(self.space, p)
     }
     /// Kills `pp` and everything that depends on it.
-    fn kill(&mut self, pp: u32) {
+    fn kill(&mut self, pp: ProdPair) {
         if self.kill_one(pp) {
             self.work.push(self.space.pair_state(pp));
         }
         while let Some(dead) = self.work.pop() {
             let (s2, q2) = self.space.split(dead);
-            for i in 0..self.rev[s2 as usize].len() {
-                let mp = self.rev[s2 as usize][i];
+            for i in 0..self.rev[s2].len() {
+                let mp = self.rev[s2][i];
                 for &q in self.space.pre(s2, q2) {
                     let p = self.space.pp(mp, q);
                     if self.region.alive_pair(p) && self.kill_one(p) {
@@ -55,8 +56,8 @@ impl Fixpoint<'_> {
     }
     /// A new seen successor s2 of model pair `mp`: every product pair (mp, q) whose
     /// successor (s2, δ(q, L(s2))) is outside W^k leaves W_p^k.
-    fn add_edge(&mut self, mp: u32, s2: u32) {
-        self.rev[s2 as usize].push(mp);
+    fn add_edge(&mut self, mp: ModelPair, s2: StateId) {
+        self.rev[s2].push(mp);
         for q in 0..self.space.nq {
             let p = self.space.pp(mp, q);
             if self.region.alive_pair(p) && !self.region.alive_state(self.space.succ(q, s2)) {
@@ -67,12 +68,13 @@ impl Fixpoint<'_> {
     /// A fixpoint on `space` with nothing seen yet (W_p^0 = every non-rejecting pair).
     fn new(space: &Space) -> Fixpoint<'_> {
         let region = Region::new(space);
-        let live = (0..space.num_model_pairs() as u32)
+        let live = space
+            .all_model_pairs()
             .map(|mp| {
-                let s = space.mp_state[mp as usize];
+                let s = space.mp_state[mp];
                 (0..space.nq)
                     .filter(|&q| {
-                        space.allowed.contains(space.ps(s, q) as usize)
+                        space.allowed.contains(space.ps(s, q))
                             && region.alive_pair(space.pp(mp, q))
                     })
                     .count() as u32
@@ -81,42 +83,46 @@ impl Fixpoint<'_> {
         Fixpoint {
             space,
             region,
-            rev: vec![Vec::new(); space.ns as usize],
+            rev: IdVec::filled(Vec::new(), space.ns as usize),
             work: Vec::new(),
             live,
         }
     }
     /// Model-state distances (in seen transitions) to the nearest model state with a
     /// live model pair of at most `thr` observations (u32::MAX: none reachable).
-    fn needy_distances(&self, obs: &Observations, thr: u32, dist: &mut Vec<u32>) {
+    fn needy_distances(&self, obs: &Observations<PairKey>, thr: u32, dist: &mut Distances) {
         let space = self.space;
-        dist.clear();
-        dist.resize(space.ns as usize, u32::MAX);
+        dist.raw_mut().clear();
+        dist.raw_mut().resize(space.ns as usize, u32::MAX);
         let mut queue = std::collections::VecDeque::new();
-        for s in 0..space.ns {
+        for s in indices::<StateId>(space.ns as usize) {
             if space
                 .model_pairs(s)
-                .any(|mp| self.live[mp as usize] > 0 && obs.total(mp) <= thr)
+                .any(|mp| self.live[mp] > 0 && obs.total(mp.into()) <= thr)
             {
-                dist[s as usize] = 0;
+                dist[s] = 0;
                 queue.push_back(s);
             }
         }
         while let Some(s2) = queue.pop_front() {
-            let d = dist[s2 as usize] + 1;
-            for &mp in &self.rev[s2 as usize] {
-                let s = space.mp_state[mp as usize] as usize;
+            let d = dist[s2] + 1;
+            for &mp in &self.rev[s2] {
+                let s = space.mp_state[mp];
                 if dist[s] == u32::MAX {
                     dist[s] = d;
-                    queue.push_back(s as u32);
+                    queue.push_back(s);
                 }
             }
         }
     }
 }
 
+/// Per model state, the number of seen steps to a model state with a needy pair.
+type Distances = IdVec<StateId, u32>;
+
 /// A live model pair counts as still uncertain ("needy") while it has at most this many
 /// observations more than the least observed one.
+
 const NEEDY_SLACK: u32 = 0;
 
 /// An episode ends after this many steps without a needy pair or a way towards one (a fresh start
@@ -142,36 +148,37 @@ enum Step {
 #[allow(clippy::too_many_arguments)]
 fn choose(
     fx: &Fixpoint<'_>,
-    obs: &Observations,
-    dist: &mut Vec<u32>,
-    s: u32,
+    obs: &Observations<PairKey>,
+    dist: &mut Distances,
+    s: StateId,
     q: u32,
     thr: u32,
     rng: &mut ChaCha8Rng,
-    acts: &mut Vec<u32>,
-) -> Option<(u32, Step)> {
+    acts: &mut Vec<ModelPair>,
+) -> Option<(ModelPair, Step)> {
     let space = fx.space;
-    let alive = |mp: u32| fx.region.alive_pair(space.pp(mp, q));
+    let alive = |mp: ModelPair| fx.region.alive_pair(space.pp(mp, q));
+    let total = |mp: ModelPair| obs.total(mp.into());
     let least = space
         .model_pairs(s)
         .filter(|&mp| alive(mp))
-        .map(|mp| obs.total(mp))
+        .map(total)
         .min()?;
     acts.clear();
     if least <= thr {
         acts.extend(
             space
                 .model_pairs(s)
-                .filter(|&mp| alive(mp) && obs.total(mp) == least),
+                .filter(|&mp| alive(mp) && total(mp) == least),
         );
     } else {
-        if dist[s as usize] == 0 {
+        if dist[s] == 0 {
             fx.needy_distances(obs, thr, dist);
         }
-        let reach = |mp: u32| {
-            obs.succs(mp)
+        let reach = |mp: ModelPair| {
+            obs.succs(mp.into())
                 .iter()
-                .map(|x| dist[x.target as usize])
+                .map(|x| dist[x.target])
                 .min()
                 .unwrap_or(u32::MAX)
         };
@@ -180,13 +187,13 @@ fn choose(
             .filter(|&mp| alive(mp))
             .map(reach)
             .min()?;
-        if best == u32::MAX || best >= dist[s as usize] {
+        if best == u32::MAX || best >= dist[s] {
             // No seen way closer (the needy pair may be dead at this automaton state):
             // the least observed alive pair.
             acts.extend(
                 space
                     .model_pairs(s)
-                    .filter(|&mp| alive(mp) && obs.total(mp) == least),
+                    .filter(|&mp| alive(mp) && total(mp) == least),
             );
             return Some((acts[rng.random_range(0..acts.len())], Step::Stuck));
         }
@@ -209,14 +216,14 @@ pub fn run(
     progress: &mut dyn FnMut(Progress),
 ) -> Phase1 {
     let mut fx = Fixpoint::new(space);
-    let mut obs = Observations::new(space.num_model_pairs(), cfg.t_prior, cfg.d_prior);
+    let mut obs = Observations::<PairKey>::new(space.num_model_pairs(), cfg.t_prior, cfg.d_prior);
     let mut curve = vec![fx.region.wp_count];
     let mut steps_at = vec![0u64];
     let mut transitions = 0u64;
     let mut episodes = 0u32;
-    let mut cands: Vec<u32> = Vec::new();
-    let mut acts: Vec<u32> = Vec::new();
-    let mut dist: Vec<u32> = Vec::new();
+    let mut cands: Vec<ModelPair> = Vec::new();
+    let mut acts: Vec<ModelPair> = Vec::new();
+    let mut dist = Distances::default();
     // The stopping rule: samples every pair W_p^k relies on needs (issue 12's support
     // threshold with a confidence and p_min, else `min_pair_samples`).
     let need = super::pac::phase1_samples(cfg, space.num_model_pairs());
@@ -225,11 +232,11 @@ pub fn run(
         // is `min_pair_samples` (or nothing is live).
         cands.clear();
         let mut fewest = u32::MAX;
-        for mp in 0..space.num_model_pairs() as u32 {
-            if fx.live[mp as usize] == 0 {
+        for mp in space.all_model_pairs() {
+            if fx.live[mp] == 0 {
                 continue;
             }
-            let n = obs.total(mp);
+            let n = obs.total(mp.into());
             if n < fewest {
                 fewest = n;
                 cands.clear();
@@ -243,17 +250,17 @@ pub fn run(
         }
         // Start at one of them, at a usable automaton state where it is alive.
         let first = cands[rng.random_range(0..cands.len())];
-        let s0 = space.mp_state[first as usize];
-        acts.clear();
-        acts.extend((0..space.nq).filter(|&q| {
-            space.allowed.contains(space.ps(s0, q) as usize)
-                && fx.region.alive_pair(space.pp(first, q))
-        }));
-        let mut cur = space.ps(s0, acts[rng.random_range(0..acts.len())]);
+        let s0 = space.mp_state[first];
+        let starts: Vec<u32> = (0..space.nq)
+            .filter(|&q| {
+                space.allowed.contains(space.ps(s0, q)) && fx.region.alive_pair(space.pp(first, q))
+            })
+            .collect();
+        let mut cur = space.ps(s0, starts[rng.random_range(0..starts.len())]);
         let mut forced = Some(first);
         let thr = fewest + NEEDY_SLACK;
         fx.needy_distances(&obs, thr, &mut dist);
-        sim.reset(StateId(s0));
+        sim.reset(s0);
         let mut idle = 0;
         for _ in 0..cfg.max_steps {
             let (s, q) = space.split(cur);
@@ -272,12 +279,12 @@ pub fn run(
                     _ => break,
                 },
             };
-            let (s2, tau) = sim.step(space.mp_action[mp as usize]);
+            let (s2, tau) = sim.step(space.mp_action[mp]);
             transitions += 1;
-            if obs.record(mp, s2.0, tau) {
-                fx.add_edge(mp, s2.0);
+            if obs.record(mp.into(), s2, tau) {
+                fx.add_edge(mp, s2);
             }
-            let next = space.succ(q, s2.0);
+            let next = space.succ(q, s2);
             if !fx.region.alive_state(next) {
                 break;
             }
@@ -338,14 +345,14 @@ mod tests {
             let sim = ModelSimulator::new(m.clone(), 0);
             let space = Space::new(&sim, &aut);
             let mut fx = Fixpoint::new(&space);
-            let mut edges: Vec<(u32, usize, usize)> = Vec::new();
-            let mut mp = 0u32;
+            let mut edges: Vec<(ModelPair, usize, usize)> = Vec::new();
+            let mut mp = ModelPair(0);
             for (s, cs) in m.choices.iter().enumerate() {
                 for (ci, c) in cs.iter().enumerate() {
                     for oi in 0..c.outcomes.len() {
                         edges.push((mp, s, ci * 8 + oi));
                     }
-                    mp += 1;
+                    mp.0 += 1;
                 }
             }
             edges.shuffle(&mut rng);
@@ -358,15 +365,15 @@ mod tests {
             for &(mp, s, code) in &edges {
                 let (ci, oi) = (code / 8, code % 8);
                 let o = m.choices[s][ci].outcomes[oi].clone();
-                let t = o.target.0;
+                let t = o.target;
                 seen.choices[s][ci].outcomes.push(o);
                 fx.add_edge(mp, t);
                 let want = exact_wp(&seen, &aut);
-                for (p, row) in want.iter().enumerate() {
+                for (p, row) in space.all_model_pairs().zip(&want) {
                     let mut alive = 0;
-                    for q in 0..space.nq {
-                        let got = fx.region.alive_pair(space.pp(p as u32, q));
-                        prop_assert_eq!(got, row[q as usize], "pair {} q {}", p, q);
+                    for (q, &expected) in (0..space.nq).zip(row) {
+                        let got = fx.region.alive_pair(space.pp(p, q));
+                        prop_assert_eq!(got, expected, "pair {} q {}", p, q);
                         alive += got as u32;
                     }
                     prop_assert_eq!(fx.live[p], alive);

@@ -5,12 +5,41 @@
 
 use crate::automata::AutState;
 use crate::automata::dkcba::Dkcba;
+use crate::ids::{IdGroups, IdRange, IdSet, IdVec, Idx, id_type, indices};
 use crate::smdp::sim::Simulator;
 use crate::smdp::{ActionId, StateId};
-use fixedbitset::FixedBitSet;
 
-/// Product state index `s·|F| + q`.
-pub type Ps = u32;
+id_type!(
+    /// A product state `s·|F| + q` of a [`Space`].
+    Ps
+);
+id_type!(
+    /// A model pair (s, a) of a [`Space`], numbered in CSR order.
+    ModelPair
+);
+id_type!(
+    /// A product pair `mp·|F| + q` of a [`Space`].
+    ProdPair
+);
+id_type!(
+    /// The key of an observation: a model pair for the shared learner, a product pair
+    /// for the paper's.
+    PairKey
+);
+
+impl From<ModelPair> for PairKey {
+    #[inline]
+    fn from(mp: ModelPair) -> PairKey {
+        PairKey(mp.0)
+    }
+}
+
+impl From<ProdPair> for PairKey {
+    #[inline]
+    fn from(pp: ProdPair) -> PairKey {
+        PairKey(pp.0)
+    }
+}
 
 /// The learner's view of the product's states and pairs.
 #[derive(Clone, Debug)]
@@ -26,18 +55,17 @@ pub struct Space {
     /// The initial product state (s_I, δ(F_I, L(s_I))).
     pub initial: Ps,
     /// Per model state, start of its model pairs (length ns + 1).
-    pub mp_start: Vec<u32>,
+    pub mp_start: IdVec<StateId, ModelPair>,
     /// Action of each model pair.
-    pub mp_action: Vec<ActionId>,
+    pub mp_action: IdVec<ModelPair, ActionId>,
     /// Model state of each model pair.
-    pub mp_state: Vec<u32>,
-    /// `delta[q·ns + s']` = δ(q, L(s')).
-    delta: Vec<u32>,
-    /// Preimages: for (s', q'), the q with δ(q, L(s')) = q', CSR over `s'·nq + q'`.
-    pre_start: Vec<u32>,
-    pre_list: Vec<u32>,
+    pub mp_state: IdVec<ModelPair, StateId>,
+    /// `step[(s', q)]` = δ(q, L(s')), at the position of the product state (s', q).
+    step: IdVec<Ps, u32>,
+    /// Preimages: for the product state (s', q'), the q with δ(q, L(s')) = q'.
+    pre: IdGroups<Ps, u32>,
     /// Product states the learner may use (all, or the reachable part).
-    pub allowed: FixedBitSet,
+    pub allowed: IdSet<Ps>,
 }
 
 /// The letter (bitmask over `aps`) of a label set.
@@ -53,78 +81,64 @@ impl Space {
     pub fn new(sim: &impl Simulator, aut: &Dkcba) -> Space {
         let ns = sim.num_states() as u32;
         let nq = aut.num_states() as u32;
-        let letters: Vec<u64> = (0..ns)
-            .map(|s| letter_of_labels(&aut.aps, sim.labels(StateId(s))))
-            .collect();
-        let mut delta = vec![0u32; (nq * ns) as usize];
-        for q in 0..nq {
-            for s in 0..ns {
-                delta[(q * ns + s) as usize] = aut.step(AutState(q), letters[s as usize]).0;
+        let ps = |s: u32, q: u32| Ps(s * nq + q);
+        let mut step = IdVec::filled(0u32, (ns * nq) as usize);
+        for s in 0..ns {
+            let letter = letter_of_labels(&aut.aps, sim.labels(StateId(s)));
+            for q in 0..nq {
+                step[ps(s, q)] = aut.step(AutState(q), letter).0;
             }
         }
-        let mut pre_start = vec![0u32; (ns * nq + 1) as usize];
-        for q in 0..nq {
-            for s in 0..ns {
-                let t = delta[(q * ns + s) as usize];
-                pre_start[(s * nq + t) as usize + 1] += 1;
-            }
-        }
-        for i in 1..pre_start.len() {
-            pre_start[i] += pre_start[i - 1];
-        }
-        let mut fill = pre_start.clone();
-        let mut pre_list = vec![0u32; (ns * nq) as usize];
-        for q in 0..nq {
-            for s in 0..ns {
-                let t = delta[(q * ns + s) as usize];
-                let slot = &mut fill[(s * nq + t) as usize];
-                pre_list[*slot as usize] = q;
-                *slot += 1;
-            }
-        }
-        let mut mp_start = vec![0u32];
-        let mut mp_action = Vec::new();
-        let mut mp_state = Vec::new();
+        let delta = &step;
+        let pre = IdGroups::from_keyed(step.len(), || {
+            (0..nq).flat_map(move |q| (0..ns).map(move |s| (ps(s, delta[ps(s, q)]), q)))
+        });
+        let mut mp_start = IdVec::from(vec![ModelPair(0)]);
+        let mut mp_action = IdVec::default();
+        let mut mp_state = IdVec::default();
         for s in 0..ns {
             for &a in sim.enabled(StateId(s)) {
                 mp_action.push(a);
-                mp_state.push(s);
+                mp_state.push(StateId(s));
             }
-            mp_start.push(mp_action.len() as u32);
+            mp_start.push(ModelPair::new(mp_action.len()));
         }
-        let s0 = sim.initial().0;
-        let q0 = delta[(aut.initial.0 * ns + s0) as usize];
-        let mut allowed = FixedBitSet::with_capacity((ns * nq) as usize);
-        allowed.insert_range(..);
-        Space {
+        let s0 = sim.initial();
+        let allowed = IdSet::full(step.len());
+        let mut space = Space {
             k: aut.k,
             ns,
             nq,
             sink: aut.sink.0,
-            initial: s0 * nq + q0,
+            initial: Ps(0),
             mp_start,
             mp_action,
             mp_state,
-            delta,
-            pre_start,
-            pre_list,
+            step,
+            pre,
             allowed,
-        }
+        };
+        space.initial = space.succ(aut.initial.0, s0);
+        space
     }
     /// Restricts the usable product states to those `keep` returns true for.
     pub fn restrict(&mut self, keep: impl Fn(u32, u32) -> bool) {
-        for ps in 0..self.num_states() as u32 {
+        for ps in indices::<Ps>(self.num_states()) {
             let (s, q) = self.split(ps);
-            self.allowed.set(ps as usize, keep(s, q));
+            self.allowed.set(ps, keep(s.0, q));
         }
     }
     /// Number of product states |S|·|F|.
     pub fn num_states(&self) -> usize {
-        (self.ns * self.nq) as usize
+        self.step.len()
     }
     /// Number of model pairs.
     pub fn num_model_pairs(&self) -> usize {
         self.mp_action.len()
+    }
+    /// The model pairs in order.
+    pub fn all_model_pairs(&self) -> IdRange<ModelPair> {
+        indices(self.num_model_pairs())
     }
     /// Number of product pairs.
     pub fn num_pairs(&self) -> usize {
@@ -132,92 +146,100 @@ impl Space {
     }
     /// The product state (s, q).
     #[inline]
-    pub fn ps(&self, s: u32, q: u32) -> Ps {
-        s * self.nq + q
+    pub fn ps(&self, s: StateId, q: u32) -> Ps {
+        Ps(s.0 * self.nq + q)
     }
     /// (model state, automaton state) of `ps`.
     #[inline]
-    pub fn split(&self, ps: Ps) -> (u32, u32) {
-        (ps / self.nq, ps % self.nq)
+    pub fn split(&self, ps: Ps) -> (StateId, u32) {
+        (StateId(ps.0 / self.nq), ps.0 % self.nq)
     }
     /// Whether `ps` is in Acc⊗.
     #[inline]
     pub fn rejecting(&self, ps: Ps) -> bool {
-        ps % self.nq == self.sink
+        ps.0 % self.nq == self.sink
     }
     /// The model pairs of model state `s`.
     #[inline]
-    pub fn model_pairs(&self, s: u32) -> std::ops::Range<u32> {
-        self.mp_start[s as usize]..self.mp_start[s as usize + 1]
+    pub fn model_pairs(&self, s: StateId) -> IdRange<ModelPair> {
+        IdRange::new(self.mp_start[s], self.mp_start[StateId(s.0 + 1)])
     }
     /// Product pair of model pair `mp` at automaton state `q`.
     #[inline]
-    pub fn pp(&self, mp: u32, q: u32) -> u32 {
-        mp * self.nq + q
+    pub fn pp(&self, mp: ModelPair, q: u32) -> ProdPair {
+        ProdPair(mp.0 * self.nq + q)
+    }
+    /// The observation key of model pair `mp` at automaton state `q`: the model pair
+    /// itself when observations are per model pair, else the product pair.
+    #[inline]
+    pub fn key(&self, per_model_pair: bool, mp: ModelPair, q: u32) -> PairKey {
+        if per_model_pair {
+            mp.into()
+        } else {
+            self.pp(mp, q).into()
+        }
     }
     /// (model pair, automaton state) of product pair `pp`.
     #[inline]
-    pub fn split_pair(&self, pp: u32) -> (u32, u32) {
-        (pp / self.nq, pp % self.nq)
+    pub fn split_pair(&self, pp: ProdPair) -> (ModelPair, u32) {
+        (ModelPair(pp.0 / self.nq), pp.0 % self.nq)
     }
     /// Product state of product pair `pp`.
     #[inline]
-    pub fn pair_state(&self, pp: u32) -> Ps {
+    pub fn pair_state(&self, pp: ProdPair) -> Ps {
         let (mp, q) = self.split_pair(pp);
-        self.ps(self.mp_state[mp as usize], q)
+        self.ps(self.mp_state[mp], q)
     }
     /// The product successor of automaton state `q` when entering model state `s2`.
     #[inline]
-    pub fn succ(&self, q: u32, s2: u32) -> Ps {
-        s2 * self.nq + self.delta[(q * self.ns + s2) as usize]
+    pub fn succ(&self, q: u32, s2: StateId) -> Ps {
+        self.ps(s2, self.step[self.ps(s2, q)])
     }
     /// The q with δ(q, L(s2)) = q2.
     #[inline]
-    pub fn pre(&self, s2: u32, q2: u32) -> &[u32] {
-        let i = (s2 * self.nq + q2) as usize;
-        &self.pre_list[self.pre_start[i] as usize..self.pre_start[i + 1] as usize]
+    pub fn pre(&self, s2: StateId, q2: u32) -> &[u32] {
+        &self.pre[self.ps(s2, q2)]
     }
 }
 
-/// A set of `u32` below a bound with O(1) insert, remove and uniform sampling.
+/// A set of typed indices below a bound with O(1) insert, remove and uniform sampling.
 #[derive(Clone, Debug)]
-pub struct IndexSet {
-    items: Vec<u32>,
-    pos: Vec<u32>,
+pub struct IndexSet<I> {
+    items: Vec<I>,
+    pos: IdVec<I, Option<u32>>,
 }
 
-impl IndexSet {
+impl<I: Idx> IndexSet<I> {
     /// The empty set over 0..n.
     pub fn new(n: usize) -> Self {
         IndexSet {
             items: Vec::new(),
-            pos: vec![u32::MAX; n],
+            pos: IdVec::filled(None, n),
         }
     }
     /// Inserts `x`.
-    pub fn insert(&mut self, x: u32) {
-        if self.pos[x as usize] == u32::MAX {
-            self.pos[x as usize] = self.items.len() as u32;
+    pub fn insert(&mut self, x: I) {
+        if self.pos[x].is_none() {
+            self.pos[x] = Some(self.items.len() as u32);
             self.items.push(x);
         }
     }
     /// Removes `x`.
-    pub fn remove(&mut self, x: u32) {
-        let p = self.pos[x as usize];
-        if p != u32::MAX {
-            let last = *self.items.last().expect("non-empty");
-            self.items[p as usize] = last;
-            self.pos[last as usize] = p;
-            self.items.pop();
-            self.pos[x as usize] = u32::MAX;
+    pub fn remove(&mut self, x: I) {
+        if let Some(p) = self.pos[x].take() {
+            let last = self.items.pop().expect("non-empty");
+            if last.index() != x.index() {
+                self.items[p as usize] = last;
+                self.pos[last] = Some(p);
+            }
         }
     }
     /// Whether `x` is in the set.
-    pub fn contains(&self, x: u32) -> bool {
-        self.pos[x as usize] != u32::MAX
+    pub fn contains(&self, x: I) -> bool {
+        self.pos[x].is_some()
     }
     /// The members (in no particular but deterministic order).
-    pub fn items(&self) -> &[u32] {
+    pub fn items(&self) -> &[I] {
         &self.items
     }
     /// Number of members.

@@ -8,18 +8,28 @@
 use super::Phase1;
 use super::config::LearnConfig;
 use super::settle::{self, Counts};
-use super::space::{Ps, Space};
-use crate::smdp::StateId;
+use super::space::{ModelPair, ProdPair, Ps, Space};
+use crate::ids::{IdGroups, IdSet, IdVec};
 use crate::smdp::sim::Simulator;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
+/// A value per product pair.
+pub type PairValues = IdVec<ProdPair, f64>;
+/// A count per product pair.
+pub type PairCounts = IdVec<ProdPair, u32>;
+
+crate::ids::id_type!(
+    /// The replayed transitions of one pair (a group of the replay's CSR).
+    Run
+);
+
 /// The learned Q of π_tr (per product pair; 0 where never updated) and its step count.
 pub struct Transient {
     /// Q(s⊗, a) per product pair.
-    pub q: Vec<f64>,
+    pub q: PairValues,
     /// Updates per product pair.
-    pub n: Vec<u32>,
+    pub n: PairCounts,
     /// Simulated steps spent.
     pub transitions: u64,
     /// How the shared learner's evidence-driven sampling ended (None for the paper's
@@ -27,15 +37,15 @@ pub struct Transient {
     pub settlement: Option<settle::Settlement>,
 }
 
-fn greedy(space: &Space, q: &[f64], ps: Ps, rng: Option<&mut ChaCha8Rng>) -> u32 {
+fn greedy(space: &Space, q: &PairValues, ps: Ps, rng: Option<&mut ChaCha8Rng>) -> ModelPair {
     let (s, qa) = space.split(ps);
     let pairs = space.model_pairs(s);
     let best = pairs
         .clone()
-        .map(|mp| q[space.pp(mp, qa) as usize])
+        .map(|mp| q[space.pp(mp, qa)])
         .fold(f64::NEG_INFINITY, f64::max);
-    let ties: Vec<u32> = pairs
-        .filter(|&mp| q[space.pp(mp, qa) as usize] == best)
+    let ties: Vec<ModelPair> = pairs
+        .filter(|&mp| q[space.pp(mp, qa)] == best)
         .collect();
     match rng {
         Some(r) if ties.len() > 1 => ties[r.random_range(0..ties.len())],
@@ -45,11 +55,11 @@ fn greedy(space: &Space, q: &[f64], ps: Ps, rng: Option<&mut ChaCha8Rng>) -> u32
 
 /// max_a Q(s⊗, a) over the actions tried at s⊗ (0, the initial Q, if none was): an
 /// untried action's Q = 0 is no estimate and would make every target optimistic.
-fn value(space: &Space, q: &[f64], n: &[u32], ps: Ps) -> f64 {
+fn value(space: &Space, q: &PairValues, n: &PairCounts, ps: Ps) -> f64 {
     let (s, qa) = space.split(ps);
     space
         .model_pairs(s)
-        .map(|mp| space.pp(mp, qa) as usize)
+        .map(|mp| space.pp(mp, qa))
         .filter(|&pp| n[pp] > 0)
         .map(|pp| q[pp])
         .reduce(f64::max)
@@ -63,8 +73,8 @@ fn target(
     space: &Space,
     region: &super::region::Region,
     cfg: &LearnConfig,
-    q: &[f64],
-    n: &[u32],
+    q: &PairValues,
+    n: &PairCounts,
     next: Ps,
 ) -> f64 {
     if region.alive_state(next) {
@@ -85,12 +95,11 @@ pub fn learn(
     rng: &mut ChaCha8Rng,
 ) -> Transient {
     let region = &phase1.region;
-    let mut q = vec![0.0; space.num_pairs()];
-    let mut n = vec![0u32; space.num_pairs()];
+    let mut q = PairValues::filled(0.0, space.num_pairs());
+    let mut n = PairCounts::filled(0, space.num_pairs());
     let outside: Vec<Ps> = space
         .allowed
-        .ones()
-        .map(|p| p as Ps)
+        .iter()
         .filter(|&p| !space.rejecting(p) && !region.alive_state(p))
         .collect();
     let mut transitions = 0;
@@ -107,8 +116,8 @@ pub fn learn(
     // initial state, where π_tr decides the satisfaction probability; the fourth
     // uniformly outside W^∞, so π_tr is trained everywhere.
     let near = reachable_outside(space, phase1);
-    let mut traj: Vec<(u32, Ps)> = Vec::new();
-    let mut replay: Vec<(u32, Ps)> = Vec::new();
+    let mut traj: Vec<(ProdPair, Ps)> = Vec::new();
+    let mut replay: Vec<(ProdPair, Ps)> = Vec::new();
     if phase1.per_model_pair {
         let mut counts = Counts::of_phase1(space, phase1);
         let st = settle::settle(sim, space, phase1, cfg, rng, &mut counts);
@@ -127,19 +136,19 @@ pub fn learn(
             &outside
         };
         let mut cur = pool[rng.random_range(0..pool.len())];
-        sim.reset(StateId(space.split(cur).0));
+        sim.reset(space.split(cur).0);
         traj.clear();
         for _ in 0..cfg.tr_max_steps {
             let (s, qa) = space.split(cur);
             let mp = if rng.random::<f64>() < cfg.tr_epsilon {
                 let r = space.model_pairs(s);
-                r.start + rng.random_range(0..r.len() as u32)
+                r.nth_index(rng.random_range(0..r.len() as u32))
             } else {
                 greedy(space, &q, cur, Some(rng))
             };
-            let (s2, _) = sim.step(space.mp_action[mp as usize]);
+            let (s2, _) = sim.step(space.mp_action[mp]);
             transitions += 1;
-            let next = space.succ(qa, s2.0);
+            let next = space.succ(qa, s2);
             traj.push((space.pp(mp, qa), next));
             if region.alive_state(next) || space.rejecting(next) {
                 break;
@@ -151,7 +160,6 @@ pub fn learn(
         replay.extend_from_slice(&traj);
         for &(pp, next) in traj.iter().rev() {
             let target = target(space, region, cfg, &q, &n, next);
-            let pp = pp as usize;
             n[pp] += 1;
             let alpha = (n[pp] as f64).powf(-cfg.tr_omega);
             q[pp] += alpha * (target - q[pp]);
@@ -174,11 +182,11 @@ fn shared_fixpoint(
     space: &Space,
     phase1: &Phase1,
     cfg: &LearnConfig,
-    q: &mut [f64],
-    n: &mut [u32],
+    q: &mut PairValues,
+    n: &mut PairCounts,
     counts: &Counts,
 ) {
-    let dist: Vec<Vec<(u32, f64)>> = counts
+    let dist: IdVec<ModelPair, Vec<(crate::smdp::StateId, f64)>> = counts
         .succ
         .iter()
         .zip(&counts.total)
@@ -189,17 +197,16 @@ fn shared_fixpoint(
         })
         .collect();
     let region = &phase1.region;
-    let mut pairs: Vec<(u32, u32, u32)> = Vec::new(); // (pp, mp, q)
-    for ps in space.allowed.ones() {
-        let ps = ps as Ps;
+    let mut pairs: Vec<(ProdPair, ModelPair, u32)> = Vec::new(); // (pp, mp, q)
+    for ps in space.allowed.iter() {
         if space.rejecting(ps) || region.alive_state(ps) {
             continue;
         }
         let (s, qa) = space.split(ps);
         for mp in space.model_pairs(s) {
-            if !dist[mp as usize].is_empty() {
+            if !dist[mp].is_empty() {
                 let pp = space.pp(mp, qa);
-                n[pp as usize] = n[pp as usize].max(1);
+                n[pp] = n[pp].max(1);
                 pairs.push((pp, mp, qa));
             }
         }
@@ -211,12 +218,12 @@ fn shared_fixpoint(
         let mut delta: f64 = 0.0;
         for &(pp, mp, qa) in &pairs {
             let mut v = 0.0;
-            for &(s2, p) in &dist[mp as usize] {
+            for &(s2, p) in &dist[mp] {
                 let next = space.succ(qa, s2);
                 v += p * target(space, region, cfg, q, n, next);
             }
-            delta = delta.max((v - q[pp as usize]).abs());
-            q[pp as usize] = v;
+            delta = delta.max((v - q[pp]).abs());
+            q[pp] = v;
         }
         if delta <= 1e-12 {
             break;
@@ -232,15 +239,14 @@ fn replay_to_fixpoint(
     space: &Space,
     region: &super::region::Region,
     cfg: &LearnConfig,
-    q: &mut [f64],
-    n: &[u32],
-    mut replay: Vec<(u32, Ps)>,
+    q: &mut PairValues,
+    n: &PairCounts,
+    mut replay: Vec<(ProdPair, Ps)>,
 ) {
     replay.sort_unstable();
     // CSR over pairs: (next, count) runs.
-    let mut pairs: Vec<u32> = Vec::new();
-    let mut start: Vec<u32> = vec![0];
-    let mut edges: Vec<(Ps, f64)> = Vec::new();
+    let mut pairs: Vec<ProdPair> = Vec::new();
+    let mut edges: IdGroups<Run, (Ps, f64)> = IdGroups::default();
     let mut i = 0;
     while i < replay.len() {
         let pp = replay[i].0;
@@ -260,18 +266,18 @@ fn replay_to_fixpoint(
             k = l;
         }
         pairs.push(pp);
-        start.push(edges.len() as u32);
+        edges.close();
         i = j;
     }
     for _ in 0..100_000 {
         let mut delta: f64 = 0.0;
-        for (x, &pp) in pairs.iter().enumerate() {
+        for (x, &pp) in edges.indices().zip(&pairs) {
             let mut v = 0.0;
-            for &(next, p) in &edges[start[x] as usize..start[x + 1] as usize] {
+            for &(next, p) in &edges[x] {
                 v += p * target(space, region, cfg, q, n, next);
             }
-            delta = delta.max((v - q[pp as usize]).abs());
-            q[pp as usize] = v;
+            delta = delta.max((v - q[pp]).abs());
+            q[pp] = v;
         }
         if delta <= 1e-12 {
             break;
@@ -281,27 +287,22 @@ fn replay_to_fixpoint(
 
 /// The usable states outside W^∞ reachable from the initial state through seen successors.
 fn reachable_outside(space: &Space, phase1: &Phase1) -> Vec<Ps> {
-    let mut seen = fixedbitset::FixedBitSet::with_capacity(space.num_states());
+    let mut seen = IdSet::with_capacity(space.num_states());
     let mut stack = vec![space.initial];
-    seen.insert(space.initial as usize);
+    seen.insert(space.initial);
     let mut out = Vec::new();
     while let Some(ps) = stack.pop() {
         if space.rejecting(ps) || phase1.region.alive_state(ps) {
             continue;
         }
-        if space.allowed.contains(ps as usize) {
+        if space.allowed.contains(ps) {
             out.push(ps);
         }
         let (s, q) = space.split(ps);
         for mp in space.model_pairs(s) {
-            let key = if phase1.per_model_pair {
-                mp
-            } else {
-                space.pp(mp, q)
-            };
-            for sc in phase1.obs.succs(key) {
+            for sc in phase1.obs.succs(space.key(phase1.per_model_pair, mp, q)) {
                 let next = space.succ(q, sc.target);
-                if !seen.put(next as usize) {
+                if !seen.put(next) {
                     stack.push(next);
                 }
             }
@@ -314,18 +315,18 @@ fn reachable_outside(space: &Space, phase1: &Phase1) -> Vec<Ps> {
 /// π_tr(s⊗): an argmax of the learned Q over the actions tried there (all actions if
 /// none was; lowest action on ties). An untried action keeps its initial Q = 0, the best
 /// possible value, and would otherwise win every argmax.
-pub fn policy(space: &Space, tr: &Transient, ps: Ps) -> u32 {
+pub fn policy(space: &Space, tr: &Transient, ps: Ps) -> ModelPair {
     let (s, qa) = space.split(ps);
-    let tried = |mp: u32| tr.n[space.pp(mp, qa) as usize] > 0;
+    let tried = |mp: ModelPair| tr.n[space.pp(mp, qa)] > 0;
     if !space.model_pairs(s).any(tried) {
         return greedy(space, &tr.q, ps, None);
     }
     let mut best = None;
     for mp in space.model_pairs(s).filter(|&mp| tried(mp)) {
-        let v = tr.q[space.pp(mp, qa) as usize];
+        let v = tr.q[space.pp(mp, qa)];
         if best.is_none_or(|(_, b)| v > b) {
             best = Some((mp, v));
         }
     }
-    best.map(|(mp, _)| mp).unwrap_or(space.model_pairs(s).start)
+    best.map(|(mp, _)| mp).unwrap_or(space.model_pairs(s).first())
 }

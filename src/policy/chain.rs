@@ -18,8 +18,8 @@
 //! needs a distribution per state, writes a stopped state as a self-loop.
 
 use super::ProductPolicy;
-use crate::product::{ProdChoice, ProdState, Product};
-use fixedbitset::FixedBitSet;
+use crate::ids::Offsets;
+use crate::product::{ProdChoice, ProdState, Product, StateSet};
 
 /// What to do at a state the policy leaves undefined.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -71,15 +71,15 @@ impl Rejecting {
 /// The chain a policy induces on a product, over all product states.
 #[derive(Clone, Debug)]
 pub struct InducedChain {
-    /// Entry range of state `s`: `start[s]..start[s + 1]`.
-    pub start: Vec<u32>,
+    /// Entry range of each state.
+    pub start: Offsets<ProdState>,
     /// Successor of each entry.
-    pub target: Vec<u32>,
+    pub target: Vec<ProdState>,
     /// Probability of each entry.
     pub prob: Vec<f64>,
     /// States without successor entries (rejecting under [`Rejecting::Stop`], or
     /// undefined under [`UndefinedPolicy::Absorbing`] or, unreachable, `Error`).
-    pub stopped: FixedBitSet,
+    pub stopped: StateSet,
     /// The distribution followed at each state not stopped (the policy's, or the one the
     /// undefined rule gave it); `None` at stopped states.
     pub policy: ProductPolicy,
@@ -90,30 +90,31 @@ pub struct InducedChain {
 impl InducedChain {
     /// Number of states (those of the product).
     pub fn num_states(&self) -> usize {
-        self.start.len() - 1
+        self.start.len()
     }
     /// The entries of state `s`.
-    pub fn succ(&self, s: usize) -> std::ops::Range<usize> {
-        self.start[s] as usize..self.start[s + 1] as usize
+    #[inline]
+    pub fn succ(&self, s: ProdState) -> std::ops::Range<usize> {
+        self.start.range(s)
     }
     /// The states reachable from `roots` (included), in sorted order.
-    pub fn reachable_from(&self, roots: &[u32]) -> Vec<u32> {
-        let mut seen = FixedBitSet::with_capacity(self.num_states());
-        let mut stack: Vec<u32> = Vec::new();
+    pub fn reachable_from(&self, roots: &[ProdState]) -> Vec<ProdState> {
+        let mut seen = StateSet::with_capacity(self.num_states());
+        let mut stack: Vec<ProdState> = Vec::new();
         for &r in roots {
-            if !seen.put(r as usize) {
+            if !seen.put(r) {
                 stack.push(r);
             }
         }
         while let Some(s) = stack.pop() {
-            for e in self.succ(s as usize) {
+            for e in self.succ(s) {
                 let t = self.target[e];
-                if !seen.put(t as usize) {
+                if !seen.put(t) {
                     stack.push(t);
                 }
             }
         }
-        seen.ones().map(|s| s as u32).collect()
+        seen.iter().collect()
     }
 }
 
@@ -131,12 +132,12 @@ pub fn chain(
     if undefined == UndefinedPolicy::Error {
         super::complete(&mut policy, p, UndefinedPolicy::Error)?;
     }
-    let mut stopped = FixedBitSet::with_capacity(n);
+    let mut stopped = StateSet::with_capacity(n);
     for ps in p.states() {
         let s = ps.index();
         if rejecting == Rejecting::Stop && p.is_rejecting(ps) {
             policy.set(s, None);
-            stopped.insert(s);
+            stopped.insert(ps);
             continue;
         }
         if policy.is_defined(s) {
@@ -145,7 +146,7 @@ pub fn chain(
         let r = p.choices(ps);
         match undefined {
             UndefinedPolicy::Error | UndefinedPolicy::Absorbing => {
-                stopped.insert(s);
+                stopped.insert(ps);
             }
             UndefinedPolicy::Uniform => {
                 let w = 1.0 / r.len() as f64;
@@ -154,27 +155,27 @@ pub fn chain(
             UndefinedPolicy::FirstChoice => policy.set_choice(s, r.first().0),
         }
     }
-    let mut start = Vec::with_capacity(n + 1);
+    let mut start = Offsets::with_capacity(n);
     let (mut target, mut prob) = (Vec::new(), Vec::new());
-    let mut acc: Vec<(u32, f64)> = Vec::new();
-    start.push(0);
+    let mut acc: Vec<(ProdState, f64)> = Vec::new();
     for s in 0..n {
         acc.clear();
         for &(c, pc) in policy.entries(s) {
             for (t, pr) in p.succ_pairs(ProdChoice(c)) {
-                acc.push((t.0, pc * pr));
+                acc.push((t, pc * pr));
             }
         }
         acc.sort_by_key(|x| x.0);
+        let first = target.len();
         for &(t, x) in &acc {
-            if target.len() > start[s] as usize && *target.last().expect("nonempty") == t {
+            if target.len() > first && *target.last().expect("nonempty") == t {
                 *prob.last_mut().expect("nonempty") += x;
             } else {
                 target.push(t);
                 prob.push(x);
             }
         }
-        start.push(target.len() as u32);
+        start.close(target.len());
     }
     Ok(InducedChain {
         start,

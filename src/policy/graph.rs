@@ -147,6 +147,7 @@ impl<'a> IntoEdges for PolicyGraph<'a> {
 mod tests {
     use super::*;
     use crate::policy::{Rejecting, UndefinedPolicy, chain};
+    use crate::product::ProdState;
     use crate::problem::Problem;
     use petgraph::visit::{Bfs, Walker};
 
@@ -166,13 +167,13 @@ mod tests {
         let g = PolicyGraph::new(&p, &uniform.policy);
         let mut bfs: Vec<u32> = Bfs::new(g, p.initial.0).iter(g).collect();
         bfs.sort_unstable();
-        assert_eq!(bfs, uniform.reachable_from(&[p.initial.0]));
-        for s in 0..p.num_states() as u32 {
-            let mut t: Vec<u32> = g.neighbors(s).collect();
+        let reached: Vec<u32> = uniform.reachable_from(&[p.initial]).iter().map(|s| s.0).collect();
+        assert_eq!(bfs, reached);
+        for s in p.states() {
+            let mut t: Vec<ProdState> = g.neighbors(s.0).map(ProdState).collect();
             t.sort_unstable();
             t.dedup();
-            let r = uniform.succ(s as usize);
-            assert_eq!(t, uniform.target[r]);
+            assert_eq!(t, uniform.target[uniform.succ(s)]);
         }
     }
 }

@@ -85,17 +85,20 @@ pub fn report(problem: &Problem, learner: LearnerKind, seed: u64, r: &LearnResul
         episodes: r.phase1.episodes,
         transitions: r.phase1.transitions,
         tr_transitions: r.tr_transitions,
-        w_size: (0..r.space.num_states() as u32)
-            .filter(|&ps| r.space.allowed.contains(ps as usize) && r.phase1.region.alive_state(ps))
+        w_size: r
+            .space
+            .allowed
+            .iter()
+            .filter(|&ps| r.phase1.region.alive_state(ps))
             .count() as u32,
         wp_size: r.wp_size(),
-        initial_in_w: r.in_w(s0, q0),
+        initial_in_w: r.in_w(s0.0, q0),
         policy: reachable_policy(problem, r),
         settlement: r.tr.settlement.clone(),
         guarantee: None,
         names: Names {
             states: smdp.states.clone(),
-            initial_state: smdp.states[s0 as usize].clone(),
+            initial_state: smdp.states[s0.0 as usize].clone(),
             initial_memory: problem.dkcba().names[q0 as usize].clone(),
             memory: problem.dkcba().names.clone(),
         },
@@ -139,17 +142,17 @@ fn settlement_text(st: &crate::learn::settle::Settlement, names: &Names) -> Stri
 fn reachable_policy(problem: &Problem, r: &LearnResult) -> Vec<PolicyRow> {
     let smdp = &problem.smdp;
     let sp = &r.space;
-    let mut seen = fixedbitset::FixedBitSet::with_capacity(sp.num_states());
+    let mut seen = crate::ids::IdSet::with_capacity(sp.num_states());
     let mut stack = vec![sp.initial];
-    seen.insert(sp.initial as usize);
+    seen.insert(sp.initial);
     let mut rows = Vec::new();
     while let Some(ps) = stack.pop() {
         let (s, q) = sp.split(ps);
-        let Some(a) = r.action(s, q) else { continue };
+        let Some(a) = r.action(s.0, q) else { continue };
         rows.push((ps, a));
-        for (s2, _) in r.t_tilde(s, q, a) {
-            let n = sp.succ(q, s2);
-            if !seen.put(n as usize) {
+        for (s2, _) in r.t_tilde(s.0, q, a) {
+            let n = sp.succ(q, crate::smdp::StateId(s2));
+            if !seen.put(n) {
                 stack.push(n);
             }
         }
@@ -159,10 +162,10 @@ fn reachable_policy(problem: &Problem, r: &LearnResult) -> Vec<PolicyRow> {
         .map(|(ps, a)| {
             let (s, q) = sp.split(ps);
             PolicyRow {
-                state: smdp.states[s as usize].clone(),
+                state: smdp.states[s.0 as usize].clone(),
                 aut: q,
                 action: smdp.actions[a.0 as usize].clone(),
-                in_w: r.in_w(s, q),
+                in_w: r.in_w(s.0, q),
             }
         })
         .collect()

@@ -53,6 +53,17 @@ pub const MAX_SPEC_K: u32 = 10_000;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct StateId(pub u32);
 
+impl crate::ids::Idx for StateId {
+    #[inline]
+    fn new(i: usize) -> Self {
+        StateId(i as u32)
+    }
+    #[inline]
+    fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
 /// Index of an action name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ActionId(pub u32);
