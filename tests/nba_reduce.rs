@@ -2,7 +2,7 @@
 //! language, checked on random lassos with `Nba::accepts` (a product with the lasso,
 //! independent of the reductions).
 
-use kobuchi::automata::ltl2nba::gba::{Edge, Tgba};
+use kobuchi::automata::ltl2nba::gba::{Edge, TState, Tgba};
 use kobuchi::automata::ltl2nba::{degen, reduce, tgba_reduce};
 use kobuchi::automata::nba::Nba;
 use kobuchi::automata::{Cube, Guard};
@@ -51,12 +51,16 @@ fn arb_tgba() -> impl Strategy<Value = Tgba> {
                 rej.retain(|k| *k < sets);
                 rej.sort_unstable();
                 rej.dedup();
-                Edge { guard, to, rej }
+                Edge {
+                    guard,
+                    to: TState(to),
+                    rej,
+                }
             });
         proptest::collection::vec(proptest::collection::vec(edge, 0..4), n).prop_map(move |edges| {
             Tgba {
                 num_sets: sets,
-                edges,
+                edges: edges.into(),
             }
         })
     })
@@ -85,12 +89,12 @@ fn plain_degen(g: &Tgba) -> Nba {
     for s in 0..n {
         for i in 0..=r {
             accepting[id(s, i) as usize] = i == r;
-            for e in &g.edges[s] {
+            for e in &g.edges[TState::new(s)] {
                 let mut j = if i == r { 0 } else { i };
                 while j < r && !e.rej.contains(&j) {
                     j += 1;
                 }
-                edges[id(s, i) as usize].push((e.guard.clone(), id(e.to as usize, j)));
+                edges[id(s, i) as usize].push((e.guard.clone(), id(e.to.index(), j)));
             }
         }
     }

@@ -98,7 +98,7 @@ fn find_lasso<S: Clone + Eq + Hash>(
     }
     // The one SCC routine of the project (iterative: products can be long chains).
     let g = crate::graph::Csr::from_fn(states.len(), |v| {
-        out[v as usize]
+        out[v]
             .iter()
             .map(|&(_, t)| t)
             .collect::<Vec<u32>>()

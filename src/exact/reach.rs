@@ -13,6 +13,7 @@ use super::mec::mecs;
 use super::winning::Winning;
 use crate::product::StateSet;
 use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
+use crate::ids::{IdGroups, id_type};
 use fixedbitset::FixedBitSet;
 
 /// Iteration cap of the interval iteration; the result still carries sound bounds.
@@ -67,13 +68,17 @@ pub(crate) fn split(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> S
     }
 }
 
+id_type!(
+    /// A block of [`Blocks`]: one state or one MEC.
+    Block
+);
+
 /// Blocks of the collapsed maybe part: singletons and MECs, in backward-BFS order
 /// from the value-1 states (good for Gauss–Seidel), each with its exit choices.
+
 struct Blocks {
-    member_start: Vec<u32>,
-    members: Vec<ProdState>,
-    exit_start: Vec<u32>,
-    exits: Vec<ProdChoice>,
+    members: IdGroups<Block, ProdState>,
+    exits: IdGroups<Block, ProdChoice>,
     /// MEC id of each product state (or `u32::MAX`).
     mec_id: StateVec<u32>,
 }
@@ -106,10 +111,8 @@ impl Blocks {
             }
         }
         let mut b = Blocks {
-            member_start: vec![0],
-            members: Vec::with_capacity(order.len()),
-            exit_start: vec![0],
-            exits: Vec::new(),
+            members: IdGroups::default(),
+            exits: IdGroups::default(),
             mec_id: StateVec::default(),
         };
         let mut mec_members: Vec<Vec<ProdState>> = vec![Vec::new(); m.count as usize];
@@ -136,20 +139,20 @@ impl Blocks {
                     }
                 }
             }
-            b.member_start.push(b.members.len() as u32);
-            b.exit_start.push(b.exits.len() as u32);
+            b.members.close();
+            b.exits.close();
         }
         b.mec_id = m.id;
         b
     }
     fn len(&self) -> usize {
-        self.member_start.len() - 1
+        self.members.len()
     }
     fn members(&self, b: usize) -> &[ProdState] {
-        &self.members[self.member_start[b] as usize..self.member_start[b + 1] as usize]
+        &self.members[Block::new(b)]
     }
     fn exits(&self, b: usize) -> &[ProdChoice] {
-        &self.exits[self.exit_start[b] as usize..self.exit_start[b + 1] as usize]
+        &self.exits[Block::new(b)]
     }
 }
 

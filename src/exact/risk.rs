@@ -4,9 +4,15 @@
 //! cross-check; π_win = argmin Q.
 
 use super::winning::Winning;
+use crate::ids::{IdGroups, IdVec, id_type};
 use crate::product::values::Interner;
 use crate::product::{EntryValues, PerEntry, ProdChoice, ProdState, Product, StateVec};
 use crate::smdp::{Dwell, RiskMeasure, Smdp};
+
+id_type!(
+    /// A strongly connected component of the graph that `scc_gauss_seidel` sweeps in order.
+    Component
+);
 
 /// Iteration cap of the value iteration (γ_r close to 1 converges slowly).
 pub(crate) const MAX_ITERATIONS: usize = 10_000_000;
@@ -248,21 +254,11 @@ fn scc_gauss_seidel<I: Iterator<Item = ProdChoice>, R: PerEntry + ?Sized>(
         g.start.push(g.adj.len() as u32);
     }
     let (comp, count) = crate::graph::tarjan(&g);
-    // Members per component (counting sort), each in descending state order.
-    let mut cstart = vec![0u32; count as usize + 1];
-    for &c in &comp {
-        cstart[c as usize + 1] += 1;
-    }
-    for i in 0..count as usize {
-        cstart[i + 1] += cstart[i];
-    }
-    let mut fill = cstart.clone();
-    let mut members = vec![ProdState(0); states.len()];
-    for i in (0..states.len()).rev() {
-        let c = comp[i] as usize;
-        members[fill[c] as usize] = states[i];
-        fill[c] += 1;
-    }
+    let comp: Vec<Component> = comp.into_iter().map(Component).collect();
+    // Members per component, each in descending state order.
+    let members: IdGroups<Component, ProdState> = IdGroups::from_keyed(count as usize, || {
+        (0..states.len()).rev().map(|i| (comp[i], states[i]))
+    });
     let factor = if gamma < 1.0 {
         gamma / (1.0 - gamma)
     } else {
@@ -277,16 +273,16 @@ fn scc_gauss_seidel<I: Iterator<Item = ProdChoice>, R: PerEntry + ?Sized>(
         best
     };
     // Error bound per component: B = γ/(1−γ)·Δ + γ·(largest B of a component below).
-    let mut cbound = vec![0f64; count as usize];
+    let mut cbound: IdVec<Component, f64> = IdVec::filled(0.0, members.len());
     let mut most = 0usize;
-    for c in 0..count as usize {
-        let ms = &members[cstart[c] as usize..cstart[c + 1] as usize];
+    for c in members.indices() {
+        let ms = &members[c];
         let mut below: f64 = 0.0;
         let mut self_loop = false;
         for &s in ms {
             let i = local[s];
             for &t in g.succ(i) {
-                let ct = comp[t as usize] as usize;
+                let ct = comp[t as usize];
                 if ct != c {
                     below = below.max(cbound[ct]);
                 } else {

@@ -18,13 +18,13 @@ pub struct Csr {
 
 impl Csr {
     /// The graph on `n` nodes with the edges of `succ(v)` for each node `v` in order.
-    pub fn from_fn<I: IntoIterator<Item = u32>>(n: usize, mut succ: impl FnMut(u32) -> I) -> Csr {
+    pub fn from_fn<I: IntoIterator<Item = u32>>(n: usize, mut succ: impl FnMut(usize) -> I) -> Csr {
         let mut g = Csr {
             start: Vec::with_capacity(n + 1),
             adj: Vec::new(),
         };
         g.start.push(0);
-        for v in 0..n as u32 {
+        for v in 0..n {
             g.adj.extend(succ(v));
             g.start.push(g.adj.len() as u32);
         }
@@ -173,18 +173,18 @@ mod tests {
     use proptest::prelude::*;
 
     fn reach(g: &Csr, from: u32) -> Vec<bool> {
-        let mut seen = vec![false; g.len()];
+        let mut seen: IdVec<Node, bool> = IdVec::filled(false, g.len());
         let mut stack = vec![from];
-        seen[from as usize] = true;
+        seen[Node(from)] = true;
         while let Some(v) = stack.pop() {
             for &w in g.succ(v) {
-                if !seen[w as usize] {
-                    seen[w as usize] = true;
+                if !seen[Node(w)] {
+                    seen[Node(w)] = true;
                     stack.push(w);
                 }
             }
         }
-        seen
+        seen.into_raw()
     }
 
     proptest! {
@@ -192,12 +192,12 @@ mod tests {
         #[test]
         fn tarjan_matches_mutual_reachability(
             n in 1usize..12,
-            edges in proptest::collection::vec((0u32..12, 0u32..12), 0..40),
+            edges in proptest::collection::vec((0usize..12, 0u32..12), 0..40),
         ) {
             let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n];
             for (a, b) in edges {
-                if (a as usize) < n && (b as usize) < n {
-                    adj[a as usize].push(b);
+                if a < n && b < n as u32 {
+                    adj[a].push(b);
                 }
             }
             let mut g = Csr { start: vec![0], adj: Vec::new() };

@@ -23,7 +23,7 @@
 //! set an EC; if it keeps its state inside one, the upper bound there stays at 1.
 
 use crate::graph::{Csr, tarjan};
-use crate::ids::{IdVec, id_type};
+use crate::ids::{IdVec, Offsets, id_type};
 use statrs::function::beta::beta_reg;
 
 id_type!(
@@ -173,10 +173,10 @@ pub struct IEdge {
 /// An interval MDP in CSR form: per state its pairs, per pair its successors.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct IntervalMdp {
-    /// Per state, the start of its pairs (length states + 1).
-    pub pair_start: Vec<u32>,
-    /// Per pair, the start of its successors (length pairs + 1).
-    pub edge_start: Vec<u32>,
+    /// Per state, its pairs.
+    pub pair_start: Offsets<IState>,
+    /// Per pair, its successors' positions in `edges`.
+    pub edge_start: Offsets<IPair>,
     /// The successors.
     pub edges: Vec<IEdge>,
     /// Per state, a fixed value (1 on the target, 0 on rejecting states), or `None`.
@@ -202,30 +202,26 @@ impl IntervalMdp {
         pairs: &[Vec<IEdge>],
         trusted: &[bool],
     ) {
-        if self.pair_start.is_empty() {
-            self.pair_start.push(0);
-            self.edge_start.push(0);
-        }
         self.fixed.push(fixed);
         if fixed.is_none() {
             for (p, &t) in pairs.iter().zip(trusted) {
                 self.edges.extend_from_slice(p);
-                self.edge_start.push(self.edges.len() as u32);
+                self.edge_start.close(self.edges.len());
                 self.trusted.push(t);
             }
         }
-        self.pair_start.push((self.edge_start.len() - 1) as u32);
+        self.pair_start.close(self.edge_start.len());
     }
     /// The pairs of state `s` (indices into the per-pair arrays).
     pub fn pairs(&self, s: usize) -> std::ops::Range<usize> {
-        self.pair_start[s] as usize..self.pair_start[s + 1] as usize
+        self.pair_start.range(IState::new(s))
     }
     /// The successors of pair `p`.
     pub fn succ_of(&self, p: usize) -> &[IEdge] {
         self.succ(p)
     }
     fn succ(&self, p: usize) -> &[IEdge] {
-        &self.edges[self.edge_start[p] as usize..self.edge_start[p + 1] as usize]
+        &self.edges[self.edge_start.range(IPair::new(p))]
     }
 }
 
@@ -418,8 +414,8 @@ pub fn end_components(m: &IntervalMdp) -> EndComponents {
         .collect();
     let comp = loop {
         let g = Csr::from_fn(n, |s| {
-            let pairs = if cand[IState::new(s as usize)] {
-                m.pairs(s as usize)
+            let pairs = if cand[IState::new(s)] {
+                m.pairs(s)
             } else {
                 0..0
             };

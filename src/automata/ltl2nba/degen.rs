@@ -8,7 +8,8 @@
 
 use std::collections::HashMap;
 
-use super::gba::Tgba;
+use super::gba::{TState, Tgba};
+use crate::ids::IdVec;
 use crate::automata::nba::Nba;
 use crate::automata::{Cube, Guard};
 
@@ -32,7 +33,7 @@ pub struct Options {
 
 struct SccInfo {
     /// SCC of each TGBA state.
-    scc: Vec<usize>,
+    scc: IdVec<TState, usize>,
     /// Per SCC: the ordered sets the counter runs over, or `None` when the SCC cannot
     /// host an accepting run.
     sets: Vec<Option<Vec<u32>>>,
@@ -71,30 +72,30 @@ fn scc_info(g: &Tgba, reverse: bool) -> SccInfo {
 /// target merged into one guard.
 pub fn degeneralise(g: &Tgba, aps: &[String], opt: Options) -> Nba {
     let info = scc_info(g, opt.reverse);
-    let top = |s: u32| -> u32 {
-        match &info.sets[info.scc[s as usize]] {
+    let top = |s: TState| -> u32 {
+        match &info.sets[info.scc[s]] {
             Some(r) => r.len() as u32,
             None => 0,
         }
     };
-    let entry = |s: u32| match opt.entry {
+    let entry = |s: TState| match opt.entry {
         Entry::Bottom => 0,
         Entry::Top => top(s),
     };
-    let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut cache: HashMap<u32, u32> = HashMap::new();
-    let init = (0u32, entry(0));
-    let mut pairs: Vec<(u32, u32)> = vec![init];
+    let mut ids: HashMap<(TState, u32), u32> = HashMap::new();
+    let mut cache: HashMap<TState, u32> = HashMap::new();
+    let init = (TState(0), entry(TState(0)));
+    let mut pairs: Vec<(TState, u32)> = vec![init];
     ids.insert(init, 0);
-    cache.insert(0, init.1);
+    cache.insert(TState(0), init.1);
     let mut edges: Vec<Vec<(Guard, u32)>> = Vec::new();
     let mut next = 0;
     while next < pairs.len() {
         let (s, i) = pairs[next];
-        let c = info.scc[s as usize];
+        let c = info.scc[s];
         let mut out: Vec<(u32, Vec<Cube>)> = Vec::new();
-        for e in &g.edges[s as usize] {
-            let j = if info.scc[e.to as usize] == c {
+        for e in &g.edges[s] {
+            let j = if info.scc[e.to] == c {
                 match &info.sets[c] {
                     None => 0,
                     Some(order) => {
@@ -138,7 +139,7 @@ pub fn degeneralise(g: &Tgba, aps: &[String], opt: Options) -> Nba {
         accepting: pairs
             .iter()
             .map(|&(s, i)| {
-                let c = info.scc[s as usize];
+                let c = info.scc[s];
                 if info.trivial[c] {
                     // Visited at most once: mark it so that simulation can merge it best.
                     opt.entry == Entry::Top

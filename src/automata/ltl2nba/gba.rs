@@ -6,6 +6,7 @@
 use std::collections::HashMap;
 
 use crate::graph::{Csr, components};
+use crate::ids::{IdVec, id_type};
 
 use super::vwaa::{Set, Trans, Vwaa, subset};
 use crate::automata::{Cube, Guard};
@@ -16,10 +17,15 @@ pub struct Edge {
     /// The letters.
     pub guard: Guard,
     /// Target state.
-    pub to: u32,
+    pub to: TState,
     /// Acceptance sets this edge is *not* in.
     pub rej: Vec<u32>,
 }
+
+id_type!(
+    /// A state of a [`Tgba`].
+    TState
+);
 
 /// A TGBA; state 0 is initial.
 #[derive(Clone, Debug, Default)]
@@ -27,13 +33,13 @@ pub struct Tgba {
     /// Number of acceptance sets.
     pub num_sets: u32,
     /// Outgoing edges per state.
-    pub edges: Vec<Vec<Edge>>,
+    pub edges: IdVec<TState, Vec<Edge>>,
 }
 
 /// One strongly connected component of a TGBA and the edges that stay inside it.
 pub(crate) struct Scc<'a> {
     /// Its states.
-    pub states: Vec<usize>,
+    pub states: Vec<TState>,
     /// Its internal edges (source and target in the component).
     pub internal: Vec<&'a Edge>,
 }
@@ -54,20 +60,20 @@ impl Scc<'_> {
 impl Tgba {
     /// The SCC decomposition (the project's one Tarjan, [`crate::graph`]): the component
     /// of each state, and the components in reverse topological order.
-    pub(crate) fn sccs(&self) -> (Vec<usize>, Vec<Scc<'_>>) {
+    pub(crate) fn sccs(&self) -> (IdVec<TState, usize>, Vec<Scc<'_>>) {
         let n = self.edges.len();
-        let g = Csr::from_fn(n, |s| self.edges[s as usize].iter().map(|e| e.to));
+        let g = Csr::from_fn(n, |s| self.edges[TState::new(s)].iter().map(|e| e.to.0));
         let (comp, comps) = components(&g);
-        let comp_of: Vec<usize> = comp.iter().map(|&c| c as usize).collect();
+        let comp_of: IdVec<TState, usize> = comp.iter().map(|&c| c as usize).collect();
         let sccs = comps
             .iter()
             .enumerate()
             .map(|(c, comp)| {
-                let states: Vec<usize> = comp.iter().map(|&v| v as usize).collect();
+                let states: Vec<TState> = comp.iter().map(|&v| TState(v)).collect();
                 let internal = states
                     .iter()
                     .flat_map(|&v| self.edges[v].iter())
-                    .filter(|e| comp_of[e.to as usize] == c)
+                    .filter(|e| comp_of[e.to] == c)
                     .collect();
                 Scc { states, internal }
             })
@@ -106,13 +112,13 @@ pub fn build(v: &Vwaa) -> Tgba {
     let finals: Vec<u32> = (0..v.formulas.len() as u32)
         .filter(|&q| v.is_final[q as usize])
         .collect();
-    let mut ids: HashMap<Set, u32> = HashMap::new();
+    let mut ids: HashMap<Set, TState> = HashMap::new();
     let mut sets: Vec<Option<Set>> = vec![None];
     if let [only] = v.initial_sets.as_slice() {
         sets[0] = Some(only.clone());
-        ids.insert(only.clone(), 0);
+        ids.insert(only.clone(), TState(0));
     }
-    let mut edges: Vec<Vec<Edge>> = vec![Vec::new()];
+    let mut edges: IdVec<TState, Vec<Edge>> = vec![Vec::new()].into();
     let mut next = 0usize;
     while next < sets.len() {
         let with_rej: Vec<(Trans, Vec<u32>)> = match &sets[next] {
@@ -179,10 +185,9 @@ pub fn build(v: &Vwaa) -> Tgba {
             let to = match ids.get(&t.to) {
                 Some(&id) => id,
                 None => {
-                    let id = sets.len() as u32;
+                    let id = edges.push(Vec::new());
                     ids.insert(t.to.clone(), id);
                     sets.push(Some(t.to.clone()));
-                    edges.push(Vec::new());
                     id
                 }
             };
@@ -192,7 +197,7 @@ pub fn build(v: &Vwaa) -> Tgba {
                 rej,
             });
         }
-        edges[next] = out;
+        edges[TState::new(next)] = out;
         next += 1;
     }
     Tgba {

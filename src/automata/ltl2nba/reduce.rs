@@ -24,7 +24,7 @@ pub fn empty(aps: &[String]) -> Nba {
 /// cycle; renumbers them in breadth-first order from the initial state.
 pub(crate) fn remove_useless(a: &Nba) -> Nba {
     let n = a.num_states();
-    let g = Csr::from_fn(n, |q| a.edges[q as usize].iter().map(|&(_, t)| t));
+    let g = Csr::from_fn(n, |q| a.edges[q].iter().map(|&(_, t)| t));
     // Good: in a non-trivial SCC that holds an accepting state.
     let mut good = FixedBitSet::with_capacity(n);
     for scc in components(&g).1 {

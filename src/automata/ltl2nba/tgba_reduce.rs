@@ -6,7 +6,8 @@
 
 use fixedbitset::FixedBitSet;
 
-use super::gba::{Edge, Tgba};
+use super::gba::{Edge, TState, Tgba};
+use crate::ids::{IdSet, IdVec};
 use super::guards::{cube_implies_cubes, guard_implies, guard_minus, simplify};
 use super::vwaa::subset;
 use crate::automata::{Cube, Guard};
@@ -32,42 +33,41 @@ fn merge(es: Vec<Edge>) -> Vec<Edge> {
 fn remove_useless(g: &Tgba) -> Tgba {
     let n = g.edges.len();
     let (_, comps) = g.sccs();
-    let mut useful = FixedBitSet::with_capacity(n);
+    let mut useful: IdSet<TState> = IdSet::with_capacity(n);
     for comp in comps.iter().filter(|c| c.can_accept(g.num_sets)) {
         for &v in &comp.states {
             useful.insert(v);
         }
     }
-    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for (s, es) in g.edges.iter().enumerate() {
+    let mut preds: IdVec<TState, Vec<TState>> = IdVec::filled(Vec::new(), n);
+    for (s, es) in g.edges.iter_enumerated() {
         for e in es {
-            preds[e.to as usize].push(s);
+            preds[e.to].push(s);
         }
     }
-    let mut stack: Vec<usize> = useful.ones().collect();
+    let mut stack: Vec<TState> = useful.iter().collect();
     while let Some(q) = stack.pop() {
         for &p in &preds[q] {
-            if !useful.contains(p) {
-                useful.insert(p);
+            if !useful.put(p) {
                 stack.push(p);
             }
         }
     }
-    if n == 0 || !useful.contains(0) {
+    if n == 0 || !useful.contains(TState(0)) {
         return Tgba {
             num_sets: g.num_sets,
-            edges: vec![Vec::new()],
+            edges: vec![Vec::new()].into(),
         };
     }
-    let mut id = vec![u32::MAX; n];
-    let mut order = vec![0usize];
-    id[0] = 0;
+    let mut id: IdVec<TState, Option<TState>> = IdVec::filled(None, n);
+    let mut order = vec![TState(0)];
+    id[TState(0)] = Some(TState(0));
     let mut i = 0;
     while i < order.len() {
         for e in &g.edges[order[i]] {
-            let t = e.to as usize;
-            if useful.contains(t) && id[t] == u32::MAX {
-                id[t] = order.len() as u32;
+            let t = e.to;
+            if useful.contains(t) && id[t].is_none() {
+                id[t] = Some(TState::new(order.len()));
                 order.push(t);
             }
         }
@@ -81,11 +81,12 @@ fn remove_useless(g: &Tgba) -> Tgba {
                 merge(
                     g.edges[q]
                         .iter()
-                        .filter(|e| id[e.to as usize] != u32::MAX)
-                        .map(|e| Edge {
-                            guard: e.guard.clone(),
-                            to: id[e.to as usize],
-                            rej: e.rej.clone(),
+                        .filter_map(|e| {
+                            id[e.to].map(|to| Edge {
+                                guard: e.guard.clone(),
+                                to,
+                                rej: e.rej.clone(),
+                            })
                         })
                         .collect(),
                 )
@@ -107,17 +108,19 @@ fn simulation(g: &Tgba) -> Vec<FixedBitSet> {
         .collect();
     let preds = super::reduce::predecessors(
         n,
-        (0..n).flat_map(|q| g.edges[q].iter().map(move |e| (q, e.to as usize))),
+        g.edges
+            .iter_enumerated()
+            .flat_map(|(q, es)| es.iter().map(move |e| (q.index(), e.to.index()))),
     );
     let mut cover: Vec<Cube> = Vec::new();
     super::reduce::refine(sim, &preds, |sim, q, r| {
-        g.edges[q].iter().all(|e| {
+        g.edges[TState::new(q)].iter().all(|e| {
             cover.clear();
             cover.extend(
-                g.edges[r]
+                g.edges[TState::new(r)]
                     .iter()
                     .filter(|f| {
-                        subset(&f.rej, &e.rej) && sim[e.to as usize].contains(f.to as usize)
+                        subset(&f.rej, &e.rej) && sim[e.to.index()].contains(f.to.index())
                     })
                     .flat_map(|f| f.guard.cubes.iter().copied()),
             );
@@ -128,45 +131,50 @@ fn simulation(g: &Tgba) -> Vec<FixedBitSet> {
 
 fn quotient(g: &Tgba, sim: &[FixedBitSet]) -> Option<Tgba> {
     let n = g.edges.len();
-    let mut class = vec![u32::MAX; n];
-    let mut count = 0u32;
+    let mut class: IdVec<TState, Option<TState>> = IdVec::filled(None, n);
+    let mut count = 0usize;
     for q in 0..n {
-        if class[q] != u32::MAX {
+        if class[TState::new(q)].is_some() {
             continue;
         }
         for r in q..n {
-            if class[r] == u32::MAX && sim[q].contains(r) && sim[r].contains(q) {
-                class[r] = count;
+            let rs = TState::new(r);
+            if class[rs].is_none() && sim[q].contains(r) && sim[r].contains(q) {
+                class[rs] = Some(TState::new(count));
             }
         }
         count += 1;
     }
-    if count as usize == n {
+    if count == n {
         return None;
     }
-    let mut edges: Vec<Vec<Edge>> = vec![Vec::new(); count as usize];
-    for q in 0..n {
-        for e in &g.edges[q] {
-            edges[class[q] as usize].push(Edge {
+    let class: IdVec<TState, TState> = class
+        .into_iter()
+        .map(|c| c.expect("every state has a class"))
+        .collect();
+    let mut edges: IdVec<TState, Vec<Edge>> = IdVec::filled(Vec::new(), count);
+    for (q, es) in g.edges.iter_enumerated() {
+        for e in es {
+            edges[class[q]].push(Edge {
                 guard: e.guard.clone(),
-                to: class[e.to as usize],
+                to: class[e.to],
                 rej: e.rej.clone(),
             });
         }
     }
     // Keep the initial state at 0.
-    let c0 = class[0] as usize;
-    edges.swap(0, c0);
-    let swap = |t: u32| {
-        if t == 0 {
-            c0 as u32
-        } else if t as usize == c0 {
-            0
+    let c0 = class[TState(0)];
+    edges.swap(0, c0.index());
+    let swap = |t: TState| {
+        if t == TState(0) {
+            c0
+        } else if t == c0 {
+            TState(0)
         } else {
             t
         }
     };
-    for es in &mut edges {
+    for es in edges.iter_mut() {
         for e in es.iter_mut() {
             e.to = swap(e.to);
         }
@@ -182,10 +190,10 @@ fn quotient(g: &Tgba, sim: &[FixedBitSet]) -> Option<Tgba> {
 fn prune(g: &mut Tgba, sim: &[FixedBitSet]) -> bool {
     let mut changed = false;
     for q in 0..g.edges.len() {
-        let es = &g.edges[q];
+        let es = &g.edges[TState::new(q)];
         let geq = |a: &Edge, b: &Edge| {
             // b dominates a
-            sim[a.to as usize].contains(b.to as usize) && subset(&b.rej, &a.rej)
+            sim[a.to.index()].contains(b.to.index()) && subset(&b.rej, &a.rej)
         };
         let mut new = Vec::with_capacity(es.len());
         let mut touched = false;
@@ -214,7 +222,7 @@ fn prune(g: &mut Tgba, sim: &[FixedBitSet]) -> bool {
         }
         if touched {
             changed = true;
-            g.edges[q] = merge(new);
+            g.edges[TState::new(q)] = merge(new);
         }
     }
     changed
@@ -223,11 +231,11 @@ fn prune(g: &mut Tgba, sim: &[FixedBitSet]) -> bool {
 /// Whether the TGBA accepts no word (no accepting SCC reachable from state 0).
 pub fn is_empty(g: &Tgba) -> bool {
     let r = remove_useless(g);
-    r.edges.len() == 1 && r.edges[0].is_empty()
+    r.edges.len() == 1 && r.edges[TState(0)].is_empty()
 }
 
 /// A state's outgoing edges as (target class, missed sets, guard), sorted.
-type Signature = Vec<(u32, Vec<u32>, Guard)>;
+type Signature = Vec<(TState, Vec<u32>, Guard)>;
 
 /// Quotient by a bisimulation found by signature refinement: states whose edges reach
 /// the same classes with the same marks and (syntactically) the same guards are merged.
@@ -235,19 +243,19 @@ type Signature = Vec<(u32, Vec<u32>, Guard)>;
 fn bisimulation_quotient(g: &Tgba) -> Tgba {
     use std::collections::HashMap;
     let n = g.edges.len();
-    let mut class = vec![0u32; n];
+    let mut class: IdVec<TState, TState> = IdVec::filled(TState(0), n);
     let mut count = 1usize;
     loop {
         // Keyed by the old class too, so each round refines the last one and an
         // unchanged count means a stable partition.
-        let mut ids: HashMap<(u32, Signature), u32> = HashMap::new();
-        let mut next = vec![0u32; n];
-        for (q, slot) in next.iter_mut().enumerate() {
-            let mapped: Vec<Edge> = g.edges[q]
+        let mut ids: HashMap<(TState, Signature), TState> = HashMap::new();
+        let mut next: IdVec<TState, TState> = IdVec::filled(TState(0), n);
+        for (q, es) in g.edges.iter_enumerated() {
+            let mapped: Vec<Edge> = es
                 .iter()
                 .map(|e| Edge {
                     guard: e.guard.clone(),
-                    to: class[e.to as usize],
+                    to: class[e.to],
                     rej: e.rej.clone(),
                 })
                 .collect();
@@ -256,8 +264,8 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
                 .map(|e| (e.to, e.rej, e.guard))
                 .collect();
             sig.sort();
-            let len = ids.len() as u32;
-            *slot = *ids.entry((class[q], sig)).or_insert(len);
+            let len = TState::new(ids.len());
+            next[q] = *ids.entry((class[q], sig)).or_insert(len);
         }
         let new_count = ids.len();
         class = next;
@@ -271,29 +279,30 @@ fn bisimulation_quotient(g: &Tgba) -> Tgba {
     }
     // Classes are numbered by first member, so the initial state's class is 0 only if
     // renumbered: map class ids in order of first appearance starting from state 0.
-    let mut renum = vec![u32::MAX; count];
+    let mut renum: IdVec<TState, Option<TState>> = IdVec::filled(None, count);
     let mut k = 0u32;
     for &c in &class {
-        let c = c as usize;
-        if renum[c] == u32::MAX {
-            renum[c] = k;
+        if renum[c].is_none() {
+            renum[c] = Some(TState(k));
             k += 1;
         }
     }
-    let mut edges: Vec<Vec<Edge>> = vec![Vec::new(); count];
-    let mut done = vec![false; count];
-    for q in 0..n {
-        let c = renum[class[q] as usize] as usize;
-        if done[c] {
+    let renum: IdVec<TState, TState> = renum
+        .into_iter()
+        .map(|c| c.expect("every class has a member"))
+        .collect();
+    let mut edges: IdVec<TState, Vec<Edge>> = IdVec::filled(Vec::new(), count);
+    let mut done: IdSet<TState> = IdSet::with_capacity(count);
+    for (q, es) in g.edges.iter_enumerated() {
+        let c = renum[class[q]];
+        if done.put(c) {
             continue;
         }
-        done[c] = true;
         edges[c] = merge(
-            g.edges[q]
-                .iter()
+            es.iter()
                 .map(|e| Edge {
                     guard: e.guard.clone(),
-                    to: renum[class[e.to as usize] as usize],
+                    to: renum[class[e.to]],
                     rej: e.rej.clone(),
                 })
                 .collect(),
