@@ -345,6 +345,14 @@ impl<I: Idx, T> IdGroups<I, T> {
     pub fn values(&self) -> &[T] {
         &self.values
     }
+    /// The values of group `i`, if there is one.
+    pub fn get(&self, i: I) -> Option<&[T]> {
+        (i.index() < self.len()).then(|| &self[i])
+    }
+    /// The raw CSR: offsets (length groups + 1) and values.
+    pub fn into_raw(self) -> (Vec<u32>, Vec<T>) {
+        (self.offsets.start, self.values)
+    }
     /// The `n` groups of the (key, value) pairs that `pairs()` yields, each group's
     /// values in the order yielded (a counting sort: `pairs` is called twice).
     pub fn from_keyed<It: Iterator<Item = (I, T)>>(n: usize, pairs: impl Fn() -> It) -> Self
@@ -371,6 +379,14 @@ impl<I: Idx, T> Index<I> for IdGroups<I, T> {
     #[inline]
     fn index(&self, i: I) -> &[T] {
         &self.values[self.offsets.range(i)]
+    }
+}
+
+impl<I: Idx, T> IndexMut<I> for IdGroups<I, T> {
+    #[inline]
+    fn index_mut(&mut self, i: I) -> &mut [T] {
+        let r = self.offsets.range(i);
+        &mut self.values[r]
     }
 }
 

@@ -74,7 +74,10 @@ fn error_rule_fails_at_a_reachable_undefined_state_only() {
     )
     .unwrap();
     assert_eq!(entries(&c), vec![vec![(0, 0.5), (2, 0.5)], vec![], vec![]]);
-    assert_eq!(c.stopped.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
+    assert_eq!(
+        c.stopped.iter().map(|s| s.0).collect::<Vec<_>>(),
+        vec![1, 2]
+    );
 }
 
 #[test]
@@ -88,7 +91,10 @@ fn absorbing_rule_stops_the_run() {
     )
     .unwrap();
     assert_eq!(entries(&c), vec![vec![(1, 1.0)], vec![], vec![]]);
-    assert_eq!(c.stopped.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
+    assert_eq!(
+        c.stopped.iter().map(|s| s.0).collect::<Vec<_>>(),
+        vec![1, 2]
+    );
     assert_eq!(c.policy.get(1), None);
     // Followed, the rejecting state is still undefined, so stopped.
     let f = chain(
@@ -98,7 +104,10 @@ fn absorbing_rule_stops_the_run() {
         Rejecting::Follow,
     )
     .unwrap();
-    assert_eq!(f.stopped.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
+    assert_eq!(
+        f.stopped.iter().map(|s| s.0).collect::<Vec<_>>(),
+        vec![1, 2]
+    );
 }
 
 #[test]

@@ -3,6 +3,8 @@
 //! automaton moved onto a larger proposition list. The computations behind
 //! `crosscheck`'s checks (the driver is the `crosscheck` stage).
 
+use crate::graph::Node;
+use crate::ids::IdVec;
 use std::collections::HashMap;
 use std::hash::Hash;
 
@@ -68,17 +70,17 @@ fn find_lasso<S: Clone + Eq + Hash>(
     accepting: impl Fn(&S) -> bool,
 ) -> Result<Option<Lasso>, TooLarge> {
     let mut ids: HashMap<S, u32> = HashMap::new();
-    let mut states = vec![init.clone()];
+    let mut states: IdVec<Node, S> = vec![init.clone()].into();
     ids.insert(init, 0);
     // BFS tree for prefixes: parent and letter.
-    let mut parent: Vec<Option<(u32, Letter)>> = vec![None];
-    let mut out: Vec<Vec<(Letter, u32)>> = Vec::new();
+    let mut parent: IdVec<Node, Option<(u32, Letter)>> = vec![None].into();
+    let mut out: IdVec<Node, Vec<(Letter, u32)>> = IdVec::default();
     let mut head = 0;
     while head < states.len() {
         if states.len() > MAX_PRODUCT_STATES {
             return Err(TooLarge);
         }
-        let s = states[head].clone();
+        let s = states[Node::new(head)].clone();
         let mut es = Vec::new();
         for (l, t) in succ(&s) {
             let id = match ids.get(&t) {
@@ -98,7 +100,7 @@ fn find_lasso<S: Clone + Eq + Hash>(
     }
     // The one SCC routine of the project (iterative: products can be long chains).
     let g = crate::graph::Csr::from_fn(states.len(), |v| {
-        out[v]
+        out[Node::new(v)]
             .iter()
             .map(|&(_, t)| t)
             .collect::<Vec<u32>>()
@@ -108,13 +110,13 @@ fn find_lasso<S: Clone + Eq + Hash>(
         if !crate::graph::is_cyclic(&g, &scc) {
             continue;
         }
-        let Some(&s) = scc.iter().find(|&&x| accepting(&states[x as usize])) else {
+        let Some(&s) = scc.iter().find(|&&x| accepting(&states[Node(x)])) else {
             continue;
         };
         // Prefix: the BFS tree path to s.
         let mut prefix = Vec::new();
         let mut x = s;
-        while let Some((p, l)) = parent[x as usize] {
+        while let Some((p, l)) = parent[Node(x)] {
             prefix.push(l);
             x = p;
         }
@@ -125,7 +127,7 @@ fn find_lasso<S: Clone + Eq + Hash>(
         let mut queue = std::collections::VecDeque::from([s]);
         let mut found = None;
         'bfs: while let Some(a) = queue.pop_front() {
-            for &(l, b) in &out[a as usize] {
+            for &(l, b) in &out[Node(a)] {
                 if !inside.contains(&b) {
                     continue;
                 }

@@ -4,8 +4,8 @@
 
 use super::report::IndCurve;
 use crate::learn::LearnResult;
-use crate::smdp::sim::{ModelSimulator, Simulator};
 use crate::smdp::Smdp;
+use crate::smdp::sim::{ModelSimulator, Simulator};
 use plotters::prelude::*;
 
 pub(super) fn failed<E: std::fmt::Display>(e: E) -> crate::Error {

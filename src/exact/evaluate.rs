@@ -5,9 +5,9 @@
 //! probable path into the rejecting sink (docs/policies.md).
 
 use super::analysis::Analysis;
+use crate::ids::IdGroups;
 use crate::policy::graph::PolicyGraph;
 use crate::policy::{InducedChain, ProductPolicy, Rejecting, UndefinedPolicy};
-use crate::ids::IdGroups;
 use crate::product::{ProdChoice, ProdState, Product, StateSet, StateVec};
 use fixedbitset::FixedBitSet;
 
@@ -222,7 +222,10 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
 
 /// Removes from `set` every state with a chain successor outside it, to the fixpoint.
 fn shrink_closed(set: &mut FixedBitSet, rev: &Reverse) {
-    let mut dropped: Vec<ProdState> = rev.indices().filter(|&s| !set.contains(s.index())).collect();
+    let mut dropped: Vec<ProdState> = rev
+        .indices()
+        .filter(|&s| !set.contains(s.index()))
+        .collect();
     while let Some(t) = dropped.pop() {
         for &(s, _) in &rev[t] {
             if set.contains(s.index()) {

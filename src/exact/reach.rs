@@ -11,9 +11,9 @@
 use super::graph::{can_reach, prob1e};
 use super::mec::mecs;
 use super::winning::Winning;
+use crate::ids::{IdGroups, IdSet, id_type};
 use crate::product::StateSet;
 use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
-use crate::ids::{IdGroups, id_type};
 use fixedbitset::FixedBitSet;
 
 /// Iteration cap of the interval iteration; the result still carries sound bounds.
@@ -72,6 +72,10 @@ id_type!(
     /// A block of [`Blocks`]: one state or one MEC.
     Block
 );
+id_type!(
+    /// A maximal end component (its number in `mecs`' numbering).
+    Mec
+);
 
 /// Blocks of the collapsed maybe part: singletons and MECs, in backward-BFS order
 /// from the value-1 states (good for Gauss–Seidel), each with its exit choices.
@@ -115,21 +119,22 @@ impl Blocks {
             exits: IdGroups::default(),
             mec_id: StateVec::default(),
         };
-        let mut mec_members: Vec<Vec<ProdState>> = vec![Vec::new(); m.count as usize];
-        for x in s.maybe.ones().map(ProdState::new) {
-            if m.id[x] != u32::MAX {
-                mec_members[m.id[x] as usize].push(x);
-            }
-        }
-        let mut mec_done = FixedBitSet::with_capacity(m.count as usize);
+        let mec_members: IdGroups<Mec, ProdState> = IdGroups::from_keyed(m.count as usize, || {
+            s.maybe
+                .ones()
+                .map(ProdState::new)
+                .filter(|&x| m.id[x] != u32::MAX)
+                .map(|x| (Mec(m.id[x]), x))
+        });
+        let mut mec_done: IdSet<Mec> = IdSet::with_capacity(mec_members.len());
         for &x in &order {
             let id = m.id[x];
             let group: Vec<ProdState> = if id == u32::MAX {
                 vec![x]
-            } else if mec_done.put(id as usize) {
+            } else if mec_done.put(Mec(id)) {
                 continue;
             } else {
-                mec_members[id as usize].clone()
+                mec_members[Mec(id)].to_vec()
             };
             for &y in &group {
                 b.members.push(y);

@@ -85,12 +85,7 @@ pub fn induced_randomised(
         initial: roots.iter().map(|&r| index_of(r)).collect(),
         choice_start: vec![0],
         entry_start: vec![0],
-        labels: product_labels(
-            smdp,
-            p,
-            win,
-            &keep,
-        ),
+        labels: product_labels(smdp, p, win, &keep),
         valuations: Some(Valuations {
             variables: variables.iter().map(|v| v.name.clone()).collect(),
             values: Vec::with_capacity(keep.len()),

@@ -4,7 +4,7 @@
 //! product-sized chains) over flat `u32` arrays; the automata use it on their small
 //! graphs too, so that there is one implementation to trust.
 
-use crate::ids::{IdSet, IdVec, id_type};
+use crate::ids::{IdGroups, IdSet, IdVec, id_type};
 
 /// A directed graph on nodes `0..n`: node `v`'s successors are
 /// `adj[start[v]..start[v+1]]`.
@@ -70,22 +70,7 @@ pub fn group_by_key<I: Iterator<Item = (u32, u32)>>(
     n: usize,
     pairs: impl Fn() -> I,
 ) -> (Vec<u32>, Vec<u32>) {
-    let mut start = vec![0u32; n + 1];
-    let mut len = 0usize;
-    for (k, _) in pairs() {
-        start[k as usize + 1] += 1;
-        len += 1;
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut values = vec![0u32; len];
-    for (k, v) in pairs() {
-        values[fill[k as usize] as usize] = v;
-        fill[k as usize] += 1;
-    }
-    (start, values)
+    IdGroups::<Node, u32>::from_keyed(n, || pairs().map(|(k, v)| (Node(k), v))).into_raw()
 }
 
 /// The SCCs: `comp[v]` is the component of `v`; components are numbered in the order

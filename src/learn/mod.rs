@@ -26,8 +26,8 @@ pub use config::{LearnConfig, LearnerKind, ProductKind};
 
 use crate::automata::dkcba::Dkcba;
 use crate::ids::IdVec;
-use crate::smdp::{ActionId, StateId};
 use crate::smdp::sim::Simulator;
+use crate::smdp::{ActionId, StateId};
 use data::Observations;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

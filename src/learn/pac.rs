@@ -493,11 +493,8 @@ fn risk_bounds(
     let mut succ: Vec<Vec<CostEdge>> = Vec::with_capacity(w.len() + 1);
     for &ps in &w {
         let (s, q) = space.split(ps);
-        let mp = res.policy[ps].and_then(|a| {
-            space
-                .model_pairs(s)
-                .find(|&mp| space.mp_action[mp] == a)
-        });
+        let mp =
+            res.policy[ps].and_then(|a| space.model_pairs(s).find(|&mp| space.mp_action[mp] == a));
         let Some(mp) = mp else {
             succ.push(Vec::new());
             continue;

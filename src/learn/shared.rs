@@ -9,8 +9,8 @@ use super::config::LearnConfig;
 use super::data::Observations;
 use super::region::Region;
 use super::space::{ModelPair, PairKey, ProdPair, Ps, Space};
-use crate::ids::{IdVec, indices};
 use super::{Phase1, Progress};
+use crate::ids::{IdVec, indices};
 use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
 use rand::RngExt;
@@ -74,8 +74,7 @@ impl Fixpoint<'_> {
                 let s = space.mp_state[mp];
                 (0..space.nq)
                     .filter(|&q| {
-                        space.allowed.contains(space.ps(s, q))
-                            && region.alive_pair(space.pp(mp, q))
+                        space.allowed.contains(space.ps(s, q)) && region.alive_pair(space.pp(mp, q))
                     })
                     .count() as u32
             })

@@ -44,9 +44,7 @@ fn greedy(space: &Space, q: &PairValues, ps: Ps, rng: Option<&mut ChaCha8Rng>) -
         .clone()
         .map(|mp| q[space.pp(mp, qa)])
         .fold(f64::NEG_INFINITY, f64::max);
-    let ties: Vec<ModelPair> = pairs
-        .filter(|&mp| q[space.pp(mp, qa)] == best)
-        .collect();
+    let ties: Vec<ModelPair> = pairs.filter(|&mp| q[space.pp(mp, qa)] == best).collect();
     match rng {
         Some(r) if ties.len() > 1 => ties[r.random_range(0..ties.len())],
         _ => ties[0],
@@ -328,5 +326,6 @@ pub fn policy(space: &Space, tr: &Transient, ps: Ps) -> ModelPair {
             best = Some((mp, v));
         }
     }
-    best.map(|(mp, _)| mp).unwrap_or(space.model_pairs(s).first())
+    best.map(|(mp, _)| mp)
+        .unwrap_or(space.model_pairs(s).first())
 }

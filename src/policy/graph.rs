@@ -147,8 +147,8 @@ impl<'a> IntoEdges for PolicyGraph<'a> {
 mod tests {
     use super::*;
     use crate::policy::{Rejecting, UndefinedPolicy, chain};
-    use crate::product::ProdState;
     use crate::problem::Problem;
+    use crate::product::ProdState;
     use petgraph::visit::{Bfs, Walker};
 
     /// petgraph's BFS on the view reaches exactly the states the induced chain's own
@@ -167,7 +167,11 @@ mod tests {
         let g = PolicyGraph::new(&p, &uniform.policy);
         let mut bfs: Vec<u32> = Bfs::new(g, p.initial.0).iter(g).collect();
         bfs.sort_unstable();
-        let reached: Vec<u32> = uniform.reachable_from(&[p.initial]).iter().map(|s| s.0).collect();
+        let reached: Vec<u32> = uniform
+            .reachable_from(&[p.initial])
+            .iter()
+            .map(|s| s.0)
+            .collect();
         assert_eq!(bfs, reached);
         for s in p.states() {
             let mut t: Vec<ProdState> = g.neighbors(s.0).map(ProdState).collect();

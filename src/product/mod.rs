@@ -15,7 +15,8 @@ pub use ids::{
 pub use pred::Predecessors;
 pub use values::{EntryValues, PerEntry};
 
-use crate::smdp::ActionId;
+use crate::ids::IdGroups;
+use crate::smdp::{ActionId, StateId};
 
 /// Which product a stage works on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -176,29 +177,26 @@ impl Product {
 /// state and per model state, where a dense S × F table takes 4 per pair of S × F.
 #[derive(Clone, Debug)]
 pub struct PairIndex {
-    start: Vec<u32>,
-    states: Vec<u32>,
+    states: IdGroups<StateId, ProdState>,
 }
 
 impl PairIndex {
     /// The index of `p`, whose model has `num_model_states` states.
     pub fn new(p: &Product, num_model_states: usize) -> PairIndex {
-        let (start, mut states) = crate::graph::group_by_key(num_model_states, || {
-            p.states().map(|i| (p.model_state[i], i.0))
+        let mut states = IdGroups::from_keyed(num_model_states, || {
+            p.states().map(|i| (StateId(p.model_state[i]), i))
         });
-        for w in start.windows(2) {
-            states[w[0] as usize..w[1] as usize]
-                .sort_unstable_by_key(|&i| p.aut_state[ProdState(i)]);
+        for s in states.indices() {
+            states[s].sort_unstable_by_key(|&i| p.aut_state[i]);
         }
-        PairIndex { start, states }
+        PairIndex { states }
     }
     /// The product state (s, q) of `p` (the product this index was made for), if any.
     pub fn get(&self, p: &Product, s: u32, q: u32) -> Option<ProdState> {
-        let r = self.start.get(s as usize..s as usize + 2)?;
-        let bucket = &self.states[r[0] as usize..r[1] as usize];
+        let bucket = self.states.get(StateId(s))?;
         bucket
-            .binary_search_by_key(&q, |&i| p.aut_state[ProdState(i)])
+            .binary_search_by_key(&q, |&i| p.aut_state[i])
             .ok()
-            .map(|k| ProdState(bucket[k]))
+            .map(|k| bucket[k])
     }
 }

@@ -140,8 +140,8 @@ impl<T: Key> Interned<T> {
     #[inline]
     pub fn get(&self, e: usize) -> T {
         match &self.codes {
-            Codes::U8(v) => self.table[v[e] as usize],
-            Codes::U16(v) => self.table[v[e] as usize],
+            Codes::U8(v) => self.table[usize::from(v[e])],
+            Codes::U16(v) => self.table[usize::from(v[e])],
             Codes::Plain(v) => v[e],
         }
     }
@@ -198,7 +198,7 @@ impl<T: Key> Interned<T> {
         self.codes = match codes {
             Codes::U8(v) if n > 1 << 8 => Codes::U16(v.into_iter().map(u16::from).collect()),
             Codes::U16(v) if n > 1 << 16 => {
-                let plain = v.iter().map(|&c| self.table[c as usize]).collect();
+                let plain = v.iter().map(|&c| self.table[usize::from(c)]).collect();
                 self.lookup = HashMap::new();
                 Codes::Plain(plain)
             }
@@ -230,8 +230,8 @@ impl<T: Key> std::ops::Index<usize> for Interned<T> {
     #[inline]
     fn index(&self, e: usize) -> &T {
         match &self.codes {
-            Codes::U8(v) => &self.table[v[e] as usize],
-            Codes::U16(v) => &self.table[v[e] as usize],
+            Codes::U8(v) => &self.table[usize::from(v[e])],
+            Codes::U16(v) => &self.table[usize::from(v[e])],
             Codes::Plain(v) => &v[e],
         }
     }

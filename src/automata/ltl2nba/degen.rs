@@ -9,9 +9,9 @@
 use std::collections::HashMap;
 
 use super::gba::{TState, Tgba};
-use crate::ids::IdVec;
 use crate::automata::nba::Nba;
 use crate::automata::{Cube, Guard};
+use crate::ids::IdVec;
 
 /// Where the counter starts when a run enters an SCC.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

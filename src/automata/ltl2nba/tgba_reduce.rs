@@ -7,10 +7,10 @@
 use fixedbitset::FixedBitSet;
 
 use super::gba::{Edge, TState, Tgba};
-use crate::ids::{IdSet, IdVec};
 use super::guards::{cube_implies_cubes, guard_implies, guard_minus, simplify};
 use super::vwaa::subset;
 use crate::automata::{Cube, Guard};
+use crate::ids::{IdSet, IdVec};
 
 /// Merges edges with the same target and marks; drops false guards.
 fn merge(es: Vec<Edge>) -> Vec<Edge> {
@@ -119,9 +119,7 @@ fn simulation(g: &Tgba) -> Vec<FixedBitSet> {
             cover.extend(
                 g.edges[TState::new(r)]
                     .iter()
-                    .filter(|f| {
-                        subset(&f.rej, &e.rej) && sim[e.to.index()].contains(f.to.index())
-                    })
+                    .filter(|f| subset(&f.rej, &e.rej) && sim[e.to.index()].contains(f.to.index()))
                     .flat_map(|f| f.guard.cubes.iter().copied()),
             );
             e.guard.cubes.iter().all(|&c| cube_implies_cubes(c, &cover))
