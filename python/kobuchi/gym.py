@@ -107,16 +107,11 @@ class _Tables:
             self.space = spaces.Box(0.0, 1.0, shape=(self.ns + self.nq,), dtype=np.float32)
 
     def observe(self, s: int) -> Any:
-        if self.obs == "index":
-            return np.int64(s)
-        if self.obs == "valuations":
-            return self.valuations[s].copy()
-        o = np.zeros(self.ns + self.nq, dtype=np.float32)
-        o[self.model_state[s]] = 1.0
-        o[self.ns + self.memory[s]] = 1.0
-        return o
+        """The observation of product state ``s``: the one row of ``observe_batch``."""
+        return self.observe_batch(np.array([s], dtype=np.int64))[0]
 
     def observe_batch(self, s: np.ndarray) -> np.ndarray:
+        """The observations of the product states ``s``, one row each."""
         if self.obs == "index":
             return s.astype(np.int64)
         if self.obs == "valuations":

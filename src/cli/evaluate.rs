@@ -3,7 +3,7 @@
 
 use super::{ModelArgs, OutputArgs, ProductArg, ReportFormat, value_enum};
 use crate::exact::analysis::Analysis;
-use crate::report::policy::{EvaluateOptions, PolicyFormat, UndefinedPolicy, evaluate};
+use crate::report::policy::{EvaluateOptions, PolicyFormat, UndefinedPolicy, evaluate_file};
 use std::path::PathBuf;
 
 value_enum! {
@@ -62,21 +62,20 @@ pub(crate) struct Args {
 /// Runs `kobuchi evaluate`.
 pub fn run(args: Args) -> crate::Result<()> {
     let problem = args.model.problem(args.product.into())?;
-    let a = Analysis::of(&problem);
+    let opts = EvaluateOptions {
+        top: args.top,
+        all_states: args.out.json(),
+    };
     let format = args.policy_format.map(PolicyFormat::from);
     let undefined = args.undefined.into();
-    let (pol, cov) = crate::policy::load(&args.policy, format, &problem, &a.product, undefined)
-        .map_err(|e| e.for_option("--policy"))?;
-    let json = args.out.json();
-    let r = evaluate(
+    let r = evaluate_file(
         &problem,
-        &a,
-        &pol,
-        cov,
-        EvaluateOptions {
-            top: args.top,
-            all_states: json,
-        },
-    );
+        &Analysis::of(&problem),
+        &args.policy,
+        format,
+        undefined,
+        opts,
+    )
+    .map_err(|e| e.for_option("--policy"))?;
     args.out.write(&r)
 }

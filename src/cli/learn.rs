@@ -45,15 +45,10 @@ pub fn run(args: Args) -> crate::Result<()> {
     let cfg = compare::config(&problem, learner, args.episodes);
     let cfg = pac.apply(cfg)?;
     let pb = progress_bar(cfg.episodes as u64, "learn");
-    // On a terminal the bar also shows Ind^k against the true |W_p|.
-    let true_wp = pb.as_ref().map(|_| compare::true_wp_size(&problem));
     let (r, guarantee) = compare::learn_problem_certified(&problem, &cfg, args.seed, &mut |pr| {
         if let Some(pb) = &pb {
             pb.set_position(pr.episode as u64);
-            let ind = true_wp
-                .map(|w| format!(" Ind^k {:.4}", w as f64 / pr.wp_size.max(1) as f64))
-                .unwrap_or_default();
-            pb.set_message(format!("|W_p^k| {}{ind}", pr.wp_size));
+            pb.set_message(format!("|W_p^k| {}", pr.wp_size));
         }
     });
     if let Some(pb) = pb {

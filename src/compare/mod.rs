@@ -149,12 +149,6 @@ fn seeded_sim_run(
     (res, sim)
 }
 
-/// |W_p| of `problem`'s product (for a progress display of Ind^k).
-pub(crate) fn true_wp_size(problem: &Problem) -> u32 {
-    let p = crate::product::build::build(&problem.smdp, problem.dkcba(), problem.product);
-    crate::exact::winning::winning(&p).pairs.count_ones(..) as u32
-}
-
 /// The learner configuration of `problem` (its risk measure and discount), with the
 /// episode budget when given.
 pub fn config(problem: &Problem, learner: LearnerKind, episodes: Option<u32>) -> LearnConfig {

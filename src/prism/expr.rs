@@ -350,54 +350,7 @@ impl CExpr {
                 BinOp::Or => Val::Bool(a.eval_bool(s)? || b.eval_bool(s)?),
                 BinOp::Implies => Val::Bool(!a.eval_bool(s)? || b.eval_bool(s)?),
                 BinOp::Iff => Val::Bool(a.eval_bool(s)? == b.eval_bool(s)?),
-                _ => {
-                    let x = a.eval(s)?;
-                    let y = b.eval(s)?;
-                    match (op, x, y) {
-                        (BinOp::Eq, Val::Bool(p), Val::Bool(q)) => Val::Bool(p == q),
-                        (BinOp::Ne, Val::Bool(p), Val::Bool(q)) => Val::Bool(p != q),
-                        (_, Val::Int(i), Val::Int(j)) => match op {
-                            BinOp::Add => Val::Int(
-                                i.checked_add(j)
-                                    .ok_or_else(|| self.fail("integer overflow"))?,
-                            ),
-                            BinOp::Sub => Val::Int(
-                                i.checked_sub(j)
-                                    .ok_or_else(|| self.fail("integer overflow"))?,
-                            ),
-                            BinOp::Mul => Val::Int(
-                                i.checked_mul(j)
-                                    .ok_or_else(|| self.fail("integer overflow"))?,
-                            ),
-                            BinOp::Div => Val::Real(i as f64 / j as f64),
-                            BinOp::Eq => Val::Bool(i == j),
-                            BinOp::Ne => Val::Bool(i != j),
-                            BinOp::Lt => Val::Bool(i < j),
-                            BinOp::Le => Val::Bool(i <= j),
-                            BinOp::Gt => Val::Bool(i > j),
-                            BinOp::Ge => Val::Bool(i >= j),
-                            _ => return Err(self.fail("type error")),
-                        },
-                        _ => {
-                            let (Some(p), Some(q)) = (x.as_real(), y.as_real()) else {
-                                return Err(self.fail("type error"));
-                            };
-                            match op {
-                                BinOp::Add => Val::Real(p + q),
-                                BinOp::Sub => Val::Real(p - q),
-                                BinOp::Mul => Val::Real(p * q),
-                                BinOp::Div => Val::Real(p / q),
-                                BinOp::Eq => Val::Bool(p == q),
-                                BinOp::Ne => Val::Bool(p != q),
-                                BinOp::Lt => Val::Bool(p < q),
-                                BinOp::Le => Val::Bool(p <= q),
-                                BinOp::Gt => Val::Bool(p > q),
-                                BinOp::Ge => Val::Bool(p >= q),
-                                _ => return Err(self.fail("type error")),
-                            }
-                        }
-                    }
-                }
+                _ => self.eval_arith(*op, a.eval(s)?, b.eval(s)?)?,
             },
             Node::Ite(c, a, b) => {
                 if c.eval_bool(s)? {
@@ -408,80 +361,133 @@ impl CExpr {
             }
             Node::Call(f, args) => {
                 let vals: Vec<Val> = args.iter().map(|a| a.eval(s)).collect::<Result<_, _>>()?;
-                let ints: Option<Vec<i64>> = vals
-                    .iter()
-                    .map(|v| match v {
-                        Val::Int(i) => Some(*i),
-                        _ => None,
-                    })
-                    .collect();
-                let reals: Vec<f64> = vals
-                    .iter()
-                    .map(|v| v.as_real().unwrap_or(f64::NAN))
-                    .collect();
-                match f {
-                    Func::Min | Func::Max => match ints {
-                        Some(is) => Val::Int(if *f == Func::Min {
-                            is.into_iter().min().unwrap_or(0)
-                        } else {
-                            is.into_iter().max().unwrap_or(0)
-                        }),
-                        None => Val::Real(
-                            reals
-                                .into_iter()
-                                .reduce(if *f == Func::Min { f64::min } else { f64::max })
-                                .unwrap_or(f64::NAN),
-                        ),
-                    },
-                    Func::Floor | Func::Ceil => {
-                        let r = if *f == Func::Floor {
-                            reals[0].floor()
-                        } else {
-                            reals[0].ceil()
-                        };
-                        if !r.is_finite() || r.abs() > 9.0e15 {
-                            return Err(self.fail(format!(
-                                "{} of {} is not an int",
-                                if *f == Func::Floor { "floor" } else { "ceil" },
-                                reals[0]
-                            )));
-                        }
-                        Val::Int(r as i64)
-                    }
-                    Func::Pow => match ints {
-                        Some(is) => {
-                            if is[1] < 0 {
-                                return Err(self.fail(format!(
-                                    "pow({}, {}) with a negative int exponent",
-                                    is[0], is[1]
-                                )));
-                            }
-                            let e =
-                                u32::try_from(is[1]).map_err(|_| self.fail("integer overflow"))?;
-                            Val::Int(
-                                is[0]
-                                    .checked_pow(e)
-                                    .ok_or_else(|| self.fail("integer overflow"))?,
-                            )
-                        }
-                        None => Val::Real(reals[0].powf(reals[1])),
-                    },
-                    Func::Mod => {
-                        let is = ints.ok_or_else(|| self.fail("type error"))?;
-                        if is[1] == 0 {
-                            return Err(self.fail("mod by zero"));
-                        }
-                        // PRISM's mod is non-negative for a positive modulus.
-                        // Only i64::MIN mod -1 overflows (its remainder, 0, does not).
-                        Val::Int(is[0].checked_rem_euclid(is[1]).unwrap_or(0))
-                    }
-                    Func::Log => Val::Real(reals[0].ln() / reals[1].ln()),
-                }
+                self.eval_call(*f, &vals)?
             }
         };
         Ok(match (self.ty, v) {
             (Ty::Real, Val::Int(i)) => Val::Real(i as f64),
             _ => v,
+        })
+    }
+
+    /// A binary arithmetic or comparison operator `op` on the values `x`, `y` of its
+    /// operands (ints stay ints where the operator allows, else both widen to reals).
+    fn eval_arith(&self, op: BinOp, x: Val, y: Val) -> Result<Val, EvalError> {
+        Ok(match (op, x, y) {
+            (BinOp::Eq, Val::Bool(p), Val::Bool(q)) => Val::Bool(p == q),
+            (BinOp::Ne, Val::Bool(p), Val::Bool(q)) => Val::Bool(p != q),
+            (_, Val::Int(i), Val::Int(j)) => match op {
+                BinOp::Add => Val::Int(
+                    i.checked_add(j)
+                        .ok_or_else(|| self.fail("integer overflow"))?,
+                ),
+                BinOp::Sub => Val::Int(
+                    i.checked_sub(j)
+                        .ok_or_else(|| self.fail("integer overflow"))?,
+                ),
+                BinOp::Mul => Val::Int(
+                    i.checked_mul(j)
+                        .ok_or_else(|| self.fail("integer overflow"))?,
+                ),
+                BinOp::Div => Val::Real(i as f64 / j as f64),
+                BinOp::Eq => Val::Bool(i == j),
+                BinOp::Ne => Val::Bool(i != j),
+                BinOp::Lt => Val::Bool(i < j),
+                BinOp::Le => Val::Bool(i <= j),
+                BinOp::Gt => Val::Bool(i > j),
+                BinOp::Ge => Val::Bool(i >= j),
+                _ => return Err(self.fail("type error")),
+            },
+            _ => {
+                let (Some(p), Some(q)) = (x.as_real(), y.as_real()) else {
+                    return Err(self.fail("type error"));
+                };
+                match op {
+                    BinOp::Add => Val::Real(p + q),
+                    BinOp::Sub => Val::Real(p - q),
+                    BinOp::Mul => Val::Real(p * q),
+                    BinOp::Div => Val::Real(p / q),
+                    BinOp::Eq => Val::Bool(p == q),
+                    BinOp::Ne => Val::Bool(p != q),
+                    BinOp::Lt => Val::Bool(p < q),
+                    BinOp::Le => Val::Bool(p <= q),
+                    BinOp::Gt => Val::Bool(p > q),
+                    BinOp::Ge => Val::Bool(p >= q),
+                    _ => return Err(self.fail("type error")),
+                }
+            }
+        })
+    }
+
+    /// The built-in function `f` on the values `vals` of its arguments.
+    fn eval_call(&self, f: Func, vals: &[Val]) -> Result<Val, EvalError> {
+        let ints: Option<Vec<i64>> = vals
+            .iter()
+            .map(|v| match v {
+                Val::Int(i) => Some(*i),
+                _ => None,
+            })
+            .collect();
+        let reals: Vec<f64> = vals
+            .iter()
+            .map(|v| v.as_real().unwrap_or(f64::NAN))
+            .collect();
+        Ok(match f {
+            Func::Min | Func::Max => match ints {
+                Some(is) => Val::Int(if f == Func::Min {
+                    is.into_iter().min().unwrap_or(0)
+                } else {
+                    is.into_iter().max().unwrap_or(0)
+                }),
+                None => Val::Real(
+                    reals
+                        .into_iter()
+                        .reduce(if f == Func::Min { f64::min } else { f64::max })
+                        .unwrap_or(f64::NAN),
+                ),
+            },
+            Func::Floor | Func::Ceil => {
+                let r = if f == Func::Floor {
+                    reals[0].floor()
+                } else {
+                    reals[0].ceil()
+                };
+                if !r.is_finite() || r.abs() > 9.0e15 {
+                    return Err(self.fail(format!(
+                        "{} of {} is not an int",
+                        if f == Func::Floor { "floor" } else { "ceil" },
+                        reals[0]
+                    )));
+                }
+                Val::Int(r as i64)
+            }
+            Func::Pow => match ints {
+                Some(is) => {
+                    if is[1] < 0 {
+                        return Err(self.fail(format!(
+                            "pow({}, {}) with a negative int exponent",
+                            is[0], is[1]
+                        )));
+                    }
+                    let e = u32::try_from(is[1]).map_err(|_| self.fail("integer overflow"))?;
+                    Val::Int(
+                        is[0]
+                            .checked_pow(e)
+                            .ok_or_else(|| self.fail("integer overflow"))?,
+                    )
+                }
+                None => Val::Real(reals[0].powf(reals[1])),
+            },
+            Func::Mod => {
+                let is = ints.ok_or_else(|| self.fail("type error"))?;
+                if is[1] == 0 {
+                    return Err(self.fail("mod by zero"));
+                }
+                // PRISM's mod is non-negative for a positive modulus.
+                // Only i64::MIN mod -1 overflows (its remainder, 0, does not).
+                Val::Int(is[0].checked_rem_euclid(is[1]).unwrap_or(0))
+            }
+            Func::Log => Val::Real(reals[0].ln() / reals[1].ln()),
         })
     }
 

@@ -48,6 +48,21 @@ pub fn evaluate(
     super::evaluate::report(&inp, a, pol, coverage).0
 }
 
+/// `kobuchi evaluate`: the policy file at `path` (in `format`, or the one its name and
+/// content say) resolved on `a.product` with the `undefined` rule by [`crate::policy::load`],
+/// then evaluated exactly and compared with the optimum of `a`.
+pub fn evaluate_file(
+    problem: &Problem,
+    a: &Analysis,
+    path: &std::path::Path,
+    format: Option<PolicyFormat>,
+    undefined: UndefinedPolicy,
+    opts: EvaluateOptions,
+) -> crate::Result<EvaluationReport> {
+    let (pol, cov) = crate::policy::load(path, format, problem, &a.product, undefined)?;
+    Ok(evaluate(problem, a, &pol, cov, opts))
+}
+
 /// π* of `a` as kobuchi policy JSON (reachable states in BFS order).
 pub fn save_optimal(problem: &Problem, a: &Analysis) -> String {
     let header = crate::policy::write::Header {
