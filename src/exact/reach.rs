@@ -79,7 +79,6 @@ id_type!(
 
 /// Blocks of the collapsed maybe part: singletons and MECs, in backward-BFS order
 /// from the value-1 states (good for Gauss–Seidel), each with its exit choices.
-
 struct Blocks {
     members: IdGroups<Block, ProdState>,
     exits: IdGroups<Block, ProdChoice>,

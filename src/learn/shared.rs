@@ -121,7 +121,6 @@ type Distances = IdVec<StateId, u32>;
 
 /// A live model pair counts as still uncertain ("needy") while it has at most this many
 /// observations more than the least observed one.
-
 const NEEDY_SLACK: u32 = 0;
 
 /// An episode ends after this many steps without a needy pair or a way towards one (a fresh start
