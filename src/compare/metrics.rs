@@ -9,7 +9,7 @@ use crate::exact::evaluate::{Evaluation, evaluate_policy};
 use crate::learn::LearnResult;
 use crate::policy::{ProductPolicy, Rejecting, UndefinedPolicy};
 use crate::product::{ProdChoice, ProdState};
-use crate::smdp::Smdp;
+use crate::smdp::{Smdp, StateId};
 
 /// The comparison of one run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -90,7 +90,7 @@ pub fn unsampled_decisions(
     let sampled = res.sampled_states();
     while let Some(i) = stack.pop() {
         let decision = p.choices(i).len() >= 2 && !p.is_rejecting(i);
-        if decision && !sampled.contains(res.space.ps(p.model_state[i], p.aut_state[i]) as usize) {
+        if decision && !sampled.contains(res.space.ps(StateId(p.model_state[i]), p.aut_state[i]).index()) {
             out.push(i);
         }
         let Some(c) = policy.choice(i.index()) else {

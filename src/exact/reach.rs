@@ -11,6 +11,7 @@
 use super::graph::{can_reach, prob1e};
 use super::mec::mecs;
 use super::winning::Winning;
+use crate::ids::{IdGroups, IdSet, id_type};
 use crate::product::StateSet;
 use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
 use crate::progress::Detail;
@@ -68,13 +69,20 @@ pub(crate) fn split(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> S
     }
 }
 
+id_type!(
+    /// A block of [`Blocks`]: one state or one MEC.
+    Block
+);
+id_type!(
+    /// A maximal end component (its number in `mecs`' numbering).
+    Mec
+);
+
 /// Blocks of the collapsed maybe part: singletons and MECs, in backward-BFS order
 /// from the value-1 states (good for Gauss–Seidel), each with its exit choices.
 struct Blocks {
-    member_start: Vec<u32>,
-    members: Vec<ProdState>,
-    exit_start: Vec<u32>,
-    exits: Vec<ProdChoice>,
+    members: IdGroups<Block, ProdState>,
+    exits: IdGroups<Block, ProdChoice>,
     /// MEC id of each product state (or `u32::MAX`).
     mec_id: StateVec<u32>,
 }
@@ -107,27 +115,26 @@ impl Blocks {
             }
         }
         let mut b = Blocks {
-            member_start: vec![0],
-            members: Vec::with_capacity(order.len()),
-            exit_start: vec![0],
-            exits: Vec::new(),
+            members: IdGroups::default(),
+            exits: IdGroups::default(),
             mec_id: StateVec::default(),
         };
-        let mut mec_members: Vec<Vec<ProdState>> = vec![Vec::new(); m.count as usize];
-        for x in s.maybe.ones().map(ProdState::new) {
-            if m.id[x] != u32::MAX {
-                mec_members[m.id[x] as usize].push(x);
-            }
-        }
-        let mut mec_done = FixedBitSet::with_capacity(m.count as usize);
+        let mec_members: IdGroups<Mec, ProdState> = IdGroups::from_keyed(m.count as usize, || {
+            s.maybe
+                .ones()
+                .map(ProdState::new)
+                .filter(|&x| m.id[x] != u32::MAX)
+                .map(|x| (Mec(m.id[x]), x))
+        });
+        let mut mec_done: IdSet<Mec> = IdSet::with_capacity(mec_members.len());
         for &x in &order {
             let id = m.id[x];
             let group: Vec<ProdState> = if id == u32::MAX {
                 vec![x]
-            } else if mec_done.put(id as usize) {
+            } else if mec_done.put(Mec(id)) {
                 continue;
             } else {
-                mec_members[id as usize].clone()
+                mec_members[Mec(id)].to_vec()
             };
             for &y in &group {
                 b.members.push(y);
@@ -137,20 +144,20 @@ impl Blocks {
                     }
                 }
             }
-            b.member_start.push(b.members.len() as u32);
-            b.exit_start.push(b.exits.len() as u32);
+            b.members.close();
+            b.exits.close();
         }
         b.mec_id = m.id;
         b
     }
     fn len(&self) -> usize {
-        self.member_start.len() - 1
+        self.members.len()
     }
     fn members(&self, b: usize) -> &[ProdState] {
-        &self.members[self.member_start[b] as usize..self.member_start[b + 1] as usize]
+        &self.members[Block::new(b)]
     }
     fn exits(&self, b: usize) -> &[ProdChoice] {
-        &self.exits[self.exit_start[b] as usize..self.exit_start[b + 1] as usize]
+        &self.exits[Block::new(b)]
     }
 }
 

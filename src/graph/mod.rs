@@ -4,7 +4,7 @@
 //! product-sized chains) over flat `u32` arrays; the automata use it on their small
 //! graphs too, so that there is one implementation to trust.
 
-use crate::ids::{IdSet, IdVec, id_type};
+use crate::ids::{IdGroups, IdSet, IdVec, id_type};
 
 /// A directed graph on nodes `0..n`: node `v`'s successors are
 /// `adj[start[v]..start[v+1]]`.
@@ -18,13 +18,13 @@ pub struct Csr {
 
 impl Csr {
     /// The graph on `n` nodes with the edges of `succ(v)` for each node `v` in order.
-    pub fn from_fn<I: IntoIterator<Item = u32>>(n: usize, mut succ: impl FnMut(u32) -> I) -> Csr {
+    pub fn from_fn<I: IntoIterator<Item = u32>>(n: usize, mut succ: impl FnMut(usize) -> I) -> Csr {
         let mut g = Csr {
             start: Vec::with_capacity(n + 1),
             adj: Vec::new(),
         };
         g.start.push(0);
-        for v in 0..n as u32 {
+        for v in 0..n {
             g.adj.extend(succ(v));
             g.start.push(g.adj.len() as u32);
         }
@@ -70,22 +70,7 @@ pub fn group_by_key<I: Iterator<Item = (u32, u32)>>(
     n: usize,
     pairs: impl Fn() -> I,
 ) -> (Vec<u32>, Vec<u32>) {
-    let mut start = vec![0u32; n + 1];
-    let mut len = 0usize;
-    for (k, _) in pairs() {
-        start[k as usize + 1] += 1;
-        len += 1;
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut values = vec![0u32; len];
-    for (k, v) in pairs() {
-        values[fill[k as usize] as usize] = v;
-        fill[k as usize] += 1;
-    }
-    (start, values)
+    IdGroups::<Node, u32>::from_keyed(n, || pairs().map(|(k, v)| (Node(k), v))).into_raw()
 }
 
 /// The SCCs: `comp[v]` is the component of `v`; components are numbered in the order
@@ -173,18 +158,18 @@ mod tests {
     use proptest::prelude::*;
 
     fn reach(g: &Csr, from: u32) -> Vec<bool> {
-        let mut seen = vec![false; g.len()];
+        let mut seen: IdVec<Node, bool> = IdVec::filled(false, g.len());
         let mut stack = vec![from];
-        seen[from as usize] = true;
+        seen[Node(from)] = true;
         while let Some(v) = stack.pop() {
             for &w in g.succ(v) {
-                if !seen[w as usize] {
-                    seen[w as usize] = true;
+                if !seen[Node(w)] {
+                    seen[Node(w)] = true;
                     stack.push(w);
                 }
             }
         }
-        seen
+        seen.into_raw()
     }
 
     proptest! {
@@ -192,12 +177,12 @@ mod tests {
         #[test]
         fn tarjan_matches_mutual_reachability(
             n in 1usize..12,
-            edges in proptest::collection::vec((0u32..12, 0u32..12), 0..40),
+            edges in proptest::collection::vec((0usize..12, 0u32..12), 0..40),
         ) {
             let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n];
             for (a, b) in edges {
-                if (a as usize) < n && (b as usize) < n {
-                    adj[a as usize].push(b);
+                if a < n && b < n as u32 {
+                    adj[a].push(b);
                 }
             }
             let mut g = Csr { start: vec![0], adj: Vec::new() };

@@ -24,20 +24,21 @@ pub mod transient;
 pub use config::{LearnConfig, LearnerKind, ProductKind};
 
 use crate::automata::dkcba::Dkcba;
-use crate::smdp::ActionId;
+use crate::ids::IdVec;
 use crate::smdp::sim::Simulator;
+use crate::smdp::{ActionId, StateId};
 use data::Observations;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use region::Region;
-use space::Space;
+use space::{ModelPair, PairKey, Ps, Space};
 
 /// The outcome of phase 1.
 pub struct Phase1 {
     /// W^∞ and W_p^∞.
     pub region: Region,
     /// The data kept, with its posteriors.
-    pub obs: Observations,
+    pub obs: Observations<PairKey>,
     /// Whether `obs` is keyed by model pair (shared) or product pair (paper).
     pub per_model_pair: bool,
     /// |W_p^k| for k = 0, 1, ..., episodes.
@@ -57,9 +58,9 @@ pub struct LearnResult {
     /// Phase 1.
     pub phase1: Phase1,
     /// π̃*(s⊗) per product state index of `space` (None on Acc⊗ and unusable states).
-    pub policy: Vec<Option<ActionId>>,
+    pub policy: IdVec<Ps, Option<ActionId>>,
     /// Ṽ of phase 2 on W^∞ (NaN elsewhere).
-    pub risk_value: Vec<f64>,
+    pub risk_value: IdVec<Ps, f64>,
     /// Simulated steps of π_tr's Q-learning.
     pub tr_transitions: u64,
     /// π_tr's learned Q (per product pair of `space`) and update counts.
@@ -73,13 +74,13 @@ impl LearnResult {
     }
     /// Whether (s, q) is in the learned W^∞.
     pub fn in_w(&self, s: u32, q: u32) -> bool {
-        self.phase1.region.alive_state(self.space.ps(s, q))
+        self.phase1.region.alive_state(self.space.ps(StateId(s), q))
     }
     /// The model pair of action `a` at model state `s`.
-    fn model_pair(&self, s: u32, a: ActionId) -> Option<u32> {
+    fn model_pair(&self, s: u32, a: ActionId) -> Option<ModelPair> {
         self.space
-            .model_pairs(s)
-            .find(|&mp| self.space.mp_action[mp as usize] == a)
+            .model_pairs(StateId(s))
+            .find(|&mp| self.space.mp_action[mp] == a)
     }
     /// Whether ((s, q), a) is in the learned W_p^∞.
     pub fn in_wp(&self, s: u32, q: u32, a: ActionId) -> bool {
@@ -88,25 +89,24 @@ impl LearnResult {
     }
     /// π̃*((s, q)).
     pub fn action(&self, s: u32, q: u32) -> Option<ActionId> {
-        self.policy[self.space.ps(s, q) as usize]
+        self.policy[self.space.ps(StateId(s), q)]
     }
-    fn key(&self, s: u32, q: u32, a: ActionId) -> Option<u32> {
+    fn key(&self, s: u32, q: u32, a: ActionId) -> Option<PairKey> {
         let mp = self.model_pair(s, a)?;
-        Some(if self.phase1.per_model_pair {
-            mp
-        } else {
-            self.space.pp(mp, q)
-        })
+        Some(self.space.key(self.phase1.per_model_pair, mp, q))
     }
     /// T̃(·|(s, q), a) over the successors seen (model states).
     pub fn t_tilde(&self, s: u32, q: u32, a: ActionId) -> Vec<(u32, f64)> {
         self.key(s, q, a)
             .map_or_else(Vec::new, |k| self.phase1.obs.t_tilde(k))
+            .into_iter()
+            .map(|(t, p)| (t.0, p))
+            .collect()
     }
     /// The mean of D̃(·|(s, q), a, s2), if (s2) was seen.
     pub fn dwell_mean(&self, s: u32, q: u32, a: ActionId, s2: u32) -> Option<f64> {
         let k = self.key(s, q, a)?;
-        self.phase1.obs.d_tilde(k, s2).map(|d| d.mean())
+        self.phase1.obs.d_tilde(k, StateId(s2)).map(|d| d.mean())
     }
     /// The product states (of `space`) at which the learner holds a sample of some
     /// action: the shared learner's data is per model pair (phase 1's, or π_tr's at any
@@ -115,23 +115,25 @@ impl LearnResult {
     pub fn sampled_states(&self) -> fixedbitset::FixedBitSet {
         let sp = &self.space;
         let mut out = fixedbitset::FixedBitSet::with_capacity(sp.num_states());
-        let tried = (0..sp.num_pairs() as u32).filter(|&pp| self.tr.n[pp as usize] > 0);
+        let pairs = || crate::ids::indices::<space::ProdPair>(sp.num_pairs());
+        let tried = pairs().filter(|&pp| self.tr.n[pp] > 0);
         if self.phase1.per_model_pair {
-            let mut states = fixedbitset::FixedBitSet::with_capacity(sp.ns as usize);
-            let phase1 =
-                (0..sp.num_model_pairs() as u32).filter(|&mp| self.phase1.obs.total(mp) > 0);
+            let mut states = crate::ids::IdSet::<StateId>::with_capacity(sp.ns as usize);
+            let phase1 = sp
+                .all_model_pairs()
+                .filter(|&mp| self.phase1.obs.total(mp.into()) > 0);
             for mp in phase1.chain(tried.map(|pp| sp.split_pair(pp).0)) {
-                states.insert(sp.mp_state[mp as usize] as usize);
+                states.insert(sp.mp_state[mp]);
             }
-            for s in states.ones() {
+            for s in states.iter() {
                 for q in 0..sp.nq {
-                    out.insert(sp.ps(s as u32, q) as usize);
+                    out.insert(sp.ps(s, q).index());
                 }
             }
         } else {
-            let phase1 = (0..sp.num_pairs() as u32).filter(|&pp| self.phase1.obs.total(pp) > 0);
+            let phase1 = pairs().filter(|&pp| self.phase1.obs.total(pp.into()) > 0);
             for pp in phase1.chain(tried) {
-                out.insert(sp.pair_state(pp) as usize);
+                out.insert(sp.pair_state(pp).index());
             }
         }
         out
@@ -171,18 +173,17 @@ pub fn learn(
         cfg.risk,
         cfg.gamma_r,
     );
-    let mut policy = vec![None; space.num_states()];
-    for ps in space.allowed.ones() {
-        let ps = ps as u32;
+    let mut policy = IdVec::filled(None, space.num_states());
+    for ps in space.allowed.iter() {
         if space.rejecting(ps) {
             continue;
         }
         let mp = if phase1.region.alive_state(ps) {
-            pl.choice[ps as usize]
+            pl.choice[ps]
         } else {
             Some(transient::policy(&space, &tr, ps))
         };
-        policy[ps as usize] = mp.map(|m| space.mp_action[m as usize]);
+        policy[ps] = mp.map(|m| space.mp_action[m]);
     }
     LearnResult {
         space,
@@ -216,8 +217,10 @@ mod tests {
 
     fn same_wp(r: &LearnResult, wp: &[Vec<bool>]) -> bool {
         let nq = r.space.nq;
-        wp.iter().enumerate().all(|(mp, row)| {
-            (0..nq).all(|q| row[q as usize] == r.phase1.region.alive_pair(r.space.pp(mp as u32, q)))
+        r.space.all_model_pairs().zip(wp).all(|(mp, row)| {
+            (0..nq)
+                .zip(row)
+                .all(|(q, &want)| want == r.phase1.region.alive_pair(r.space.pp(mp, q)))
         })
     }
 
