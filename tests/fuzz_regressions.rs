@@ -401,3 +401,29 @@ fn f03_umb_label_order_is_canonical() {
     let names: Vec<&str> = back.labels.iter().map(|(n, _)| n.as_str()).collect();
     assert!(names.contains(&"zeta") && names.contains(&"alpha"));
 }
+
+/// Found by the drn target (fuzz/regressions/drn/ma_rate_rounding.drn): an MA's
+/// Markovian state is written as an exit rate `!E` and branch probabilities, and read
+/// as the rates p·E; a probability sum off 1 within the tolerance (1 − 1.5·10⁻⁸ here)
+/// makes the exit rate written next time Σ p·E ≠ E, and reading that back can differ
+/// in the last bit. Not a defect of the reader: the rates read are p·E exactly, and a
+/// round trip keeps every rate within a relative 10⁻¹⁴ and everything else equal (the
+/// drn and umb targets compare Markovian values so).
+#[test]
+fn f04_drn_ma_rates_round_trip_within_rounding() {
+    use kobuchi::formats::drn::{read_drn, to_drn};
+    let (e, p0, p1) = (1.2_f64, 0.833_333_318_324_706_6_f64, 0.166_666_666_666_666_69_f64);
+    let text = format!(
+        "@type: MA\n@value_type: double\n@nr_states\n2\n@nr_choices\n2\n@model\nstate 0 !{e} init\n\taction __NOLABEL__ [0]\n\t\t0 : {p0}\n\t\t1 : {p1}\nstate 1 !0\n\taction stay [0]\n\t\t1 : 1\n"
+    );
+    let m = read_drn("ma.drn", &text).expect("reads: the sum is within the tolerance");
+    let c = m.choice_start[0] as usize;
+    let rates: Vec<f64> = m.entries(c).map(|i| m.entry_value[i]).collect();
+    assert_eq!(rates, vec![p0 * e, p1 * e]);
+    let back = read_drn("again.drn", &to_drn(&m).expect("writes")).expect("reads back");
+    assert_eq!(back.entry_start, m.entry_start);
+    assert_eq!(back.entry_target, m.entry_target);
+    for (x, y) in m.entry_value.iter().zip(&back.entry_value) {
+        assert!((x - y).abs() <= 1e-14 * x.abs().max(y.abs()), "{x} against {y}");
+    }
+}

@@ -164,14 +164,42 @@ pub fn drn(data: &[u8]) {
     }
 }
 
-/// DRN write ∘ read is the identity on written files.
+/// DRN write ∘ read is the identity on written files — exactly, except for the values
+/// of an MA's Markovian states, for the reason [`umb_round_trip`] gives (DRN too writes
+/// an exit rate `!E` and branch probabilities there, and kobuchi's model holds rates).
 fn drn_round_trip(m: &kobuchi::smdp::explicit::ExplicitModel) {
-    if let Ok(out) = kobuchi::formats::drn::to_drn(m) {
-        let back = kobuchi::formats::drn::read_drn("again.drn", &out)
-            .unwrap_or_else(|e| panic!("the written DRN does not read back: {e}\n{out}"));
-        let again = kobuchi::formats::drn::to_drn(&back).expect("writes again");
-        assert_eq!(again, out, "DRN write ∘ read is not the identity");
+    use kobuchi::formats::drn::{read_drn, to_drn};
+    let Ok(out) = to_drn(m) else { return };
+    let back = read_drn("again.drn", &out)
+        .unwrap_or_else(|e| panic!("the written DRN does not read back: {e}\n{out}"));
+    let again = to_drn(&back).expect("writes again");
+    if again == out {
+        return;
     }
+    let twice = read_drn("twice.drn", &again)
+        .unwrap_or_else(|e| panic!("the DRN written twice does not read back: {e}\n{again}"));
+    let ma = back.model_type == kobuchi::smdp::explicit::ModelType::Ma;
+    assert!(
+        ma && same_up_to_rate_rounding(&back, &twice),
+        "DRN write ∘ read is not the identity\n{out}\n---\n{again}"
+    );
+}
+
+/// `a` and `b` are equal but for entry values within a relative 10⁻¹⁴ (the rounding of
+/// rate = exit rate · probability and back).
+fn same_up_to_rate_rounding(
+    a: &kobuchi::smdp::explicit::ExplicitModel,
+    b: &kobuchi::smdp::explicit::ExplicitModel,
+) -> bool {
+    let close = a.entry_value.len() == b.entry_value.len()
+        && a
+            .entry_value
+            .iter()
+            .zip(&b.entry_value)
+            .all(|(x, y)| (x - y).abs() <= 1e-14 * x.abs().max(y.abs()));
+    let mut same_but_values = b.clone();
+    same_but_values.entry_value.clone_from(&a.entry_value);
+    close && same_but_values == *a
 }
 
 /// A UMB archive (tar, gzip or xz) as bytes.
@@ -198,15 +226,7 @@ fn umb_round_trip(m: &kobuchi::smdp::explicit::ExplicitModel) {
         .unwrap_or_else(|e| panic!("the archive written twice does not read back: {e}"));
     let rates = back.model_type == kobuchi::smdp::explicit::ModelType::Ctmc
         || back.markovian.iter().any(|&b| b);
-    let close = back.entry_value.len() == twice.entry_value.len()
-        && back
-            .entry_value
-            .iter()
-            .zip(&twice.entry_value)
-            .all(|(x, y)| (x - y).abs() <= 1e-14 * x.abs().max(y.abs()));
-    let mut same_but_values = twice.clone();
-    same_but_values.entry_value.clone_from(&back.entry_value);
-    if rates && close && same_but_values == back {
+    if rates && same_up_to_rate_rounding(&back, &twice) {
         return;
     }
     let (a, b) = (umb_archive::members(&out), umb_archive::members(&again));
