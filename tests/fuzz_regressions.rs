@@ -414,7 +414,7 @@ fn f04_drn_ma_rates_round_trip_within_rounding() {
     use kobuchi::formats::drn::{read_drn, to_drn};
     let (e, p0, p1) = (1.2_f64, 0.833_333_318_324_706_6_f64, 0.166_666_666_666_666_69_f64);
     let text = format!(
-        "@type: MA\n@value_type: double\n@nr_states\n2\n@nr_choices\n2\n@model\nstate 0 !{e} init\n\taction __NOLABEL__ [0]\n\t\t0 : {p0}\n\t\t1 : {p1}\nstate 1 !0\n\taction stay [0]\n\t\t1 : 1\n"
+        "@type: MA\n@value_type: double\n@nr_states\n2\n@nr_choices\n2\n@model\nstate 0 !{e} init\n\taction __NOLABEL__\n\t\t0 : {p0}\n\t\t1 : {p1}\nstate 1 !0\n\taction stay\n\t\t1 : 1\n"
     );
     let m = read_drn("ma.drn", &text).expect("reads: the sum is within the tolerance");
     let c = m.choice_start[0] as usize;
