@@ -87,7 +87,7 @@ fn figures(n: u32, k: u32) {
         "  max-prob iterations {}, error bound {:.1e}, Pr_max(initial) = {:.9}",
         r.iterations,
         r.error_bound(),
-        r.values[ProdState::new(p.initial.index())]
+        r.values[ProdState::new(p.initial().index())]
     );
     let risk = phase("risk per transition", || succ_risk(&p, &m, RISK), |_| tr);
     let v = phase(

@@ -53,7 +53,7 @@ fn main() {
         println!(
             "  evaluate {name:<18} {:>9.1} ms  Pr(init) = {}  ±{:.1e}  ({} sweeps)",
             t0.elapsed().as_secs_f64() * 1e3,
-            ev.sat[p.initial.index()],
+            ev.sat[p.initial().index()],
             ev.sat_error(),
             ev.sat_iterations
         );

@@ -76,7 +76,7 @@ fn check(c: &mut Criterion) {
             let risk = succ_risk(&p, &smdp, spec.risk);
             let v = min_risk_scc(&p, &w, &risk, spec.gamma_r, 1e-9);
             black_box((
-                r.values[kobuchi::product::ProdState::new(p.initial.index())],
+                r.values[kobuchi::product::ProdState::new(p.initial().index())],
                 v.iterations,
             ))
         })

@@ -65,10 +65,10 @@ fn main() {
         p.num_transitions(),
         d.num_states(),
         w.states.count_ones(..),
-        r.values[kobuchi::product::ProdState::new(p.initial.index())],
+        r.values[kobuchi::product::ProdState::new(p.initial().index())],
         r.error_bound(),
         r.iterations,
-        mr.values[kobuchi::product::ProdState::new(p.initial.index())],
+        mr.values[kobuchi::product::ProdState::new(p.initial().index())],
         mr.error_bound(spec.gamma_r),
         mr.iterations,
         pol.iter().filter(|x| x.is_some()).count()

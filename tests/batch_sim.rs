@@ -56,12 +56,12 @@ fn one_step_frequencies_and_sojourns_follow_t_and_d() {
     let p = &a.product;
     let n = 40_000;
     let mut sim = BatchSim::new(p, n, 11);
-    let c = p.choices(p.initial).next().unwrap();
+    let c = p.choices(p.initial()).next().unwrap();
     let act = p.choice_action[c].0;
     let mut o = BatchStep::default();
     sim.step(&pr.smdp, p, &vec![act; n], None, false, &mut o)
         .unwrap();
-    let ms = p.model_state[p.initial] as usize;
+    let ms = p.model_state[p.initial()] as usize;
     let mc = &pr.smdp.choices[ms][p.choice_model[c] as usize];
     for e in p.succs(c) {
         let t = p.succ_target[e].0;
@@ -95,7 +95,7 @@ fn truncation_termination_and_autoreset() {
         sim.step(&pr.smdp, p, &acts, Some(3), true, &mut o).unwrap();
         for (i, end) in ended.iter_mut().enumerate() {
             if *end {
-                assert!(o.reset[i] && o.state[i] == p.initial.0 && o.dwell[i] == 0.0);
+                assert!(o.reset[i] && o.state[i] == p.initial().0 && o.dwell[i] == 0.0);
                 assert!(!o.terminated[i] && !o.truncated[i]);
             } else {
                 assert!(!o.reset[i]);

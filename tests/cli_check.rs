@@ -36,7 +36,7 @@ struct Truth {
 fn truth(n: u32, k: u32, initial: Option<&str>) -> Truth {
     let mut m = robot(n);
     if let Some(name) = initial {
-        m.initial = m.state_by_name(name).expect("state exists");
+        m.initial_states = vec![m.state_by_name(name).expect("state exists")];
     }
     let d = phi_ex(k);
     let params = Params {
@@ -48,7 +48,7 @@ fn truth(n: u32, k: u32, initial: Option<&str>) -> Truth {
         kind: ProductKind::Full,
     };
     let a = analyse(&m, &d, &params);
-    let init = a.product.initial.index();
+    let init = a.product.initial().index();
     let in_w = a.winning.states.contains(init);
     Truth {
         states: a.product.num_states(),
@@ -398,25 +398,82 @@ fn output_is_deterministic() {
 }
 
 #[test]
-fn propositions_missing_from_the_model_are_false_and_warned() {
+fn a_proposition_that_is_no_label_is_an_error_listing_the_labels() {
     let out = kobuchi(&["check", "models/robot5.toml", "--spec", "G F zz", "-k", "2"]);
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
-    assert!(text.contains("warning: proposition `zz`"), "{text}");
-    // zz is false everywhere: G F zz fails surely.
-    let j = json_of(&[
-        "check",
-        "models/robot5.toml",
-        "--spec",
-        "G F zz",
-        "-k",
-        "2",
-        "--format",
-        "json",
-    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("--spec:1:5: error: proposition \"zz\" is not a label of the model"),
+        "{err}"
+    );
+    // robot5's labels are a, b, c (docs/semantics.md); none is near `zz`.
+    assert!(err.contains("expected \"a\", \"b\", \"c\""), "{err}");
+    assert!(!err.contains("did you mean"), "{err}");
+    // A near spelling is suggested, also on a PRISM model (whose quoted propositions may
+    // be expressions: `gaol` is not one either).
+    let out = kobuchi(&["check", "models/prism/walk.nm", "--spec", "F \"gaol\"", "-k", "2"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with("--spec:1:3: error: proposition \"gaol\""), "{err}");
+    assert!(err.contains("expected \"goal\", \"init\", \"never\", \"trap\""), "{err}");
+    assert!(err.contains("did you mean \"goal\"?"), "{err}");
+}
+
+/// A declared label that holds in no state (walk.nm's `never`) is a label: false
+/// everywhere, with a warning; F never fails surely, G !never holds surely.
+#[test]
+fn a_label_that_holds_nowhere_is_false_and_warned() {
+    let run = |spec: &str| {
+        json_of(&[
+            "check",
+            "models/prism/walk.nm",
+            "--spec",
+            spec,
+            "-k",
+            "2",
+            "--format",
+            "json",
+        ])
+    };
+    let j = run("F \"never\"");
     assert_eq!(j["warnings"].as_array().unwrap().len(), 1);
-    assert_eq!(j["initial"]["sat_prob"], 0.0);
-    assert_eq!(j["winning"]["states"], 0);
+    assert!(j["warnings"][0].as_str().unwrap().contains("`never`"));
+    for i in j["initial_states"].as_array().unwrap() {
+        assert_eq!(i["sat_prob"], 0.0);
+    }
+    let j = run("G !\"never\"");
+    for i in j["initial_states"].as_array().unwrap() {
+        assert_eq!(i["sat_prob"], 1.0);
+    }
+}
+
+/// The text of `check` and `evaluate` on a model with three initial states: one line
+/// each and the range (golden; the values are Storm's, tests/prism_storm.rs
+/// `every_initial_state_has_storms_value`).
+#[test]
+fn golden_texts_list_every_initial_state() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let policy = dir.path().join("pi.json");
+    let policy = policy.to_str().unwrap();
+    let base = ["models/prism/walk.nm", "--spec", "F \"goal\"", "-k", "4"];
+    let mut args = vec!["check"];
+    args.extend(base);
+    args.extend(["--top", "3", "--save-policy", policy]);
+    let check = kobuchi(&args);
+    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    let mut args = vec!["evaluate"];
+    args.extend(base);
+    args.extend(["--policy", policy]);
+    let eval = kobuchi(&args);
+    assert!(eval.status.success(), "{}", String::from_utf8_lossy(&eval.stderr));
+    let mut settings = insta::Settings::clone_current();
+    settings.set_snapshot_path(crate_dir().join("golden/check"));
+    settings.set_prepend_module_to_snapshot(false);
+    settings.bind(|| {
+        insta::assert_snapshot!("walk_text", String::from_utf8_lossy(&check.stdout));
+        insta::assert_snapshot!("walk_evaluate_text", String::from_utf8_lossy(&eval.stdout));
+    });
 }
 
 /// Only the reachable product's own size counts against the transition limit with

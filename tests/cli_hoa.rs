@@ -93,7 +93,7 @@ fn check_with_a_bad_automaton_is_a_located_error() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.starts_with(
-            "formulas/bad_hoa/ap_model_lacks.hoa:4:15: error: AP \"d\" is not a label of the model"
+            "formulas/bad_hoa/ap_model_lacks.hoa:4:15: error: proposition \"d\" is not a label of the model"
         ),
         "{err}"
     );

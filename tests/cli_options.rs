@@ -448,3 +448,68 @@ fn formula_and_formula_file_are_the_same_options_where_given() {
     assert_eq!(a.stdout, b.stdout);
     assert_eq!(a.stdout, c.stdout);
 }
+
+/// One rule for a proposition that is no label, on every kind of model and in every
+/// subcommand: exit 2 with the same located error, listing the model's labels (robot5's
+/// are a, b, c; the PRISM builder, DRN and `.lab` add Storm's `init`) and suggesting the closest. The
+/// explicit files are robot5 exported by `kobuchi export`.
+#[test]
+fn an_unknown_proposition_is_one_error_in_every_model_kind() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let stem = dir.path().join("r5");
+    let stem = stem.to_str().unwrap();
+    for (to, out) in [
+        ("drn", format!("{stem}.drn")),
+        ("umb", format!("{stem}.umb")),
+        ("explicit", stem.to_string()),
+    ] {
+        let o = kobuchi(&[
+            "export",
+            "models/robot5.toml",
+            "--what",
+            "model",
+            "--to",
+            to,
+            "-o",
+            &out,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let (drn, umb, tra) = (
+        format!("{stem}.drn"),
+        format!("{stem}.umb"),
+        format!("{stem}.tra"),
+    );
+    let head = "--spec:1:5: error: proposition \"zz\" is not a label of the model";
+    let cases: &[(&str, &str)] = &[
+        ("models/robot5.toml", "expected \"a\", \"b\", \"c\"\n"),
+        ("models/prism/robot5.prism", "expected \"a\", \"b\", \"c\", \"init\"\n"),
+        (&drn, "expected \"a\", \"b\", \"c\", \"init\"\n"),
+        (&umb, "expected \"a\", \"b\", \"c\"\n"),
+        (&tra, "expected \"a\", \"b\", \"c\", \"init\"\n"),
+    ];
+    for (model, labels) in cases {
+        let r = all(model, &["--spec", "G F zz", "-k", "2"]);
+        assert_same(&r, 2, head);
+        assert!(r[0].1.contains(labels), "{model}: {}", r[0].1);
+        let r = all(model, &["--spec", "G F a & G F bb", "-k", "2"]);
+        assert_same(&r, 2, "did you mean \"b\"?");
+    }
+    // The APs of an automaton file, for ¬φ or for φ: the same error, at the AP.
+    let hoa = dir.path().join("gfzz.hoa");
+    std::fs::write(
+        &hoa,
+        "HOA: v1\nStates: 1\nStart: 0\nAP: 1 \"zz\"\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0\n[0] 0 {0}\n[!0] 0\n--END--\n",
+    )
+    .expect("write");
+    let hoa = hoa.to_str().unwrap();
+    for option in ["--automaton", "--phi-automaton"] {
+        let r = all("models/robot5.toml", &[option, hoa, "-k", "2"]);
+        assert_same(
+            &r,
+            2,
+            &format!("{hoa}:4:7: error: proposition \"zz\" is not a label of the model"),
+        );
+        assert!(r[0].1.contains("expected \"a\", \"b\", \"c\"\n"), "{}", r[0].1);
+    }
+}

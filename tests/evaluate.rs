@@ -29,7 +29,7 @@ fn handmade() -> Product {
         aut_sink: 1,
         model_state: vec![0, 1, 2].into(),
         aut_state: vec![0, 0, 1].into(),
-        initial: ProdState(0),
+        initial_states: vec![ProdState(0)],
         choice_start: vec![0, 2, 4, 5],
         choice_action: [0, 1, 0, 1, 0].into_iter().map(ActionId).collect(),
         choice_model: vec![0, 1, 0, 1, 0].into(),
@@ -249,7 +249,7 @@ fn evaluator_agrees_with_the_oracle_on_every_model() {
         let name = problem.smdp.name.clone();
         against_oracle(&a, &a.policy.to_deterministic(), &format!("{name}: π*"));
         // π* attains the optimum.
-        let init = a.product.initial.index();
+        let init = a.product.initial().index();
         let ev =
             evaluate_policy(&a, &a.policy, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
         assert!(

@@ -65,7 +65,8 @@ fn explicit(states: &[(&str, &[&str])], actions: &[&str], trans: &[Trans], initi
             .map(|s| s.1.iter().map(|l| l.to_string()).collect())
             .collect(),
         choices,
-        initial: StateId(initial as u32),
+        initial_states: vec![StateId(initial as u32)],
+        empty_labels: Vec::new(),
         spec: None,
         grid: None,
     }
@@ -126,7 +127,8 @@ fn random_smdp(rng: &mut ChaCha8Rng, aps: &[&str]) -> Smdp {
         actions: (0..na).map(|i| format!("a{i}")).collect(),
         labels,
         choices,
-        initial: StateId(0),
+        initial_states: vec![StateId(0)],
+        empty_labels: Vec::new(),
         spec: None,
         grid: None,
     }
@@ -270,7 +272,7 @@ fn product_follows_counter_semantics_on_robot5() {
             }
         }
         // Initial: (5,5) read once: no a, no b → counters (1,1).
-        assert_eq!(p.initial.index(), 24 * nf + (1 + radix));
+        assert_eq!(p.initial().index(), 24 * nf + (1 + radix));
     }
 }
 
@@ -293,7 +295,7 @@ fn check_reachable_is_part_of_full(m: &Smdp, d: &Dkcba) {
     let r = reachable(m, d);
     let nf = d.num_states() as u32;
     let to_full = |i: u32| r.model_state[ProdState(i)] * nf + r.aut_state[ProdState(i)];
-    assert_eq!(to_full(r.initial.0), f.initial.0);
+    assert_eq!(to_full(r.initial().0), f.initial().0);
     let reach = f.reachable();
     assert_eq!(reach.count(), r.num_states());
     for i in 0..r.num_states() as u32 {
@@ -445,7 +447,7 @@ fn hand_solved_retry_or_risk() {
         assert_eq!(r.values[ProdState::new(2 * nf)], 0.0); // (d, 0) is doomed
         let ev = evaluate_safety(&p, &r.policy);
         assert!(
-            (ev[p.initial.index()] - r.values[ProdState::new(p.initial.index())]).abs() < 1e-10
+            (ev[p.initial().index()] - r.values[ProdState::new(p.initial().index())]).abs() < 1e-10
         );
     }
 }
@@ -469,8 +471,8 @@ fn self_loop_tie_does_not_trap_the_policy() {
     let d = counter_dkcba(&[], &[], &[], 0);
     let p = full(&m, &d);
     let mut target = FixedBitSet::with_capacity(p.num_states());
-    target.insert(p.initial.index() + 2); // (g, q0): state 1*|F| + 0 with |F| = 2
-    assert_eq!(p.model_state[ProdState::new(p.initial.index() + 2)], 1);
+    target.insert(p.initial().index() + 2); // (g, q0): state 1*|F| + 0 with |F| = 2
+    assert_eq!(p.model_state[ProdState::new(p.initial().index() + 2)], 1);
     let r = max_reach_target(&p, &target, 1e-12);
     assert!((r.values[ProdState::new(0)] - 0.5).abs() < 1e-12);
     let ev = evaluate_reach(&p, &r.policy, &target);

@@ -406,7 +406,8 @@ fn random_model(rng: &mut ChaCha8Rng, name: &str) -> Smdp {
             .collect(),
         labels,
         choices,
-        initial: StateId(rng.random_range(0..n as u32)),
+        initial_states: vec![StateId(rng.random_range(0..n as u32))],
+        empty_labels: Vec::new(),
         spec: None,
         grid: None,
     }
@@ -491,7 +492,7 @@ fn check_base_export(m: &Smdp) {
     assert_eq!(p.kind, "mdp");
     let vars: Vec<String> = p.vars.iter().map(|v| v.0.clone()).collect();
     let init: Vec<i64> = p.vars.iter().map(|v| v.3.unwrap()).collect();
-    assert_eq!(state_of_valuation(&vars, &init), m.initial.0 as usize);
+    assert_eq!(state_of_valuation(&vars, &init), m.initial().0 as usize);
     let mut got = BTreeMap::new();
     for (a, src, succ) in &p.commands {
         let s = state_of_valuation(&vars, src);
@@ -569,7 +570,7 @@ fn check_base_export(m: &Smdp) {
             .iter()
             .map(|l| kobuchi::smdp::names::label_name(l))
             .collect();
-        if s == m.initial.0 as usize {
+        if s == m.initial().0 as usize {
             expect.insert("init".into());
         }
         assert_eq!(x.lab.get(&s).cloned().unwrap_or_default(), expect);
@@ -637,7 +638,8 @@ fn toy() -> Smdp {
                 },
             ],
         ],
-        initial: StateId(0),
+        initial_states: vec![StateId(0)],
+        empty_labels: Vec::new(),
         spec: None,
         grid: None,
     }
@@ -725,8 +727,8 @@ fn local_product(m: &Smdp, d: &Dkcba) -> Product {
     let mut index = std::collections::HashMap::new();
     let mut states: Vec<(u32, u32)> = Vec::new();
     let init = (
-        m.initial.0,
-        d.step(d.initial, letter(m, d, m.initial.0 as usize)).0,
+        m.initial().0,
+        d.step(d.initial, letter(m, d, m.initial().0 as usize)).0,
     );
     index.insert(init, 0u32);
     states.push(init);
@@ -735,7 +737,7 @@ fn local_product(m: &Smdp, d: &Dkcba) -> Product {
         aut_sink: d.sink.0,
         model_state: vec![].into(),
         aut_state: vec![].into(),
-        initial: ProdState(0),
+        initial_states: vec![ProdState(0)],
         choice_start: vec![0],
         choice_action: vec![].into(),
         choice_model: vec![].into(),
@@ -870,8 +872,8 @@ fn check_product_export(
     assert_eq!(
         split(&init),
         (
-            p.model_state[ProdState::new(p.initial.index())] as i64,
-            p.aut_state[ProdState::new(p.initial.index())] as i64
+            p.model_state[ProdState::new(p.initial().index())] as i64,
+            p.aut_state[ProdState::new(p.initial().index())] as i64
         )
     );
     seen.len()

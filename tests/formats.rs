@@ -362,7 +362,7 @@ fn smdp_through_an_exchange_format_keeps_probabilities_and_mean_dwells() {
         };
         let again = back.to_smdp(&reading).unwrap();
         assert_eq!(again.num_states(), smdp.num_states(), "{f}");
-        assert_eq!(again.initial, smdp.initial, "{f}");
+        assert_eq!(again.initial_states, smdp.initial_states, "{f}");
         assert_eq!(again.labels, smdp.labels, "{f}");
         for s in 0..smdp.num_states() {
             let (a, b) = (&smdp.choices[s], &again.choices[s]);

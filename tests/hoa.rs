@@ -209,7 +209,7 @@ fn robot5_numbers(d: &Dkcba) -> Numbers {
         dkcba_states: d.num_states(),
         winning_states: a.winning.states.count_ones(..),
         winning_pairs: a.winning.pairs.count_ones(..),
-        sat_prob: a.reach.values[kobuchi::product::ProdState::new(a.product.initial.index())],
+        sat_prob: a.reach.values[kobuchi::product::ProdState::new(a.product.initial().index())],
     }
 }
 

@@ -52,7 +52,7 @@ fn random_product(seed: u64) -> kobuchi::product::Product {
         aut_sink: 1,
         model_state: (0..n).collect(),
         aut_state: (0..n).map(|_| 0).collect(),
-        initial: ProdState(1),
+        initial_states: vec![ProdState(1)],
         choice_start,
         choice_action: choice_action.into_iter().collect(),
         choice_model: choice_model.into_iter().collect(),

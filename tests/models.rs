@@ -35,7 +35,7 @@ fn check_well_formed(m: &Smdp) {
     assert!(m.num_states() > 0);
     assert_eq!(m.labels.len(), m.num_states());
     assert_eq!(m.choices.len(), m.num_states());
-    assert!((m.initial.0 as usize) < m.num_states());
+    assert!((m.initial().0 as usize) < m.num_states());
     for (s, cs) in m.choices.iter().enumerate() {
         assert!(!cs.is_empty(), "state {} has no action", m.states[s]);
         assert!(cs.windows(2).all(|w| w[0].action < w[1].action));
@@ -78,7 +78,7 @@ fn robot5_is_the_running_example() {
     assert_eq!(m.name, "robot5");
     assert_eq!(m.num_states(), 25);
     assert_eq!(m.actions, ["UL", "UR", "DL", "DR"]);
-    assert_eq!(m.states[m.initial.0 as usize], "(5,5)");
+    assert_eq!(m.states[m.initial().0 as usize], "(5,5)");
     let g = m.grid.as_ref().unwrap();
     assert_eq!((g.width, g.height), (5, 5));
     for y in 1..=5i64 {
@@ -254,7 +254,7 @@ fn grid_variants() {
     let m = parse_model("g.toml", text).unwrap();
     check_well_formed(&m);
     assert_eq!(m.num_states(), 8);
-    assert_eq!(m.states[m.initial.0 as usize], cell_name(4, 2));
+    assert_eq!(m.states[m.initial().0 as usize], cell_name(4, 2));
     assert_eq!(m.states[4], "(1,2)");
     assert!(
         m.choices
@@ -432,7 +432,7 @@ fn explicit_models_have_nontrivial_winning_regions() {
         let want: BTreeSet<String> = want.iter().map(|s| s.to_string()).collect();
         assert_eq!(got, want, "{file} K={k}");
         assert_eq!(
-            w.states.contains(p.initial.index()),
+            w.states.contains(p.initial().index()),
             initial_wins,
             "{file} K={k}"
         );
@@ -458,7 +458,7 @@ fn check_rejects_broken_models() {
     m.choices[4][0].outcomes[0].dwell = Dwell::Exponential { mean: -1.0 };
     assert!(m.check().is_err());
     let mut m = good;
-    m.initial = kobuchi::smdp::StateId(9);
+    m.initial_states = vec![kobuchi::smdp::StateId(9)];
     assert!(m.check().is_err());
 }
 
@@ -532,7 +532,7 @@ mod grids {
             let text = format!("[grid]\nwidth = {w}\nheight = {h}\ninitial = \"({ix},{iy})\"\ndwell = {{ dist = \"exponential\", base = {base}, slope = {slope} }}\n");
             let m = parse_model("g.toml", &text).unwrap();
             prop_assert_eq!(m.num_states(), (w * h) as usize);
-            prop_assert_eq!(&m.states[m.initial.0 as usize], &format!("({ix},{iy})"));
+            prop_assert_eq!(&m.states[m.initial().0 as usize], &format!("({ix},{iy})"));
             let (mx, my) = (w.div_ceil(2) as i64, h.div_ceil(2) as i64);
             let dirs = [((0i64, -1i64), (-1i64, 0i64)), ((0, -1), (1, 0)), ((0, 1), (-1, 0)), ((0, 1), (1, 0))];
             for y in 1..=h as i64 {

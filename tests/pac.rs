@@ -51,7 +51,7 @@ fn random_case(seed: u64) -> Case {
         let smdp = kobuchi::smdp::random::random_smdp(&mut rng, 6, 2, 2);
         let problem = Problem::from_smdp(smdp, "random", &req).expect("translates");
         let t = Analysis::of(&problem);
-        let init_in_w = t.winning.states.contains(t.product.initial.index());
+        let init_in_w = t.winning.states.contains(t.product.initial().index());
         if t.w_size() > 0 && !init_in_w && t.sat_opt() > 0.0 {
             return Case {
                 name: format!("random{s}"),

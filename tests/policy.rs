@@ -99,7 +99,7 @@ fn optimal_policy_round_trips_and_attains_249_over_256_on_robot5() {
         assert_eq!(cov.filled_uniform, 0);
         back.check(p).unwrap();
         let (r, ev) = evaluate::report(&inputs(&pr), &pr.a, &back, cov);
-        let init = p.initial.index();
+        let init = p.initial().index();
         assert!(
             (ev.sat[init] - 249.0 / 256.0).abs() <= 1e-12,
             "{}",
@@ -206,7 +206,7 @@ fn a_policy_moving_into_c_reports_the_loss_there_and_a_witness_through_it() {
     assert_eq!(r.states_not_optimal, 1);
     // gap at the initial state = Σ visits × loss (performance difference identity), and
     // the evaluation equals the oracle's on the deterministic edited policy.
-    let init = p.initial.index();
+    let init = p.initial().index();
     let gap = v[ProdState::new(init)] - ev.sat[init];
     let sum: f64 = (0..p.num_states()).map(|x| ev.visits[x] * ev.loss[x]).sum();
     assert!(
@@ -364,7 +364,7 @@ fn undefined_states_can_be_filled_uniformly_and_are_counted() {
         )
         .unwrap(),
     );
-    let init = pr.a.product.initial.index();
+    let init = pr.a.product.initial().index();
     assert!(ev.sat[init] < pr.a.reach.values[ProdState::new(init)]);
 }
 
@@ -520,7 +520,7 @@ fn storm_scheduler_of_robot5_loads_and_evaluates_to_storms_values() {
         )
         .unwrap(),
     );
-    let init = p.initial.index();
+    let init = p.initial().index();
     assert!((ev.sat[init] - 249.0 / 256.0).abs() <= 1e-9);
     let applied = res["applied"].as_object().unwrap();
     let pmax = res["pmax"].as_object().unwrap();
@@ -848,7 +848,7 @@ fn randomised_policies_evaluate_to_storms_values_of_their_induced_chains() {
             }
         }
         // gap = Σ visits × local loss at the initial state.
-        let init = p.initial.index();
+        let init = p.initial().index();
         let gap = pr.a.reach.values[ProdState::new(init)] - ev.sat[init];
         let sum: f64 = (0..p.num_states()).map(|x| ev.visits[x] * ev.loss[x]).sum();
         assert!(
@@ -914,7 +914,7 @@ fn prism_strategy_lines_round_trip_on_the_product_export() {
         )
         .unwrap(),
     );
-    assert!((ev.sat[p.initial.index()] - 249.0 / 256.0).abs() <= 1e-12);
+    assert!((ev.sat[p.initial().index()] - 249.0 / 256.0).abs() <= 1e-12);
 }
 
 #[test]

@@ -49,7 +49,7 @@ fn explore_reproduces_the_optimal_policy_on_its_reach() {
     assert!(calls < asked, "one call per frontier, not per state");
     let x = evaluate_policy(&a, &pol, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
     let y = evaluate_policy(&a, &a.policy, UndefinedPolicy::Absorbing, Rejecting::Stop).unwrap();
-    let i = p.initial.index();
+    let i = p.initial().index();
     assert_eq!(x.sat[i], y.sat[i]);
     assert_eq!(x.sat[i], a.sat_opt());
 }

@@ -281,7 +281,7 @@ fn robot5_in_prism_equals_robot5_toml() {
         a.winning.pairs.count_ones(..),
         c.winning.pairs.count_ones(..)
     );
-    let (ia, ic) = (a.product.initial.index(), c.product.initial.index());
+    let (ia, ic) = (a.product.initial().index(), c.product.initial().index());
     assert!(
         (a.reach.values[kobuchi::product::ProdState::new(ia)]
             - c.reach.values[kobuchi::product::ProdState::new(ic)])

@@ -224,7 +224,7 @@ fn kobuchi_prob(m: &ExplicitModel, spec: &str, k: u32) -> f64 {
         kind: ProductKind::Reachable,
     };
     let a = analyse(&smdp, &d, &params);
-    a.reach.values[kobuchi::product::ProdState::new(a.product.initial.index())]
+    a.reach.values[kobuchi::product::ProdState::new(a.product.initial().index())]
 }
 
 /// Max probability of eventually reaching `label`, on the product with a trivial
@@ -244,7 +244,7 @@ fn kobuchi_pmax_reach(m: &ExplicitModel, label: &str) -> f64 {
         }
     }
     let r = kobuchi::exact::reach::max_reach_target(&p, &target, 1e-11);
-    r.values[kobuchi::product::ProdState::new(p.initial.index())]
+    r.values[kobuchi::product::ProdState::new(p.initial().index())]
 }
 
 /// K' of docs/models.md: det(B,K) for `F "L"` rejects once K letters without L have
@@ -926,4 +926,69 @@ fn int_constant_defined_by_a_whole_division_is_an_int() {
             && e.contains("double (3.5, not a whole number)"),
         "{e}"
     );
+}
+
+/// A model with several initial states (`models/prism/walk.nm`, `init x>=1 & x<=3
+/// endinit`): `check` lists every initial state with Storm's value at that state
+/// (`Pmax=? [F<=K-1 "goal"]` for `F "goal"`, `Pmax=? [G !"trap"]`), the first of them
+/// as `initial`, and the range over them; `evaluate` of the saved π* gives each the
+/// same Pr and Pr_max.
+#[test]
+fn every_initial_state_has_storms_value() {
+    let Some(py) = oracle::python("stormpy") else {
+        return;
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let path = root.join("models/prism/walk.nm").display().to_string();
+    let k = 4;
+    let props = [
+        format!("Pmax=? [F<={} \"goal\"]", k_prime(k)),
+        "Pmax=? [G !\"trap\"]".to_string(),
+    ];
+    let job = json!({"path": path, "props": props, "per_initial": true});
+    let res = storm(&py, &[job]);
+    assert!(res[0].get("error").is_none(), "Storm: {}", res[0]["error"]);
+    assert_eq!(res[0]["initial"], 3);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let run = |args: &[&str]| -> Value {
+        let o = Command::new(env!("CARGO_BIN_EXE_kobuchi"))
+            .args(args)
+            .output()
+            .expect("kobuchi runs");
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).expect("json")
+    };
+    let ks = k.to_string();
+    for (i, spec) in ["F \"goal\"", "G !\"trap\""].iter().enumerate() {
+        let storm_at = res[0]["per_initial"][i].as_object().expect("per initial");
+        let policy = dir.path().join(format!("pi{i}.json"));
+        let policy = policy.to_str().unwrap();
+        let base = ["--spec", spec, "-k", &ks, "--format", "json"];
+        let mut args = vec!["check", path.as_str(), "--save-policy", policy];
+        args.extend(base);
+        let j = run(&args);
+        let listed = j["initial_states"].as_array().expect("initial_states");
+        assert_eq!(listed.len(), storm_at.len(), "{spec}");
+        assert_eq!(j["initial"], listed[0], "{spec}");
+        let mut args = vec!["evaluate", path.as_str(), "--policy", policy];
+        args.extend(base);
+        let e = run(&args);
+        let evaluated = e["initial_states"].as_array().expect("initial_states");
+        assert_eq!(evaluated.len(), listed.len(), "{spec}");
+        let mut values = Vec::new();
+        for (c, ev) in listed.iter().zip(evaluated) {
+            let state = c["state"].as_str().expect("state name");
+            let want = storm_at[state].as_f64().unwrap_or_else(|| panic!("{state}"));
+            for got in [&c["sat_prob"], &ev["sat_prob"], &ev["pr_max"]] {
+                let got = got.as_f64().expect("number");
+                assert!((got - want).abs() <= 1e-9, "{spec} at {state}: {got} vs Storm {want}");
+            }
+            assert_eq!(ev["state"], c["state"]);
+            values.push(c["sat_prob"].as_f64().unwrap());
+        }
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(j["initial_range"]["sat_prob"]["min"].as_f64(), Some(lo), "{spec}");
+        assert_eq!(j["initial_range"]["sat_prob"]["max"].as_f64(), Some(hi), "{spec}");
+    }
 }

@@ -249,7 +249,8 @@ fn random_model(rng: &mut ChaCha8Rng, name: &str) -> Smdp {
             .collect(),
         labels,
         choices,
-        initial: StateId(0),
+        initial_states: vec![StateId(0)],
+        empty_labels: Vec::new(),
         spec: None,
         grid: None,
     }
@@ -822,7 +823,7 @@ fn storm_ltl_bounds_bounded_synthesis() {
                     m.states[s]
                 );
             }
-            if id == "robot5" && s == m.initial.0 as usize {
+            if id == "robot5" && s == m.initial().0 as usize {
                 eprintln!("robot5 {} Pmax[φ] (Storm) = {lt}", m.states[s]);
                 for (k, o) in ks.iter().zip(&ours) {
                     eprintln!("  K = {k:2}: sat_prob = {o:.12}, gap = {:.3e}", lt - o);

@@ -43,7 +43,7 @@ fn robot5_sweep_from_1_to_20() {
         let p = r.points.iter().find(|p| p.k == k).unwrap();
         assert_eq!(
             p.pr_max,
-            a.reach.values[kobuchi::product::ProdState::new(a.product.initial.index())]
+            a.reach.values[kobuchi::product::ProdState::new(a.product.initial().index())]
         );
         assert_eq!(p.winning_states, a.winning.states.count_ones(..));
         assert_eq!(p.automaton_states, d.num_states());

@@ -549,7 +549,7 @@ fn same_answer_for_an_equivalent_automaton(
     };
     let d = kobuchi::automata::minimise::minimise(&full);
     let b = analyse(smdp, &d, params);
-    let (ia, ib) = (a.product.initial, b.product.initial);
+    let (ia, ib) = (a.product.initial(), b.product.initial());
     assert_eq!(
         a.winning.states.contains(ia.index()),
         b.winning.states.contains(ib.index()),

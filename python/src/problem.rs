@@ -434,7 +434,7 @@ impl Problem {
     /// The initial product state.
     #[getter]
     fn initial(&self, py: Python<'_>) -> u32 {
-        self.analysis(py).product.initial.0
+        self.analysis(py).product.initial().0
     }
     /// Model state names, by model state index.
     fn state_names(&self) -> Vec<String> {

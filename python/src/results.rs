@@ -161,7 +161,7 @@ impl CheckResult {
     /// The initial product state.
     #[getter]
     fn initial(&self) -> u32 {
-        self.analysis.product.initial.0
+        self.analysis.product.initial().0
     }
     /// Product states.
     #[getter]

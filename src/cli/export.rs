@@ -4,7 +4,7 @@
 
 use super::{ModelArgs, OutputArgs, ProductArg, value_enum};
 use crate::export::file::{self, Format, Options, Source, What};
-use crate::problem::load_model;
+use crate::problem::load_model_warned;
 use std::path::PathBuf;
 
 value_enum! {
@@ -102,11 +102,14 @@ pub fn run(args: Args) -> crate::Result<()> {
     opts.check()?;
     let prepared = if what == What::Model {
         let req = args.model.request(crate::product::ProductKind::Reachable)?;
-        let smdp = load_model(&args.model.model, &req)?;
-        // A formula given but not needed for the base model is still checked: a typo
-        // must not pass silently.
+        let (smdp, warnings) = load_model_warned(&args.model.model, &req)?;
+        for w in &warnings {
+            eprintln!("warning: {}: {w}", args.model.model.display());
+        }
+        // A formula given but not needed for the base model is still checked (syntax
+        // and propositions): a typo must not pass silently.
         if let Some(f) = &args.model.spec {
-            crate::ltl::parse::parse_named("--spec", f)?;
+            crate::problem::formula_over(&smdp, "--spec", f)?;
         }
         file::prepare(Source::Model(&smdp), &opts)?
     } else {

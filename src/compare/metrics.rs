@@ -109,7 +109,7 @@ pub fn compare(smdp: &Smdp, truth: &Analysis, res: &LearnResult, cfg: &LearnConf
     let transitions_to_exact = first_exact.map(|k| res.phase1.steps_at[k as usize]);
     let policy = product_policy(truth, res);
     let ev = evaluate_learned(truth, &policy);
-    let sat_prob = ev.sat[p.initial.index()];
+    let sat_prob = ev.sat[p.initial().index()];
     let v = &ev.risk;
     let (mut gap, mut ng, mut opt, mut nw) = (0.0, 0u32, 0u32, 0u32);
     for i in truth.winning.states.ones().map(ProdState::new) {

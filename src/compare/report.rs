@@ -104,6 +104,9 @@ pub struct Report {
     pub w_size: u32,
     /// |W_p|.
     pub wp_size: u32,
+    /// The model's initial states; the runs learn from the first, and `sat_prob` is
+    /// taken there (docs/learning.md, "Several initial states").
+    pub initial_states: usize,
     /// The induced chain's rule for states a learned policy leaves undefined.
     pub undefined_states: &'static str,
     /// The induced chain's rule for rejecting states.
@@ -170,6 +173,15 @@ pub struct TruthFigures {
     pub w_size: u32,
     /// |W_p|.
     pub wp_size: u32,
+    /// The model's initial states; learning and `sat_opt` use the first
+    /// (docs/learning.md, "Several initial states").
+    #[serde(default = "one")]
+    pub initial_states: usize,
+}
+
+/// The default of [`TruthFigures::initial_states`] (part files written before it).
+fn one() -> usize {
+    1
 }
 
 impl TruthFigures {
@@ -181,6 +193,7 @@ impl TruthFigures {
             product_states: truth.product.num_states(),
             w_size: truth.w_size(),
             wp_size: truth.wp_size(),
+            initial_states: truth.product.initial_states.len(),
         }
     }
 }
@@ -257,6 +270,7 @@ impl Report {
             product_states: truth.product_states,
             w_size: truth.w_size,
             wp_size: truth.wp_size,
+            initial_states: truth.initial_states,
             undefined_states: super::metrics::LEARNED_UNDEFINED.name(),
             rejecting_states: super::metrics::LEARNED_REJECTING.name(),
         }

@@ -160,6 +160,6 @@ impl Analysis {
     }
     /// Pr_max(φ_B) at the initial product state.
     pub fn sat_opt(&self) -> f64 {
-        self.reach.values[self.product.initial]
+        self.reach.values[self.product.initial()]
     }
 }

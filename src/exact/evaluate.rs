@@ -328,7 +328,7 @@ fn expected_visits(
 ) -> Vec<f64> {
     let n = p.num_states();
     let mut y = vec![0.0; n];
-    let init = p.initial.index();
+    let init = p.initial().index();
     if safe.contains(init) {
         return y;
     }
@@ -385,7 +385,7 @@ pub fn witness(
     let g = PolicyGraph::new(p, pol);
     let (_, states) = petgraph::algo::astar(
         g,
-        p.initial.0,
+        p.initial().0,
         |s| p.is_rejecting(ProdState(s)),
         |e| -e.prob.ln(),
         |_| 0.0,

@@ -115,7 +115,7 @@ pub(crate) fn explain(
     bound: u32,
 ) -> Option<Explanation> {
     let p = &a.product;
-    let init = p.initial;
+    let init = p.initial();
     let reasons = Reasons {
         empty_winning: a.winning.states.is_clear(),
         initial_outside_winning: !a.winning.states.contains(init.index()),
@@ -239,9 +239,9 @@ fn shortest_to_sink(
     next: impl Fn(ProdState) -> Vec<(ProdState, Step)>,
 ) -> Option<(Vec<ProdState>, Vec<Step>)> {
     let mut parent: StateVec<u32> = StateVec::filled(u32::MAX, p.num_states());
-    let mut queue = std::collections::VecDeque::from([p.initial]);
+    let mut queue = std::collections::VecDeque::from([p.initial()]);
     let mut seen = crate::product::StateSet::with_capacity(p.num_states());
-    seen.insert(p.initial);
+    seen.insert(p.initial());
     while let Some(s) = queue.pop_front() {
         if p.is_rejecting(s) {
             let (mut path, mut steps) = (vec![s], Vec::new());

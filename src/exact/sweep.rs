@@ -79,7 +79,7 @@ pub(crate) fn sweep_nba(
     for &k in &ks {
         let d = dkcba_at(smdp, nba, k)?;
         let a = analyse(smdp, &d, params);
-        let init = a.product.initial;
+        let init = a.product.initial();
         points.push(SweepPoint {
             k,
             automaton_states: d.num_states(),

@@ -232,7 +232,11 @@ pub fn from_smdp(smdp: &Smdp, rewards: &[ChoiceRewards]) -> ExplicitModel {
         model_type: ModelType::Mdp,
         name: header[0].clone(),
         num_states: n as u32,
-        initial: vec![smdp.initial.0],
+        initial: {
+            let mut v: Vec<u32> = smdp.initial_states.iter().map(|s| s.0).collect();
+            v.sort_unstable();
+            v
+        },
         choice_start,
         choice_label,
         entry_start,
@@ -259,6 +263,13 @@ pub fn smdp_to_explicit(smdp: &Smdp) -> ExplicitModel {
     m
 }
 
+/// The initial product states of `p`, sorted (the explicit formats list them so).
+pub(crate) fn initial_roots(p: &Product) -> Vec<u32> {
+    let mut v: Vec<u32> = p.initial_states.iter().map(|s| s.0).collect();
+    v.sort_unstable();
+    v
+}
+
 /// The product MDP `p` of `smdp` with an automaton whose states are named
 /// `aut_names`: variables (model variables, `q`), labels for the propositions,
 /// `acc` (automaton sink) and, if `win` is given, `win` (W). `rewards` are per
@@ -283,7 +294,7 @@ pub fn from_product(
         ),
     ];
     let initial = match start {
-        Start::Initial => vec![p.initial.0],
+        Start::Initial => initial_roots(p),
         Start::All => keep.iter().map(|s| s.0).collect(),
     };
     let shape = Lifted {
@@ -317,7 +328,7 @@ pub fn induced(
     )
     .expect("the first-choice rule never fails");
     let roots: Vec<u32> = match start {
-        Start::Initial => vec![p.initial.0],
+        Start::Initial => initial_roots(p),
         Start::All => (0..n as u32).collect(),
     };
     let keep: Vec<ProdState> = chain

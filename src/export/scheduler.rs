@@ -61,7 +61,7 @@ pub fn induced_randomised(
     let chain = crate::policy::chain(p, pol, UndefinedPolicy::Absorbing, Rejecting::Stop)
         .expect("the absorbing rule never fails");
     let roots: Vec<u32> = match start {
-        Start::Initial => vec![p.initial.0],
+        Start::Initial => super::mdp::initial_roots(p),
         Start::All => (0..n as u32).collect(),
     };
     let keep = chain.reachable_from(&roots);

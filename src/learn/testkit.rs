@@ -69,7 +69,8 @@ pub fn robot(n: u32) -> Smdp {
         actions: ["UL", "UR", "DL", "DR"].map(String::from).to_vec(),
         labels,
         choices,
-        initial: StateId(idx(n, n)),
+        initial_states: vec![StateId(idx(n, n))],
+        empty_labels: Vec::new(),
         spec: None,
         grid: Some(crate::smdp::GridInfo {
             width: n,

@@ -40,6 +40,16 @@ pub fn parse_named(source_name: &str, text: &str) -> Result<Formula, Diagnostic>
         .map_err(|e| e.into_diagnostic(source_name, text))
 }
 
+/// [`parse_named`] with where each proposition of the result first occurs in `text`
+/// (index = [`ApIndex`]), for errors about a proposition.
+pub fn parse_with_spans(source_name: &str, text: &str) -> Result<(Formula, Vec<Span>), Diagnostic> {
+    let mut p = Parser::new(text);
+    let f = p
+        .formula()
+        .map_err(|e| e.into_diagnostic(source_name, text))?;
+    Ok((f, std::mem::take(&mut p.ap_spans)))
+}
+
 /// Parses a file holding one formula a line; blank lines and lines whose first
 /// non-blank character is `#` are skipped. Each result carries its 1-based line
 /// number, and each diagnostic points into the whole `text`.
@@ -272,6 +282,8 @@ struct Parser<'a> {
     src: &'a str,
     pos: usize,
     aps: Vec<String>,
+    /// Where each of `aps` first occurs.
+    ap_spans: Vec<Span>,
     index: HashMap<String, ApIndex>,
     /// Byte offsets of the parentheses currently open.
     open: Vec<usize>,
@@ -286,6 +298,7 @@ impl<'a> Parser<'a> {
             src,
             pos: 0,
             aps: Vec::new(),
+            ap_spans: Vec::new(),
             index: HashMap::new(),
             open: Vec::new(),
             prev: None,
@@ -567,6 +580,7 @@ impl<'a> Parser<'a> {
         }
         let i = self.aps.len() as ApIndex;
         self.aps.push(name.to_string());
+        self.ap_spans.push(at);
         self.index.insert(name.to_string(), i);
         Ok(i)
     }

@@ -26,8 +26,12 @@ pub fn explore<E>(
     let n = p.num_states();
     let mut pol = ProductPolicy::undefined(n);
     let mut seen = FixedBitSet::with_capacity(n);
-    seen.insert(p.initial.index());
-    let mut frontier = vec![p.initial.0];
+    let mut frontier: Vec<u32> = Vec::with_capacity(p.initial_states.len());
+    for s in &p.initial_states {
+        if !seen.put(s.index()) {
+            frontier.push(s.0);
+        }
+    }
     let mut next: Vec<u32> = Vec::new();
     while !frontier.is_empty() {
         frontier.retain(|&s| !p.is_rejecting(ProdState(s)));

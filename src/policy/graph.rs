@@ -164,9 +164,9 @@ mod tests {
         )
         .unwrap();
         let g = PolicyGraph::new(&p, &uniform.policy);
-        let mut bfs: Vec<u32> = Bfs::new(g, p.initial.0).iter(g).collect();
+        let mut bfs: Vec<u32> = Bfs::new(g, p.initial().0).iter(g).collect();
         bfs.sort_unstable();
-        assert_eq!(bfs, uniform.reachable_from(&[p.initial.0]));
+        assert_eq!(bfs, uniform.reachable_from(&[p.initial().0]));
         for s in 0..p.num_states() as u32 {
             let mut t: Vec<u32> = g.neighbors(s).collect();
             t.sort_unstable();

@@ -382,7 +382,7 @@ pub fn load(
     Ok(out)
 }
 
-/// Walks the chain from the initial state; at an undefined, non-rejecting state it
+/// Walks the chain from the initial states; at an undefined, non-rejecting state it
 /// fails with that state (`Error`), fills in the uniform distribution or the first
 /// choice, or leaves it undefined and stops there (`Absorbing`). Returns the number of
 /// states filled.
@@ -392,8 +392,12 @@ pub fn complete(
     undefined: UndefinedPolicy,
 ) -> Result<usize, ProdState> {
     let mut seen = crate::product::StateSet::with_capacity(p.num_states());
-    let mut queue = std::collections::VecDeque::from([p.initial]);
-    seen.insert(p.initial);
+    let mut queue = std::collections::VecDeque::new();
+    for &s in &p.initial_states {
+        if !seen.put(s) {
+            queue.push_back(s);
+        }
+    }
     let mut filled = 0;
     while let Some(s) = queue.pop_front() {
         if p.is_rejecting(s) {

@@ -143,16 +143,26 @@ pub(crate) fn load_smdp(
 ) -> crate::Result<(crate::smdp::Smdp, Vec<String>)> {
     let mut built = load(path, consts)?;
     if let Some(spec) = spec {
-        let phi = crate::ltl::parse::parse_named("--spec", spec)?;
-        for ap in &phi.aps {
+        let (phi, spans) = crate::ltl::parse::parse_with_spans("--spec", spec)?;
+        let labels = built.model.label_names();
+        for (ap, span) in phi.aps.iter().zip(spans) {
             if built.model.labels.iter().any(|(n, _)| n == ap) {
                 continue;
             }
             let states = expression_states(&built.program, &built.model, ap).map_err(|d| {
-                crate::Error::Input(format!(
-                    "--spec: proposition \"{ap}\" is neither a label of {} nor a PRISM expression over its variables:\n{d}",
-                    path.display()
-                ))
+                let extra = format!(
+                    "nor is it a PRISM expression over the variables of {}: {}",
+                    path.display(),
+                    d.message
+                );
+                crate::Error::Diagnostic(Box::new(crate::smdp::labels::unknown_proposition(
+                    "--spec",
+                    spec,
+                    span,
+                    ap,
+                    &labels,
+                    Some(&extra),
+                )))
             })?;
             built.model.labels.push((ap.clone(), states));
         }

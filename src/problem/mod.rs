@@ -28,7 +28,7 @@ pub struct Request {
     pub spec: Option<String>,
     /// Counter bound K of det(B,K).
     pub k: Option<u32>,
-    /// The initial state, by name (e.g. `(3,3)`).
+    /// The initial state, by name (e.g. `(3,3)`): replaces the model's initial states.
     pub initial: Option<String>,
     /// Which product to work on.
     pub product: ProductKind,
@@ -131,16 +131,13 @@ impl Problem {
         let spec = smdp.spec.clone();
         let by_file = req.automaton.is_some() || req.phi_automaton.is_some();
         let formula = match (&req.spec, &spec) {
-            (Some(f), _) => Some((
-                f.clone(),
-                crate::ltl::parse::parse_named("--spec", f)?,
-                "--spec".to_string(),
-            )),
-            (None, Some(s)) => Some((
+            (Some(f), _) => Some(known_labels(&smdp, f.clone(), "--spec", "--spec".into())?),
+            (None, Some(s)) => Some(known_labels(
+                &smdp,
                 s.formula.clone(),
-                crate::ltl::parse::parse_named(&format!("{source} [spec] formula"), &s.formula)?,
+                &format!("{source} [spec] formula"),
                 format!("{source} [spec]"),
-            )),
+            )?),
             (None, None) if by_file => None,
             (None, None) => {
                 return Err(crate::Error::Input(format!(
@@ -165,7 +162,7 @@ impl Problem {
             )));
         }
         if let Some(name) = &req.initial {
-            smdp.initial = initial_state(&smdp, name, source)?;
+            smdp.initial_states = vec![initial_state(&smdp, name, source)?];
         }
         let known = formula
             .as_ref()
@@ -173,7 +170,7 @@ impl Problem {
         let phi = formula.as_ref().map(|(_, phi, _)| phi);
         let mut warnings = Vec::new();
         let (translation, automaton, automaton_name) =
-            match automaton::load(req, &smdp.propositions(), known.as_ref())? {
+            match automaton::load(req, &smdp.label_names(), known.as_ref())? {
                 None => {
                     let (text, phi, origin) = formula.as_ref().expect("φ or an automaton file");
                     (
@@ -256,7 +253,7 @@ pub fn load_model(path: &Path, req: &Request) -> crate::Result<Smdp> {
 pub fn load_model_warned(path: &Path, req: &Request) -> crate::Result<(Smdp, Vec<String>)> {
     let (mut smdp, warnings) = load_by_format(path, req)?;
     if let Some(name) = &req.initial {
-        smdp.initial = initial_state(&smdp, name, &path.display().to_string())?;
+        smdp.initial_states = vec![initial_state(&smdp, name, &path.display().to_string())?];
     }
     Ok((smdp, warnings))
 }
@@ -328,6 +325,29 @@ fn initial_state(smdp: &Smdp, name: &str, source: &str) -> crate::Result<crate::
             }
         ))
     })
+}
+
+/// φ parsed from `text` (errors named `name`), with `origin`, once every proposition
+/// is checked to be a label of `smdp`.
+fn known_labels(
+    smdp: &Smdp,
+    text: String,
+    name: &str,
+    origin: String,
+) -> crate::Result<(String, Formula, String)> {
+    let phi = formula_over(smdp, name, &text)?;
+    Ok((text, phi, origin))
+}
+
+/// φ parsed from `text` (errors named `name`), every proposition checked to be a
+/// label of `smdp` (the one rule of [`crate::smdp::labels`]).
+pub fn formula_over(smdp: &Smdp, name: &str, text: &str) -> crate::Result<Formula> {
+    let (phi, spans) = crate::ltl::parse::parse_with_spans(name, text)?;
+    let labels = smdp.label_names();
+    match crate::smdp::labels::check_propositions(name, text, &phi.aps, &spans, &labels) {
+        Some(d) => Err(crate::Error::Diagnostic(Box::new(d))),
+        None => Ok(phi),
+    }
 }
 
 /// A translation limit hit by φ as a whole (too many propositions, a det(B,K) budget):

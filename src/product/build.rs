@@ -1,4 +1,4 @@
-//! Building the product, full (S × F) or reachable from the initial state.
+//! Building the product, full (S × F) or reachable from the initial states.
 //!
 //! The automaton reads the label of the state being entered, so the automaton part of
 //! a successor depends only on (automaton state, target model state). Both builders
@@ -277,13 +277,17 @@ pub fn full(smdp: &Smdp, d: &Dkcba) -> Product {
             }
         }
     }
-    let s0 = smdp.initial.0;
+    let initial_states = smdp
+        .initial_states
+        .iter()
+        .map(|s| ProdState(s.0 * nf32 + step.step(d.initial.0, s.0)))
+        .collect();
     Product {
         num_aut_states: nf32,
         aut_sink: d.sink.0,
         model_state: model_state.into(),
         aut_state: aut_state.into(),
-        initial: ProdState(s0 * nf32 + step.step(d.initial.0, s0)),
+        initial_states,
         choice_start,
         choice_action: choice_action.into(),
         choice_model: choice_model.into(),
@@ -303,8 +307,9 @@ pub fn transition_limit() -> u64 {
         .min(u32::MAX as u64)
 }
 
-/// The part of S × F reachable from (s_I, δ(F_I, L(s_I))), numbered in BFS order
-/// (state 0 is the initial state); choices and successors in model order.
+/// The part of S × F reachable from the pairs (s_I, δ(F_I, L(s_I))) of the model's
+/// initial states s_I, numbered in BFS order (states 0, 1, … are the initial states,
+/// in the model's order); choices and successors in model order.
 ///
 /// Panics only past 2^32 entries; callers facing user input use [`reachable_within`].
 pub fn reachable(smdp: &Smdp, d: &Dkcba) -> Product {
@@ -397,7 +402,7 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
         aut_sink: d.sink.0,
         model_state: Default::default(),
         aut_state: Default::default(),
-        initial: ProdState(0),
+        initial_states: Vec::with_capacity(smdp.initial_states.len()),
         choice_start: vec![0],
         choice_action: m.actions.clone().entries(0),
         choice_model: m.positions.clone().entries(0),
@@ -405,11 +410,16 @@ fn explore(smdp: &Smdp, d: &Dkcba, limit: u64, dense_max: usize) -> crate::Resul
         succ_target: Vec::new(),
         succ_prob: m.probs.clone().entries(0),
     };
-    let s0 = smdp.initial.0;
-    let q0 = step.step(d.initial.0, s0);
-    index.get_or_insert(s0 as u64 * nf64 + q0 as u64, 0);
-    p.model_state.push(s0);
-    p.aut_state.push(q0);
+    for s0 in &smdp.initial_states {
+        let q0 = step.step(d.initial.0, s0.0);
+        let fresh = p.model_state.len() as u32;
+        let (i, new) = index.get_or_insert(s0.0 as u64 * nf64 + q0 as u64, fresh);
+        if new {
+            p.model_state.push(s0.0);
+            p.aut_state.push(q0);
+        }
+        p.initial_states.push(ProdState(i));
+    }
     let mut head = ProdState(0);
     while head.index() < p.model_state.len() {
         let (s, q) = (p.model_state[head], p.aut_state[head]);

@@ -1,6 +1,6 @@
 //! PRODUCT stage: the product SMDP S × det(B,K) (docs/semantics.md: the automaton reads the
-//! label of the state being entered; the initial product state is
-//! (s_I, δ(F_I, L(s_I)))), in CSR form, full or restricted to its reachable part.
+//! label of the state being entered; the initial product state of a model initial
+//! state s_I is (s_I, δ(F_I, L(s_I))), one per model initial state), in CSR form, full or restricted to its reachable part.
 //! Every product state projects back to (model state, automaton state).
 
 pub mod build;
@@ -23,7 +23,7 @@ use crate::smdp::ActionId;
 pub enum ProductKind {
     /// S × F, state `s·|F| + q` (every automaton state).
     Full,
-    /// Only the part reachable from the initial product state (same values there).
+    /// Only the part reachable from the initial product states (same values there).
     Reachable,
 }
 
@@ -57,8 +57,9 @@ pub struct Product {
     pub model_state: StateVec<u32>,
     /// Automaton-state projection of each product state.
     pub aut_state: StateVec<u32>,
-    /// The initial product state.
-    pub initial: ProdState,
+    /// The initial product states, one per model initial state in the model's order
+    /// (never empty; the first is the one learning and simulation start from).
+    pub initial_states: Vec<ProdState>,
     /// Per state, start of its choices (length = states + 1).
     pub choice_start: Vec<u32>,
     /// Action of each choice (interned: one byte per choice up to 256 actions).
@@ -74,6 +75,10 @@ pub struct Product {
 }
 
 impl Product {
+    /// The first initial product state (that of the model's first initial state s_I).
+    pub fn initial(&self) -> ProdState {
+        self.initial_states[0]
+    }
     /// Number of product states.
     pub fn num_states(&self) -> usize {
         self.model_state.len()
@@ -131,12 +136,17 @@ impl Product {
     pub fn is_rejecting(&self, s: ProdState) -> bool {
         self.aut_state[s] == self.aut_sink
     }
-    /// States reachable from the initial one in BFS order (successors in choice
-    /// order): the one reachability routine, and a stable order for listings.
+    /// States reachable from the initial ones in BFS order (the initial states first,
+    /// successors in choice order): the one reachability routine, and a stable order
+    /// for listings.
     pub(crate) fn bfs_order(&self) -> Vec<ProdState> {
         let mut seen = StateSet::with_capacity(self.num_states());
-        let mut order = vec![self.initial];
-        seen.insert(self.initial);
+        let mut order = Vec::with_capacity(self.initial_states.len());
+        for &s in &self.initial_states {
+            if !seen.put(s) {
+                order.push(s);
+            }
+        }
         let mut head = 0;
         while head < order.len() {
             let s = order[head];
@@ -151,7 +161,7 @@ impl Product {
         }
         order
     }
-    /// The set of states reachable from the initial one.
+    /// The set of states reachable from the initial ones.
     pub fn reachable(&self) -> StateSet {
         let mut seen = StateSet::with_capacity(self.num_states());
         for s in self.bfs_order() {

@@ -72,8 +72,8 @@ impl BatchSim {
     /// of `seed`.
     pub fn new(p: &Product, n: usize, seed: u64) -> BatchSim {
         BatchSim {
-            initial: p.initial,
-            state: vec![p.initial; n],
+            initial: p.initial(),
+            state: vec![p.initial(); n],
             rng: (0..n).map(|i| env_rng(seed, i)).collect(),
             elapsed: vec![0; n],
             done: vec![false; n],

@@ -38,8 +38,14 @@ pub struct Report {
     pub product: ProductCounts,
     /// Winning region sizes.
     pub winning: WinningCounts,
-    /// The initial product state.
+    /// The first initial product state (that of the model's first initial state; kept
+    /// for compatibility: `initial_states` lists every one).
     pub initial: Initial,
+    /// Every initial product state, one per model initial state, in the model's order.
+    pub initial_states: Vec<Initial>,
+    /// The least and largest figures over `initial_states` (as Storm prints for a
+    /// model with several initial states).
+    pub initial_range: InitialRange,
     /// Error bounds of the numbers.
     pub precision: Precision,
     /// Automaton propositions missing from every label (false everywhere), etc.
@@ -96,6 +102,26 @@ pub struct Initial {
     pub sat_prob: f64,
     /// Min discounted risk when in W.
     pub risk: Option<f64>,
+}
+
+/// The range of the initial states' figures.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct InitialRange {
+    /// Pr_max over every initial state.
+    pub sat_prob: super::MinMax,
+    /// The min risk over the initial states in W (null when none is).
+    pub risk: Option<super::MinMax>,
+}
+
+impl InitialRange {
+    /// The range over `states` (not empty).
+    pub fn of(states: &[Initial]) -> InitialRange {
+        InitialRange {
+            sat_prob: super::MinMax::of(states.iter().map(|i| i.sat_prob))
+                .expect("a model has an initial state"),
+            risk: super::MinMax::of(states.iter().filter_map(|i| i.risk)),
+        }
+    }
 }
 
 /// Error bounds and iteration counts.
@@ -271,7 +297,6 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
     let reach_tr: usize = reach_choices().map(|c| p.succs(c).len()).sum();
     let reach_pairs = reach_choices().filter(|&c| w.allows(c)).count();
     let full = a.kind == ProductKind::Full;
-    let init = p.initial;
     let name_of = |s: ProdState| {
         (
             m.states[p.model_state[s] as usize].clone(),
@@ -280,11 +305,21 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
     };
     let risk_at = |s: ProdState| w.states.contains(s.index()).then(|| a.risk.values[s]);
 
-    let (state, memory) = name_of(init);
+    let initial_of = |init: ProdState| {
+        let (state, memory) = name_of(init);
+        Initial {
+            state,
+            memory,
+            in_winning: w.states.contains(init.index()),
+            sat_prob: a.reach.values[init],
+            risk: risk_at(init),
+        }
+    };
+    let initial_states: Vec<Initial> = p.initial_states.iter().map(|&s| initial_of(s)).collect();
     let mut warnings = Vec::new();
     for ap in crate::product::build::missing_aps(m, d) {
         warnings.push(format!(
-            "proposition `{ap}` of the formula is in no label of the model; it is false everywhere"
+            "proposition `{ap}` is a label of the model that holds in no state; it is false everywhere"
         ));
     }
     let mut policy = PolicyTable {
@@ -339,13 +374,9 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
             reachable_states: w.states.intersection(&a.reachable).count(),
             reachable_pairs: reach_pairs,
         },
-        initial: Initial {
-            state,
-            memory,
-            in_winning: w.states.contains(init.index()),
-            sat_prob: a.reach.values[init],
-            risk: risk_at(init),
-        },
+        initial: initial_states[0].clone(),
+        initial_range: InitialRange::of(&initial_states),
+        initial_states,
         precision: Precision {
             sat_prob_error: a.reach.error_bound(),
             sat_prob_iterations: a.reach.iterations,
@@ -357,6 +388,40 @@ pub fn report_with(problem: &Problem, a: &Analysis, explain_bound: Option<u32>) 
         policy,
         top: None,
     }
+}
+
+/// The initial state's line; for several initial states one line each and the range.
+fn initial_text(s: &mut String, r: &Report) {
+    let line = |s: &mut String, head: &str, i: &Initial| {
+        let _ = writeln!(
+            s,
+            "{head} {} [{}]: {} W, Pr_max = {}, risk = {}",
+            i.state,
+            i.memory,
+            if i.in_winning { "in" } else { "not in" },
+            prob_text(i.sat_prob),
+            fmt_opt(i.risk)
+        );
+    };
+    if r.initial_states.len() <= 1 {
+        line(s, "initial   ", &r.initial);
+        return;
+    }
+    let _ = writeln!(s, "initial    {} initial states:", r.initial_states.len());
+    for i in &r.initial_states {
+        line(s, "          ", i);
+    }
+    let range = &r.initial_range;
+    let _ = writeln!(
+        s,
+        "           over the initial states: Pr_max in [{}, {}], risk {}",
+        prob_text(range.sat_prob.min),
+        prob_text(range.sat_prob.max),
+        range.risk.map_or_else(
+            || "- (none is in W)".to_string(),
+            |m| format!("in [{}, {}]", round_sig(m.min), round_sig(m.max))
+        )
+    );
 }
 
 /// A figure as text: rounded to [`DIGITS`] significant digits, `-` when absent.
@@ -420,15 +485,7 @@ fn text(r: &Report) -> String {
         r.winning.reachable_states,
         r.winning.reachable_pairs
     );
-    let _ = writeln!(
-        s,
-        "initial    {} [{}]: {} W, Pr_max = {}, risk = {}",
-        r.initial.state,
-        r.initial.memory,
-        if r.initial.in_winning { "in" } else { "not in" },
-        prob_text(r.initial.sat_prob),
-        fmt_opt(r.initial.risk)
-    );
+    initial_text(&mut s, r);
     let _ = writeln!(
         s,
         "precision  Pr ± {:e} ({} sweeps), risk ± {:e} ({} sweeps; {}, γ_r = {})",

@@ -28,7 +28,7 @@ pub fn running_example(say: &mut dyn FnMut(&str)) -> crate::Result<Vec<(String, 
     ));
     // 1. Exact check.
     let truth = Analysis::of_kind(&p, ProductKind::Full);
-    let init = truth.product.initial;
+    let init = truth.product.initial();
     say(&format!(
         "1. exact: product {} states, |W| = {}, |W_p| = {}; Pr_max(phi) at (5,5) = {:.6}; {}",
         truth.product.num_states(),

@@ -27,10 +27,15 @@ pub struct EvaluationReport {
     pub product_states: usize,
     /// How the policy file covered the product.
     pub coverage: Coverage,
-    /// Product states reachable from the initial state under the policy.
+    /// Product states reachable from the initial states under the policy.
     pub reachable_under_policy: usize,
-    /// The initial state's figures.
+    /// The first initial state's figures (that of the model's first initial state;
+    /// kept for compatibility: `initial_states` lists every one).
     pub initial: InitialFigures,
+    /// Every initial state's figures, in the model's order.
+    pub initial_states: Vec<InitialFigures>,
+    /// The least and largest figures over `initial_states`.
+    pub initial_range: EvalInitialRange,
     /// Method and error bounds.
     pub precision: EvalPrecision,
     /// Reachable states where the policy takes an action outside W_p from a W state.
@@ -67,6 +72,28 @@ pub struct InitialFigures {
     pub min_risk: Option<f64>,
     /// risk − min_risk.
     pub risk_gap: Option<f64>,
+}
+
+/// The range of the initial states' figures under the policy and at the optimum.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct EvalInitialRange {
+    /// Pr under the policy.
+    pub sat_prob: super::MinMax,
+    /// Pr_max.
+    pub pr_max: super::MinMax,
+}
+
+impl EvalInitialRange {
+    /// The range over `states` (not empty).
+    fn of(states: &[InitialFigures]) -> EvalInitialRange {
+        let range = |f: fn(&InitialFigures) -> f64| {
+            super::MinMax::of(states.iter().map(f)).expect("a model has an initial state")
+        };
+        EvalInitialRange {
+            sat_prob: range(|i| i.sat_prob),
+            pr_max: range(|i| i.pr_max),
+        }
+    }
 }
 
 /// How the numbers were computed, and their bounds.
@@ -226,6 +253,12 @@ fn build_report(
 ) -> EvaluationReport {
     let cx = Ctx { inp, a, pol, ev };
     let order = reachable_order(&a.product, pol);
+    let initial_states: Vec<InitialFigures> = a
+        .product
+        .initial_states
+        .iter()
+        .map(|&s| cx.initial_figures(s))
+        .collect();
     let states_leaving_w = order.iter().filter(|&&s| cx.leaves(s)).count();
     let states_not_optimal = order
         .iter()
@@ -247,7 +280,9 @@ fn build_report(
         product_states: a.product.num_states(),
         coverage,
         reachable_under_policy: order.len(),
-        initial: cx.initial_figures(),
+        initial: initial_states[0].clone(),
+        initial_range: EvalInitialRange::of(&initial_states),
+        initial_states,
         precision: EvalPrecision {
             method: "induced chain; graph precomputation, then Gauss–Seidel interval iteration (sound bounds)",
             sat_prob_error: ev.sat_error(),
@@ -264,12 +299,16 @@ fn build_report(
     }
 }
 
-/// The product states reachable from the initial one under `pol`, in BFS order (a
+/// The product states reachable from the initial ones under `pol`, in BFS order (a
 /// rejecting state is not expanded).
 fn reachable_order(p: &Product, pol: &ProductPolicy) -> Vec<usize> {
     let mut seen = FixedBitSet::with_capacity(p.num_states());
-    let mut order = vec![p.initial.index()];
-    seen.insert(p.initial.index());
+    let mut order = Vec::with_capacity(p.initial_states.len());
+    for s in &p.initial_states {
+        if !seen.put(s.index()) {
+            order.push(s.index());
+        }
+    }
     let mut head = 0;
     while head < order.len() {
         let s = order[head];
@@ -373,10 +412,9 @@ impl Ctx<'_> {
         })
     }
 
-    /// The figures of the initial state against the optimum.
-    fn initial_figures(&self) -> InitialFigures {
+    /// The figures of the initial product state `pinit` against the optimum.
+    fn initial_figures(&self, pinit: ProdState) -> InitialFigures {
         let (a, ev) = (self.a, self.ev);
-        let pinit = a.product.initial;
         let init = pinit.index();
         let (state, memory) = self.name(init);
         let in_w = a.winning.states.contains(init);
@@ -413,6 +451,37 @@ impl Ctx<'_> {
 
 fn opt(x: Option<f64>) -> String {
     x.map_or_else(|| "-".into(), |v| format!("{}", round_sig(v)))
+}
+
+/// With several initial states: the others' figures (the first is on the `initial`
+/// line) and the range over all.
+fn other_initial_text(s: &mut String, r: &EvaluationReport) {
+    if r.initial_states.len() <= 1 {
+        return;
+    }
+    for i in &r.initial_states[1..] {
+        let _ = writeln!(
+            s,
+            "also       {} [{}]: Pr = {} (Pr_max = {}, gap = {}), risk {} (min = {})",
+            i.state,
+            i.memory,
+            prob_text(i.sat_prob),
+            prob_text(i.pr_max),
+            round_sig(i.gap),
+            opt(i.risk),
+            opt(i.min_risk)
+        );
+    }
+    let g = &r.initial_range;
+    let _ = writeln!(
+        s,
+        "range      over the {} initial states: Pr in [{}, {}], Pr_max in [{}, {}]",
+        r.initial_states.len(),
+        prob_text(g.sat_prob.min),
+        prob_text(g.sat_prob.max),
+        prob_text(g.pr_max.min),
+        prob_text(g.pr_max.max)
+    );
 }
 
 /// The report as text (numbers rounded to [`super::round::DIGITS`]
@@ -455,6 +524,7 @@ pub fn to_text(r: &EvaluationReport) -> String {
             "; the policy can leave W: no risk value"
         }
     );
+    other_initial_text(&mut s, r);
     let _ = writeln!(
         s,
         "precision  Pr ± {:e} ({} sweeps), Pr_max ± {:e}, risk ± {:e}; undefined states {}",

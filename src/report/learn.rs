@@ -47,6 +47,9 @@ pub struct LearnReport {
     pub wp_size: u32,
     /// Whether the initial product state is in the learned W.
     pub initial_in_w: bool,
+    /// The model's initial states; every episode starts in the first
+    /// (docs/learning.md, "Several initial states").
+    pub initial_states: usize,
     /// π̃* on the product states reachable under it in the learned model.
     pub policy: Vec<PolicyRow>,
     /// How π_tr's evidence-driven sampling ended (shared learner, initial state outside
@@ -90,6 +93,7 @@ pub fn report(problem: &Problem, learner: LearnerKind, seed: u64, r: &LearnResul
             .count() as u32,
         wp_size: r.wp_size(),
         initial_in_w: r.in_w(s0, q0),
+        initial_states: smdp.initial_states.len(),
         policy: reachable_policy(problem, r),
         settlement: r.tr.settlement.clone(),
         guarantee: None,
@@ -193,6 +197,13 @@ impl super::Render for LearnReport {
         let _ = writeln!(s, "  pi_tr: {} simulated steps", self.tr_transitions);
         if let Some(st) = &self.settlement {
             s.push_str(&settlement_text(st, &self.names));
+        }
+        if self.initial_states > 1 {
+            let _ = writeln!(
+                s,
+                "  the model has {} initial states: every episode starts in the first, {}",
+                self.initial_states, self.names.initial_state
+            );
         }
         let _ = writeln!(
             s,

@@ -18,6 +18,30 @@ pub mod validate;
 
 use serde::Serialize;
 
+/// The least and largest of some figures (e.g. over the initial states).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MinMax {
+    /// The least.
+    pub min: f64,
+    /// The largest.
+    pub max: f64,
+}
+
+impl MinMax {
+    /// The range of `xs`; `None` when there are none.
+    pub fn of(xs: impl IntoIterator<Item = f64>) -> Option<MinMax> {
+        xs.into_iter().fold(None, |acc, x| {
+            Some(match acc {
+                None => MinMax { min: x, max: x },
+                Some(m) => MinMax {
+                    min: m.min.min(x),
+                    max: m.max.max(x),
+                },
+            })
+        })
+    }
+}
+
 /// A report with its two renderings.
 pub trait Render {
     /// Readable text (numbers may be rounded for reading).

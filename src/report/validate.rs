@@ -34,6 +34,12 @@ impl Render for Report {
             "  product: {} states, |W| = {}, |W_p| = {}\n",
             self.product_states, self.w_size, self.wp_size
         );
+        if self.initial_states > 1 {
+            s += &format!(
+                "  the model has {} initial states: the runs learn from the first, and the figures below are taken there\n",
+                self.initial_states
+            );
+        }
         if self.wp_size == 0 {
             s += "  W_p^k = W_p, episodes to converge, Ind^k: n/a (W_p is empty)\n";
         } else {

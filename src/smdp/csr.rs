@@ -182,7 +182,8 @@ pub fn from_csr(c: &Csr<'_>) -> Result<Smdp, String> {
         actions: c.actions.clone(),
         labels,
         choices,
-        initial: StateId(c.initial),
+        initial_states: vec![StateId(c.initial)],
+        empty_labels: Vec::new(),
         spec: None,
         grid: None,
     };
@@ -244,7 +245,7 @@ mod tests {
                 .cloned()
                 .zip(holds.iter().map(Vec::as_slice))
                 .collect(),
-            initial: m.initial.0,
+            initial: m.initial().0,
         };
         let back = from_csr(&c).unwrap();
         assert_eq!(back.labels, m.labels);

@@ -246,6 +246,32 @@ impl ExplicitModel {
             _ => s.to_string(),
         }
     }
+    /// The labels that hold in no state, sorted (Storm's `init` and `deadlock` left out).
+    pub fn empty_labels(&self) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .labels
+            .iter()
+            .filter(|(n, states)| states.is_empty() && n != "init" && n != "deadlock")
+            .map(|(n, _)| n.clone())
+            .collect();
+        out.sort();
+        out.dedup();
+        out
+    }
+    /// The label names of the SMDP reading ([`Smdp::label_names`]): those holding in some
+    /// state and [`Self::empty_labels`], sorted.
+    pub fn label_names(&self) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .labels
+            .iter()
+            .filter(|(_, states)| !states.is_empty())
+            .map(|(n, _)| n.clone())
+            .chain(self.empty_labels())
+            .collect();
+        out.sort();
+        out.dedup();
+        out
+    }
     /// The labels of every state, sorted.
     pub fn state_labels(&self) -> Vec<Vec<String>> {
         let mut out = vec![Vec::new(); self.num_states as usize];
@@ -267,7 +293,8 @@ impl ExplicitModel {
     /// a probabilistic state of an MA dwells 0. Action names are the choice labels
     /// ([`UNLABELLED`] for none), made unique within a state by a `#i` suffix (the
     /// i-th choice of the state, from 0) when labels repeat; choices keep the order of
-    /// the model within equal names. The first initial state is s_I.
+    /// the model within equal names. Every initial state is kept, in index order; the
+    /// first is s_I.
     pub fn to_smdp(&self, reading: &SmdpReading) -> Result<Smdp, String> {
         let n = self.num_states as usize;
         if n == 0 {
@@ -333,17 +360,20 @@ impl ExplicitModel {
             choices.push(cs);
         }
         let states = (0..self.num_states).map(|s| self.state_name(s)).collect();
-        let initial = *self
-            .initial
-            .first()
-            .ok_or_else(|| "the model has no initial state".to_string())?;
+        if self.initial.is_empty() {
+            return Err("the model has no initial state".into());
+        }
+        let mut initial_states: Vec<StateId> = self.initial.iter().map(|&s| StateId(s)).collect();
+        initial_states.sort();
+        initial_states.dedup();
         let smdp = Smdp {
             name: self.name.clone(),
             states,
             actions,
             labels: self.state_labels(),
             choices,
-            initial: StateId(initial),
+            initial_states,
+            empty_labels: self.empty_labels(),
             spec: None,
             grid: None,
         };

@@ -180,7 +180,8 @@ impl GridSpec {
             actions: MOVES.iter().map(|(a, _)| a.to_string()).collect(),
             labels,
             choices,
-            initial: self.index(self.initial.0, self.initial.1),
+            initial_states: vec![self.index(self.initial.0, self.initial.1)],
+            empty_labels: Vec::new(),
             spec,
             grid: Some(GridInfo {
                 width: w,
@@ -334,7 +335,7 @@ mod tests {
         let m = robot(5);
         assert_eq!(m.num_states(), 25);
         assert_eq!(m.actions, ["UL", "UR", "DL", "DR"]);
-        assert_eq!(m.states[m.initial.0 as usize], "(5,5)");
+        assert_eq!(m.states[m.initial().0 as usize], "(5,5)");
         for y in 1..=5u32 {
             for x in 1..=5u32 {
                 let s = m.state_by_name(&cell_name(x, y)).unwrap();
@@ -369,7 +370,7 @@ mod tests {
             let m = robot(n);
             let m_c = n.div_ceil(2);
             assert_eq!(m.num_states(), (n * n) as usize);
-            assert_eq!(m.states[m.initial.0 as usize], cell_name(n, n));
+            assert_eq!(m.states[m.initial().0 as usize], cell_name(n, n));
             let has = |x, y, p: &str| {
                 let s = m.state_by_name(&cell_name(x, y)).unwrap();
                 m.labels[s.0 as usize].iter().any(|l| l == p)

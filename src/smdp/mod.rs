@@ -7,6 +7,7 @@ pub mod csr;
 pub mod dwell;
 pub mod explicit;
 pub mod grid;
+pub mod labels;
 pub mod names;
 pub mod parse;
 pub mod random;
@@ -112,8 +113,13 @@ pub struct Smdp {
     pub labels: Vec<Vec<String>>,
     /// Enabled choices of each state, sorted by action; never empty.
     pub choices: Vec<Vec<Choice>>,
-    /// The initial state s_I.
-    pub initial: StateId,
+    /// The initial states, distinct, in the order the file gives them (never empty); the
+    /// first is s_I, where learning and simulation start (docs/models.md, "Several
+    /// initial states").
+    pub initial_states: Vec<StateId>,
+    /// Labels the model file declares that hold in no state (PRISM `label`s, DRN,
+    /// UMB and `.lab` labels), sorted: a formula may name them (false everywhere).
+    pub empty_labels: Vec<String>,
     /// The specification, if the file gives one.
     pub spec: Option<Spec>,
     /// Grid geometry, for grid models; `states[(y-1)*width + (x-1)]` is `(x,y)`.
@@ -124,6 +130,10 @@ impl Smdp {
     /// Number of states.
     pub fn num_states(&self) -> usize {
         self.states.len()
+    }
+    /// The first initial state s_I (where learning and simulation start).
+    pub fn initial(&self) -> StateId {
+        self.initial_states[0]
     }
     /// The state called `name`; failing an exact match, the one whose name equals it
     /// once white space is removed from both (so `( 5 , 5 )` finds `(5,5)`), if unique.
@@ -167,11 +177,17 @@ impl Smdp {
                 self.choices.len()
             ));
         }
-        if self.initial.0 as usize >= n {
-            return Err(format!(
-                "initial state index {} out of range",
-                self.initial.0
-            ));
+        if self.initial_states.is_empty() {
+            return Err("the model has no initial state".into());
+        }
+        if let Some(s) = self.initial_states.iter().find(|s| s.0 as usize >= n) {
+            return Err(format!("initial state index {} out of range", s.0));
+        }
+        let mut distinct = self.initial_states.clone();
+        distinct.sort();
+        distinct.dedup();
+        if distinct.len() != self.initial_states.len() {
+            return Err("an initial state is listed twice".into());
         }
         for (s, cs) in self.choices.iter().enumerate() {
             let name = &self.states[s];
@@ -229,6 +245,15 @@ impl Smdp {
     /// All proposition names used by some label, sorted.
     pub fn propositions(&self) -> Vec<String> {
         let mut all: Vec<String> = self.labels.iter().flatten().cloned().collect();
+        all.sort();
+        all.dedup();
+        all
+    }
+    /// The label names a specification may use: [`Smdp::propositions`] and the
+    /// declared labels that hold in no state, sorted.
+    pub fn label_names(&self) -> Vec<String> {
+        let mut all = self.propositions();
+        all.extend(self.empty_labels.iter().cloned());
         all.sort();
         all.dedup();
         all

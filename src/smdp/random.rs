@@ -65,7 +65,8 @@ pub fn random_smdp<R: Rng + ?Sized>(
         actions: (0..m).map(|i| format!("a{i}")).collect(),
         labels,
         choices,
-        initial: StateId(0),
+        initial_states: vec![StateId(0)],
+        empty_labels: Vec::new(),
         spec: None,
         grid: None,
     }

@@ -49,7 +49,7 @@ impl ModelSimulator {
             .iter()
             .map(|cs| cs.iter().map(|c| c.action).collect())
             .collect();
-        let current = smdp.initial;
+        let current = smdp.initial();
         ModelSimulator {
             smdp,
             enabled,
@@ -68,7 +68,7 @@ impl Simulator for ModelSimulator {
         self.smdp.actions.len()
     }
     fn initial(&self) -> StateId {
-        self.smdp.initial
+        self.smdp.initial()
     }
     fn labels(&self, s: StateId) -> &[String] {
         &self.smdp.labels[s.0 as usize]
@@ -146,7 +146,8 @@ mod tests {
                     outcomes: vec![out(1, 1.0, 1.0)],
                 }],
             ],
-            initial: StateId(0),
+            initial_states: vec![StateId(0)],
+            empty_labels: Vec::new(),
             spec: None,
             grid: None,
         }

@@ -42,7 +42,7 @@ pub fn to_toml(m: &Smdp) -> String {
     let _ = writeln!(
         out,
         "initial = {}",
-        toml_string(&m.states[m.initial.0 as usize])
+        toml_string(&m.states[m.initial().0 as usize])
     );
     let actions: Vec<String> = m.actions.iter().map(|a| toml_string(a)).collect();
     let _ = writeln!(out, "actions = [{}]", actions.join(", "));

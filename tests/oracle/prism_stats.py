@@ -2,8 +2,10 @@
 
 Input (stdin): a JSON list of jobs {"path", "consts", "compat", "mp", "props": [..]}.
 Output per job: {"path", "type", "states", "choices", "transitions", "initial",
-"labels": {name: count}, "values": [..], "detail" (with "detail": true in the job)} or {"path", "error"}; `values` are the
-results of `props` (e.g. `Pmax=? [F "l"]`) at the (first) initial state.
+"labels": {name: count}, "values": [..], "detail" (with "detail": true in the job),
+"per_initial" (with "per_initial": true)} or {"path", "error"}; `values` are the
+results of `props` (e.g. `Pmax=? [F "l"]`) at the (first) initial state, `per_initial`
+per property the result at every initial state as {valuation key: value}.
 """
 import json
 import sys
@@ -66,11 +68,17 @@ def run(job):
     props = [stormpy.parse_properties(p, prog)[0] for p in job.get("props", [])]
     if props:
         # Built for the properties, so that expressions in them become labels.
-        pmodel = stormpy.build_model[float](prog, props)
+        popts = stormpy.BuilderOptions([p.get_raw_formula() for p in props])
+        popts.set_build_state_valuations(True)
+        pmodel = stormpy.build_model[float](prog, options=popts)
         env = environment()
+        if job.get("per_initial"):
+            out["per_initial"] = []
         for prop in props:
             res = stormpy.model_checking(pmodel, prop, environment=env)
             out["values"].append(res.get_value(pmodel.initial_states[0]))
+            if job.get("per_initial"):
+                out["per_initial"].append({key(pmodel, s): res.get_value(s) for s in pmodel.initial_states})
     return out
 
 

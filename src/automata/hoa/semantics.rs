@@ -399,7 +399,8 @@ pub(super) fn convert(
     })
 }
 
-/// With `model_aps`, refuses an AP of the automaton that is not a label of the model.
+/// With `model_aps` (the model's label names), refuses an AP of the automaton that is
+/// not one of them (the one rule of [`crate::smdp::labels`]).
 fn check_model_aps(
     ctx: &Ctx<'_>,
     aps: &[(String, Span)],
@@ -410,14 +411,9 @@ fn check_model_aps(
     };
     for (ap, s) in aps {
         if !model.contains(ap) {
-            let mut known: Vec<String> = model.iter().map(|m| format!("\"{m}\"")).collect();
-            if known.is_empty() {
-                known.push("none (the model has no labels)".into());
-            }
-            return Err(ctx
-                .err(*s, format!("AP \"{ap}\" is not a label of the model"))
-                .expected(known)
-                .hint("the automaton's AP names must be the model's label names"));
+            return Err(crate::smdp::labels::unknown_proposition(
+                ctx.name, ctx.text, *s, ap, model, None,
+            ));
         }
     }
     Ok(())

@@ -69,7 +69,8 @@ impl Checker<'_> {
             actions: acts.names,
             labels: st.labels,
             choices,
-            initial: initial_id,
+            initial_states: vec![initial_id],
+            empty_labels: Vec::new(),
             spec: None,
             grid: None,
         })
