@@ -431,10 +431,16 @@ impl Problem {
     fn num_states(&self, py: Python<'_>) -> usize {
         self.analysis(py).product.num_states()
     }
-    /// The initial product state.
+    /// The first initial product state (that of the model's first initial state).
     #[getter]
     fn initial(&self, py: Python<'_>) -> u32 {
         self.analysis(py).product.initial().0
+    }
+    /// Every initial product state, one per model initial state, in the model's order.
+    #[getter]
+    fn initial_states(&self, py: Python<'_>) -> Vec<u32> {
+        let p = &self.analysis(py).product;
+        p.initial_states.iter().map(|s| s.0).collect()
     }
     /// Model state names, by model state index.
     fn state_names(&self) -> Vec<String> {

@@ -158,10 +158,16 @@ impl CheckResult {
         let py = slf.py();
         Ok(owned(py, slf.get().analysis.product.succ_prob.to_vec())?.into_bound(py))
     }
-    /// The initial product state.
+    /// The first initial product state (that of the model's first initial state).
     #[getter]
     fn initial(&self) -> u32 {
         self.analysis.product.initial().0
+    }
+    /// Every initial product state, one per model initial state, in the model's order.
+    #[getter]
+    fn initial_states(&self) -> Vec<u32> {
+        let p = &self.analysis.product;
+        p.initial_states.iter().map(|s| s.0).collect()
     }
     /// Product states.
     #[getter]
