@@ -51,6 +51,9 @@ fn check_with_spots_automaton_gives_the_same_numbers() {
             e.as_object_mut().unwrap().remove("memory");
         }
         v["initial"].as_object_mut().unwrap().remove("memory");
+        for e in v["initial_states"].as_array_mut().unwrap() {
+            e.as_object_mut().unwrap().remove("memory");
+        }
         if let Some(path) = v["explanation"]["witness"]["path"].as_array_mut() {
             for e in path {
                 e.as_object_mut().unwrap().remove("memory");

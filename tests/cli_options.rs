@@ -67,7 +67,8 @@ fn limits_and_unknown_states_name_their_source_everywhere() {
         "models/queue.toml",
         &[
             "--spec",
-            "G F a <-> b <-> c <-> d <-> e <-> f <-> g <-> h <-> i <-> j <-> k <-> l <-> m <-> n <-> o",
+            // queue's labels (an unknown proposition would be refused first).
+            "G F empty <-> full <-> lost <-> empty <-> full <-> lost <-> empty <-> full <-> lost <-> empty <-> full <-> lost <-> empty <-> full <-> lost",
         ],
     );
     assert_same(&r, 2, "--spec:1:1: error: the negation normal form");
@@ -511,5 +512,29 @@ fn an_unknown_proposition_is_one_error_in_every_model_kind() {
             &format!("{hoa}:4:7: error: proposition \"zz\" is not a label of the model"),
         );
         assert!(r[0].1.contains("expected \"a\", \"b\", \"c\"\n"), "{}", r[0].1);
+    }
+}
+
+/// Options that do not apply to a model kind warn in every subcommand that loads one
+/// (`--const` and `--dwell-reward` on a TOML model: it has no constants and gives its
+/// own dwell laws), and `export --what model` too.
+#[test]
+fn options_that_do_not_apply_warn_in_every_subcommand() {
+    let extra = ["--const", "N=2", "--dwell-reward", "time"];
+    let mut results = all("models/robot5.toml", &extra);
+    let mut args = vec!["export", "models/robot5.toml", "--what", "model"];
+    args.extend(extra);
+    let o = kobuchi(&args);
+    results.push((o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned()));
+    for (i, (_, err)) in results.iter().enumerate() {
+        let cmd = COMMANDS.get(i).map_or("export --what model", |c| c[0]);
+        assert!(
+            err.contains("warning: models/robot5.toml: --const is ignored: a TOML model has no constants"),
+            "{cmd}: {err}"
+        );
+        assert!(
+            err.contains("--dwell-reward is ignored: a TOML model gives its own dwell laws"),
+            "{cmd}: {err}"
+        );
     }
 }
