@@ -412,11 +412,24 @@ fn a_proposition_that_is_no_label_is_an_error_listing_the_labels() {
     assert!(!err.contains("did you mean"), "{err}");
     // A near spelling is suggested, also on a PRISM model (whose quoted propositions may
     // be expressions: `gaol` is not one either).
-    let out = kobuchi(&["check", "models/prism/walk.nm", "--spec", "F \"gaol\"", "-k", "2"]);
+    let out = kobuchi(&[
+        "check",
+        "models/prism/walk.nm",
+        "--spec",
+        "F \"gaol\"",
+        "-k",
+        "2",
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.starts_with("--spec:1:3: error: proposition \"gaol\""), "{err}");
-    assert!(err.contains("expected \"goal\", \"init\", \"never\", \"trap\""), "{err}");
+    assert!(
+        err.starts_with("--spec:1:3: error: proposition \"gaol\""),
+        "{err}"
+    );
+    assert!(
+        err.contains("expected \"goal\", \"init\", \"never\", \"trap\""),
+        "{err}"
+    );
     assert!(err.contains("did you mean \"goal\"?"), "{err}");
 }
 
@@ -461,12 +474,20 @@ fn golden_texts_list_every_initial_state() {
     args.extend(base);
     args.extend(["--top", "3", "--save-policy", policy]);
     let check = kobuchi(&args);
-    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
     let mut args = vec!["evaluate"];
     args.extend(base);
     args.extend(["--policy", policy]);
     let eval = kobuchi(&args);
-    assert!(eval.status.success(), "{}", String::from_utf8_lossy(&eval.stderr));
+    assert!(
+        eval.status.success(),
+        "{}",
+        String::from_utf8_lossy(&eval.stderr)
+    );
     let mut settings = insta::Settings::clone_current();
     settings.set_snapshot_path(crate_dir().join("golden/check"));
     settings.set_prepend_module_to_snapshot(false);

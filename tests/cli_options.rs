@@ -484,7 +484,10 @@ fn an_unknown_proposition_is_one_error_in_every_model_kind() {
     let head = "--spec:1:5: error: proposition \"zz\" is not a label of the model";
     let cases: &[(&str, &str)] = &[
         ("models/robot5.toml", "expected \"a\", \"b\", \"c\"\n"),
-        ("models/prism/robot5.prism", "expected \"a\", \"b\", \"c\", \"init\"\n"),
+        (
+            "models/prism/robot5.prism",
+            "expected \"a\", \"b\", \"c\", \"init\"\n",
+        ),
         (&drn, "expected \"a\", \"b\", \"c\", \"init\"\n"),
         (&umb, "expected \"a\", \"b\", \"c\"\n"),
         (&tra, "expected \"a\", \"b\", \"c\", \"init\"\n"),
@@ -511,7 +514,11 @@ fn an_unknown_proposition_is_one_error_in_every_model_kind() {
             2,
             &format!("{hoa}:4:7: error: proposition \"zz\" is not a label of the model"),
         );
-        assert!(r[0].1.contains("expected \"a\", \"b\", \"c\"\n"), "{}", r[0].1);
+        assert!(
+            r[0].1.contains("expected \"a\", \"b\", \"c\"\n"),
+            "{}",
+            r[0].1
+        );
     }
 }
 
@@ -525,11 +532,16 @@ fn options_that_do_not_apply_warn_in_every_subcommand() {
     let mut args = vec!["export", "models/robot5.toml", "--what", "model"];
     args.extend(extra);
     let o = kobuchi(&args);
-    results.push((o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned()));
+    results.push((
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    ));
     for (i, (_, err)) in results.iter().enumerate() {
         let cmd = COMMANDS.get(i).map_or("export --what model", |c| c[0]);
         assert!(
-            err.contains("warning: models/robot5.toml: --const is ignored: a TOML model has no constants"),
+            err.contains(
+                "warning: models/robot5.toml: --const is ignored: a TOML model has no constants"
+            ),
             "{cmd}: {err}"
         );
         assert!(

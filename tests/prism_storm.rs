@@ -955,7 +955,11 @@ fn every_initial_state_has_storms_value() {
             .args(args)
             .output()
             .expect("kobuchi runs");
-        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         serde_json::from_slice(&o.stdout).expect("json")
     };
     let ks = k.to_string();
@@ -978,17 +982,30 @@ fn every_initial_state_has_storms_value() {
         let mut values = Vec::new();
         for (c, ev) in listed.iter().zip(evaluated) {
             let state = c["state"].as_str().expect("state name");
-            let want = storm_at[state].as_f64().unwrap_or_else(|| panic!("{state}"));
+            let want = storm_at[state]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{state}"));
             for got in [&c["sat_prob"], &ev["sat_prob"], &ev["pr_max"]] {
                 let got = got.as_f64().expect("number");
-                assert!((got - want).abs() <= 1e-9, "{spec} at {state}: {got} vs Storm {want}");
+                assert!(
+                    (got - want).abs() <= 1e-9,
+                    "{spec} at {state}: {got} vs Storm {want}"
+                );
             }
             assert_eq!(ev["state"], c["state"]);
             values.push(c["sat_prob"].as_f64().unwrap());
         }
         let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        assert_eq!(j["initial_range"]["sat_prob"]["min"].as_f64(), Some(lo), "{spec}");
-        assert_eq!(j["initial_range"]["sat_prob"]["max"].as_f64(), Some(hi), "{spec}");
+        assert_eq!(
+            j["initial_range"]["sat_prob"]["min"].as_f64(),
+            Some(lo),
+            "{spec}"
+        );
+        assert_eq!(
+            j["initial_range"]["sat_prob"]["max"].as_f64(),
+            Some(hi),
+            "{spec}"
+        );
     }
 }

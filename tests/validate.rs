@@ -172,7 +172,10 @@ fn learn_json_is_deterministic_and_names_states() {
     )
     .unwrap();
     let truth = kobuchi::exact::analysis::Analysis::of_kind(&p, kobuchi::learn::ProductKind::Full);
-    let init_in_w = truth.winning.states.contains(truth.product.initial().index());
+    let init_in_w = truth
+        .winning
+        .states
+        .contains(truth.product.initial().index());
     assert_eq!(v["initial_in_w"], init_in_w);
     assert_eq!(
         v["policy"][0]["state"].as_str().map(|s| s.starts_with('(')),

@@ -86,10 +86,7 @@ pub fn check_propositions(
         .iter()
         .enumerate()
         .find(|(_, ap)| labels.binary_search(ap).is_err())?;
-    let span = spans
-        .get(i)
-        .copied()
-        .unwrap_or(Span::new(0, source.len()));
+    let span = spans.get(i).copied().unwrap_or(Span::new(0, source.len()));
     Some(unknown_proposition(
         source_name,
         source,
