@@ -175,14 +175,15 @@ fn prop_labels(
     model_state_of: impl Fn(usize) -> usize,
     n: usize,
 ) -> Vec<(String, Vec<u32>)> {
-    let props = smdp.propositions();
+    // Every label name, those that hold in no state included (declared, empty).
+    let props = smdp.label_names();
     let mut labels: Vec<(String, Vec<u32>)> =
         props.iter().map(|p| (label_name(p), Vec::new())).collect();
     for i in 0..n {
         for l in &smdp.labels[model_state_of(i)] {
             let k = props
                 .binary_search(l)
-                .expect("propositions() lists every label");
+                .expect("label_names() lists every label");
             labels[k].1.push(i as u32);
         }
     }

@@ -35,7 +35,8 @@ pub(crate) fn escaped(s: &str, other: impl Fn(&mut String, char)) -> String {
     out
 }
 
-/// The model as an explicit TOML model file (shortest round-trip number formatting).
+/// The model as an explicit TOML model file (shortest round-trip number formatting);
+/// a TOML model has one initial state: the first of `initial_states`.
 pub fn to_toml(m: &Smdp) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "name = {}", toml_string(&m.name));
