@@ -654,7 +654,8 @@ fn corpus_formulas() -> Vec<String> {
 
 /// Random mutations of the formula corpus through `translate` and `check --spec`:
 /// exit 0 or 2; a formula error is located, has a caret line and prints nothing on
-/// stdout; both commands agree on whether the formula is malformed.
+/// stdout; both commands agree on whether the formula is malformed (check also refuses
+/// a proposition that is not one of queue's labels).
 #[test]
 fn formula_mutations() {
     let cases_n = 150 * scale();
@@ -699,7 +700,10 @@ fn formula_mutations() {
         if why.is_none() && c.code == Some(2) && !has_caret(&c.stderr) {
             why = Some("formula error without a caret line".into());
         }
-        if why.is_none() && (t.code == Some(2)) != (c.code == Some(2)) {
+        // A well-formed formula whose propositions are not queue's labels is refused
+        // by check alone (docs/models.md, "Propositions"), at the proposition.
+        let unknown = c.stderr.contains("is not a label of the model");
+        if why.is_none() && (t.code == Some(2)) != (c.code == Some(2)) && !unknown {
             why = Some(format!(
                 "translate exits {:?} but check --spec exits {:?}",
                 t.code, c.code

@@ -155,7 +155,7 @@ pub(crate) fn load_smdp(
                     path.display(),
                     d.message
                 );
-                crate::Error::Diagnostic(Box::new(crate::smdp::labels::unknown_proposition(
+                crate::Error::Diagnostic(Box::new(crate::ltl::props::unknown_proposition(
                     "--spec",
                     spec,
                     span,

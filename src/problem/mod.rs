@@ -340,11 +340,11 @@ fn known_labels(
 }
 
 /// φ parsed from `text` (errors named `name`), every proposition checked to be a
-/// label of `smdp` (the one rule of [`crate::smdp::labels`]).
+/// label of `smdp` (the one rule of [`crate::ltl::props`]).
 pub fn formula_over(smdp: &Smdp, name: &str, text: &str) -> crate::Result<Formula> {
     let (phi, spans) = crate::ltl::parse::parse_with_spans(name, text)?;
     let labels = smdp.label_names();
-    match crate::smdp::labels::check_propositions(name, text, &phi.aps, &spans, &labels) {
+    match crate::ltl::props::check_propositions(name, text, &phi.aps, &spans, &labels) {
         Some(d) => Err(crate::Error::Diagnostic(Box::new(d))),
         None => Ok(phi),
     }

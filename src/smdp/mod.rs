@@ -7,7 +7,6 @@ pub mod csr;
 pub mod dwell;
 pub mod explicit;
 pub mod grid;
-pub mod labels;
 pub mod names;
 pub mod parse;
 pub mod random;

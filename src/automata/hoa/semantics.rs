@@ -400,7 +400,7 @@ pub(super) fn convert(
 }
 
 /// With `model_aps` (the model's label names), refuses an AP of the automaton that is
-/// not one of them (the one rule of [`crate::smdp::labels`]).
+/// not one of them (the one rule of [`crate::ltl::props`]).
 fn check_model_aps(
     ctx: &Ctx<'_>,
     aps: &[(String, Span)],
@@ -411,7 +411,7 @@ fn check_model_aps(
     };
     for (ap, s) in aps {
         if !model.contains(ap) {
-            return Err(crate::smdp::labels::unknown_proposition(
+            return Err(crate::ltl::props::unknown_proposition(
                 ctx.name, ctx.text, *s, ap, model, None,
             ));
         }

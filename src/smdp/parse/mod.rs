@@ -272,7 +272,7 @@ impl<'a> Checker<'a> {
             )?
         };
         if let Some(spec) = raw.spec {
-            smdp.spec = Some(self.spec(spec)?);
+            smdp.spec = Some(self.spec(spec, &smdp.label_names())?);
         }
         Ok(smdp)
     }

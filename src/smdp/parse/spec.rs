@@ -3,11 +3,25 @@
 use super::*;
 
 impl Checker<'_> {
-    pub(super) fn spec(&self, raw: Spanned<RawSpec>) -> Result<Spec, Diagnostic> {
+    /// The `[spec]` table; its formula's propositions must be among `labels` (the
+    /// model's label names, the one rule of [`crate::ltl::props`]).
+    pub(super) fn spec(
+        &self,
+        raw: Spanned<RawSpec>,
+        labels: &[String],
+    ) -> Result<Spec, Diagnostic> {
         let s = raw.into_inner();
         let formula = s.formula.get_ref().clone();
-        if let Err(d) = crate::ltl::parse::parse_named(self.source_name, &formula) {
-            let offset = self.string_content_offset(&s.formula.span());
+        let offset = self.string_content_offset(&s.formula.span());
+        let (phi, spans) = crate::ltl::parse::parse_with_spans(self.source_name, &formula)
+            .map_err(|d| d.relocate(self.source_name, self.text, offset))?;
+        if let Some(d) = crate::ltl::props::check_propositions(
+            self.source_name,
+            &formula,
+            &phi.aps,
+            &spans,
+            labels,
+        ) {
             return Err(d.relocate(self.source_name, self.text, offset));
         }
         let risk = match &s.risk {
