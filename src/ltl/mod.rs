@@ -6,6 +6,7 @@ pub mod eval;
 pub mod nnf;
 pub mod parse;
 pub mod print;
+pub mod props;
 pub mod random;
 pub mod simplify;
 
