@@ -341,7 +341,9 @@ mod generated {
             m.name = "round \"trip\"".to_string();
             if with_spec {
                 // No formula parse involved beyond the LTL parser's own acceptance.
-                m.spec = Some(Spec { formula: "G F p0".into(), k: 3, risk: RiskMeasure::Cvar { alpha: 0.125 }, gamma_r: 0.5 });
+                // Over a label of the model (an unknown proposition is refused at load).
+                let formula = m.propositions().first().map_or("G F true".to_string(), |p| format!("G F {p}"));
+                m.spec = Some(Spec { formula, k: 3, risk: RiskMeasure::Cvar { alpha: 0.125 }, gamma_r: 0.5 });
             }
             let text = to_toml(&m);
             let back = parse_model("rt.toml", &text).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;

@@ -1,6 +1,6 @@
 //! The one rule for the propositions of a specification (a formula's, a HOA automaton's
 //! APs, `--automaton` and `--phi-automaton` alike) on every kind of model: each must be
-//! a label name of the model ([`super::Smdp::label_names`]); one that is not is a
+//! a label name of the model (`Smdp::label_names`); one that is not is a
 //! located error that lists the model's labels and suggests the closest name (edit
 //! distance). docs/models.md, "Propositions".
 

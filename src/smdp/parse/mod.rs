@@ -373,7 +373,7 @@ mod tests {
     fn risk_values_are_checked_at_load() {
         let text = |dwell: &str, risk: &str| {
             format!(
-                "initial = \"s\"\n[[states]]\nname = \"s\"\n[[transitions]]\nfrom = \"s\"\n\
+                "initial = \"s\"\n[[states]]\nname = \"s\"\nlabels = [\"a\"]\n[[transitions]]\nfrom = \"s\"\n\
                  action = \"go\"\nto = \"s\"\nprob = 1.0\ndwell = {dwell}\n[spec]\n\
                  formula = \"G F a\"\nk = 1\n{risk}"
             )
