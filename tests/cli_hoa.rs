@@ -51,6 +51,9 @@ fn check_with_spots_automaton_gives_the_same_numbers() {
             e.as_object_mut().unwrap().remove("memory");
         }
         v["initial"].as_object_mut().unwrap().remove("memory");
+        for e in v["initial_states"].as_array_mut().unwrap() {
+            e.as_object_mut().unwrap().remove("memory");
+        }
         if let Some(path) = v["explanation"]["witness"]["path"].as_array_mut() {
             for e in path {
                 e.as_object_mut().unwrap().remove("memory");
@@ -93,7 +96,7 @@ fn check_with_a_bad_automaton_is_a_located_error() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.starts_with(
-            "formulas/bad_hoa/ap_model_lacks.hoa:4:15: error: AP \"d\" is not a label of the model"
+            "formulas/bad_hoa/ap_model_lacks.hoa:4:15: error: proposition \"d\" is not a label of the model"
         ),
         "{err}"
     );

@@ -197,7 +197,7 @@ fn unsampled_decision_states_are_those_the_simulator_never_stepped_in() {
         let m = compare::metrics::compare(&p.smdp, p.dkcba(), &truth, &r);
         let policy = compare::metrics::product_policy(&truth, &r);
         let mut reached = vec![false; prod.num_states()];
-        reached[prod.initial.index()] = true;
+        reached[prod.initial().index()] = true;
         let mut changed = true;
         while changed {
             changed = false;

@@ -84,8 +84,8 @@ pub fn unsampled_decisions(
 ) -> Vec<ProdState> {
     let p = &truth.product;
     let mut seen = fixedbitset::FixedBitSet::with_capacity(p.num_states());
-    let mut stack = vec![p.initial];
-    seen.insert(p.initial.index());
+    let mut stack = vec![p.initial()];
+    seen.insert(p.initial().index());
     let mut out = Vec::new();
     let sampled = res.sampled_states();
     while let Some(i) = stack.pop() {
@@ -167,7 +167,7 @@ pub fn compare(smdp: &Smdp, aut: &Dkcba, truth: &Analysis, res: &LearnResult) ->
     let transitions_to_exact = first_exact.map(|k| res.phase1.steps_at[k as usize]);
     let policy = product_policy(truth, res);
     let ev = evaluate_learned(truth, &policy);
-    let sat_prob = ev.sat[p.initial.index()];
+    let sat_prob = ev.sat[p.initial().index()];
     let v = &ev.risk;
     let (mut gap, mut ng, mut opt, mut nw) = (0.0, 0u32, 0u32, 0u32);
     for i in truth.winning.states.ones().map(ProdState::new) {

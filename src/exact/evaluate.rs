@@ -300,7 +300,7 @@ fn expected_visits(
 ) -> Vec<f64> {
     let n = p.num_states();
     let mut y = StateVec::filled(0.0, n);
-    let init = p.initial;
+    let init = p.initial();
     if safe.contains(init) {
         return y.into_raw();
     }
@@ -356,7 +356,7 @@ pub fn witness(
     let g = PolicyGraph::new(p, pol);
     let (_, states) = petgraph::algo::astar(
         g,
-        p.initial.0,
+        p.initial().0,
         |s| p.is_rejecting(ProdState(s)),
         |e| -e.prob.ln(),
         |_| 0.0,

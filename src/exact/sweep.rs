@@ -81,7 +81,7 @@ pub(crate) fn sweep_nba(
         progress.set(i as u64, Some(crate::progress::Detail::K(k)));
         let d = dkcba_at(smdp, nba, k)?;
         let a = analyse(smdp, &d, params);
-        let init = a.product.initial;
+        let init = a.product.initial();
         points.push(SweepPoint {
             k,
             automaton_states: d.num_states(),

@@ -175,14 +175,15 @@ fn prop_labels(
     model_state_of: impl Fn(usize) -> usize,
     n: usize,
 ) -> Vec<(String, Vec<u32>)> {
-    let props = smdp.propositions();
+    // Every label name, those that hold in no state included (declared, empty).
+    let props = smdp.label_names();
     let mut labels: Vec<(String, Vec<u32>)> =
         props.iter().map(|p| (label_name(p), Vec::new())).collect();
     for i in 0..n {
         for l in &smdp.labels[model_state_of(i)] {
             let k = props
                 .binary_search(l)
-                .expect("propositions() lists every label");
+                .expect("label_names() lists every label");
             labels[k].1.push(i as u32);
         }
     }
@@ -232,7 +233,11 @@ pub fn from_smdp(smdp: &Smdp, rewards: &[ChoiceRewards]) -> ExplicitModel {
         model_type: ModelType::Mdp,
         name: header[0].clone(),
         num_states: n as u32,
-        initial: vec![smdp.initial.0],
+        initial: {
+            let mut v: Vec<u32> = smdp.initial_states.iter().map(|s| s.0).collect();
+            v.sort_unstable();
+            v
+        },
         choice_start,
         choice_label,
         entry_start,
@@ -259,6 +264,13 @@ pub fn smdp_to_explicit(smdp: &Smdp) -> ExplicitModel {
     m
 }
 
+/// The initial product states of `p`, sorted (the explicit formats list them so).
+pub(crate) fn initial_roots(p: &Product) -> Vec<ProdState> {
+    let mut v: Vec<ProdState> = p.initial_states.clone();
+    v.sort_unstable();
+    v
+}
+
 /// The product MDP `p` of `smdp` with an automaton whose states are named
 /// `aut_names`: variables (model variables, `q`), labels for the propositions,
 /// `acc` (automaton sink) and, if `win` is given, `win` (W). `rewards` are per
@@ -283,7 +295,7 @@ pub fn from_product(
         ),
     ];
     let initial = match start {
-        Start::Initial => vec![p.initial.0],
+        Start::Initial => initial_roots(p).iter().map(|s| s.0).collect(),
         Start::All => keep.iter().map(|s| s.0).collect(),
     };
     let shape = Lifted {
@@ -317,7 +329,7 @@ pub fn induced(
     )
     .expect("the first-choice rule never fails");
     let roots: Vec<ProdState> = match start {
-        Start::Initial => vec![p.initial],
+        Start::Initial => initial_roots(p),
         Start::All => p.states().collect(),
     };
     let keep: Vec<ProdState> = chain.reachable_from(&roots);

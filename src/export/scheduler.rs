@@ -61,7 +61,7 @@ pub fn induced_randomised(
     let chain = crate::policy::chain(p, pol, UndefinedPolicy::Absorbing, Rejecting::Stop)
         .expect("the absorbing rule never fails");
     let roots: Vec<ProdState> = match start {
-        Start::Initial => vec![p.initial],
+        Start::Initial => super::mdp::initial_roots(p),
         Start::All => p.states().collect(),
     };
     let keep = chain.reachable_from(&roots);

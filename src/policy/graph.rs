@@ -165,10 +165,10 @@ mod tests {
         )
         .unwrap();
         let g = PolicyGraph::new(&p, &uniform.policy);
-        let mut bfs: Vec<u32> = Bfs::new(g, p.initial.0).iter(g).collect();
+        let mut bfs: Vec<u32> = Bfs::new(g, p.initial().0).iter(g).collect();
         bfs.sort_unstable();
         let reached: Vec<u32> = uniform
-            .reachable_from(&[p.initial])
+            .reachable_from(&[p.initial()])
             .iter()
             .map(|s| s.0)
             .collect();

@@ -35,14 +35,15 @@ pub(crate) fn escaped(s: &str, other: impl Fn(&mut String, char)) -> String {
     out
 }
 
-/// The model as an explicit TOML model file (shortest round-trip number formatting).
+/// The model as an explicit TOML model file (shortest round-trip number formatting);
+/// a TOML model has one initial state: the first of `initial_states`.
 pub fn to_toml(m: &Smdp) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "name = {}", toml_string(&m.name));
     let _ = writeln!(
         out,
         "initial = {}",
-        toml_string(&m.states[m.initial.0 as usize])
+        toml_string(&m.states[m.initial().0 as usize])
     );
     let actions: Vec<String> = m.actions.iter().map(|a| toml_string(a)).collect();
     let _ = writeln!(out, "actions = [{}]", actions.join(", "));
