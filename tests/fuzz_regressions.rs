@@ -412,7 +412,11 @@ fn f03_umb_label_order_is_canonical() {
 #[test]
 fn f04_drn_ma_rates_round_trip_within_rounding() {
     use kobuchi::formats::drn::{read_drn, to_drn};
-    let (e, p0, p1) = (1.2_f64, 0.833_333_318_324_706_6_f64, 0.166_666_666_666_666_69_f64);
+    let (e, p0, p1) = (
+        1.2_f64,
+        0.833_333_318_324_706_6_f64,
+        0.166_666_666_666_666_69_f64,
+    );
     let text = format!(
         "@type: MA\n@value_type: double\n@nr_states\n2\n@nr_choices\n2\n@model\nstate 0 !{e} init\n\taction __NOLABEL__\n\t\t0 : {p0}\n\t\t1 : {p1}\nstate 1 !0\n\taction stay\n\t\t1 : 1\n"
     );
@@ -424,6 +428,9 @@ fn f04_drn_ma_rates_round_trip_within_rounding() {
     assert_eq!(back.entry_start, m.entry_start);
     assert_eq!(back.entry_target, m.entry_target);
     for (x, y) in m.entry_value.iter().zip(&back.entry_value) {
-        assert!((x - y).abs() <= 1e-14 * x.abs().max(y.abs()), "{x} against {y}");
+        assert!(
+            (x - y).abs() <= 1e-14 * x.abs().max(y.abs()),
+            "{x} against {y}"
+        );
     }
 }

@@ -90,7 +90,13 @@ pub fn unsampled_decisions(
     let sampled = res.sampled_states();
     while let Some(i) = stack.pop() {
         let decision = p.choices(i).len() >= 2 && !p.is_rejecting(i);
-        if decision && !sampled.contains(res.space.ps(StateId(p.model_state[i]), p.aut_state[i]).index()) {
+        if decision
+            && !sampled.contains(
+                res.space
+                    .ps(StateId(p.model_state[i]), p.aut_state[i])
+                    .index(),
+            )
+        {
             out.push(i);
         }
         let Some(c) = policy.choice(i.index()) else {

@@ -102,8 +102,11 @@ impl BoundKind {
 /// Interior mutability, so that `&self` readers of the counts can use it.
 #[derive(Clone, Debug, Default)]
 pub struct IntervalMemo {
-    table: std::cell::RefCell<std::collections::HashMap<(BoundKind, u32, u32, u64), (f64, f64)>>,
+    table: std::cell::RefCell<std::collections::HashMap<MemoKey, (f64, f64)>>,
 }
+
+/// (kind, k, n, the bits of the level).
+type MemoKey = (BoundKind, u32, u32, u64);
 
 impl IntervalMemo {
     /// [`BoundKind::interval`]`(k, n, alpha)` of `kind`, computed once per arguments.

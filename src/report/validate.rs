@@ -270,8 +270,8 @@ pub enum ValidateReport {
     Record(crate::compare::shard::RunRecord),
     /// `--confidence`.
     Coverage(CoverageReport),
-    /// The runs.
-    Validation(Validation),
+    /// The runs (boxed: the largest variant by far).
+    Validation(Box<Validation>),
 }
 
 impl Render for ValidateReport {
@@ -318,10 +318,10 @@ pub fn outcome_report(problem: &Problem, truth: &Analysis, outcome: Outcome) -> 
                     report: super::policy::evaluate(problem, truth, &p.policy, p.coverage, opts),
                 })
                 .collect();
-            ValidateReport::Validation(Validation {
+            ValidateReport::Validation(Box::new(Validation {
                 validation: runs.report,
                 policies,
-            })
+            }))
         }
     }
 }
