@@ -386,7 +386,7 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.message.contains("not finite"), "{e}");
-        assert!(e.to_string().starts_with("m.toml:9:9: error:"), "{e}");
+        assert!(e.to_string().starts_with("m.toml:10:9: error:"), "{e}");
         let e = parse_model(
             "m.toml",
             &text(big, "risk = { measure = \"quantile\", alpha = 2.0 }\n"),
