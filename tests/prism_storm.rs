@@ -7,6 +7,8 @@
 
 #![allow(clippy::result_large_err)]
 
+#[path = "common/bin.rs"]
+mod bin;
 #[path = "common/oracle.rs"]
 mod oracle;
 
@@ -547,18 +549,7 @@ fn check_on_prism_files_prints_storms_numbers() {
         })
         .collect();
     let res = storm(&py, &jobs);
-    let run = |args: &[&str]| -> Value {
-        let o = Command::new(env!("CARGO_BIN_EXE_kobuchi"))
-            .args(args)
-            .output()
-            .expect("kobuchi runs");
-        assert!(
-            o.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        serde_json::from_slice(&o.stdout).expect("json")
-    };
+    let run = bin::json_of;
     for ((p, c, prop, _, k), r) in cases.iter().zip(&res) {
         assert!(
             r.get("error").is_none(),
@@ -950,18 +941,7 @@ fn every_initial_state_has_storms_value() {
     assert!(res[0].get("error").is_none(), "Storm: {}", res[0]["error"]);
     assert_eq!(res[0]["initial"], 3);
     let dir = tempfile::tempdir().expect("temp dir");
-    let run = |args: &[&str]| -> Value {
-        let o = Command::new(env!("CARGO_BIN_EXE_kobuchi"))
-            .args(args)
-            .output()
-            .expect("kobuchi runs");
-        assert!(
-            o.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        serde_json::from_slice(&o.stdout).expect("json")
-    };
+    let run = bin::json_of;
     let ks = k.to_string();
     for (i, spec) in ["F \"goal\"", "G !\"trap\""].iter().enumerate() {
         let storm_at = res[0]["per_initial"][i].as_object().expect("per initial");
