@@ -1011,3 +1011,94 @@ fn mangled_policy_files_never_panic() {
         }
     }
 }
+
+/// A policy that lingers: under "stay" the run cycles s0 → s1 → s0 (one component of
+/// two product states) and leaks into `c` with probability 10⁻⁷ per round, so the
+/// expected visits of s0 are 10⁷ and its loss 10⁻⁷ (Pr_max = 1 by "leave"). The
+/// performance-difference identity gap = Σ visits × loss holds only if the visits are
+/// solved, not iterated: a million Gauss–Seidel sweeps reach 9.5 % of them (the fuzz
+/// finding in fuzz/regressions/invariant/). The self-loop variant (s0 → s0) too.
+#[test]
+fn expected_visits_of_a_slowly_leaking_cycle_are_exact() {
+    for (name, back) in [("cycle", "s1"), ("loop", "s0")] {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(format!("{name}.toml"));
+        let text = format!(
+            r#"name = "{name}"
+initial = "s0"
+actions = ["stay", "leave"]
+dwell = {{ dist = "exponential", mean = 1.0 }}
+[[states]]
+name = "s0"
+[[states]]
+name = "s1"
+[[states]]
+name = "bad"
+labels = ["c"]
+[[states]]
+name = "done"
+[[transitions]]
+from = "s0"
+action = "stay"
+to = "{back}"
+prob = 0.9999999
+[[transitions]]
+from = "s0"
+action = "stay"
+to = "bad"
+prob = 0.0000001
+[[transitions]]
+from = "s0"
+action = "leave"
+to = "done"
+prob = 1.0
+[[transitions]]
+from = "s1"
+action = "stay"
+to = "s0"
+prob = 1.0
+[[transitions]]
+from = "bad"
+action = "stay"
+to = "bad"
+prob = 1.0
+[[transitions]]
+from = "done"
+action = "stay"
+to = "done"
+prob = 1.0
+[spec]
+formula = "G !c"
+k = 1
+"#
+        );
+        std::fs::write(&path, text).unwrap();
+        let pr = problem(path.to_str().unwrap(), ProductKind::Reachable);
+        let csv = "state,action,probability\ns0,stay,1\ns1,stay,1\nbad,stay,1\ndone,stay,1\n";
+        let (pol, _) = read::csv("p.csv", csv)
+            .unwrap()
+            .resolve(&pr.smdp, &pr.dkcba, &pr.a.product, UndefinedPolicy::Error)
+            .unwrap();
+        let c = chain(&pr.a.product, &pol, UndefinedPolicy::Error, Rejecting::Stop).unwrap();
+        let ev = evaluate(&pr.a, &c);
+        let p = &pr.a.product;
+        let init = p.initial().index();
+        let gap = pr.a.reach.values[ProdState::new(init)] - ev.sat[init];
+        let sum: f64 = (0..p.num_states()).map(|x| ev.visits[x] * ev.loss[x]).sum();
+        assert!(
+            (gap - 1.0).abs() <= 1e-6,
+            "{name}: the policy fails surely (gap {gap})"
+        );
+        // Relative 10⁻⁸: the system's condition number is about 10⁷, and 0.9999999 is
+        // not exact in binary.
+        assert!(
+            (ev.visits[init] / 1e7 - 1.0).abs() <= 1e-8,
+            "{name}: visits of s0 {}, 1/10⁻⁷ expected",
+            ev.visits[init]
+        );
+        assert!(
+            (gap - sum).abs() <= 1e-6,
+            "{name}: gap {gap}, Σ visits × loss {sum}"
+        );
+    }
+}

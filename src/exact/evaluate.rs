@@ -18,7 +18,7 @@ pub(crate) const LOSS_TOLERANCE: f64 = 1e-9;
 
 /// The reverse adjacency of a chain: per state its predecessors with the entry's
 /// probability (in increasing predecessor order).
-type Reverse = IdGroups<ProdState, (ProdState, f64)>;
+pub(crate) type Reverse = IdGroups<ProdState, (ProdState, f64)>;
 
 fn reverse(p: &Product, chain: &InducedChain) -> Reverse {
     IdGroups::from_keyed(chain.num_states(), || {
@@ -205,7 +205,7 @@ pub fn evaluate(a: &Analysis, chain: &InducedChain) -> Evaluation {
             (vstar[s] - next).max(0.0)
         })
         .collect();
-    let visits = expected_visits(p, chain, &rev, &safe, &bad);
+    let visits = super::visits::expected_visits(p, chain, &rev, &safe, &bad);
     Evaluation {
         sat,
         sat_lower: lower.into_raw(),
@@ -286,60 +286,6 @@ fn policy_risk(
         }
     }
     (risk, factor * residual)
-}
-
-/// Expected visits y = e_init + Pᵀy on the states outside `safe` (transient or
-/// failing; a failing state, in `bad`, passes nothing on), by Gauss–Seidel in BFS order from the initial state until the relative
-/// change is below 1e-14 (a ranking quantity, not a certified one).
-fn expected_visits(
-    p: &Product,
-    chain: &InducedChain,
-    rev: &Reverse,
-    safe: &StateSet,
-    bad: &StateSet,
-) -> Vec<f64> {
-    let n = p.num_states();
-    let mut y = StateVec::filled(0.0, n);
-    let init = p.initial();
-    if safe.contains(init) {
-        return y.into_raw();
-    }
-    let mut seen = StateSet::with_capacity(n);
-    let mut order = vec![init];
-    seen.insert(init);
-    let mut head = 0;
-    while head < order.len() {
-        let s = order[head];
-        head += 1;
-        if bad.contains(s) {
-            continue;
-        }
-        for e in chain.succ(s) {
-            let t = chain.target[e];
-            if !safe.contains(t) && !seen.put(t) {
-                order.push(t);
-            }
-        }
-    }
-    for _ in 0..MAX_SWEEPS {
-        let mut delta: f64 = 0.0;
-        let mut scale: f64 = 1.0;
-        for &s in &order {
-            let mut x = if s == init { 1.0 } else { 0.0 };
-            for &(u, prob) in &rev[s] {
-                if !safe.contains(u) && !bad.contains(u) {
-                    x += y[u] * prob;
-                }
-            }
-            delta = delta.max((x - y[s]).abs());
-            scale = scale.max(x);
-            y[s] = x;
-        }
-        if delta <= 1e-14 * scale {
-            break;
-        }
-    }
-    y.into_raw()
 }
 
 /// The most probable finite path under `pol` from the initial state into Acc⊗: the

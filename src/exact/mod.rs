@@ -12,5 +12,5 @@ pub mod reach;
 pub mod risk;
 pub mod shield;
 pub mod sweep;
-
+pub(crate) mod visits;
 pub mod winning;
