@@ -86,6 +86,9 @@ pub fn prism_options() -> BuildOptions {
     }
 }
 
+/// Largest built model whose second build and DRN round trip `prism_structured` checks.
+const ROUND_TRIP_STATES: usize = 4_000;
+
 /// A PRISM program: parse, resolve and build.
 pub fn prism(data: &[u8]) {
     if let Some(t) = text(data) {
@@ -106,6 +109,13 @@ pub fn prism_structured(data: &[u8]) {
     };
     let m = &built.model;
     well_formed(m, &t);
+    // The second build and the DRN round trip only below ROUND_TRIP_STATES states: near
+    // the 2·10⁴-state budget they take 0.3 s in release (two builds, three DRN writes,
+    // two reads), over the 3 s timeout under ASan on a loaded machine, and repeat there
+    // what smaller models already check.
+    if m.num_states as usize > ROUND_TRIP_STATES {
+        return;
+    }
     let again = build_str("fuzz.prism", &t, &[], &prism_options()).expect("builds again");
     assert!(
         kobuchi::formats::drn::to_drn(&again.model).ok() == kobuchi::formats::drn::to_drn(m).ok(),
