@@ -2,8 +2,8 @@
 //! packed into `u64` words and interned in an open-addressing table, choices in the
 //! order of Storm's sparse builder.
 
-use super::expr::EvalError;
-use super::program::{CCommand, CRewardItem, Program};
+use super::expr::{Code, EvalError};
+use super::program::{CCommand, Program};
 use crate::diag::{Diagnostic, Span};
 use crate::smdp::SUM_TOLERANCE;
 use crate::smdp::explicit::{ExplicitModel, ModelType, RewardModel, Valuations, Value};
@@ -154,16 +154,119 @@ impl StateTable {
     }
 }
 
-/// A choice under construction: label, rate flag, (target, value) entries, rewards.
-struct Pending {
+/// A choice of the current state: label, rate flag, its entries
+/// `Choices::entries[start..end]`.
+#[derive(Clone, Copy)]
+struct Choice {
     label: Option<u32>,
     markovian: bool,
+    start: u32,
+    end: u32,
+}
+
+/// The choices of the current state under construction, in buffers reused from state
+/// to state: `(target, value)` entries, and `rewards[i * nrew + k]` the action reward
+/// of reward structure `k` on choice `i`.
+#[derive(Default)]
+struct Choices {
+    list: Vec<Choice>,
     entries: Vec<(u32, f64)>,
     rewards: Vec<f64>,
 }
 
+impl Choices {
+    fn clear(&mut self) {
+        self.list.clear();
+        self.entries.clear();
+        self.rewards.clear();
+    }
+    /// Where the entries of the next choice start.
+    fn open(&self) -> u32 {
+        self.entries.len() as u32
+    }
+    /// Closes the choice whose entries start at `start`; a choice without entries
+    /// (all its probabilities or rates 0) is no choice.
+    fn close(&mut self, label: Option<u32>, markovian: bool, start: u32) {
+        let end = self.entries.len() as u32;
+        if end > start {
+            self.list.push(Choice {
+                label,
+                markovian,
+                start,
+                end,
+            });
+        }
+    }
+}
+
+/// A command with its expressions compiled.
+struct CodeCommand<'p> {
+    c: &'p CCommand,
+    guard: Code,
+    /// Per update: its probability (or rate) and its assignments.
+    updates: Vec<(Code, Vec<(u32, Code)>)>,
+}
+
+/// A reward item with its expressions compiled.
+struct CodeRewardItem {
+    action: Option<Option<u32>>,
+    guard: Code,
+    value: Code,
+}
+
+/// The program's expressions compiled once for the build.
+struct Compiled<'p> {
+    /// Per module, its commands in order.
+    modules: Vec<Vec<CodeCommand<'p>>>,
+    labels: Vec<Code>,
+    init: Option<Code>,
+    /// Per reward structure, its items.
+    rewards: Vec<Vec<CodeRewardItem>>,
+}
+
+impl<'p> Compiled<'p> {
+    fn new(p: &'p Program) -> Compiled<'p> {
+        let command = |c: &'p CCommand| CodeCommand {
+            c,
+            guard: Code::new(&c.guard),
+            updates: c
+                .updates
+                .iter()
+                .map(|u| {
+                    let assigns = u.assigns.iter().map(|(v, e)| (*v, Code::new(e))).collect();
+                    (Code::new(&u.prob), assigns)
+                })
+                .collect(),
+        };
+        Compiled {
+            modules: p
+                .modules
+                .iter()
+                .map(|m| m.commands.iter().map(command).collect())
+                .collect(),
+            labels: p.labels.iter().map(|(_, e)| Code::new(e)).collect(),
+            init: p.init.as_ref().map(Code::new),
+            rewards: p
+                .rewards
+                .iter()
+                .map(|r| {
+                    r.items
+                        .iter()
+                        .map(|it| CodeRewardItem {
+                            action: it.action,
+                            guard: Code::new(&it.guard),
+                            value: Code::new(&it.value),
+                        })
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+}
+
 struct Ctx<'a> {
     p: &'a Program,
+    code: &'a Compiled<'a>,
     layout: Layout,
     table: StateTable,
     queue_end: u32,
@@ -244,8 +347,10 @@ pub(crate) fn build(
 ) -> Result<(ExplicitModel, Vec<String>), Diagnostic> {
     let layout = Layout::new(p);
     let words = layout.words;
+    let code = Compiled::new(p);
     let mut ctx = Ctx {
         p,
+        code: &code,
         layout,
         table: StateTable::new(words),
         queue_end: 0,
@@ -275,14 +380,21 @@ pub(crate) fn build(
     let mut vals = vec![0i64; nv];
     let mut next = vec![0i64; nv];
     let mut packed = vec![0u64; words];
-    let mut pending: Vec<Pending> = Vec::new();
+    let mut choices = Choices::default();
 
-    let by_action = commands_by_action(p);
+    let by_action = commands_by_action(p, &code);
     // As Storm's generator: commands whose action no other module has are taken in
     // the first pass with the unlabelled ones (module and command order); only the
     // actions of two or more modules go through the synchronised product.
     let synchronised: Vec<bool> = by_action.iter().map(|per| per.len() > 1).collect();
-    let mut enabled_buf: Vec<Vec<&CCommand>> = vec![Vec::new(); p.modules.len()];
+    let first_pass: Vec<&CodeCommand<'_>> = code
+        .modules
+        .iter()
+        .flatten()
+        .filter(|c| c.c.action.is_none_or(|a| !synchronised[a as usize]))
+        .collect();
+    let mut sync = SyncScratch::default();
+    let rates = mt == ModelType::Ctmc;
     let mut s: u32 = 0;
     while s < ctx.table.len {
         packed.copy_from_slice(ctx.table.get(s));
@@ -302,15 +414,13 @@ pub(crate) fn build(
                     .collect(),
             );
         }
-        pending.clear();
-        let rates = mt == ModelType::Ctmc;
+        choices.clear();
         unlabelled_choices(
             &mut ctx,
-            &synchronised,
-            &vals,
-            &mut next,
+            &first_pass,
+            (&vals, &mut next),
             rates,
-            &mut pending,
+            &mut choices,
         )?;
         for (a, per) in by_action.iter().enumerate() {
             if synchronised[a] {
@@ -318,19 +428,20 @@ pub(crate) fn build(
                     &mut ctx,
                     a,
                     per,
-                    &mut enabled_buf,
+                    &mut sync,
                     (&vals, &mut next),
                     rates,
-                    &mut pending,
+                    &mut choices,
                 )?;
             }
         }
-        action_rewards(&ctx, &vals, &mut pending)?;
-        for (ri, t) in state_rewards(&ctx, &vals)?.into_iter().enumerate() {
-            out.state_rew[ri].push(t);
+        action_rewards(&ctx, &vals, &mut choices)?;
+        for (ri, items) in code.rewards.iter().enumerate() {
+            let items = items.iter().filter(|it| it.action.is_none());
+            out.state_rew[ri].push(reward_sum(&ctx, &vals, items)?);
         }
-        let mut is_markov = model_type_rules(mt, rates, nrew, &mut pending);
-        if pending.is_empty() {
+        let mut is_markov = model_type_rules(mt, rates, nrew, &mut choices);
+        if choices.list.is_empty() {
             out.deadlocks.push(s);
             if out.deadlocks.len() <= 3 {
                 out.warnings.push(format!(
@@ -339,15 +450,14 @@ pub(crate) fn build(
                 ));
             }
             is_markov = matches!(mt, ModelType::Ctmc | ModelType::Ma);
-            pending.push(Pending {
-                label: None,
-                markovian: is_markov,
-                entries: vec![(s, 1.0)],
-                rewards: vec![0.0; nrew],
-            });
+            let start = choices.open();
+            choices.entries.push((s, 1.0));
+            choices.close(None, is_markov, start);
+            choices.rewards.clear();
+            choices.rewards.resize(nrew, 0.0);
         }
         out.markovian.push(is_markov);
-        out.push_choices(p, &mut pending);
+        out.push_choices(p, &mut choices);
         s += 1;
     }
     if out.deadlocks.len() > 3 {
@@ -382,7 +492,7 @@ fn finish(
         }),
         ("deadlock".into(), std::mem::take(&mut out.deadlocks)),
     ];
-    for (name, e) in &p.labels {
+    for ((name, _), e) in p.labels.iter().zip(&ctx.code.labels) {
         let mut states = Vec::new();
         for st in 0..n {
             packed.copy_from_slice(ctx.table.get(st));
@@ -460,12 +570,14 @@ struct Built {
 
 impl Built {
     /// Appends the choices of the current state (entries sorted by target, equal
-    /// targets summed) and closes the state.
-    fn push_choices(&mut self, p: &Program, pending: &mut [Pending]) {
-        for ch in pending.iter_mut() {
-            ch.entries.sort_by_key(|e| e.0);
+    /// targets summed in their order) and closes the state.
+    fn push_choices(&mut self, p: &Program, choices: &mut Choices) {
+        let nrew = self.action_rew.len();
+        for (i, ch) in choices.list.iter().enumerate() {
+            let entries = &mut choices.entries[ch.start as usize..ch.end as usize];
+            entries.sort_by_key(|e| e.0);
             let mut last: Option<u32> = None;
-            for &(t, v) in &ch.entries {
+            for &(t, v) in entries.iter() {
                 if last == Some(t) {
                     *self.entry_value.last_mut().expect("an entry") += v;
                 } else {
@@ -477,7 +589,7 @@ impl Built {
             self.entry_start.push(self.entry_target.len() as u32);
             self.choice_label
                 .push(ch.label.map(|a| p.actions[a as usize].clone()));
-            for (k, r) in ch.rewards.iter().enumerate() {
+            for (k, r) in choices.rewards[i * nrew..(i + 1) * nrew].iter().enumerate() {
                 self.action_rew[k].push(*r);
             }
         }
@@ -492,12 +604,12 @@ fn initial_states(ctx: &mut Ctx<'_>) -> Result<Vec<u32>, Diagnostic> {
     let nv = p.vars.len();
     let src_err = |span: Span, msg: String| Diagnostic::new(&p.source_name, &p.source, span, msg);
     let mut initial: Vec<u32> = Vec::new();
-    match &p.init {
-        None => {
+    match (&p.init, &ctx.code.init) {
+        (None, _) | (_, None) => {
             let vals: Vec<i64> = p.vars.iter().map(|v| v.init).collect();
             initial.push(ctx.target(&vals)?);
         }
-        Some(e) => {
+        (Some(e), Some(init)) => {
             let total: f64 = p.vars.iter().map(|v| (v.hi - v.lo + 1) as f64).product();
             // At most 10^8, and no more than the transition budget allows.
             let limit = ctx.max_transitions.min(100_000_000);
@@ -516,7 +628,7 @@ fn initial_states(ctx: &mut Ctx<'_>) -> Result<Vec<u32>, Diagnostic> {
             }
             let mut vals: Vec<i64> = p.vars.iter().map(|v| v.lo).collect();
             loop {
-                if e.eval_bool(&vals).map_err(|x| ctx.eval_err(x, &vals))? {
+                if init.eval_bool(&vals).map_err(|x| ctx.eval_err(x, &vals))? {
                     initial.push(ctx.target(&vals)?);
                 }
                 let mut i = nv;
@@ -547,16 +659,18 @@ fn initial_states(ctx: &mut Ctx<'_>) -> Result<Vec<u32>, Diagnostic> {
 }
 
 /// `[action][module with the action in its alphabet]`: that module's commands with it.
-fn commands_by_action(p: &Program) -> Vec<Vec<Vec<&CCommand>>> {
+fn commands_by_action<'c, 'p>(
+    p: &Program,
+    code: &'c Compiled<'p>,
+) -> Vec<Vec<Vec<&'c CodeCommand<'p>>>> {
     let na = p.actions.len();
-    let mut by_action: Vec<Vec<Vec<&CCommand>>> = vec![Vec::new(); na];
+    let mut by_action: Vec<Vec<Vec<&CodeCommand<'p>>>> = vec![Vec::new(); na];
     for (a, per) in by_action.iter_mut().enumerate() {
-        for m in &p.modules {
+        for (m, cmds) in p.modules.iter().zip(&code.modules) {
             if m.alphabet.contains(&(a as u32)) {
                 per.push(
-                    m.commands
-                        .iter()
-                        .filter(|c| c.action == Some(a as u32))
+                    cmds.iter()
+                        .filter(|c| c.c.action == Some(a as u32))
                         .collect(),
                 );
             }
@@ -565,78 +679,116 @@ fn commands_by_action(p: &Program) -> Vec<Vec<Vec<&CCommand>>> {
     by_action
 }
 
-/// The choices of the unlabelled (and unsynchronised) commands enabled in `vals`,
-/// module by module.
+/// The choices of the unlabelled (and unsynchronised) commands `first_pass` enabled
+/// in `vals`, module by module.
 fn unlabelled_choices(
     ctx: &mut Ctx<'_>,
-    synchronised: &[bool],
-    vals: &[i64],
-    next: &mut [i64],
+    first_pass: &[&CodeCommand<'_>],
+    (vals, next): (&[i64], &mut [i64]),
     rates: bool,
-    pending: &mut Vec<Pending>,
+    choices: &mut Choices,
 ) -> Result<(), Diagnostic> {
     let p = ctx.p;
-    for m in &p.modules {
-        for c in m
-            .commands
-            .iter()
-            .filter(|c| c.action.is_none_or(|a| !synchronised[a as usize]))
+    for cc in first_pass {
+        let c = cc.c;
+        if !cc
+            .guard
+            .eval_bool(vals)
+            .map_err(|e| ctx.eval_err(e, vals))?
         {
-            if !c.guard.eval_bool(vals).map_err(|e| ctx.eval_err(e, vals))? {
-                continue;
-            }
-            ctx.spend(c.updates.len() as u64, c.guard.span, vals)?;
-            let mut entries = Vec::with_capacity(c.updates.len());
-            let mut sum = 0.0;
-            for u in &c.updates {
-                let pr = u.prob.eval_real(vals).map_err(|e| ctx.eval_err(e, vals))?;
-                check_value(p, c, pr, rates || c.markovian, vals, u.prob.span)?;
-                sum += pr;
-                if pr == 0.0 {
-                    continue;
-                }
-                next.copy_from_slice(vals);
-                for (vi, e) in &u.assigns {
-                    let x = e.eval(vals).map_err(|e| ctx.eval_err(e, vals))?;
-                    next[*vi as usize] = to_int(x);
-                    check_range(p, c, *vi, next[*vi as usize], vals, e.span)?;
-                }
-                entries.push((ctx.target(next)?, pr));
-            }
-            if !(rates || c.markovian) {
-                check_sum(p, c, sum, vals)?;
-            }
-            // A rate command whose rates are all 0 has no transition (PRISM drops
-            // rate-0 transitions), not a choice with no successor.
-            if entries.is_empty() {
-                continue;
-            }
-            pending.push(Pending {
-                label: c.action,
-                markovian: c.markovian,
-                entries,
-                rewards: Vec::new(),
-            });
+            continue;
         }
+        ctx.spend(cc.updates.len() as u64, cc.guard.span(), vals)?;
+        let start = choices.open();
+        let mut sum = 0.0;
+        for (prob, assigns) in &cc.updates {
+            let pr = prob.eval_real(vals).map_err(|e| ctx.eval_err(e, vals))?;
+            check_value(p, c, pr, rates || c.markovian, vals, prob.span())?;
+            sum += pr;
+            if pr == 0.0 {
+                continue;
+            }
+            let t = successor(ctx, c, assigns, vals, next, true)?;
+            choices.entries.push((t, pr));
+        }
+        if !(rates || c.markovian) {
+            check_sum(p, c, sum, vals)?;
+        }
+        // A rate command whose rates are all 0 has no transition (PRISM drops
+        // rate-0 transitions), not a choice with no successor.
+        choices.close(c.action, c.markovian, start);
     }
     Ok(())
 }
 
+/// Applies the assignments `assigns` of command `c` to `next` (a copy of `vals`
+/// first when `fresh`), each checked against its variable's range.
+fn apply(
+    ctx: &Ctx<'_>,
+    c: &CCommand,
+    assigns: &[(u32, Code)],
+    vals: &[i64],
+    next: &mut [i64],
+    fresh: bool,
+) -> Result<(), Diagnostic> {
+    if fresh {
+        next.copy_from_slice(vals);
+    }
+    for (vi, e) in assigns {
+        let x = e.eval_int(vals).map_err(|e| ctx.eval_err(e, vals))?;
+        next[*vi as usize] = x;
+        check_range(ctx.p, c, *vi, x, vals, e.span())?;
+    }
+    Ok(())
+}
+
+/// The index of the successor of `vals` under the assignments `assigns` of `c`.
+fn successor(
+    ctx: &mut Ctx<'_>,
+    c: &CCommand,
+    assigns: &[(u32, Code)],
+    vals: &[i64],
+    next: &mut [i64],
+    fresh: bool,
+) -> Result<u32, Diagnostic> {
+    apply(ctx, c, assigns, vals, next, fresh)?;
+    ctx.target(next)
+}
+
+/// Buffers of the synchronised product, reused from state to state.
+#[derive(Default)]
+struct SyncScratch<'c, 'p> {
+    /// Per module taking part, its enabled commands.
+    enabled: Vec<Vec<&'c CodeCommand<'p>>>,
+    /// The combination of commands: an index into `enabled[k]` per module.
+    pick: Vec<usize>,
+    /// The combination of updates: an index into each picked command's updates.
+    upick: Vec<usize>,
+    /// The picked commands' probabilities, `probs[prob_start[k] + u]`.
+    probs: Vec<f64>,
+    prob_start: Vec<usize>,
+}
+
 /// The choices of synchronised action `a` in `vals`: every module with the action in
 /// its alphabet takes part; the combinations of enabled commands in lexicographic order.
-fn synchronised_choices<'p>(
-    ctx: &mut Ctx<'p>,
+fn synchronised_choices<'c, 'p>(
+    ctx: &mut Ctx<'_>,
     a: usize,
-    per: &[Vec<&'p CCommand>],
-    enabled_buf: &mut [Vec<&'p CCommand>],
+    per: &[Vec<&'c CodeCommand<'p>>],
+    sc: &mut SyncScratch<'c, 'p>,
     (vals, next): (&[i64], &mut [i64]),
     rates: bool,
-    pending: &mut Vec<Pending>,
+    choices: &mut Choices,
 ) -> Result<(), Diagnostic> {
     let p = ctx.p;
-    let mut blocked = false;
+    if per.is_empty() {
+        return Ok(());
+    }
+    if sc.enabled.len() < per.len() {
+        sc.enabled.resize_with(per.len(), Vec::new);
+    }
     for (k, cmds) in per.iter().enumerate() {
-        let en = &mut enabled_buf[k];
+        let en = &mut sc.enabled[k];
         en.clear();
         for c in cmds {
             if c.guard.eval_bool(vals).map_err(|e| ctx.eval_err(e, vals))? {
@@ -644,107 +796,85 @@ fn synchronised_choices<'p>(
             }
         }
         if en.is_empty() {
-            blocked = true;
-            break;
+            return Ok(());
         }
     }
-    if blocked || per.is_empty() {
-        return Ok(());
-    }
-    let enabled = &enabled_buf[..per.len()];
+    let enabled = &sc.enabled[..per.len()];
     // The combinations, at least: fail before enumerating them when they are too many.
     let combos = enabled
         .iter()
         .fold(1u64, |n, e| n.saturating_mul(e.len() as u64));
-    ctx.spend(combos, enabled[0][0].guard.span, vals)?;
-    let mut pick = vec![0usize; enabled.len()];
+    ctx.spend(combos, enabled[0][0].guard.span(), vals)?;
+    sc.pick.clear();
+    sc.pick.resize(enabled.len(), 0);
     loop {
-        let combo: Vec<&CCommand> = pick.iter().zip(enabled).map(|(i, e)| e[*i]).collect();
         // Probabilities of each command's updates, checked.
-        let mut probs: Vec<Vec<f64>> = Vec::with_capacity(combo.len());
-        for c in &combo {
-            let mut ps = Vec::with_capacity(c.updates.len());
+        sc.probs.clear();
+        sc.prob_start.clear();
+        for (k, en) in enabled.iter().enumerate() {
+            let cc = en[sc.pick[k]];
+            sc.prob_start.push(sc.probs.len());
             let mut sum = 0.0;
-            for u in &c.updates {
-                let pr = u.prob.eval_real(vals).map_err(|e| ctx.eval_err(e, vals))?;
-                check_value(p, c, pr, rates, vals, u.prob.span)?;
+            for (prob, _) in &cc.updates {
+                let pr = prob.eval_real(vals).map_err(|e| ctx.eval_err(e, vals))?;
+                check_value(p, cc.c, pr, rates, vals, prob.span())?;
                 sum += pr;
-                ps.push(pr);
+                sc.probs.push(pr);
             }
             if !rates {
-                check_sum(p, c, sum, vals)?;
+                check_sum(p, cc.c, sum, vals)?;
             }
-            probs.push(ps);
         }
-        let updates = combo
-            .iter()
-            .fold(1u64, |n, c| n.saturating_mul(c.updates.len() as u64));
-        ctx.spend(updates, combo[0].guard.span, vals)?;
-        let mut entries = Vec::new();
-        let mut upick = vec![0usize; combo.len()];
+        let picked = |k: usize| enabled[k][sc.pick[k]];
+        let updates = (0..enabled.len()).fold(1u64, |n, k| {
+            n.saturating_mul(picked(k).updates.len() as u64)
+        });
+        ctx.spend(updates, picked(0).guard.span(), vals)?;
+        let start = choices.open();
+        sc.upick.clear();
+        sc.upick.resize(enabled.len(), 0);
         loop {
-            let pr: f64 = upick.iter().zip(&probs).map(|(i, ps)| ps[*i]).product();
+            let pr: f64 = (0..enabled.len())
+                .map(|k| sc.probs[sc.prob_start[k] + sc.upick[k]])
+                .product();
             if pr != 0.0 {
-                next.copy_from_slice(vals);
-                for (k, c) in combo.iter().enumerate() {
-                    for (vi, e) in &c.updates[upick[k]].assigns {
-                        let x = e.eval(vals).map_err(|e| ctx.eval_err(e, vals))?;
-                        next[*vi as usize] = to_int(x);
-                        check_range(p, c, *vi, next[*vi as usize], vals, e.span)?;
-                    }
+                for k in 0..enabled.len() {
+                    let cc = picked(k);
+                    let assigns = &cc.updates[sc.upick[k]].1;
+                    apply(ctx, cc.c, assigns, vals, next, k == 0)?;
                 }
-                entries.push((ctx.target(next)?, pr));
+                choices.entries.push((ctx.target(next)?, pr));
             }
-            if !advance(&mut upick, |k| combo[k].updates.len()) {
+            if !advance(&mut sc.upick, |k| picked(k).updates.len()) {
                 break;
             }
         }
         // As for unsynchronised commands: rates that are all 0 make no choice.
-        if !entries.is_empty() {
-            pending.push(Pending {
-                label: Some(a as u32),
-                markovian: false,
-                entries,
-                rewards: Vec::new(),
-            });
-        }
-        if !advance(&mut pick, |k| enabled[k].len()) {
+        choices.close(Some(a as u32), false, start);
+        if !advance(&mut sc.pick, |k| enabled[k].len()) {
             break;
         }
     }
     Ok(())
 }
 
-/// Action rewards per pending choice (before merging).
-fn action_rewards(ctx: &Ctx<'_>, vals: &[i64], pending: &mut [Pending]) -> Result<(), Diagnostic> {
-    for ch in pending.iter_mut() {
-        ch.rewards = ctx
-            .p
-            .rewards
-            .iter()
-            .map(|r| {
-                let items = r.items.iter().filter(|it| it.action == Some(ch.label));
-                reward_sum(ctx, vals, items)
-            })
-            .collect::<Result<Vec<f64>, Diagnostic>>()?;
+/// The action rewards of each choice (before merging): `choices.rewards`.
+fn action_rewards(ctx: &Ctx<'_>, vals: &[i64], choices: &mut Choices) -> Result<(), Diagnostic> {
+    choices.rewards.clear();
+    for ch in &choices.list {
+        for items in &ctx.code.rewards {
+            let items = items.iter().filter(|it| it.action == Some(ch.label));
+            choices.rewards.push(reward_sum(ctx, vals, items)?);
+        }
     }
     Ok(())
-}
-
-/// The state reward of each reward structure in `vals`.
-fn state_rewards(ctx: &Ctx<'_>, vals: &[i64]) -> Result<Vec<f64>, Diagnostic> {
-    ctx.p
-        .rewards
-        .iter()
-        .map(|r| reward_sum(ctx, vals, r.items.iter().filter(|it| it.action.is_none())))
-        .collect()
 }
 
 /// The sum of the values of the `items` whose guard holds in `vals`.
 fn reward_sum<'a>(
     ctx: &Ctx<'_>,
     vals: &[i64],
-    items: impl Iterator<Item = &'a CRewardItem>,
+    items: impl Iterator<Item = &'a CodeRewardItem>,
 ) -> Result<f64, Diagnostic> {
     let mut t = 0.0;
     for it in items {
@@ -756,7 +886,7 @@ fn reward_sum<'a>(
                 return Err(Diagnostic::new(
                     &p.source_name,
                     &p.source,
-                    it.value.span,
+                    it.value.span(),
                     format!("reward {v} in state {}", name_of(p, vals)),
                 )
                 .hint("a reward is a finite number"));
@@ -767,50 +897,68 @@ fn reward_sum<'a>(
     Ok(t)
 }
 
+/// Merges all the choices of the current state into one (entries in choice order
+/// scaled by `w`, rewards summed scaled by `w`), unlabelled, `markovian`.
+fn merge_all(choices: &mut Choices, nrew: usize, w: f64, markovian: bool) {
+    let (first, last) = (choices.list[0], choices.list[choices.list.len() - 1]);
+    if w != 1.0 {
+        for e in &mut choices.entries[first.start as usize..last.end as usize] {
+            e.1 *= w;
+        }
+    }
+    let mut merged = [0.0f64; 8];
+    let mut big = Vec::new();
+    let sums: &mut [f64] = if nrew <= merged.len() {
+        &mut merged[..nrew]
+    } else {
+        big.resize(nrew, 0.0);
+        &mut big
+    };
+    for i in 0..choices.list.len() {
+        for (k, t) in sums.iter_mut().enumerate() {
+            *t += choices.rewards[i * nrew + k] * w;
+        }
+    }
+    choices.rewards.clear();
+    choices.rewards.extend_from_slice(sums);
+    choices.list.clear();
+    choices.list.push(Choice {
+        label: None,
+        markovian,
+        start: first.start,
+        end: last.end,
+    });
+}
+
 /// Model-type rules: DTMC mixes all choices uniformly, CTMC adds rates, an MA
 /// merges its Markovian commands into one rate choice and drops it when the
 /// state has a probabilistic choice (maximal progress). Returns whether the state is
 /// Markovian.
-fn model_type_rules(mt: ModelType, rates: bool, nrew: usize, pending: &mut Vec<Pending>) -> bool {
+fn model_type_rules(mt: ModelType, rates: bool, nrew: usize, choices: &mut Choices) -> bool {
     let mut is_markov = rates;
     match mt {
-        ModelType::Dtmc | ModelType::Ctmc if pending.len() > 1 => {
-            let n = pending.len() as f64;
+        ModelType::Dtmc | ModelType::Ctmc if choices.list.len() > 1 => {
+            let n = choices.list.len() as f64;
             let w = if mt == ModelType::Dtmc { 1.0 / n } else { 1.0 };
-            let mut merged = Pending {
-                label: None,
-                markovian: rates,
-                entries: Vec::new(),
-                rewards: vec![0.0; nrew],
-            };
-            for ch in pending.drain(..) {
-                merged
-                    .entries
-                    .extend(ch.entries.into_iter().map(|(t, v)| (t, v * w)));
-                for (k, r) in ch.rewards.into_iter().enumerate() {
-                    merged.rewards[k] += r * w;
-                }
-            }
-            pending.push(merged);
+            merge_all(choices, nrew, w, rates);
         }
         ModelType::Ma => {
-            if pending.iter().any(|c| !c.markovian) {
-                pending.retain(|c| !c.markovian);
-            } else if !pending.is_empty() {
-                is_markov = true;
-                let mut merged = Pending {
-                    label: None,
-                    markovian: true,
-                    entries: Vec::new(),
-                    rewards: vec![0.0; nrew],
-                };
-                for ch in pending.drain(..) {
-                    merged.entries.extend(ch.entries);
-                    for (k, r) in ch.rewards.into_iter().enumerate() {
-                        merged.rewards[k] += r;
+            if choices.list.iter().any(|c| !c.markovian) {
+                let mut kept = 0;
+                for i in 0..choices.list.len() {
+                    if !choices.list[i].markovian {
+                        choices.list[kept] = choices.list[i];
+                        choices
+                            .rewards
+                            .copy_within(i * nrew..(i + 1) * nrew, kept * nrew);
+                        kept += 1;
                     }
                 }
-                pending.push(merged);
+                choices.list.truncate(kept);
+                choices.rewards.truncate(kept * nrew);
+            } else if !choices.list.is_empty() {
+                is_markov = true;
+                merge_all(choices, nrew, 1.0, true);
             }
         }
         _ => {}
@@ -828,14 +976,6 @@ fn advance(pick: &mut [usize], len: impl Fn(usize) -> usize) -> bool {
         pick[k] = 0;
     }
     false
-}
-
-fn to_int(v: super::expr::Val) -> i64 {
-    match v {
-        super::expr::Val::Int(i) => i,
-        super::expr::Val::Bool(b) => b as i64,
-        super::expr::Val::Real(r) => r as i64,
-    }
 }
 
 fn check_range(

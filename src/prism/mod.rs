@@ -98,7 +98,7 @@ pub fn expression_states(
     model: &ExplicitModel,
     expr: &str,
 ) -> Result<Vec<u32>, Diagnostic> {
-    let e = program.compile_expression(expr)?;
+    let e = expr::Code::new(&program.compile_expression(expr)?);
     let Some(vals) = &model.valuations else {
         return Err(Diagnostic::new(
             "<proposition>",
