@@ -1,6 +1,6 @@
 //! Explicit-state build of stormpy's example PRISM files at sizes of 10^3–10^5 states
-//! (csma, wlan, firewire, leader, crowds; the constants of `benches/prism_storm.py`,
-//! which times Storm's sparse builder on the same files). One timed pass per case
+//! (csma, wlan, firewire, leader, crowds; `benches/prism_storm.py` compares with
+//! Storm's sparse builder at 10^5–10^6 states). One timed pass per case
 //! prints states, transitions, time and peak memory; criterion then measures each.
 //! `cargo bench --bench prism_build -- --quick` for a short run.
 

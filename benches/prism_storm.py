@@ -54,14 +54,14 @@ prog = stormpy.parse_prism_program(path)
 if consts:
     prog, _ = stormpy.instantiate_constants(prog, consts)
 if prop:
-    if prog.model_type == stormpy.PrismModelType.DTMC:
+    if str(prog.model_type).endswith("DTMC"):
         prop = prop.replace("Pmax=?", "P=?")
-    props = stormpy.parse_properties_for_prism_program(prop, prog)
+    props = stormpy.parse_properties(prop, prog)
     model = stormpy.build_model[float](prog, props)
     t1 = time.perf_counter()
     res = stormpy.model_checking(model, props[0])
     t2 = time.perf_counter()
-    v = res.at(model.initial_states[0])
+    v = res.get_value(model.initial_states[0])
     print(f"states {model.nr_states} transitions {model.nr_transitions} build {t1 - t0:.3f} check {t2 - t1:.3f} value {v!r}")
 else:
     model = stormpy.build_model[float](prog)

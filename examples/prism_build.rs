@@ -2,7 +2,8 @@
 //! --release --example prism_build -- FILE [CONSTS]` loads FILE as `kobuchi check` and
 //! `export` do (`prism::load`: valuations, labels, rewards) and prints one line: states,
 //! transitions and the build's wall time in seconds (the process's CPU time and peak
-//! memory are the caller's to take, e.g. with `/usr/bin/time`).
+//! memory are the caller's to take, e.g. with `/usr/bin/time`). `--no-valuations` as a
+//! third argument builds without the state valuations (what they cost).
 
 use std::path::Path;
 use std::time::Instant;
@@ -21,7 +22,20 @@ fn main() {
         }
     };
     let t0 = Instant::now();
-    let built = match kobuchi::prism::load(Path::new(file), &consts) {
+    let built = if a.get(2).is_some_and(|x| x == "--no-valuations") {
+        let opts = kobuchi::prism::BuildOptions {
+            valuations: false,
+            ..kobuchi::prism::BuildOptions::default()
+        };
+        std::fs::read_to_string(file)
+            .map_err(|e| e.to_string())
+            .and_then(|text| {
+                kobuchi::prism::build_str(file, &text, &consts, &opts).map_err(|e| e.to_string())
+            })
+    } else {
+        kobuchi::prism::load(Path::new(file), &consts).map_err(|e| e.to_string())
+    };
+    let built = match built {
         Ok(b) => b,
         Err(e) => {
             eprintln!("{e}");

@@ -134,7 +134,8 @@ impl StateTable {
                 self.len += 1;
                 return (self.len - 1, true);
             }
-            if self.get(s) == key {
+            // Word by word: a state is one or two words, too few for memcmp.
+            if self.get(s).iter().zip(key).all(|(a, b)| a == b) {
                 return (s, false);
             }
             at = (at + 1) & mask;

@@ -390,6 +390,9 @@ enum Op {
     CmpR(Cmp),
     /// `&`: if the top is false, jump keeping it; else pop it.
     AndThen(Label),
+    /// `x = c & …` fused: if int variable `i` compared with the constant fails, push
+    /// false and jump; else go on (`VarCmpConst` then `AndThen`).
+    VarCmpConstAnd(u32, Cmp, i64, SpanId, Label),
     /// `|`: if the top is true, jump keeping it; else pop it.
     OrElse(Label),
     /// Pop the condition; jump if false.
@@ -462,7 +465,11 @@ impl Code {
     fn patch(&mut self, at: usize) {
         let to = self.here();
         match &mut self.ops[at] {
-            Op::AndThen(l) | Op::OrElse(l) | Op::JumpIfNot(l) | Op::Jump(l) => *l = to,
+            Op::AndThen(l)
+            | Op::OrElse(l)
+            | Op::JumpIfNot(l)
+            | Op::Jump(l)
+            | Op::VarCmpConstAnd(.., l) => *l = to,
             _ => unreachable!("patching a jump"),
         }
     }
@@ -553,11 +560,23 @@ impl Code {
     fn emit_bin(&mut self, e: &CExpr, op: BinOp, a: &CExpr, b: &CExpr, d: &mut Depth) -> bool {
         match op {
             BinOp::And | BinOp::Or | BinOp::Implies => {
+                let before = self.ops.len();
                 self.emit(a, d);
                 if op == BinOp::Implies {
                     self.ops.push(Op::Not);
                 }
                 let j = self.ops.len();
+                // An operand that is one `x = c` instruction (no jump into it) fuses
+                // with the `&`.
+                if let [Op::VarCmpConst(i, c, k, sp)] = self.ops[before..]
+                    && op == BinOp::And
+                {
+                    self.ops[before] = Op::VarCmpConstAnd(i, c, k, sp, Label(0));
+                    d.pop(1);
+                    self.emit(b, d);
+                    self.patch(before);
+                    return false;
+                }
                 self.ops.push(if op == BinOp::And {
                     Op::AndThen(Label(0))
                 } else {
@@ -776,6 +795,13 @@ impl Code {
                         sp -= 1;
                     }
                 }
+                Op::VarCmpConstAnd(i, cmp, k, at, l) => {
+                    if !cmp.test(var(i, at)?, k) {
+                        st[sp] = 0;
+                        sp += 1;
+                        pc = l.0 as usize;
+                    }
+                }
                 Op::JumpIfNot(l) => {
                     sp -= 1;
                     if st[sp] == 0 {
@@ -921,6 +947,9 @@ mod tests {
             ("log(8, 2) = 3", true),
             // Short circuits: the right operand (an error if evaluated) is not.
             ("x > 0 & mod(y, 0) = 0", false),
+            ("x = -7 & y = 3 & b", true),
+            ("x = -7 & y = 2 | x != -7 & y = 3", false),
+            ("(x = -7 & y >= 3) & (y = 3 & !(x > -7))", true),
             ("x < 0 | mod(y, 0) = 0", true),
             ("(x < 0 ? 1 : mod(y, 0)) = 1", true),
         ] {
