@@ -273,3 +273,68 @@ fn guarantee_table() {
         }
     }
 }
+
+/// Certification with ε runs the refinement rounds (issue 21: only the pairs with a share
+/// of the width at the initial state are sampled, in proportion to it, capped at the
+/// budget). On models the sampling rule was not shaped on — two random models from fresh
+/// seeds and the maintenance model — R = 100 runs at δ = 0.1 with each bound must cover
+/// in ≥ 90 % of runs; no run may pass the budget by more than the support threshold of every pair; the
+/// same seed must give the same certificate.
+#[test]
+fn refined_certificates_cover_within_the_budget_with_both_bounds() {
+    use kobuchi::learn::interval::BoundKind;
+    let cases = [
+        random_case(31_337),
+        random_case(4_242),
+        model("maintenance.toml"),
+    ];
+    for (i, c) in cases.iter().enumerate() {
+        let truth = Analysis::of(&c.problem);
+        for (j, bound) in [BoundKind::Union, BoundKind::Mixture]
+            .into_iter()
+            .enumerate()
+        {
+            let mut cfg = config(c, 0.9);
+            cfg.epsilon = Some(0.02);
+            cfg.certify_budget = 200_000;
+            cfg.bound = bound;
+            let (smdp, aut) = (&c.problem.smdp, c.problem.dkcba());
+            let seed = 9_000 + 10 * i as u64 + j as u64;
+            let runs = coverage_runs(smdp, aut, &truth, &cfg, 100, seed, 1.0).expect("confidence");
+            let rep = CoverageReport::new(&c.name, &cfg, &truth, &runs, 1.0);
+            let rounds: u32 = runs.iter().map(|r| r.cert.rounds).max().unwrap_or(0);
+            eprintln!(
+                "{} {}: covered {}/{}, sat width {:.4}, prmax width {:.4}, certify steps {:.0}, max rounds {rounds}",
+                c.name,
+                bound.name(),
+                rep.covered_runs,
+                rep.runs,
+                rep.sat_width_mean,
+                rep.pr_max_width_mean,
+                rep.certify_steps_mean
+            );
+            assert!(
+                rep.coverage >= 0.9,
+                "{} {}: coverage {}",
+                c.name,
+                bound.name(),
+                rep.coverage
+            );
+            // Refinement rounds never pass the budget; only the support threshold of
+            // the pairs of newly seen free states (at most every model pair) may.
+            let m_pairs: u64 = smdp.choices.iter().map(|c| c.len() as u64).sum();
+            for r in &runs {
+                let slack = u64::from(r.cert.support_samples) * m_pairs;
+                assert!(
+                    r.cert.steps <= cfg.certify_budget + slack,
+                    "{} steps",
+                    r.cert.steps
+                );
+            }
+            let again = coverage_runs(smdp, aut, &truth, &cfg, 3, seed, 1.0).expect("confidence");
+            for (a, b) in again.iter().zip(&runs) {
+                assert_eq!(a.cert, b.cert, "{}: not deterministic", c.name);
+            }
+        }
+    }
+}

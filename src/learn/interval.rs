@@ -121,6 +121,36 @@ impl IntervalMemo {
     }
 }
 
+/// Intervals on the whole successor distribution of one pair, from its successor counts
+/// `ks` (summing to `n`), holding together with probability ≥ 1 − `alpha` at every n
+/// (`kind` as in [`BoundKind::interval`]): one bound per pair, not per successor. With
+/// two successors p₂ = 1 − p₁, so one sequence at level α bounds both (p₂'s interval is
+/// the mirror image of p₁'s); with m ≥ 3 each successor gets its own at α/m (a union
+/// over the m successors, tighter than a joint Dirichlet-mixture set, whose price grows
+/// as (m − 1)/2 · ln n against ½ ln n + ln m; docs/learning.md, "Guarantees"); with one
+/// successor the one sequence at α. `memo` caches the per-successor intervals.
+pub fn distribution_intervals(
+    kind: BoundKind,
+    ks: &[u32],
+    n: u32,
+    alpha: f64,
+    memo: &IntervalMemo,
+) -> Vec<(f64, f64)> {
+    if let [k1, _] = *ks {
+        let (lo, hi) = memo.interval(kind, k1, n, alpha);
+        // Rounded outwards by an ulp of 1 (1 − x is exact only up to it).
+        let mirror = (
+            (1.0 - hi - f64::EPSILON).max(0.0),
+            (1.0 - lo + f64::EPSILON).min(1.0),
+        );
+        return vec![(lo, hi), mirror];
+    }
+    let level = alpha / ks.len().max(1) as f64;
+    ks.iter()
+        .map(|&k| memo.interval(kind, k, n, level))
+        .collect()
+}
+
 /// The anytime-valid confidence sequence for a Bernoulli mean from Robbins' mixture
 /// martingale with a uniform prior (Robbins 1970; Howard, Ramdas, McAuliffe, Sekhon,
 /// Ann. Statist. 2021, §3): with k successes in n samples, M_n(p) = B(k+1, n−k+1) /
@@ -668,6 +698,102 @@ mod tests {
         let (lo, hi) = mixture_cs(0, 20, 0.02);
         assert_eq!(lo, 0.0);
         assert!((hi - (1.0 - (0.02f64 / 21.0).powf(1.0 / 20.0))).abs() < 1e-12);
+    }
+
+    /// Every outcome (k₁, …, k_m) of n draws from `ps`, with its multinomial probability.
+    fn outcomes(ps: &[f64], n: u32) -> Vec<(Vec<u32>, f64)> {
+        use statrs::function::gamma::ln_gamma;
+        let mut out = Vec::new();
+        let mut ks = vec![0u32; ps.len()];
+        fn rec(i: usize, left: u32, ks: &mut Vec<u32>, ps: &[f64], out: &mut Vec<(Vec<u32>, f64)>) {
+            if i + 1 == ps.len() {
+                ks[i] = left;
+                let n: u32 = ks.iter().sum();
+                let mut ln = ln_gamma(f64::from(n) + 1.0);
+                for (&k, &p) in ks.iter().zip(ps) {
+                    ln -= ln_gamma(f64::from(k) + 1.0);
+                    if k > 0 {
+                        ln += f64::from(k) * p.ln();
+                    }
+                }
+                out.push((ks.clone(), ln.exp()));
+                return;
+            }
+            for k in 0..=left {
+                ks[i] = k;
+                rec(i + 1, left - k, ks, ps, out);
+            }
+        }
+        rec(0, n, &mut ks, ps, &mut out);
+        out
+    }
+
+    #[test]
+    fn distribution_intervals_miss_no_more_often_than_the_exact_multinomial_law_allows() {
+        // At a fixed n the union kind spends α/(n(n+1)) of the pair's level; the exact
+        // probability (summed over every outcome) that some successor's interval misses
+        // its probability must stay below it, for two successors (one sequence at α and
+        // its mirror) and three (α/3 each). The mixture's fixed-n miss is below α.
+        let memo = IntervalMemo::default();
+        let alpha = 0.3;
+        let cases: [&[f64]; 5] = [
+            &[0.3, 0.7],
+            &[0.5, 0.5],
+            &[0.05, 0.95],
+            &[0.2, 0.3, 0.5],
+            &[0.1, 0.1, 0.8],
+        ];
+        for ps in cases {
+            for n in [1u32, 4, 9, 20, 40] {
+                for (kind, allowed) in [
+                    (BoundKind::Union, alpha / (f64::from(n) * f64::from(n + 1))),
+                    (BoundKind::Mixture, alpha),
+                ] {
+                    let mut miss = 0.0;
+                    let mut total = 0.0;
+                    for (ks, pr) in outcomes(ps, n) {
+                        total += pr;
+                        let iv = distribution_intervals(kind, &ks, n, alpha, &memo);
+                        if iv.iter().zip(ps).any(|(&(lo, hi), &p)| p < lo || p > hi) {
+                            miss += pr;
+                        }
+                    }
+                    assert!((total - 1.0).abs() < 1e-9);
+                    assert!(
+                        miss <= allowed * (1.0 + 1e-9),
+                        "{kind:?} {ps:?} n {n}: {miss} > {allowed}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn distribution_intervals_of_two_successors_are_one_sequence_and_its_mirror() {
+        let memo = IntervalMemo::default();
+        for kind in [BoundKind::Union, BoundKind::Mixture] {
+            for &(k, n, a) in &[(3u32, 10u32, 0.05), (1, 40, 1e-4), (500, 1000, 1e-6)] {
+                let iv = distribution_intervals(kind, &[k, n - k], n, a, &memo);
+                // Both successors' intervals at the pair's level α, not α/2 …
+                let (lo1, hi1) = kind.interval(k, n, a);
+                let (lo2, hi2) = kind.interval(n - k, n, a);
+                assert_eq!(iv[0], (lo1, hi1));
+                assert!(
+                    (iv[1].0 - lo2).abs() < 1e-12 && iv[1].0 <= lo2 + 1e-15,
+                    "{kind:?} {k}/{n}"
+                );
+                assert!(
+                    (iv[1].1 - hi2).abs() < 1e-12 && iv[1].1 >= hi2 - 1e-15,
+                    "{kind:?} {k}/{n}"
+                );
+                // … and so narrower than the per-successor union at α/2.
+                let (l, h) = kind.interval(k, n, a / 2.0);
+                assert!(hi1 - lo1 < h - l);
+            }
+            // Three successors: each its own at α/3.
+            let iv = distribution_intervals(kind, &[2, 3, 5], 10, 0.03, &memo);
+            assert_eq!(iv[1], kind.interval(3, 10, 0.01));
+        }
     }
 
     #[test]

@@ -6,18 +6,23 @@
 //! n i.i.d. samples whose successors all have probability ≥ p_min misses one of them
 //! with probability ≤ ⌊1/p_min⌋(1 − p_min)^n; every model pair gets δ/(2M) (M = all model
 //! pairs, a number fixed before learning, so the union bound holds for whichever pairs
-//! W_p^k turns out to rely on). **Values** (δ/2): intervals per seen successor of every
-//! pair the bounds use at level δ/(4M·m) (m successors), valid at whatever sample count
-//! adaptive sampling stops with: Clopper–Pearson at δ/(4M·m)/(n(n+1)) (the factor
-//! 1/(n(n+1)) sums to 1 over n; `BoundKind::Union`, the default) or the anytime-valid
-//! mixture confidence sequence (`BoundKind::Mixture`). T gets δ/4 of it, the exponential dwell
-//! means (for the risk of the learned policy on W) the other δ/4. See docs/learning.md, "Guarantees".
+//! W_p^k turns out to rely on). **Values** (δ/2): T gets δ/4, one confidence set per pair
+//! the bounds use for its whole successor distribution at δ/(4M), valid at every sample
+//! count at once ([`distribution_intervals`]: two successors one sequence and its mirror,
+//! more a union over them; each sequence Clopper–Pearson with a union over n,
+//! `BoundKind::Union`, the default, or the anytime-valid mixture, `BoundKind::Mixture`);
+//! the exponential dwell means (for the risk of the learned policy on W) the other δ/4.
+//! With ε, refinement rounds sample only the pairs with a share of the width at the
+//! initial state, in proportion to it, and never pass `certify_budget` ([`plan`]).
+//! See docs/learning.md, "Guarantees".
 
 use super::LearnResult;
 use super::config::LearnConfig;
-use super::interval::{Bounds, reach_bounds};
-use super::settle::{Counts, free_index, free_mdp, free_states};
-use super::space::{ModelPair, Ps};
+use super::interval::{
+    Bounds, IPair, IntervalMemo, distribution_intervals, pair_values, reach_bounds,
+};
+use super::settle::{Counts, FreeMdp, free_index, free_mdp, free_states};
+use super::space::{ModelPair, Ps, Space};
 use crate::ids::IdVec;
 use crate::smdp::StateId;
 use crate::smdp::sim::Simulator;
@@ -234,10 +239,12 @@ pub struct RiskCert {
 
 /// Certifies `res` with [`delta_of`]`(cfg)` (None without a confidence): tops up the
 /// samples of the pairs the bounds use by resetting `sim` to their state (a generative
-/// simulator), computes the bounds, and doubles the sample target until hi − lo ≤ ε
-/// or `cfg.certify_budget` steps are spent. `shrink` scales every interval about its
-/// estimate (1 = the sound bounds; 0.5 = deliberately wrong, for testing the coverage
-/// check).
+/// simulator), computes the bounds, and refines until hi − lo ≤ ε or `cfg.certify_budget`
+/// steps are spent. Every pair of a free state first gets the support threshold (or
+/// `min_pair_samples`); each later round samples only the pairs whose intervals add to
+/// the width at the initial state, in proportion to their share ([`plan`]), capped at the
+/// budget. `shrink` scales every interval about its estimate (1 = the sound bounds; 0.5
+/// = deliberately wrong, for testing the coverage check).
 pub fn certify(
     sim: &mut impl Simulator,
     res: &LearnResult,
@@ -246,13 +253,73 @@ pub fn certify(
 ) -> Option<Certificate> {
     let delta = delta_of(cfg)?;
     let space = &res.space;
-    let region = &res.phase1.region;
     let m_pairs = space.num_model_pairs().max(1) as f64;
-    let d_pair_s = delta / 2.0 / m_pairs;
-    let d_pair_v = delta / 4.0 / m_pairs;
-    let d_pair_d = delta / 4.0 / m_pairs;
+    let lv = Levels {
+        support: delta / 2.0 / m_pairs,
+        values: delta / 4.0 / m_pairs,
+        dwell: delta / 4.0 / m_pairs,
+    };
     let mut counts = Counts::of_phase1(space, &res.phase1);
-    // The pairs W_p^k relies on: model pairs alive at a usable state.
+    let memo = IntervalMemo::default();
+    let relied = relied_pairs(res);
+    let n_support = cfg.pmin.map(|p| support_samples(p, lv.support));
+    let mut steps = 0u64;
+    if let Some(n) = n_support {
+        for mp in space.all_model_pairs() {
+            if relied[mp] {
+                steps += counts.top_up(sim, space, mp, n);
+            }
+        }
+    }
+    let n0 = n_support.unwrap_or(cfg.min_pair_samples).max(1);
+    let mut rounds = 0;
+    // The last round was scaled down to the budget's remainder.
+    let mut capped = false;
+    loop {
+        rounds += 1;
+        let free = discover(sim, res, &mut counts, n0, &mut steps);
+        let round = bounds(res, &counts, &free, cfg, lv.values, shrink, &memo);
+        let stop = match cfg.epsilon {
+            None => Some(StopReason::Single),
+            Some(e) if round.sat.width().max(round.pr_max.width()) <= e => {
+                Some(StopReason::Epsilon)
+            }
+            Some(_) if capped || steps >= cfg.certify_budget => Some(StopReason::Budget),
+            Some(e) => {
+                let wanted = plan(&round.shares(e), &counts, &free, space);
+                let spent;
+                (spent, capped) = sample_capped(sim, space, &mut counts, &wanted, &mut steps, cfg);
+                (spent == 0).then_some(StopReason::Budget)
+            }
+        };
+        if let Some(stop) = stop {
+            let ctx = Finish {
+                res,
+                counts: &counts,
+                cfg,
+                lv,
+                shrink,
+                memo: &memo,
+                relied: &relied,
+                n_support,
+            };
+            return Some(ctx.certificate(round, stop, rounds, steps));
+        }
+    }
+}
+
+/// The error levels per model pair: support δ/(2M), values δ/(4M), dwell means δ/(4M).
+#[derive(Clone, Copy, Debug)]
+struct Levels {
+    support: f64,
+    values: f64,
+    dwell: f64,
+}
+
+/// The model pairs W_p^k relies on: alive at a usable state.
+fn relied_pairs(res: &LearnResult) -> IdVec<ModelPair, bool> {
+    let space = &res.space;
+    let region = &res.phase1.region;
     let mut relied: IdVec<ModelPair, bool> = IdVec::filled(false, space.num_model_pairs());
     for ps in space.allowed.iter() {
         if !region.alive_state(ps) {
@@ -265,93 +332,185 @@ pub fn certify(
             }
         }
     }
-    let n_support = cfg.pmin.map(|p| support_samples(p, d_pair_s));
-    let mut steps = 0u64;
-    if let Some(n) = n_support {
-        for mp in space.all_model_pairs() {
-            if relied[mp] {
-                steps += counts.top_up(sim, space, mp, n);
-            }
-        }
-    }
-    let mut target = n_support.unwrap_or(cfg.min_pair_samples).max(1);
-    let mut rounds = 0;
+    relied
+}
+
+/// The free states — outside W^∞ and Acc⊗, reachable from the initial state through seen
+/// successors — with every pair of each sampled to `n0` (repeated until no new state
+/// appears; not capped by the budget: without it there are no bounds at all).
+fn discover(
+    sim: &mut impl Simulator,
+    res: &LearnResult,
+    counts: &mut Counts,
+    n0: u32,
+    steps: &mut u64,
+) -> Vec<Ps> {
+    let space = &res.space;
     loop {
-        rounds += 1;
-        // The free states: outside W^∞, reachable from the initial state through seen
-        // successors; all their pairs are sampled to `target` (until no new state).
-        let free = loop {
-            let free = free_states(space, region, &counts);
-            let mut more = false;
-            for &ps in &free {
-                let (s, _) = space.split(ps);
-                for mp in space.model_pairs(s) {
-                    if counts.samples(mp) < target {
-                        steps += counts.top_up(sim, space, mp, target);
-                        more = true;
-                    }
+        let free = free_states(space, &res.phase1.region, counts);
+        let mut more = false;
+        for &ps in &free {
+            for mp in space.model_pairs(space.split(ps).0) {
+                if counts.samples(mp) < n0 {
+                    *steps += counts.top_up(sim, space, mp, n0);
+                    more = true;
                 }
             }
-            if !more {
-                break free;
-            }
-        };
-        let (cert_pairs, sat, pr_max) = bounds(res, &counts, &free, cfg, d_pair_v, shrink);
-        let width = sat.width().max(pr_max.width());
-        let stop = match cfg.epsilon {
-            None => Some(StopReason::Single),
-            Some(e) if width <= e => Some(StopReason::Epsilon),
-            Some(_) if steps >= cfg.certify_budget => Some(StopReason::Budget),
-            Some(_) => None,
-        };
-        if let Some(stop) = stop {
-            let used: Vec<ModelPair> = space
-                .all_model_pairs()
-                .filter(|&mp| relied[mp] || cert_pairs.contains(&mp))
-                .collect();
-            let min_used = used.iter().map(|&mp| counts.samples(mp)).min().unwrap_or(0);
-            let pmin_used = cfg.pmin.unwrap_or_else(|| implied_pmin(min_used, d_pair_s));
-            let support_delta_spent = used
-                .iter()
-                .map(|&mp| miss_bound(counts.samples(mp), pmin_used))
-                .sum::<f64>();
-            let missing_mass_max = used
-                .iter()
-                .map(|&mp| {
-                    let l = counts.succs(mp);
-                    let ones = l.iter().filter(|x| x.1 == 1).count() as u32;
-                    let n = counts.samples(mp);
-                    missing_mass_bound(ones, n, d_pair_s / (f64::from(n) * f64::from(n + 1)))
-                })
-                .fold(0.0, f64::max);
-            let enough = used
-                .iter()
-                .all(|&mp| miss_bound(counts.samples(mp), pmin_used) <= d_pair_s * 1.000_001);
-            let intervals = cert_pairs
-                .iter()
-                .map(|&mp| pair_intervals(res, &counts, mp, cfg, d_pair_v, shrink))
-                .collect();
-            let risk = risk_bounds(res, &counts, cfg, d_pair_v, d_pair_d, shrink);
-            return Some(Certificate {
-                confidence: 1.0 - delta,
-                pmin: cfg.pmin,
-                pmin_used,
-                support_samples: n_support.unwrap_or(min_used),
-                relied_pairs: relied.iter().filter(|&&r| r).count() as u32,
-                support_delta_spent,
-                support_ok: enough && closed(res, &counts),
-                missing_mass_max,
-                sat,
-                pr_max,
-                risk,
-                stop,
-                rounds,
-                steps,
-                episodes: res.phase1.episodes,
-                intervals,
-            });
         }
-        target = target.saturating_mul(2);
+        if !more {
+            return free;
+        }
+    }
+}
+
+/// The sample targets of the next round. A pair with share c (of the width at the
+/// initial state, [`Round::shares`]) and n samples would have share a/√n' at n' samples,
+/// a = c√n (intervals narrow as 1/√n); n' ∝ a^(2/3) minimises Σ a/√n' at a given total
+/// (Lagrange), and the total is twice the current samples of the pairs with a share, so
+/// every round adds at least as many samples as those pairs had. Without any share
+/// (the width sits where no interval narrows it) every pair of a free state with more
+/// than one successor is doubled, as before issue 21.
+fn plan(
+    shares: &[(ModelPair, f64)],
+    counts: &Counts,
+    free: &[Ps],
+    space: &Space,
+) -> Vec<(ModelPair, u32)> {
+    let coeff: Vec<(ModelPair, f64)> = shares
+        .iter()
+        .filter(|x| x.1 > 0.0)
+        .map(|&(mp, c)| {
+            (
+                mp,
+                (c * f64::from(counts.samples(mp)).sqrt()).powf(2.0 / 3.0),
+            )
+        })
+        .collect();
+    let sum: f64 = coeff.iter().map(|x| x.1).sum();
+    if coeff.is_empty() || !sum.is_finite() || sum <= 0.0 {
+        let mut all: Vec<ModelPair> = free
+            .iter()
+            .flat_map(|&ps| space.model_pairs(space.split(ps).0))
+            .filter(|&mp| counts.succs(mp).len() > 1)
+            .collect();
+        all.sort_unstable();
+        all.dedup();
+        return all
+            .into_iter()
+            .map(|mp| (mp, counts.samples(mp).saturating_mul(2)))
+            .collect();
+    }
+    let total = 2.0
+        * coeff
+            .iter()
+            .map(|x| f64::from(counts.samples(x.0)))
+            .sum::<f64>();
+    coeff
+        .into_iter()
+        .map(|(mp, w)| {
+            let t = (total * w / sum).ceil().min(f64::from(u32::MAX / 2)) as u32;
+            (mp, t.max(counts.samples(mp)))
+        })
+        .filter(|&(mp, t)| t > counts.samples(mp))
+        .collect()
+}
+
+/// Samples each `(mp, target)` towards its target, scaled down in proportion when the
+/// additions would pass `cfg.certify_budget` (so the budget is never overshot by a
+/// round); returns the steps spent and whether the round was scaled down.
+fn sample_capped(
+    sim: &mut impl Simulator,
+    space: &Space,
+    counts: &mut Counts,
+    wanted: &[(ModelPair, u32)],
+    steps: &mut u64,
+    cfg: &LearnConfig,
+) -> (u64, bool) {
+    let left = cfg.certify_budget.saturating_sub(*steps);
+    let add: u64 = wanted
+        .iter()
+        .map(|&(mp, t)| u64::from(t.saturating_sub(counts.samples(mp))))
+        .sum();
+    let scale = if add > left {
+        left as f64 / add as f64
+    } else {
+        1.0
+    };
+    let before = *steps;
+    for &(mp, t) in wanted {
+        let n = counts.samples(mp);
+        let extra = (f64::from(t - n) * scale).floor() as u32;
+        let target = n + extra;
+        *steps += counts.top_up(sim, space, mp, target);
+    }
+    (*steps - before, scale < 1.0)
+}
+
+/// What the final round hands to the certificate.
+struct Finish<'a> {
+    res: &'a LearnResult,
+    counts: &'a Counts,
+    cfg: &'a LearnConfig,
+    lv: Levels,
+    shrink: f64,
+    memo: &'a IntervalMemo,
+    relied: &'a IdVec<ModelPair, bool>,
+    n_support: Option<u32>,
+}
+
+impl Finish<'_> {
+    /// The certificate of the last round.
+    fn certificate(&self, round: Round, stop: StopReason, rounds: u32, steps: u64) -> Certificate {
+        let (res, counts, cfg, lv) = (self.res, self.counts, self.cfg, self.lv);
+        let space = &res.space;
+        let used: Vec<ModelPair> = space
+            .all_model_pairs()
+            .filter(|&mp| self.relied[mp] || round.pairs.contains(&mp))
+            .collect();
+        let min_used = used.iter().map(|&mp| counts.samples(mp)).min().unwrap_or(0);
+        let pmin_used = cfg
+            .pmin
+            .unwrap_or_else(|| implied_pmin(min_used, lv.support));
+        let support_delta_spent = used
+            .iter()
+            .map(|&mp| miss_bound(counts.samples(mp), pmin_used))
+            .sum::<f64>();
+        let missing_mass_max = used
+            .iter()
+            .map(|&mp| {
+                let l = counts.succs(mp);
+                let ones = l.iter().filter(|x| x.1 == 1).count() as u32;
+                let n = counts.samples(mp);
+                missing_mass_bound(ones, n, lv.support / (f64::from(n) * f64::from(n + 1)))
+            })
+            .fold(0.0, f64::max);
+        let enough = used
+            .iter()
+            .all(|&mp| miss_bound(counts.samples(mp), pmin_used) <= lv.support * 1.000_001);
+        let intervals = round
+            .pairs
+            .iter()
+            .map(|&mp| pair_intervals(res, counts, mp, cfg, lv.values, self.shrink, self.memo))
+            .collect();
+        let risk = risk_bounds(res, counts, cfg, lv, self.shrink, self.memo);
+        Certificate {
+            confidence: 1.0 - delta_of(cfg).unwrap_or(1.0),
+            pmin: cfg.pmin,
+            pmin_used,
+            support_samples: self.n_support.unwrap_or(min_used),
+            relied_pairs: self.relied.iter().filter(|&&r| r).count() as u32,
+            support_delta_spent,
+            support_ok: enough && closed(res, counts),
+            missing_mass_max,
+            sat: round.sat,
+            pr_max: round.pr_max,
+            risk,
+            stop,
+            rounds,
+            steps,
+            episodes: res.phase1.episodes,
+            intervals,
+        }
     }
 }
 
@@ -372,7 +531,7 @@ fn closed(res: &LearnResult, counts: &Counts) -> bool {
     })
 }
 
-/// The (shrunk) Clopper–Pearson intervals of model pair `mp`, lower ends raised to p_min.
+/// The (shrunk) intervals of model pair `mp`, lower ends raised to p_min.
 fn pair_intervals(
     res: &LearnResult,
     counts: &Counts,
@@ -380,31 +539,150 @@ fn pair_intervals(
     cfg: &LearnConfig,
     d_pair_v: f64,
     shrink: f64,
+    memo: &IntervalMemo,
 ) -> PairIntervals {
     PairIntervals {
         state: res.space.mp_state[mp].0,
         action: res.space.mp_action[mp].0,
         samples: counts.samples(mp),
-        succ: succ_intervals(counts, mp, cfg, d_pair_v, shrink)
+        succ: succ_intervals(counts, mp, cfg, d_pair_v, shrink, memo)
             .into_iter()
             .map(|(t, lo, hi)| (t.0, lo, hi))
             .collect(),
     }
 }
 
-/// The (shrunk) intervals of the successors of model pair `mp`, lower ends raised to p_min.
+/// The (shrunk) intervals of the successors of model pair `mp` at level `d_pair_v` for
+/// the pair's whole distribution ([`distribution_intervals`]), lower ends raised to p_min:
+/// (model state, lo, hi) in the order of `counts.succs(mp)`.
 fn succ_intervals(
     counts: &Counts,
     mp: ModelPair,
     cfg: &LearnConfig,
     d_pair_v: f64,
     shrink: f64,
+    memo: &IntervalMemo,
 ) -> Vec<(StateId, f64, f64)> {
-    counts.intervals(mp, cfg.bound, d_pair_v, cfg.pmin.unwrap_or(0.0), shrink)
+    let (l, n) = (counts.succs(mp), counts.samples(mp));
+    let ks: Vec<u32> = l.iter().map(|x| x.1).collect();
+    let floor = cfg.pmin.unwrap_or(0.0);
+    distribution_intervals(cfg.bound, &ks, n, d_pair_v, memo)
+        .into_iter()
+        .zip(l)
+        .map(|((lo, hi), &(t, k, _))| {
+            let est = f64::from(k) / f64::from(n);
+            let (lo, hi) = (est - shrink * (est - lo), est + shrink * (hi - est));
+            (t, lo.max(floor).min(hi), hi)
+        })
+        .collect()
 }
 
-/// The bounds on Pr(φ) of the learned policy and on Pr_max at the initial state, and
-/// the model pairs they use.
+/// One round's bounds at the initial state, the model pairs they use, and per model
+/// pair its share of each width ([`width_shares`]).
+struct Round {
+    pairs: Vec<ModelPair>,
+    sat: Interval,
+    pr_max: Interval,
+    share_sat: Vec<(ModelPair, f64)>,
+    share_max: Vec<(ModelPair, f64)>,
+}
+
+impl Round {
+    /// The shares of the widths still above `eps`, summed per model pair.
+    fn shares(&self, eps: f64) -> Vec<(ModelPair, f64)> {
+        let mut all: Vec<(ModelPair, f64)> = Vec::new();
+        if self.sat.width() > eps {
+            all.extend_from_slice(&self.share_sat);
+        }
+        if self.pr_max.width() > eps {
+            all.extend_from_slice(&self.share_max);
+        }
+        all.sort_unstable_by_key(|x| x.0);
+        let mut out: Vec<(ModelPair, f64)> = Vec::new();
+        for (mp, c) in all {
+            match out.last_mut() {
+                Some(last) if last.0 == mp => last.1 += c,
+                _ => out.push((mp, c)),
+            }
+        }
+        out
+    }
+}
+
+/// Expected-visit sweeps of [`width_shares`] (the shares only steer sampling, so a
+/// truncated sum is harmless).
+const VISIT_SWEEPS: u32 = 2_000;
+
+/// Per model pair, its share of the width D = hi − lo at the initial state of `f`. At a
+/// free state s take the pair p of largest upper value U (for the policy's MDP its one
+/// pair): hi(s) = U(p) and lo(s) ≥ L(p), so D(s) ≤ g(p) + Σ_t p̂(t) D(t) with g(p) =
+/// U(p) − L(p) − Σ_t p̂(t) D(t) the width p's own intervals add (p̂ the estimate).
+/// Unrolled from the initial state, D(s₀) ≤ Σ_s x(s) g(p_s) with x the expected visits
+/// under p̂ along those pairs; a model pair's share is the sum of x(s) g(p_s) over the
+/// product states whose pair it is. Only the sampling rule uses the shares.
+fn width_shares(
+    f: &FreeMdp,
+    b: &Bounds,
+    counts: &Counts,
+    nfree: usize,
+    init: usize,
+) -> Vec<(ModelPair, f64)> {
+    let m = &f.mdp;
+    let upper = pair_values(m, &b.hi, true);
+    let lower = pair_values(m, &b.lo, false);
+    let d = |t: u32| b.hi[t as usize] - b.lo[t as usize];
+    let phat = |p: usize| {
+        let mp = f.pair_mp[p];
+        let n = f64::from(counts.samples(mp).max(1));
+        counts.succs(mp).iter().map(move |x| f64::from(x.1) / n)
+    };
+    let choice: Vec<Option<usize>> = (0..nfree)
+        .map(|s| {
+            m.pairs(s)
+                .max_by(|&a, &c| upper[IPair::new(a)].total_cmp(&upper[IPair::new(c)]))
+        })
+        .collect();
+    let mut visits = vec![0.0; nfree];
+    let mut cur = vec![0.0; nfree];
+    cur[init] = 1.0;
+    for _ in 0..VISIT_SWEEPS {
+        if cur.iter().sum::<f64>() < 1e-9 {
+            break;
+        }
+        let mut next = vec![0.0; nfree];
+        for s in 0..nfree {
+            visits[s] += cur[s];
+            let Some(p) = choice[s].filter(|_| cur[s] > 0.0) else {
+                continue;
+            };
+            for (e, q) in m.succ_of(p).iter().zip(phat(p)) {
+                if (e.target as usize) < nfree {
+                    next[e.target as usize] += cur[s] * q;
+                }
+            }
+        }
+        cur = next;
+    }
+    let mut out: Vec<(ModelPair, f64)> = (0..nfree)
+        .filter_map(|s| {
+            let p = choice[s]?;
+            let ip = IPair::new(p);
+            let spread: f64 = m
+                .succ_of(p)
+                .iter()
+                .zip(phat(p))
+                .map(|(e, q)| q * d(e.target))
+                .sum();
+            let g = (upper[ip] - lower[ip] - spread).max(0.0);
+            (visits[s] * g > 0.0).then(|| (f.pair_mp[p], visits[s] * g))
+        })
+        .collect();
+    out.sort_unstable_by_key(|x| x.0);
+    out
+}
+
+/// The bounds on Pr(φ) of the learned policy and on Pr_max at the initial state, the
+/// model pairs they use and their shares of the widths.
 fn bounds(
     res: &LearnResult,
     counts: &Counts,
@@ -412,10 +690,10 @@ fn bounds(
     cfg: &LearnConfig,
     d_pair_v: f64,
     shrink: f64,
-) -> (Vec<ModelPair>, Interval, Interval) {
+    memo: &IntervalMemo,
+) -> Round {
     let space = &res.space;
     let region = &res.phase1.region;
-    let whole = Interval { lo: 1.0, hi: 1.0 };
     if free.is_empty() {
         // The initial state is in W^∞ (or Acc⊗): the policy stays in W^∞ forever.
         let v = if space.rejecting(space.initial) {
@@ -424,7 +702,13 @@ fn bounds(
             1.0
         };
         let iv = Interval { lo: v, hi: v };
-        return (Vec::new(), if v == 1.0 { whole } else { iv }, iv);
+        return Round {
+            pairs: Vec::new(),
+            sat: iv,
+            pr_max: iv,
+            share_sat: Vec::new(),
+            share_max: Vec::new(),
+        };
     }
     let mut pairs: Vec<ModelPair> = free
         .iter()
@@ -438,21 +722,28 @@ fn bounds(
             region,
             free,
             |ps, mp| !policy_only || Some(space.mp_action[mp]) == res.policy[ps],
-            |mp| succ_intervals(counts, mp, cfg, d_pair_v, shrink),
+            |mp| succ_intervals(counts, mp, cfg, d_pair_v, shrink, memo),
             |_| true,
         )
-        .mdp
     };
-    let at0 = |b: &Bounds| {
-        let i = free_index(space, region, free, space.initial) as usize;
-        Interval {
-            lo: b.lo[i],
-            hi: b.hi[i],
-        }
+    let init = free_index(space, region, free, space.initial) as usize;
+    let at0 = |b: &Bounds| Interval {
+        lo: b.lo[init],
+        hi: b.hi[init],
     };
-    let sat = at0(&reach_bounds(&build(true), 1e-12, 100_000));
-    let pr_max = at0(&reach_bounds(&build(false), 1e-12, 100_000));
-    (pairs, sat, pr_max)
+    let (fs, fm) = (build(true), build(false));
+    let (bs, bm) = (
+        reach_bounds(&fs.mdp, 1e-12, 100_000),
+        reach_bounds(&fm.mdp, 1e-12, 100_000),
+    );
+    let nfree = free.len();
+    Round {
+        pairs,
+        sat: at0(&bs),
+        pr_max: at0(&bm),
+        share_sat: width_shares(&fs, &bs, counts, nfree, init),
+        share_max: width_shares(&fm, &bm, counts, nfree, init),
+    }
 }
 
 /// The risk bounds on W^∞ under π̃: T from the Clopper–Pearson intervals, the dwell
@@ -463,10 +754,11 @@ fn risk_bounds(
     res: &LearnResult,
     counts: &Counts,
     cfg: &LearnConfig,
-    d_pair_v: f64,
-    d_pair_d: f64,
+    lv: Levels,
     shrink: f64,
+    memo: &IntervalMemo,
 ) -> Option<RiskCert> {
+    let (d_pair_v, d_pair_d) = (lv.values, lv.dwell);
     use super::bayes::DwellFamily;
     use super::interval::{CostEdge, discounted_bounds, exponential_mean_interval};
     use crate::smdp::Dwell;
@@ -500,7 +792,7 @@ fn risk_bounds(
             continue;
         };
         let bounds = per_pair.entry(mp).or_insert_with(|| {
-            let iv = succ_intervals(counts, mp, cfg, d_pair_v, shrink);
+            let iv = succ_intervals(counts, mp, cfg, d_pair_v, shrink, memo);
             let l = counts.succs(mp);
             let m = l.len().max(1) as f64;
             iv.iter()
