@@ -778,13 +778,15 @@ mod tests {
                 let (lo1, hi1) = kind.interval(k, n, a);
                 let (lo2, hi2) = kind.interval(n - k, n, a);
                 assert_eq!(iv[0], (lo1, hi1));
-                // (equal up to the precision of the incomplete beta function near 1)
+                // Equal up to the precision of the incomplete beta function near 1: an
+                // upper end solves I_x = 1 − α/2, which at α/2 ≈ 5e-13 (Union, n = 1000)
+                // is off by ≈ 2e-7 (a lower end, a small tail, is accurate).
                 assert!(
-                    (iv[1].0 - lo2).abs() < 1e-9,
+                    (iv[1].0 - lo2).abs() < 1e-6,
                     "{kind:?} {k}/{n}: {:?} {lo2}",
                     iv[1]
                 );
-                assert!((iv[1].1 - hi2).abs() < 1e-9, "{kind:?} {k}/{n}");
+                assert!((iv[1].1 - hi2).abs() < 1e-6, "{kind:?} {k}/{n}");
                 // … and so narrower than the per-successor union at α/2.
                 let (l, h) = kind.interval(k, n, a / 2.0);
                 assert!(hi1 - lo1 < h - l);
