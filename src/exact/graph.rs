@@ -3,7 +3,7 @@
 //! policy (Prob1E, the standard nested fixpoint), with an almost-surely-reaching
 //! choice per Prob1E state.
 
-use crate::product::{Predecessors, ProdChoice, ProdState, Product, StateVec};
+use crate::product::{ChoiceSet, Predecessors, ProdChoice, ProdState, Product, StateVec};
 use fixedbitset::FixedBitSet;
 
 /// States from which `target` is reachable with positive probability under some
@@ -35,15 +35,24 @@ pub(crate) struct Prob1 {
     pub choice: StateVec<Option<ProdChoice>>,
 }
 
-/// Prob1E by the nested fixpoint νU. μR. target ∪ {s ∈ U | ∃c: succ(c) ⊆ U, succ(c) ∩ R ≠ ∅};
-/// each inner least fixpoint is a backward search, linear in the product.
-pub(crate) fn prob1e(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Prob1 {
+/// Prob1E by the nested fixpoint νU. μR. target ∪ {s ∈ U | ∃c: succ(c) ⊆ U, succ(c) ∩ R ≠ ∅},
+/// starting from U = `can` (the states that can reach `target`, [`can_reach`]); each
+/// inner least fixpoint is a backward search, linear in the product: a choice reached
+/// through several of its successors has its successors scanned once per round (a
+/// choice leaving U stays so for the round; one staying in U puts its state into R).
+pub(crate) fn prob1e(
+    p: &Product,
+    pred: &Predecessors,
+    target: &FixedBitSet,
+    can: &FixedBitSet,
+) -> Prob1 {
     let owner = &pred.owner;
     let n = p.num_states();
-    let mut u = can_reach(pred, target);
+    let mut u = can.clone();
     loop {
         let mut r = target.clone();
         r.grow(n);
+        let mut leaves = ChoiceSet::with_capacity(p.num_choices());
         let mut choice: StateVec<Option<ProdChoice>> = StateVec::filled(None, n);
         let mut stack: Vec<ProdState> = target.ones().map(ProdState::new).collect();
         // BFS order (queue) gives shortest attractor ranks; a stack would also be sound.
@@ -53,7 +62,7 @@ pub(crate) fn prob1e(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> 
             head += 1;
             for &c in pred.of(t) {
                 let s = owner[c];
-                if r.contains(s.index()) || !u.contains(s.index()) {
+                if r.contains(s.index()) || !u.contains(s.index()) || leaves.contains(c) {
                     continue;
                 }
                 let stays = p.succ_target[p.succs(c)]
@@ -63,6 +72,8 @@ pub(crate) fn prob1e(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> 
                     r.insert(s.index());
                     choice[s] = Some(c);
                     stack.push(s);
+                } else {
+                    leaves.insert(c);
                 }
             }
         }
