@@ -198,6 +198,9 @@ pub fn min_risk_scc<R: PerEntry + ?Sized>(
     eps: f64,
 ) -> RiskResult {
     let states: Vec<ProdState> = w.states.ones().map(ProdState::new).collect();
+    if let Some(r) = risk.constant().filter(|_| (0.0..1.0).contains(&gamma_r)) {
+        return constant_risk(p, w, &states, risk, r, gamma_r);
+    }
     let allowed = |s: ProdState| p.choices(s).filter(|&c| w.allows(c));
     let (v, bound, sweeps) = scc_gauss_seidel(p, &states, allowed, true, risk, gamma_r, eps);
     let policy = argmin(p, w, &states, risk, gamma_r, &v);
@@ -211,6 +214,51 @@ pub fn min_risk_scc<R: PerEntry + ?Sized>(
         policy,
         residual,
         iterations: sweeps,
+    }
+}
+
+/// The min risk when every entry's risk is the same `r` (a model without dwell times:
+/// every dwell is 1): W_p's choices stay in W and their probabilities sum to 1, so
+/// V* = r/(1−γ_r) on W, in closed form, no sweep (docs/exact.md, "When the risk is
+/// computed"); π_win is the first argmin of Q under these values, as in [`min_risk`],
+/// and the bound is that of one Bellman step, |TV − V|/(1−γ_r) (the rounding of the
+/// sums of probabilities).
+fn constant_risk<R: PerEntry + ?Sized>(
+    p: &Product,
+    w: &Winning,
+    states: &[ProdState],
+    risk: &R,
+    r: f64,
+    gamma_r: f64,
+) -> RiskResult {
+    let v = r / (1.0 - gamma_r);
+    let mut values = StateVec::filled(f64::NAN, p.num_states());
+    for &s in states {
+        values[s] = v;
+    }
+    let mut policy = StateVec::filled(None, p.num_states());
+    let mut bellman: f64 = 0.0;
+    for &s in states {
+        let mut best = f64::INFINITY;
+        for c in p.choices(s).filter(|&c| w.allows(c)) {
+            let q = q_value(p, c, risk, gamma_r, &values);
+            if q < best {
+                best = q;
+                policy[s] = Some(c);
+            }
+        }
+        bellman = bellman.max((best - v).abs());
+    }
+    RiskResult {
+        values,
+        policy,
+        // error_bound = γ/(1−γ)·residual = |TV − V|/(1−γ).
+        residual: if gamma_r > 0.0 {
+            bellman / gamma_r
+        } else {
+            0.0
+        },
+        iterations: 0,
     }
 }
 

@@ -274,6 +274,11 @@ impl<T: Key> PartialEq for Interned<T> {
 pub trait PerEntry {
     /// The value of entry `e`.
     fn at(&self, e: usize) -> f64;
+    /// `Some(x)` when every entry is known to be `x` without reading them (an interned
+    /// list whose table has the one value `x`); `None` says nothing.
+    fn constant(&self) -> Option<f64> {
+        None
+    }
 }
 
 impl PerEntry for [f64] {
@@ -294,6 +299,9 @@ impl PerEntry for Interned<f64> {
     #[inline]
     fn at(&self, e: usize) -> f64 {
         self.get(e)
+    }
+    fn constant(&self) -> Option<f64> {
+        (self.distinct() == 1).then(|| self.table[0])
     }
 }
 
