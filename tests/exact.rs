@@ -813,9 +813,14 @@ proptest! {
 /// The SCC-ordered Gauss–Seidel risk against the Jacobi value iteration and the LP,
 /// with its own bound, and its policy evaluation against the Jacobi evaluation.
 fn check_risk_scc(m: &Smdp, p: &Product, gamma: f64, eps: f64) {
+    check_risk_scc_with(m, p, gamma, eps, mean_plus_std);
+}
+
+/// [`check_risk_scc`] with the risk measure `f`.
+fn check_risk_scc_with(m: &Smdp, p: &Product, gamma: f64, eps: f64, f: impl Fn(&Dwell) -> f64) {
     use kobuchi::exact::risk::min_risk_scc;
     let w = winning(p);
-    let risk = succ_risk_with(p, m, mean_plus_std);
+    let risk = succ_risk_with(p, m, f);
     let r = min_risk_scc(p, &w, &risk, gamma, eps);
     // Either `eps`, or every component stopped at rounding noise (a change of a few ulps
     // of the largest value), which the bound then accumulates down the component order:
@@ -861,6 +866,59 @@ fn risk_scc_on_robot5() {
         check_risk_scc(&m, &full(&m, &phi_ex(k)), 0.9, 1e-10);
     }
     check_risk_scc(&m, &full(&m, &phi_ex(8)), 0.99, 1e-9);
+}
+
+/// Every entry with the same risk (a model without dwell times): `min_risk_scc`'s closed
+/// form V* = r/(1−γ_r) against the Jacobi iteration, the LP and the policy's evaluation.
+#[test]
+fn risk_scc_constant_risk() {
+    let m = robot(5);
+    for (r, gamma) in [(1.0, 0.9), (0.0, 0.5), (2.5, 0.99)] {
+        check_risk_scc_with(&m, &full(&m, &phi_ex(8)), gamma, 1e-10, |_| r);
+    }
+    for seed in 0..40 {
+        let (m, _, p) = random_product(seed);
+        check_risk_scc_with(&m, &p, 0.8, 1e-10, |_| 1.5);
+    }
+}
+
+/// The whole analysis (product, W, the interval iteration's two bounds swept side by
+/// side, the risk beside the pair index) gives the same bits whatever the number of
+/// threads, on a reachable product large enough for the parallel paths.
+#[test]
+fn analysis_is_thread_count_independent() {
+    use kobuchi::exact::analysis::{Params, ProductKind, analyse};
+    let m = robot(20);
+    let d = phi_ex(60);
+    let params = Params {
+        risk: kobuchi::smdp::RiskMeasure::MeanStd { lambda: 1.0 },
+        gamma_r: 0.9,
+        eps_prob: 1e-12,
+        eps_risk: 1e-12,
+        eps_eval_risk: 1e-12,
+        kind: ProductKind::Reachable,
+    };
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let run = |threads| {
+        let a = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| analyse(&m, &d, &params));
+        (
+            bits(&a.reach.lower),
+            bits(&a.reach.upper),
+            a.reach.policy.clone(),
+            a.reach.iterations,
+            bits(&a.risk.values),
+            a.risk.policy.clone(),
+            a.reachable.clone(),
+            a.winning.clone(),
+        )
+    };
+    let one = run(1);
+    assert!(one.3 > 1, "the interval iteration swept");
+    assert_eq!(one, run(2));
 }
 
 proptest! {
