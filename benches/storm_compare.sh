@@ -15,7 +15,8 @@
 #   kobuchi: `check --product reachable --format json` (product, W, W_p, Pr_max, risk,
 #            the policy of every reachable state, written to a file),
 #   library: examples/scale_check (the same analysis through the library, no report),
-# and prints one table: wall time and peak memory of each, and kobuchi's ratios to Storm.
+# and prints one table: wall time, CPU (user) time and peak memory of each, and kobuchi's
+# ratios to Storm (wall and user: on a loaded machine the user times are the steadier).
 # Uses .venv/bin/python with stormpy (the venv that .ci/run makes); PYTHON overrides it.
 set -euo pipefail
 SIZES=()
@@ -61,13 +62,14 @@ PY
 
 ulimit -s unlimited 2>/dev/null || true  # Storm's PRISM parser recurses deeply on the compact form
 export ORACLE_DIR=$ROOT/tests/oracle
-measure() { # prints "<wall s> <peak MB>" of the command, its stdout to $TMP/out
-  /usr/bin/time -f "%e %M" -o "$TMP/time" "$@" > "$TMP/out"
-  awk '{ printf "%s %.1f\n", $1, $2 / 1024 }' "$TMP/time"
+measure() { # prints "<wall s> <peak MB> <user s>" of the command, its stdout to $TMP/out
+  /usr/bin/time -f "%e %M %U" -o "$TMP/time" "$@" > "$TMP/out"
+  awk '{ printf "%s %.1f %s\n", $1, $2 / 1024, $3 }' "$TMP/time"
 }
 EXAMPLE=${EXAMPLE:-$ROOT/target/release/examples/scale_check}
 [ -x "$EXAMPLE" ] || (cd "$ROOT" && cargo build --release --example scale_check)
 ROWS=()
+LOAD0=$(cut -d' ' -f1-3 /proc/loadavg)
 for N in "${SIZES[@]}"; do
 K=$((3 * N))
 M=$(( (N + 1) / 2 ))
@@ -95,25 +97,26 @@ else
   rm -f "$TMP/p.tra" "$TMP/p.lab"
   INPUT="$TMP/p"
 fi
-read -r S_WALL S_MB < <(measure "$PY" "$TMP/storm.py" "$INPUT")
+read -r S_WALL S_MB S_USER < <(measure "$PY" "$TMP/storm.py" "$INPUT")
 S_OUT=$(cat "$TMP/out")
 rm -f "$TMP"/p.*
-read -r K_WALL K_MB < <(measure "$KOBUCHI" check --product reachable --format json -o "$TMP/r.json" "$TMP/robot$N.toml")
+read -r K_WALL K_MB K_USER < <(measure "$KOBUCHI" check --product reachable --format json -o "$TMP/r.json" "$TMP/robot$N.toml")
 K_PMAX=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["initial"]["sat_prob"])' "$TMP/r.json")
 rm -f "$TMP/r.json"
-read -r L_WALL L_MB < <(measure "$EXAMPLE" "$N" "$K")
+read -r L_WALL L_MB L_USER < <(measure "$EXAMPLE" "$N" "$K")
 L_OUT=$(grep "^robot" "$TMP/out")
 echo "robot$N K=$K"
-echo "  storm:   $S_OUT; process wall ${S_WALL} s, peak ${S_MB} MB"
-echo "  kobuchi: check --product reachable wall ${K_WALL} s, peak ${K_MB} MB, sat_prob $K_PMAX"
-echo "  library: examples/scale_check wall ${L_WALL} s, peak ${L_MB} MB"
+echo "  storm:   $S_OUT; process wall ${S_WALL} s, user ${S_USER} s, peak ${S_MB} MB"
+echo "  kobuchi: check --product reachable wall ${K_WALL} s, user ${K_USER} s, peak ${K_MB} MB, sat_prob $K_PMAX"
+echo "  library: examples/scale_check wall ${L_WALL} s, user ${L_USER} s, peak ${L_MB} MB"
 echo "    $L_OUT"
 STATES=$(echo "$S_OUT" | sed -n 's/.*states \([0-9]*\),.*/\1/p')
 ROWS+=("$(awk -v n="$N" -v st="$STATES" -v kw="$K_WALL" -v sw="$S_WALL" -v km="$K_MB" -v sm="$S_MB" -v lw="$L_WALL" -v lm="$L_MB" \
-  'BEGIN { printf "| %s (%s) | %.2f s, %.0f MB | %.2f s, %.0f MB | %.2f s, %.0f MB | %.3f | %.3f | %.3f |", n, st, kw, km, lw, lm, sw, sm, kw / sw, km / sm, lw / sw }')")
+  -v ku="$K_USER" -v su="$S_USER" -v lu="$L_USER" \
+  'BEGIN { printf "| %s (%s) | %.2f s (user %.2f), %.0f MB | %.2f s (user %.2f), %.0f MB | %.2f s (user %.2f), %.0f MB | %.3f | %.3f | %.3f | %.3f |", n, st, kw, ku, km, lw, lu, lm, sw, su, sm, kw / sw, ku / su, km / sm, lw / sw }')")
 done
 echo
-echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg) (at the end)"
-echo "| N (reachable states) | kobuchi check | library path | Storm build+Pmax | time ratio | memory ratio | library time ratio |"
-echo "|---|---|---|---|---|---|---|"
+echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg) (at the end; $LOAD0 at the start)"
+echo "| N (reachable states) | kobuchi check | library path | Storm build+Pmax | time ratio (wall) | time ratio (user) | memory ratio | library time ratio (wall) |"
+echo "|---|---|---|---|---|---|---|---|"
 printf '%s\n' "${ROWS[@]}"
