@@ -79,37 +79,23 @@ pub fn analyse(smdp: &Smdp, d: &Dkcba, params: &Params) -> Analysis {
 
 /// The exact analysis on `product`, a product of `smdp` (with any automaton) of kind
 /// `params.kind`.
-///
-/// After the max probability (the memory peak, with the predecessors) the risk runs on
-/// this thread while the reachable set and the pair index are built beside it (rayon):
-/// neither reads the other, so the results are those of one thread.
 fn analyse_product(smdp: &Smdp, params: &Params, product: Product) -> Analysis {
+    let reachable = product.reachable().into_bits();
     let pred = Predecessors::new(&product);
     let winning = winning_with(&product, &pred);
     let reach = max_reach_with(&product, &pred, &winning, params.eps_prob);
     drop(pred);
-    let (mut reachable, mut index) = (None, None);
-    let (succ_risk, risk) = rayon::in_place_scope(|scope| {
-        scope.spawn(|_| {
-            reachable = Some(product.reachable().into_bits());
-            index = Some(PairIndex::new(&product, smdp.num_states()));
-        });
-        let succ_risk = succ_risk(&product, smdp, params.risk);
-        let risk = min_risk_scc(
-            &product,
-            &winning,
-            &succ_risk,
-            params.gamma_r,
-            params.eps_risk,
-        );
-        (succ_risk, risk)
-    });
-    let (reachable, index) = (
-        reachable.expect("built in the scope"),
-        index.expect("built in the scope"),
+    let succ_risk = succ_risk(&product, smdp, params.risk);
+    let risk = min_risk_scc(
+        &product,
+        &winning,
+        &succ_risk,
+        params.gamma_r,
+        params.eps_risk,
     );
     let policy =
         ProductPolicy::from_deterministic(&combined(&winning, &reach.policy, &risk.policy));
+    let index = PairIndex::new(&product, smdp.num_states());
     Analysis {
         params: *params,
         kind: params.kind,
