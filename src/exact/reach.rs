@@ -59,7 +59,7 @@ pub(crate) struct Split {
 
 pub(crate) fn split(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Split {
     let can = can_reach(pred, target);
-    let one = prob1e(p, pred, target, &can);
+    let one = prob1e(p, pred, target);
     let mut maybe = can;
     maybe.difference_with(&one.states);
     Split {
@@ -166,27 +166,6 @@ fn expect(p: &Product, c: ProdChoice, x: &StateVec<f64>) -> f64 {
     p.succ_pairs(c).map(|(t, pr)| pr * x[t]).sum()
 }
 
-/// Blocks from which the interval iteration sweeps its two bounds in parallel.
-const PARALLEL_BLOCKS: usize = 1 << 12;
-
-/// One Gauss–Seidel sweep of the bound `x` over the blocks in order: each block's
-/// members get the best exit's expectation. Returns whether any value changed.
-fn sweep(p: &Product, blocks: &Blocks, x: &mut StateVec<f64>) -> bool {
-    let mut changed = false;
-    for b in 0..blocks.len() {
-        let v = blocks
-            .exits(b)
-            .iter()
-            .map(|&c| expect(p, c, x))
-            .fold(0.0f64, f64::max);
-        for &m in blocks.members(b) {
-            changed |= x[m] != v;
-            x[m] = v;
-        }
-    }
-    changed
-}
-
 /// Max probability of reaching W (= of G ¬Acc⊗) by interval iteration after MEC
 /// collapse, stopped when every interval is at most `2·eps` wide, so that `values`
 /// is within `eps` of the true value; and the attaining policy π_tr.
@@ -238,26 +217,23 @@ pub(crate) fn max_reach_target_with(
     let mut iterations = 0;
     let progress = crate::progress::start(crate::progress::Task::Reach, None);
     let mut last_width = 0.0;
-    // The two bounds do not read each other: each sweep runs them side by side (rayon),
-    // each in the same Gauss–Seidel order, so the values are those of one thread.
-    let parallel = blocks.len() >= PARALLEL_BLOCKS;
     while blocks.len() > 0 && iterations < MAX_ITERATIONS {
         iterations += 1;
-        let (lo_changed, up_changed) = if parallel {
-            rayon::join(
-                || sweep(p, &blocks, &mut lower),
-                || sweep(p, &blocks, &mut upper),
-            )
-        } else {
-            (sweep(p, &blocks, &mut lower), sweep(p, &blocks, &mut upper))
-        };
-        let changed = lo_changed || up_changed;
-        let width = (0..blocks.len())
-            .map(|b| {
-                let x = blocks.members(b)[0];
-                upper[x] - lower[x]
-            })
-            .fold(0.0, f64::max);
+        let mut width: f64 = 0.0;
+        let mut changed = false;
+        for b in 0..blocks.len() {
+            let (mut lo, mut up) = (0.0f64, 0.0f64);
+            for &c in blocks.exits(b) {
+                lo = lo.max(expect(p, c, &lower));
+                up = up.max(expect(p, c, &upper));
+            }
+            for &x in blocks.members(b) {
+                changed |= lower[x] != lo || upper[x] != up;
+                lower[x] = lo;
+                upper[x] = up;
+            }
+            width = width.max(up - lo);
+        }
         last_width = width;
         progress.set(iterations as u64, Some(Detail::Width(width)));
         // A sweep that changes nothing is a floating-point fixpoint: the bounds are final.
