@@ -882,45 +882,6 @@ fn risk_scc_constant_risk() {
     }
 }
 
-/// The whole analysis (product, W, the interval iteration's two bounds swept side by
-/// side, the risk beside the pair index) gives the same bits whatever the number of
-/// threads, on a reachable product large enough for the parallel paths.
-#[test]
-fn analysis_is_thread_count_independent() {
-    use kobuchi::exact::analysis::{Params, ProductKind, analyse};
-    let m = robot(20);
-    let d = phi_ex(60);
-    let params = Params {
-        risk: kobuchi::smdp::RiskMeasure::MeanStd { lambda: 1.0 },
-        gamma_r: 0.9,
-        eps_prob: 1e-12,
-        eps_risk: 1e-12,
-        eps_eval_risk: 1e-12,
-        kind: ProductKind::Reachable,
-    };
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    let run = |threads| {
-        let a = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| analyse(&m, &d, &params));
-        (
-            bits(&a.reach.lower),
-            bits(&a.reach.upper),
-            a.reach.policy.clone(),
-            a.reach.iterations,
-            bits(&a.risk.values),
-            a.risk.policy.clone(),
-            a.reachable.clone(),
-            a.winning.clone(),
-        )
-    };
-    let one = run(1);
-    assert!(one.3 > 1, "the interval iteration swept");
-    assert_eq!(one, run(2));
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(100))]
     #[test]

@@ -59,7 +59,7 @@ pub(crate) struct Split {
 
 pub(crate) fn split(p: &Product, pred: &Predecessors, target: &FixedBitSet) -> Split {
     let can = can_reach(pred, target);
-    let one = prob1e(p, pred, target);
+    let one = prob1e(p, pred, target, &can);
     let mut maybe = can;
     maybe.difference_with(&one.states);
     Split {
