@@ -1,25 +1,32 @@
-//! π_tr settled by evidence (issue 21): the shared learner samples the transient part
-//! (the product states outside W^∞ that the learned model reaches from the initial one)
-//! until the choice of the best action there is settled by its own confidence bounds, or
-//! a budget derived from the model runs out.
+//! π_tr settled by evidence (issue 21), as far as the value at stake asks (issue 20):
+//! the shared learner samples the transient part (the product states outside W^∞ that
+//! the learned model reaches from the initial one) until every open choice there is
+//! settled by its own confidence bounds or worth less than a tolerance, or a budget
+//! derived from the model runs out.
 //!
 //! Each round builds the interval MDP of the transient part from the counts
 //! (Clopper–Pearson intervals per seen successor, W^∞ value 1, Acc⊗ value 0), computes
 //! sound bounds on the max-reach values with end components collapsed
 //! ([`interval::reach_bounds`]) and from them bounds [qlo, qhi] on every action value.
 //! An action is *possibly optimal* at s if qhi ≥ max_b qlo(b); s is *settled* when only
-//! one is. The states that matter are those reached from the initial state through
-//! possibly-optimal actions; the pairs sampled are the possibly-optimal ones at the
-//! unsettled states that matter and at every state those reach through possibly-optimal
-//! actions (their values decide the open choices). A round doubles their sample count.
-//! It stops when every state that matters is settled, when the next round would pass
-//! the per-pair cap n_cap = ⌈ln(2M/δ) (K+1)² / (2 p̂_min²)⌉ (M model pairs, p̂_min the
-//! least estimated successor probability, K of det(B, K)) — the Hoeffding count that
-//! estimates every transition probability to within p̂_min/(K+1) with probability
-//! 1 − δ, K+1 steps being the horizon over which such errors add up before a counter
-//! resets or the run fails — or when the steps reach `certify_budget`, the cap on
-//! simulation effort that certification uses too.
-//! The states left unsettled are reported with the value bound (hi − lo) they leave.
+//! one is. A state's *stake* is ρ(s) · (hi(s) − min over its open actions of qlo): ρ an
+//! upper bound on the probability of reaching s from the initial state under
+//! possibly-optimal play and any law within the intervals ([`reach_bound`]), the second
+//! factor what an open choice at s can lose there. An unsettled state is *pressing* when
+//! its stake exceeds the tolerance τ (`--epsilon`; without it τ = 0). A round
+//! doubles the sample count of the possibly-optimal pairs at the pressing states and at
+//! every state those reach through possibly-optimal actions (their values decide the
+//! open choices), largest stake first when τ is given.
+//! It stops when no state is pressing, when the next round would pass the per-pair cap
+//! n_cap = ⌈ln(2M/δ) (K+1)² / (2 p̂_min²)⌉ (M model pairs, p̂_min the least estimated
+//! successor probability, K of det(B, K)) — the Hoeffding count that estimates every
+//! transition probability to within p̂_min/(K+1) with probability 1 − δ, K+1 steps being
+//! the horizon over which such errors add up before a counter resets or the run fails —
+//! or when the steps reach the budget: with τ, n_cap · (possibly-optimal actions at the
+//! sampled states whose own stake exceeds τ), what bringing every choice worth τ to
+//! the cap costs, or `certify_budget` if lower; without τ, `certify_budget`.
+//! The states left unsettled are reported with the value bound (hi − lo) and the stake
+//! they leave.
 
 use super::Phase1;
 use super::config::LearnConfig;
@@ -236,6 +243,10 @@ pub struct Unsettled {
     /// Upper bound on its max-reach value (hi − lo bounds what the open choice can cost
     /// at this state).
     pub hi: f64,
+    /// Its stake: an upper bound on the probability of reaching it from the initial
+    /// state under possibly-optimal play times hi − the least lower bound of its open
+    /// actions' values (what an open choice there can cost the initial state).
+    pub stake: f64,
 }
 
 /// How π_tr's sampling ended; field names and order are the stable JSON interface.
@@ -259,6 +270,9 @@ pub struct Settlement {
     pub initial_lo: f64,
     /// Upper bound on Pr_max at the initial state.
     pub initial_hi: f64,
+    /// The stake below which an open choice is not sampled (`--epsilon`; None: every
+    /// open choice that matters is).
+    pub tolerance: Option<f64>,
     /// States that matter whose choice stayed open (empty when settled).
     pub unsettled: Vec<Unsettled>,
 }
@@ -272,10 +286,16 @@ pub fn pair_cap(num_model_pairs: usize, delta: f64, k: u32, pmin: f64) -> u32 {
     n.ceil().clamp(1.0, f64::from(u32::MAX / 4)) as u32
 }
 
+/// Sweeps of [`reach_bound`]'s iteration (a path longer than this or a cycle slower
+/// than it leaves the bound at 1, which only makes sampling more thorough).
+const REACH_SWEEPS: usize = 2_000;
+
 /// One round's verdict: per free state the possibly-optimal pairs of the FreeMdp.
 struct Verdict {
     lo: Vec<f64>,
     hi: Vec<f64>,
+    /// Lower bound on every pair's value.
+    qlo: Vec<f64>,
     open: Vec<Vec<usize>>,
 }
 
@@ -298,8 +318,78 @@ fn verdict(f: &FreeMdp, nfree: usize) -> Verdict {
     Verdict {
         lo: b.lo,
         hi: b.hi,
+        qlo: qlo.iter().copied().collect(),
         open,
     }
+}
+
+/// Per free state, an upper bound on the probability of reaching it from `init` when
+/// every state plays possibly-optimal pairs: the least fixpoint of
+/// v = 1_init + Σ_u v(u) · max_{p open at u} hi(p → ·), a bound on the expected visits
+/// under any such play and any transition law within the intervals (so on the reach
+/// probability), iterated from 0 until no value below 1 changes by more than 1e-9, then
+/// capped at 1. States still changing after [`REACH_SWEEPS`] sweeps (a slow cycle) get 1.
+fn reach_bound(f: &FreeMdp, v: &Verdict, init: usize, nfree: usize) -> Vec<f64> {
+    let mut x = vec![0.0; nfree];
+    if init >= nfree {
+        return x;
+    }
+    // Per free state its out-weights: (target, max over open pairs of hi).
+    let out: Vec<Vec<(usize, f64)>> = (0..nfree)
+        .map(|u| {
+            let mut w: Vec<(usize, f64)> = v.open[u]
+                .iter()
+                .flat_map(|&p| f.mdp.succ_of(p).iter())
+                .filter(|e| (e.target as usize) < nfree)
+                .map(|e| (e.target as usize, e.hi))
+                .collect();
+            w.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)));
+            w.dedup_by_key(|e| e.0);
+            w
+        })
+        .collect();
+    let mut changed = vec![true; nfree];
+    for _ in 0..REACH_SWEEPS {
+        let mut next = vec![0.0; nfree];
+        next[init] = 1.0;
+        for (u, w) in out.iter().enumerate() {
+            if x[u] > 0.0 {
+                for &(t, h) in w {
+                    next[t] += x[u] * h;
+                }
+            }
+        }
+        let mut any = false;
+        for i in 0..nfree {
+            changed[i] = (next[i] - x[i]).abs() > 1e-9 && next[i] < 1.0;
+            any |= changed[i];
+        }
+        x = next;
+        if !any {
+            break;
+        }
+    }
+    x.iter()
+        .zip(&changed)
+        .map(|(&r, &c)| if c { 1.0 } else { r.min(1.0) })
+        .collect()
+}
+
+/// Per free state its stake: the reach bound times what a possibly-optimal choice can
+/// lose there, hi − min over its open pairs of qlo (hi − lo where one pair is open).
+fn stakes(v: &Verdict, reach: &[f64]) -> Vec<f64> {
+    reach
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| {
+            let qlo = v.open[i].iter().map(|&p| v.qlo[p]).fold(v.lo[i], f64::min);
+            if r > 0.0 {
+                r * (v.hi[i] - qlo).max(0.0)
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }
 
 /// The free-state indices reachable from `from` through the possibly-optimal pairs.
@@ -323,8 +413,136 @@ fn reach_open(f: &FreeMdp, v: &Verdict, from: &[usize], nfree: usize) -> Vec<boo
     seen
 }
 
-/// Samples the transient part until settled or out of budget (module documentation);
-/// the observations go into `counts`.
+/// Samples every pair of a transient state reachable on the seen successors to `n0`;
+/// returns the free states and the steps spent.
+fn cover_free(
+    sim: &mut impl Simulator,
+    space: &Space,
+    region: &Region,
+    counts: &mut Counts,
+    n0: u32,
+) -> (Vec<Ps>, u64) {
+    let mut steps = 0;
+    loop {
+        let free = free_states(space, region, counts);
+        let mut more = false;
+        for &ps in &free {
+            for mp in space.model_pairs(space.split(ps).0) {
+                if counts.samples(mp) < n0 {
+                    steps += counts.top_up(sim, space, mp, n0);
+                    more = true;
+                }
+            }
+        }
+        if !more {
+            return (free, steps);
+        }
+    }
+}
+
+/// The pairs a round samples, largest stake first: the possibly-optimal pairs (with
+/// more than one seen successor) at the states of `decide` (those the pressing states
+/// reach through possibly-optimal pairs, the pressing ones included; their values
+/// decide the open choices).
+fn wanted_pairs(
+    f: &FreeMdp,
+    v: &Verdict,
+    counts: &Counts,
+    stake: &[f64],
+    decide: &[bool],
+) -> Vec<ModelPair> {
+    let nfree = stake.len();
+    let mut wanted: Vec<(f64, ModelPair)> = Vec::new();
+    for i in (0..nfree).filter(|&i| decide[i]) {
+        for &p in &v.open[i] {
+            let mp = f.pair_mp[p];
+            if counts.succs(mp).len() > 1 {
+                wanted.push((stake[i], mp));
+            }
+        }
+    }
+    // Largest stake first; a pair shared by several states counts with its largest.
+    wanted.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let mut seen = std::collections::HashSet::new();
+    wanted
+        .into_iter()
+        .filter(|&(_, mp)| seen.insert(mp))
+        .map(|(_, mp)| mp)
+        .collect()
+}
+
+/// The steps settling may spend: n_cap samples for every possibly-optimal pair of the
+/// states in `decide` whose own stake exceeds `tol` — what it takes to know every
+/// choice worth the tolerance to the cap (module documentation).
+fn stake_budget(cap: u32, v: &Verdict, stake: &[f64], decide: &[bool], tol: f64) -> u64 {
+    let pairs: usize = (0..stake.len())
+        .filter(|&i| decide[i] && stake[i] > tol)
+        .map(|i| v.open[i].len())
+        .sum();
+    u64::from(cap).saturating_mul(pairs as u64)
+}
+
+/// The settlement of the last round (module documentation).
+#[allow(clippy::too_many_arguments)]
+fn settlement(
+    space: &Space,
+    free: &[Ps],
+    f: &FreeMdp,
+    v: &Verdict,
+    counts: &Counts,
+    stake: &[f64],
+    unsettled: &[usize],
+    init: usize,
+    round: (u32, u64),
+    bounds: (f64, f64, u32, Option<f64>),
+) -> Settlement {
+    let nfree = free.len();
+    let (delta, pmin, cap, tolerance) = bounds;
+    let max_pair_samples = f
+        .pair_mp
+        .iter()
+        .map(|&mp| counts.samples(mp))
+        .max()
+        .unwrap_or(0);
+    let (initial_lo, initial_hi) = if init < nfree {
+        (v.lo[init], v.hi[init])
+    } else {
+        let x = if init == nfree { 1.0 } else { 0.0 };
+        (x, x)
+    };
+    Settlement {
+        settled: unsettled.is_empty(),
+        rounds: round.0,
+        steps: round.1,
+        delta,
+        pmin_estimate: pmin,
+        pair_cap: cap,
+        max_pair_samples,
+        initial_lo,
+        initial_hi,
+        tolerance,
+        unsettled: unsettled
+            .iter()
+            .map(|&i| {
+                let (s, q) = space.split(free[i]);
+                Unsettled {
+                    state: s.0,
+                    aut: q,
+                    actions: v.open[i]
+                        .iter()
+                        .map(|&p| space.mp_action[f.pair_mp[p]].0)
+                        .collect(),
+                    lo: v.lo[i],
+                    hi: v.hi[i],
+                    stake: stake[i],
+                }
+            })
+            .collect(),
+    }
+}
+
+/// Samples the transient part until nothing open is at stake or out of budget (module
+/// documentation); the observations go into `counts`.
 pub fn settle(
     sim: &mut impl Simulator,
     space: &Space,
@@ -339,27 +557,16 @@ pub fn settle(
     let d_pair = delta / nm.max(1) as f64;
     let floor = cfg.pmin.unwrap_or(0.0);
     let n0 = cfg.min_pair_samples.max(1);
+    // The tolerance on the stake: `--epsilon` when given; without it every open choice
+    // that matters is sampled (tolerance 0) under the flat `certify_budget`.
+    let tol = cfg.epsilon;
     let mut steps = 0u64;
     let mut rounds = 0u32;
     let mut target = n0;
     loop {
         rounds += 1;
-        // Every pair of a reachable transient state gets n0 samples first.
-        let free = loop {
-            let free = free_states(space, region, counts);
-            let mut more = false;
-            for &ps in &free {
-                for mp in space.model_pairs(space.split(ps).0) {
-                    if counts.samples(mp) < n0 {
-                        steps += counts.top_up(sim, space, mp, n0);
-                        more = true;
-                    }
-                }
-            }
-            if !more {
-                break free;
-            }
-        };
+        let (free, s) = cover_free(sim, space, region, counts, n0);
+        steps += s;
         let nfree = free.len();
         let f = free_mdp(
             space,
@@ -380,69 +587,129 @@ pub fn settle(
             })
             .fold(1.0, f64::min);
         let cap = pair_cap(nm, delta, space.k, pmin);
-        let matter = if init < nfree {
-            reach_open(&f, &v, &[init], nfree)
-        } else {
-            vec![false; nfree]
-        };
-        // Open: more than one possibly-optimal action and a value not pinned down (a
-        // state whose bounds meet loses nothing by either choice).
+        let reach = reach_bound(&f, &v, init, nfree);
+        let stake = stakes(&v, &reach);
+        // Open: reached, more than one possibly-optimal action and a value not pinned
+        // down (a state whose bounds meet loses nothing by either choice); pressing:
+        // open with a stake above the tolerance.
         let unsettled: Vec<usize> = (0..nfree)
-            .filter(|&i| matter[i] && v.open[i].len() > 1 && v.hi[i] - v.lo[i] > SAME_VALUE)
+            .filter(|&i| reach[i] > 0.0 && v.open[i].len() > 1 && v.hi[i] - v.lo[i] > SAME_VALUE)
+            .collect();
+        let pressing: Vec<usize> = unsettled
+            .iter()
+            .copied()
+            .filter(|&i| stake[i] > tol.unwrap_or(0.0))
             .collect();
         let next = target.saturating_mul(2);
-        if unsettled.is_empty() || next > cap || steps >= cfg.certify_budget {
-            let max_pair_samples = f
-                .pair_mp
-                .iter()
-                .map(|&mp| counts.samples(mp))
-                .max()
-                .unwrap_or(0);
-            let (initial_lo, initial_hi) = if init < nfree {
-                (v.lo[init], v.hi[init])
-            } else {
-                let x = if init == nfree { 1.0 } else { 0.0 };
-                (x, x)
-            };
-            return Settlement {
-                settled: unsettled.is_empty(),
-                rounds,
-                steps,
-                delta,
-                pmin_estimate: pmin,
-                pair_cap: cap,
-                max_pair_samples,
-                initial_lo,
-                initial_hi,
-                unsettled: unsettled
-                    .iter()
-                    .map(|&i| {
-                        let (s, q) = space.split(free[i]);
-                        Unsettled {
-                            state: s.0,
-                            aut: q,
-                            actions: v.open[i]
-                                .iter()
-                                .map(|&p| space.mp_action[f.pair_mp[p]].0)
-                                .collect(),
-                            lo: v.lo[i],
-                            hi: v.hi[i],
-                        }
-                    })
-                    .collect(),
-            };
+        let decide = reach_open(&f, &v, &pressing, nfree);
+        let budget = tol.map_or(cfg.certify_budget, |t| {
+            stake_budget(cap, &v, &stake, &decide, t).min(cfg.certify_budget)
+        });
+        if pressing.is_empty() || next > cap || steps >= budget {
+            return settlement(
+                space,
+                &free,
+                &f,
+                &v,
+                counts,
+                &stake,
+                &unsettled,
+                init,
+                (rounds, steps),
+                (delta, pmin, cap, tol),
+            );
         }
         target = next;
-        let decide = reach_open(&f, &v, &unsettled, nfree);
-        let mut wanted: Vec<ModelPair> = (0..nfree)
-            .filter(|&i| decide[i])
-            .flat_map(|i| v.open[i].iter().map(|&p| f.pair_mp[p]))
-            .filter(|&mp| counts.succs(mp).len() > 1)
-            .collect();
-        wanted.sort_unstable();
-        wanted.dedup();
+        let mut wanted = wanted_pairs(&f, &v, counts, &stake, &decide);
+        if tol.is_none() {
+            // Without a tolerance a round is not cut, and its order is the pairs'.
+            wanted.sort_unstable();
+        }
         for mp in wanted {
+            if tol.is_some() && steps >= budget {
+                break;
+            }
             steps += counts.top_up(sim, space, mp, target);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn edge(target: u32, p: f64) -> IEdge {
+        IEdge {
+            target,
+            lo: p,
+            hi: p,
+        }
+    }
+
+    /// A FreeMdp over `states` free states (then W^∞ = index n, the zero state n + 1),
+    /// each with the given pairs, every pair possibly optimal.
+    fn mdp(states: &[Vec<Vec<IEdge>>]) -> (FreeMdp, Verdict) {
+        let mut m = IntervalMdp::default();
+        for pairs in states {
+            m.push_state(None, pairs);
+        }
+        m.push_state(Some(1.0), &[]);
+        m.push_state(Some(0.0), &[]);
+        let n = states.len();
+        let open = (0..n).map(|i| m.pairs(i).collect()).collect();
+        let np = m.trusted.len();
+        let v = Verdict {
+            lo: vec![0.0; n],
+            hi: vec![1.0; n],
+            qlo: vec![0.0; np],
+            open,
+        };
+        let f = FreeMdp {
+            mdp: m,
+            pair_mp: vec![ModelPair(0); np],
+        };
+        (f, v)
+    }
+
+    /// With exact probabilities (lo = hi) and one pair per state on an acyclic chain,
+    /// the bound is the reach probability summed over the paths by hand.
+    #[test]
+    fn reach_bound_is_the_path_sum_on_a_chain() {
+        // 0 → 1 (0.3), 2 (0.7); 1 → 2 (0.5), W (0.5); 2 → W (0.4), zero (0.6).
+        let (f, v) = mdp(&[
+            vec![vec![edge(1, 0.3), edge(2, 0.7)]],
+            vec![vec![edge(2, 0.5), edge(3, 0.5)]],
+            vec![vec![edge(3, 0.4), edge(4, 0.6)]],
+        ]);
+        let r = reach_bound(&f, &v, 0, 3);
+        assert_eq!(r[0], 1.0);
+        assert_eq!(r[1], 0.3);
+        assert!((r[2] - (0.7 + 0.3 * 0.5)).abs() < 1e-15, "{r:?}");
+    }
+
+    /// A self-loop: state 1 is reached with probability 1 (0.1 per try, forever), a
+    /// value that a reach bound capped at 1 while propagating (0.1) would miss.
+    #[test]
+    fn reach_bound_covers_repeated_tries() {
+        let (f, v) = mdp(&[
+            vec![vec![edge(0, 0.9), edge(1, 0.1)]],
+            vec![vec![edge(3, 1.0)]],
+        ]);
+        let r = reach_bound(&f, &v, 0, 2);
+        assert_eq!(r, vec![1.0, 1.0]);
+    }
+
+    /// Two actions at the initial state: the bound takes the larger upper end per edge
+    /// (one action to 1 with 0.2, the other with 0.6: the bound is 0.6, the max-reach).
+    #[test]
+    fn reach_bound_takes_the_best_open_action() {
+        let (f, v) = mdp(&[
+            vec![
+                vec![edge(1, 0.2), edge(3, 0.8)],
+                vec![edge(1, 0.6), edge(4, 0.4)],
+            ],
+            vec![vec![edge(3, 1.0)]],
+        ]);
+        assert_eq!(reach_bound(&f, &v, 0, 2), vec![1.0, 0.6]);
     }
 }
