@@ -361,7 +361,8 @@ fn reach_bound(f: &FreeMdp, v: &Verdict, init: usize, nfree: usize) -> Vec<f64> 
         }
         let mut any = false;
         for i in 0..nfree {
-            changed[i] = (next[i] - x[i]).abs() > 1e-9 && next[i] < 1.0;
+            // A value already at 1 or above is capped: its change does not count.
+            changed[i] = (next[i] - x[i]).abs() > 1e-9 && x[i] < 1.0;
             any |= changed[i];
         }
         x = next;
