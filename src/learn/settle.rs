@@ -697,7 +697,10 @@ mod tests {
             vec![vec![edge(3, 1.0)]],
         ]);
         let r = reach_bound(&f, &v, 0, 2);
-        assert_eq!(r, vec![1.0, 1.0]);
+        assert_eq!(r[0], 1.0);
+        // The iteration stops once a sweep moves no value by more than 1e-9; the
+        // geometric tail left then is at most 1e-9 · 0.9/(1 − 0.9) = 9e-9.
+        assert!(r[1] >= 1.0 - 9e-9 - 1e-12 && r[1] <= 1.0, "{r:?}");
     }
 
     /// Two actions at the initial state: the bound takes the larger upper end per edge
