@@ -53,11 +53,14 @@ pub fn clopper_pearson(k: u32, n: u32, alpha: f64) -> (f64, f64) {
     } else {
         invert_increasing(|x| beta_reg(kf, nf - kf + 1.0, x), half, true)
     };
-    // hi: P(X ≤ k | hi) = α/2 ⇔ I_hi(k+1, n−k) = 1 − α/2.
+    // hi: P(X ≤ k | hi) = α/2, i.e. P(n − X ≥ n − k | 1 − hi) = α/2: hi is one minus
+    // the lower end for n − k successes. Solved as I_{1−hi}(n−k, k+1) = α/2, not as
+    // I_hi(k+1, n−k) = 1 − α/2, where 1 − α/2 rounds away the small levels the union
+    // bound uses (at α/2 = 5·10⁻¹³ that end came out 2·10⁻⁷ too low: too narrow).
     let hi = if k == n {
         1.0
     } else {
-        invert_increasing(|x| beta_reg(kf + 1.0, nf - kf, x), 1.0 - half, false)
+        1.0 - invert_increasing(|x| beta_reg(nf - kf, kf + 1.0, x), half, true)
     };
     (lo, hi)
 }
@@ -664,6 +667,15 @@ mod tests {
             let (_, le) = tails(k, n, hi);
             assert!((ge - alpha / 2.0).abs() < 1e-9, "lo {lo}: {ge}");
             assert!((le - alpha / 2.0).abs() < 1e-9, "hi {hi}: {le}");
+        }
+        // The small levels of the union bound, where 1 − α/2 is not representable to
+        // the precision the tail needs: both ends to a relative 10⁻⁶ of the level.
+        for &(k, n, alpha) in &[(500u32, 1000u32, 1e-12), (990, 1000, 1e-9), (5, 1000, 1e-12)] {
+            let (lo, hi) = clopper_pearson(k, n, alpha);
+            let (ge, _) = tails(k, n, lo);
+            let (_, le) = tails(k, n, hi);
+            assert!((ge / (alpha / 2.0) - 1.0).abs() < 1e-6, "k {k} lo {lo}: {ge}");
+            assert!((le / (alpha / 2.0) - 1.0).abs() < 1e-6, "k {k} hi {hi}: {le}");
         }
         // k = 0 has the closed form hi = 1 − (α/2)^(1/n).
         let (lo, hi) = clopper_pearson(0, 20, 0.02);
