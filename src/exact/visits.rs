@@ -166,8 +166,9 @@ fn solve_dense(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
         for i in k + 1..m {
             let f = a[i][k] / a[k][k];
             if f != 0.0 {
-                for j in k..m {
-                    a[i][j] -= f * a[k][j];
+                let (above, below) = a.split_at_mut(i);
+                for (x, &y) in below[0][k..].iter_mut().zip(&above[k][k..]) {
+                    *x -= f * y;
                 }
                 b[i] -= f * b[k];
             }

@@ -670,12 +670,22 @@ mod tests {
         }
         // The small levels of the union bound, where 1 − α/2 is not representable to
         // the precision the tail needs: both ends to a relative 10⁻⁶ of the level.
-        for &(k, n, alpha) in &[(500u32, 1000u32, 1e-12), (990, 1000, 1e-9), (5, 1000, 1e-12)] {
+        for &(k, n, alpha) in &[
+            (500u32, 1000u32, 1e-12),
+            (990, 1000, 1e-9),
+            (5, 1000, 1e-12),
+        ] {
             let (lo, hi) = clopper_pearson(k, n, alpha);
             let (ge, _) = tails(k, n, lo);
             let (_, le) = tails(k, n, hi);
-            assert!((ge / (alpha / 2.0) - 1.0).abs() < 1e-6, "k {k} lo {lo}: {ge}");
-            assert!((le / (alpha / 2.0) - 1.0).abs() < 1e-6, "k {k} hi {hi}: {le}");
+            assert!(
+                (ge / (alpha / 2.0) - 1.0).abs() < 1e-6,
+                "k {k} lo {lo}: {ge}"
+            );
+            assert!(
+                (le / (alpha / 2.0) - 1.0).abs() < 1e-6,
+                "k {k} hi {hi}: {le}"
+            );
         }
         // k = 0 has the closed form hi = 1 − (α/2)^(1/n).
         let (lo, hi) = clopper_pearson(0, 20, 0.02);
